@@ -1,0 +1,93 @@
+cmake_minimum_required(VERSION 3.20)
+project(cacc VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Compile-time CNNs for collision-aware contact classification")
+
+option(CACC_BUILD_APPS "Build the command-line apps" ON)
+option(CACC_BUILD_GENERATORS "Build the data and code generators" ON)
+option(CACC_BUILD_TESTS "Build the Boost.Test suites" ON)
+option(CACC_BUILD_BENCH "Build cacc-bench (Google Benchmark)" ON)
+option(CACC_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+set(CACC_ARCH_FLAGS "-march=native" CACHE STRING "Target flags for apps, tests and bench")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3" CACHE STRING "" FORCE)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ---------------------------------------------------------------------------
+# Header-only library, split so a control loop links only what it includes.
+#   cacc::core  - tensors, layers, kernels, networks, models (std, xsimd)
+#   cacc::io    - model and tensor files (HDF5)
+#   cacc::cacc  - everything
+# ---------------------------------------------------------------------------
+# xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
+# its include directory is used.
+find_path(CACC_XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+add_library(cacc_core INTERFACE)
+add_library(cacc::core ALIAS cacc_core)
+set_target_properties(cacc_core PROPERTIES EXPORT_NAME core)
+target_compile_features(cacc_core INTERFACE cxx_std_20)
+target_include_directories(cacc_core INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(cacc_core SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_XSIMD_INCLUDE_DIR}>)
+
+add_library(cacc_io INTERFACE)
+add_library(cacc::io ALIAS cacc_io)
+set_target_properties(cacc_io PROPERTIES EXPORT_NAME io)
+target_link_libraries(cacc_io INTERFACE cacc_core hdf5::hdf5)
+
+add_library(cacc INTERFACE)
+add_library(cacc::cacc ALIAS cacc)
+set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
+target_link_libraries(cacc INTERFACE cacc_core cacc_io)
+
+install(TARGETS cacc_core cacc_io cacc EXPORT caccTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
+configure_package_config_file(cmake/caccConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/caccConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/caccConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/caccConfig.cmake ${PROJECT_BINARY_DIR}/caccConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
+
+# ---------------------------------------------------------------------------
+# Flags shared by everything built here (not exported to users).
+# ---------------------------------------------------------------------------
+add_library(cacc_build_flags INTERFACE)
+separate_arguments(_cacc_arch UNIX_COMMAND "${CACC_ARCH_FLAGS}")
+target_compile_options(cacc_build_flags INTERFACE ${_cacc_arch} -Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 warns about the deliberate self-initialisation inside its own _mm512_undefined_ps
+  # (GCC bug 105593) and about memcpy ranges in std::string at -O3 (bug 105329): noise only.
+  target_compile_options(cacc_build_flags INTERFACE -Wno-uninitialized -Wno-maybe-uninitialized
+                                                    -Wno-restrict)
+endif()
+if(CACC_SANITIZE)
+  target_compile_options(cacc_build_flags INTERFACE
+    -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(cacc_build_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(cacc_build_flags INTERFACE CACC_SANITIZED=1)
+endif()
+
+if(CACC_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(CACC_BUILD_GENERATORS)
+  add_subdirectory(generators)
+endif()
+if(CACC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CACC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

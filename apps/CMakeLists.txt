@@ -1,0 +1,10 @@
+find_package(CLI11 REQUIRED)
+
+# The compiled networks, each instantiated once, shared by every app.
+add_library(cacc_app_common STATIC common/registry.cpp common/net_thesis.cpp common/net_tuned.cpp)
+target_include_directories(cacc_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::CLI11)
+
+add_executable(cacc-predict cacc-predict.cpp)
+target_link_libraries(cacc-predict PRIVATE cacc_app_common)
+install(TARGETS cacc-predict)

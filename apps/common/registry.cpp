@@ -1,0 +1,37 @@
+#include "registry.hpp"
+
+namespace cacc::apps {
+
+NetworkEntry thesis_net_entry();
+NetworkEntry tuned_net_entry();
+
+const std::vector<NetworkEntry>& compiled_networks() {
+  static const std::vector<NetworkEntry> all = [] {
+    std::vector<NetworkEntry> v;
+    v.push_back(thesis_net_entry());
+    v.push_back(tuned_net_entry());
+    return v;
+  }();
+  return all;
+}
+
+LoadedNetwork load_network(const std::string& model_path) {
+  LoadedNetwork out;
+  out.info = io::read_model_info(model_path);
+  for (const auto& e : compiled_networks()) {
+    if (e.topology.str() != out.info.topology) continue;
+    const io::Model m = io::load_model(model_path, e.topology);
+    out.name = e.name;
+    out.info = m.info;
+    out.net = e.make(m.weights);
+    return out;
+  }
+  std::string names;
+  for (const auto& e : compiled_networks()) names += (names.empty() ? "" : ", ") + e.name;
+  std::string topo = out.info.topology;
+  if (topo.size() > 60) topo = topo.substr(0, 60) + "...";
+  throw Error(model_path + ": its topology '" + topo +
+              "' matches no network compiled into this program (compiled: " + names + ")");
+}
+
+} // namespace cacc::apps

@@ -1,0 +1,31 @@
+#pragma once
+// The networks compiled into the apps, and loading a model file into whichever one it fits.
+#include "cacc/core/any_network.hpp"
+#include "cacc/io/model_file.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cacc::apps {
+
+struct NetworkEntry {
+  std::string name;
+  Topology topology;
+  std::unique_ptr<AnyNetwork> (*make)(const Weights&);
+};
+
+/// Every network compiled into this program (each instantiated in its own net_*.cpp).
+const std::vector<NetworkEntry>& compiled_networks();
+
+struct LoadedNetwork {
+  std::string name; ///< the compiled network it runs on, e.g. "ThesisNet"
+  io::ModelInfo info;
+  std::unique_ptr<AnyNetwork> net;
+};
+
+/// Loads a model file into the compiled network whose topology it has; throws cacc::Error naming
+/// the file and the networks on offer when none fits.
+LoadedNetwork load_network(const std::string& model_path);
+
+} // namespace cacc::apps

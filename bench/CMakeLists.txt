@@ -1,0 +1,9 @@
+find_package(benchmark REQUIRED)
+
+add_executable(cacc-bench cacc_bench.cpp)
+target_link_libraries(cacc-bench PRIVATE cacc::core cacc_build_flags benchmark::benchmark)
+
+# A smoke run in CTest, so a bench that crashes fails CI; the figures come from running it alone.
+if(CACC_BUILD_TESTS)
+  add_test(NAME bench_smoke COMMAND cacc-bench --benchmark_filter=Batch1 --benchmark_min_time=0.01)
+endif()

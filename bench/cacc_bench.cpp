@@ -1,0 +1,95 @@
+// cacc-bench: what a robotics engineer asks of the engine. Single thread. Each network benchmark
+// reports achieved GFLOP/s (FLOPs counted from the shapes) and, for batch 1, latency percentiles
+// against the 1 ms control-loop deadline; BM_PeakFMA measures this core's FMA peak so that
+// %-of-peak reads off one run.
+#include "cacc/core.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+#include <vector>
+
+namespace {
+
+/// Random weights of a realistic scale (he-uniform kernels, unit BatchNorm statistics).
+template <class Seq>
+cacc::Weights random_weights(unsigned seed) {
+  const auto t = Seq::topology();
+  auto w = cacc::Weights::zeros(t);
+  std::mt19937 g(seed);
+  for (std::size_t i = 0; i < t.layers.size(); ++i)
+    for (std::size_t k = 0; k < t.layers[i].params.size(); ++k) {
+      const auto& spec = t.layers[i].params[k];
+      if (spec.name != "kernel") continue;
+      const std::size_t fan_in = spec.count() / spec.dims.back();
+      std::uniform_real_distribution<float> u(-std::sqrt(6.0f / fan_in), std::sqrt(6.0f / fan_in));
+      for (auto& v : w.layers[i].arrays[k]) v = u(g);
+    }
+  return w;
+}
+
+template <class Seq>
+void BM_Network(benchmark::State& state, std::size_t batch) {
+  auto net = cacc::make_network<Seq>(random_weights<Seq>(1));
+  std::vector<float> x(batch * Seq::input_shape::size), y(batch * Seq::output_shape::size);
+  std::mt19937 g(2);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (auto& v : x) v = u(g);
+  std::vector<double> us;
+  us.reserve(1 << 16);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    net->forward_batch(x, y);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+    us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  const double flops = Seq::flops() * double(batch);
+  state.counters["GFLOP"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MFLOP/call"] = flops * 1e-6;
+  std::sort(us.begin(), us.end());
+  auto pct = [&](double p) { return us[std::min(us.size() - 1, std::size_t(p * us.size()))]; };
+  state.counters["p50_us"] = pct(0.50);
+  state.counters["p99_us"] = pct(0.99);
+  state.counters["max_us"] = us.back();
+  state.SetItemsProcessed(std::int64_t(state.iterations() * batch));
+}
+
+void BM_ThesisNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ThesisNet>(s, 1); }
+void BM_ThesisNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::ThesisNet>(s, 32); }
+void BM_TunedNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::TunedNet>(s, 1); }
+void BM_TunedNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::TunedNet>(s, 32); }
+BENCHMARK(BM_ThesisNet_Batch1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ThesisNet_Batch32)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TunedNet_Batch1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TunedNet_Batch32)->Unit(benchmark::kMillisecond);
+
+/// Single-core FP32 FMA throughput: 24 independent vector accumulators (enough to cover the FMA
+/// latency on two pipes), the widest vectors the build targets.
+void BM_PeakFMA(benchmark::State& state) {
+  using B = cacc::DefaultBackend::batch;
+  constexpr int A = 24, Inner = 4096;
+  B acc[A];
+  for (int i = 0; i < A; ++i) acc[i] = B(1.0f + 1e-3f * i);
+  const B a(0.999999f), b(1e-7f);
+  for (auto _ : state) {
+    for (int n = 0; n < Inner; ++n) {
+#pragma GCC unroll 24
+      for (int i = 0; i < A; ++i) acc[i] = xsimd::fma(acc[i], a, b);
+    }
+    for (int i = 0; i < A; ++i) benchmark::DoNotOptimize(acc[i]);
+  }
+  const double flops = 2.0 * A * B::size * Inner;
+  state.counters["GFLOP"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["lanes"] = double(B::size);
+}
+BENCHMARK(BM_PeakFMA)->Unit(benchmark::kMicrosecond);
+
+} // namespace
+
+BENCHMARK_MAIN();

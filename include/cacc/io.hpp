@@ -1,0 +1,5 @@
+#pragma once
+/// \file
+/// File formats (HDF5): model files, tensor batches.
+#include "cacc/io/model_file.hpp"
+#include "cacc/io/tensor_file.hpp"

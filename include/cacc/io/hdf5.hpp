@@ -1,0 +1,298 @@
+#pragma once
+/// \file
+/// A thin RAII layer over the HDF5 C API that turns every failure into one clear cacc::Error.
+/// (The C API rather than H5Cpp: it is stable across versions and reports errors as values.)
+#include "cacc/core/error.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cacc::h5 {
+
+/// An owned HDF5 identifier, closed with the matching H5?close.
+class Handle {
+public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    reset();
+    id_ = std::exchange(o.id_, H5I_INVALID_HID);
+    close_ = o.close_;
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { reset(); }
+  hid_t get() const { return id_; }
+  explicit operator bool() const { return id_ >= 0; }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+
+private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+namespace detail {
+inline void quiet() {
+  static const bool once = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // we report errors ourselves, in one line
+    return true;
+  }();
+  (void)once;
+}
+inline Handle check(hid_t id, Handle::Closer close, const std::string& what) {
+  if (id < 0) throw Error(what);
+  return Handle(id, close);
+}
+inline void check(herr_t r, const std::string& what) {
+  if (r < 0) throw Error(what);
+}
+} // namespace detail
+
+/// An HDF5 file opened for reading or created for writing; `where` names it in every error.
+class File {
+public:
+  static File open(const std::string& path) {
+    detail::quiet();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": no such file");
+    hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (id < 0) throw Error(path + ": not a readable HDF5 file (corrupt or truncated?)");
+    return File(Handle(id, H5Fclose), path);
+  }
+  static File create(const std::string& path) {
+    detail::quiet();
+    hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (id < 0) throw Error(path + ": cannot create file");
+    return File(Handle(id, H5Fclose), path);
+  }
+  hid_t id() const { return h_.get(); }
+  const std::string& path() const { return path_; }
+  void close() {
+    if (h_ && H5Fclose(h_.get()) < 0) throw Error(path_ + ": cannot close file");
+    h_ = Handle(H5I_INVALID_HID, nullptr);
+  }
+
+private:
+  File(Handle h, std::string p) : h_(std::move(h)), path_(std::move(p)) {}
+  Handle h_;
+  std::string path_;
+};
+
+/// True if every link along a '/'-separated path exists (H5Lexists needs each step checked).
+inline bool exists(hid_t loc, const std::string& path) {
+  std::string cur;
+  std::size_t pos = 0;
+  while (pos <= path.size()) {
+    std::size_t next = path.find('/', pos);
+    if (next == std::string::npos) next = path.size();
+    if (next > pos) {
+      cur += (cur.empty() && path[0] != '/' ? "" : "/") + path.substr(pos, next - pos);
+      if (H5Lexists(loc, cur.c_str(), H5P_DEFAULT) <= 0) return false;
+    }
+    pos = next + 1;
+  }
+  return true;
+}
+
+inline Handle open_group(hid_t loc, const std::string& name, const std::string& where) {
+  if (!exists(loc, name)) throw Error(where + ": missing group " + name);
+  return detail::check(H5Gopen2(loc, name.c_str(), H5P_DEFAULT), H5Gclose,
+                       where + ": cannot open group " + name);
+}
+inline Handle create_group(hid_t loc, const std::string& name, const std::string& where) {
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  return detail::check(H5Gcreate2(loc, name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+                       H5Gclose, where + ": cannot create group " + name);
+}
+
+inline bool has_attr(hid_t obj, const std::string& name) {
+  return H5Aexists(obj, name.c_str()) > 0;
+}
+
+namespace detail {
+inline Handle open_attr(hid_t obj, const std::string& name, const std::string& where) {
+  if (!has_attr(obj, name)) throw Error(where + ": missing attribute '" + name + "'");
+  return check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose,
+               where + ": cannot open attribute '" + name + "'");
+}
+inline hssize_t attr_points(hid_t attr) {
+  Handle space(H5Aget_space(attr), H5Sclose);
+  return H5Sget_simple_extent_npoints(space.get());
+}
+} // namespace detail
+
+/// Strings, fixed- or variable-length (h5py writes str as variable-length UTF-8).
+inline std::vector<std::string> read_string_attrs(hid_t obj, const std::string& name,
+                                                  const std::string& where) {
+  Handle a = detail::open_attr(obj, name, where);
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING)
+    throw Error(where + ": attribute '" + name + "' is not a string");
+  const hssize_t n = detail::attr_points(a.get());
+  std::vector<std::string> out;
+  if (n <= 0) return out;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    std::vector<char*> ptrs(std::size_t(n), nullptr);
+    detail::check(H5Aread(a.get(), mem.get(), ptrs.data()),
+                  where + ": cannot read attribute '" + name + "'");
+    for (char* p : ptrs) out.emplace_back(p ? p : "");
+    Handle space(H5Aget_space(a.get()), H5Sclose);
+    H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, ptrs.data());
+  } else {
+    const std::size_t len = H5Tget_size(type.get());
+    std::vector<char> buf(len * std::size_t(n));
+    detail::check(H5Aread(a.get(), type.get(), buf.data()),
+                  where + ": cannot read attribute '" + name + "'");
+    for (hssize_t i = 0; i < n; ++i) {
+      const char* s = buf.data() + std::size_t(i) * len;
+      std::size_t l = 0;
+      while (l < len && s[l]) ++l;
+      out.emplace_back(s, l);
+    }
+  }
+  return out;
+}
+inline std::string read_string_attr(hid_t obj, const std::string& name, const std::string& where) {
+  auto v = read_string_attrs(obj, name, where);
+  if (v.size() != 1) throw Error(where + ": attribute '" + name + "' is not a single string");
+  return v[0];
+}
+
+template <class T>
+hid_t native_type();
+template <>
+inline hid_t native_type<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+inline hid_t native_type<float>() {
+  return H5T_NATIVE_FLOAT;
+}
+template <>
+inline hid_t native_type<std::int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+template <>
+inline hid_t native_type<std::uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
+
+/// Numeric attribute values (converted by HDF5 from whatever numeric type is stored).
+template <class T>
+std::vector<T> read_numeric_attrs(hid_t obj, const std::string& name, const std::string& where) {
+  Handle a = detail::open_attr(obj, name, where);
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  const auto cls = H5Tget_class(type.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT)
+    throw Error(where + ": attribute '" + name + "' is not numeric");
+  std::vector<T> v(std::size_t(std::max<hssize_t>(detail::attr_points(a.get()), 0)));
+  if (!v.empty())
+    detail::check(H5Aread(a.get(), native_type<T>(), v.data()),
+                  where + ": cannot read attribute '" + name + "'");
+  return v;
+}
+
+inline void write_string_attrs(hid_t obj, const std::string& name,
+                               const std::vector<std::string>& values, bool scalar,
+                               const std::string& where) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const hsize_t n = values.size();
+  Handle space = scalar ? Handle(H5Screate(H5S_SCALAR), H5Sclose)
+                        : Handle(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle a = detail::check(
+      H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+      where + ": cannot write attribute '" + name + "'");
+  std::vector<const char*> ptrs;
+  for (const auto& s : values) ptrs.push_back(s.c_str());
+  detail::check(H5Awrite(a.get(), type.get(), ptrs.data()),
+                where + ": cannot write attribute '" + name + "'");
+}
+inline void write_string_attr(hid_t obj, const std::string& name, const std::string& value,
+                              const std::string& where) {
+  write_string_attrs(obj, name, {value}, true, where);
+}
+
+template <class T>
+void write_numeric_attrs(hid_t obj, const std::string& name, const std::vector<T>& values,
+                         bool scalar, const std::string& where) {
+  const hsize_t n = values.size();
+  Handle space = scalar ? Handle(H5Screate(H5S_SCALAR), H5Sclose)
+                        : Handle(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle a = detail::check(
+      H5Acreate2(obj, name.c_str(), native_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose, where + ": cannot write attribute '" + name + "'");
+  detail::check(H5Awrite(a.get(), native_type<T>(), values.data()),
+                where + ": cannot write attribute '" + name + "'");
+}
+
+/// A numeric dataset read whole, converted to T; dims as stored.
+template <class T>
+struct Array {
+  std::vector<std::size_t> dims;
+  std::vector<T> data;
+};
+
+inline std::string dims_str(const std::vector<std::size_t>& d) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
+  return s + "]";
+}
+
+template <class T>
+Array<T> read_array(hid_t loc, const std::string& path, const std::string& where) {
+  if (!exists(loc, path)) throw Error(where + ": missing dataset " + path);
+  Handle ds = detail::check(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), H5Dclose,
+                            where + ": cannot open dataset " + path);
+  Handle type(H5Dget_type(ds.get()), H5Tclose);
+  const auto cls = H5Tget_class(type.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT)
+    throw Error(where + ": dataset " + path + " is not numeric");
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) throw Error(where + ": dataset " + path + " has no readable shape");
+  std::vector<hsize_t> d(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), d.data(), nullptr);
+  Array<T> a;
+  std::size_t n = 1;
+  for (auto x : d) a.dims.push_back(std::size_t(x)), n *= std::size_t(x);
+  a.data.resize(n);
+  if (n > 0)
+    detail::check(H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()),
+                  where + ": cannot read dataset " + path + " (corrupt or truncated file?)");
+  return a;
+}
+
+template <class T>
+void write_array(hid_t loc, const std::string& path, const std::vector<std::size_t>& dims,
+                 const T* data, const std::string& where) {
+  std::vector<hsize_t> d(dims.begin(), dims.end());
+  Handle space(H5Screate_simple(int(d.size()), d.data(), nullptr), H5Sclose);
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  Handle ds = detail::check(H5Dcreate2(loc, path.c_str(), native_type<T>(), space.get(), lcpl.get(),
+                                       H5P_DEFAULT, H5P_DEFAULT),
+                            H5Dclose, where + ": cannot create dataset " + path);
+  detail::check(H5Dwrite(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                where + ": cannot write dataset " + path);
+}
+
+} // namespace cacc::h5

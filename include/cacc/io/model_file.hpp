@@ -1,0 +1,187 @@
+#pragma once
+/// \file
+/// The model file (docs/model-format.md): HDF5, Keras-layout float32 arrays, one group per layer,
+/// checked against the compiled topology at load so a mismatch fails loudly and names both sides.
+#include "cacc/core/error.hpp"
+#include "cacc/core/topology.hpp"
+#include "cacc/core/weights.hpp"
+#include "cacc/io/atomic.hpp"
+#include "cacc/io/hdf5.hpp"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace cacc::io {
+
+inline constexpr const char* model_format = "cacc-model";
+inline constexpr int model_version = 1;
+
+/// Root attributes of a model file.
+struct ModelInfo {
+  std::string topology;
+  std::vector<std::string> classes;
+  DynShape input_shape;
+  std::map<std::string, std::string> metadata; ///< every other string attribute of the root
+};
+
+/// A loaded model: what the file says about itself, and its weights.
+struct Model {
+  ModelInfo info;
+  Weights weights;
+};
+
+namespace detail {
+
+inline ModelInfo read_info(const h5::File& f) {
+  const std::string& where = f.path();
+  const hid_t root = f.id();
+  if (!h5::has_attr(root, "format"))
+    throw Error(where + ": not a cacc model file (no 'format' attribute)");
+  const std::string format = h5::read_string_attr(root, "format", where);
+  if (format != model_format)
+    throw Error(where + ": not a cacc model file (format '" + format + "')");
+  const auto version = h5::read_numeric_attrs<std::int64_t>(root, "version", where);
+  if (version.size() != 1 || version[0] != model_version)
+    throw Error(where + ": unsupported model format version " +
+                (version.empty() ? std::string("?") : std::to_string(version[0])) +
+                " (this build reads version " + std::to_string(model_version) + ")");
+  ModelInfo info;
+  info.topology = h5::read_string_attr(root, "topology", where);
+  info.classes = h5::read_string_attrs(root, "classes", where);
+  const auto shape = h5::read_numeric_attrs<std::int64_t>(root, "input_shape", where);
+  if (shape.size() != 3) throw Error(where + ": input_shape must hold 3 values (H, W, C)");
+  info.input_shape = DynShape{int(shape[0]), int(shape[1]), int(shape[2])};
+  H5Aiterate2(
+      root, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
+      [](hid_t loc, const char* name, const H5A_info_t*, void* data) -> herr_t {
+        const std::string n = name;
+        if (n == "format" || n == "topology" || n == "classes") return 0;
+        h5::Handle a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+        h5::Handle t(H5Aget_type(a.get()), H5Tclose);
+        if (H5Tget_class(t.get()) != H5T_STRING) return 0;
+        try {
+          static_cast<ModelInfo*>(data)->metadata[n] = h5::read_string_attr(loc, n, "");
+        } catch (const Error&) { // string arrays are not metadata
+        }
+        return 0;
+      },
+      &info);
+  return info;
+}
+
+/// "layer 3: found 'x', expected 'y'" for the first differing ';'-separated piece.
+inline std::string first_difference(const std::string& found, const std::string& expected) {
+  auto split = [](const std::string& s) {
+    std::vector<std::string> v;
+    std::size_t p = 0;
+    while (true) {
+      auto q = s.find(';', p);
+      v.push_back(s.substr(p, q == std::string::npos ? std::string::npos : q - p));
+      if (q == std::string::npos) break;
+      p = q + 1;
+    }
+    return v;
+  };
+  auto a = split(found), b = split(expected);
+  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
+    const std::string x = i < a.size() ? a[i] : "(end)", y = i < b.size() ? b[i] : "(end)";
+    if (x != y)
+      return (i == 0 ? std::string("input") : "layer " + std::to_string(i - 1)) + ": found '" + x +
+             "', expected '" + y + "'";
+  }
+  return "";
+}
+
+} // namespace detail
+
+/// Reads only the root attributes (to pick a compiled network, or to report).
+inline ModelInfo read_model_info(const std::string& path) {
+  return detail::read_info(h5::File::open(path));
+}
+
+/// Loads a model and checks it against the compiled topology: format, version, topology string,
+/// input shape, class count, every layer's group, attributes and array shapes, finite values.
+inline Model load_model(const std::string& path, const Topology& expected) {
+  h5::File f = h5::File::open(path);
+  const std::string& where = path;
+  Model m;
+  m.info = detail::read_info(f);
+  const std::string want = expected.str();
+  if (m.info.topology != want)
+    throw Error(where + ": model topology does not match the compiled network (" +
+                detail::first_difference(m.info.topology, want) + ")");
+  if (!(m.info.input_shape == expected.input))
+    throw Error(where + ": input_shape is " + m.info.input_shape.str() + ", expected " +
+                expected.input.str());
+  const std::size_t outputs = expected.output().size();
+  if (m.info.classes.size() != outputs)
+    throw Error(where + ": " + std::to_string(m.info.classes.size()) +
+                " class names for a network with " + std::to_string(outputs) + " outputs");
+  h5::Handle layers = h5::open_group(f.id(), "layers", where);
+  m.weights.layers.resize(expected.layers.size());
+  for (std::size_t i = 0; i < expected.layers.size(); ++i) {
+    const auto& desc = expected.layers[i];
+    const std::string gname = expected.group_name(i);
+    const std::string gwhere = where + ": layer " + gname;
+    h5::Handle g = h5::open_group(layers.get(), gname, where + ": /layers");
+    if (!desc.activation.empty()) {
+      const std::string act = h5::has_attr(g.get(), "activation")
+                                  ? h5::read_string_attr(g.get(), "activation", gwhere)
+                                  : std::string("linear");
+      if (act != desc.activation)
+        throw Error(gwhere + ": activation is '" + act + "', expected '" + desc.activation + "'");
+    }
+    auto& lw = m.weights.layers[i];
+    for (const auto& spec : desc.params) {
+      auto a = h5::read_array<float>(g.get(), spec.name, gwhere);
+      if (a.dims != spec.dims)
+        throw Error(gwhere + ": " + spec.name + " has shape " + h5::dims_str(a.dims) +
+                    ", expected " + h5::dims_str(spec.dims));
+      lw.arrays.push_back(std::move(a.data));
+    }
+    if (desc.kind == "batchnorm") {
+      const auto eps = h5::read_numeric_attrs<double>(g.get(), "epsilon", gwhere);
+      if (eps.size() != 1) throw Error(gwhere + ": epsilon must be a single number");
+      lw.epsilon = float(eps[0]);
+    }
+  }
+  m.weights.check(expected);
+  return m;
+}
+
+/// Writes a model atomically (a temporary file renamed into place).
+inline void save_model(const std::string& path, const Topology& t, const Weights& w,
+                       const std::vector<std::string>& classes,
+                       const std::map<std::string, std::string>& metadata = {}) {
+  w.check(t);
+  if (classes.size() != t.output().size())
+    throw Error(path + ": " + std::to_string(classes.size()) + " class names for " +
+                std::to_string(t.output().size()) + " outputs");
+  write_atomically(path, [&](const std::string& tmp) {
+    h5::File f = h5::File::create(tmp);
+    const hid_t root = f.id();
+    h5::write_string_attr(root, "format", model_format, path);
+    h5::write_numeric_attrs<std::int64_t>(root, "version", {model_version}, true, path);
+    h5::write_string_attr(root, "topology", t.str(), path);
+    h5::write_string_attrs(root, "classes", classes, false, path);
+    h5::write_numeric_attrs<std::int64_t>(root, "input_shape", {t.input.h, t.input.w, t.input.c},
+                                          false, path);
+    for (const auto& [k, v] : metadata) h5::write_string_attr(root, k, v, path);
+    for (std::size_t i = 0; i < t.layers.size(); ++i) {
+      const auto& desc = t.layers[i];
+      h5::Handle g = h5::create_group(root, "layers/" + t.group_name(i), path);
+      if (!desc.activation.empty())
+        h5::write_string_attr(g.get(), "activation", desc.activation, path);
+      for (std::size_t k = 0; k < desc.params.size(); ++k)
+        h5::write_array<float>(g.get(), desc.params[k].name, desc.params[k].dims,
+                               w.layers[i].arrays[k].data(), path);
+      if (desc.kind == "batchnorm")
+        h5::write_numeric_attrs<double>(g.get(), "epsilon", {double(w.layers[i].epsilon)}, true,
+                                        path);
+    }
+    f.close();
+  });
+}
+
+} // namespace cacc::io

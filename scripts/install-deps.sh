@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the build and the tests need (not the Python reference
+# implementations: those only regenerate fixtures, see tests/reference/make_fixtures.py).
+set -euo pipefail
+SUDO=""
+[ "$(id -u)" = 0 ] || SUDO=sudo
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update
+$SUDO apt-get install -y --no-install-recommends \
+  g++ cmake make \
+  libxsimd-dev libhdf5-dev \
+  libboost-test-dev libcli11-dev libbenchmark-dev

@@ -1,0 +1,118 @@
+// The apps as users run them: outputs checked against PyTorch, bad input failing cleanly.
+#define BOOST_TEST_MODULE cli
+#include "common.hpp"
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace cacc;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output; // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(CACC_BIN_DIR) + "/" + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  BOOST_REQUIRE(p);
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::size_t lines(const std::string& s) {
+  return std::size_t(std::count(s.begin(), s.end(), '\n'));
+}
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("cacc-cli-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+std::string predict(const std::string& model, const std::string& input, const std::string& csv) {
+  return "cacc-predict --model " + model + " --raw --input " + input + " --csv " + csv;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(cacc_predict)
+
+BOOST_AUTO_TEST_CASE(raw_probabilities_match_pytorch) {
+  TempDir d;
+  const auto r = run(predict(test::fixture("thesis_net.model.h5"),
+                             test::fixture("thesis_net.io.h5"), d / "out.csv"));
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("ThesisNet") != std::string::npos);
+  const auto ref = test::load_reference("thesis_net");
+  std::ifstream in(d / "out.csv");
+  std::string line;
+  std::getline(in, line);
+  BOOST_TEST(line == "index;class_id;label;p0;p1;p2");
+  std::vector<float> got;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string f[6];
+    for (auto& x : f) std::getline(ss, x, ';');
+    BOOST_TEST(std::stoul(f[0]) == rows);
+    const std::size_t best = std::stoul(f[1]);
+    const float* y = ref.y.data() + rows * 3;
+    BOOST_TEST(best == std::size_t(std::max_element(y, y + 3) - y));
+    const char* names[] = {"No Contact", "Contact", "Collision"};
+    BOOST_TEST(f[2] == names[best]);
+    for (int k = 3; k < 6; ++k) got.push_back(std::stof(f[k]));
+    ++rows;
+  }
+  BOOST_TEST(rows == ref.n);
+  BOOST_TEST(test::max_abs_diff(got, ref.y) <= 1e-4f);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_fails_in_one_line_and_writes_nothing) {
+  TempDir d;
+  const std::string csv = d / "out.csv";
+  const std::string thesis = test::fixture("thesis_net.model.h5");
+  const std::string x = test::fixture("thesis_net.io.h5");
+  std::ofstream(d / "junk.h5") << "junk";
+  struct Case {
+    std::string args, message;
+  } cases[] = {
+      {predict(d / "missing.h5", x, csv), "no such file"},
+      {predict(d / "junk.h5", x, csv), "not a readable HDF5 file"},
+      {predict(x, x, csv), "not a cacc model file"},
+      {predict(test::fixture("odd_net.model.h5"), x, csv), "matches no network compiled"},
+      {predict(thesis, test::fixture("odd_net.io.h5"), csv), "holds samples of 28x20x1"},
+      {predict(thesis, d / "missing.h5", csv), "no such file"},
+      {predict(thesis, x, csv) + " --raw-dataset /nope", "missing dataset /nope"},
+      {predict(thesis, x, d / "no/such/dir/out.csv"), "cannot"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run(c.args);
+    BOOST_TEST(r.status != 0, c.args);
+    BOOST_TEST(lines(r.output) == 1u, c.args << " printed:\n" << r.output);
+    BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << " printed: " << r.output);
+    BOOST_TEST(!fs::exists(csv), c.args);
+  }
+  BOOST_TEST(std::distance(fs::directory_iterator(d.path), fs::directory_iterator{}) == 1);
+}
+
+BOOST_AUTO_TEST_CASE(unknown_flag_and_help) {
+  BOOST_TEST(run("cacc-predict --no-such-flag").status != 0);
+  const auto h = run("cacc-predict --help");
+  BOOST_TEST(h.status == 0);
+  BOOST_TEST(h.output.find("--model") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

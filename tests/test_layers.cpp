@@ -1,0 +1,123 @@
+// One layer at a time against PyTorch, both backends; shape rules; topology strings.
+#define BOOST_TEST_MODULE layers
+#include "common.hpp"
+
+using namespace cacc;
+
+namespace {
+// The worked example of docs/layer-interface.md, verbatim.
+template <float Alpha>
+struct LeakyReLU {
+  static constexpr std::string_view kind = "leaky_relu";
+  static constexpr cacc::LayerInfo info{cacc::Op::other}; // runs as its own stage
+  static constexpr cacc::DynShape out(cacc::DynShape in) { return in; }
+  static constexpr double flops(cacc::DynShape) { return 0; }
+  template <int I, class In>
+  static constexpr bool check() {
+    return true;
+  }
+  static std::string canonical() { return "leaky_relu"; }
+  static std::vector<cacc::ParamSpec> params(cacc::DynShape) { return {}; }
+
+  template <class Ctx>
+  struct stage {
+    static constexpr cacc::Layout I = Ctx::in, O = Ctx::out;
+    alignas(64) float out[O.elems()]{};
+    void prepare(const cacc::Weights&) {}
+    void run(const float* in) noexcept {
+      for (int y = 0; y < I.h; ++y)
+        for (int x = 0; x < I.w; ++x)
+          for (int c = 0; c < I.c; ++c) {
+            const float v = in[I.at(y, x) + c];
+            out[O.at(y, x) + c] = v > 0 ? v : Alpha * v;
+          }
+    }
+  };
+};
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(layers)
+
+BOOST_AUTO_TEST_CASE(custom_layer_leaky_relu) {
+  // A 1x1 conv makes (x, -x) per pixel; LeakyReLU(0.1) then keeps positives, scales negatives.
+  using S = Sequential<Input<2, 2, 1>, Conv2D<2, 1>, LeakyReLU<0.1f>, Flatten>;
+  auto w = Weights::zeros(S::topology());
+  w.layers[0].arrays[0] = {1.0f, -1.0f};
+  const std::vector<float> x = {-1, 2, -3, 4};
+  const std::vector<float> want = {-0.1f, 1, 2, -0.2f, -0.3f, 3, 4, -0.4f}; // by hand
+  BOOST_TEST(test::max_abs_diff(test::run_model<S, DefaultBackend>(w, x), want) < 1e-6f);
+  BOOST_TEST(test::max_abs_diff(test::run_model<S, Scalar>(w, x), want) < 1e-6f);
+  BOOST_TEST(S::topology().str() == "input(2,2,1);conv2d(2,1,linear);leaky_relu;flatten");
+  // The documentation's network builds and runs.
+  using Doc = Sequential<Input<8, 8, 4>, Conv2D<16, 3>, LeakyReLU<0.1f>, MaxPool2D<2>, Flatten,
+                         Dense<3>, Softmax>;
+  const auto y = test::run_model<Doc, DefaultBackend>(Weights::zeros(Doc::topology()),
+                                                      std::vector<float>(256, 0.5f));
+  for (float p : y) BOOST_TEST(std::abs(p - 1.0f / 3) < 1e-6f); // zero weights: uniform
+}
+
+BOOST_AUTO_TEST_CASE(conv3x3) {
+  test::check_against_reference<Sequential<Input<7, 9, 5>, Conv2D<6, 3>>>("layer_conv3");
+}
+BOOST_AUTO_TEST_CASE(conv5x5_relu) {
+  test::check_against_reference<Sequential<Input<6, 5, 3>, Conv2D<20, 5, Act::relu>>>(
+      "layer_conv5_relu");
+}
+BOOST_AUTO_TEST_CASE(conv1x1) {
+  test::check_against_reference<Sequential<Input<4, 3, 17>, Conv2D<33, 1>>>("layer_conv1");
+}
+BOOST_AUTO_TEST_CASE(dense_relu) {
+  test::check_against_reference<Sequential<Input<1, 1, 37>, Dense<21, Act::relu>>>("layer_dense");
+}
+BOOST_AUTO_TEST_CASE(batchnorm) {
+  test::check_against_reference<Sequential<Input<4, 5, 6>, BatchNorm>>("layer_batchnorm");
+}
+BOOST_AUTO_TEST_CASE(maxpool2) {
+  test::check_against_reference<Sequential<Input<7, 9, 5>, MaxPool2D<2>>>("layer_maxpool");
+}
+BOOST_AUTO_TEST_CASE(maxpool3_vectorised) {
+  test::check_against_reference<Sequential<Input<7, 9, 32>, MaxPool2D<3>>>("layer_maxpool3");
+}
+BOOST_AUTO_TEST_CASE(relu) {
+  test::check_against_reference<Sequential<Input<3, 4, 5>, ReLU>>("layer_relu");
+}
+BOOST_AUTO_TEST_CASE(flatten_is_channels_last) {
+  test::check_against_reference<Sequential<Input<3, 3, 5>, Flatten, Dense<4>>>(
+      "layer_flatten_dense");
+}
+BOOST_AUTO_TEST_CASE(softmax) {
+  test::check_against_reference<Sequential<Input<1, 1, 7>, Softmax>>("layer_softmax");
+}
+
+BOOST_AUTO_TEST_CASE(shapes_are_derived) {
+  using S =
+      Sequential<Input<28, 20, 1>, Conv2D<8, 3>, MaxPool2D<2>, MaxPool2D<3>, Flatten, Dense<7>>;
+  static_assert(std::is_same_v<S::shape<1>, Shape<28, 20, 8>>);
+  static_assert(std::is_same_v<S::shape<2>, Shape<14, 10, 8>>);
+  static_assert(std::is_same_v<S::shape<3>, Shape<4, 3, 8>>);
+  static_assert(std::is_same_v<S::shape<4>, Shape<1, 1, 96>>);
+  static_assert(std::is_same_v<S::output_shape, Shape<1, 1, 7>>);
+  const auto t = S::topology();
+  BOOST_TEST(t.str() ==
+             "input(28,20,1);conv2d(8,3,linear);maxpool2d(2);maxpool2d(3);flatten;dense(7,linear)");
+  BOOST_TEST(t.group_name(4) == "04_dense");
+  BOOST_TEST(t.layers[0].params[0].dims == (std::vector<std::size_t>{3, 3, 1, 8}));
+  BOOST_TEST(t.layers[4].params[0].dims == (std::vector<std::size_t>{96, 7}));
+}
+
+BOOST_AUTO_TEST_CASE(dropout_rate_is_canonical) {
+  BOOST_TEST(Dropout<0.2f>::canonical() == "dropout(0.2)");
+  BOOST_TEST(Dropout<0.25f>::canonical() == "dropout(0.25)");
+}
+
+BOOST_AUTO_TEST_CASE(network_rejects_weights_of_wrong_size) {
+  using S = Sequential<Input<4, 4, 2>, Conv2D<3, 3>>;
+  auto w = Weights::zeros(S::topology());
+  w.layers[0].arrays[0].pop_back();
+  BOOST_CHECK_THROW((Network<S>(w)), Error);
+  w = Weights::zeros(S::topology());
+  w.layers[0].arrays[1][0] = std::nanf("");
+  BOOST_CHECK_THROW((Network<S>(w)), Error);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

@@ -1,0 +1,173 @@
+// The model file: round trip, and every way a file can be wrong failing with a clear message.
+#define BOOST_TEST_MODULE model_file
+#include "common.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+using namespace cacc;
+namespace fs = std::filesystem;
+using Net = models::ThesisNet;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("cacc-test-" + std::to_string(::getpid()) + "-" +
+                                        std::to_string(std::random_device{}()));
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+/// The error message of load_model, or "" when it loads.
+std::string load_error(const std::string& path, const Topology& t = Net::topology()) {
+  try {
+    io::load_model(path, t);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+/// Copies the thesis fixture and lets `edit` change one thing with the HDF5 API.
+template <class F>
+std::string edited(const TempDir& d, F&& edit) {
+  const std::string p = d / "edited.h5";
+  fs::copy_file(test::fixture("thesis_net.model.h5"), p, fs::copy_options::overwrite_existing);
+  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  BOOST_REQUIRE(f >= 0);
+  edit(f);
+  H5Fclose(f);
+  return p;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(model_file)
+
+BOOST_AUTO_TEST_CASE(round_trip_is_exact) {
+  TempDir d;
+  const auto m = io::load_model(test::fixture("thesis_net.model.h5"), Net::topology());
+  BOOST_TEST(m.info.classes == (std::vector<std::string>{"No Contact", "Contact", "Collision"}));
+  io::save_model(d / "m.h5", Net::topology(), m.weights, m.info.classes, {{"trained_by", "test"}});
+  const auto back = io::load_model(d / "m.h5", Net::topology());
+  BOOST_TEST(back.info.metadata.at("trained_by") == "test");
+  for (std::size_t i = 0; i < m.weights.layers.size(); ++i) {
+    BOOST_TEST(back.weights.layers[i].arrays == m.weights.layers[i].arrays);
+    BOOST_TEST(back.weights.layers[i].epsilon == m.weights.layers[i].epsilon);
+  }
+  BOOST_TEST(!fs::exists(d / ("m.h5.tmp-" + std::to_string(::getpid()))));
+}
+
+BOOST_AUTO_TEST_CASE(missing_file) {
+  BOOST_TEST(contains(load_error("/nonexistent/m.h5"), "no such file"));
+}
+
+BOOST_AUTO_TEST_CASE(not_hdf5) {
+  TempDir d;
+  std::ofstream(d / "junk.h5") << "this is not an HDF5 file\n";
+  BOOST_TEST(contains(load_error(d / "junk.h5"), "not a readable HDF5 file"));
+}
+
+BOOST_AUTO_TEST_CASE(truncated_file) {
+  TempDir d;
+  const auto src = test::fixture("thesis_net.model.h5");
+  for (double frac : {0.02, 0.5, 0.97}) {
+    std::ifstream in(src, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    bytes.resize(std::size_t(bytes.size() * frac));
+    std::ofstream(d / "t.h5", std::ios::binary) << bytes;
+    const std::string e = load_error(d / "t.h5");
+    BOOST_TEST(!e.empty(), "truncated to " << frac);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(other_topology_names_both) {
+  const std::string e = load_error(test::fixture("tuned_net.model.h5"));
+  BOOST_TEST(contains(e, "does not match the compiled network"));
+  BOOST_TEST(contains(e, "layer 0: found 'conv2d(64,5,relu)', expected 'conv2d(32,5,relu)'"));
+}
+
+BOOST_AUTO_TEST_CASE(wrong_array_shape) {
+  TempDir d;
+  const auto p = edited(d, [](hid_t f) {
+    H5Ldelete(f, "layers/02_conv2d/bias", H5P_DEFAULT);
+    hsize_t n = 31;
+    hid_t s = H5Screate_simple(1, &n, nullptr);
+    std::vector<float> v(31);
+    hid_t ds = H5Dcreate2(f, "layers/02_conv2d/bias", H5T_NATIVE_FLOAT, s, H5P_DEFAULT, H5P_DEFAULT,
+                          H5P_DEFAULT);
+    H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+    H5Sclose(s);
+  });
+  BOOST_TEST(contains(load_error(p), "layer 02_conv2d: bias has shape [31], expected [32]"));
+}
+
+BOOST_AUTO_TEST_CASE(missing_layer_group) {
+  TempDir d;
+  const auto p = edited(d, [](hid_t f) { H5Ldelete(f, "layers/07_batchnorm", H5P_DEFAULT); });
+  BOOST_TEST(contains(load_error(p), "missing group 07_batchnorm"));
+}
+
+BOOST_AUTO_TEST_CASE(nan_weight) {
+  TempDir d;
+  const auto p = edited(d, [](hid_t f) {
+    hid_t ds = H5Dopen2(f, "layers/19_dense/kernel", H5P_DEFAULT);
+    std::vector<float> v(2048 * 128);
+    H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    v[1234] = std::nanf("");
+    H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+  });
+  BOOST_TEST(contains(load_error(p), "layer 19_dense kernel contains a non-finite value"));
+}
+
+BOOST_AUTO_TEST_CASE(wrong_version_and_format) {
+  TempDir d;
+  auto set_version = [](hid_t f) {
+    H5Adelete(f, "version");
+    h5::write_numeric_attrs<std::int64_t>(f, "version", {2}, true, "");
+  };
+  BOOST_TEST(contains(load_error(edited(d, set_version)), "unsupported model format version 2"));
+  auto set_format = [](hid_t f) {
+    H5Adelete(f, "format");
+    h5::write_string_attr(f, "format", "keras", "");
+  };
+  BOOST_TEST(contains(load_error(edited(d, set_format)), "not a cacc model file"));
+}
+
+BOOST_AUTO_TEST_CASE(wrong_activation) {
+  TempDir d;
+  const auto p = edited(d, [](hid_t f) {
+    hid_t g = H5Gopen2(f, "layers/00_conv2d", H5P_DEFAULT);
+    H5Adelete(g, "activation");
+    h5::write_string_attr(g, "activation", "linear", "");
+    H5Gclose(g);
+  });
+  BOOST_TEST(contains(load_error(p), "layer 00_conv2d: activation is 'linear', expected 'relu'"));
+}
+
+BOOST_AUTO_TEST_CASE(save_never_leaves_half_a_file) {
+  TempDir d;
+  const std::string p = d / "m.h5";
+  std::ofstream(p) << "previous contents";
+  auto w = Weights::zeros(Net::topology());
+  w.layers[0].arrays[0][5] = std::nanf("");
+  BOOST_CHECK_THROW(io::save_model(p, Net::topology(), w, {"a", "b", "c"}), Error);
+  std::ifstream in(p);
+  std::string s;
+  std::getline(in, s);
+  BOOST_TEST(s == "previous contents");
+  BOOST_TEST(std::distance(fs::directory_iterator(d.path), fs::directory_iterator{}) == 1);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
