@@ -20,3 +20,21 @@ if(CACC_BUILD_APPS)
   cacc_test(test_cli test_cli.cpp)
   add_dependencies(test_cli cacc-predict)
 endif()
+
+# Layers that do not fit must stop the build with the layer's own message.
+function(cacc_compile_fail name message)
+  add_executable(compile_fail_${name} EXCLUDE_FROM_ALL compile_fail/${name}.cpp)
+  target_link_libraries(compile_fail_${name} PRIVATE cacc::core)
+  add_test(NAME compile_fail_${name}
+    COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target compile_fail_${name})
+  set_tests_properties(compile_fail_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
+endfunction()
+cacc_compile_fail(dense_without_flatten "Dense needs a flat input")
+cacc_compile_fail(pool_too_large "MaxPool2D window is larger than its input")
+cacc_compile_fail(even_kernel "Conv2D kernel must be odd")
+
+# The installed package works with find_package(cacc).
+add_test(NAME install_and_find_package
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer ${PROJECT_BINARY_DIR}/package_consumer)
+set_tests_properties(install_and_find_package PROPERTIES PASS_REGULAR_EXPRESSION "0.3333 0.3333 0.3333")

@@ -22,7 +22,8 @@ struct Dense {
   template <int I, class In>
   static constexpr bool check() {
     static_assert(In::flat, "cacc: Dense needs a flat input (H = W = 1): put Flatten before it "
-                            "(the instantiation below names the layer index and its input)");
+                            "(I and In in the instantiation note are the layer index and "
+                            "its input shape)");
     return true;
   }
   static std::string canonical() {

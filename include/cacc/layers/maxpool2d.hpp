@@ -21,8 +21,8 @@ struct MaxPool2D {
   template <int I, class In>
   static constexpr bool check() {
     static_assert(In::h >= P && In::w >= P,
-                  "cacc: MaxPool2D window is larger than its input (the instantiation below "
-                  "names the layer index and its input)");
+                  "cacc: MaxPool2D window is larger than its input (I and In in the "
+                  "instantiation note are the layer index and its input shape)");
     return true;
   }
   static std::string canonical() { return "maxpool2d(" + std::to_string(P) + ")"; }
