@@ -51,8 +51,9 @@ std::vector<float> run_model(const Weights& w, const std::vector<float>& x) {
   return y;
 }
 
-/// Compares Net's outputs with PyTorch's on the named fixture, for both kernel backends.
-template <class Seq>
+/// Compares Net's outputs with PyTorch's on the named fixture, for the scalar reference, the
+/// default SIMD backend and any further backends (e.g. the AVX2 and SSE fallbacks).
+template <class Seq, class... MoreBackends>
 void check_against_reference(const std::string& name, float tol = 1e-4f) {
   const auto model = io::load_model(fixture(name + ".model.h5"), Seq::topology());
   const auto ref = load_reference(name);
@@ -61,7 +62,20 @@ void check_against_reference(const std::string& name, float tol = 1e-4f) {
   BOOST_TEST(max_abs_diff(scalar, ref.y) <= tol, name << " scalar vs PyTorch");
   BOOST_TEST(max_abs_diff(simd, ref.y) <= tol, name << " simd vs PyTorch");
   BOOST_TEST(max_abs_diff(simd, scalar) <= tol, name << " simd vs scalar");
+  (
+      [&] {
+        const auto y = run_model<Seq, MoreBackends>(model.weights, ref.x);
+        BOOST_TEST(max_abs_diff(y, ref.y) <= tol,
+                   name << " " << MoreBackends::arch::name() << " vs PyTorch");
+      }(),
+      ...);
 }
+
+/// The narrower instruction sets this build can also run (the same kernels, other tiles).
+#if XSIMD_WITH_AVX2
+using Avx2Backend = Simd<xsimd::avx2>;
+#endif
+using Sse2Backend = Simd<xsimd::sse2>;
 
 /// The same Sequential without its last layer (to compare logits before a Softmax).
 template <class Seq, class Idx>

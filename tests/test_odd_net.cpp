@@ -24,7 +24,13 @@ BOOST_AUTO_TEST_CASE(plan_uses_every_fusion) {
   BOOST_TEST(Odd::shape<11>::w == 2);
 }
 
-BOOST_AUTO_TEST_CASE(probabilities_match_pytorch) { test::check_against_reference<Odd>("odd_net"); }
+BOOST_AUTO_TEST_CASE(probabilities_match_pytorch) {
+#if XSIMD_WITH_AVX2
+  test::check_against_reference<Odd, test::Avx2Backend, test::Sse2Backend>("odd_net");
+#else
+  test::check_against_reference<Odd, test::Sse2Backend>("odd_net");
+#endif
+}
 
 BOOST_AUTO_TEST_CASE(logits_match_pytorch) { test::check_logits<Odd>("odd_net"); }
 

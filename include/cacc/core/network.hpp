@@ -7,6 +7,7 @@
 #include "cacc/core/backend.hpp"
 #include "cacc/core/error.hpp"
 #include "cacc/core/plan.hpp"
+#include "cacc/core/tensor.hpp"
 #include "cacc/core/weights.hpp"
 
 #include <algorithm>
@@ -105,6 +106,11 @@ public:
     (std::make_index_sequence<depth>{});
     detail::from_layout<plan.out[depth - 1]>(buffer<int(depth) - 1>(), y.data());
   }
+
+  using input_tensor = Tensor<typename Seq::input_shape>;
+  using output_tensor = Tensor<typename Seq::output_shape>;
+
+  void forward(const input_tensor& x, output_tensor& y) noexcept { forward(x.span(), y.span()); }
 
   /// N samples back to back; N = min(x.size() / input_size, y.size() / output_size), returned.
   std::size_t forward_batch(std::span<const float> x, std::span<float> y) noexcept {
