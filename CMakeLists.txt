@@ -21,7 +21,9 @@ include(CMakePackageConfigHelpers)
 # ---------------------------------------------------------------------------
 # Header-only library, split so a control loop links only what it includes.
 #   cacc::core  - tensors, layers, kernels, networks, models (std, xsimd)
-#   cacc::io    - model and tensor files (HDF5)
+#   cacc::io    - model and tensor files, robot logs (HDF5)
+#   cacc::dsp   - spectrograms and the window -> tensor path (FFTW)
+#   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV)
 #   cacc::cacc  - everything
 # ---------------------------------------------------------------------------
 # xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
@@ -43,12 +45,28 @@ add_library(cacc::io ALIAS cacc_io)
 set_target_properties(cacc_io PROPERTIES EXPORT_NAME io)
 target_link_libraries(cacc_io INTERFACE cacc_core hdf5::hdf5)
 
+# cacc::dsp - PSD, thesis images, window -> tensor (FFTW; no OpenCV, usable in a control loop)
+find_path(CACC_FFTW_INCLUDE_DIR fftw3.h REQUIRED)
+find_library(CACC_FFTW_LIBRARY fftw3 REQUIRED)
+add_library(cacc_dsp INTERFACE)
+add_library(cacc::dsp ALIAS cacc_dsp)
+set_target_properties(cacc_dsp PROPERTIES EXPORT_NAME dsp)
+target_link_libraries(cacc_dsp INTERFACE cacc_core $<BUILD_INTERFACE:${CACC_FFTW_LIBRARY}>)
+target_include_directories(cacc_dsp SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_FFTW_INCLUDE_DIR}>)
+
+# cacc::image - PNG in/out, OpenCV preprocessing, drawing
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(cacc_image INTERFACE)
+add_library(cacc::image ALIAS cacc_image)
+set_target_properties(cacc_image PROPERTIES EXPORT_NAME image)
+target_link_libraries(cacc_image INTERFACE cacc_dsp opencv_core opencv_imgproc opencv_imgcodecs)
+
 add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
-target_link_libraries(cacc INTERFACE cacc_core cacc_io)
+target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image)
 
-install(TARGETS cacc_core cacc_io cacc EXPORT caccTargets)
+install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in

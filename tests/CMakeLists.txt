@@ -1,5 +1,9 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
 
+# The thesis's real training set (never committed): tests that need it skip when it is absent.
+set(CACC_THESIS_DATA "${PROJECT_SOURCE_DIR}/../shared/thesis-data" CACHE PATH
+    "Directory of the thesis dataset (Train/, Train.csv, ...)")
+
 # One Boost.Test module per area; a module may span several translation units so that each
 # network is instantiated in one place and the two cores compile in parallel.
 function(cacc_test name)
@@ -8,13 +12,15 @@ function(cacc_test name)
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK
     CACC_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
     CACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
-    CACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    CACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CACC_THESIS_DATA="${CACC_THESIS_DATA}")
   add_test(NAME ${name} COMMAND ${name} --log_level=test_suite)
 endfunction()
 
 cacc_test(test_layers test_layers.cpp)
 cacc_test(test_networks main_networks.cpp test_thesis_net.cpp test_tuned_net.cpp test_odd_net.cpp)
 cacc_test(test_model_file test_model_file.cpp)
+cacc_test(test_dsp test_dsp.cpp)
 cacc_test(test_allocation test_allocation.cpp)
 if(CACC_BUILD_APPS)
   cacc_test(test_cli test_cli.cpp)

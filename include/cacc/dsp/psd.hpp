@@ -1,0 +1,90 @@
+#pragma once
+/// \file
+/// Power spectral density exactly as matplotlib's `mlab.specgram` computes it with the defaults the
+/// thesis used: NFFT 256, `np.hanning(NFFT)` window, noverlap 128, no detrending, a window shorter
+/// than NFFT zero-padded to NFFT *before* windowing (so 100 samples are weighted by
+/// hanning256[0:100]), one-sided with the non-DC, non-Nyquist bins doubled, divided by
+/// Fs * sum(window^2) (`scale_by_freq`). Output layout is matplotlib's: [bin][segment].
+#include "cacc/core/error.hpp"
+#include "cacc/dsp/fft.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+#include <span>
+#include <vector>
+
+namespace cacc::dsp {
+
+struct SpecgramParams {
+  int nfft = 256;
+  int noverlap = 128;
+  double fs = 1000.0;
+};
+
+class Specgram {
+public:
+  explicit Specgram(SpecgramParams p = {}) : p_(p), fft_(p.nfft), window_(std::size_t(p.nfft)) {
+    if (p.noverlap < 0 || p.noverlap >= p.nfft) throw Error("noverlap must be in [0, nfft)");
+    if (!(p.fs > 0)) throw Error("sample rate must be positive");
+    double s = 0;
+    for (int i = 0; i < p.nfft; ++i) {
+      // np.hanning: the symmetric Hann window 0.5 - 0.5 cos(2 pi i / (N - 1)).
+      window_[std::size_t(i)] = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * i / (p.nfft - 1));
+      s += window_[std::size_t(i)] * window_[std::size_t(i)];
+    }
+    scale_ = 1.0 / (p.fs * s);
+  }
+
+  const SpecgramParams& params() const noexcept { return p_; }
+  int bins() const noexcept { return p_.nfft / 2 + 1; }
+  /// Segments matplotlib computes for n samples (1 when n <= nfft: the window is zero-padded).
+  int segments(std::size_t n) const noexcept {
+    if (n <= std::size_t(p_.nfft)) return 1;
+    return int((n - std::size_t(p_.noverlap)) / std::size_t(p_.nfft - p_.noverlap));
+  }
+  /// Frequency of bin k in Hz.
+  double frequency(int k) const noexcept { return k * p_.fs / p_.nfft; }
+
+  /// PSD of the whole signal: out[k * segments + s], out.size() >= bins() * segments(x.size()).
+  void psd(std::span<const double> x, std::span<double> out) noexcept {
+    const int segs = segments(x.size());
+    const std::size_t step = std::size_t(p_.nfft - p_.noverlap);
+    for (int s = 0; s < segs; ++s) {
+      const std::size_t start = std::size_t(s) * step;
+      const std::size_t len = std::min<std::size_t>(std::size_t(p_.nfft), x.size() - start);
+      segment(x.data() + start, len);
+      for (int k = 0; k < bins(); ++k) out[std::size_t(k) * segs + s] = power_[k];
+    }
+  }
+
+  /// PSD of one segment of len <= nfft samples (zero-padded): out[k], k < bins().
+  void segment_psd(const double* x, std::size_t len, double* out) noexcept {
+    segment(x, len);
+    for (int k = 0; k < bins(); ++k) out[k] = power_[k];
+  }
+
+private:
+  void segment(const double* x, std::size_t len) noexcept {
+    double* in = fft_.input();
+    const std::size_t n = std::size_t(p_.nfft);
+    for (std::size_t i = 0; i < n; ++i) in[i] = (i < len ? x[i] : 0.0) * window_[i];
+    fft_.execute();
+    const int nb = bins();
+    for (int k = 0; k < nb; ++k) {
+      const bool doubled = k > 0 && !(p_.nfft % 2 == 0 && k == nb - 1);
+      power_[k] = fft_.power(k) * scale_ * (doubled ? 2.0 : 1.0);
+    }
+  }
+
+  SpecgramParams p_;
+  RealFft fft_;
+  std::vector<double> window_;
+  double scale_ = 1;
+  std::vector<double> power_ = std::vector<double>(std::size_t(p_.nfft / 2 + 1));
+};
+
+/// 10 log10(p), with p floored at 1e-30 (-300 dB) so an all-zero window stays finite.
+inline double to_db(double p) noexcept { return 10.0 * std::log10(p > 1e-30 ? p : 1e-30); }
+
+} // namespace cacc::dsp

@@ -1,0 +1,5 @@
+#pragma once
+/// \file
+/// Images (OpenCV): PNG in/out, preprocessing to network inputs.
+#include "cacc/image/io.hpp"
+#include "cacc/image/preprocess.hpp"
