@@ -1,0 +1,253 @@
+#pragma once
+/// \file
+/// Torque logs (docs/log-format.md): /tau_ext float64 [N, J] in Nm with attributes
+/// sample_rate_hz, joint_names, joint_ids; /time_ms int64 [N]; optional /label uint8 [N]
+/// (0 No Contact, 1 Contact, 2 Collision, 3 Contact+Collision) and /events. The reader also takes
+/// any 2-D numeric dataset by path, and a subset of its columns, so a lab's own logs load as they
+/// are.
+#include "cacc/core/error.hpp"
+#include "cacc/io/atomic.hpp"
+#include "cacc/io/hdf5.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cacc::io {
+
+/// One labelled episode of a log (a contact, a collision), as the simulator knows it.
+struct LogEvent {
+  std::int64_t start_ms = 0, end_ms = 0; ///< [start, end)
+  std::uint8_t cls = 0;                  ///< class id, as /label
+  std::int32_t link = -1;                ///< link the force acts on (0-based), -1 unknown
+  double peak_force_n = 0;
+  std::string description;
+};
+
+struct TorqueLog {
+  double sample_rate_hz = 1000;
+  std::vector<std::string> joint_names;
+  std::vector<int> joint_ids;        ///< a robot's own numbering (Justin's left arm: 11-17)
+  std::vector<double> tau;           ///< [samples][joints], row-major, Nm
+  std::vector<std::int64_t> time_ms; ///< [samples]
+  std::vector<std::uint8_t> label;   ///< [samples], or empty when the log has no labels
+  std::vector<LogEvent> events;
+
+  std::size_t joints() const noexcept { return joint_ids.size(); }
+  std::size_t samples() const noexcept { return time_ms.size(); }
+  double at(std::size_t i, std::size_t j) const noexcept { return tau[i * joints() + j]; }
+
+  /// Column of the joint with this id; throws naming the ids the log has.
+  std::size_t column(int joint_id) const {
+    for (std::size_t j = 0; j < joint_ids.size(); ++j)
+      if (joint_ids[j] == joint_id) return j;
+    std::string ids;
+    for (int id : joint_ids) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    throw Error("no joint " + std::to_string(joint_id) + " in the log (joints: " + ids + ")");
+  }
+  /// Index of the first sample with time_ms >= t (samples() if none).
+  std::size_t index_at(std::int64_t t) const noexcept {
+    return std::size_t(std::lower_bound(time_ms.begin(), time_ms.end(), t) - time_ms.begin());
+  }
+};
+
+/// What to do with NaN or infinite torques.
+enum class NonFinite {
+  error, ///< refuse the log, naming the first bad sample (default)
+  hold,  ///< replace by the joint's last finite value (the first finite one for a leading run)
+};
+
+struct LogReadOptions {
+  std::string signal = "/tau_ext"; ///< any 2-D numeric dataset [N, J]
+  std::vector<int> columns;        ///< columns to keep (by index); empty: all
+  double sample_rate_hz = 0;       ///< used when the dataset has no sample_rate_hz (0: 1000)
+  NonFinite non_finite = NonFinite::error;
+};
+
+namespace detail {
+struct EventRecord {
+  std::int64_t start_ms, end_ms;
+  std::uint8_t cls;
+  std::int32_t link;
+  double peak_force_n;
+  char* description;
+};
+inline h5::Handle event_type() {
+  h5::Handle str(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(str.get(), H5T_VARIABLE);
+  H5Tset_cset(str.get(), H5T_CSET_UTF8);
+  h5::Handle t(H5Tcreate(H5T_COMPOUND, sizeof(EventRecord)), H5Tclose);
+  H5Tinsert(t.get(), "start_ms", HOFFSET(EventRecord, start_ms), H5T_NATIVE_INT64);
+  H5Tinsert(t.get(), "end_ms", HOFFSET(EventRecord, end_ms), H5T_NATIVE_INT64);
+  H5Tinsert(t.get(), "class", HOFFSET(EventRecord, cls), H5T_NATIVE_UINT8);
+  H5Tinsert(t.get(), "link", HOFFSET(EventRecord, link), H5T_NATIVE_INT32);
+  H5Tinsert(t.get(), "peak_force_n", HOFFSET(EventRecord, peak_force_n), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "description", HOFFSET(EventRecord, description), str.get());
+  return t;
+}
+} // namespace detail
+
+inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {}) {
+  h5::File f = h5::File::open(path);
+  TorqueLog log;
+  auto a = h5::read_array<double>(f.id(), opt.signal, path);
+  if (a.dims.size() != 2)
+    throw Error(path + ": " + opt.signal + " has shape " + h5::dims_str(a.dims) +
+                ", expected [samples, joints]");
+  const std::size_t n = a.dims[0], all = a.dims[1];
+  if (n == 0 || all == 0) throw Error(path + ": " + opt.signal + " is empty");
+  h5::Handle ds(H5Dopen2(f.id(), opt.signal.c_str(), H5P_DEFAULT), H5Dclose);
+
+  std::vector<int> ids(all);
+  for (std::size_t j = 0; j < all; ++j) ids[j] = int(j);
+  std::vector<std::string> names(all);
+  for (std::size_t j = 0; j < all; ++j) names[j] = "joint" + std::to_string(j);
+  if (h5::has_attr(ds.get(), "joint_ids")) {
+    auto v = h5::read_numeric_attrs<std::int64_t>(ds.get(), "joint_ids", path + ": " + opt.signal);
+    if (v.size() != all)
+      throw Error(path + ": joint_ids has " + std::to_string(v.size()) + " entries for " +
+                  std::to_string(all) + " columns");
+    for (std::size_t j = 0; j < all; ++j) ids[j] = int(v[j]);
+  }
+  if (h5::has_attr(ds.get(), "joint_names")) {
+    names = h5::read_string_attrs(ds.get(), "joint_names", path + ": " + opt.signal);
+    if (names.size() != all)
+      throw Error(path + ": joint_names has " + std::to_string(names.size()) + " entries for " +
+                  std::to_string(all) + " columns");
+  }
+  log.sample_rate_hz = opt.sample_rate_hz > 0 ? opt.sample_rate_hz : 1000.0;
+  if (h5::has_attr(ds.get(), "sample_rate_hz")) {
+    auto r = h5::read_numeric_attrs<double>(ds.get(), "sample_rate_hz", path + ": " + opt.signal);
+    if (r.size() != 1 || !(r[0] > 0))
+      throw Error(path + ": sample_rate_hz must be one positive number");
+    log.sample_rate_hz = r[0];
+  }
+
+  std::vector<int> cols = opt.columns;
+  if (cols.empty())
+    for (std::size_t j = 0; j < all; ++j) cols.push_back(int(j));
+  for (int c : cols)
+    if (c < 0 || std::size_t(c) >= all)
+      throw Error(path + ": column " + std::to_string(c) + " out of range (the signal has " +
+                  std::to_string(all) + " columns)");
+  const std::size_t J = cols.size();
+  log.tau.resize(n * J);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < J; ++k) log.tau[i * J + k] = a.data[i * all + std::size_t(cols[k])];
+  for (int c : cols)
+    log.joint_ids.push_back(ids[std::size_t(c)]), log.joint_names.push_back(names[std::size_t(c)]);
+
+  for (std::size_t k = 0; k < J; ++k) {
+    std::optional<double> last;
+    std::size_t bad = 0, first_bad = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      double& v = log.tau[i * J + k];
+      if (std::isfinite(v)) {
+        last = v;
+        continue;
+      }
+      if (first_bad == n) first_bad = i;
+      ++bad;
+      if (opt.non_finite == NonFinite::error)
+        throw Error(path + ": " + opt.signal + " has a non-finite value at sample " +
+                    std::to_string(i) + ", joint " + std::to_string(log.joint_ids[k]) +
+                    " (use the 'hold' policy to replace such values by the last finite one)");
+      if (last) v = *last;
+    }
+    if (bad && first_bad == 0) { // a leading run: take the first finite value
+      std::size_t i = 0;
+      while (i < n && !std::isfinite(a.data[i * all + std::size_t(cols[k])])) ++i;
+      if (i == n)
+        throw Error(path + ": joint " + std::to_string(log.joint_ids[k]) + " has no finite value");
+      for (std::size_t m = 0; m < i; ++m) log.tau[m * J + k] = log.tau[i * J + k];
+    }
+  }
+
+  if (h5::exists(f.id(), "time_ms")) {
+    auto t = h5::read_array<std::int64_t>(f.id(), "time_ms", path);
+    if (t.dims.size() != 1 || t.dims[0] != n)
+      throw Error(path + ": time_ms has shape " + h5::dims_str(t.dims) + ", expected [" +
+                  std::to_string(n) + "]");
+    for (std::size_t i = 1; i < n; ++i)
+      if (t.data[i] <= t.data[i - 1])
+        throw Error(path + ": time_ms is not increasing at sample " + std::to_string(i));
+    log.time_ms = std::move(t.data);
+  } else {
+    log.time_ms.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      log.time_ms[i] = std::int64_t(std::llround(double(i) * 1000.0 / log.sample_rate_hz));
+  }
+  if (h5::exists(f.id(), "label")) {
+    auto l = h5::read_array<std::int64_t>(f.id(), "label", path);
+    if (l.dims.size() != 1 || l.dims[0] != n)
+      throw Error(path + ": label has shape " + h5::dims_str(l.dims) + ", expected [" +
+                  std::to_string(n) + "]");
+    log.label.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (l.data[i] < 0 || l.data[i] > 3)
+        throw Error(path + ": label " + std::to_string(l.data[i]) + " at sample " +
+                    std::to_string(i) + " is not a class id (0-3)");
+      log.label[i] = std::uint8_t(l.data[i]);
+    }
+  }
+  if (h5::exists(f.id(), "events")) {
+    h5::Handle ev = h5::detail::check(H5Dopen2(f.id(), "events", H5P_DEFAULT), H5Dclose,
+                                      path + ": cannot open events");
+    h5::Handle space(H5Dget_space(ev.get()), H5Sclose);
+    const hssize_t m = H5Sget_simple_extent_npoints(space.get());
+    std::vector<detail::EventRecord> rec(std::size_t(std::max<hssize_t>(m, 0)));
+    h5::Handle type = detail::event_type();
+    if (!rec.empty()) {
+      h5::detail::check(H5Dread(ev.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, rec.data()),
+                        path + ": cannot read events (wrong fields?)");
+      for (const auto& r : rec)
+        log.events.push_back({r.start_ms, r.end_ms, r.cls, r.link, r.peak_force_n,
+                              r.description ? r.description : ""});
+      H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, rec.data());
+    }
+  }
+  return log;
+}
+
+inline void write_log(const std::string& path, const TorqueLog& log) {
+  const std::size_t n = log.samples(), J = log.joints();
+  if (log.tau.size() != n * J) throw Error(path + ": tau_ext size does not match samples x joints");
+  if (log.joint_names.size() != J) throw Error(path + ": one joint name per joint needed");
+  if (!log.label.empty() && log.label.size() != n)
+    throw Error(path + ": one label per sample needed");
+  write_atomically(path, [&](const std::string& tmp) {
+    h5::File f = h5::File::create(tmp);
+    h5::write_array<double>(f.id(), "tau_ext", {n, J}, log.tau.data(), path);
+    {
+      h5::Handle ds(H5Dopen2(f.id(), "tau_ext", H5P_DEFAULT), H5Dclose);
+      h5::write_numeric_attrs<double>(ds.get(), "sample_rate_hz", {log.sample_rate_hz}, true, path);
+      h5::write_string_attrs(ds.get(), "joint_names", log.joint_names, false, path);
+      std::vector<std::int64_t> ids(log.joint_ids.begin(), log.joint_ids.end());
+      h5::write_numeric_attrs<std::int64_t>(ds.get(), "joint_ids", ids, false, path);
+      h5::write_string_attr(ds.get(), "unit", "Nm", path);
+    }
+    h5::write_array<std::int64_t>(f.id(), "time_ms", {n}, log.time_ms.data(), path);
+    if (!log.label.empty())
+      h5::write_array<std::uint8_t>(f.id(), "label", {n}, log.label.data(), path);
+    if (!log.events.empty()) {
+      std::vector<detail::EventRecord> rec;
+      for (const auto& e : log.events)
+        rec.push_back({e.start_ms, e.end_ms, e.cls, e.link, e.peak_force_n,
+                       const_cast<char*>(e.description.c_str())});
+      const hsize_t m = rec.size();
+      h5::Handle space(H5Screate_simple(1, &m, nullptr), H5Sclose);
+      h5::Handle type = detail::event_type();
+      h5::Handle ds = h5::detail::check(H5Dcreate2(f.id(), "events", type.get(), space.get(),
+                                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                        H5Dclose, path + ": cannot create events");
+      h5::detail::check(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, rec.data()),
+                        path + ": cannot write events");
+    }
+    f.close();
+  });
+}
+
+} // namespace cacc::io

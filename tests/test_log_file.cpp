@@ -1,0 +1,138 @@
+// Torque logs: a log written by h5py reads as written; round trips; bad logs fail clearly.
+#define BOOST_TEST_MODULE log_file
+#include "cacc/io/log_file.hpp"
+
+#include <boost/test/unit_test.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace cacc;
+namespace fs = std::filesystem;
+
+namespace {
+std::string fixture() { return std::string(CACC_REFERENCE_DIR) + "/log_h5py.h5"; }
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("cacc-log-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+std::string error_of(const std::string& path, const io::LogReadOptions& o = {}) {
+  try {
+    io::read_log(path, o);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool has(const std::string& s, const std::string& part) { return s.find(part) != s.npos; }
+
+/// A log with one 2-D dataset `name` of the given rows x cols values (row-major).
+void write_raw(const std::string& path, const std::string& name, std::size_t rows, std::size_t cols,
+               const std::vector<double>& v) {
+  h5::File f = h5::File::create(path);
+  h5::write_array<double>(f.id(), name, {rows, cols}, v.data(), path);
+  f.close();
+}
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(log_file)
+
+BOOST_AUTO_TEST_CASE(reads_a_log_written_by_h5py) {
+  const auto log = io::read_log(fixture());
+  BOOST_TEST(log.samples() == 500u);
+  BOOST_TEST(log.joints() == 7u);
+  BOOST_TEST(log.joint_ids.front() == 11);
+  BOOST_TEST(log.joint_names.back() == "left_arm_6");
+  BOOST_TEST(log.sample_rate_hz == 1000.0);
+  BOOST_TEST(log.time_ms.front() == 1000);
+  BOOST_TEST(log.label[150] == 1);
+  BOOST_TEST(log.label[310] == 2);
+  BOOST_TEST(log.label[250] == 0);
+  BOOST_TEST_REQUIRE(log.events.size() == 2u);
+  BOOST_TEST(log.events[1].description == "impact");
+  BOOST_TEST(log.events[1].peak_force_n == 180.0);
+  BOOST_TEST(log.events[1].link == 3);
+  BOOST_TEST(log.column(13) == 2u);
+  BOOST_TEST(log.index_at(1250) == 250u);
+  BOOST_CHECK_THROW(log.column(99), Error);
+}
+
+BOOST_AUTO_TEST_CASE(reads_a_labs_own_dataset_by_path_and_columns) {
+  io::LogReadOptions o;
+  o.signal = "/alfred.telemetry/tau_ext";
+  o.columns = {3, 7};
+  const auto log = io::read_log(fixture(), o);
+  BOOST_TEST(log.joints() == 2u);
+  BOOST_TEST(log.joint_ids == (std::vector<int>{3, 7}));
+  BOOST_TEST(log.time_ms[499] == 1499); // the file's own /time_ms
+  o.columns = {10};
+  BOOST_TEST(has(error_of(fixture(), o), "column 10 out of range (the signal has 10 columns)"));
+}
+
+BOOST_AUTO_TEST_CASE(round_trip) {
+  TempDir d;
+  auto log = io::read_log(fixture());
+  io::write_log(d / "copy.h5", log);
+  const auto back = io::read_log(d / "copy.h5");
+  BOOST_TEST(back.tau == log.tau);
+  BOOST_TEST(back.time_ms == log.time_ms);
+  BOOST_TEST(back.label == log.label);
+  BOOST_TEST(back.joint_names == log.joint_names);
+  BOOST_TEST(back.events.size() == log.events.size());
+  BOOST_TEST(back.events[0].description == "wipe 1");
+}
+
+BOOST_AUTO_TEST_CASE(non_finite_values) {
+  TempDir d;
+  std::vector<double> v = {NAN, 1, 2, 3, 4, 5, INFINITY, 7, 8, 9};
+  write_raw(d / "nan.h5", "tau_ext", 5, 2, v);
+  BOOST_TEST(has(error_of(d / "nan.h5"), "non-finite value at sample 0, joint 0"));
+  io::LogReadOptions hold;
+  hold.non_finite = io::NonFinite::hold;
+  const auto log = io::read_log(d / "nan.h5", hold);
+  BOOST_TEST(log.at(0, 0) == 2.0); // leading run: the first finite value
+  BOOST_TEST(log.at(3, 0) == 4.0); // sample 3 (Inf) holds sample 2
+  BOOST_TEST(log.time_ms[4] == 4); // no /time_ms: samples at 1 kHz
+  write_raw(d / "allnan.h5", "tau_ext", 2, 1, {NAN, NAN});
+  BOOST_TEST(has(error_of(d / "allnan.h5", hold), "has no finite value"));
+}
+
+BOOST_AUTO_TEST_CASE(bad_logs) {
+  TempDir d;
+  BOOST_TEST(has(error_of(d / "missing.h5"), "no such file"));
+  std::ofstream(d / "junk.h5") << "junk";
+  BOOST_TEST(has(error_of(d / "junk.h5"), "not a readable HDF5 file"));
+  {
+    h5::File f = h5::File::create(d / "rank.h5");
+    std::vector<double> v(10);
+    h5::write_array<double>(f.id(), "tau_ext", {10}, v.data(), "");
+    f.close();
+  }
+  BOOST_TEST(has(error_of(d / "rank.h5"), "tau_ext has shape [10], expected [samples, joints]"));
+  write_raw(d / "other.h5", "something", 2, 2, {1, 2, 3, 4});
+  BOOST_TEST(has(error_of(d / "other.h5"), "missing dataset /tau_ext"));
+  {
+    h5::File f = h5::File::create(d / "time.h5");
+    std::vector<double> v(6);
+    std::vector<std::int64_t> t = {0, 1, 1};
+    h5::write_array<double>(f.id(), "tau_ext", {3, 2}, v.data(), "");
+    h5::write_array<std::int64_t>(f.id(), "time_ms", {3}, t.data(), "");
+    f.close();
+  }
+  BOOST_TEST(has(error_of(d / "time.h5"), "time_ms is not increasing at sample 2"));
+  // Truncated copies of a good log.
+  std::ifstream in(fixture(), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  for (double frac : {0.1, 0.6, 0.95}) {
+    std::ofstream(d / "cut.h5", std::ios::binary)
+        << bytes.substr(0, std::size_t(bytes.size() * frac));
+    BOOST_TEST(!error_of(d / "cut.h5").empty(), "truncated to " << frac);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
