@@ -22,6 +22,7 @@ cacc_test(test_networks main_networks.cpp test_thesis_net.cpp test_tuned_net.cpp
 cacc_test(test_model_file test_model_file.cpp)
 cacc_test(test_dsp test_dsp.cpp)
 cacc_test(test_log_file test_log_file.cpp)
+cacc_test(test_data test_data.cpp)
 cacc_test(test_allocation test_allocation.cpp)
 if(CACC_BUILD_APPS)
   cacc_test(test_cli test_cli.cpp)

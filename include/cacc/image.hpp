@@ -1,5 +1,6 @@
 #pragma once
 /// \file
 /// Images (OpenCV): PNG in/out, preprocessing to network inputs.
+#include "cacc/image/dataset.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/image/preprocess.hpp"

@@ -1,0 +1,5 @@
+#pragma once
+/// \file
+/// Datasets: the thesis format, leak-free splits.
+#include "cacc/data/split.hpp"
+#include "cacc/data/thesis_dataset.hpp"

@@ -1,0 +1,97 @@
+#pragma once
+/// \file
+/// Splits that do not leak. Consecutive windows overlap by 99 ms, so a random split puts nearly
+/// the same image on both sides. Windows are grouped into runs (same joint, recording and class,
+/// consecutive milliseconds) and whole runs go to one side: grouped k-fold (stratified by class),
+/// leave-one-joint-out, and a grouped hold-out. The thesis's random folds exist for comparison.
+#include "cacc/core/error.hpp"
+#include "cacc/data/thesis_dataset.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <random>
+#include <tuple>
+#include <vector>
+
+namespace cacc::data {
+
+/// Run id of every sample (0..runs-1). A window whose name has no joint and millisecond is a run
+/// of its own.
+inline std::vector<int> run_ids(const Dataset& d, std::int64_t max_gap_ms = 1) {
+  std::vector<std::size_t> order(d.samples.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](std::size_t i) {
+    const auto& s = d.samples[i];
+    return std::tuple(s.window.joint, s.window.recording, s.class_id, s.window.ms);
+  };
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return key(a) < key(b); });
+  std::vector<int> run(d.samples.size(), -1);
+  int next = -1;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& s = d.samples[order[k]];
+    bool same = false;
+    if (k > 0 && s.window.joint >= 0) {
+      const auto& p = d.samples[order[k - 1]];
+      same = p.window.joint == s.window.joint && p.window.recording == s.window.recording &&
+             p.class_id == s.class_id && s.window.ms - p.window.ms <= max_gap_ms;
+    }
+    run[order[k]] = same ? next : ++next;
+  }
+  return run;
+}
+
+/// fold[i] in [0, k): whole runs per fold, each class's runs spread over the folds so that every
+/// fold gets about 1/k of every class (largest runs first, each to the fold with the fewest
+/// samples of that class). Deterministic for a seed (ties broken by a seeded shuffle).
+inline std::vector<int> grouped_folds(const Dataset& d, int k, unsigned seed = 1) {
+  if (k < 2) throw Error("k-fold needs k >= 2");
+  const auto run = run_ids(d);
+  const int runs = run.empty() ? 0 : *std::max_element(run.begin(), run.end()) + 1;
+  std::vector<std::size_t> size(std::size_t(runs), 0);
+  std::vector<int> cls(std::size_t(runs), 0);
+  for (std::size_t i = 0; i < run.size(); ++i)
+    ++size[std::size_t(run[i])], cls[std::size_t(run[i])] = d.samples[i].class_id;
+  std::vector<int> order(static_cast<std::size_t>(runs));
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937 g(seed);
+  std::shuffle(order.begin(), order.end(), g);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return size[std::size_t(a)] > size[std::size_t(b)]; });
+  std::vector<std::vector<std::size_t>> load(d.class_names.size(),
+                                             std::vector<std::size_t>(std::size_t(k), 0));
+  std::vector<int> fold_of_run(std::size_t(runs), 0);
+  for (int r : order) {
+    auto& l = load[std::size_t(cls[std::size_t(r)])];
+    const int f = int(std::min_element(l.begin(), l.end()) - l.begin());
+    fold_of_run[std::size_t(r)] = f;
+    l[std::size_t(f)] += size[std::size_t(r)];
+  }
+  std::vector<int> fold(run.size());
+  for (std::size_t i = 0; i < run.size(); ++i) fold[i] = fold_of_run[std::size_t(run[i])];
+  return fold;
+}
+
+/// The thesis's way (for comparison only: it leaks): samples shuffled into k folds.
+inline std::vector<int> random_folds(std::size_t n, int k, unsigned seed = 1) {
+  std::vector<int> fold(n);
+  for (std::size_t i = 0; i < n; ++i) fold[i] = int(i % std::size_t(k));
+  std::mt19937 g(seed);
+  std::shuffle(fold.begin(), fold.end(), g);
+  return fold;
+}
+
+/// fold[i] = index of the sample's joint in the sorted list of joints (one fold per joint).
+inline std::vector<int> joint_folds(const Dataset& d, std::vector<int>* joints = nullptr) {
+  std::vector<int> js;
+  for (const auto& s : d.samples) js.push_back(s.window.joint);
+  std::sort(js.begin(), js.end());
+  js.erase(std::unique(js.begin(), js.end()), js.end());
+  std::vector<int> fold;
+  for (const auto& s : d.samples)
+    fold.push_back(int(std::lower_bound(js.begin(), js.end(), s.window.joint) - js.begin()));
+  if (joints) *joints = js;
+  return fold;
+}
+
+} // namespace cacc::data

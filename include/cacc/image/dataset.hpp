@@ -1,0 +1,33 @@
+#pragma once
+/// \file
+/// Decodes and preprocesses every image of a dataset into network inputs, checking each image.
+#include "cacc/data/thesis_dataset.hpp"
+#include "cacc/image/preprocess.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace cacc::image {
+
+/// N x size x size x 3 floats. An image that cannot be read, or whose size differs from its CSV
+/// row's Width;Height, is an error naming the file. `progress(done, total)` is called now and then.
+inline std::vector<float>
+load_tensors(const data::Dataset& d, const dsp::PreprocessParams& p,
+             const std::function<void(std::size_t, std::size_t)>& progress = {}) {
+  const std::size_t per = std::size_t(p.size) * p.size * 3;
+  std::vector<float> out(d.samples.size() * per);
+  for (std::size_t i = 0; i < d.samples.size(); ++i) {
+    const auto& s = d.samples[i];
+    const cv::Mat rgb = load_rgb(s.path);
+    if (s.width > 0 && (rgb.cols != s.width || rgb.rows != s.height))
+      throw Error(s.path + ": image is " + std::to_string(rgb.cols) + "x" +
+                  std::to_string(rgb.rows) + ", its CSV row says " + std::to_string(s.width) + "x" +
+                  std::to_string(s.height));
+    preprocess(rgb, p, std::span<float>(out.data() + i * per, per));
+    if (progress && (i % 256 == 0 || i + 1 == d.samples.size())) progress(i + 1, d.samples.size());
+  }
+  return out;
+}
+
+} // namespace cacc::image

@@ -1,0 +1,156 @@
+// Datasets in the thesis format and leak-free splits; the real thesis set when it is present.
+#define BOOST_TEST_MODULE data
+#include "cacc/data.hpp"
+#include "cacc/image.hpp"
+
+#include <boost/test/unit_test.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+using namespace cacc;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string thesis = CACC_THESIS_DATA;
+bool thesis_present() { return fs::exists(thesis + "/Train.csv"); }
+auto needs_thesis() {
+  return boost::unit_test::precondition(
+      [](boost::unit_test::test_unit_id) { return thesis_present(); });
+}
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("cacc-data-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  std::string str() const { return path.string(); }
+  void write(const std::string& f, const std::string& text) const {
+    fs::create_directories((path / f).parent_path());
+    std::ofstream(path / f) << text;
+  }
+};
+
+/// A tiny valid dataset: two classes, 8x6 PNGs.
+void make_tiny(const TempDir& d) {
+  d.write("labels.csv", "ClassId;Label\n0;No Contact\n1;Collision\n");
+  cv::Mat img(6, 8, CV_8UC3, cv::Scalar(10, 200, 30));
+  std::string csv = "Width;Height;ClassId;Path\n";
+  for (int i = 0; i < 4; ++i) {
+    const std::string f =
+        "Train/" + std::to_string(i % 2) + "/" + cacc::data::window_file_name(11, 100 + i);
+    fs::create_directories((d.path / f).parent_path());
+    image::write_png((d.path / f).string(), img);
+    csv += "8;6;" + std::to_string(i % 2) + ";" + f + "\n";
+  }
+  d.write("Train.csv", csv);
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+bool has(const std::string& s, const std::string& p) { return s.find(p) != s.npos; }
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(datasets)
+
+BOOST_AUTO_TEST_CASE(window_names) {
+  auto w = cacc::data::parse_window_name("Train/2/window_tau_ext_17_spec_15900_2.png");
+  BOOST_TEST_REQUIRE(w.has_value());
+  BOOST_TEST(w->joint == 17);
+  BOOST_TEST(w->ms == 15900);
+  BOOST_TEST(w->recording == 2);
+  BOOST_TEST(!cacc::data::parse_window_name("cat.png").has_value());
+  BOOST_TEST(cacc::data::window_file_name(14, 21230) == "window_tau_ext_14_spec_21230.png");
+}
+
+BOOST_AUTO_TEST_CASE(runs_and_grouped_folds_never_split_a_run) {
+  cacc::data::Dataset d;
+  d.class_names = {"a", "b"};
+  // joint 11: ms 0-9 class 0, ms 10-19 class 1; joint 12: ms 0-9 class 0 (another run); a gap.
+  for (int ms = 0; ms < 20; ++ms) d.samples.push_back({"", ms < 10 ? 0 : 1, 0, 0, {11, ms, 0}});
+  for (int ms = 0; ms < 10; ++ms) d.samples.push_back({"", 0, 0, 0, {12, ms, 0}});
+  for (int ms = 50; ms < 55; ++ms) d.samples.push_back({"", 1, 0, 0, {12, ms, 0}});
+  const auto run = cacc::data::run_ids(d);
+  BOOST_TEST(std::set<int>(run.begin(), run.end()).size() == 4u);
+  BOOST_TEST(run[0] == run[9]);
+  BOOST_TEST(run[9] != run[10]);
+  const auto fold = cacc::data::grouped_folds(d, 2);
+  for (std::size_t i = 0; i < d.samples.size(); ++i)
+    for (std::size_t j = 0; j < d.samples.size(); ++j)
+      if (run[i] == run[j]) BOOST_TEST(fold[i] == fold[j]);
+  const auto jf = cacc::data::joint_folds(d);
+  BOOST_TEST(jf.front() == 0);
+  BOOST_TEST(jf.back() == 1);
+}
+
+BOOST_AUTO_TEST_CASE(reads_a_tiny_dataset_and_its_images) {
+  TempDir d;
+  make_tiny(d);
+  const auto ds = cacc::data::read_thesis_dataset(d.str());
+  BOOST_TEST(ds.samples.size() == 4u);
+  BOOST_TEST(ds.class_names[1] == "Collision");
+  const auto x = image::load_tensors(ds, dsp::PreprocessParams{4, false, 40, 2});
+  BOOST_TEST(x.size() == 4u * 4 * 4 * 3);
+  BOOST_TEST(std::abs(x[1] - 200.0f / 255) < 1e-6f); // RGB order kept
+}
+
+BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
+  TempDir d;
+  make_tiny(d);
+  auto read = [&] { cacc::data::read_thesis_dataset(d.str()); };
+  const std::string good = "Width;Height;ClassId;Path\n8;6;0;Train/0/" +
+                           cacc::data::window_file_name(11, 100) + "\n8;6;1;Train/1/" +
+                           cacc::data::window_file_name(11, 101) + "\n";
+  d.write("Train.csv", good + "8;6;7;Train/0/" + cacc::data::window_file_name(11, 100) + "\n");
+  BOOST_TEST(has(error_of(read), "Train.csv line 4: unknown class id 7"));
+  d.write("Train.csv", good + "8;6;0;Train/0/gone.png\n");
+  BOOST_TEST(has(error_of(read), "Train.csv line 4: Train/0/gone.png: no such file"));
+  d.write("Train.csv", "Width;Height;ClassId;Path\n8;6;0;Train/0/" +
+                           cacc::data::window_file_name(11, 100) + "\n");
+  BOOST_TEST(has(error_of(read), "class 1 (Collision) has no samples"));
+  d.write("Train.csv", "nonsense\n");
+  BOOST_TEST(has(error_of(read), "line 1: expected a header"));
+  d.write("Train.csv", good + "x;6;0;Train/0/" + cacc::data::window_file_name(11, 100) + "\n");
+  BOOST_TEST(has(error_of(read), "line 4: 'x' is not an integer"));
+  BOOST_TEST(has(error_of([&] { cacc::data::read_thesis_dataset(d.str(), "Test"); }),
+                 "Test.csv: cannot open"));
+  // An image of another size than its row says, and a corrupt image.
+  d.write("Train.csv", "Width;Height;ClassId;Path\n9;6;0;Train/0/" +
+                           cacc::data::window_file_name(11, 100) + "\n8;6;1;Train/1/" +
+                           cacc::data::window_file_name(11, 101) + "\n");
+  const auto ds = cacc::data::read_thesis_dataset(d.str());
+  BOOST_TEST(
+      has(error_of([&] { image::load_tensors(ds, {}); }), "image is 8x6, its CSV row says 9x6"));
+  d.write("Train/0/" + cacc::data::window_file_name(11, 100), "not a png");
+  BOOST_TEST(has(error_of([&] { image::load_tensors(ds, {}); }), "not a readable image"));
+}
+
+BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis()) {
+  const auto d = cacc::data::read_thesis_dataset(thesis);
+  BOOST_TEST(d.samples.size() == 3402u);
+  BOOST_TEST(d.class_counts() == (std::vector<std::size_t>{1134, 1134, 1134}));
+  BOOST_TEST(d.class_names[2] == "Collision");
+  // The runs the dataset's README counts.
+  const auto run = cacc::data::run_ids(d);
+  std::vector<std::set<int>> per_class(3);
+  for (std::size_t i = 0; i < run.size(); ++i)
+    per_class[std::size_t(d.samples[i].class_id)].insert(run[i]);
+  BOOST_TEST(per_class[0].size() == 6u);
+  BOOST_TEST(per_class[1].size() == 14u);
+  BOOST_TEST(per_class[2].size() == 28u);
+  // Grouped 5-fold: every fold holds every class; no run crosses folds.
+  const auto fold = cacc::data::grouped_folds(d, 5);
+  std::vector<std::vector<int>> count(5, std::vector<int>(3, 0));
+  for (std::size_t i = 0; i < fold.size(); ++i)
+    ++count[std::size_t(fold[i])][std::size_t(d.samples[i].class_id)];
+  for (const auto& f : count)
+    for (int c : f) BOOST_TEST(c > 0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
