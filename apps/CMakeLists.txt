@@ -8,3 +8,8 @@ target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::
 add_executable(cacc-predict cacc-predict.cpp)
 target_link_libraries(cacc-predict PRIVATE cacc_app_common)
 install(TARGETS cacc-predict)
+
+add_executable(cacc-spectrogram cacc-spectrogram.cpp)
+target_link_libraries(cacc-spectrogram PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)
+target_include_directories(cacc-spectrogram PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+install(TARGETS cacc-spectrogram)

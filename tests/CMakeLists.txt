@@ -26,7 +26,8 @@ cacc_test(test_data test_data.cpp)
 cacc_test(test_allocation test_allocation.cpp)
 if(CACC_BUILD_APPS)
   cacc_test(test_cli test_cli.cpp)
-  add_dependencies(test_cli cacc-predict)
+  add_dependencies(test_cli cacc-predict cacc-spectrogram)
+  target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
 endif()
 
 # Layers that do not fit must stop the build with the layer's own message.

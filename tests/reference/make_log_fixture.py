@@ -34,7 +34,26 @@ def main():
         f["events"] = events
         # A lab's own layout: another path, float32, no attributes, ten columns.
         f.create_dataset("alfred.telemetry/tau_ext", data=rng.standard_normal((n, 10)).astype("f4"))
-    print("wrote log_h5py.h5")
+    # The thesis's images of joint 14 around the labelled contact, exactly as
+    # read_data.create_predict_images cut and drew them: samples [i - 50, i + 50) of the column.
+    import warnings
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plot
+    warnings.filterwarnings("ignore", message="Only one segment")
+    out = os.path.join(HERE, "spec_from_log")
+    os.makedirs(out, exist_ok=True)
+    col = tau[:, 3]  # joint id 14
+    for ms in (1100, 1101, 1102, 1310):
+        i = ms - 1000  # sample index: time_ms starts at 1000
+        plot.close()
+        plot.specgram(col[i - 50:i + 50], Fs=1000)
+        plot.tight_layout()
+        plot.axis("off")
+        plot.savefig(os.path.join(out, f"window_tau_ext_14_spec_{ms}.png"), bbox_inches="tight",
+                     transparent=True, pad_inches=0)
+    print("wrote log_h5py.h5 and spec_from_log/")
 
 
 if __name__ == "__main__":
