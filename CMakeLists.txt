@@ -24,6 +24,7 @@ include(CMakePackageConfigHelpers)
 #   cacc::io    - model and tensor files, robot logs (HDF5)
 #   cacc::dsp   - spectrograms and the window -> tensor path (FFTW)
 #   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV)
+#   cacc::sim   - the robot-log simulator (orocos-kdl)
 #   cacc::cacc  - everything
 # ---------------------------------------------------------------------------
 # xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
@@ -61,12 +62,20 @@ add_library(cacc::image ALIAS cacc_image)
 set_target_properties(cacc_image PROPERTIES EXPORT_NAME image)
 target_link_libraries(cacc_image INTERFACE cacc_dsp opencv_core opencv_imgproc opencv_imgcodecs)
 
+# cacc::sim - the robot-log simulator (orocos-kdl, Eigen)
+find_package(orocos_kdl REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+add_library(cacc_sim INTERFACE)
+add_library(cacc::sim ALIAS cacc_sim)
+set_target_properties(cacc_sim PROPERTIES EXPORT_NAME sim)
+target_link_libraries(cacc_sim INTERFACE cacc_io Eigen3::Eigen ${orocos_kdl_LIBRARIES})
+
 add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
-target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image)
+target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim)
 
-install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc EXPORT caccTargets)
+install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in
@@ -96,6 +105,9 @@ if(CACC_SANITIZE)
   target_compile_definitions(cacc_build_flags INTERFACE CACC_SANITIZED=1)
 endif()
 
+if(CACC_BUILD_APPS OR CACC_BUILD_GENERATORS)
+  find_package(CLI11 REQUIRED)
+endif()
 if(CACC_BUILD_APPS)
   add_subdirectory(apps)
 endif()

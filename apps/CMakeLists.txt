@@ -1,4 +1,4 @@
-find_package(CLI11 REQUIRED)
+
 
 # The compiled networks, each instantiated once, shared by every app.
 add_library(cacc_app_common STATIC common/registry.cpp common/net_thesis.cpp common/net_tuned.cpp)

@@ -1,1 +1,10 @@
-# The robot-log simulator, the dataset builder and the model-header exporter land here.
+# Programs that make data: the robot-log simulator (the dataset builder and the model-header
+# exporter join it).
+find_package(Threads REQUIRED)
+add_executable(cacc-simulate cacc-simulate.cpp)
+target_link_libraries(cacc-simulate PRIVATE cacc::sim cacc::image cacc_build_flags CLI11::CLI11)
+install(TARGETS cacc-simulate)
+
+add_executable(cacc-dataset cacc-dataset.cpp)
+target_link_libraries(cacc-dataset PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11 Threads::Threads)
+install(TARGETS cacc-dataset)

@@ -1,5 +1,7 @@
 // The apps as users run them: outputs checked against PyTorch, bad input failing cleanly.
 #define BOOST_TEST_MODULE cli
+#include "cacc/data.hpp"
+#include "cacc/image.hpp"
 #include "common.hpp"
 
 #include <opencv2/core.hpp>
@@ -162,6 +164,91 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_in_one_line) {
     BOOST_TEST(lines(r.output) == 1u, r.output);
     BOOST_TEST(r.output.find(c.message) != std::string::npos, r.output);
     BOOST_TEST(!fs::exists(d / "out"), c.args);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(simulate_and_dataset)
+
+BOOST_AUTO_TEST_CASE(simulate_is_deterministic_and_draws_its_log) {
+  TempDir d;
+  for (const char* name : {"a.h5", "b.h5"}) {
+    const auto r = run("cacc-simulate --seed 5 --out " + d / name +
+                       (name[0] == 'a' ? " --plot " + d / "a.png" : ""));
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  }
+  const auto a = io::read_log(d / "a.h5"), b = io::read_log(d / "b.h5");
+  BOOST_TEST(a.tau == b.tau);
+  BOOST_TEST(a.joints() == 7u);
+  const cv::Mat plot = cv::imread(d / "a.png");
+  BOOST_TEST(plot.cols == 1600);
+  BOOST_TEST(run("cacc-simulate --out " + d / "c.h5").status != 0); // --seed is required
+}
+
+BOOST_AUTO_TEST_CASE(dataset_formats_agree_and_splits_do_not_leak) {
+  TempDir d;
+  for (int s : {1, 2, 3})
+    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
+                           d / ("s" + std::to_string(s) + ".h5"))
+                           .status == 0);
+  const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5" + " " + d / "s3.h5";
+  const std::string opts = " --joints 2 4 --stride 25 --block-ms 1000 --test-fraction 0.3 --seed 4";
+  auto r = run("cacc-dataset" + logs + opts + " --out " + d / "thesis");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-dataset" + logs + opts + " --out " + d / "t.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+
+  const auto train = data::read_thesis_dataset(d / "thesis", "Train");
+  const auto test = data::read_thesis_dataset(d / "thesis", "Test", false);
+  const auto h5 = data::read_tensor_dataset(d / "t.h5");
+  BOOST_TEST(h5.size() == train.samples.size() + test.samples.size());
+  BOOST_TEST(h5.class_names.size() == 3u);
+  // The same windows in the same order: Train rows, then Test rows, of the h5 match the CSVs,
+  // and the h5 tensors equal the images' preprocessing.
+  std::size_t ti = 0, si = 0, checked = 0;
+  for (std::size_t i = 0; i < h5.size(); ++i) {
+    const auto& s = h5.split[i] == 0 ? train.samples[ti++] : test.samples[si++];
+    BOOST_TEST(int(h5.y[i]) == s.class_id);
+    BOOST_TEST(s.window.joint == h5.joint[i]);
+    BOOST_TEST(s.window.ms == h5.ms[i]);
+    if (i % 97 == 0) {
+      std::vector<float> x(h5.shape.size());
+      image::preprocess(image::load_rgb(s.path), {}, x);
+      BOOST_TEST(std::equal(x.begin(), x.end(), h5.x.begin() + std::ptrdiff_t(i * x.size())),
+                 s.path);
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked > 3u);
+  // No sample on both sides: Train and Test windows of one log are at least a window apart.
+  for (std::size_t i = 0; i < h5.size(); ++i)
+    for (std::size_t j = 0; j < h5.size(); ++j)
+      if (h5.split[i] == 0 && h5.split[j] == 1 && h5.log[i] == h5.log[j])
+        BOOST_TEST_REQUIRE(std::abs(h5.ms[i] - h5.ms[j]) >= 100);
+}
+
+BOOST_AUTO_TEST_CASE(dataset_refuses_clearly) {
+  TempDir d;
+  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 1 --out " + d / "s1.h5").status == 0);
+  std::ofstream(d / "exists.h5") << "x";
+  auto unlabelled = io::read_log(d / "s1.h5");
+  unlabelled.label.clear();
+  io::write_log(d / "unlabelled.h5", unlabelled);
+  struct Case {
+    std::string args, message;
+  } cases[] = {
+      {"--logs " + d / "s1.h5" + " --out " + d / "exists.h5", "exists (use --force"},
+      {"--logs " + d / "s1.h5" + " --joints 42 --out " + d / "o.h5", "no joint 42"},
+      {"--logs " + d / "none.h5" + " --out " + d / "o.h5", "no such file"},
+      {"--logs " + d / "unlabelled.h5" + " --out " + d / "o.h5", "has no /label"},
+      {"--logs " + d / "s1.h5" + " --test-fraction 1.2 --out " + d / "o.h5", "fractions"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run("cacc-dataset " + c.args);
+    BOOST_TEST(r.status != 0, c.args);
+    BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << ": " << r.output);
+    BOOST_TEST(!fs::exists(d / "o.h5"));
   }
 }
 

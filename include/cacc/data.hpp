@@ -1,6 +1,8 @@
 #pragma once
 /// \file
 /// Datasets: the thesis format, leak-free splits.
+#include "cacc/data/log_dataset.hpp"
 #include "cacc/data/split.hpp"
+#include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/data/windows.hpp"

@@ -3,4 +3,5 @@
 /// Images (OpenCV): PNG in/out, preprocessing to network inputs.
 #include "cacc/image/dataset.hpp"
 #include "cacc/image/io.hpp"
+#include "cacc/image/plot.hpp"
 #include "cacc/image/preprocess.hpp"

@@ -281,15 +281,24 @@ Array<T> read_array(hid_t loc, const std::string& path, const std::string& where
   return a;
 }
 
+/// Writes a dataset; `chunk_rows` > 0 stores it in chunks of that many rows (first dimension),
+/// deflate-compressed (level 4) when the library has the filter.
 template <class T>
 void write_array(hid_t loc, const std::string& path, const std::vector<std::size_t>& dims,
-                 const T* data, const std::string& where) {
+                 const T* data, const std::string& where, std::size_t chunk_rows = 0) {
   std::vector<hsize_t> d(dims.begin(), dims.end());
   Handle space(H5Screate_simple(int(d.size()), d.data(), nullptr), H5Sclose);
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(lcpl.get(), 1);
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (chunk_rows > 0 && !d.empty() && d[0] > 0) {
+    std::vector<hsize_t> c = d;
+    c[0] = std::min<hsize_t>(d[0], chunk_rows);
+    H5Pset_chunk(dcpl.get(), int(c.size()), c.data());
+    if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) H5Pset_deflate(dcpl.get(), 4);
+  }
   Handle ds = detail::check(H5Dcreate2(loc, path.c_str(), native_type<T>(), space.get(), lcpl.get(),
-                                       H5P_DEFAULT, H5P_DEFAULT),
+                                       dcpl.get(), H5P_DEFAULT),
                             H5Dclose, where + ": cannot create dataset " + path);
   detail::check(H5Dwrite(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
                 where + ": cannot write dataset " + path);

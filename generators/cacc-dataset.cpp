@@ -1,0 +1,226 @@
+// cacc-dataset: torque logs -> a dataset, in the thesis's image format or as one HDF5 tensor file.
+//   cacc-dataset --logs a.h5 b.h5 --out DIR [--format thesis|h5] [--joints 2 4] [--balance] ...
+#include "cacc/data/log_dataset.hpp"
+#include "cacc/data/tensor_dataset.hpp"
+#include "cacc/data/thesis_dataset.hpp"
+#include "cacc/dsp/thesis_tensor.hpp"
+#include "cacc/image/io.hpp"
+#include "cacc/io/log_file.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using namespace cacc;
+
+namespace {
+
+const std::vector<std::string> class_names = {"No Contact", "Contact", "Collision",
+                                              "Contact+Collision"};
+
+std::string file_name(const data::WindowRef& w) {
+  std::string n = "window_tau_ext_" + std::to_string(w.joint) + "_spec_" + std::to_string(w.ms);
+  if (w.log > 0) n += "_" + std::to_string(w.log); // another recording: the thesis's suffix
+  return n + ".png";
+}
+
+/// Runs f(window index, ThesisTensor&) over all windows on `threads` threads.
+template <class F>
+void parallel(std::size_t n, int threads, const dsp::PreprocessParams& p, F&& f) {
+  const bool tty = ::isatty(2);
+  const std::size_t step = std::max<std::size_t>(tty ? 500 : n / 10, 1);
+  std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      try {
+        dsp::ThesisTensor tensor(p);
+        for (std::size_t i = std::size_t(t); i < n; i += std::size_t(threads)) {
+          f(i, tensor);
+          if (t == 0 && i % step < std::size_t(threads))
+            std::cerr << "  " << i + 1 << "/" << n << " windows" << (tty ? "\r" : "\n")
+                      << std::flush;
+        }
+      } catch (...) {
+        errors[std::size_t(t)] = std::current_exception();
+      }
+    });
+  for (auto& th : pool) th.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  std::cerr << "  " << n << "/" << n << " windows\n";
+}
+
+void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs,
+                  const std::vector<data::WindowRef>& win, std::size_t classes, int threads) {
+  fs::create_directories(dir);
+  {
+    std::ofstream os(dir + "/labels.csv");
+    os << "ClassId;Label\n";
+    for (std::size_t c = 0; c < classes; ++c) os << c << ";" << class_names[c] << "\n";
+  }
+  std::vector<std::string> rel(win.size());
+  for (std::size_t i = 0; i < win.size(); ++i) {
+    const auto& w = win[i];
+    rel[i] = w.split == data::Split::train
+                 ? "Train/" + std::to_string(w.label) + "/" + file_name(w)
+                 : std::string(data::split_name(w.split)) + "/" + file_name(w);
+    fs::create_directories(fs::path(dir + "/" + rel[i]).parent_path());
+  }
+  namespace ti = dsp::thesis_image;
+  parallel(win.size(), threads, {}, [&](std::size_t i, dsp::ThesisTensor& t) {
+    std::vector<double> buf(100);
+    std::vector<float> scratch(t.size());
+    data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
+    t.compute(buf, scratch.data());
+    cv::Mat rgba(ti::height, ti::width, CV_8UC4);
+    ti::render_rgba(t.indices().data(), rgba.ptr<std::uint8_t>(0));
+    image::write_png(dir + "/" + rel[i], rgba);
+  });
+  for (data::Split s : {data::Split::train, data::Split::test, data::Split::predict}) {
+    std::ofstream os(dir + "/" + data::split_name(s) + ".csv");
+    os << "Width;Height;ClassId;Path\n";
+    for (std::size_t i = 0; i < win.size(); ++i)
+      if (win[i].split == s)
+        os << ti::width << ";" << ti::height << ";" << int(win[i].label) << ";" << rel[i] << "\n";
+  }
+  // Meta: one example per class (the first Train window of each).
+  fs::create_directories(dir + "/Meta");
+  std::ofstream meta(dir + "/Meta.csv");
+  meta << "Path;ClassId\n";
+  for (std::size_t c = 0; c < classes; ++c)
+    for (std::size_t i = 0; i < win.size(); ++i)
+      if (win[i].split == data::Split::train && win[i].label == c) {
+        const std::string m = "Meta/" + file_name(win[i]);
+        fs::copy_file(dir + "/" + rel[i], dir + "/" + m, fs::copy_options::overwrite_existing);
+        meta << m << ";" << c << "\n";
+        break;
+      }
+}
+
+void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
+              const std::vector<std::string>& sources, const std::vector<data::WindowRef>& win,
+              std::size_t classes, const dsp::PreprocessParams& p, int threads) {
+  data::TensorDataset d;
+  d.class_names.assign(class_names.begin(), class_names.begin() + std::ptrdiff_t(classes));
+  std::ostringstream pp;
+  pp << "size=" << p.size << ";clahe=" << (p.clahe ? 1 : 0) << ";clip_limit=" << p.clip_limit
+     << ";tiles=" << p.tiles;
+  d.preprocess = pp.str();
+  d.sources = sources;
+  d.shape = DynShape{p.size, p.size, 3};
+  const std::size_t per = d.shape.size();
+  d.x.resize(win.size() * per);
+  parallel(win.size(), threads, p, [&](std::size_t i, dsp::ThesisTensor& t) {
+    std::vector<double> buf(100);
+    data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
+    t.compute(buf, d.x.data() + i * per);
+  });
+  for (const auto& w : win) {
+    d.y.push_back(w.label);
+    d.split.push_back(std::uint8_t(w.split));
+    d.joint.push_back(w.joint);
+    d.log.push_back(std::int32_t(w.log));
+    d.ms.push_back(w.ms);
+    d.group.push_back(w.group);
+  }
+  data::write_tensor_dataset(path, d);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "cacc-dataset: cut torque logs into labelled 100 ms windows (stride 1 ms, per joint) "
+      "and write them as the thesis's spectrogram dataset or as one HDF5 tensor file"};
+  std::vector<std::string> logs_in;
+  std::string out, format;
+  data::LogDatasetOptions o;
+  dsp::PreprocessParams pp;
+  bool no_clahe = false, force = false;
+  int threads = 2;
+  std::string split_by = "block";
+  io::LogReadOptions read_opt;
+  bool hold_nan = false;
+  app.add_option("--logs,--log", logs_in, "labelled torque logs (docs/log-format.md)")->required();
+  app.add_option("--out", out, "output directory (thesis format) or .h5 file")->required();
+  app.add_option("--format", format, "thesis | h5 (default: h5 when --out ends in .h5)")
+      ->check(CLI::IsMember({"thesis", "h5"}));
+  app.add_option("--joints", o.joints, "joint ids to use (default: all)");
+  app.add_option("--stride", o.stride_ms, "ms between decision points")->capture_default_str();
+  app.add_option("--split-by", split_by, "log | block: what goes whole into one split")
+      ->check(CLI::IsMember({"log", "block"}))
+      ->capture_default_str();
+  app.add_option("--block-ms", o.block_ms, "time block length for --split-by block")
+      ->capture_default_str();
+  app.add_option("--test-fraction", o.test_fraction, "share of logs/blocks for Test")
+      ->capture_default_str();
+  app.add_option("--predict-fraction", o.predict_fraction, "share of logs/blocks for Predict")
+      ->capture_default_str();
+  app.add_flag("--balance", o.balance, "undersample Train to the rarest class");
+  app.add_option("--max-per-class", o.max_per_class,
+                 "at most this many windows per class and split");
+  app.add_option("--seed", o.seed, "seed of the split and the sampling")->capture_default_str();
+  app.add_option("--clahe-clip", pp.clip_limit, "CLAHE clip limit (h5 format)")
+      ->capture_default_str();
+  app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side (h5 format)")
+      ->capture_default_str();
+  app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
+  app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
+  app.add_flag("--force", force, "replace an existing output");
+  app.add_option("--signal", read_opt.signal, "dataset holding the torques")->capture_default_str();
+  app.add_flag("--hold-nan", hold_nan, "replace NaN/Inf torques by the last finite value");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    o.split_by_log = split_by == "log";
+    pp.clahe = !no_clahe;
+    if (format.empty()) format = fs::path(out).extension() == ".h5" ? "h5" : "thesis";
+    if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
+    if (hold_nan) read_opt.non_finite = io::NonFinite::hold;
+    std::vector<io::TorqueLog> logs;
+    for (const auto& l : logs_in) logs.push_back(io::read_log(l, read_opt));
+    const auto win = data::enumerate_windows(logs, o);
+    if (win.empty()) throw Error("no windows: the logs are shorter than one window");
+    std::size_t classes = 3, counts[3][4] = {};
+    for (const auto& w : win)
+      classes = std::max<std::size_t>(classes, w.label + 1u),
+      ++counts[std::size_t(w.split)][w.label];
+    for (std::size_t c = 0; c < classes; ++c)
+      if (counts[0][c] == 0)
+        throw Error("class " + std::to_string(c) + " (" + class_names[c] +
+                    ") has no Train windows: add logs or change the split");
+
+    const std::string tmp = out + ".tmp-" + std::to_string(::getpid());
+    fs::remove_all(tmp);
+    try {
+      if (format == "h5")
+        write_h5(tmp, logs, logs_in, win, classes, pp, threads);
+      else
+        write_thesis(tmp, logs, win, classes, threads);
+    } catch (...) {
+      fs::remove_all(tmp);
+      throw;
+    }
+    fs::remove_all(out);
+    fs::rename(tmp, out);
+    std::cout << "wrote " << out << " (" << format << "): " << win.size() << " windows\n";
+    for (data::Split s : {data::Split::train, data::Split::test, data::Split::predict}) {
+      std::cout << "  " << data::split_name(s) << ":";
+      for (std::size_t c = 0; c < classes; ++c)
+        std::cout << " " << class_names[c] << " " << counts[std::size_t(s)][c]
+                  << (c + 1 < classes ? "," : "");
+      std::cout << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "cacc-dataset: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

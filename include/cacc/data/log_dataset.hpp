@@ -1,0 +1,144 @@
+#pragma once
+/// \file
+/// Windows of torque logs as a dataset: every decision point (stride 1 ms by default) of every
+/// chosen joint, labelled by the log's label at the decision point, split into Train / Test /
+/// Predict by whole logs or by time blocks, never by window (neighbouring windows share 99 % of
+/// their samples). Windows that would reach across a block boundary into another split are dropped,
+/// so no sample is on both sides. Optional class balancing by undersampling Train.
+#include "cacc/core/error.hpp"
+#include "cacc/core/random.hpp"
+#include "cacc/data/windows.hpp"
+#include "cacc/io/log_file.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <vector>
+
+namespace cacc::data {
+
+enum class Split : std::uint8_t { train = 0, test = 1, predict = 2 };
+inline const char* split_name(Split s) {
+  return s == Split::train ? "Train" : s == Split::test ? "Test" : "Predict";
+}
+
+struct WindowRef {
+  std::size_t log = 0; ///< index into the logs
+  std::size_t col = 0; ///< column in that log
+  int joint = 0;       ///< joint id
+  std::int64_t ms = 0; ///< decision point
+  std::uint8_t label = 0;
+  Split split = Split::train;
+  std::int64_t group = 0; ///< (log, block): the unit of grouped cross-validation
+};
+
+struct LogDatasetOptions {
+  WindowSpec spec;
+  int stride_ms = 1;
+  std::vector<int> joints; ///< joint ids; empty: all
+  bool split_by_log = false;
+  std::int64_t block_ms = 2000;
+  double test_fraction = 0.2, predict_fraction = 0.0;
+  bool balance = false;          ///< undersample Train to the rarest class
+  std::size_t max_per_class = 0; ///< cap per class and split (0: none), taken at random
+  std::uint64_t seed = 1;
+};
+
+inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>& logs,
+                                                const LogDatasetOptions& o) {
+  if (o.stride_ms < 1) throw Error("stride must be at least 1 ms");
+  if (o.test_fraction < 0 || o.predict_fraction < 0 || o.test_fraction + o.predict_fraction >= 1)
+    throw Error("test and predict fractions must be >= 0 and leave something to train on");
+  if (!o.split_by_log && o.block_ms < 4 * o.spec.length)
+    throw Error("time blocks must be at least 4 windows long");
+  Rng rng(o.seed);
+
+  // Units that are split as a whole: logs, or (log, block). Stratified by the rarest class they
+  // hold, so every split gets collisions when there are enough of them.
+  struct Unit {
+    std::size_t log;
+    std::int64_t block;
+    int rarest = 0;
+    Split split = Split::train;
+  };
+  std::vector<Unit> units;
+  std::map<std::pair<std::size_t, std::int64_t>, std::size_t> unit_of;
+  auto block_of = [&](std::int64_t ms) { return o.split_by_log ? 0 : ms / o.block_ms; };
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    const auto& log = logs[l];
+    if (log.label.empty())
+      throw Error("log " + std::to_string(l + 1) + " has no /label: a dataset needs labels");
+    for (std::size_t i = 0; i < log.samples(); ++i) {
+      const auto key = std::pair(l, block_of(log.time_ms[i]));
+      auto it = unit_of.find(key);
+      if (it == unit_of.end())
+        it = unit_of.emplace(key, units.size()).first, units.push_back({l, key.second});
+      units[it->second].rarest = std::max(units[it->second].rarest, int(log.label[i]));
+    }
+  }
+  for (int stratum = 0; stratum <= 3; ++stratum) {
+    std::vector<std::size_t> idx;
+    for (std::size_t u = 0; u < units.size(); ++u)
+      if (units[u].rarest == stratum) idx.push_back(u);
+    for (std::size_t k = idx.size(); k > 1; --k)
+      std::swap(idx[k - 1], idx[std::size_t(rng.uniform() * double(k))]);
+    const std::size_t n_test = std::size_t(std::llround(o.test_fraction * double(idx.size())));
+    const std::size_t n_pred = std::size_t(std::llround(o.predict_fraction * double(idx.size())));
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      units[idx[k]].split = k < n_test            ? Split::test
+                            : k < n_test + n_pred ? Split::predict
+                                                  : Split::train;
+  }
+
+  std::vector<WindowRef> out;
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    const auto& log = logs[l];
+    std::vector<std::size_t> cols;
+    if (o.joints.empty())
+      for (std::size_t c = 0; c < log.joints(); ++c) cols.push_back(c);
+    else
+      for (int j : o.joints) cols.push_back(log.column(j));
+    const auto [first, last] = window_range(log, o.spec);
+    for (std::int64_t ms = first; ms <= last; ms += o.stride_ms) {
+      const std::size_t i = log.index_at(ms);
+      if (i >= log.samples() || log.time_ms[i] != ms) continue;
+      const std::size_t u = unit_of.at({l, block_of(ms)});
+      // Drop windows whose samples reach into a block of another split.
+      const std::int64_t lo = ms - o.spec.lead, hi = ms - o.spec.lead + o.spec.length - 1;
+      const auto lo_unit = unit_of.find({l, block_of(lo)}),
+                 hi_unit = unit_of.find({l, block_of(hi)});
+      if ((lo_unit != unit_of.end() && units[lo_unit->second].split != units[u].split) ||
+          (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
+        continue;
+      for (std::size_t c : cols)
+        out.push_back({l, c, log.joint_ids[c], ms, log.label[i], units[u].split, std::int64_t(u)});
+    }
+  }
+
+  auto keep_at_most = [&](Split s, std::size_t cls, std::size_t cap) {
+    std::vector<std::size_t> idx;
+    for (std::size_t k = 0; k < out.size(); ++k)
+      if (out[k].split == s && out[k].label == cls) idx.push_back(k);
+    if (idx.size() <= cap) return;
+    for (std::size_t k = idx.size(); k > 1; --k)
+      std::swap(idx[k - 1], idx[std::size_t(rng.uniform() * double(k))]);
+    for (std::size_t k = cap; k < idx.size(); ++k) out[idx[k]].label = 255; // dropped
+  };
+  std::size_t counts[3][4] = {};
+  for (const auto& w : out) ++counts[std::size_t(w.split)][w.label];
+  if (o.balance) {
+    std::size_t rarest = SIZE_MAX;
+    for (std::size_t c = 0; c < 4; ++c)
+      if (counts[0][c] > 0) rarest = std::min(rarest, counts[0][c]);
+    for (std::size_t c = 0; c < 4; ++c) keep_at_most(Split::train, c, rarest);
+  }
+  if (o.max_per_class > 0)
+    for (Split s : {Split::train, Split::test, Split::predict})
+      for (std::size_t c = 0; c < 4; ++c) keep_at_most(s, c, o.max_per_class);
+  out.erase(
+      std::remove_if(out.begin(), out.end(), [](const WindowRef& w) { return w.label == 255; }),
+      out.end());
+  return out;
+}
+
+} // namespace cacc::data

@@ -1,0 +1,301 @@
+#pragma once
+/// \file
+/// The thesis's task on a simulated LWR4, as a momentum observer would report it
+/// (docs/simulator.md): approach a solar panel, take the wiper (a short intended contact), three
+/// wipes across the panel (normal force ramped to 10-30 N, Coulomb friction with stick-slip
+/// vibration), a collision on a random link while moving on (Hunt-Crossley-like impact of 10-80 ms,
+/// 30-250 N), the reaction (stop, or stop and retract), then move away. tau_ext is the true J^T F
+/// through first-order observer dynamics (gain 25-100 1/s) plus model-error residuals that grow
+/// with velocity and acceleration, sensor noise and quantisation. Labels and events come from the
+/// simulation.
+#include "cacc/core/random.hpp"
+#include "cacc/io/log_file.hpp"
+#include "cacc/sim/arm.hpp"
+#include "cacc/sim/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace cacc::sim {
+
+struct SimOptions {
+  std::uint64_t seed = 1;
+  double duration_s = 0;     ///< 0: one task (25-35 s); longer: tasks repeat with new parameters
+  bool four_classes = false; ///< label a collision during a contact 3 (Contact+Collision), not 2
+  double rate_hz = 1000;
+};
+
+/// An external force acting over [start, end).
+struct ForceEvent {
+  enum Kind { grasp, wipe, collision } kind = grasp;
+  double start = 0, end = 0;
+  // grasp / wipe
+  double peak = 0, ramp_in = 0.2, ramp_out = 0.2;
+  Vec3 dir{0, 0, 1}; ///< grasp: force direction; wipe: panel normal (force on the tool)
+  double mu = 0.3, stick_slip_hz = 15, stick_slip_amp = 0.2;
+  // collision
+  int link = 0;
+  Vec3 offset{0, 0, 0};
+  double damping = 0.5;
+  std::string description;
+};
+
+namespace detail {
+
+inline double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * x * (10 - 15 * x + 6 * x * x);
+}
+inline Vec3 unit(Vec3 v) {
+  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  return n > 0 ? Vec3{v[0] / n, v[1] / n, v[2] / n} : Vec3{0, 0, 1};
+}
+inline Joints around(const Joints& q, Rng& r, double spread) {
+  Joints out = q;
+  for (auto& v : out) v += r.uniform(-spread, spread);
+  return out;
+}
+
+/// Hunt-Crossley-like impact: penetration sin(pi t / T), force ~ delta^1.5 (1 + c delta'),
+/// no pulling at separation; normalised to peak 1.
+inline double impact_shape(double t, double T, double damping) {
+  if (t < 0 || t >= T) return 0;
+  auto g = [&](double s) {
+    const double d = std::sin(std::numbers::pi * s / T), dd = std::cos(std::numbers::pi * s / T);
+    return std::max(0.0, std::pow(d, 1.5) * (1 + damping * std::numbers::pi * dd));
+  };
+  double peak = 0;
+  for (int k = 1; k < 64; ++k) peak = std::max(peak, g(T * k / 64.0));
+  return peak > 0 ? g(t) / peak : 0;
+}
+
+} // namespace detail
+
+/// One task's plan: trajectory and force events, starting at time t0 from home.
+struct Task {
+  Trajectory traj;
+  std::vector<ForceEvent> forces;
+};
+
+inline const Joints home{0.0, 0.35, 0.0, -1.3, 0.0, 1.1, 0.0};
+
+inline Task plan_task(Rng& r, double t0, bool four_classes) {
+  Task task;
+  auto& tr = task.traj;
+  auto& fs = task.forces;
+  tr.hold(home, t0 + r.uniform(0.5, 1.5));
+  // Approach the panel and take the wiper: a short intended contact at the tool.
+  const Joints rack = detail::around({0.6, 0.7, 0.0, -1.2, 0.0, 1.2, 0.3}, r, 0.1);
+  tr.move(rack, r.uniform(2.0, 3.5));
+  {
+    ForceEvent g;
+    g.kind = ForceEvent::grasp;
+    g.start = tr.end() + 0.1;
+    g.end = g.start + r.uniform(0.3, 0.6);
+    g.peak = r.uniform(5, 10);
+    g.ramp_in = g.ramp_out = 0.08;
+    g.dir = detail::unit({r.normal(), r.normal(), r.normal()});
+    g.description = "take the wiper";
+    fs.push_back(g);
+    tr.hold(rack, g.end - tr.end() + 0.2);
+  }
+  // Three wipes across the panel.
+  const Joints panel_a = detail::around({-0.25, 0.9, 0.0, -1.0, 0.0, 1.25, 0.0}, r, 0.06);
+  Joints panel_b = panel_a;
+  panel_b[0] += r.uniform(0.35, 0.5);
+  panel_b[3] += r.uniform(-0.1, 0.1);
+  tr.move(panel_a, r.uniform(1.5, 2.5));
+  const Vec3 normal = detail::unit({r.uniform(-0.3, 0.3), r.uniform(-0.3, 0.3), 1.0});
+  const int abrupt = r.chance(0.35) ? r.integer(0, 2) : -1; // a hard case: a strong abrupt contact
+  const bool collide_in_contact = r.chance(0.25);           // a hard case: collision mid-wipe
+  double wipe_collision_time = -1;
+  for (int w = 0; w < 3; ++w) {
+    ForceEvent e;
+    e.kind = ForceEvent::wipe;
+    e.ramp_in = w == abrupt ? r.uniform(0.02, 0.04) : r.uniform(0.15, 0.35);
+    e.ramp_out = r.uniform(0.1, 0.25);
+    e.peak = w == abrupt ? r.uniform(25, 30) : r.uniform(10, 30);
+    e.dir = normal;
+    e.mu = r.uniform(0.2, 0.5);
+    e.stick_slip_hz = r.uniform(8, 35);
+    e.stick_slip_amp = r.uniform(0.1, 0.4);
+    const double slide = r.uniform(1.5, 2.5);
+    e.start = tr.end();
+    tr.hold(w % 2 ? panel_b : panel_a, e.ramp_in);
+    tr.move(w % 2 ? panel_a : panel_b, slide);
+    tr.hold(w % 2 ? panel_a : panel_b, e.ramp_out);
+    e.end = tr.end();
+    e.description = w == abrupt ? "wipe (strong abrupt contact)" : "wipe";
+    if (w == 1 && collide_in_contact)
+      wipe_collision_time = e.start + e.ramp_in + slide * r.uniform(0.3, 0.7);
+    fs.push_back(e);
+    tr.move(detail::around(w % 2 ? panel_a : panel_b, r, 0.02), r.uniform(0.4, 0.8)); // lift
+  }
+  tr.hold(tr.last(), r.uniform(0.5, 1.5));
+  // Move on; a collision on a random link (or mid-wipe, above); the reaction; move away.
+  const Joints away = detail::around({0.9, 0.2, 0.3, -1.6, 0.2, 0.9, 0.0}, r, 0.15);
+  const double transfer_start = tr.end();
+  const double transfer = r.uniform(2.0, 3.5);
+  tr.move(away, transfer);
+  ForceEvent c;
+  c.kind = ForceEvent::collision;
+  const bool soft = r.chance(0.3);
+  const double T = soft ? r.uniform(0.06, 0.08) : r.uniform(0.01, 0.06);
+  c.peak = soft ? r.uniform(30, 60) : r.uniform(40, 250);
+  c.damping = r.uniform(0.2, 1.0);
+  c.link = r.integer(1, 6); // links 2-7 (0-based 1..6): the base link hardly moves
+  c.start = wipe_collision_time > 0 ? wipe_collision_time
+                                    : transfer_start + transfer * r.uniform(0.25, 0.7);
+  c.end = c.start + T;
+  c.dir = detail::unit({r.normal(), r.normal(), r.normal()});
+  c.offset = {r.uniform(-0.05, 0.05), r.uniform(-0.05, 0.05), r.uniform(-0.05, 0.05)};
+  c.description = std::string("collision on link ") + std::to_string(c.link + 1) +
+                  (soft ? " (soft, slow)" : "") + (wipe_collision_time > 0 ? " during a wipe" : "");
+  (void)four_classes;
+  fs.push_back(c);
+  // Reaction: the controller detects it 5-25 ms after the impact ends, then stops (and retracts).
+  const double react = c.end + r.uniform(0.005, 0.025);
+  tr.brake_at(react, r.uniform(0.05, 0.15), r.uniform(0.8, 1.8));
+  if (r.chance(0.5))
+    tr.move(tr.at(std::max(react - 0.4, transfer_start)).q, r.uniform(0.3, 0.6)); // retract
+  tr.hold(tr.last(), r.uniform(0.3, 0.8));
+  tr.move(home, r.uniform(2.0, 3.5));
+  return task;
+}
+
+/// Errors of the observer's dynamic model, fixed per log: what it reports with no contact at all.
+struct ModelError {
+  Joints inertia{}, gravity{}, viscous{}, coulomb{}, drift_amp{}, drift_hz{};
+  double gain = 50, noise = 0.02, quantum = 0.01;
+
+  static ModelError sample(Rng& r) {
+    ModelError m;
+    for (int k = 0; k < dof; ++k) {
+      const std::size_t j = std::size_t(k);
+      m.inertia[j] = r.sign() * r.uniform(0.02, 0.08);
+      m.gravity[j] = r.sign() * r.uniform(0.005, 0.02);
+      m.viscous[j] = r.sign() * r.uniform(0.1, 0.5);
+      m.coulomb[j] = r.sign() * r.uniform(0.05, 0.3);
+      m.drift_amp[j] = r.uniform(0.02, 0.1);
+      m.drift_hz[j] = r.uniform(0.02, 0.1);
+    }
+    m.gain = r.uniform(25, 100);
+    m.noise = r.uniform(0.01, 0.04);
+    m.quantum = r.uniform(0.005, 0.02);
+    return m;
+  }
+};
+
+inline io::TorqueLog simulate(const SimOptions& opt) {
+  Rng r(opt.seed);
+  const Arm arm;
+  const ModelError err = ModelError::sample(r);
+  const double dt = 1.0 / opt.rate_hz;
+
+  std::vector<Task> tasks;
+  double t_end = 0;
+  do {
+    Task task = plan_task(r, t_end, opt.four_classes);
+    const double target = t_end + r.uniform(25, 35);
+    if (task.traj.end() < target) task.traj.hold(task.traj.last(), target - task.traj.end());
+    t_end = task.traj.end();
+    tasks.push_back(std::move(task));
+  } while (t_end < opt.duration_s);
+
+  io::TorqueLog log;
+  log.sample_rate_hz = opt.rate_hz;
+  for (int k = 0; k < dof; ++k) {
+    log.joint_ids.push_back(k + 1);
+    log.joint_names.push_back("lwr_a" + std::to_string(k + 1));
+  }
+  const std::size_t n = std::size_t(t_end * opt.rate_hz);
+  log.tau.resize(n * dof);
+  log.time_ms.resize(n);
+  log.label.assign(n, 0);
+
+  Joints residual{}; // the observer's state
+  std::size_t task_index = 0;
+  Vec3 last_tip = arm.tip(tasks[0].traj.at(0).q);
+  std::vector<double> peak_seen;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = double(i) * dt;
+    while (task_index + 1 < tasks.size() && t >= tasks[task_index].traj.end()) ++task_index;
+    const Task& task = tasks[task_index];
+    const State s = task.traj.at(t);
+    const Vec3 tip = arm.tip(s.q);
+    const Vec3 v{(tip[0] - last_tip[0]) / dt, (tip[1] - last_tip[1]) / dt,
+                 (tip[2] - last_tip[2]) / dt};
+    last_tip = tip;
+
+    Joints ext{};
+    bool contact = false, collision = false;
+    auto add = [&](const Joints& tau) {
+      for (int k = 0; k < dof; ++k) ext[std::size_t(k)] += tau[std::size_t(k)];
+    };
+    for (const auto& f : task.forces) {
+      if (t < f.start || t >= f.end) continue;
+      if (f.kind == ForceEvent::collision) {
+        const double mag = f.peak * detail::impact_shape(t - f.start, f.end - f.start, f.damping);
+        add(arm.torque_from_force(s.q, f.link, f.offset,
+                                  {mag * f.dir[0], mag * f.dir[1], mag * f.dir[2]}));
+        collision = true;
+        continue;
+      }
+      const double ramp = std::min(detail::smoothstep((t - f.start) / f.ramp_in),
+                                   detail::smoothstep((f.end - t) / f.ramp_out));
+      double fn = f.peak * ramp;
+      if (f.kind == ForceEvent::grasp) {
+        add(arm.torque_from_force(s.q, dof, {0, 0, 0},
+                                  {fn * f.dir[0], fn * f.dir[1], fn * f.dir[2]}));
+      } else {
+        // Normal force with a little vibration, Coulomb friction against the sliding direction,
+        // modulated by stick-slip (a sawtooth at the slip frequency).
+        fn *= 1.0 + 0.03 * r.normal();
+        const double dotn = v[0] * f.dir[0] + v[1] * f.dir[1] + v[2] * f.dir[2];
+        Vec3 vt{v[0] - dotn * f.dir[0], v[1] - dotn * f.dir[1], v[2] - dotn * f.dir[2]};
+        const double speed = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+        const double phase = std::fmod(t * f.stick_slip_hz, 1.0);
+        const double mu =
+            f.mu * (1.0 + f.stick_slip_amp * (2 * phase - 1)) * std::min(speed / 0.005, 1.0);
+        Vec3 force{fn * f.dir[0], fn * f.dir[1], fn * f.dir[2]};
+        if (speed > 1e-6)
+          for (int a = 0; a < 3; ++a) force[std::size_t(a)] -= mu * fn * vt[std::size_t(a)] / speed;
+        add(arm.torque_from_force(s.q, dof, {0, 0, 0}, force));
+      }
+      contact = contact || fn > 0.5;
+    }
+
+    // The observer's input: the true external torque plus what its model gets wrong.
+    const Joints full = arm.inverse_dynamics(s.q, s.qd, s.qdd);
+    const Joints grav = arm.inverse_dynamics(s.q, {}, {});
+    for (int k = 0; k < dof; ++k) {
+      const std::size_t j = std::size_t(k);
+      const double model =
+          err.inertia[j] * (full[j] - grav[j]) + err.gravity[j] * grav[j] +
+          err.viscous[j] * s.qd[j] + err.coulomb[j] * std::tanh(s.qd[j] / 0.01) +
+          err.drift_amp[j] * std::sin(2 * std::numbers::pi * err.drift_hz[j] * t + k);
+      residual[j] += err.gain * dt * (ext[j] + model - residual[j]);
+      const double measured = residual[j] + err.noise * r.normal();
+      log.tau[i * dof + j] = std::round(measured / err.quantum) * err.quantum;
+    }
+    log.time_ms[i] = std::int64_t(i);
+    log.label[i] = collision ? (contact && opt.four_classes ? 3 : 2) : contact ? 1 : 0;
+  }
+
+  for (const auto& task : tasks)
+    for (const auto& f : task.forces) {
+      io::LogEvent e;
+      e.start_ms = std::int64_t(std::llround(f.start * 1000));
+      e.end_ms = std::int64_t(std::llround(f.end * 1000));
+      e.cls = f.kind == ForceEvent::collision ? 2 : 1;
+      e.link = f.kind == ForceEvent::collision ? f.link : dof;
+      e.peak_force_n = f.peak;
+      e.description = f.description;
+      log.events.push_back(e);
+    }
+  return log;
+}
+
+} // namespace cacc::sim
