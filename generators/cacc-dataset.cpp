@@ -3,6 +3,7 @@
 #include "cacc/data/log_dataset.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
+#include "cacc/dsp/representation.hpp"
 #include "cacc/dsp/thesis_tensor.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/log_file.hpp"
@@ -105,28 +106,77 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
       }
 }
 
+/// Tensors of representation R for every window (multi-joint: one sample per decision point,
+/// the chosen joints as channels).
+template <class R>
+void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data::WindowRef>& win,
+                  const dsp::PreprocessParams& p, int threads, std::vector<float>& x) {
+  const std::size_t per = dsp::WindowTensor<R>::elems, J = std::size_t(R::joints);
+  x.resize(win.size() / J * per);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      dsp::WindowTensor<R> tensor(p);
+      std::vector<double> buf(100 * J);
+      for (std::size_t s = std::size_t(t); s < win.size() / J; s += std::size_t(threads)) {
+        for (std::size_t j = 0; j < J; ++j) {
+          const auto& w = win[s * J + j];
+          data::window_at(logs[w.log], w.col, w.ms, {},
+                          std::span<double>(buf.data() + j * 100, 100));
+        }
+        tensor.compute(buf, x.data() + s * per);
+      }
+    });
+  for (auto& th : pool) th.join();
+}
+
 void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
-              const std::vector<std::string>& sources, const std::vector<data::WindowRef>& win,
-              std::size_t classes, const dsp::PreprocessParams& p, int threads) {
+              const std::vector<std::string>& sources, std::vector<data::WindowRef> win,
+              std::size_t classes, const dsp::PreprocessParams& p, int threads,
+              const std::string& representation, std::size_t joints) {
   data::TensorDataset d;
   d.class_names.assign(class_names.begin(), class_names.begin() + std::ptrdiff_t(classes));
   std::ostringstream pp;
   pp << "size=" << p.size << ";clahe=" << (p.clahe ? 1 : 0) << ";clip_limit=" << p.clip_limit
      << ";tiles=" << p.tiles;
   d.preprocess = pp.str();
+  d.representation = representation;
   d.sources = sources;
-  d.shape = DynShape{p.size, p.size, 3};
-  const std::size_t per = d.shape.size();
-  d.x.resize(win.size() * per);
-  parallel(win.size(), threads, p, [&](std::size_t i, dsp::ThesisTensor& t) {
-    std::vector<double> buf(100);
-    data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
-    t.compute(buf, d.x.data() + i * per);
-  });
+  if (representation == "thesis") {
+    d.shape = DynShape{p.size, p.size, 3};
+    const std::size_t per = d.shape.size();
+    d.x.resize(win.size() * per);
+    parallel(win.size(), threads, p, [&](std::size_t i, dsp::ThesisTensor& t) {
+      std::vector<double> buf(100);
+      data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
+      t.compute(buf, d.x.data() + i * per);
+    });
+  } else if (representation == "fixed_db") {
+    d.shape = DynShape{32, 32, 3};
+    fill_tensors<dsp::repr::FixedDb>(logs, win, p, threads, d.x);
+  } else if (representation == "time_frequency") {
+    d.shape = DynShape{32, 32, 3};
+    fill_tensors<dsp::repr::TimeFrequency>(logs, win, p, threads, d.x);
+  } else {
+    // Windows come joint by joint per decision point (enumerate_windows' order): keep each
+    // decision point once, its joints as channels.
+    if (joints != 2 && joints != 3 && joints != 7)
+      throw Error("multi_joint takes 2, 3 or 7 joints (--joints)");
+    d.shape = DynShape{32, 32, int(joints)};
+    if (joints == 2)
+      fill_tensors<dsp::repr::MultiJoint<2>>(logs, win, p, threads, d.x);
+    else if (joints == 3)
+      fill_tensors<dsp::repr::MultiJoint<3>>(logs, win, p, threads, d.x);
+    else
+      fill_tensors<dsp::repr::MultiJoint<7>>(logs, win, p, threads, d.x);
+    std::vector<data::WindowRef> per_point;
+    for (std::size_t i = 0; i < win.size(); i += joints) per_point.push_back(win[i]);
+    win = std::move(per_point);
+  }
   for (const auto& w : win) {
     d.y.push_back(w.label);
     d.split.push_back(std::uint8_t(w.split));
-    d.joint.push_back(w.joint);
+    d.joint.push_back(representation == "multi_joint" ? -1 : w.joint);
     d.log.push_back(std::int32_t(w.log));
     d.ms.push_back(w.ms);
     d.group.push_back(w.group);
@@ -146,7 +196,7 @@ int main(int argc, char** argv) {
   dsp::PreprocessParams pp;
   bool no_clahe = false, force = false;
   int threads = 2;
-  std::string split_by = "block";
+  std::string split_by = "block", representation = "thesis";
   io::LogReadOptions read_opt;
   bool hold_nan = false;
   app.add_option("--logs,--log", logs_in, "labelled torque logs (docs/log-format.md)")->required();
@@ -173,6 +223,11 @@ int main(int argc, char** argv) {
   app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side (h5 format)")
       ->capture_default_str();
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
+  app.add_option(
+         "--representation", representation,
+         "thesis | fixed_db | time_frequency | multi_joint (h5 format; docs/dataset-format.md)")
+      ->check(CLI::IsMember({"thesis", "fixed_db", "time_frequency", "multi_joint"}))
+      ->capture_default_str();
   app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
   app.add_option("--signal", read_opt.signal, "dataset holding the torques")->capture_default_str();
@@ -182,6 +237,12 @@ int main(int argc, char** argv) {
     o.split_by_log = split_by == "log";
     pp.clahe = !no_clahe;
     if (format.empty()) format = fs::path(out).extension() == ".h5" ? "h5" : "thesis";
+    if (representation != "thesis" && format == "thesis")
+      throw Error("--representation " + representation +
+                  " needs the h5 format (the thesis format is its images)");
+    if (representation == "multi_joint" && (o.balance || o.max_per_class))
+      throw Error("multi_joint windows cannot be balanced per joint yet: leave out --balance and "
+                  "--max-per-class");
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
     if (hold_nan) read_opt.non_finite = io::NonFinite::hold;
     std::vector<io::TorqueLog> logs;
@@ -201,7 +262,8 @@ int main(int argc, char** argv) {
     fs::remove_all(tmp);
     try {
       if (format == "h5")
-        write_h5(tmp, logs, logs_in, win, classes, pp, threads);
+        write_h5(tmp, logs, logs_in, win, classes, pp, threads, representation,
+                 o.joints.empty() ? logs.front().joints() : o.joints.size());
       else
         write_thesis(tmp, logs, win, classes, threads);
     } catch (...) {

@@ -247,3 +247,67 @@ BOOST_AUTO_TEST_CASE(amplitude_is_lost_in_the_thesis_image) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(representations)
+
+BOOST_AUTO_TEST_CASE(thesis_representation_is_the_thesis_tensor) {
+  std::mt19937 g(9);
+  const auto w = random_window(g, 1);
+  dsp::WindowTensor<dsp::repr::Thesis> r;
+  dsp::ThesisTensor t;
+  std::vector<float> a(r.elems), b(t.size());
+  r.compute(w, a.data());
+  t.compute(w, b.data());
+  BOOST_TEST(a == b);
+}
+
+BOOST_AUTO_TEST_CASE(fixed_db_keeps_amplitude) {
+  std::mt19937 g(3);
+  const auto w = random_window(g, 0);
+  auto w75 = w;
+  for (auto& v : w75) v *= 7.5;
+  dsp::WindowTensor<dsp::repr::FixedDb> r;
+  std::vector<float> a(r.elems), b(r.elems);
+  r.compute(w, a.data());
+  r.compute(w75, b.data());
+  BOOST_TEST(a != b); // the thesis image cannot tell these apart (amplitude_is_lost...)
+  // 7.5 x is +17.5 dB: on the fixed 100 dB scale the bright end moves up.
+  BOOST_TEST(*std::max_element(b.begin(), b.end()) >= *std::max_element(a.begin(), a.end()));
+}
+
+BOOST_AUTO_TEST_CASE(time_frequency_sees_when_energy_arrives) {
+  // An impulse early and one late in the window give the same thesis-style PSD shape but a
+  // different time-frequency image: energy in the left or the right frames.
+  std::vector<double> early(100, 0.0), late(100, 0.0);
+  early[10] = 5.0, late[90] = 5.0;
+  for (int i = 0; i < 100; ++i)
+    early[std::size_t(i)] += 0.01 * std::sin(i), late[std::size_t(i)] += 0.01 * std::sin(i);
+  dsp::WindowTensor<dsp::repr::TimeFrequency> r;
+  std::vector<float> a(r.elems), b(r.elems);
+  r.compute(early, a.data());
+  r.compute(late, b.data());
+  auto brightness = [](const std::vector<float>& v, int x0, int x1) {
+    double s = 0;
+    for (int y = 0; y < 32; ++y)
+      for (int x = x0; x < x1; ++x)
+        s += v[(std::size_t(y) * 32 + x) * 3 + 1]; // viridis green rises
+    return s;
+  };
+  BOOST_TEST(brightness(a, 0, 12) > brightness(a, 20, 32));
+  BOOST_TEST(brightness(b, 20, 32) > brightness(b, 0, 12));
+}
+
+BOOST_AUTO_TEST_CASE(multi_joint_channels_follow_their_joint) {
+  std::mt19937 g(4);
+  auto j0 = random_window(g, 0), j1 = random_window(g, 2);
+  std::vector<double> both(j0);
+  both.insert(both.end(), j1.begin(), j1.end());
+  dsp::WindowTensor<dsp::repr::MultiJoint<2>> two;
+  dsp::WindowTensor<dsp::repr::MultiJoint<1>> one;
+  std::vector<float> t2(two.elems), t1(one.elems);
+  two.compute(both, t2.data());
+  one.compute(j1, t1.data());
+  for (std::size_t i = 0; i < t1.size(); ++i) BOOST_TEST_REQUIRE(t2[i * 2 + 1] == t1[i]);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

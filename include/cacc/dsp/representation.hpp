@@ -1,0 +1,132 @@
+#pragma once
+/// \file
+/// Window -> network input representations, selected by template parameter. `Thesis` is the
+/// thesis's image (ThesisTensor). The others keep what it throws away:
+///  - `FixedDb`: the thesis's geometry and colours on a fixed dB scale, no CLAHE: absolute
+///    amplitude survives (the thesis image of x equals that of 7.5 x; this one does not);
+///  - `TimeFrequency`: a true spectrogram, NFFT 32 with a hop of 4 (18 frames x 17 bins of the 100
+///    samples), so *when* in the window energy arrives is visible;
+///  - `MultiJoint<J>`: J joints as channels, each its PSD on the fixed dB scale.
+/// All give 32 x 32 x C tensors in [0, 1]; `compute` allocates nothing.
+#include "cacc/dsp/opencv_compat.hpp"
+#include "cacc/dsp/psd.hpp"
+#include "cacc/dsp/thesis_image.hpp"
+#include "cacc/dsp/thesis_tensor.hpp"
+
+#include <algorithm>
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace cacc::dsp {
+
+/// The fixed dB scale (PSD of a torque in Nm^2/Hz): -70 dB is sensor noise, +30 dB a hard impact.
+inline constexpr double fixed_db_lo = -70.0, fixed_db_hi = 30.0;
+
+namespace repr {
+struct Thesis {
+  static constexpr int joints = 1, channels = 3;
+  static constexpr const char* name = "thesis";
+};
+struct FixedDb {
+  static constexpr int joints = 1, channels = 3;
+  static constexpr const char* name = "fixed_db";
+};
+struct TimeFrequency {
+  static constexpr int joints = 1, channels = 3;
+  static constexpr const char* name = "time_frequency";
+};
+template <int J>
+struct MultiJoint {
+  static_assert(J >= 1, "at least one joint");
+  static constexpr int joints = J, channels = J;
+  static constexpr const char* name = "multi_joint";
+};
+} // namespace repr
+
+template <class R>
+class WindowTensor {
+public:
+  static constexpr int size = 32, joints = R::joints, channels = R::channels;
+  static constexpr std::size_t elems = std::size_t(size) * size * channels;
+
+  explicit WindowTensor(PreprocessParams p = {})
+      : thesis_(p), spec_(std::is_same_v<R, repr::TimeFrequency> ? SpecgramParams{32, 28, 1000.0}
+                                                                 : SpecgramParams{}),
+        psd_(std::size_t(spec_.bins()) * 18), z_(psd_.size()) {
+    const auto tab = opencv::area_weights(thesis_image::height, size);
+    for (std::size_t y = 0; y < tab.size(); ++y) {
+      std::array<double, thesis_image::bins> w{};
+      for (auto [row, a] : tab[y]) w[thesis_image::row_bins[std::size_t(row)]] += a;
+      for (int b = 0; b < thesis_image::bins; ++b)
+        if (w[std::size_t(b)] > 0) rows_[y].emplace_back(b, w[std::size_t(b)]);
+    }
+  }
+
+  /// samples: joints x length, joint-major (length <= 256; 100 for the thesis's windows).
+  void compute(std::span<const double> samples, float* out) noexcept {
+    const std::size_t len = samples.size() / joints;
+    if constexpr (std::is_same_v<R, repr::Thesis>) {
+      thesis_.compute(samples.first(len), out);
+    } else if constexpr (std::is_same_v<R, repr::FixedDb>) {
+      column_db(samples.first(len));
+      for (int y = 0; y < size; ++y)
+        for (int c = 0; c < 3; ++c) {
+          double v = 0;
+          for (auto [b, w] : rows_[std::size_t(y)])
+            v += w * viridis_lut[fixed_index(z_[std::size_t(b)])][c];
+          const float f = float(opencv::saturate_u8(float(v))) / 255.0f;
+          for (int x = 0; x < size; ++x) out[(std::size_t(y) * size + x) * 3 + c] = f;
+        }
+    } else if constexpr (std::is_same_v<R, repr::TimeFrequency>) {
+      const int bins = spec_.bins(), frames = spec_.segments(len);
+      spec_.psd(samples.first(len), psd_);
+      double lo = 1e300, hi = -1e300;
+      for (std::size_t k = 0; k < std::size_t(bins * frames); ++k) {
+        z_[k] = to_db(psd_[k]);
+        lo = std::min(lo, z_[k]), hi = std::max(hi, z_[k]);
+      }
+      const double range = hi > lo ? hi - lo : 1.0;
+      for (int y = 0; y < size; ++y) {
+        const int b = bins - 1 - y * bins / size; // high frequencies at the top, as in an image
+        for (int x = 0; x < size; ++x) {
+          const int f = x * frames / size;
+          const int i =
+              std::clamp(int((z_[std::size_t(b * frames + f)] - lo) / range * 256.0), 0, 255);
+          for (int c = 0; c < 3; ++c)
+            out[(std::size_t(y) * size + x) * 3 + c] =
+                float(viridis_lut[std::size_t(i)][c]) / 255.0f;
+        }
+      }
+    } else {
+      for (int j = 0; j < joints; ++j) {
+        column_db(samples.subspan(std::size_t(j) * len, len));
+        for (int y = 0; y < size; ++y) {
+          double v = 0;
+          for (auto [b, w] : rows_[std::size_t(y)]) v += w * scaled(z_[std::size_t(b)]);
+          for (int x = 0; x < size; ++x) out[(std::size_t(y) * size + x) * joints + j] = float(v);
+        }
+      }
+    }
+  }
+
+private:
+  void column_db(std::span<const double> x) noexcept {
+    spec_.segment_psd(x.data(), std::min<std::size_t>(x.size(), 256), psd_.data());
+    for (int k = 0; k < spec_.bins(); ++k) z_[std::size_t(k)] = to_db(psd_[std::size_t(k)]);
+  }
+  static double scaled(double z) noexcept {
+    return std::clamp((z - fixed_db_lo) / (fixed_db_hi - fixed_db_lo), 0.0, 1.0);
+  }
+  static std::size_t fixed_index(double z) noexcept {
+    return std::size_t(std::clamp(int(scaled(z) * 256.0), 0, 255));
+  }
+
+  ThesisTensor thesis_;
+  Specgram spec_;
+  std::vector<double> psd_, z_;
+  std::array<std::vector<std::pair<int, double>>, size> rows_;
+};
+
+} // namespace cacc::dsp
