@@ -25,6 +25,7 @@ include(CMakePackageConfigHelpers)
 #   cacc::dsp   - spectrograms and the window -> tensor path (FFTW)
 #   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV)
 #   cacc::sim   - the robot-log simulator (orocos-kdl)
+#   cacc::train - training (Eigen)
 #   cacc::cacc  - everything
 # ---------------------------------------------------------------------------
 # xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
@@ -65,17 +66,24 @@ target_link_libraries(cacc_image INTERFACE cacc_dsp opencv_core opencv_imgproc o
 # cacc::sim - the robot-log simulator (orocos-kdl, Eigen)
 find_package(orocos_kdl REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
 add_library(cacc_sim INTERFACE)
 add_library(cacc::sim ALIAS cacc_sim)
 set_target_properties(cacc_sim PROPERTIES EXPORT_NAME sim)
 target_link_libraries(cacc_sim INTERFACE cacc_io Eigen3::Eigen ${orocos_kdl_LIBRARIES})
 
+# cacc::train - backward passes, optimisers, the trainer (Eigen for the GEMMs)
+add_library(cacc_train INTERFACE)
+add_library(cacc::train ALIAS cacc_train)
+set_target_properties(cacc_train PROPERTIES EXPORT_NAME train)
+target_link_libraries(cacc_train INTERFACE cacc_core Eigen3::Eigen Threads::Threads)
+
 add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
-target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim)
+target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train)
 
-install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc EXPORT caccTargets)
+install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in

@@ -13,7 +13,7 @@ namespace cacc {
 
 struct LayerWeights {
   std::vector<std::vector<float>> arrays; ///< one per ParamSpec of the layer, same order
-  float epsilon = 1e-3f;                  ///< batchnorm only
+  double epsilon = 1e-3;                  ///< batchnorm only
 };
 
 /// All parameters of a network, one entry per layer (parameterless layers hold nothing).

@@ -143,7 +143,7 @@ inline Model load_model(const std::string& path, const Topology& expected) {
     if (desc.kind == "batchnorm") {
       const auto eps = h5::read_numeric_attrs<double>(g.get(), "epsilon", gwhere);
       if (eps.size() != 1) throw Error(gwhere + ": epsilon must be a single number");
-      lw.epsilon = float(eps[0]);
+      lw.epsilon = eps[0];
     }
   }
   m.weights.check(expected);

@@ -1,0 +1,116 @@
+#pragma once
+/// \file
+/// Conv2D for training: im2col per sample, one GEMM (Eigen) per sample forward and two backward,
+/// samples split over the pool's threads; weight gradients reduced in chunk order.
+#include "cacc/layers/conv2d.hpp"
+#include "cacc/train/layers/common.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace cacc::train {
+
+template <int F, int K, Act A, class T>
+struct Trainable<Conv2D<F, K, A>, T> {
+  DynShape in, out;
+  std::size_t kkc, hw;
+  std::vector<T> w, b, gw, gb;
+  std::vector<T> cols; // [n][hw][kkc], kept from forward for backward
+  std::vector<std::vector<T>> part_w, part_b, dcols;
+
+  Trainable(DynShape i, DynShape o)
+      : in(i), out(o), kkc(std::size_t(K) * K * i.c), hw(std::size_t(i.h) * i.w), w(kkc * F), b(F),
+        gw(w.size()), gb(F) {}
+
+  std::vector<std::vector<T>*> params() { return {&w, &b}; }
+  std::vector<std::vector<T>*> grads() { return {&gw, &gb}; }
+
+  void im2col(const T* x, T* c) const {
+    for (int y = 0; y < in.h; ++y)
+      for (int xx = 0; xx < in.w; ++xx) {
+        T* row = c + (std::size_t(y) * in.w + xx) * kkc;
+        for (int kh = 0; kh < K; ++kh) {
+          const int iy = y + kh - K / 2;
+          for (int kw = 0; kw < K; ++kw) {
+            const int ix = xx + kw - K / 2;
+            T* dst = row + std::size_t(kh * K + kw) * in.c;
+            if (iy < 0 || iy >= in.h || ix < 0 || ix >= in.w)
+              std::fill_n(dst, in.c, T(0));
+            else
+              std::copy_n(x + (std::size_t(iy) * in.w + ix) * in.c, in.c, dst);
+          }
+        }
+      }
+  }
+  void col2im(const T* c, T* dx) const {
+    std::fill_n(dx, in.size(), T(0));
+    for (int y = 0; y < in.h; ++y)
+      for (int xx = 0; xx < in.w; ++xx) {
+        const T* row = c + (std::size_t(y) * in.w + xx) * kkc;
+        for (int kh = 0; kh < K; ++kh) {
+          const int iy = y + kh - K / 2;
+          if (iy < 0 || iy >= in.h) continue;
+          for (int kw = 0; kw < K; ++kw) {
+            const int ix = xx + kw - K / 2;
+            if (ix < 0 || ix >= in.w) continue;
+            const T* src = row + std::size_t(kh * K + kw) * in.c;
+            T* d = dx + (std::size_t(iy) * in.w + ix) * in.c;
+            for (int ch = 0; ch < in.c; ++ch) d[ch] += src[ch];
+          }
+        }
+      }
+  }
+
+  void forward(const T* x, T* y, const Pass& p) {
+    cols.resize(std::size_t(p.n) * hw * kkc);
+    p.pool->for_ranges(std::size_t(p.n), [&](int, std::size_t lo, std::size_t hi) {
+      const CMapR<T> W(w.data(), Eigen::Index(kkc), F);
+      const Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>> B(b.data(), F);
+      for (std::size_t s = lo; s < hi; ++s) {
+        T* c = cols.data() + s * hw * kkc;
+        im2col(x + s * in.size(), c);
+        MapR<T> Y(y + s * out.size(), Eigen::Index(hw), F);
+        Y.noalias() = CMapR<T>(c, Eigen::Index(hw), Eigen::Index(kkc)) * W;
+        Y.rowwise() += B;
+        if constexpr (A == Act::relu) Y = Y.cwiseMax(T(0));
+      }
+    });
+  }
+
+  void backward(const T*, const T* y, const T* dy, T* dx, const Pass& p) {
+    const int chunks = std::min(p.pool->threads(), std::max(p.n, 1));
+    part_w.resize(std::size_t(chunks)), part_b.resize(std::size_t(chunks)),
+        dcols.resize(std::size_t(chunks));
+    p.pool->for_ranges(std::size_t(p.n), [&](int c, std::size_t lo, std::size_t hi) {
+      auto& pw = part_w[std::size_t(c)];
+      auto& pb = part_b[std::size_t(c)];
+      pw.assign(w.size(), T(0)), pb.assign(F, T(0));
+      dcols[std::size_t(c)].resize(hw * kkc);
+      MapR<T> GW(pw.data(), Eigen::Index(kkc), F);
+      Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>> GB(pb.data(), F);
+      const CMapR<T> W(w.data(), Eigen::Index(kkc), F);
+      RowMatrix<T> g(Eigen::Index(hw), F);
+      for (std::size_t s = lo; s < hi; ++s) {
+        g = CMapR<T>(dy + s * out.size(), Eigen::Index(hw), F);
+        if constexpr (A == Act::relu)
+          g = g.cwiseProduct((CMapR<T>(y + s * out.size(), Eigen::Index(hw), F).array() > T(0))
+                                 .template cast<T>()
+                                 .matrix());
+        const CMapR<T> C(cols.data() + s * hw * kkc, Eigen::Index(hw), Eigen::Index(kkc));
+        GW.noalias() += C.transpose() * g;
+        GB += g.colwise().sum();
+        if (dx) {
+          MapR<T> D(dcols[std::size_t(c)].data(), Eigen::Index(hw), Eigen::Index(kkc));
+          D.noalias() = g * W.transpose();
+          col2im(D.data(), dx + s * in.size());
+        }
+      }
+    });
+    for (int c = 0; c < chunks; ++c)
+      for (std::size_t k = 0; k < w.size(); ++k) gw[k] += part_w[std::size_t(c)][k];
+    for (int c = 0; c < chunks; ++c)
+      for (int k = 0; k < F; ++k) gb[std::size_t(k)] += part_b[std::size_t(c)][std::size_t(k)];
+  }
+};
+
+} // namespace cacc::train

@@ -1,0 +1,143 @@
+#pragma once
+/// \file
+/// ReLU, MaxPool2D, Dropout (inverted, seeded mask), Flatten, Softmax for training.
+#include "cacc/layers/dropout.hpp"
+#include "cacc/layers/flatten.hpp"
+#include "cacc/layers/maxpool2d.hpp"
+#include "cacc/layers/relu.hpp"
+#include "cacc/layers/softmax.hpp"
+#include "cacc/train/layers/common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace cacc::train {
+
+template <class T>
+struct Trainable<ReLU, T> {
+  DynShape in, out;
+  Trainable(DynShape i, DynShape o) : in(i), out(o) {}
+  std::vector<std::vector<T>*> params() { return {}; }
+  std::vector<std::vector<T>*> grads() { return {}; }
+  void forward(const T* x, T* y, const Pass& p) {
+    for (std::size_t i = 0; i < std::size_t(p.n) * in.size(); ++i) y[i] = std::max(x[i], T(0));
+  }
+  void backward(const T*, const T* y, const T* dy, T* dx, const Pass& p) {
+    if (dx)
+      for (std::size_t i = 0; i < std::size_t(p.n) * in.size(); ++i)
+        dx[i] = y[i] > T(0) ? dy[i] : T(0);
+  }
+};
+
+template <int P, class T>
+struct Trainable<MaxPool2D<P>, T> {
+  DynShape in, out;
+  std::vector<std::uint32_t> arg; // input index of each output's maximum
+  Trainable(DynShape i, DynShape o) : in(i), out(o) {}
+  std::vector<std::vector<T>*> params() { return {}; }
+  std::vector<std::vector<T>*> grads() { return {}; }
+  void forward(const T* x, T* y, const Pass& p) {
+    arg.resize(std::size_t(p.n) * out.size());
+    for (int s = 0; s < p.n; ++s)
+      for (int oy = 0; oy < out.h; ++oy)
+        for (int ox = 0; ox < out.w; ++ox)
+          for (int c = 0; c < out.c; ++c) {
+            std::size_t best =
+                (std::size_t(oy * P) * in.w + std::size_t(ox * P)) * in.c + std::size_t(c);
+            for (int dy = 0; dy < P; ++dy)
+              for (int dx = 0; dx < P; ++dx) {
+                const std::size_t i =
+                    (std::size_t(oy * P + dy) * in.w + std::size_t(ox * P + dx)) * in.c +
+                    std::size_t(c);
+                if (x[std::size_t(s) * in.size() + i] > x[std::size_t(s) * in.size() + best])
+                  best = i;
+              }
+            const std::size_t o = std::size_t(s) * out.size() +
+                                  (std::size_t(oy) * out.w + std::size_t(ox)) * out.c +
+                                  std::size_t(c);
+            y[o] = x[std::size_t(s) * in.size() + best];
+            arg[o] = std::uint32_t(best);
+          }
+  }
+  void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
+    if (!dx) return;
+    std::fill_n(dx, std::size_t(p.n) * in.size(), T(0));
+    for (int s = 0; s < p.n; ++s)
+      for (std::size_t o = 0; o < out.size(); ++o)
+        dx[std::size_t(s) * in.size() + arg[std::size_t(s) * out.size() + o]] +=
+            dy[std::size_t(s) * out.size() + o];
+  }
+};
+
+template <float R, class T>
+struct Trainable<Dropout<R>, T> {
+  DynShape in, out;
+  std::vector<T> mask;
+  bool active = false;
+  Trainable(DynShape i, DynShape o) : in(i), out(o) {}
+  std::vector<std::vector<T>*> params() { return {}; }
+  std::vector<std::vector<T>*> grads() { return {}; }
+  void forward(const T* x, T* y, const Pass& p) {
+    const std::size_t n = std::size_t(p.n) * in.size();
+    active = p.training && p.dropout && R > 0.0f;
+    if (!active) {
+      std::copy_n(x, n, y);
+      return;
+    }
+    mask.resize(n);
+    const T keep = T(1) / T(1 - R);
+    for (std::size_t i = 0; i < n; ++i)
+      y[i] = x[i] * (mask[i] = p.rng->uniform() >= double(R) ? keep : T(0));
+  }
+  void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
+    if (!dx) return;
+    const std::size_t n = std::size_t(p.n) * in.size();
+    for (std::size_t i = 0; i < n; ++i) dx[i] = active ? dy[i] * mask[i] : dy[i];
+  }
+};
+
+template <class T>
+struct Trainable<Flatten, T> {
+  DynShape in, out;
+  Trainable(DynShape i, DynShape o) : in(i), out(o) {}
+  std::vector<std::vector<T>*> params() { return {}; }
+  std::vector<std::vector<T>*> grads() { return {}; }
+  void forward(const T* x, T* y, const Pass& p) { std::copy_n(x, std::size_t(p.n) * in.size(), y); }
+  void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
+    if (dx) std::copy_n(dy, std::size_t(p.n) * in.size(), dx);
+  }
+};
+
+template <class T>
+struct Trainable<Softmax, T> {
+  DynShape in, out;
+  Trainable(DynShape i, DynShape o) : in(i), out(o) {}
+  std::vector<std::vector<T>*> params() { return {}; }
+  std::vector<std::vector<T>*> grads() { return {}; }
+  void forward(const T* x, T* y, const Pass& p) {
+    const int k = in.c;
+    for (int s = 0; s < p.n; ++s) {
+      const T* a = x + std::size_t(s) * std::size_t(k);
+      T* b = y + std::size_t(s) * std::size_t(k);
+      const T m = *std::max_element(a, a + k);
+      T sum = 0;
+      for (int c = 0; c < k; ++c) sum += (b[c] = std::exp(a[c] - m));
+      for (int c = 0; c < k; ++c) b[c] /= sum;
+    }
+  }
+  void backward(const T*, const T* y, const T* dy, T* dx, const Pass& p) {
+    if (!dx) return;
+    const int k = in.c;
+    for (int s = 0; s < p.n; ++s) {
+      const T* yy = y + std::size_t(s) * std::size_t(k);
+      const T* g = dy + std::size_t(s) * std::size_t(k);
+      T dot = 0;
+      for (int c = 0; c < k; ++c) dot += g[c] * yy[c];
+      for (int c = 0; c < k; ++c)
+        dx[std::size_t(s) * std::size_t(k) + std::size_t(c)] = yy[c] * (g[c] - dot);
+    }
+  }
+};
+
+} // namespace cacc::train

@@ -1,0 +1,209 @@
+// The training engine: gradients against central finite differences for every layer (double
+// precision), against PyTorch for the thesis net on a fixed batch, optimiser steps against PyTorch.
+#define BOOST_TEST_MODULE train
+#include "cacc/io/model_file.hpp"
+#include "cacc/models/thesis.hpp"
+#include "cacc/train.hpp"
+
+#include <boost/test/unit_test.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace cacc;
+
+namespace {
+
+std::string fixture(const std::string& f) { return std::string(CACC_REFERENCE_DIR) + "/" + f; }
+
+/// Perturbs every entry of a few parameters (or a sample of a large one) and the input, and
+/// compares the analytic gradient with (L(v + h) - L(v - h)) / 2h.
+template <class Seq>
+void check_gradients(int n, std::uint64_t seed) {
+  train::Trainer<Seq, double> t(2, seed);
+  Rng r(seed);
+  for (auto& p : t.parameters())
+    for (auto& v : *p.value) v = p.grad ? r.uniform(-0.6, 0.6) + (v == 1.0 ? 1.0 : 0.0) : v;
+  std::vector<double> x(std::size_t(n) * Seq::input_shape::size);
+  for (auto& v : x) v = r.uniform(-1, 1);
+  std::vector<std::uint8_t> y(static_cast<std::size_t>(n));
+  for (auto& v : y) v = std::uint8_t(r.integer(0, int(Seq::output_shape::size) - 1));
+  const std::vector<double> cw = {1.0, 2.0, 0.5, 1.5, 1.0};
+  auto loss_at = [&](const std::vector<double>& in) {
+    t.reseed(99); // the same dropout masks every time
+    t.forward(in.data(), n, true);
+    return t.backward(y.data(), cw, true);
+  };
+  t.reseed(99);
+  t.forward(x.data(), n, true);
+  t.backward(y.data(), cw);
+  std::vector<std::vector<double>> analytic;
+  for (auto& p : t.parameters()) analytic.push_back(p.grad ? *p.grad : std::vector<double>{});
+  const std::vector<double> dx = t.input_grad();
+  const double h = 1e-6;
+  auto close = [](double a, double b) { return std::abs(a - b) <= 1e-6 + 1e-5 * std::abs(b); };
+  auto params = t.parameters();
+  int checked = 0;
+  for (std::size_t k = 0; k < params.size(); ++k) {
+    if (!params[k].grad) continue;
+    auto& v = *params[k].value;
+    const std::size_t step = std::max<std::size_t>(1, v.size() / 40);
+    for (std::size_t i = 0; i < v.size(); i += step) {
+      const double keep = v[i];
+      v[i] = keep + h;
+      const double lp = loss_at(x);
+      v[i] = keep - h;
+      const double lm = loss_at(x);
+      v[i] = keep;
+      const double fd = (lp - lm) / (2 * h);
+      BOOST_TEST(close(analytic[k][i], fd), "layer " << params[k].layer << " param " << k << "["
+                                                     << i << "]: " << analytic[k][i] << " vs "
+                                                     << fd);
+      ++checked;
+    }
+  }
+  auto xi = x;
+  for (std::size_t i = 0; i < x.size(); i += std::max<std::size_t>(1, x.size() / 40)) {
+    xi[i] = x[i] + h;
+    const double lp = loss_at(xi);
+    xi[i] = x[i] - h;
+    const double lm = loss_at(xi);
+    xi[i] = x[i];
+    BOOST_TEST(close(dx[i], (lp - lm) / (2 * h)), "input[" << i << "]");
+  }
+  BOOST_TEST(checked > 20);
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(gradients)
+
+BOOST_AUTO_TEST_CASE(every_layer_against_finite_differences) {
+  using A = Sequential<Input<5, 4, 2>, Conv2D<3, 3, Act::relu>, BatchNorm, MaxPool2D<2>,
+                       Dropout<0.3f>, Flatten, Dense<4, Act::relu>, BatchNorm, Dense<3>, Softmax>;
+  check_gradients<A>(6, 1);
+  using B =
+      Sequential<Input<4, 4, 1>, Conv2D<2, 5>, ReLU, Conv2D<3, 1>, Flatten, Dense<5>, Softmax>;
+  check_gradients<B>(3, 2);
+  using C = Sequential<Input<7, 5, 3>, Conv2D<4, 3>, MaxPool2D<3>, Flatten, Dense<3>, Softmax>;
+  check_gradients<C>(4, 3);
+}
+
+/// Loss, gradients and moving statistics of the thesis net on PyTorch's fixed batch (float64);
+/// `tol` is relative to each array's largest gradient.
+template <class T>
+void thesis_against_pytorch(double tol) {
+  using Net = models::ThesisNet;
+  const auto model = io::load_model(fixture("train_thesis_net.model.h5"), Net::topology());
+  h5::File f = h5::File::open(fixture("train_thesis_net.grad.h5"));
+  const auto x = h5::read_array<T>(f.id(), "x", f.path());
+  const auto y64 = h5::read_array<std::int64_t>(f.id(), "y", f.path());
+  const auto cw = h5::read_array<T>(f.id(), "class_weight", f.path());
+  const double want_loss = h5::read_array<double>(f.id(), "loss", f.path()).data.at(0);
+  std::vector<std::uint8_t> y(y64.data.begin(), y64.data.end());
+  const int n = int(y.size());
+
+  train::Trainer<Net, T> t(2, 1);
+  t.set_weights(model.weights);
+  t.forward(x.data.data(), n, true, /*dropout=*/false);
+  const double loss = t.backward(y.data(), cw.data);
+  BOOST_TEST(std::abs(loss - want_loss) <= tol * want_loss, loss << " vs " << want_loss);
+
+  const auto topo = Net::topology();
+  auto params = t.parameters();
+  std::size_t k = 0;
+  int compared = 0;
+  for (std::size_t i = 0; i < topo.layers.size(); ++i)
+    for (const auto& spec : topo.layers[i].params) {
+      auto& p = params[k++];
+      const std::string g = topo.group_name(i);
+      const auto want = h5::read_array<double>(
+          f.id(), (p.grad ? "grad/" : "running/") + g + "/" + spec.name, f.path());
+      const auto& got = p.grad ? *p.grad : *p.value;
+      BOOST_TEST_REQUIRE(want.data.size() == got.size());
+      double scale = 0, worst = 0;
+      for (double v : want.data) scale = std::max(scale, std::abs(v));
+      for (std::size_t j = 0; j < got.size(); ++j)
+        worst = std::max(worst, std::abs(double(got[j]) - want.data[j]));
+      BOOST_TEST(worst <= tol * scale + 1e-12,
+                 g << " " << spec.name << ": worst " << worst << " of " << scale);
+      compared += p.grad != nullptr;
+    }
+  BOOST_TEST(compared == 30);
+}
+
+BOOST_AUTO_TEST_CASE(thesis_net_against_pytorch_double) { thesis_against_pytorch<double>(1e-9); }
+
+// float32 against the float64 reference: 1.1e-5 of each array's scale measured.
+BOOST_AUTO_TEST_CASE(thesis_net_against_pytorch_float) { thesis_against_pytorch<float>(5e-5); }
+
+BOOST_AUTO_TEST_CASE(deterministic_for_seed_and_threads) {
+  using Net = Sequential<Input<8, 8, 3>, Conv2D<8, 3, Act::relu>, BatchNorm, MaxPool2D<2>,
+                         Dropout<0.5f>, Flatten, Dense<3>, Softmax>;
+  auto grads = [](int threads) {
+    train::Trainer<Net, float> t(threads, 7);
+    Rng r(1);
+    std::vector<float> x(16 * 192);
+    for (auto& v : x) v = float(r.uniform());
+    std::vector<std::uint8_t> y(16, 1);
+    t.forward(x.data(), 16, true);
+    t.backward(y.data());
+    std::vector<float> all;
+    for (auto& p : t.parameters())
+      if (p.grad) all.insert(all.end(), p.grad->begin(), p.grad->end());
+    return all;
+  };
+  BOOST_TEST(grads(2) == grads(2));
+  BOOST_TEST(grads(1) == grads(1));
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(optimisers)
+
+BOOST_AUTO_TEST_CASE(two_steps_equal_pytorch) {
+  h5::File f = h5::File::open(fixture("optimiser_steps.h5"));
+  auto get = [&](const char* n) { return h5::read_array<float>(f.id(), n, f.path()).data; };
+  const auto p0 = get("p0"), g1 = get("g1"), g2 = get("g2");
+  auto run = [&](train::OptimiserConfig c) {
+    std::vector<float> p = p0, g;
+    train::Optimiser<float> opt(c);
+    for (const auto* gi : {&g1, &g2}) {
+      g = *gi;
+      opt.step({{&p, &g, 0}});
+    }
+    return p;
+  };
+  auto check = [&](const std::vector<float>& got, const char* name) {
+    const auto want = get(name);
+    float worst = 0;
+    for (std::size_t i = 0; i < want.size(); ++i)
+      worst = std::max(worst, std::abs(got[i] - want[i]));
+    BOOST_TEST(worst <= 2e-7f, name << ": " << worst);
+  };
+  using K = train::OptimiserKind;
+  auto sgd = train::OptimiserConfig::keras(K::sgd);
+  sgd.momentum = 0.9;
+  check(run(sgd), "sgd");
+  sgd.nesterov = true;
+  check(run(sgd), "nesterov");
+  check(run(train::OptimiserConfig::keras(K::rmsprop)), "rmsprop");
+  auto adam = train::OptimiserConfig::keras(K::adam);
+  adam.torch_adam = true;
+  check(run(adam), "adam_torch");
+}
+
+BOOST_AUTO_TEST_CASE(keras_adam_by_hand) {
+  // Keras: alpha = lr sqrt(1 - b2^t) / (1 - b1^t); p -= alpha m / (sqrt(v) + eps). One step from
+  // zero moments with g = 0.5: m = 0.05, v = 0.00025, alpha = 1e-3 * sqrt(0.001) / 0.1.
+  std::vector<float> p = {1.0f}, g = {0.5f};
+  train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+  opt.step({{&p, &g, 0}});
+  const double alpha = 1e-3 * std::sqrt(0.001) / 0.1;
+  const double want = 1.0 - alpha * 0.05 / (std::sqrt(0.00025) + 1e-7);
+  BOOST_TEST(std::abs(double(p[0]) - want) < 1e-7);
+  BOOST_TEST(train::OptimiserConfig::keras(train::OptimiserKind::sgd).learning_rate == 0.01);
+  BOOST_CHECK_THROW(train::OptimiserConfig::parse("adagrad"), Error);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
