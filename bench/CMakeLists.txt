@@ -1,8 +1,8 @@
 find_package(benchmark REQUIRED)
 
 # One executable, one translation unit per area so each compiles on its own core.
-add_executable(cacc-bench cacc_bench.cpp bench_dsp.cpp)
-target_link_libraries(cacc-bench PRIVATE cacc::core cacc::dsp cacc_build_flags benchmark::benchmark)
+add_executable(cacc-bench cacc_bench.cpp bench_dsp.cpp bench_train.cpp)
+target_link_libraries(cacc-bench PRIVATE cacc::core cacc::dsp cacc::train cacc_build_flags benchmark::benchmark)
 
 # A smoke run in CTest, so a bench that crashes fails CI; the figures come from running it alone.
 if(CACC_BUILD_TESTS)

@@ -26,67 +26,80 @@ struct Trainable<BatchNorm, T> {
   /// The moving statistics are not trained: no gradient.
   std::vector<std::vector<T>*> grads() { return {&ggamma, &gbeta, nullptr, nullptr}; }
 
+  /// Per-channel sums over samples [lo, hi) of f(sample element index j, channel k).
+  template <class F>
+  std::vector<double> channel_sums(const Pass& p, F&& f) const {
+    const std::size_t per = in.size() / std::size_t(c); // pixels per sample
+    const int chunks = std::min(p.pool->threads(), std::max(p.n, 1));
+    std::vector<std::vector<double>> part(std::size_t(chunks),
+                                          std::vector<double>(std::size_t(c), 0.0));
+    p.pool->for_ranges(std::size_t(p.n), [&](int ch, std::size_t lo, std::size_t hi) {
+      auto& acc = part[std::size_t(ch)];
+      for (std::size_t i = lo * per; i < hi * per; ++i)
+        for (int k = 0; k < c; ++k)
+          acc[std::size_t(k)] += f(i * std::size_t(c) + std::size_t(k), k);
+    });
+    std::vector<double> sum(std::size_t(c), 0.0);
+    for (const auto& a : part) // in chunk order: the same sums for a thread count
+      for (int k = 0; k < c; ++k) sum[std::size_t(k)] += a[std::size_t(k)];
+    return sum;
+  }
+  template <class F>
+  void each_element(const Pass& p, F&& f) const {
+    const std::size_t per = in.size();
+    p.pool->for_ranges(std::size_t(p.n), [&](int, std::size_t lo, std::size_t hi) {
+      for (std::size_t i = lo * per / std::size_t(c); i < hi * per / std::size_t(c); ++i)
+        for (int k = 0; k < c; ++k) f(i * std::size_t(c) + std::size_t(k), std::size_t(k));
+    });
+  }
+
   void forward(const T* x, T* y, const Pass& p) {
     const std::size_t m = std::size_t(p.n) * in.size() / std::size_t(c);
     if (!p.training) {
-      for (std::size_t i = 0; i < m; ++i)
-        for (int k = 0; k < c; ++k) {
-          const std::size_t j = i * std::size_t(c) + std::size_t(k);
-          y[j] = gamma[std::size_t(k)] * (x[j] - mean[std::size_t(k)]) /
-                     std::sqrt(var[std::size_t(k)] + epsilon) +
-                 beta[std::size_t(k)];
-        }
+      std::vector<T> scale(static_cast<std::size_t>(c)), shift(static_cast<std::size_t>(c));
+      for (int k = 0; k < c; ++k) {
+        scale[std::size_t(k)] = gamma[std::size_t(k)] / std::sqrt(var[std::size_t(k)] + epsilon);
+        shift[std::size_t(k)] = beta[std::size_t(k)] - mean[std::size_t(k)] * scale[std::size_t(k)];
+      }
+      each_element(p, [&](std::size_t j, std::size_t k) { y[j] = x[j] * scale[k] + shift[k]; });
       return;
     }
-    std::vector<double> s(std::size_t(c), 0.0), ss(std::size_t(c), 0.0);
-    for (std::size_t i = 0; i < m; ++i)
-      for (int k = 0; k < c; ++k)
-        s[std::size_t(k)] += double(x[i * std::size_t(c) + std::size_t(k)]);
-    for (int k = 0; k < c; ++k) s[std::size_t(k)] /= double(m);
-    for (std::size_t i = 0; i < m; ++i)
-      for (int k = 0; k < c; ++k) {
-        const double d = double(x[i * std::size_t(c) + std::size_t(k)]) - s[std::size_t(k)];
-        ss[std::size_t(k)] += d * d;
-      }
+    std::vector<double> mu = channel_sums(p, [&](std::size_t j, int) { return double(x[j]); });
+    for (auto& v : mu) v /= double(m);
+    const std::vector<double> ss = channel_sums(p, [&](std::size_t j, int k) {
+      const double d = double(x[j]) - mu[std::size_t(k)];
+      return d * d;
+    });
     xhat.resize(m * std::size_t(c));
     for (int k = 0; k < c; ++k) {
       const double v = ss[std::size_t(k)] / double(m);
       inv_std[std::size_t(k)] = T(1.0 / std::sqrt(v + double(epsilon)));
       mean[std::size_t(k)] = T(double(momentum) * double(mean[std::size_t(k)]) +
-                               (1 - double(momentum)) * s[std::size_t(k)]);
+                               (1 - double(momentum)) * mu[std::size_t(k)]);
       const double unbiased = m > 1 ? ss[std::size_t(k)] / double(m - 1) : v;
       var[std::size_t(k)] =
           T(double(momentum) * double(var[std::size_t(k)]) + (1 - double(momentum)) * unbiased);
     }
-    for (std::size_t i = 0; i < m; ++i)
-      for (int k = 0; k < c; ++k) {
-        const std::size_t j = i * std::size_t(c) + std::size_t(k);
-        xhat[j] = T((double(x[j]) - s[std::size_t(k)]) * double(inv_std[std::size_t(k)]));
-        y[j] = gamma[std::size_t(k)] * xhat[j] + beta[std::size_t(k)];
-      }
+    each_element(p, [&](std::size_t j, std::size_t k) {
+      xhat[j] = T((double(x[j]) - mu[k]) * double(inv_std[k]));
+      y[j] = gamma[k] * xhat[j] + beta[k];
+    });
   }
 
   void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
     const std::size_t m = std::size_t(p.n) * in.size() / std::size_t(c);
-    std::vector<double> sg(std::size_t(c), 0.0), sb(std::size_t(c), 0.0);
-    for (std::size_t i = 0; i < m; ++i)
-      for (int k = 0; k < c; ++k) {
-        const std::size_t j = i * std::size_t(c) + std::size_t(k);
-        sg[std::size_t(k)] += double(dy[j]) * double(xhat[j]);
-        sb[std::size_t(k)] += double(dy[j]);
-      }
+    const std::vector<double> sg =
+        channel_sums(p, [&](std::size_t j, int) { return double(dy[j]) * double(xhat[j]); });
+    const std::vector<double> sb =
+        channel_sums(p, [&](std::size_t j, int) { return double(dy[j]); });
     for (int k = 0; k < c; ++k)
       ggamma[std::size_t(k)] += T(sg[std::size_t(k)]),
           gbeta[std::size_t(k)] += T(sb[std::size_t(k)]);
     if (!dx) return;
-    for (std::size_t i = 0; i < m; ++i)
-      for (int k = 0; k < c; ++k) {
-        const std::size_t j = i * std::size_t(c) + std::size_t(k);
-        const double g =
-            double(gamma[std::size_t(k)]) * double(inv_std[std::size_t(k)]) / double(m);
-        dx[j] = T(g * (double(m) * double(dy[j]) - sb[std::size_t(k)] -
-                       double(xhat[j]) * sg[std::size_t(k)]));
-      }
+    each_element(p, [&](std::size_t j, std::size_t k) {
+      const double g = double(gamma[k]) * double(inv_std[k]) / double(m);
+      dx[j] = T(g * (double(m) * double(dy[j]) - sb[k] - double(xhat[j]) * sg[k]));
+    });
   }
 };
 

@@ -14,6 +14,21 @@
 
 namespace cacc::train {
 
+/// f(s) for every sample of the batch, samples split over the pool.
+template <class F>
+void parallel_samples(const Pass& p, F&& f) {
+  p.pool->for_ranges(std::size_t(p.n), [&](int, std::size_t lo, std::size_t hi) {
+    for (std::size_t s = lo; s < hi; ++s) f(int(s));
+  });
+}
+/// f(i) for every element of the batch (per_sample elements a sample).
+template <class F>
+void parallel_elements(const Pass& p, std::size_t per_sample, F&& f) {
+  p.pool->for_ranges(std::size_t(p.n), [&](int, std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo * per_sample; i < hi * per_sample; ++i) f(i);
+  });
+}
+
 template <class T>
 struct Trainable<ReLU, T> {
   DynShape in, out;
@@ -39,26 +54,28 @@ struct Trainable<MaxPool2D<P>, T> {
   std::vector<std::vector<T>*> grads() { return {}; }
   void forward(const T* x, T* y, const Pass& p) {
     arg.resize(std::size_t(p.n) * out.size());
-    for (int s = 0; s < p.n; ++s)
-      for (int oy = 0; oy < out.h; ++oy)
-        for (int ox = 0; ox < out.w; ++ox)
-          for (int c = 0; c < out.c; ++c) {
-            std::size_t best =
-                (std::size_t(oy * P) * in.w + std::size_t(ox * P)) * in.c + std::size_t(c);
-            for (int dy = 0; dy < P; ++dy)
-              for (int dx = 0; dx < P; ++dx) {
-                const std::size_t i =
-                    (std::size_t(oy * P + dy) * in.w + std::size_t(ox * P + dx)) * in.c +
-                    std::size_t(c);
-                if (x[std::size_t(s) * in.size() + i] > x[std::size_t(s) * in.size() + best])
-                  best = i;
-              }
-            const std::size_t o = std::size_t(s) * out.size() +
-                                  (std::size_t(oy) * out.w + std::size_t(ox)) * out.c +
-                                  std::size_t(c);
-            y[o] = x[std::size_t(s) * in.size() + best];
-            arg[o] = std::uint32_t(best);
-          }
+    parallel_samples(p, [&](int s) { forward_one(x, y, s); });
+  }
+  void forward_one(const T* x, T* y, int s) {
+    for (int oy = 0; oy < out.h; ++oy)
+      for (int ox = 0; ox < out.w; ++ox)
+        for (int c = 0; c < out.c; ++c) {
+          std::size_t best =
+              (std::size_t(oy * P) * in.w + std::size_t(ox * P)) * in.c + std::size_t(c);
+          for (int dy = 0; dy < P; ++dy)
+            for (int dx = 0; dx < P; ++dx) {
+              const std::size_t i =
+                  (std::size_t(oy * P + dy) * in.w + std::size_t(ox * P + dx)) * in.c +
+                  std::size_t(c);
+              if (x[std::size_t(s) * in.size() + i] > x[std::size_t(s) * in.size() + best])
+                best = i;
+            }
+          const std::size_t o = std::size_t(s) * out.size() +
+                                (std::size_t(oy) * out.w + std::size_t(ox)) * out.c +
+                                std::size_t(c);
+          y[o] = x[std::size_t(s) * in.size() + best];
+          arg[o] = std::uint32_t(best);
+        }
   }
   void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
     if (!dx) return;
@@ -82,7 +99,7 @@ struct Trainable<Dropout<R>, T> {
     const std::size_t n = std::size_t(p.n) * in.size();
     active = p.training && p.dropout && R > 0.0f;
     if (!active) {
-      std::copy_n(x, n, y);
+      parallel_elements(p, in.size(), [&](std::size_t i) { y[i] = x[i]; });
       return;
     }
     mask.resize(n);
