@@ -25,7 +25,7 @@ include(CMakePackageConfigHelpers)
 #   cacc::dsp   - spectrograms and the window -> tensor path (FFTW)
 #   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV)
 #   cacc::sim   - the robot-log simulator (orocos-kdl)
-#   cacc::train - training (Eigen)
+#   cacc::train - training (Eigen; checkpoints in HDF5)
 #   cacc::cacc  - everything
 # ---------------------------------------------------------------------------
 # xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
@@ -76,7 +76,7 @@ target_link_libraries(cacc_sim INTERFACE cacc_io Eigen3::Eigen ${orocos_kdl_LIBR
 add_library(cacc_train INTERFACE)
 add_library(cacc::train ALIAS cacc_train)
 set_target_properties(cacc_train PROPERTIES EXPORT_NAME train)
-target_link_libraries(cacc_train INTERFACE cacc_core Eigen3::Eigen Threads::Threads)
+target_link_libraries(cacc_train INTERFACE cacc_core cacc_io Eigen3::Eigen Threads::Threads)
 
 add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)

@@ -8,7 +8,10 @@
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
+#include <filesystem>
+
 #include <cmath>
+#include <unistd.h>
 
 using namespace cacc;
 
@@ -204,6 +207,124 @@ BOOST_AUTO_TEST_CASE(keras_adam_by_hand) {
   BOOST_TEST(std::abs(double(p[0]) - want) < 1e-7);
   BOOST_TEST(train::OptimiserConfig::keras(train::OptimiserKind::sgd).learning_rate == 0.01);
   BOOST_CHECK_THROW(train::OptimiserConfig::parse("adagrad"), Error);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(metrics)
+
+BOOST_AUTO_TEST_CASE(report_equals_scikit_learn) {
+  h5::File f = h5::File::open(fixture("reports.h5"));
+  for (int i = 0; i < 3; ++i) {
+    const std::string g = "case" + std::to_string(i);
+    h5::Handle grp = h5::open_group(f.id(), g, f.path());
+    const auto yt = h5::read_array<std::int64_t>(grp.get(), "y_true", f.path()).data;
+    const auto yp = h5::read_array<std::int64_t>(grp.get(), "y_pred", f.path()).data;
+    const auto names = h5::read_string_attrs(grp.get(), "names", f.path());
+    const int digits = int(h5::read_numeric_attrs<std::int64_t>(grp.get(), "digits", f.path())[0]);
+    const std::string want = h5::read_string_attr(grp.get(), "report", f.path());
+    const auto cm_want = h5::read_array<std::int64_t>(grp.get(), "confusion", f.path()).data;
+    std::vector<std::uint8_t> a(yt.begin(), yt.end()), b(yp.begin(), yp.end());
+    const train::Confusion cm(names.size(), a.data(), b.data(), a.size());
+    for (std::size_t k = 0; k < cm_want.size(); ++k) BOOST_TEST(cm.m[k] == std::size_t(cm_want[k]));
+    BOOST_TEST(train::classification_report(cm, names, digits) == want, g);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(fitting)
+
+namespace {
+using Small = Sequential<Input<8, 8, 1>, Conv2D<4, 3, Act::relu>, BatchNorm, MaxPool2D<2>,
+                         Dropout<0.2f>, Flatten, Dense<3>, Softmax>;
+/// Bars: class 0 horizontal, 1 vertical, 2 diagonal, at random places, with noise.
+void bars(std::size_t n, std::uint64_t seed, std::vector<float>& x, std::vector<std::uint8_t>& y) {
+  Rng r(seed);
+  x.assign(n * 64, 0.0f), y.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    y[i] = std::uint8_t(r.integer(0, 2));
+    const int at = r.integer(1, 6);
+    for (int k = 0; k < 8; ++k) {
+      const int yy = y[i] == 0 ? at : k, xx = y[i] == 1 ? at : y[i] == 0 ? k : (k + at) % 8;
+      x[i * 64 + std::size_t(yy * 8 + xx)] = 1.0f;
+    }
+    for (int k = 0; k < 64; ++k) x[i * 64 + std::size_t(k)] += float(0.3 * r.normal());
+  }
+}
+} // namespace
+
+BOOST_AUTO_TEST_CASE(learns_bars) {
+  std::vector<float> x, vx;
+  std::vector<std::uint8_t> y, vy, pred;
+  bars(600, 1, x, y);
+  bars(300, 2, vx, vy);
+  train::Trainer<Small, float> t(2, 3);
+  train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+  train::FitOptions o;
+  o.epochs = 30;
+  o.monitor = "val_accuracy";
+  o.patience = 3;
+  const train::Batch tr{x.data(), y.data(), y.size()}, va{vx.data(), vy.data(), vy.size()};
+  const auto h = train::fit(t, opt, tr, &va, o);
+  train::evaluate(t, va, pred);
+  const train::Confusion cm(3, vy.data(), pred.data(), vy.size());
+  BOOST_TEST(cm.accuracy() >= 0.95, "validation accuracy " << cm.accuracy());
+  BOOST_TEST(h.epochs[std::size_t(h.best_epoch - 1)].val_accuracy ==
+             cm.accuracy()); // best weights restored
+}
+
+BOOST_AUTO_TEST_CASE(stops_after_patience_epochs_without_improvement) {
+  // Learning rate 0 and no BatchNorm or dropout: val_loss never changes, so the best epoch is the
+  // first and training stops `patience` epochs later.
+  using Flat = Sequential<Input<8, 8, 1>, Flatten, Dense<3>, Softmax>;
+  std::vector<float> x;
+  std::vector<std::uint8_t> y;
+  bars(100, 5, x, y);
+  train::Trainer<Flat, float> t(1, 3);
+  auto c = train::OptimiserConfig::keras(train::OptimiserKind::sgd);
+  c.learning_rate = 0;
+  train::Optimiser<float> opt(c);
+  train::FitOptions o;
+  o.epochs = 50, o.monitor = "val_loss", o.patience = 3;
+  const train::Batch b{x.data(), y.data(), y.size()};
+  const auto h = train::fit(t, opt, b, &b, o);
+  BOOST_TEST(h.stopped_early);
+  BOOST_TEST(h.best_epoch == 1);
+  BOOST_TEST(h.epochs.size() == 4u);
+  BOOST_CHECK_THROW(train::fit(t, opt, b, nullptr, o), Error); // val_loss without validation data
+}
+
+BOOST_AUTO_TEST_CASE(resume_continues_exactly) {
+  std::vector<float> x;
+  std::vector<std::uint8_t> y;
+  bars(200, 4, x, y);
+  const train::Batch tr{x.data(), y.data(), y.size()};
+  const std::string ck =
+      (std::filesystem::temp_directory_path() / ("cacc-ck-" + std::to_string(::getpid()) + ".h5"))
+          .string();
+  auto run = [&](int epochs, bool resume) {
+    train::Trainer<Small, float> t(2, 9);
+    train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+    train::FitOptions o;
+    o.epochs = epochs, o.patience = 0, o.restore_best = false, o.checkpoint = ck, o.resume = resume;
+    train::fit(t, opt, tr, nullptr, o);
+    return t.weights();
+  };
+  const auto straight = run(4, false);
+  run(2, false);
+  const auto resumed = run(4, true);
+  for (std::size_t i = 0; i < straight.layers.size(); ++i)
+    BOOST_TEST(straight.layers[i].arrays == resumed.layers[i].arrays);
+  std::filesystem::remove(ck);
+}
+
+BOOST_AUTO_TEST_CASE(class_weights_are_max_over_count) {
+  const std::vector<std::uint8_t> y = {0, 0, 0, 0, 1, 1, 2};
+  const auto w = train::balanced_class_weights(y.data(), y.size(), 3);
+  BOOST_TEST(w[0] == 1.0f);
+  BOOST_TEST(w[1] == 2.0f);
+  BOOST_TEST(w[2] == 4.0f);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -3,6 +3,7 @@
 /// A small, portable random source for simulation, splits and training (xoshiro256** seeded by
 /// splitmix64; Box-Muller normals), so a simulated log is the same for a seed on every standard
 /// library, not only on this one.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -19,6 +20,12 @@ public:
       z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
       s = z ^ (z >> 31);
     }
+  }
+  /// The whole state, to checkpoint and restore a run exactly.
+  std::array<std::uint64_t, 4> state() const noexcept { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void set_state(const std::array<std::uint64_t, 4>& s) noexcept {
+    for (int i = 0; i < 4; ++i) s_[i] = s[std::size_t(i)];
+    has_spare_ = false;
   }
   std::uint64_t next() noexcept {
     const std::uint64_t r = rotl(s_[1] * 5, 7) * 9, t = s_[1] << 17;

@@ -150,6 +150,22 @@ inline Model load_model(const std::string& path, const Topology& expected) {
   return m;
 }
 
+/// Writes every layer's group (datasets and attributes) under `group` of an open file.
+inline void write_layers(hid_t loc, const std::string& group, const Topology& t, const Weights& w,
+                         const std::string& where) {
+  for (std::size_t i = 0; i < t.layers.size(); ++i) {
+    const auto& desc = t.layers[i];
+    h5::Handle g = h5::create_group(loc, group + "/" + t.group_name(i), where);
+    if (!desc.activation.empty())
+      h5::write_string_attr(g.get(), "activation", desc.activation, where);
+    for (std::size_t k = 0; k < desc.params.size(); ++k)
+      h5::write_array<float>(g.get(), desc.params[k].name, desc.params[k].dims,
+                             w.layers[i].arrays[k].data(), where);
+    if (desc.kind == "batchnorm")
+      h5::write_numeric_attrs<double>(g.get(), "epsilon", {w.layers[i].epsilon}, true, where);
+  }
+}
+
 /// Writes a model atomically (a temporary file renamed into place).
 inline void save_model(const std::string& path, const Topology& t, const Weights& w,
                        const std::vector<std::string>& classes,
@@ -168,18 +184,7 @@ inline void save_model(const std::string& path, const Topology& t, const Weights
     h5::write_numeric_attrs<std::int64_t>(root, "input_shape", {t.input.h, t.input.w, t.input.c},
                                           false, path);
     for (const auto& [k, v] : metadata) h5::write_string_attr(root, k, v, path);
-    for (std::size_t i = 0; i < t.layers.size(); ++i) {
-      const auto& desc = t.layers[i];
-      h5::Handle g = h5::create_group(root, "layers/" + t.group_name(i), path);
-      if (!desc.activation.empty())
-        h5::write_string_attr(g.get(), "activation", desc.activation, path);
-      for (std::size_t k = 0; k < desc.params.size(); ++k)
-        h5::write_array<float>(g.get(), desc.params[k].name, desc.params[k].dims,
-                               w.layers[i].arrays[k].data(), path);
-      if (desc.kind == "batchnorm")
-        h5::write_numeric_attrs<double>(g.get(), "epsilon", {double(w.layers[i].epsilon)}, true,
-                                        path);
-    }
+    write_layers(root, "layers", t, w, path);
     f.close();
   });
 }

@@ -90,6 +90,14 @@ public:
     }
   }
 
+  /// State for checkpoints: step count and the first and second moments (or velocities).
+  struct State {
+    long t = 0;
+    std::vector<std::vector<double>> m, v;
+  };
+  State state() const { return {t_, m_, v_}; }
+  void set_state(State s) { t_ = s.t, m_ = std::move(s.m), v_ = std::move(s.v); }
+
 private:
   OptimiserConfig c_;
   long t_ = 0;

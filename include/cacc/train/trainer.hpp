@@ -48,6 +48,7 @@ public:
   ThreadPool& pool() noexcept { return pool_; }
   /// Restarts the dropout mask sequence (for reproducible passes).
   void reseed(std::uint64_t seed) { rng_ = Rng(seed); }
+  Rng& rng() noexcept { return rng_; }
 
   std::vector<ParamRef<T>> parameters() {
     std::vector<ParamRef<T>> out;

@@ -1,0 +1,263 @@
+#pragma once
+/// \file
+/// The training loop: shuffled mini-batches, class weights, validation after every epoch, early
+/// stopping on loss / val_loss / val_accuracy with the best weights restored, a checkpoint after
+/// every epoch (written atomically) and resuming from one.
+#include "cacc/core/error.hpp"
+#include "cacc/io/hdf5.hpp"
+#include "cacc/io/model_file.hpp"
+#include "cacc/train/metrics.hpp"
+#include "cacc/train/optimiser.hpp"
+#include "cacc/train/trainer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+namespace cacc::train {
+
+/// Samples in memory: n x (H x W x C) inputs and their labels.
+struct Batch {
+  const float* x = nullptr;
+  const std::uint8_t* y = nullptr;
+  std::size_t n = 0;
+};
+
+struct EpochLog {
+  int epoch = 0; ///< 1-based
+  double loss = 0, accuracy = 0, val_loss = NAN, val_accuracy = NAN, seconds = 0, learning_rate = 0;
+};
+
+struct FitOptions {
+  int epochs = 200;
+  int batch_size = 32;
+  std::string monitor = "loss"; ///< loss | val_loss | val_accuracy
+  int patience = 3;             ///< epochs without improvement before stopping (0: never stop)
+  bool restore_best = true;
+  std::vector<float> class_weight; ///< empty: all 1
+  std::string checkpoint;          ///< file written after every epoch; empty: none
+  bool resume = false;             ///< continue from `checkpoint`
+  /// Transforms a training batch in place before each step (augmentation); may be empty.
+  std::function<void(float* x, std::size_t n, Rng& rng)> augment;
+  std::function<void(int epoch, std::size_t done, std::size_t total, double loss, double acc)>
+      on_batch;
+  std::function<void(const EpochLog&)> on_epoch;
+};
+
+struct History {
+  std::vector<EpochLog> epochs;
+  int best_epoch = 0;
+  bool stopped_early = false;
+};
+
+/// Keras' weights: max count / class count (classes without samples get 0).
+inline std::vector<float> balanced_class_weights(const std::uint8_t* y, std::size_t n,
+                                                 std::size_t classes) {
+  std::vector<std::size_t> c(classes, 0);
+  for (std::size_t i = 0; i < n; ++i) ++c[y[i]];
+  const double mx = double(*std::max_element(c.begin(), c.end()));
+  std::vector<float> w(classes);
+  for (std::size_t k = 0; k < classes; ++k) w[k] = c[k] ? float(mx / double(c[k])) : 0.0f;
+  return w;
+}
+
+/// Loss (class-weighted as in training, or unweighted) and predictions on a dataset, in
+/// evaluation mode (moving statistics, no dropout).
+template <class Seq>
+double evaluate(Trainer<Seq, float>& t, const Batch& data, std::vector<std::uint8_t>& pred,
+                int batch_size = 256, const std::vector<float>& class_weight = {}) {
+  constexpr std::size_t in = Seq::input_shape::size, k = Seq::output_shape::size;
+  pred.resize(data.n);
+  double loss = 0;
+  for (std::size_t s = 0; s < data.n; s += std::size_t(batch_size)) {
+    const int n = int(std::min<std::size_t>(std::size_t(batch_size), data.n - s));
+    const float* p = t.forward(data.x + s * in, n, false);
+    for (int i = 0; i < n; ++i)
+      pred[s + std::size_t(i)] =
+          std::uint8_t(std::max_element(p + std::size_t(i) * k, p + std::size_t(i + 1) * k) -
+                       (p + std::size_t(i) * k));
+    loss += t.backward(data.y + s, class_weight, true) * n;
+  }
+  return data.n ? loss / double(data.n) : 0.0;
+}
+
+namespace detail {
+inline void save_checkpoint(const std::string& path, const Topology& topo, const Weights& w,
+                            const Weights& best, const Optimiser<float>::State& opt,
+                            const std::array<std::uint64_t, 4>& rng, const History& h, int wait,
+                            double best_value) {
+  io::write_atomically(path, [&](const std::string& tmp) {
+    h5::File f = h5::File::create(tmp);
+    io::write_layers(f.id(), "weights", topo, w, path);
+    io::write_layers(f.id(), "best", topo, best, path);
+    const hid_t r = f.id();
+    h5::write_string_attr(r, "format", "cacc-checkpoint", path);
+    h5::write_string_attr(r, "topology", topo.str(), path);
+    h5::write_numeric_attrs<std::int64_t>(r, "optimiser_steps", {std::int64_t(opt.t)}, true, path);
+    h5::write_numeric_attrs<std::int64_t>(r, "wait", {wait}, true, path);
+    h5::write_numeric_attrs<std::int64_t>(r, "best_epoch", {h.best_epoch}, true, path);
+    h5::write_numeric_attrs<double>(r, "best_value", {best_value}, true, path);
+    std::vector<std::int64_t> rs(rng.begin(), rng.end());
+    h5::write_numeric_attrs<std::int64_t>(r, "rng", rs, false, path);
+    for (std::size_t k = 0; k < opt.m.size(); ++k) {
+      if (opt.m[k].empty()) continue;
+      h5::write_array<double>(r, "optimiser/m" + std::to_string(k), {opt.m[k].size()},
+                              opt.m[k].data(), path);
+      h5::write_array<double>(r, "optimiser/v" + std::to_string(k), {opt.v[k].size()},
+                              opt.v[k].data(), path);
+    }
+    std::vector<double> hist;
+    for (const auto& e : h.epochs)
+      hist.insert(hist.end(), {double(e.epoch), e.loss, e.accuracy, e.val_loss, e.val_accuracy,
+                               e.seconds, e.learning_rate});
+    if (!hist.empty())
+      h5::write_array<double>(r, "history", {h.epochs.size(), 7}, hist.data(), path);
+    f.close();
+  });
+}
+
+inline Weights read_layers(const h5::File& f, const std::string& group, const Topology& topo) {
+  Weights w;
+  w.layers.resize(topo.layers.size());
+  for (std::size_t i = 0; i < topo.layers.size(); ++i) {
+    const std::string g = group + "/" + topo.group_name(i);
+    for (const auto& spec : topo.layers[i].params)
+      w.layers[i].arrays.push_back(
+          h5::read_array<float>(f.id(), g + "/" + spec.name, f.path()).data);
+    if (topo.layers[i].kind == "batchnorm") {
+      h5::Handle gh = h5::open_group(f.id(), g, f.path());
+      w.layers[i].epsilon = h5::read_numeric_attrs<double>(gh.get(), "epsilon", f.path())[0];
+    }
+  }
+  w.check(topo);
+  return w;
+}
+} // namespace detail
+
+template <class Seq>
+History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, const Batch* val,
+            const FitOptions& o) {
+  constexpr std::size_t in = Seq::input_shape::size;
+  if (train.n == 0) throw Error("no training samples");
+  if (o.monitor != "loss" && o.monitor != "val_loss" && o.monitor != "val_accuracy")
+    throw Error("unknown monitor '" + o.monitor + "' (loss, val_loss, val_accuracy)");
+  if (o.monitor != "loss" && (!val || val->n == 0))
+    throw Error("monitoring " + o.monitor + " needs a validation set");
+  const bool maximise = o.monitor == "val_accuracy";
+  const auto topo = Seq::topology();
+  History h;
+  int wait = 0;
+  double best =
+      maximise ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+  Weights best_w = t.weights();
+  auto params = t.parameters();
+  Rng& rng = t.rng();
+
+  if (o.resume) {
+    h5::File f = h5::File::open(o.checkpoint);
+    if (!h5::has_attr(f.id(), "format") ||
+        h5::read_string_attr(f.id(), "format", f.path()) != "cacc-checkpoint")
+      throw Error(o.checkpoint + ": not a cacc checkpoint");
+    if (h5::read_string_attr(f.id(), "topology", f.path()) != topo.str())
+      throw Error(o.checkpoint + ": a checkpoint of another network");
+    t.set_weights(detail::read_layers(f, "weights", topo));
+    best_w = detail::read_layers(f, "best", topo);
+    Optimiser<float>::State s;
+    s.t = long(h5::read_numeric_attrs<std::int64_t>(f.id(), "optimiser_steps", f.path())[0]);
+    for (std::size_t k = 0; k < params.size(); ++k) {
+      const std::string m = "optimiser/m" + std::to_string(k),
+                        v = "optimiser/v" + std::to_string(k);
+      s.m.push_back(h5::exists(f.id(), m) ? h5::read_array<double>(f.id(), m, f.path()).data
+                                          : std::vector<double>{});
+      s.v.push_back(h5::exists(f.id(), v) ? h5::read_array<double>(f.id(), v, f.path()).data
+                                          : std::vector<double>{});
+    }
+    opt.set_state(std::move(s));
+    wait = int(h5::read_numeric_attrs<std::int64_t>(f.id(), "wait", f.path())[0]);
+    h.best_epoch = int(h5::read_numeric_attrs<std::int64_t>(f.id(), "best_epoch", f.path())[0]);
+    best = h5::read_numeric_attrs<double>(f.id(), "best_value", f.path())[0];
+    const auto rs = h5::read_numeric_attrs<std::int64_t>(f.id(), "rng", f.path());
+    rng.set_state(
+        {std::uint64_t(rs[0]), std::uint64_t(rs[1]), std::uint64_t(rs[2]), std::uint64_t(rs[3])});
+    if (h5::exists(f.id(), "history")) {
+      const auto a = h5::read_array<double>(f.id(), "history", f.path());
+      for (std::size_t e = 0; e < a.dims[0]; ++e) {
+        const double* r = a.data.data() + e * 7;
+        h.epochs.push_back({int(r[0]), r[1], r[2], r[3], r[4], r[5], r[6]});
+      }
+    }
+  }
+
+  std::vector<std::size_t> order(train.n);
+  std::vector<float> bx(std::size_t(o.batch_size) * in);
+  std::vector<std::uint8_t> by(static_cast<std::size_t>(o.batch_size)), pred;
+  for (int epoch = int(h.epochs.size()) + 1; epoch <= o.epochs; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::iota(order.begin(), order.end(), 0);
+    for (std::size_t k = order.size(); k > 1; --k)
+      std::swap(order[k - 1], order[std::size_t(rng.uniform() * double(k))]);
+    double loss_sum = 0;
+    std::size_t correct = 0, done = 0;
+    for (std::size_t s = 0; s < train.n; s += std::size_t(o.batch_size)) {
+      const int n = int(std::min<std::size_t>(std::size_t(o.batch_size), train.n - s));
+      for (int i = 0; i < n; ++i) {
+        const std::size_t j = order[s + std::size_t(i)];
+        std::copy_n(train.x + j * in, in, bx.data() + std::size_t(i) * in);
+        by[std::size_t(i)] = train.y[j];
+      }
+      if (o.augment) o.augment(bx.data(), std::size_t(n), rng);
+      const float* p = t.forward(bx.data(), n, true);
+      for (int i = 0; i < n; ++i) {
+        const float* q = p + std::size_t(i) * Seq::output_shape::size;
+        correct +=
+            std::size_t(std::max_element(q, q + Seq::output_shape::size) - q) == by[std::size_t(i)];
+      }
+      const double l = t.backward(by.data(), o.class_weight);
+      if (!std::isfinite(l))
+        throw Error("training diverged (loss is " + std::to_string(l) + " at epoch " +
+                    std::to_string(epoch) + "): lower the learning rate");
+      opt.step(params);
+      loss_sum += l * n, done += std::size_t(n);
+      if (o.on_batch)
+        o.on_batch(epoch, done, train.n, loss_sum / double(done), double(correct) / double(done));
+    }
+    EpochLog e;
+    e.epoch = epoch;
+    e.loss = loss_sum / double(train.n);
+    e.accuracy = double(correct) / double(train.n);
+    e.learning_rate = opt.config().learning_rate;
+    if (val && val->n) {
+      e.val_loss = evaluate(t, *val, pred, 256, o.class_weight);
+      std::size_t ok = 0;
+      for (std::size_t i = 0; i < val->n; ++i) ok += pred[i] == val->y[i];
+      e.val_accuracy = double(ok) / double(val->n);
+    }
+    e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    h.epochs.push_back(e);
+    const double value = o.monitor == "loss"       ? e.loss
+                         : o.monitor == "val_loss" ? e.val_loss
+                                                   : e.val_accuracy;
+    if (maximise ? value > best : value < best) {
+      best = value, wait = 0, h.best_epoch = epoch;
+      best_w = t.weights();
+    } else {
+      ++wait;
+    }
+    if (o.on_epoch) o.on_epoch(e);
+    if (!o.checkpoint.empty())
+      detail::save_checkpoint(o.checkpoint, topo, t.weights(), best_w, opt.state(), rng.state(), h,
+                              wait, best);
+    if (o.patience > 0 && wait >= o.patience) {
+      h.stopped_early = true;
+      break;
+    }
+  }
+  if (o.restore_best && h.best_epoch > 0) t.set_weights(best_w);
+  return h;
+}
+
+} // namespace cacc::train
