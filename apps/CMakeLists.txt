@@ -13,3 +13,16 @@ add_executable(cacc-spectrogram cacc-spectrogram.cpp)
 target_link_libraries(cacc-spectrogram PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)
 target_include_directories(cacc-spectrogram PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 install(TARGETS cacc-spectrogram)
+
+# Training: each network's trainer instantiated once.
+add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.cpp)
+target_include_directories(cacc_app_training PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cacc_app_training PUBLIC cacc::cacc cacc_build_flags)
+
+add_executable(cacc-train cacc-train.cpp)
+target_link_libraries(cacc-train PRIVATE cacc_app_training CLI11::CLI11)
+install(TARGETS cacc-train)
+
+add_executable(cacc-evaluate cacc-evaluate.cpp)
+target_link_libraries(cacc-evaluate PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)
+install(TARGETS cacc-evaluate)

@@ -29,7 +29,8 @@ target_link_libraries(test_train PRIVATE cacc::train)
 cacc_test(test_allocation test_allocation.cpp)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   cacc_test(test_cli test_cli.cpp)
-  add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset)
+  add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
+                   cacc-evaluate)
   target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
 endif()
 

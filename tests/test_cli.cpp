@@ -2,6 +2,7 @@
 #define BOOST_TEST_MODULE cli
 #include "cacc/data.hpp"
 #include "cacc/image.hpp"
+#include "cacc/models/thesis.hpp"
 #include "common.hpp"
 
 #include <opencv2/core.hpp>
@@ -250,6 +251,81 @@ BOOST_AUTO_TEST_CASE(dataset_refuses_clearly) {
     BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << ": " << r.output);
     BOOST_TEST(!fs::exists(d / "o.h5"));
   }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(train_and_evaluate)
+
+BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
+  TempDir d;
+  for (int s : {1, 2})
+    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
+                           d / ("s" + std::to_string(s) + ".h5"))
+                           .status == 0);
+  BOOST_TEST_REQUIRE(run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
+                         " --joints 2 --stride 20 --max-per-class 60 --test-fraction 0.3 --out " +
+                         d / "ds.h5")
+                         .status == 0);
+  // The thesis framework's spelling of the optimiser flag works.
+  const auto r = run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "m.h5" +
+                     " --epochs 2 --patience 0 --inner_optimiser sgd --momentum 0.9 --seed 3");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("Epoch 2/2") != std::string::npos);
+  const auto m = io::load_model(d / "m.h5", models::ThesisNet::topology());
+  BOOST_TEST(m.info.metadata.at("preprocess") == "size=32;clahe=1;clip_limit=40;tiles=8");
+  BOOST_TEST(m.info.metadata.at("trained_with").find("--inner_optimiser sgd") != std::string::npos);
+  std::ifstream hist(d / "m.history.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(hist, line)) ++rows;
+  BOOST_TEST(rows == 3); // header and two epochs
+  BOOST_TEST(fs::exists(d / "m.history.png"));
+
+  // cacc-evaluate's accuracy line equals the accuracy of the model's own predictions.
+  const auto e = run("cacc-evaluate --model " + d / "m.h5" + " --dataset " + d / "ds.h5" +
+                     " --split Test --out " + d / "ev");
+  BOOST_TEST_REQUIRE(e.status == 0, e.output);
+  const auto last = e.output.substr(e.output.rfind("accuracy: "));
+  const auto ds = data::read_tensor_dataset(d / "ds.h5");
+  auto net = make_network<models::ThesisNet>(m.weights);
+  std::size_t n = 0, ok = 0;
+  for (std::size_t i = 0; i < ds.size(); ++i) {
+    if (ds.split[i] != 1) continue;
+    float p[3];
+    net->forward(std::span<const float, 3072>(ds.x.data() + i * 3072, 3072), p);
+    ok += std::size_t(std::max_element(p, p + 3) - p) == ds.y[i], ++n;
+  }
+  char want[32];
+  std::snprintf(want, sizeof want, "accuracy: %.4f\n", double(ok) / double(n));
+  BOOST_TEST(last == want);
+  BOOST_TEST(fs::exists(d / "ev/report.txt"));
+  BOOST_TEST(fs::exists(d / "ev/confusion.png"));
+}
+
+BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {
+  TempDir d;
+  std::ofstream(d / "m.h5") << "previous";
+  struct Case {
+    std::string cmd, message;
+  } cases[] = {
+      {"cacc-train --dataset " + d / "nope" + " --model " + d / "m.h5", "cannot open"},
+      {"cacc-train --dataset " + test::fixture("thesis_net.io.h5") + " --model " + d / "m.h5",
+       "not a cacc tensor dataset"},
+      {"cacc-train --dataset x --model " + d / "m.h5" + " --inner-optimiser adagrad", "adagrad"},
+      {"cacc-evaluate --model " + test::fixture("odd_net.model.h5") + " --dataset x",
+       "matches no network"},
+      {"cacc-evaluate --model " + d / "m.h5" + " --dataset x", "not a readable HDF5 file"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run(c.cmd);
+    BOOST_TEST(r.status != 0, c.cmd);
+    BOOST_TEST(r.output.find(c.message) != std::string::npos, c.cmd << ": " << r.output);
+  }
+  std::ifstream in(d / "m.h5");
+  std::string s;
+  std::getline(in, s);
+  BOOST_TEST(s == "previous");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

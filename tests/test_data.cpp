@@ -153,4 +153,23 @@ BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis()) {
     for (int c : f) BOOST_TEST(c > 0);
 }
 
+BOOST_AUTO_TEST_CASE(augmentation) {
+  Rng r(1);
+  std::vector<float> x(2 * 32 * 32 * 3);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = float((i / 96) % 32) / 31.0f; // rows 0..1
+  auto same = x;
+  image::augment(same.data(), 2, 32, 32, 3, image::Augment{0, 0, 0, 0}, r);
+  BOOST_TEST(same == x); // every transform off: identity
+  auto moved = x;
+  image::augment(moved.data(), 2, 32, 32, 3, image::Augment{}, r);
+  BOOST_TEST(moved != x);
+  for (float v : moved) BOOST_TEST_REQUIRE((v >= 0.0f && v <= 1.0f)); // bilinear, replicated border
+  // A pure shift by whole pixels moves rows: shift 0.1 of 32 is up to 3.2 pixels.
+  auto shifted = x;
+  image::augment(shifted.data(), 1, 32, 32, 3, image::Augment{0, 0, 0.1, 0}, r);
+  double diff = 0;
+  for (std::size_t i = 0; i < 3072; ++i) diff = std::max(diff, double(std::abs(shifted[i] - x[i])));
+  BOOST_TEST(diff <= 3.3 / 31.0 + 1e-6);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,7 +1,9 @@
 // The training engine: gradients against central finite differences for every layer (double
 // precision), against PyTorch for the thesis net on a fixed batch, optimiser steps against PyTorch.
 #define BOOST_TEST_MODULE train
+#include "cacc/core/network.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/layers/layers.hpp"
 #include "cacc/models/thesis.hpp"
 #include "cacc/train.hpp"
 
@@ -317,6 +319,26 @@ BOOST_AUTO_TEST_CASE(resume_continues_exactly) {
   for (std::size_t i = 0; i < straight.layers.size(); ++i)
     BOOST_TEST(straight.layers[i].arrays == resumed.layers[i].arrays);
   std::filesystem::remove(ck);
+}
+
+BOOST_AUTO_TEST_CASE(trained_weights_run_the_same_in_the_inference_network) {
+  // After training, evaluation mode (moving statistics) and the compiled Network (BatchNorm folded
+  // or fused) must give the same probabilities.
+  std::vector<float> x;
+  std::vector<std::uint8_t> y;
+  bars(300, 6, x, y);
+  train::Trainer<Small, float> t(2, 2);
+  train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+  train::FitOptions o;
+  o.epochs = 3, o.patience = 0;
+  train::fit(t, opt, train::Batch{x.data(), y.data(), y.size()}, nullptr, o);
+  const float* p = t.forward(x.data(), 50, false);
+  std::vector<float> want(p, p + 150), got(150);
+  auto net = make_network<Small>(t.weights());
+  net->forward_batch(std::span<const float>(x.data(), 50 * 64), got);
+  float worst = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) worst = std::max(worst, std::abs(got[i] - want[i]));
+  BOOST_TEST(worst < 1e-5f);
 }
 
 BOOST_AUTO_TEST_CASE(class_weights_are_max_over_count) {

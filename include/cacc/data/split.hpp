@@ -72,6 +72,43 @@ inline std::vector<int> grouped_folds(const Dataset& d, int k, unsigned seed = 1
   return fold;
 }
 
+/// Grouped, class-stratified k-fold for any grouping (a dataset's /group column): fold[i] for
+/// every sample, whole groups per fold, balanced per class by the group's majority label.
+inline std::vector<int> folds_of_groups(const std::vector<std::int64_t>& group,
+                                        const std::vector<std::uint8_t>& label, std::size_t classes,
+                                        int k, unsigned seed = 1) {
+  if (k < 2) throw Error("k-fold needs k >= 2");
+  std::map<std::int64_t, std::vector<std::size_t>> members;
+  for (std::size_t i = 0; i < group.size(); ++i) members[group[i]].push_back(i);
+  std::vector<std::pair<std::size_t, int>> units; // (size, majority class)
+  std::vector<std::int64_t> ids;
+  for (const auto& [g, idx] : members) {
+    std::vector<std::size_t> c(classes, 0);
+    for (auto i : idx) ++c[label[i]];
+    // A group is placed by its rarest class present: collisions are what the folds must share.
+    int cls = 0;
+    for (std::size_t q = 0; q < classes; ++q)
+      if (c[q]) cls = int(q);
+    units.push_back({idx.size(), cls});
+    ids.push_back(g);
+  }
+  std::vector<std::size_t> order(units.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937 gen(seed);
+  std::shuffle(order.begin(), order.end(), gen);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](auto a, auto b) { return units[a].first > units[b].first; });
+  std::vector<std::vector<std::size_t>> load(classes, std::vector<std::size_t>(std::size_t(k), 0));
+  std::vector<int> fold(group.size(), 0);
+  for (auto u : order) {
+    auto& l = load[std::size_t(units[u].second)];
+    const int f = int(std::min_element(l.begin(), l.end()) - l.begin());
+    l[std::size_t(f)] += units[u].first;
+    for (auto i : members[ids[u]]) fold[i] = f;
+  }
+  return fold;
+}
+
 /// The thesis's way (for comparison only: it leaks): samples shuffled into k folds.
 inline std::vector<int> random_folds(std::size_t n, int k, unsigned seed = 1) {
   std::vector<int> fold(n);

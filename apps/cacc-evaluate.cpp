@@ -1,0 +1,130 @@
+// cacc-evaluate: a model on a dataset split: classification report, confusion matrix, accuracy.
+//   cacc-evaluate --model M.h5 --dataset DIR --split Test|Predict|Train [--out DIR]
+#include "cacc/data/tensor_dataset.hpp"
+#include "cacc/data/thesis_dataset.hpp"
+#include "cacc/dsp/preprocess.hpp"
+#include "cacc/image/dataset.hpp"
+#include "cacc/image/io.hpp"
+#include "cacc/io/atomic.hpp"
+#include "cacc/train/metrics.hpp"
+#include "common/registry.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+
+using namespace cacc;
+
+namespace {
+
+/// The confusion matrix as a picture: counts in cells shaded by row share.
+cv::Mat confusion_png(const train::Confusion& cm, const std::vector<std::string>& names) {
+  const int cell = 110, left = 200, top = 90, k = int(cm.classes);
+  cv::Mat img(top + k * cell + 60, left + k * cell + 40, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(img, "true \\ predicted", {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1,
+              cv::LINE_AA);
+  for (int t = 0; t < k; ++t) {
+    const double row = double(std::max<std::size_t>(cm.support(std::size_t(t)), 1));
+    cv::putText(img, names[std::size_t(t)], {10, top + t * cell + cell / 2},
+                cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
+    for (int p = 0; p < k; ++p) {
+      const double share = double(cm.at(std::size_t(t), std::size_t(p))) / row;
+      const int v = 255 - int(200 * share);
+      cv::rectangle(img, {left + p * cell, top + t * cell},
+                    {left + (p + 1) * cell - 2, top + (t + 1) * cell - 2}, cv::Scalar(v, v, 255),
+                    cv::FILLED);
+      cv::putText(img, std::to_string(cm.at(std::size_t(t), std::size_t(p))),
+                  {left + p * cell + 20, top + t * cell + cell / 2 + 8}, cv::FONT_HERSHEY_SIMPLEX,
+                  0.7, {0, 0, 0}, 2, cv::LINE_AA);
+    }
+  }
+  for (int p = 0; p < k; ++p)
+    cv::putText(img, names[std::size_t(p)], {left + p * cell + 5, top - 12},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "accuracy %.4f (%zu samples)", cm.accuracy(), cm.total());
+  cv::putText(img, buf, {10, top + k * cell + 35}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1,
+              cv::LINE_AA);
+  return img;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cacc-evaluate: score a model on a dataset split"};
+  std::string model, dataset, split = "Test", out = "evaluation";
+  app.add_option("--model", model, "model file")->required();
+  app.add_option("--dataset", dataset, "dataset directory (thesis format) or .h5 tensor file")
+      ->required();
+  app.add_option("--split", split, "Test | Predict | Train")
+      ->check(CLI::IsMember({"Test", "Predict", "Train"}))
+      ->capture_default_str();
+  app.add_option("--out", out, "directory for report.txt and confusion.png")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    auto loaded = apps::load_network(model);
+    auto& net = *loaded.net;
+    const auto& meta = loaded.info.metadata;
+    std::vector<float> x;
+    std::vector<std::uint8_t> y;
+    std::vector<std::string> names;
+    if (std::filesystem::is_regular_file(dataset)) {
+      const auto t = data::read_tensor_dataset(dataset);
+      const std::uint8_t want = split == "Train" ? 0 : split == "Test" ? 1 : 2;
+      if (!(t.shape == net.input_shape()))
+        throw Error(dataset + ": samples are " + t.shape.str() + ", the model takes " +
+                    net.input_shape().str());
+      if (meta.count("representation") && meta.at("representation") != t.representation)
+        throw Error(dataset + ": representation '" + t.representation +
+                    "', the model was trained on '" + meta.at("representation") + "'");
+      const std::size_t per = t.shape.size();
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (t.split[i] == want) {
+          x.insert(x.end(), t.x.begin() + std::ptrdiff_t(i * per),
+                   t.x.begin() + std::ptrdiff_t((i + 1) * per));
+          y.push_back(t.y[i]);
+        }
+      names = t.class_names;
+    } else {
+      const auto ds = data::read_thesis_dataset(dataset, split, false);
+      const auto pp = meta.count("preprocess") ? dsp::parse_preprocess(meta.at("preprocess"))
+                                               : dsp::PreprocessParams{};
+      if (pp.size != net.input_shape().h)
+        throw Error(model + ": its preprocessing does not fit its input");
+      x = image::load_tensors(ds, pp);
+      for (const auto& s : ds.samples) y.push_back(std::uint8_t(s.class_id));
+      names = ds.class_names;
+    }
+    if (y.empty()) throw Error(dataset + ": split " + split + " has no samples");
+    if (names.size() != net.output_size())
+      throw Error(dataset + ": " + std::to_string(names.size()) + " classes, the model has " +
+                  std::to_string(net.output_size()));
+    const std::size_t k = net.output_size();
+    std::vector<float> probs(y.size() * k);
+    net.forward_batch(x, probs);
+    std::vector<std::uint8_t> pred(y.size());
+    for (std::size_t i = 0; i < y.size(); ++i)
+      pred[i] = std::uint8_t(std::max_element(probs.begin() + std::ptrdiff_t(i * k),
+                                              probs.begin() + std::ptrdiff_t((i + 1) * k)) -
+                             (probs.begin() + std::ptrdiff_t(i * k)));
+    const train::Confusion cm(k, y.data(), pred.data(), y.size());
+    const std::string report = train::classification_report(cm, names, 4);
+    const std::string conf = train::confusion_text(cm, names);
+    std::filesystem::create_directories(out);
+    io::write_text_atomically(out + "/report.txt", [&](std::ostream& os) {
+      os << "model: " << model << " (" << loaded.name << ")\ndataset: " << dataset << " split "
+         << split << "\n\n"
+         << report << "\n"
+         << conf;
+    });
+    image::write_png(out + "/confusion.png", confusion_png(cm, names));
+    std::cout << report << "\n"
+              << conf << "\nwrote " << out << "/report.txt and " << out << "/confusion.png\n";
+    std::printf("accuracy: %.4f\n", cm.accuracy());
+  } catch (const std::exception& e) {
+    std::cerr << "cacc-evaluate: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

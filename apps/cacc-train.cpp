@@ -1,0 +1,121 @@
+// cacc-train: train a compiled network on a dataset (thesis format or HDF5 tensors).
+//   cacc-train --dataset DIR --model OUT.h5 [--inner-optimiser adam|sgd|rms] [--kfold 5] ...
+#include "cacc/data/split.hpp"
+#include "cacc/data/tensor_dataset.hpp"
+#include "cacc/data/thesis_dataset.hpp"
+#include "cacc/image/dataset.hpp"
+#include "common/training.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+
+#include "cacc/models/thesis.hpp"
+
+using namespace cacc;
+
+int main(int argc, char** argv) {
+  CLI::App app{"cacc-train: train a network on spectrogram windows (thesis-format dataset or HDF5 "
+               "tensors), with early stopping on a validation split by joint and time block"};
+  apps::TrainArgs a;
+  std::string dataset, format, net = "thesis", optimiser = "adam";
+  double lr = 0;
+  dsp::PreprocessParams pp;
+  bool no_clahe = false, no_class_weights = false;
+  app.add_option("--dataset", dataset, "dataset directory (thesis format) or .h5 tensor file")
+      ->required();
+  app.add_option("--format", format, "thesis | h5 (default: by --dataset)")
+      ->check(CLI::IsMember({"thesis", "h5"}));
+  app.add_option("--model", a.model, "output model file (HDF5, docs/model-format.md)")->required();
+  app.add_option("--net", net, "network: thesis (ThesisNet) | tuned (TunedNet)")
+      ->check(CLI::IsMember({"thesis", "tuned"}))
+      ->capture_default_str();
+  app.add_option("--inner-optimiser,--inner_optimiser", optimiser, "adam | sgd | rms")
+      ->check(CLI::IsMember({"adam", "sgd", "rms", "rmsprop"}))
+      ->capture_default_str();
+  app.add_option("--learning-rate,--learning_rate", lr,
+                 "learning rate (default: Keras' for the optimiser)");
+  app.add_option("--momentum", a.optimiser.momentum, "SGD momentum")->capture_default_str();
+  app.add_flag("--nesterov", a.optimiser.nesterov, "SGD with Nesterov momentum");
+  app.add_option("--batch-size", a.batch_size, "mini-batch size")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--epochs", a.epochs, "at most this many epochs")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--patience", a.patience, "early stopping patience (0: off)")
+      ->capture_default_str();
+  app.add_option("--monitor", a.monitor, "loss | val_loss | val_accuracy")
+      ->check(CLI::IsMember({"loss", "val_loss", "val_accuracy"}))
+      ->capture_default_str();
+  app.add_option("--validation-fraction", a.validation_fraction,
+                 "share of groups held out for validation")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  app.add_option("--kfold", a.kfold, "also cross-validate with k grouped folds (0: no)")
+      ->capture_default_str();
+  app.add_flag("--random-folds", a.random_folds,
+               "k-fold over random windows, as the thesis did (leaks)");
+  app.add_flag("--augment", a.augment, "augment as the thesis did (rotation, zoom, shift, shear)");
+  app.add_option("--rotation", a.augmentation.rotation_deg, "augmentation rotation, degrees")
+      ->capture_default_str();
+  app.add_option("--zoom", a.augmentation.zoom, "augmentation zoom")->capture_default_str();
+  app.add_option("--shift", a.augmentation.shift, "augmentation width/height shift")
+      ->capture_default_str();
+  app.add_option("--shear", a.augmentation.shear, "augmentation shear")->capture_default_str();
+  app.add_flag("--no-class-weights", no_class_weights,
+               "do not weight classes by max count / count");
+  app.add_option("--clahe-clip", pp.clip_limit, "CLAHE clip limit (thesis-format images)")
+      ->capture_default_str();
+  app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side")->capture_default_str();
+  app.add_flag("--no-clahe", no_clahe, "resize only");
+  app.add_option("--seed", a.seed, "random seed")->capture_default_str();
+  app.add_option("--threads", a.threads, "threads")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--log-dir", a.log_dir, "directory for the history (CSV and PNG)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    for (int i = 0; i < argc; ++i) a.command += (i ? " " : "") + std::string(argv[i]);
+    a.optimiser = [&] {
+      auto c = train::OptimiserConfig::keras(train::OptimiserConfig::parse(optimiser));
+      c.momentum = a.optimiser.momentum, c.nesterov = a.optimiser.nesterov;
+      if (lr > 0) c.learning_rate = lr;
+      return c;
+    }();
+    a.class_weights = !no_class_weights;
+    pp.clahe = !no_clahe;
+    if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
+    apps::TrainData d;
+    d.source = dataset;
+    if (format == "thesis") {
+      const auto ds = data::read_thesis_dataset(dataset, "Train");
+      std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
+      d.x = image::load_tensors(ds, pp);
+      for (const auto& s : ds.samples) d.y.push_back(std::uint8_t(s.class_id));
+      for (int g : data::run_ids(ds)) d.group.push_back(g);
+      d.classes = ds.class_names;
+      d.shape = DynShape{pp.size, pp.size, 3};
+      d.preprocess = dsp::to_string(pp);
+    } else {
+      auto t = data::read_tensor_dataset(dataset);
+      const std::size_t per = t.shape.size();
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        if (t.split[i] != 0) continue; // Train only: Test and Predict stay unseen
+        d.x.insert(d.x.end(), t.x.begin() + std::ptrdiff_t(i * per),
+                   t.x.begin() + std::ptrdiff_t((i + 1) * per));
+        d.y.push_back(t.y[i]);
+        d.group.push_back(t.group[i]);
+      }
+      if (d.y.empty()) throw Error(dataset + ": no Train samples");
+      d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
+      d.representation = t.representation;
+    }
+    if (net == "thesis") return apps::run_training<models::ThesisNet>(a, d);
+    return apps::run_training<models::TunedNet>(a, d);
+  } catch (const std::exception& e) {
+    std::cerr << "cacc-train: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,7 @@
+// run_training for TunedNet, instantiated once.
+#include "cacc/models/thesis.hpp"
+#include "training_impl.hpp"
+
+namespace cacc::apps {
+template int run_training<models::TunedNet>(const TrainArgs&, const TrainData&);
+} // namespace cacc::apps

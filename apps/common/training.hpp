@@ -1,0 +1,37 @@
+#pragma once
+// cacc-train's work, independent of the network: data in memory, flags, and the run.
+#include "cacc/core/shape.hpp"
+#include "cacc/dsp/preprocess.hpp"
+#include "cacc/image/augment.hpp"
+#include "cacc/train/optimiser.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cacc::apps {
+
+struct TrainData {
+  std::vector<float> x;
+  std::vector<std::uint8_t> y;
+  std::vector<std::int64_t> group; ///< whole groups go to one side of any split
+  std::vector<std::string> classes;
+  DynShape shape;
+  std::string preprocess, representation = "thesis", source;
+};
+
+struct TrainArgs {
+  std::string model, log_dir, monitor = "loss", command;
+  train::OptimiserConfig optimiser;
+  int batch_size = 32, epochs = 200, patience = 3, kfold = 0, threads = 2;
+  double validation_fraction = 0.2;
+  std::uint64_t seed = 1;
+  bool class_weights = true, random_folds = false, augment = false;
+  image::Augment augmentation;
+};
+
+/// Trains (and cross-validates with --kfold) one network type; instantiated per network.
+template <class Seq>
+int run_training(const TrainArgs& a, const TrainData& d);
+
+} // namespace cacc::apps

@@ -1,0 +1,181 @@
+#pragma once
+// The body of run_training<Seq>: included by one translation unit per network.
+#include "cacc/data/split.hpp"
+#include "cacc/image/history_plot.hpp"
+#include "cacc/image/io.hpp"
+#include "cacc/io/atomic.hpp"
+#include "cacc/io/model_file.hpp"
+#include "cacc/train.hpp"
+#include "training.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+
+namespace cacc::apps {
+
+namespace detail {
+
+/// Keras-like progress: a bar per epoch while it runs, one line per epoch when it ends.
+struct Progress {
+  bool tty = ::isatty(1);
+  int epochs;
+  void batch(int epoch, std::size_t done, std::size_t total, double loss, double acc) const {
+    if (!tty) return;
+    const int width = 30, filled = int(double(width) * double(done) / double(total));
+    std::printf("\rEpoch %d/%d %6zu/%zu [%s%s] - loss: %.4f - accuracy: %.4f", epoch, epochs, done,
+                total, std::string(std::size_t(filled), '=').c_str(),
+                std::string(std::size_t(width - filled), '.').c_str(), loss, acc);
+    std::fflush(stdout);
+  }
+  void epoch(const train::EpochLog& e) const {
+    std::printf("%sEpoch %d/%d - %.1fs - loss: %.4f - accuracy: %.4f", tty ? "\r\033[K" : "",
+                e.epoch, epochs, e.seconds, e.loss, e.accuracy);
+    if (std::isfinite(e.val_loss))
+      std::printf(" - val_loss: %.4f - val_accuracy: %.4f", e.val_loss, e.val_accuracy);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+};
+
+struct Split {
+  std::vector<float> x;
+  std::vector<std::uint8_t> y;
+  train::Batch batch() const { return {x.data(), y.data(), y.size()}; }
+};
+inline void take(const TrainData& d, const std::vector<int>& fold, int f, bool in, Split& out) {
+  const std::size_t per = d.shape.size();
+  for (std::size_t i = 0; i < d.y.size(); ++i)
+    if ((fold[i] == f) == in) {
+      out.x.insert(out.x.end(), d.x.begin() + std::ptrdiff_t(i * per),
+                   d.x.begin() + std::ptrdiff_t((i + 1) * per));
+      out.y.push_back(d.y[i]);
+    }
+}
+
+inline void write_history(const std::string& stem, const train::History& h,
+                          const std::string& title) {
+  io::write_text_atomically(stem + ".csv", [&](std::ostream& os) {
+    os << "epoch;loss;accuracy;val_loss;val_accuracy;seconds;learning_rate\n";
+    for (const auto& e : h.epochs)
+      os << e.epoch << ";" << e.loss << ";" << e.accuracy << ";" << e.val_loss << ";"
+         << e.val_accuracy << ";" << e.seconds << ";" << e.learning_rate << "\n";
+  });
+  image::write_png(stem + ".png", image::plot_history(h, title));
+}
+
+} // namespace detail
+
+template <class Seq>
+int run_training(const TrainArgs& a, const TrainData& d) {
+  if (d.shape != Seq::topology().input)
+    throw Error("the dataset's samples are " + d.shape.str() + ", the network takes " +
+                Seq::topology().input.str());
+  if (d.classes.size() != Seq::output_shape::size)
+    throw Error("the dataset has " + std::to_string(d.classes.size()) + " classes, the network " +
+                std::to_string(Seq::output_shape::size));
+  const std::size_t classes = d.classes.size();
+  train::FitOptions fo;
+  fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
+  fo.monitor = a.monitor;
+  if (a.augment) {
+    const auto aug = a.augmentation;
+    const DynShape s = d.shape;
+    fo.augment = [aug, s](float* x, std::size_t n, Rng& r) {
+      image::augment(x, n, s.h, s.w, s.c, aug, r);
+    };
+  }
+  auto fit_one = [&](const detail::Split& tr, const detail::Split* va, std::uint64_t seed,
+                     train::Trainer<Seq, float>& t, const std::string& title) {
+    fo.class_weight = a.class_weights
+                          ? train::balanced_class_weights(tr.y.data(), tr.y.size(), classes)
+                          : std::vector<float>{};
+    t.init(train::Init::thesis, seed);
+    train::Optimiser<float> opt(a.optimiser);
+    detail::Progress prog{.epochs = a.epochs};
+    fo.on_batch = [&](int e, std::size_t done, std::size_t total, double l, double acc) {
+      prog.batch(e, done, total, l, acc);
+    };
+    fo.on_epoch = [&](const train::EpochLog& e) { prog.epoch(e); };
+    std::printf("%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
+                va ? va->y.size() : 0);
+    auto vb = va ? va->batch() : train::Batch{};
+    return train::fit(t, opt, tr.batch(), va ? &vb : nullptr, fo);
+  };
+
+  // Cross-validation over whole groups (or, to show the leak, random folds).
+  if (a.kfold > 1) {
+    const auto folds =
+        a.random_folds ? data::random_folds(d.y.size(), a.kfold, unsigned(a.seed))
+                       : data::folds_of_groups(d.group, d.y, classes, a.kfold, unsigned(a.seed));
+    std::vector<double> acc;
+    for (int f = 0; f < a.kfold; ++f) {
+      detail::Split tr, va;
+      detail::take(d, folds, f, false, tr);
+      detail::take(d, folds, f, true, va);
+      train::Trainer<Seq, float> t(a.threads, a.seed + std::uint64_t(f));
+      const auto h = fit_one(tr, &va, a.seed + std::uint64_t(f), t,
+                             "fold " + std::to_string(f + 1) + "/" + std::to_string(a.kfold));
+      std::vector<std::uint8_t> pred;
+      const auto vb = va.batch();
+      train::evaluate(t, vb, pred);
+      const train::Confusion cm(classes, va.y.data(), pred.data(), va.y.size());
+      acc.push_back(cm.accuracy());
+      std::printf("fold %d/%d: val_accuracy %.4f (best epoch %d)\n", f + 1, a.kfold, cm.accuracy(),
+                  h.best_epoch);
+    }
+    double mean = 0, var = 0;
+    for (double v : acc) mean += v / double(acc.size());
+    for (double v : acc)
+      var += (v - mean) * (v - mean) / double(acc.size() > 1 ? acc.size() - 1 : 1);
+    std::printf("kfold %d (%s folds): val_accuracy %.4f +- %.4f\n", a.kfold,
+                a.random_folds ? "random" : "grouped", mean, std::sqrt(var));
+  }
+
+  // The model: trained on the training part, early-stopped on a grouped validation part.
+  const int vk = std::max(2, int(std::lround(1.0 / std::max(a.validation_fraction, 1e-3))));
+  const auto vfold = data::folds_of_groups(d.group, d.y, classes, vk, unsigned(a.seed) + 17);
+  detail::Split tr, va;
+  detail::take(d, vfold, 0, false, tr);
+  detail::take(d, vfold, 0, true, va);
+  train::Trainer<Seq, float> t(a.threads, a.seed);
+  const auto h = fit_one(tr, a.validation_fraction > 0 ? &va : nullptr, a.seed, t, "model");
+  std::vector<std::uint8_t> pred;
+  double val_acc = NAN;
+  if (!va.y.empty()) {
+    const auto vb = va.batch();
+    train::evaluate(t, vb, pred);
+    val_acc = train::Confusion(classes, va.y.data(), pred.data(), va.y.size()).accuracy();
+  }
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  io::save_model(a.model, Seq::topology(), t.weights(), d.classes,
+                 {{"preprocess", d.preprocess},
+                  {"representation", d.representation},
+                  {"trained_with", a.command},
+                  {"trained_on", d.source},
+                  {"trained_at", when},
+                  {"seed", std::to_string(a.seed)},
+                  {"epochs_run", std::to_string(h.epochs.size())},
+                  {"best_epoch", std::to_string(h.best_epoch)},
+                  {"val_accuracy", std::to_string(val_acc)}});
+  std::string stem = a.model;
+  if (!a.log_dir.empty()) {
+    std::filesystem::create_directories(a.log_dir);
+    stem = a.log_dir + "/history";
+  } else if (stem.size() > 3 && stem.substr(stem.size() - 3) == ".h5") {
+    stem = stem.substr(0, stem.size() - 3) + ".history";
+  }
+  detail::write_history(stem, h, "cacc-train: " + a.model);
+  std::printf("best epoch %d of %zu; validation accuracy %.4f\n", h.best_epoch, h.epochs.size(),
+              val_acc);
+  std::printf("saved %s; history %s.csv, %s.png\n", a.model.c_str(), stem.c_str(), stem.c_str());
+  return 0;
+}
+
+} // namespace cacc::apps
