@@ -1,5 +1,6 @@
 // One layer at a time against PyTorch, both backends; shape rules; topology strings.
 #define BOOST_TEST_MODULE layers
+#include "cacc/core/stage.hpp"
 #include "common.hpp"
 
 using namespace cacc;
@@ -7,23 +8,14 @@ using namespace cacc;
 namespace {
 // The worked example of docs/layer-interface.md, verbatim.
 template <float Alpha>
-struct LeakyReLU {
+struct LeakyReLU : cacc::ShapePreserving { // no params, same shape
   static constexpr std::string_view kind = "leaky_relu";
   static constexpr cacc::LayerInfo info{cacc::Op::other}; // runs as its own stage
-  static constexpr cacc::DynShape out(cacc::DynShape in) { return in; }
-  static constexpr double flops(cacc::DynShape) { return 0; }
-  template <int I, class In>
-  static constexpr bool check() {
-    return true;
-  }
   static std::string canonical() { return "leaky_relu"; }
-  static std::vector<cacc::ParamSpec> params(cacc::DynShape) { return {}; }
 
   template <class Ctx>
-  struct stage {
-    static constexpr cacc::Layout I = Ctx::in, O = Ctx::out;
-    alignas(64) float out[O.elems()]{};
-    void prepare(const cacc::Weights&) {}
+  struct stage : cacc::StageBase<Ctx> { // layouts and output buffer
+    using cacc::StageBase<Ctx>::I, cacc::StageBase<Ctx>::O, cacc::StageBase<Ctx>::out;
     void run(const float* in) noexcept {
       for (int y = 0; y < I.h; ++y)
         for (int x = 0; x < I.w; ++x)

@@ -2,8 +2,7 @@
 /// \file
 /// BatchNorm (Keras BatchNormalization over the channel axis; inference uses the moving
 /// statistics). Usually absorbed by the plan; it runs on its own only where nothing can take it.
-#include "cacc/core/layer.hpp"
-#include "cacc/core/weights.hpp"
+#include "cacc/core/stage.hpp"
 #include "cacc/kernels/pointwise.hpp"
 #include "cacc/layers/detail/fold.hpp"
 
@@ -27,9 +26,8 @@ struct BatchNorm {
   }
 
   template <class Ctx>
-  struct stage {
-    static constexpr Layout I = Ctx::in, O = Ctx::out;
-    alignas(64) float out[O.elems()]{};
+  struct stage : StageBase<Ctx> {
+    using StageBase<Ctx>::I, StageBase<Ctx>::O, StageBase<Ctx>::out;
     alignas(64) float s[I.cs]{};
     alignas(64) float t[I.cs]{};
     void prepare(const Weights& wt) {

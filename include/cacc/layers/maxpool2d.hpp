@@ -1,8 +1,7 @@
 #pragma once
 /// \file
 /// MaxPool2D<P>: P x P window, stride P, 'valid' (odd sizes round down, as in Keras).
-#include "cacc/core/layer.hpp"
-#include "cacc/core/weights.hpp"
+#include "cacc/core/stage.hpp"
 #include "cacc/kernels/pointwise.hpp"
 
 #include <string>
@@ -10,14 +9,13 @@
 namespace cacc {
 
 template <int P = 2>
-struct MaxPool2D {
+struct MaxPool2D : ParameterFree {
   static_assert(P >= 1, "cacc: MaxPool2D window must be positive");
   static constexpr std::string_view kind = "maxpool2d";
   static constexpr LayerInfo info{Op::maxpool2d, Act::linear, 0};
   static constexpr DynShape out(DynShape in) {
     return {in.h / P > 0 ? in.h / P : 1, in.w / P > 0 ? in.w / P : 1, in.c};
   }
-  static constexpr double flops(DynShape) { return 0; }
   template <int I, class In>
   static constexpr bool check() {
     static_assert(In::h >= P && In::w >= P,
@@ -26,13 +24,10 @@ struct MaxPool2D {
     return true;
   }
   static std::string canonical() { return "maxpool2d(" + std::to_string(P) + ")"; }
-  static std::vector<ParamSpec> params(DynShape) { return {}; }
 
   template <class Ctx>
-  struct stage {
-    static constexpr Layout I = Ctx::in, O = Ctx::out;
-    alignas(64) float out[O.elems()]{};
-    void prepare(const Weights&) {}
+  struct stage : StageBase<Ctx> {
+    using StageBase<Ctx>::I, StageBase<Ctx>::O, StageBase<Ctx>::out;
     void run(const float* in) noexcept {
       kernels::maxpool2d<typename Ctx::backend, I, O, P>(in, out);
     }

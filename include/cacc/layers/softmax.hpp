@@ -1,8 +1,7 @@
 #pragma once
 /// \file
 /// Softmax over a flat vector (the classifier head).
-#include "cacc/core/layer.hpp"
-#include "cacc/core/weights.hpp"
+#include "cacc/core/stage.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,11 +9,9 @@
 
 namespace cacc {
 
-struct Softmax {
+struct Softmax : ShapePreserving {
   static constexpr std::string_view kind = "softmax";
   static constexpr LayerInfo info{Op::softmax, Act::linear, 0};
-  static constexpr DynShape out(DynShape in) { return in; }
-  static constexpr double flops(DynShape) { return 0; }
   template <int I, class In>
   static constexpr bool check() {
     static_assert(In::flat, "cacc: Softmax needs a flat input (H = W = 1): put Flatten and a "
@@ -22,13 +19,10 @@ struct Softmax {
     return true;
   }
   static std::string canonical() { return "softmax"; }
-  static std::vector<ParamSpec> params(DynShape) { return {}; }
 
   template <class Ctx>
-  struct stage {
-    static constexpr Layout I = Ctx::in, O = Ctx::out;
-    alignas(64) float out[O.elems()]{};
-    void prepare(const Weights&) {}
+  struct stage : StageBase<Ctx> {
+    using StageBase<Ctx>::I, StageBase<Ctx>::O, StageBase<Ctx>::out;
     void run(const float* in) noexcept {
       const float m = *std::max_element(in, in + I.c);
       float sum = 0;

@@ -14,6 +14,13 @@
 
 namespace cacc::train {
 
+/// Layers without trainable parameters.
+template <class T>
+struct NoParams {
+  std::vector<std::vector<T>*> params() { return {}; }
+  std::vector<std::vector<T>*> grads() { return {}; }
+};
+
 /// f(s) for every sample of the batch, samples split over the pool.
 template <class F>
 void parallel_samples(const Pass& p, F&& f) {
@@ -30,11 +37,9 @@ void parallel_elements(const Pass& p, std::size_t per_sample, F&& f) {
 }
 
 template <class T>
-struct Trainable<ReLU, T> {
+struct Trainable<ReLU, T> : NoParams<T> {
   DynShape in, out;
   Trainable(DynShape i, DynShape o) : in(i), out(o) {}
-  std::vector<std::vector<T>*> params() { return {}; }
-  std::vector<std::vector<T>*> grads() { return {}; }
   void forward(const T* x, T* y, const Pass& p) {
     for (std::size_t i = 0; i < std::size_t(p.n) * in.size(); ++i) y[i] = std::max(x[i], T(0));
   }
@@ -46,12 +51,10 @@ struct Trainable<ReLU, T> {
 };
 
 template <int P, class T>
-struct Trainable<MaxPool2D<P>, T> {
+struct Trainable<MaxPool2D<P>, T> : NoParams<T> {
   DynShape in, out;
   std::vector<std::uint32_t> arg; // input index of each output's maximum
   Trainable(DynShape i, DynShape o) : in(i), out(o) {}
-  std::vector<std::vector<T>*> params() { return {}; }
-  std::vector<std::vector<T>*> grads() { return {}; }
   void forward(const T* x, T* y, const Pass& p) {
     arg.resize(std::size_t(p.n) * out.size());
     parallel_samples(p, [&](int s) { forward_one(x, y, s); });
@@ -88,13 +91,11 @@ struct Trainable<MaxPool2D<P>, T> {
 };
 
 template <float R, class T>
-struct Trainable<Dropout<R>, T> {
+struct Trainable<Dropout<R>, T> : NoParams<T> {
   DynShape in, out;
   std::vector<T> mask;
   bool active = false;
   Trainable(DynShape i, DynShape o) : in(i), out(o) {}
-  std::vector<std::vector<T>*> params() { return {}; }
-  std::vector<std::vector<T>*> grads() { return {}; }
   void forward(const T* x, T* y, const Pass& p) {
     const std::size_t n = std::size_t(p.n) * in.size();
     active = p.training && p.dropout && R > 0.0f;
@@ -115,11 +116,9 @@ struct Trainable<Dropout<R>, T> {
 };
 
 template <class T>
-struct Trainable<Flatten, T> {
+struct Trainable<Flatten, T> : NoParams<T> {
   DynShape in, out;
   Trainable(DynShape i, DynShape o) : in(i), out(o) {}
-  std::vector<std::vector<T>*> params() { return {}; }
-  std::vector<std::vector<T>*> grads() { return {}; }
   void forward(const T* x, T* y, const Pass& p) { std::copy_n(x, std::size_t(p.n) * in.size(), y); }
   void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
     if (dx) std::copy_n(dy, std::size_t(p.n) * in.size(), dx);
@@ -127,11 +126,9 @@ struct Trainable<Flatten, T> {
 };
 
 template <class T>
-struct Trainable<Softmax, T> {
+struct Trainable<Softmax, T> : NoParams<T> {
   DynShape in, out;
   Trainable(DynShape i, DynShape o) : in(i), out(o) {}
-  std::vector<std::vector<T>*> params() { return {}; }
-  std::vector<std::vector<T>*> grads() { return {}; }
   void forward(const T* x, T* y, const Pass& p) {
     const int k = in.c;
     for (int s = 0; s < p.n; ++s) {
