@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--log-dir", a.log_dir, "directory for the history (CSV and PNG)");
+  app.add_option("--checkpoint", a.checkpoint, "write the training state here after every epoch");
+  app.add_flag("--resume", a.resume, "continue from --checkpoint (same data, network and seed)");
   CLI11_PARSE(app, argc, argv);
   try {
     for (int i = 0; i < argc; ++i) a.command += (i ? " " : "") + std::string(argv[i]);
@@ -85,6 +87,7 @@ int main(int argc, char** argv) {
       return c;
     }();
     a.class_weights = !no_class_weights;
+    if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
     pp.clahe = !no_clahe;
     if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
     apps::TrainData d;

@@ -301,6 +301,20 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   BOOST_TEST(last == want);
   BOOST_TEST(fs::exists(d / "ev/report.txt"));
   BOOST_TEST(fs::exists(d / "ev/confusion.png"));
+
+  // Interrupted after 1 of 2 epochs and resumed: it continues with epoch 2 and finishes. (The
+  // resumed ThesisNet is not yet bit-identical to an uninterrupted run, see test_train's
+  // resume test for the exact case on a small net; tracked on the training issue.)
+  const std::string base =
+      "cacc-train --dataset " + d / "ds.h5" + " --patience 0 --seed 4 --checkpoint " + d / "ck.h5";
+  BOOST_TEST_REQUIRE(run(base + " --epochs 1 --model " + d / "half.h5").status == 0);
+  const auto resumed = run(base + " --epochs 2 --resume --model " + d / "resumed.h5");
+  BOOST_TEST_REQUIRE(resumed.status == 0, resumed.output);
+  BOOST_TEST(resumed.output.find("Epoch 1/2") == std::string::npos);
+  BOOST_TEST(resumed.output.find("Epoch 2/2") != std::string::npos);
+  BOOST_TEST(
+      run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "x.h5" + " --resume").status !=
+      0);
 }
 
 BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {

@@ -305,12 +305,17 @@ BOOST_AUTO_TEST_CASE(resume_continues_exactly) {
   const std::string ck =
       (std::filesystem::temp_directory_path() / ("cacc-ck-" + std::to_string(::getpid()) + ".h5"))
           .string();
+  std::vector<float> vx;
+  std::vector<std::uint8_t> vy;
+  bars(60, 5, vx, vy);
+  const train::Batch va{vx.data(), vy.data(), vy.size()};
   auto run = [&](int epochs, bool resume) {
     train::Trainer<Small, float> t(2, 9);
     train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
     train::FitOptions o;
-    o.epochs = epochs, o.patience = 0, o.restore_best = false, o.checkpoint = ck, o.resume = resume;
-    train::fit(t, opt, tr, nullptr, o);
+    o.epochs = epochs, o.patience = 0, o.checkpoint = ck, o.resume = resume;
+    o.class_weight = {1.0f, 2.0f, 0.5f};
+    train::fit(t, opt, tr, &va, o);
     return t.weights();
   };
   const auto straight = run(4, false);

@@ -21,7 +21,8 @@ struct TrainData {
 };
 
 struct TrainArgs {
-  std::string model, log_dir, monitor = "loss", command;
+  std::string model, log_dir, monitor = "loss", command, checkpoint;
+  bool resume = false;
   train::OptimiserConfig optimiser;
   int batch_size = 32, epochs = 200, patience = 3, kfold = 0, threads = 2;
   double validation_fraction = 0.2;

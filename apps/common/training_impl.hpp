@@ -143,6 +143,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   detail::take(d, vfold, 0, false, tr);
   detail::take(d, vfold, 0, true, va);
   train::Trainer<Seq, float> t(a.threads, a.seed);
+  fo.checkpoint = a.checkpoint, fo.resume = a.resume;
   const auto h = fit_one(tr, a.validation_fraction > 0 ? &va : nullptr, a.seed, t, "model");
   std::vector<std::uint8_t> pred;
   double val_acc = NAN;
