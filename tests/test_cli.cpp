@@ -135,7 +135,9 @@ BOOST_AUTO_TEST_CASE(images_equal_the_thesis_code_on_the_same_log) {
   }
   for (int ms : {1100, 1101, 1102, 1310}) {
     const std::string name = "window_tau_ext_14_spec_" + std::to_string(ms) + ".png";
-    const cv::Mat want = cv::imread(test::fixture("spec_from_log/" + name), cv::IMREAD_UNCHANGED);
+    const cv::Mat want =
+        cv::imread(test::fixture("spec_from_log/joint14_ms" + std::to_string(ms) + ".png"),
+                   cv::IMREAD_UNCHANGED);
     const cv::Mat got = cv::imread(d / ("out/" + name), cv::IMREAD_UNCHANGED);
     BOOST_TEST_REQUIRE(got.size() == want.size(), name);
     BOOST_TEST_REQUIRE(got.type() == want.type(), name);

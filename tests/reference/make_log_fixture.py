@@ -51,7 +51,8 @@ def main():
         plot.specgram(col[i - 50:i + 50], Fs=1000)
         plot.tight_layout()
         plot.axis("off")
-        plot.savefig(os.path.join(out, f"window_tau_ext_14_spec_{ms}.png"), bbox_inches="tight",
+        # Not named like the thesis's files: these are renders of this synthetic log.
+        plot.savefig(os.path.join(out, f"joint14_ms{ms}.png"), bbox_inches="tight",
                      transparent=True, pad_inches=0)
     print("wrote log_h5py.h5 and spec_from_log/")
 
