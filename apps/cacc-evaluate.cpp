@@ -78,13 +78,8 @@ int main(int argc, char** argv) {
       if (meta.count("representation") && meta.at("representation") != t.representation)
         throw Error(dataset + ": representation '" + t.representation +
                     "', the model was trained on '" + meta.at("representation") + "'");
-      const std::size_t per = t.shape.size();
-      for (std::size_t i = 0; i < t.size(); ++i)
-        if (t.split[i] == want) {
-          x.insert(x.end(), t.x.begin() + std::ptrdiff_t(i * per),
-                   t.x.begin() + std::ptrdiff_t((i + 1) * per));
-          y.push_back(t.y[i]);
-        }
+      auto part = t.select(want);
+      x = std::move(part.x), y = std::move(part.y);
       names = t.class_names;
     } else {
       const auto ds = data::read_thesis_dataset(dataset, split, false);

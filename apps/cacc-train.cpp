@@ -102,15 +102,10 @@ int main(int argc, char** argv) {
       d.shape = DynShape{pp.size, pp.size, 3};
       d.preprocess = dsp::to_string(pp);
     } else {
-      auto t = data::read_tensor_dataset(dataset);
-      const std::size_t per = t.shape.size();
-      for (std::size_t i = 0; i < t.size(); ++i) {
-        if (t.split[i] != 0) continue; // Train only: Test and Predict stay unseen
-        d.x.insert(d.x.end(), t.x.begin() + std::ptrdiff_t(i * per),
-                   t.x.begin() + std::ptrdiff_t((i + 1) * per));
-        d.y.push_back(t.y[i]);
-        d.group.push_back(t.group[i]);
-      }
+      const auto t = data::read_tensor_dataset(dataset);
+      auto train_part = t.select(0); // Train only: Test and Predict stay unseen
+      d.x = std::move(train_part.x), d.y = std::move(train_part.y),
+      d.group = std::move(train_part.group);
       if (d.y.empty()) throw Error(dataset + ": no Train samples");
       d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
       d.representation = t.representation;

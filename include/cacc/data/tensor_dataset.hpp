@@ -27,6 +27,25 @@ struct TensorDataset {
   std::vector<std::int64_t> ms, group;
 
   std::size_t size() const noexcept { return y.size(); }
+
+  /// The samples of one split (0 Train, 1 Test, 2 Predict): inputs, labels and groups.
+  struct Part {
+    std::vector<float> x;
+    std::vector<std::uint8_t> y;
+    std::vector<std::int64_t> group;
+  };
+  Part select(std::uint8_t which) const {
+    Part p;
+    const std::size_t per = shape.size();
+    for (std::size_t i = 0; i < size(); ++i)
+      if (split[i] == which) {
+        p.x.insert(p.x.end(), x.begin() + std::ptrdiff_t(i * per),
+                   x.begin() + std::ptrdiff_t((i + 1) * per));
+        p.y.push_back(y[i]);
+        p.group.push_back(group[i]);
+      }
+    return p;
+  }
 };
 
 inline constexpr const char* tensor_dataset_format = "cacc-tensor-dataset";

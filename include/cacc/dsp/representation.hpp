@@ -55,13 +55,7 @@ public:
       : thesis_(p), spec_(std::is_same_v<R, repr::TimeFrequency> ? SpecgramParams{32, 28, 1000.0}
                                                                  : SpecgramParams{}),
         psd_(std::size_t(spec_.bins()) * 18), z_(psd_.size()) {
-    const auto tab = opencv::area_weights(thesis_image::height, size);
-    for (std::size_t y = 0; y < tab.size(); ++y) {
-      std::array<double, thesis_image::bins> w{};
-      for (auto [row, a] : tab[y]) w[thesis_image::row_bins[std::size_t(row)]] += a;
-      for (int b = 0; b < thesis_image::bins; ++b)
-        if (w[std::size_t(b)] > 0) rows_[y].emplace_back(b, w[std::size_t(b)]);
-    }
+    rows_ = thesis_row_weights(size);
   }
 
   /// samples: joints x length, joint-major (length <= 256; 100 for the thesis's windows).
@@ -126,7 +120,7 @@ private:
   ThesisTensor thesis_;
   Specgram spec_;
   std::vector<double> psd_, z_;
-  std::array<std::vector<std::pair<int, double>>, size> rows_;
+  std::vector<std::vector<std::pair<int, double>>> rows_;
 };
 
 } // namespace cacc::dsp

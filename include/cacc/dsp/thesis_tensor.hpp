@@ -17,6 +17,21 @@
 
 namespace cacc::dsp {
 
+/// OpenCV's INTER_AREA from the image's 420 rows to `size` rows, with the rows grouped by the bin
+/// they show: for each output row, (bin, weight) pairs. Columns are constant, so the horizontal
+/// pass leaves each value as it is.
+inline std::vector<std::vector<std::pair<int, double>>> thesis_row_weights(int size) {
+  const auto tab = opencv::area_weights(thesis_image::height, size);
+  std::vector<std::vector<std::pair<int, double>>> out(tab.size());
+  for (std::size_t y = 0; y < tab.size(); ++y) {
+    std::array<double, thesis_image::bins> w{};
+    for (auto [row, a] : tab[y]) w[thesis_image::row_bins[std::size_t(row)]] += a;
+    for (int b = 0; b < thesis_image::bins; ++b)
+      if (w[std::size_t(b)] > 0) out[y].emplace_back(b, w[std::size_t(b)]);
+  }
+  return out;
+}
+
 class ThesisTensor {
 public:
   static constexpr int channels = 3;
@@ -29,16 +44,7 @@ public:
       throw Error("the thesis image needs NFFT 256 (129 bins)");
     if (p.size < 1 || p.tiles < 1 || p.tiles > p.size)
       throw Error("preprocessing: size and tiles must be positive, tiles <= size");
-    // INTER_AREA from 420 rows to size rows, rows grouped by the bin they show. Columns are
-    // constant, so the horizontal pass leaves each value as it is.
-    const auto tab = opencv::area_weights(thesis_image::height, p.size);
-    weights_.resize(tab.size());
-    for (std::size_t y = 0; y < tab.size(); ++y) {
-      std::array<double, thesis_image::bins> w{};
-      for (auto [row, a] : tab[y]) w[thesis_image::row_bins[std::size_t(row)]] += a;
-      for (int b = 0; b < thesis_image::bins; ++b)
-        if (w[std::size_t(b)] > 0) weights_[y].emplace_back(b, w[std::size_t(b)]);
-    }
+    weights_ = thesis_row_weights(p.size);
   }
 
   const PreprocessParams& params() const noexcept { return p_; }
