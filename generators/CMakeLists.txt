@@ -7,4 +7,5 @@ install(TARGETS cacc-simulate)
 
 add_executable(cacc-dataset cacc-dataset.cpp)
 target_link_libraries(cacc-dataset PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11 Threads::Threads)
+target_include_directories(cacc-dataset PRIVATE ${PROJECT_SOURCE_DIR}/apps) # common/log_options.hpp
 install(TARGETS cacc-dataset)

@@ -7,13 +7,13 @@
 #include "cacc/dsp/thesis_tensor.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/log_file.hpp"
+#include "common/log_options.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <thread>
 
 #include <unistd.h>
@@ -32,8 +32,9 @@ std::string file_name(const data::WindowRef& w) {
   return n + ".png";
 }
 
-/// Runs f(window index, ThesisTensor&) over all windows on `threads` threads.
-template <class F>
+/// Runs f(item index, Engine&) over n items on `threads` threads, one Engine(p) per thread;
+/// reports progress and rethrows the first error.
+template <class Engine, class F>
 void parallel(std::size_t n, int threads, const dsp::PreprocessParams& p, F&& f) {
   const bool tty = ::isatty(2);
   const std::size_t step = std::max<std::size_t>(tty ? 500 : n / 10, 1);
@@ -42,7 +43,7 @@ void parallel(std::size_t n, int threads, const dsp::PreprocessParams& p, F&& f)
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&, t] {
       try {
-        dsp::ThesisTensor tensor(p);
+        Engine tensor(p);
         for (std::size_t i = std::size_t(t); i < n; i += std::size_t(threads)) {
           f(i, tensor);
           if (t == 0 && i % step < std::size_t(threads))
@@ -76,7 +77,7 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
     fs::create_directories(fs::path(dir + "/" + rel[i]).parent_path());
   }
   namespace ti = dsp::thesis_image;
-  parallel(win.size(), threads, {}, [&](std::size_t i, dsp::ThesisTensor& t) {
+  parallel<dsp::ThesisTensor>(win.size(), threads, {}, [&](std::size_t i, dsp::ThesisTensor& t) {
     std::vector<double> buf(100);
     std::vector<float> scratch(t.size());
     data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
@@ -113,21 +114,16 @@ void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data
                   const dsp::PreprocessParams& p, int threads, std::vector<float>& x) {
   const std::size_t per = dsp::WindowTensor<R>::elems, J = std::size_t(R::joints);
   x.resize(win.size() / J * per);
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      dsp::WindowTensor<R> tensor(p);
-      std::vector<double> buf(100 * J);
-      for (std::size_t s = std::size_t(t); s < win.size() / J; s += std::size_t(threads)) {
-        for (std::size_t j = 0; j < J; ++j) {
-          const auto& w = win[s * J + j];
-          data::window_at(logs[w.log], w.col, w.ms, {},
-                          std::span<double>(buf.data() + j * 100, 100));
-        }
-        tensor.compute(buf, x.data() + s * per);
-      }
-    });
-  for (auto& th : pool) th.join();
+  parallel<dsp::WindowTensor<R>>(win.size() / J, threads, p,
+                                 [&](std::size_t s, dsp::WindowTensor<R>& tensor) {
+                                   std::vector<double> buf(100 * J);
+                                   for (std::size_t j = 0; j < J; ++j) {
+                                     const auto& w = win[s * J + j];
+                                     data::window_at(logs[w.log], w.col, w.ms, {},
+                                                     std::span<double>(buf.data() + j * 100, 100));
+                                   }
+                                   tensor.compute(buf, x.data() + s * per);
+                                 });
 }
 
 void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
@@ -136,21 +132,12 @@ void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
               const std::string& representation, std::size_t joints) {
   data::TensorDataset d;
   d.class_names.assign(class_names.begin(), class_names.begin() + std::ptrdiff_t(classes));
-  std::ostringstream pp;
-  pp << "size=" << p.size << ";clahe=" << (p.clahe ? 1 : 0) << ";clip_limit=" << p.clip_limit
-     << ";tiles=" << p.tiles;
-  d.preprocess = pp.str();
+  d.preprocess = dsp::to_string(p);
   d.representation = representation;
   d.sources = sources;
   if (representation == "thesis") {
     d.shape = DynShape{p.size, p.size, 3};
-    const std::size_t per = d.shape.size();
-    d.x.resize(win.size() * per);
-    parallel(win.size(), threads, p, [&](std::size_t i, dsp::ThesisTensor& t) {
-      std::vector<double> buf(100);
-      data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
-      t.compute(buf, d.x.data() + i * per);
-    });
+    fill_tensors<dsp::repr::Thesis>(logs, win, p, threads, d.x);
   } else if (representation == "fixed_db") {
     d.shape = DynShape{32, 32, 3};
     fill_tensors<dsp::repr::FixedDb>(logs, win, p, threads, d.x);
@@ -197,8 +184,7 @@ int main(int argc, char** argv) {
   bool no_clahe = false, force = false;
   int threads = 2;
   std::string split_by = "block", representation = "thesis";
-  io::LogReadOptions read_opt;
-  bool hold_nan = false;
+  apps::LogFlags log_flags;
   app.add_option("--logs,--log", logs_in, "labelled torque logs (docs/log-format.md)")->required();
   app.add_option("--out", out, "output directory (thesis format) or .h5 file")->required();
   app.add_option("--format", format, "thesis | h5 (default: h5 when --out ends in .h5)")
@@ -230,8 +216,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
-  app.add_option("--signal", read_opt.signal, "dataset holding the torques")->capture_default_str();
-  app.add_flag("--hold-nan", hold_nan, "replace NaN/Inf torques by the last finite value");
+  log_flags.add(app);
   CLI11_PARSE(app, argc, argv);
   try {
     o.split_by_log = split_by == "log";
@@ -244,9 +229,8 @@ int main(int argc, char** argv) {
       throw Error("multi_joint windows cannot be balanced per joint yet: leave out --balance and "
                   "--max-per-class");
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
-    if (hold_nan) read_opt.non_finite = io::NonFinite::hold;
     std::vector<io::TorqueLog> logs;
-    for (const auto& l : logs_in) logs.push_back(io::read_log(l, read_opt));
+    for (const auto& l : logs_in) logs.push_back(log_flags.read(l));
     const auto win = data::enumerate_windows(logs, o);
     if (win.empty()) throw Error("no windows: the logs are shorter than one window");
     std::size_t classes = 3, counts[3][4] = {};
