@@ -129,3 +129,6 @@ endif()
 if(CACC_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The shipped default model (docs/default-model.md), for cacc-predict and cacc-replay.
+install(FILES models/default.h5 DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc OPTIONAL)

@@ -7,6 +7,10 @@ target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::
 
 add_executable(cacc-predict cacc-predict.cpp)
 target_link_libraries(cacc-predict PRIVATE cacc_app_common)
+# The shipped default model: read from the source tree in a build, from share/cacc when installed.
+target_compile_definitions(cacc-predict PRIVATE
+  CACC_SOURCE_MODEL="${PROJECT_SOURCE_DIR}/models/default.h5"
+  CACC_INSTALLED_MODEL="${CMAKE_INSTALL_FULL_DATADIR}/cacc/default.h5")
 install(TARGETS cacc-predict)
 
 add_executable(cacc-spectrogram cacc-spectrogram.cpp)
@@ -26,3 +30,7 @@ install(TARGETS cacc-train)
 add_executable(cacc-evaluate cacc-evaluate.cpp)
 target_link_libraries(cacc-evaluate PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)
 install(TARGETS cacc-evaluate)
+
+add_executable(cacc-threshold cacc-threshold.cpp)
+target_link_libraries(cacc-threshold PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)
+install(TARGETS cacc-threshold)

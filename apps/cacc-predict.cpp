@@ -1,17 +1,41 @@
-// cacc-predict: classify preprocessed network inputs with a model file.
-//   cacc-predict --model M.h5 --raw --input X.h5 --csv OUT.csv
+// cacc-predict: classify contact states with a model file, from spectrogram images, from a torque
+// log (windows made on the fly) or from preprocessed tensors.
+//   cacc-predict                                   the shipped model on the built-in sample log
+//   cacc-predict --input DIR [--split Test]        every PNG in DIR, or a thesis dataset's split
+//   cacc-predict --input LOG.h5 --joint J --start MS --end MS
+//   cacc-predict --raw --input X.h5 --csv OUT.csv  probabilities of an [N, H, W, C] batch
+#include "cacc/data/thesis_dataset.hpp"
+#include "cacc/data/windows.hpp"
+#include "cacc/dsp/representation.hpp"
+#include "cacc/image/io.hpp"
+#include "cacc/image/plot.hpp"
+#include "cacc/image/preprocess.hpp"
 #include "cacc/io/atomic.hpp"
+#include "cacc/io/log_file.hpp"
 #include "cacc/io/tensor_file.hpp"
+#include "cacc/sim/simulator.hpp"
+#include "common/log_options.hpp"
 #include "common/registry.hpp"
+#include "common/staging.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
+
+namespace fs = std::filesystem;
+using namespace cacc;
 
 namespace {
 
@@ -21,58 +45,394 @@ std::string shortest(float v) {
   return std::string(buf, r.ptr);
 }
 
-int run(const std::string& model_path, const std::string& input, const std::string& dataset,
-        const std::string& csv) {
-  auto loaded = cacc::apps::load_network(model_path);
-  auto& net = *loaded.net;
-  const auto batch = cacc::io::read_tensor_batch(input, dataset, net.input_shape());
-  const std::size_t k = net.output_size();
-  std::vector<float> probs(batch.n * k);
-  net.forward_batch(batch.data, probs);
+/// The shipped default model: $CACC_DEFAULT_MODEL, else the source tree's, else the installed one.
+std::string default_model() {
+  if (const char* e = std::getenv("CACC_DEFAULT_MODEL")) return e;
+  for (const char* p : {CACC_SOURCE_MODEL, CACC_INSTALLED_MODEL})
+    if (fs::is_regular_file(p)) return p;
+  throw Error(std::string("the shipped default model is neither at ") + CACC_SOURCE_MODEL +
+              " nor at " + CACC_INSTALLED_MODEL + ": pass --model M.h5");
+}
 
-  std::vector<std::size_t> counts(k, 0);
-  cacc::io::write_text_atomically(csv, [&](std::ostream& os) {
-    os << "index;class_id;label";
-    for (std::size_t c = 0; c < k; ++c) os << ";p" << c;
+struct Row {
+  std::string name;
+  std::vector<float> p;
+  int truth = -1; ///< -1: unknown
+  int predicted() const { return int(std::max_element(p.begin(), p.end()) - p.begin()); }
+};
+
+/// Per-prediction wall time (input to probabilities), first and following apart.
+struct Latency {
+  std::vector<double> us;
+  std::string str() const {
+    if (us.empty()) return "no predictions";
+    char buf[160];
+    std::vector<double> rest(us.begin() + 1, us.end());
+    std::sort(rest.begin(), rest.end());
+    if (rest.empty()) {
+      std::snprintf(buf, sizeof buf, "first %.3f ms", us[0] / 1e3);
+    } else {
+      std::snprintf(buf, sizeof buf, "first %.3f ms, following median %.3f ms, max %.3f ms",
+                    us[0] / 1e3, rest[rest.size() / 2] / 1e3, rest.back() / 1e3);
+    }
+    return buf;
+  }
+};
+
+class Clock {
+public:
+  void start() { t0_ = std::chrono::steady_clock::now(); }
+  double us() const {
+    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0_)
+        .count();
+  }
+
+private:
+  std::chrono::steady_clock::time_point t0_;
+};
+
+void write_csv(const std::string& path, const std::vector<Row>& rows,
+               const std::vector<std::string>& classes) {
+  io::write_text_atomically(path, [&](std::ostream& os) {
+    os << "path;class_id;label";
+    for (std::size_t c = 0; c < classes.size(); ++c) os << ";p" << c;
     os << "\n";
-    for (std::size_t i = 0; i < batch.n; ++i) {
-      const float* p = probs.data() + i * k;
-      const std::size_t best = std::size_t(std::max_element(p, p + k) - p);
-      ++counts[best];
-      os << i << ";" << best << ";" << loaded.info.classes[best];
-      for (std::size_t c = 0; c < k; ++c) os << ";" << shortest(p[c]);
+    for (const auto& r : rows) {
+      const int b = r.predicted();
+      os << r.name << ";" << b << ";" << classes[std::size_t(b)];
+      for (float v : r.p) os << ";" << shortest(v);
       os << "\n";
     }
   });
-  std::cout << "model: " << model_path << " (" << loaded.name << ")\n";
-  for (std::size_t c = 0; c < k; ++c)
-    std::cout << loaded.info.classes[c] << ": " << counts[c] << "\n";
-  std::cout << "wrote " << batch.n << " predictions to " << csv << "\n";
+}
+
+/// Count per class, and the accuracy when the true classes are known.
+std::string summary(const std::vector<Row>& rows, const std::vector<std::string>& classes) {
+  std::ostringstream os;
+  std::vector<std::size_t> count(classes.size(), 0);
+  std::size_t known = 0, right = 0;
+  for (const auto& r : rows) {
+    ++count[std::size_t(r.predicted())];
+    if (r.truth >= 0) ++known, right += r.truth == r.predicted();
+  }
+  os << "predictions: " << rows.size() << "\n";
+  for (std::size_t c = 0; c < classes.size(); ++c)
+    os << "  " << classes[c] << ": " << count[c] << "\n";
+  if (known) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4f", double(right) / double(known));
+    os << "accuracy: " << buf << " (" << right << " of " << known << " labelled)\n";
+  }
+  return os.str();
+}
+
+/// The preprocessing and representation the model was trained with (model file metadata).
+dsp::PreprocessParams model_preprocess(const io::ModelInfo& info) {
+  const auto it = info.metadata.find("preprocess");
+  dsp::PreprocessParams p =
+      it == info.metadata.end() ? dsp::PreprocessParams{} : dsp::parse_preprocess(it->second);
+  return p;
+}
+std::string model_representation(const io::ModelInfo& info) {
+  const auto it = info.metadata.find("representation");
+  return it == info.metadata.end() ? "thesis" : it->second;
+}
+
+struct Common {
+  apps::LoadedNetwork net;
+  std::string model_path, out_dir, csv;
+};
+
+// --- images -----------------------------------------------------------------------------------
+
+int predict_images(Common& c, const std::string& input, const std::string& split) {
+  std::vector<std::pair<std::string, int>> items; // path, true class
+  if (fs::is_regular_file(fs::path(input) / "labels.csv")) {
+    if (!fs::is_regular_file(fs::path(input) / (split + ".csv"))) {
+      std::string have;
+      for (const char* s : {"Train", "Test", "Predict"})
+        if (fs::is_regular_file(fs::path(input) / (std::string(s) + ".csv")))
+          have += (have.empty() ? "" : ", ") + std::string(s);
+      throw Error(input + ": a thesis dataset without the split '" + split + "' (it has " +
+                  (have.empty() ? "none" : have) + "; pick one with --split)");
+    }
+    const auto ds = data::read_thesis_dataset(input, split, false);
+    if (ds.class_names != c.net.info.classes)
+      throw Error(input + ": its classes (labels.csv) differ from the model's");
+    for (const auto& s : ds.samples) items.push_back({s.path, s.class_id});
+  } else {
+    for (const auto& e : fs::directory_iterator(input))
+      if (e.is_regular_file() && e.path().extension() == ".png")
+        items.push_back({e.path().string(), -1});
+    std::sort(items.begin(), items.end());
+  }
+  if (items.empty()) throw Error(input + ": no PNG images in it");
+
+  const auto pp = model_preprocess(c.net.info);
+  const DynShape in = c.net.net->input_shape();
+  if (DynShape{pp.size, pp.size, 3} != in)
+    throw Error(c.model_path + ": it preprocesses images to " + std::to_string(pp.size) + "x" +
+                std::to_string(pp.size) + "x3 but its network takes " + in.str());
+  const std::size_t k = c.net.net->output_size();
+  apps::Staging st(c.out_dir);
+  std::vector<Row> rows;
+  std::vector<float> x(in.size());
+  Latency lat;
+  Clock clk;
+  const bool tty = ::isatty(2);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const auto& [path, truth] = items[i];
+    Row r{fs::path(path).filename().string(), std::vector<float>(k), truth};
+    clk.start();
+    const cv::Mat rgb = image::load_rgb(path);
+    image::preprocess(rgb, pp, x);
+    c.net.net->forward_batch(x, r.p);
+    lat.us.push_back(clk.us());
+    // The image with its predicted label, as in the thesis's figure.
+    cv::Mat shown = rgb.clone();
+    const int b = r.predicted();
+    char text[96];
+    std::snprintf(text, sizeof text, "%s %.2f", c.net.info.classes[std::size_t(b)].c_str(),
+                  double(r.p[std::size_t(b)]));
+    const double scale = std::max(0.5, rgb.cols / 600.0);
+    int base = 0;
+    const cv::Size ts = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 2, &base);
+    cv::rectangle(shown, {5, 5}, {15 + ts.width, 15 + ts.height + base}, {255, 255, 255},
+                  cv::FILLED);
+    cv::putText(shown, text, {10, 10 + ts.height}, cv::FONT_HERSHEY_SIMPLEX, scale,
+                truth < 0 || truth == b ? cv::Scalar(0, 0, 0) : cv::Scalar(200, 0, 0), 2,
+                cv::LINE_AA);
+    image::write_png(st.path("images/" + r.name), shown);
+    rows.push_back(std::move(r));
+    if (tty && (i % 50 == 0 || i + 1 == items.size()))
+      std::cerr << "\r  " << i + 1 << "/" << items.size() << " images" << std::flush;
+  }
+  if (tty) std::cerr << "\n";
+  const std::string sum = summary(rows, c.net.info.classes) + "latency: " + lat.str() + "\n";
+  const bool csv_inside = c.csv.empty();
+  write_csv(csv_inside ? st.path("predictions.csv") : c.csv, rows, c.net.info.classes);
+  io::write_text_atomically(st.path("summary.txt"), [&](std::ostream& os) { os << sum; });
+  st.commit();
+  std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n" << sum;
+  std::cout << "wrote " << st.final_path("images/") << " (" << rows.size() << " labelled images), "
+            << (csv_inside ? st.final_path("predictions.csv") : c.csv) << ", "
+            << st.final_path("summary.txt") << "\n";
   return 0;
+}
+
+// --- a torque log -----------------------------------------------------------------------------
+
+struct LogRequest {
+  std::optional<int> joint;
+  std::optional<std::int64_t> start, end;
+  int stride = 1;
+};
+
+/// Asks for a missing value on the terminal, as the thesis's main.py did; fails when stdin is not
+/// a terminal.
+std::int64_t ask(const std::string& flag, const std::string& question) {
+  if (!::isatty(0)) throw Error(flag + " is missing (and stdin is not a terminal to ask on)");
+  std::cout << question << ": " << std::flush;
+  std::string line;
+  if (!std::getline(std::cin, line)) throw Error(flag + ": no answer");
+  std::int64_t v = 0;
+  const auto r = std::from_chars(line.data(), line.data() + line.size(), v);
+  if (r.ec != std::errc{} || r.ptr != line.data() + line.size())
+    throw Error(flag + ": '" + line + "' is not a whole number");
+  return v;
+}
+
+int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, LogRequest q) {
+  if (!q.joint) {
+    std::string ids;
+    for (int j : log.joint_ids) ids += (ids.empty() ? "" : " ") + std::to_string(j);
+    q.joint = int(ask("--joint", "joint id (" + ids + ")"));
+  }
+  const std::size_t col = log.column(*q.joint);
+  const auto [first, last] = data::window_range(log, {});
+  if (!q.start)
+    q.start = ask("--start", "start ms (windows exist for " + std::to_string(first) + ".." +
+                                 std::to_string(last) + ")");
+  if (!q.end) q.end = ask("--end", "end ms (exclusive)");
+  if (*q.end <= *q.start)
+    throw Error("--end (" + std::to_string(*q.end) + ") must be after --start (" +
+                std::to_string(*q.start) + ")");
+  if (*q.start < first || *q.end - 1 > last)
+    throw Error("the time range [" + std::to_string(*q.start) + ", " + std::to_string(*q.end) +
+                ") ms is outside " + source + ": its windows are centred on " +
+                std::to_string(first) + ".." + std::to_string(last) + " ms");
+  if (q.stride < 1) throw Error("--stride must be at least 1 ms");
+
+  const std::string rep = model_representation(c.net.info);
+  if (rep == "multi_joint")
+    throw Error(c.model_path + ": a multi-joint model; cacc-predict takes one joint per run");
+  auto tensor = dsp::make_window_tensor(rep, model_preprocess(c.net.info));
+  const DynShape in = c.net.net->input_shape();
+  if (tensor->elems() != in.size())
+    throw Error(c.model_path + ": its representation '" + rep + "' makes " +
+                std::to_string(tensor->elems()) + " values per window, its network takes " +
+                in.str());
+  const std::size_t k = c.net.net->output_size();
+  const bool labelled = !log.label.empty();
+
+  std::vector<Row> rows;
+  std::vector<std::int64_t> ms;
+  std::vector<std::uint8_t> pred;
+  std::vector<double> buf(100);
+  std::vector<float> x(in.size());
+  Latency lat;
+  Clock clk;
+  for (std::int64_t t = *q.start; t < *q.end; t += q.stride) {
+    Row r{data::window_file_name(*q.joint, t), std::vector<float>(k), -1};
+    clk.start();
+    data::window_at(log, col, t, {}, buf);
+    tensor->compute(buf, x.data());
+    c.net.net->forward_batch(x, r.p);
+    lat.us.push_back(clk.us());
+    if (labelled) r.truth = log.label[log.index_at(t)];
+    ms.push_back(t);
+    pred.push_back(std::uint8_t(r.predicted()));
+    rows.push_back(std::move(r));
+  }
+
+  // Detection delay of every labelled collision that starts in the range: when the first window
+  // classified Collision was complete (its decision point + 50 ms), after the onset.
+  std::ostringstream delays;
+  const auto& cls = c.net.info.classes;
+  const int coll = int(std::find(cls.begin(), cls.end(), "Collision") - cls.begin());
+  if (labelled && coll < int(cls.size())) {
+    const std::size_t i0 = log.index_at(*q.start), i1 = log.index_at(*q.end - 1);
+    int n = 0;
+    for (std::size_t i = std::max<std::size_t>(i0, 1); i <= i1; ++i) {
+      if (!(log.label[i] & 2) || (log.label[i - 1] & 2)) continue;
+      std::size_t e = i;
+      while (e < log.samples() && (log.label[e] & 2)) ++e;
+      const std::int64_t on = log.time_ms[i], off = log.time_ms[e - 1] + 1;
+      // Windows still overlap the collision until 50 ms after it ends.
+      std::optional<std::int64_t> hit;
+      for (std::size_t w = 0; w < ms.size(); ++w)
+        if (ms[w] >= on && ms[w] < off + 50 && pred[w] == coll) {
+          hit = ms[w];
+          break;
+        }
+      delays << "collision " << ++n << " at " << on << " ms (" << off - on << " ms long): ";
+      if (hit)
+        delays << "detected by the window centred on " << *hit << " ms, delay " << *hit + 50 - on
+               << " ms\n";
+      else
+        delays << "missed\n";
+    }
+    if (n == 0) delays << "no labelled collision starts in the range\n";
+  }
+
+  apps::Staging st(c.out_dir);
+  const std::string sum = "log: " + source + ", joint " + std::to_string(*q.joint) + " (" +
+                          log.joint_names[col] + "), " + std::to_string(*q.start) + ".." +
+                          std::to_string(*q.end) + " ms every " + std::to_string(q.stride) +
+                          " ms\n" + summary(rows, cls) + delays.str() + "latency: " + lat.str() +
+                          " per window (spectrogram and network)\n";
+  const bool csv_inside = c.csv.empty();
+  write_csv(csv_inside ? st.path("predictions.csv") : c.csv, rows, cls);
+  image::write_png(st.path("timeline.png"),
+                   image::plot_timeline(log, col, ms, pred,
+                                        "cacc-predict: " + fs::path(source).filename().string() +
+                                            ", joint " + std::to_string(*q.joint) + ", " +
+                                            fs::path(c.model_path).filename().string()));
+  io::write_text_atomically(st.path("summary.txt"), [&](std::ostream& os) { os << sum; });
+  st.commit();
+  std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n" << sum;
+  std::cout << "wrote " << (csv_inside ? st.final_path("predictions.csv") : c.csv) << ", "
+            << st.final_path("timeline.png") << ", " << st.final_path("summary.txt") << "\n";
+  return 0;
+}
+
+// --- preprocessed tensors ---------------------------------------------------------------------
+
+int predict_raw(Common& c, const std::string& input, const std::string& dataset) {
+  auto& net = *c.net.net;
+  const auto batch = io::read_tensor_batch(input, dataset, net.input_shape());
+  const std::size_t k = net.output_size();
+  std::vector<float> probs(batch.n * k);
+  net.forward_batch(batch.data, probs);
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < batch.n; ++i)
+    rows.push_back({std::to_string(i),
+                    std::vector<float>(probs.begin() + std::ptrdiff_t(i * k),
+                                       probs.begin() + std::ptrdiff_t((i + 1) * k)),
+                    -1});
+  write_csv(c.csv, rows, c.net.info.classes);
+  std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n"
+            << summary(rows, c.net.info.classes) << "wrote " << c.csv << "\n";
+  return 0;
+}
+
+/// The built-in sample: a simulated log (seed 1) and the joint that feels its collision most.
+io::TorqueLog sample_log(int& joint) {
+  io::TorqueLog log = sim::simulate({.seed = 1});
+  std::size_t best = 0;
+  double best_e = -1;
+  for (std::size_t j = 0; j < log.joints(); ++j) {
+    double e = 0;
+    for (std::size_t i = 0; i < log.samples(); ++i)
+      if (log.label[i] & 2) e += log.at(i, j) * log.at(i, j);
+    if (e > best_e) best_e = e, best = j;
+  }
+  joint = log.joint_ids[best];
+  return log;
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"cacc-predict: classify contact states with a cacc model file"};
-  std::string model, input, csv, dataset = "/x";
+  CLI::App app{"cacc-predict: classify contact states (No Contact, Contact, Collision) with a cacc "
+               "model, from spectrogram images, a torque log or preprocessed tensors. Without "
+               "arguments: the shipped model on the built-in sample log, into ./predictions/"};
+  std::string model, input, csv, dataset = "/x", out_dir = "predictions", split = "Test";
   bool raw = false;
-  app.add_option("--model", model, "model file (HDF5, docs/model-format.md)")->required();
-  app.add_option("--input", input, "input file")->required();
+  LogRequest q;
+  apps::LogFlags log_flags;
+  app.add_option("--model", model, "model file (HDF5, docs/model-format.md; default: shipped)");
+  app.add_option("--input,--dataset", input,
+                 "a folder of PNGs, a thesis-format dataset (with --split), a torque log (.h5), "
+                 "or with --raw a tensor batch");
+  app.add_option("--split", split, "split of a thesis-format dataset: Train | Test | Predict")
+      ->capture_default_str();
+  app.add_option("--joint", q.joint, "log input: joint id");
+  app.add_option("--start", q.start, "log input: first decision point, ms");
+  app.add_option("--end", q.end, "log input: end of the range, ms (exclusive)");
+  app.add_option("--stride", q.stride, "log input: ms between decision points")
+      ->capture_default_str();
+  app.add_option("--output,--predictions", out_dir, "output directory")->capture_default_str();
+  app.add_option("--csv", csv, "CSV path;class_id;label;p0;... (default: OUTPUT/predictions.csv)");
   app.add_flag("--raw", raw, "input is an HDF5 tensor batch, already preprocessed ([N, H, W, C])");
   app.add_option("--raw-dataset", dataset, "dataset inside the --raw input file")
       ->capture_default_str();
-  app.add_option("--csv", csv, "output CSV: index;class_id;label;p0;p1;...")->required();
+  log_flags.add(app);
+  CLI11_PARSE(app, argc, argv);
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  try {
-    if (!raw)
-      throw cacc::Error("only --raw input (an HDF5 tensor batch) is supported so far; images and "
-                        "robot logs come with the data pipeline");
-    return run(model, input, dataset, csv);
+    Common c;
+    c.model_path = model.empty() ? default_model() : model;
+    c.net = apps::load_network(c.model_path);
+    c.out_dir = out_dir, c.csv = csv;
+    if (raw) {
+      if (input.empty()) throw Error("--raw needs --input X.h5");
+      if (csv.empty()) c.csv = out_dir + "/predictions.csv", fs::create_directories(out_dir);
+      return predict_raw(c, input, dataset);
+    }
+    if (input.empty()) {
+      int joint = 0;
+      const io::TorqueLog log = sample_log(joint);
+      std::cout << "no --input: predicting the built-in sample log (simulated, seed 1, "
+                << log.samples() / 1000.0 << " s)\n";
+      const auto [first, last] = data::window_range(log, {});
+      if (!q.joint) q.joint = joint;
+      if (!q.start) q.start = first;
+      if (!q.end) q.end = last + 1;
+      return predict_log(c, log, "the built-in sample log", q);
+    }
+    if (fs::is_directory(input)) return predict_images(c, input, split);
+    if (!fs::exists(input)) throw Error(input + ": no such file or directory");
+    return predict_log(c, log_flags.read(input), input, q);
   } catch (const std::exception& e) {
     std::cerr << "cacc-predict: error: " << e.what() << "\n";
     return 1;

@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--format", format, "thesis | h5 (default: by --dataset)")
       ->check(CLI::IsMember({"thesis", "h5"}));
-  app.add_option("--model", a.model, "output model file (HDF5, docs/model-format.md)")->required();
+  auto* model_opt =
+      app.add_option("--model", a.model, "output model file (HDF5, docs/model-format.md)");
   app.add_option("--net", net, "network: thesis (ThesisNet) | tuned (TunedNet)")
       ->check(CLI::IsMember({"thesis", "tuned"}))
       ->capture_default_str();
@@ -38,6 +39,21 @@ int main(int argc, char** argv) {
                  "learning rate (default: Keras' for the optimiser)");
   app.add_option("--momentum", a.optimiser.momentum, "SGD momentum")->capture_default_str();
   app.add_flag("--nesterov", a.optimiser.nesterov, "SGD with Nesterov momentum");
+  double weight_decay = 0;
+  app.add_option("--weight-decay", weight_decay, "decoupled weight decay on kernels (AdamW)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--ema", a.ema,
+                 "keep a moving average of the weights with this momentum (0: off, Keras: 0.99)")
+      ->check(CLI::Range(0.0, 0.99999))
+      ->capture_default_str();
+  app.add_option("--label-smoothing", a.label_smoothing, "Keras' label smoothing")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  app.add_option("--batchnorm-momentum", a.batchnorm_momentum,
+                 "momentum of BatchNorm's moving statistics")
+      ->check(CLI::Range(0.0, 0.9999))
+      ->capture_default_str();
   app.add_option("--batch-size", a.batch_size, "mini-batch size")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -55,6 +71,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--kfold", a.kfold, "also cross-validate with k grouped folds (0: no)")
       ->capture_default_str();
+  app.add_flag("--cv-only", a.cv_only, "only cross-validate (--kfold): train no model");
   app.add_flag("--random-folds", a.random_folds,
                "k-fold over random windows, as the thesis did (leaks)");
   app.add_flag("--augment", a.augment, "augment as the thesis did (rotation, zoom, shift, shear)");
@@ -84,9 +101,12 @@ int main(int argc, char** argv) {
       auto c = train::OptimiserConfig::keras(train::OptimiserConfig::parse(optimiser));
       c.momentum = a.optimiser.momentum, c.nesterov = a.optimiser.nesterov;
       if (lr > 0) c.learning_rate = lr;
+      c.weight_decay = weight_decay;
       return c;
     }();
     a.class_weights = !no_class_weights;
+    if (a.cv_only && a.kfold < 2) throw Error("--cv-only needs --kfold K (K >= 2)");
+    if (!a.cv_only && model_opt->count() == 0) throw Error("--model is required");
     if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
     pp.clahe = !no_clahe;
     if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";

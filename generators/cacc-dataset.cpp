@@ -32,10 +32,10 @@ std::string file_name(const data::WindowRef& w) {
   return n + ".png";
 }
 
-/// Runs f(item index, Engine&) over n items on `threads` threads, one Engine(p) per thread;
-/// reports progress and rethrows the first error.
-template <class Engine, class F>
-void parallel(std::size_t n, int threads, const dsp::PreprocessParams& p, F&& f) {
+/// Runs f(item index, Engine&) over n items on `threads` threads, one engine per thread (made
+/// by make()); reports progress and rethrows the first error.
+template <class Make, class F>
+void parallel(std::size_t n, int threads, Make&& make, F&& f) {
   const bool tty = ::isatty(2);
   const std::size_t step = std::max<std::size_t>(tty ? 500 : n / 10, 1);
   std::vector<std::thread> pool;
@@ -43,9 +43,9 @@ void parallel(std::size_t n, int threads, const dsp::PreprocessParams& p, F&& f)
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&, t] {
       try {
-        Engine tensor(p);
+        auto engine = make();
         for (std::size_t i = std::size_t(t); i < n; i += std::size_t(threads)) {
-          f(i, tensor);
+          f(i, *engine);
           if (t == 0 && i % step < std::size_t(threads))
             std::cerr << "  " << i + 1 << "/" << n << " windows" << (tty ? "\r" : "\n")
                       << std::flush;
@@ -77,7 +77,8 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
     fs::create_directories(fs::path(dir + "/" + rel[i]).parent_path());
   }
   namespace ti = dsp::thesis_image;
-  parallel<dsp::ThesisTensor>(win.size(), threads, {}, [&](std::size_t i, dsp::ThesisTensor& t) {
+  auto make = [] { return std::make_unique<dsp::ThesisTensor>(); };
+  parallel(win.size(), threads, make, [&](std::size_t i, dsp::ThesisTensor& t) {
     std::vector<double> buf(100);
     std::vector<float> scratch(t.size());
     data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
@@ -107,23 +108,22 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
       }
 }
 
-/// Tensors of representation R for every window (multi-joint: one sample per decision point,
+/// Tensors of the representation for every window (multi-joint: one sample per decision point,
 /// the chosen joints as channels).
-template <class R>
 void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data::WindowRef>& win,
-                  const dsp::PreprocessParams& p, int threads, std::vector<float>& x) {
-  const std::size_t per = dsp::WindowTensor<R>::elems, J = std::size_t(R::joints);
+                  const std::string& representation, int joints, const dsp::PreprocessParams& p,
+                  int threads, std::vector<float>& x) {
+  const auto make = [&] { return dsp::make_window_tensor(representation, p, joints); };
+  const std::size_t per = make()->elems(), J = std::size_t(joints);
   x.resize(win.size() / J * per);
-  parallel<dsp::WindowTensor<R>>(win.size() / J, threads, p,
-                                 [&](std::size_t s, dsp::WindowTensor<R>& tensor) {
-                                   std::vector<double> buf(100 * J);
-                                   for (std::size_t j = 0; j < J; ++j) {
-                                     const auto& w = win[s * J + j];
-                                     data::window_at(logs[w.log], w.col, w.ms, {},
-                                                     std::span<double>(buf.data() + j * 100, 100));
-                                   }
-                                   tensor.compute(buf, x.data() + s * per);
-                                 });
+  parallel(win.size() / J, threads, make, [&](std::size_t s, dsp::AnyWindowTensor& tensor) {
+    std::vector<double> buf(100 * J);
+    for (std::size_t j = 0; j < J; ++j) {
+      const auto& w = win[s * J + j];
+      data::window_at(logs[w.log], w.col, w.ms, {}, std::span<double>(buf.data() + j * 100, 100));
+    }
+    tensor.compute(buf, x.data() + s * per);
+  });
 }
 
 void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
@@ -135,27 +135,14 @@ void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
   d.preprocess = dsp::to_string(p);
   d.representation = representation;
   d.sources = sources;
-  if (representation == "thesis") {
-    d.shape = DynShape{p.size, p.size, 3};
-    fill_tensors<dsp::repr::Thesis>(logs, win, p, threads, d.x);
-  } else if (representation == "fixed_db") {
-    d.shape = DynShape{32, 32, 3};
-    fill_tensors<dsp::repr::FixedDb>(logs, win, p, threads, d.x);
-  } else if (representation == "time_frequency") {
-    d.shape = DynShape{32, 32, 3};
-    fill_tensors<dsp::repr::TimeFrequency>(logs, win, p, threads, d.x);
-  } else {
-    // Windows come joint by joint per decision point (enumerate_windows' order): keep each
-    // decision point once, its joints as channels.
-    if (joints != 2 && joints != 3 && joints != 7)
-      throw Error("multi_joint takes 2, 3 or 7 joints (--joints)");
-    d.shape = DynShape{32, 32, int(joints)};
-    if (joints == 2)
-      fill_tensors<dsp::repr::MultiJoint<2>>(logs, win, p, threads, d.x);
-    else if (joints == 3)
-      fill_tensors<dsp::repr::MultiJoint<3>>(logs, win, p, threads, d.x);
-    else
-      fill_tensors<dsp::repr::MultiJoint<7>>(logs, win, p, threads, d.x);
+  const bool multi = representation == "multi_joint";
+  // Windows come joint by joint per decision point (enumerate_windows' order): a multi-joint
+  // sample keeps each decision point once, its joints as channels.
+  const int J = multi ? int(joints) : 1;
+  const auto probe = dsp::make_window_tensor(representation, p, J);
+  d.shape = DynShape{probe->size(), probe->size(), probe->channels()};
+  fill_tensors(logs, win, representation, J, p, threads, d.x);
+  if (multi) {
     std::vector<data::WindowRef> per_point;
     for (std::size_t i = 0; i < win.size(); i += joints) per_point.push_back(win[i]);
     win = std::move(per_point);

@@ -1,6 +1,7 @@
 #pragma once
 // Shared helpers: fixtures from tests/reference (written by make_fixtures.py with PyTorch).
 #include "cacc/cacc.hpp"
+#include "thesis_data.hpp"
 
 #include <boost/test/unit_test.hpp>
 

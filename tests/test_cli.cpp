@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace cacc;
@@ -66,7 +67,7 @@ BOOST_AUTO_TEST_CASE(raw_probabilities_match_pytorch) {
   std::ifstream in(d / "out.csv");
   std::string line;
   std::getline(in, line);
-  BOOST_TEST(line == "index;class_id;label;p0;p1;p2");
+  BOOST_TEST(line == "path;class_id;label;p0;p1;p2");
   std::vector<float> got;
   std::size_t rows = 0;
   while (std::getline(in, line)) {
@@ -112,6 +113,88 @@ BOOST_AUTO_TEST_CASE(bad_input_fails_in_one_line_and_writes_nothing) {
     BOOST_TEST(!fs::exists(csv), c.args);
   }
   BOOST_TEST(std::distance(fs::directory_iterator(d.path), fs::directory_iterator{}) == 1);
+}
+
+/// name -> probabilities, from a cacc-predict CSV.
+std::map<std::string, std::vector<float>> read_predictions(const std::string& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  BOOST_TEST(line == "path;class_id;label;p0;p1;p2");
+  std::map<std::string, std::vector<float>> out;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string f[6];
+    for (auto& x : f) std::getline(ss, x, ';');
+    out[f[0]] = {std::stof(f[3]), std::stof(f[4]), std::stof(f[5])};
+  }
+  return out;
+}
+
+BOOST_AUTO_TEST_CASE(images_and_log_windows_give_the_same_predictions) {
+  // The same windows three ways: the thesis's PNGs through OpenCV, the log through the direct
+  // tensor path, and the images of the log written by cacc-spectrogram.
+  TempDir d;
+  const std::string log = test::fixture("log_h5py.h5"),
+                    model = test::fixture("thesis_net.model.h5");
+  const std::string range = " --joint 14 --start 1100 --end 1112";
+  auto r = run("cacc-spectrogram --log " + log + range + " --out " + d / "img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-predict --model " + model + " --input " + d / "img" + " --output " + d / "p_img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("latency: first") != std::string::npos, r.output);
+  r = run("cacc-predict --model " + model + " --input " + log + range + " --output " + d / "p_log");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("accuracy: ") != std::string::npos, r.output); // the log is labelled
+  const auto a = read_predictions(d / "p_img/predictions.csv");
+  const auto b = read_predictions(d / "p_log/predictions.csv");
+  BOOST_TEST_REQUIRE(a.size() == 12u);
+  BOOST_TEST_REQUIRE(b.size() == 12u);
+  for (const auto& [name, p] : a) {
+    BOOST_TEST_REQUIRE(b.count(name) == 1u, name);
+    for (int k = 0; k < 3; ++k) BOOST_TEST(std::abs(p[k] - b.at(name)[k]) <= 1e-4f, name);
+    const cv::Mat shown = cv::imread(d / ("p_img/images/" + name));
+    BOOST_TEST(shown.cols == 573);
+    BOOST_TEST(shown.rows == 420);
+  }
+  const cv::Mat timeline = cv::imread(d / "p_log/timeline.png");
+  BOOST_TEST(timeline.cols == 1600);
+  BOOST_TEST(fs::exists(d / "p_log/summary.txt"));
+}
+
+BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
+  TempDir d;
+  const std::string log = test::fixture("log_h5py.h5"),
+                    model = test::fixture("thesis_net.model.h5");
+  fs::create_directories(d / "empty");
+  fs::create_directories(d / "bad");
+  BOOST_TEST_REQUIRE(run("cacc-spectrogram --log " + log +
+                         " --joint 14 --start 1100 --end 1102 "
+                         "--out " +
+                         d / "bad")
+                         .status == 0);
+  std::ofstream(d / "bad/window_tau_ext_14_spec_1200.png") << "not a png";
+  struct Case {
+    std::string args, message;
+  } cases[] = {
+      {"--input " + d / "empty", "no PNG images"},
+      {"--input " + d / "bad", "window_tau_ext_14_spec_1200.png: not a readable image"},
+      {"--input " + d / "nothing", "no such file"},
+      {"--input " + log + " --joint 9 --start 1100 --end 1101", "no joint 9"},
+      {"--input " + log + " --joint 14 --start 900 --end 1101", "outside"},
+      {"--input " + log + " --joint 14 --end 1101", "--start is missing"},
+      {"--model " + test::fixture("odd_net.model.h5") + " --input " + d / "bad",
+       "matches no network"},
+  };
+  for (const auto& c : cases) {
+    const std::string args =
+        c.args.rfind("--model", 0) == 0 ? c.args : "--model " + model + " " + c.args;
+    const auto r = run("cacc-predict " + args + " --output " + d / "out" + " < /dev/null");
+    BOOST_TEST(r.status != 0, c.args);
+    BOOST_TEST(lines(r.output) == 1u, c.args << " printed:\n" << r.output);
+    BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << " printed: " << r.output);
+    BOOST_TEST(!fs::exists(d / "out"), c.args);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(unknown_flag_and_help) {
@@ -342,6 +425,34 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {
   std::string s;
   std::getline(in, s);
   BOOST_TEST(s == "previous");
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(cacc_threshold)
+
+BOOST_AUTO_TEST_CASE(reproduces_the_thesis_table_on_its_images, *test::needs_thesis_data()) {
+  const auto r =
+      run("cacc-threshold --dataset " + std::string(CACC_THESIS_DATA) + " --split Train");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  // The thesis's Table 3.2 averages, which its own grayscale.py reproduces on these images.
+  for (const char* want : {"pixel 1 average accuracy: 49.2 %", "pixel 2 average accuracy: 44.8 %",
+                           "pixel 3 average accuracy: 68.7 %"})
+    BOOST_TEST(r.output.find(want) != std::string::npos, want << " not in\n" << r.output);
+}
+
+BOOST_AUTO_TEST_CASE(refuses_what_it_cannot_read) {
+  TempDir d;
+  fs::create_directories(d / "ds/Train/0");
+  std::ofstream(d / "ds/labels.csv") << "ClassId;Label\n0;No Contact\n1;Contact\n2;Collision\n";
+  std::ofstream(d / "ds/Train.csv") << "Width;Height;ClassId;Path\n573;420;0;Train/0/a.png\n";
+  std::ofstream(d / "ds/Train/0/a.png") << "junk";
+  auto r = run("cacc-threshold --dataset " + d / "ds");
+  BOOST_TEST(r.status != 0);
+  BOOST_TEST(r.output.find("a.png: not a readable image") != std::string::npos, r.output);
+  r = run("cacc-threshold --dataset " + d / "ds" + " --split Test");
+  BOOST_TEST(r.status != 0);
+  BOOST_TEST(r.output.find("Test.csv: cannot open") != std::string::npos, r.output);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -3,6 +3,8 @@
 #include "cacc/data.hpp"
 #include "cacc/image.hpp"
 
+#include "thesis_data.hpp"
+
 #include <boost/test/unit_test.hpp>
 
 #include <filesystem>
@@ -14,11 +16,7 @@ namespace fs = std::filesystem;
 
 namespace {
 const std::string thesis = CACC_THESIS_DATA;
-bool thesis_present() { return fs::exists(thesis + "/Train.csv"); }
-auto needs_thesis() {
-  return boost::unit_test::precondition(
-      [](boost::unit_test::test_unit_id) { return thesis_present(); });
-}
+using test::needs_thesis_data;
 
 struct TempDir {
   fs::path path = fs::temp_directory_path() / ("cacc-data-" + std::to_string(::getpid()));
@@ -131,7 +129,7 @@ BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
   BOOST_TEST(has(error_of([&] { image::load_tensors(ds, {}); }), "not a readable image"));
 }
 
-BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis()) {
+BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis_data()) {
   const auto d = cacc::data::read_thesis_dataset(thesis);
   BOOST_TEST(d.samples.size() == 3402u);
   BOOST_TEST(d.class_counts() == (std::vector<std::size_t>{1134, 1134, 1134}));

@@ -5,6 +5,8 @@
 #include "cacc/image.hpp"
 #include "cacc/io/hdf5.hpp"
 
+#include "thesis_data.hpp"
+
 #include <boost/test/unit_test.hpp>
 
 #include <filesystem>
@@ -54,10 +56,6 @@ std::vector<double> random_window(std::mt19937& g, int kind) {
     }
   }
   return w;
-}
-
-bool thesis_data_present() {
-  return std::filesystem::exists(std::string(CACC_THESIS_DATA) + "/Train.csv");
 }
 
 } // namespace
@@ -132,10 +130,7 @@ BOOST_AUTO_TEST_CASE(render_equals_matplotlib) {
   }
 }
 
-BOOST_AUTO_TEST_CASE(thesis_images_have_this_geometry,
-                     *boost::unit_test::precondition([](boost::unit_test::test_unit_id) {
-                       return thesis_data_present();
-                     })) {
+BOOST_AUTO_TEST_CASE(thesis_images_have_this_geometry, *test::needs_thesis_data()) {
   // The real thesis images (matplotlib 3.5.1): 573x420, all columns equal, every colour a
   // viridis entry, and rows that show the same bin have the same colour.
   namespace fs = std::filesystem;

@@ -24,8 +24,9 @@ std::string fixture(const std::string& f) { return std::string(CACC_REFERENCE_DI
 /// Perturbs every entry of a few parameters (or a sample of a large one) and the input, and
 /// compares the analytic gradient with (L(v + h) - L(v - h)) / 2h.
 template <class Seq>
-void check_gradients(int n, std::uint64_t seed) {
+void check_gradients(int n, std::uint64_t seed, double label_smoothing = 0) {
   train::Trainer<Seq, double> t(2, seed);
+  t.set_label_smoothing(label_smoothing);
   Rng r(seed);
   for (auto& p : t.parameters())
     for (auto& v : *p.value) v = p.grad ? r.uniform(-0.6, 0.6) + (v == 1.0 ? 1.0 : 0.0) : v;
@@ -92,6 +93,25 @@ BOOST_AUTO_TEST_CASE(every_layer_against_finite_differences) {
   check_gradients<B>(3, 2);
   using C = Sequential<Input<7, 5, 3>, Conv2D<4, 3>, MaxPool2D<3>, Flatten, Dense<3>, Softmax>;
   check_gradients<C>(4, 3);
+}
+
+BOOST_AUTO_TEST_CASE(label_smoothing_against_finite_differences_and_by_hand) {
+  using A =
+      Sequential<Input<4, 4, 2>, Conv2D<3, 3, Act::relu>, BatchNorm, Flatten, Dense<4>, Softmax>;
+  check_gradients<A>(5, 4, 0.1);
+  // One sample, p = softmax(0, log 3) = (1/4, 3/4), label 1, smoothing 0.2 over 2 classes:
+  // targets (0.1, 0.9), loss = -(0.1 log 1/4 + 0.9 log 3/4).
+  using S = Sequential<Input<1, 1, 2>, Flatten, Softmax>;
+  train::Trainer<S, double> t(1, 1);
+  t.set_label_smoothing(0.2);
+  const double x[2] = {0.0, std::log(3.0)};
+  const std::uint8_t y = 1;
+  t.forward(x, 1, false);
+  const double want = -(0.1 * std::log(0.25) + 0.9 * std::log(0.75));
+  BOOST_TEST(std::abs(t.backward(&y) - want) < 1e-12);
+  // d loss / d logits = p - target.
+  BOOST_TEST(std::abs(t.input_grad()[0] - (0.25 - 0.1)) < 1e-12);
+  BOOST_TEST(std::abs(t.input_grad()[1] - (0.75 - 0.9)) < 1e-12);
 }
 
 /// Loss, gradients and moving statistics of the thesis net on PyTorch's fixed batch (float64);
@@ -184,7 +204,7 @@ BOOST_AUTO_TEST_CASE(two_steps_equal_pytorch) {
     float worst = 0;
     for (std::size_t i = 0; i < want.size(); ++i)
       worst = std::max(worst, std::abs(got[i] - want[i]));
-    BOOST_TEST(worst <= 2e-7f, name << ": " << worst);
+    BOOST_TEST(worst <= 4e-7f, name << ": " << worst); // one float ulp at |p| ~ 2-4
   };
   using K = train::OptimiserKind;
   auto sgd = train::OptimiserConfig::keras(K::sgd);
@@ -195,6 +215,17 @@ BOOST_AUTO_TEST_CASE(two_steps_equal_pytorch) {
   check(run(train::OptimiserConfig::keras(K::rmsprop)), "rmsprop");
   auto adam = train::OptimiserConfig::keras(K::adam);
   adam.torch_adam = true;
+  check(run(adam), "adam_torch");
+  // Decoupled weight decay on a kernel: PyTorch's AdamW.
+  adam.weight_decay = 0.05;
+  std::vector<float> p = p0, g;
+  train::Optimiser<float> opt(adam);
+  for (const auto* gi : {&g1, &g2}) {
+    g = *gi;
+    opt.step({{&p, &g, 0, /*kernel=*/true}});
+  }
+  check(p, "adamw_torch");
+  // ... and none on a bias.
   check(run(adam), "adam_torch");
 }
 

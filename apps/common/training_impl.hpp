@@ -81,7 +81,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   const std::size_t classes = d.classes.size();
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
-  fo.monitor = a.monitor;
+  fo.monitor = a.monitor, fo.ema = a.ema;
   if (a.augment) {
     const auto aug = a.augmentation;
     const DynShape s = d.shape;
@@ -95,6 +95,8 @@ int run_training(const TrainArgs& a, const TrainData& d) {
                           ? train::balanced_class_weights(tr.y.data(), tr.y.size(), classes)
                           : std::vector<float>{};
     t.init(train::Init::thesis, seed);
+    t.set_batchnorm_momentum(a.batchnorm_momentum);
+    t.set_label_smoothing(a.label_smoothing);
     train::Optimiser<float> opt(a.optimiser);
     detail::Progress prog{.epochs = a.epochs};
     fo.on_batch = [&](int e, std::size_t done, std::size_t total, double l, double acc) {
@@ -134,6 +136,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
       var += (v - mean) * (v - mean) / double(acc.size() > 1 ? acc.size() - 1 : 1);
     std::printf("kfold %d (%s folds): val_accuracy %.4f +- %.4f\n", a.kfold,
                 a.random_folds ? "random" : "grouped", mean, std::sqrt(var));
+    if (a.cv_only) return 0;
   }
 
   // The model: trained on the training part, early-stopped on a grouped validation part.

@@ -96,6 +96,8 @@ def optimiser_steps():
         "nesterov": lambda p: torch.optim.SGD([p], lr=0.01, momentum=0.9, nesterov=True),
         "rmsprop": lambda p: torch.optim.RMSprop([p], lr=0.001, alpha=0.9, eps=1e-7),
         "adam_torch": lambda p: torch.optim.Adam([p], lr=0.001, betas=(0.9, 0.999), eps=1e-7),
+        "adamw_torch": lambda p: torch.optim.AdamW(
+            [p], lr=0.001, betas=(0.9, 0.999), eps=1e-7, weight_decay=0.05),
     }.items():
         p = torch.nn.Parameter(torch.tensor(p0))
         opt = make(p)

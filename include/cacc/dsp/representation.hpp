@@ -8,6 +8,7 @@
 ///    samples), so *when* in the window energy arrives is visible;
 ///  - `MultiJoint<J>`: J joints as channels, each its PSD on the fixed dB scale.
 /// All give 32 x 32 x C tensors in [0, 1]; `compute` allocates nothing.
+#include "cacc/core/error.hpp"
 #include "cacc/dsp/opencv_compat.hpp"
 #include "cacc/dsp/psd.hpp"
 #include "cacc/dsp/thesis_image.hpp"
@@ -15,6 +16,7 @@
 
 #include <algorithm>
 #include <array>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -122,5 +124,51 @@ private:
   std::vector<double> psd_, z_;
   std::vector<std::vector<std::pair<int, double>>> rows_;
 };
+
+/// A representation picked at run time (by a model file's or a dataset's `representation`), for
+/// programs that serve any model. compute() is as WindowTensor's.
+class AnyWindowTensor {
+public:
+  virtual ~AnyWindowTensor() = default;
+  virtual int joints() const noexcept = 0;
+  virtual int channels() const noexcept = 0;
+  virtual int size() const noexcept = 0; ///< height = width
+  std::size_t elems() const noexcept { return std::size_t(size() * size() * channels()); }
+  virtual void compute(std::span<const double> samples, float* out) noexcept = 0;
+};
+
+template <class R>
+class WindowTensorModel final : public AnyWindowTensor {
+public:
+  explicit WindowTensorModel(const PreprocessParams& p)
+      : t_(p), size_(std::is_same_v<R, repr::Thesis> ? p.size : WindowTensor<R>::size) {}
+  int joints() const noexcept override { return R::joints; }
+  int size() const noexcept override { return size_; }
+  int channels() const noexcept override { return R::channels; }
+  void compute(std::span<const double> samples, float* out) noexcept override {
+    t_.compute(samples, out);
+  }
+
+private:
+  WindowTensor<R> t_;
+  int size_;
+};
+
+/// The representation called `name` (thesis | fixed_db | time_frequency | multi_joint; the last
+/// for 2, 3 or 7 joints). Throws cacc::Error for anything else.
+inline std::unique_ptr<AnyWindowTensor>
+make_window_tensor(const std::string& name, const PreprocessParams& p, int joints = 1) {
+  if (name == "thesis") return std::make_unique<WindowTensorModel<repr::Thesis>>(p);
+  if (name == "fixed_db") return std::make_unique<WindowTensorModel<repr::FixedDb>>(p);
+  if (name == "time_frequency") return std::make_unique<WindowTensorModel<repr::TimeFrequency>>(p);
+  if (name == "multi_joint") {
+    if (joints == 2) return std::make_unique<WindowTensorModel<repr::MultiJoint<2>>>(p);
+    if (joints == 3) return std::make_unique<WindowTensorModel<repr::MultiJoint<3>>>(p);
+    if (joints == 7) return std::make_unique<WindowTensorModel<repr::MultiJoint<7>>>(p);
+    throw Error("multi_joint takes 2, 3 or 7 joints, not " + std::to_string(joints));
+  }
+  throw Error("unknown representation '" + name +
+              "' (thesis, fixed_db, time_frequency, multi_joint)");
+}
 
 } // namespace cacc::dsp

@@ -20,6 +20,28 @@ inline const cv::Scalar class_shade[4] = {
 inline const char* const class_label[4] = {"No Contact", "Contact", "Collision",
                                            "Contact+Collision"};
 
+namespace detail {
+/// Ticks in seconds along y = `at`, about 15 of them.
+template <class X>
+void time_axis(cv::Mat& img, double t0, double t1, X&& xpix, int at) {
+  for (int s = int(std::ceil(t0)); s <= int(t1); s += std::max(1, int((t1 - t0) / 15))) {
+    cv::line(img, {xpix(s), at}, {xpix(s), at + 6}, {0, 0, 0}, 1);
+    cv::putText(img, std::to_string(s) + " s", {xpix(s) - 12, at + 22}, cv::FONT_HERSHEY_SIMPLEX,
+                0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+}
+/// The shades of the classes with their names, from (x, y).
+inline void legend(cv::Mat& img, int x, int y, int first = 1, int last = 3) {
+  for (int c = first; c <= last; ++c) {
+    cv::rectangle(img, {x, y}, {x + 18, y + 18}, class_shade[c], cv::FILLED);
+    cv::rectangle(img, {x, y}, {x + 18, y + 18}, {160, 160, 160}, 1);
+    cv::putText(img, class_label[c], {x + 24, y + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1,
+                cv::LINE_AA);
+    x += c == 2 ? 120 : 110;
+  }
+}
+} // namespace detail
+
 /// One panel per joint, stacked; labelled periods shaded; returns an RGB image.
 inline cv::Mat plot_log(const io::TorqueLog& log, const std::string& title, int width = 1600,
                         int panel_height = 150) {
@@ -65,18 +87,84 @@ inline cv::Mat plot_log(const io::TorqueLog& log, const std::string& title, int 
     std::snprintf(buf, sizeof buf, "%.1f Nm", lo);
     cv::putText(img, buf, {5, y1 - 2}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1, cv::LINE_AA);
   }
-  for (int s = int(std::ceil(t0)); s <= int(t1); s += std::max(1, int((t1 - t0) / 15))) {
-    cv::line(img, {xpix(s), h - bottom}, {xpix(s), h - bottom + 6}, {0, 0, 0}, 1);
-    cv::putText(img, std::to_string(s) + " s", {xpix(s) - 12, h - bottom + 22},
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  detail::time_axis(img, t0, t1, xpix, h - bottom);
+  detail::legend(img, width - 520, 15);
+  return img;
+}
+
+/// The timeline of a prediction: one joint's torque over [ms.front(), ms.back()] with the true
+/// labels shaded behind it, then two strips, the true state and the predicted state per decision
+/// point, and a dashed line at every labelled collision's onset. Returns an RGB image.
+inline cv::Mat plot_timeline(const io::TorqueLog& log, std::size_t col,
+                             const std::vector<std::int64_t>& ms,
+                             const std::vector<std::uint8_t>& pred, const std::string& title,
+                             int width = 1600) {
+  const int left = 110, right = 20, top = 50, panel = 260, strip = 26, gap = 8;
+  const int y_true = top + panel + gap, y_pred = y_true + strip + gap, axis = y_pred + strip;
+  const int h = axis + 40;
+  cv::Mat img(h, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  if (ms.empty()) return img;
+  const double t0 = double(ms.front()) / 1000, t1 = double(ms.back() + 1) / 1000;
+  const int pw = width - left - right;
+  auto xpix = [&](double t) { return left + int((t - t0) / std::max(t1 - t0, 1e-9) * pw); };
+  cv::putText(img, title, {left, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  const std::size_t i0 = log.index_at(ms.front()), i1 = log.index_at(ms.back()) + 1;
+  const bool labelled = !log.label.empty();
+  // Runs of equal class: true labels per sample, predictions per decision point.
+  auto bands = [&](auto&& cls, std::size_t n, auto&& time, int y0, int y1, bool skip_none) {
+    for (std::size_t i = 0; i < n;) {
+      std::size_t k = i;
+      while (k < n && cls(k) == cls(i)) ++k;
+      if (!skip_none || cls(i) > 0)
+        cv::rectangle(img, {xpix(time(i)), y0}, {xpix(time(k - 1) + 0.001), y1},
+                      class_shade[cls(i) & 3], cv::FILLED);
+      i = k;
+    }
+  };
+  auto sample_time = [&](std::size_t i) { return double(log.time_ms[i0 + i]) / 1000; };
+  auto sample_label = [&](std::size_t i) { return int(log.label[i0 + i]); };
+  if (labelled) bands(sample_label, i1 - i0, sample_time, top, top + panel, true);
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = i0; i < i1; ++i)
+    lo = std::min(lo, log.at(i, col)), hi = std::max(hi, log.at(i, col));
+  if (hi - lo < 1e-6) hi = lo + 1;
+  auto ypix = [&](double v) { return top + panel - 2 - int((v - lo) / (hi - lo) * (panel - 4)); };
+  std::vector<cv::Point> pts;
+  const std::size_t step = std::max<std::size_t>(1, (i1 - i0) / std::size_t(pw * 2));
+  for (std::size_t i = i0; i < i1; i += step)
+    pts.emplace_back(xpix(double(log.time_ms[i]) / 1000), ypix(log.at(i, col)));
+  cv::polylines(img, pts, false, {30, 60, 160}, 1, cv::LINE_AA);
+  cv::rectangle(img, {left, top}, {left + pw, top + panel}, {160, 160, 160}, 1);
+  char buf[64];
+  cv::putText(img, log.joint_names[col], {5, top + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
+              cv::LINE_AA);
+  std::snprintf(buf, sizeof buf, "%.1f Nm", hi);
+  cv::putText(img, buf, {5, top + 42}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1, cv::LINE_AA);
+  std::snprintf(buf, sizeof buf, "%.1f Nm", lo);
+  cv::putText(img, buf, {5, top + panel - 2}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1,
+              cv::LINE_AA);
+  auto point_time = [&](std::size_t i) { return double(ms[i]) / 1000; };
+  if (labelled) {
+    auto point_label = [&](std::size_t i) { return int(log.label[log.index_at(ms[i])]); };
+    bands(point_label, ms.size(), point_time, y_true, y_true + strip, false);
+    // Collision onsets.
+    for (std::size_t i = i0 + 1; i < i1; ++i)
+      if ((log.label[i] & 2) && !(log.label[i - 1] & 2)) {
+        const int x = xpix(double(log.time_ms[i]) / 1000);
+        for (int y = top; y < y_pred + strip; y += 8)
+          cv::line(img, {x, y}, {x, y + 4}, {200, 0, 0}, 1);
+      }
   }
-  int lx = width - 520;
-  for (int c = 1; c < 4; ++c) {
-    cv::rectangle(img, {lx, 15}, {lx + 18, 33}, class_shade[c], cv::FILLED);
-    cv::putText(img, class_label[c], {lx + 24, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1,
-                cv::LINE_AA);
-    lx += c == 2 ? 120 : 110;
-  }
+  auto point_pred = [&](std::size_t i) { return int(pred[i]); };
+  bands(point_pred, ms.size(), point_time, y_pred, y_pred + strip, false);
+  for (int y : {y_true, y_pred})
+    cv::rectangle(img, {left, y}, {left + pw, y + strip}, {160, 160, 160}, 1);
+  cv::putText(img, "true", {5, y_true + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1,
+              cv::LINE_AA);
+  cv::putText(img, "predicted", {5, y_pred + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1,
+              cv::LINE_AA);
+  detail::time_axis(img, t0, t1, xpix, axis);
+  detail::legend(img, width - 640, 15, 0, 3);
   return img;
 }
 

@@ -41,6 +41,10 @@ struct FitOptions {
   std::vector<float> class_weight; ///< empty: all 1
   std::string checkpoint;          ///< file written after every epoch; empty: none
   bool resume = false;             ///< continue from `checkpoint`
+  /// Keras' `use_ema`: validate, keep and return an exponential moving average of the trained
+  /// weights with this momentum (0: off; Keras' default when on is 0.99). BatchNorm's moving
+  /// statistics are taken as they are.
+  double ema = 0;
   /// Transforms a training batch in place before each step (augmentation); may be empty.
   std::function<void(float* x, std::size_t n, Rng& rng)> augment;
   std::function<void(int epoch, std::size_t done, std::size_t total, double loss, double acc)>
@@ -87,13 +91,15 @@ double evaluate(Trainer<Seq, float>& t, const Batch& data, std::vector<std::uint
 
 namespace detail {
 inline void save_checkpoint(const std::string& path, const Topology& topo, const Weights& w,
-                            const Weights& best, const Optimiser<float>::State& opt,
+                            const Weights& best, const Weights* ema,
+                            const Optimiser<float>::State& opt,
                             const std::array<std::uint64_t, 4>& rng, const History& h, int wait,
                             double best_value) {
   io::write_atomically(path, [&](const std::string& tmp) {
     h5::File f = h5::File::create(tmp);
     io::write_layers(f.id(), "weights", topo, w, path);
     io::write_layers(f.id(), "best", topo, best, path);
+    if (ema) io::write_layers(f.id(), "ema", topo, *ema, path);
     const hid_t r = f.id();
     h5::write_string_attr(r, "format", "cacc-checkpoint", path);
     h5::write_string_attr(r, "topology", topo.str(), path);
@@ -156,6 +162,25 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
   Weights best_w = t.weights();
   auto params = t.parameters();
   Rng& rng = t.rng();
+  // The moving average, as a whole set of weights (moving statistics copied from the live ones).
+  Weights ema = t.weights();
+  std::vector<std::pair<std::size_t, std::size_t>> where; // params[k] -> ema.layers[i].arrays[j]
+  for (std::size_t i = 0, k = 0; i < ema.layers.size(); ++i)
+    for (std::size_t j = 0; j < ema.layers[i].arrays.size(); ++j, ++k) where.push_back({i, j});
+  auto update_ema = [&] {
+    const float m = float(o.ema);
+    for (std::size_t k = 0; k < params.size(); ++k) {
+      auto& a = ema.layers[where[k].first].arrays[where[k].second];
+      const auto& p = *params[k].value;
+      if (!params[k].grad) {
+        std::copy(p.begin(), p.end(), a.begin());
+        continue;
+      }
+      for (std::size_t i = 0; i < a.size(); ++i) a[i] = m * a[i] + (1 - m) * p[i];
+    }
+  };
+  // Validation and the kept weights see the average when there is one.
+  auto model_weights = [&] { return o.ema > 0 ? ema : t.weights(); };
 
   if (o.resume) {
     h5::File f = h5::File::open(o.checkpoint);
@@ -166,6 +191,11 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
       throw Error(o.checkpoint + ": a checkpoint of another network");
     t.set_weights(detail::read_layers(f, "weights", topo));
     best_w = detail::read_layers(f, "best", topo);
+    if (o.ema > 0) {
+      if (!h5::exists(f.id(), "ema"))
+        throw Error(o.checkpoint + ": a checkpoint without weight averaging (drop --ema)");
+      ema = detail::read_layers(f, "ema", topo);
+    }
     Optimiser<float>::State s;
     s.t = long(h5::read_numeric_attrs<std::int64_t>(f.id(), "optimiser_steps", f.path())[0]);
     for (std::size_t k = 0; k < params.size(); ++k) {
@@ -221,6 +251,7 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
         throw Error("training diverged (loss is " + std::to_string(l) + " at epoch " +
                     std::to_string(epoch) + "): lower the learning rate");
       opt.step(params);
+      if (o.ema > 0) update_ema();
       loss_sum += l * n, done += std::size_t(n);
       if (o.on_batch)
         o.on_batch(epoch, done, train.n, loss_sum / double(done), double(correct) / double(done));
@@ -231,7 +262,10 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
     e.accuracy = double(correct) / double(train.n);
     e.learning_rate = opt.config().learning_rate;
     if (val && val->n) {
+      Weights live;
+      if (o.ema > 0) live = t.weights(), t.set_weights(ema);
       e.val_loss = evaluate(t, *val, pred, 256, o.class_weight);
+      if (o.ema > 0) t.set_weights(live);
       std::size_t ok = 0;
       for (std::size_t i = 0; i < val->n; ++i) ok += pred[i] == val->y[i];
       e.val_accuracy = double(ok) / double(val->n);
@@ -243,20 +277,23 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
                                                    : e.val_accuracy;
     if (maximise ? value > best : value < best) {
       best = value, wait = 0, h.best_epoch = epoch;
-      best_w = t.weights();
+      best_w = model_weights();
     } else {
       ++wait;
     }
     if (o.on_epoch) o.on_epoch(e);
     if (!o.checkpoint.empty())
-      detail::save_checkpoint(o.checkpoint, topo, t.weights(), best_w, opt.state(), rng.state(), h,
-                              wait, best);
+      detail::save_checkpoint(o.checkpoint, topo, t.weights(), best_w, o.ema > 0 ? &ema : nullptr,
+                              opt.state(), rng.state(), h, wait, best);
     if (o.patience > 0 && wait >= o.patience) {
       h.stopped_early = true;
       break;
     }
   }
-  if (o.restore_best && h.best_epoch > 0) t.set_weights(best_w);
+  if (o.restore_best && h.best_epoch > 0)
+    t.set_weights(best_w);
+  else if (o.ema > 0)
+    t.set_weights(ema);
   return h;
 }
 

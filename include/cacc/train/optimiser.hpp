@@ -23,6 +23,9 @@ struct OptimiserConfig {
   double epsilon = 1e-7;
   bool torch_adam =
       false; ///< PyTorch's bias correction with epsilon outside, not Keras' epsilon-hat
+  /// Decoupled weight decay on conv and dense kernels (Keras' `weight_decay`, AdamW):
+  /// w -= lr * weight_decay * w before each update.
+  double weight_decay = 0;
 
   /// Keras' defaults: SGD lr 0.01, RMSprop lr 0.001 rho 0.9, Adam lr 0.001 (0.9, 0.999), eps 1e-7.
   static OptimiserConfig keras(OptimiserKind k) {
@@ -60,9 +63,10 @@ public:
       auto& m = m_[k];
       auto& v = v_[k];
       if (m.size() != p.size()) m.assign(p.size(), 0.0), v.assign(p.size(), 0.0);
+      const double decay = params[k].kernel ? 1 - lr * c_.weight_decay : 1.0;
       for (std::size_t i = 0; i < p.size(); ++i) {
         const double gi = double(g[i]);
-        double pi = double(p[i]);
+        double pi = double(p[i]) * decay;
         switch (c_.kind) {
         case OptimiserKind::sgd:
           if (c_.momentum > 0) {

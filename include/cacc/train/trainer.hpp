@@ -3,7 +3,8 @@
 /// Forward and backward passes of a whole Sequential over a mini-batch, for training. Parameters
 /// live in Keras layout (the model file's), so weights move between training and the inference
 /// Network unchanged. The loss is Keras' categorical cross-entropy on the Softmax output with
-/// per-class weights: mean over the batch of w[y] * -log(clip(p[y], 1e-7, 1 - 1e-7)).
+/// per-class weights: mean over the batch of w[y] * -log(clip(p[y], 1e-7, 1 - 1e-7)), with
+/// Keras' label smoothing as an option.
 #include "cacc/core/error.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/core/sequential.hpp"
@@ -30,6 +31,7 @@ struct ParamRef {
   std::vector<T>* value;
   std::vector<T>* grad; ///< null: not trained (BatchNorm's moving statistics)
   int layer;
+  bool kernel = false; ///< a conv or dense kernel (what weight decay applies to)
 };
 
 template <class Seq, class T = float>
@@ -46,16 +48,27 @@ public:
   }
 
   ThreadPool& pool() noexcept { return pool_; }
+  /// Momentum of every BatchNorm's moving statistics (Keras: 0.99).
+  void set_batchnorm_momentum(double m) {
+    each([&](auto& l, std::size_t) {
+      if constexpr (requires { l.momentum; }) l.momentum = T(m);
+    });
+  }
+  /// Keras' label smoothing: targets (1 - s) one-hot + s / classes.
+  void set_label_smoothing(double s) { smoothing_ = s; }
+
   /// Restarts the dropout mask sequence (for reproducible passes).
   void reseed(std::uint64_t seed) { rng_ = Rng(seed); }
   Rng& rng() noexcept { return rng_; }
 
   std::vector<ParamRef<T>> parameters() {
     std::vector<ParamRef<T>> out;
+    const auto topo = Seq::topology();
     each([&](auto& l, std::size_t i) {
       auto p = l.params();
       auto g = l.grads();
-      for (std::size_t k = 0; k < p.size(); ++k) out.push_back({p[k], g[k], int(i)});
+      for (std::size_t k = 0; k < p.size(); ++k)
+        out.push_back({p[k], g[k], int(i), topo.layers[i].params[k].name == "kernel"});
     });
     return out;
   }
@@ -134,10 +147,13 @@ public:
       if (y[s] >= classes)
         throw Error("label " + std::to_string(y[s]) + " is not a class of the network");
       const double w = class_weight.empty() ? 1.0 : double(class_weight[y[s]]);
-      const double q = double(p[std::size_t(s) * classes + y[s]]);
-      const double qc = std::clamp(q, eps, 1.0 - eps);
-      loss += -w * std::log(qc) / n;
-      if (q > eps && q < 1.0 - eps) d[std::size_t(s) * classes + y[s]] = T(-w / (q * n));
+      for (std::size_t k = 0; k < classes; ++k) {
+        const double target = (k == y[s] ? 1.0 - smoothing_ : 0.0) + smoothing_ / double(classes);
+        if (target == 0) continue;
+        const double q = double(p[std::size_t(s) * classes + k]);
+        loss += -w * target * std::log(std::clamp(q, eps, 1.0 - eps)) / n;
+        if (q > eps && q < 1.0 - eps) d[std::size_t(s) * classes + k] = T(-w * target / (q * n));
+      }
     }
     if (loss_only) return loss;
     for (auto& pr : parameters())
@@ -189,6 +205,7 @@ private:
   std::array<std::vector<T>, 2> dbuf_;
   Pass pass_;
   int n_ = 0;
+  double smoothing_ = 0;
 };
 
 } // namespace cacc::train

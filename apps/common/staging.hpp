@@ -1,0 +1,64 @@
+#pragma once
+// Outputs of one run, written into a hidden folder inside the output directory and moved into
+// place only when the run succeeds: a run that fails leaves no partial files behind.
+#include "cacc/core/error.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace cacc::apps {
+
+class Staging {
+public:
+  explicit Staging(std::string out_dir) : out_(std::move(out_dir)) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    created_ = !fs::exists(out_, ec);
+    fs::create_directories(out_, ec);
+    if (ec || !fs::is_directory(out_)) throw Error(out_ + ": cannot create the output directory");
+    tmp_ = out_ + "/.cacc-staging-" + std::to_string(::getpid());
+    fs::remove_all(tmp_, ec);
+    fs::create_directories(tmp_, ec);
+    if (ec) throw Error(out_ + ": cannot write there (" + ec.message() + ")");
+  }
+  Staging(const Staging&) = delete;
+  Staging& operator=(const Staging&) = delete;
+  ~Staging() {
+    if (committed_) return;
+    std::error_code ec;
+    std::filesystem::remove_all(tmp_, ec);
+    if (created_) std::filesystem::remove(out_, ec); // only if still empty
+  }
+
+  /// Where to write `rel` (a path relative to the output directory) for now.
+  std::string path(const std::string& rel) {
+    const std::filesystem::path p = std::filesystem::path(tmp_) / rel;
+    std::filesystem::create_directories(p.parent_path());
+    files_.push_back(rel);
+    return p.string();
+  }
+  /// The final place of `rel`.
+  std::string final_path(const std::string& rel) const { return out_ + "/" + rel; }
+
+  /// Moves every staged file to its final place (replacing what was there).
+  void commit() {
+    namespace fs = std::filesystem;
+    for (const auto& rel : files_) {
+      const fs::path to = fs::path(out_) / rel;
+      fs::create_directories(to.parent_path());
+      fs::rename(fs::path(tmp_) / rel, to);
+    }
+    fs::remove_all(tmp_);
+    committed_ = true;
+  }
+
+private:
+  std::string out_, tmp_;
+  std::vector<std::string> files_;
+  bool created_ = false, committed_ = false;
+};
+
+} // namespace cacc::apps
