@@ -34,3 +34,7 @@ install(TARGETS cacc-evaluate)
 add_executable(cacc-threshold cacc-threshold.cpp)
 target_link_libraries(cacc-threshold PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)
 install(TARGETS cacc-threshold)
+
+add_executable(cacc-baseline cacc-baseline.cpp)
+target_link_libraries(cacc-baseline PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)
+install(TARGETS cacc-baseline)

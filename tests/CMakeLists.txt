@@ -27,10 +27,11 @@ cacc_test(test_sim test_sim.cpp)
 cacc_test(test_train test_train.cpp)
 target_link_libraries(test_train PRIVATE cacc::train)
 cacc_test(test_allocation test_allocation.cpp)
+cacc_test(test_baseline test_baseline.cpp)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   cacc_test(test_cli test_cli.cpp)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
-                   cacc-evaluate)
+                   cacc-evaluate cacc-threshold cacc-baseline)
   target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
 endif()
 

@@ -456,3 +456,26 @@ BOOST_AUTO_TEST_CASE(refuses_what_it_cannot_read) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(cacc_baseline)
+
+BOOST_AUTO_TEST_CASE(scores_thresholds_and_a_model_side_by_side) {
+  TempDir d;
+  for (int s : {7, 8})
+    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
+                           d / ("s" + std::to_string(s) + ".h5"))
+                           .status == 0);
+  auto r =
+      run("cacc-baseline --train-logs " + d / "s7.h5" + " --test-logs " + d / "s8.h5" +
+          " --model " + test::fixture("thesis_net.model.h5") + " --stride 50 --out " + d / "bl");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  for (const char* m :
+       {"observer, constant threshold", "observer, time-varying thr.", "CNN thesis_net.model.h5"})
+    BOOST_TEST(r.output.find(m) != std::string::npos, m << " not in\n" << r.output);
+  BOOST_TEST(fs::exists(d / "bl/report.txt"));
+  r = run("cacc-baseline --train-logs " + d / "s7.h5" + " --test-logs " + d / "none.h5");
+  BOOST_TEST(r.status != 0);
+  BOOST_TEST(lines(r.output) == 1u, r.output);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

@@ -85,6 +85,21 @@ BOOST_AUTO_TEST_CASE(round_trip) {
   BOOST_TEST(back.joint_names == log.joint_names);
   BOOST_TEST(back.events.size() == log.events.size());
   BOOST_TEST(back.events[0].description == "wipe 1");
+  BOOST_TEST(back.q.empty()); // optional, and absent there
+  // With the joint state: q and qd come back, column by column like the torques.
+  log.q.resize(log.tau.size());
+  log.qd.resize(log.tau.size());
+  for (std::size_t i = 0; i < log.q.size(); ++i)
+    log.q[i] = 0.001 * double(i), log.qd[i] = -double(i);
+  io::write_log(d / "state.h5", log);
+  io::LogReadOptions o;
+  o.columns = {2, 5};
+  const auto two = io::read_log(d / "state.h5", o);
+  BOOST_TEST_REQUIRE(two.qd.size() == 2 * log.samples());
+  BOOST_TEST(two.qd[1] == log.qd[5]);
+  BOOST_TEST(two.q[2 * 10] == log.q[7 * 10 + 2]);
+  log.qd.pop_back();
+  BOOST_CHECK_THROW(io::write_log(d / "bad.h5", log), Error);
 }
 
 BOOST_AUTO_TEST_CASE(non_finite_values) {

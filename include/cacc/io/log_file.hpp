@@ -35,6 +35,9 @@ struct TorqueLog {
   std::vector<std::int64_t> time_ms; ///< [samples]
   std::vector<std::uint8_t> label;   ///< [samples], or empty when the log has no labels
   std::vector<LogEvent> events;
+  /// Joint positions (rad) and velocities (rad/s), [samples][joints] like tau, or empty: optional
+  /// /q and /qd (what a time-varying observer threshold needs).
+  std::vector<double> q, qd;
 
   std::size_t joints() const noexcept { return joint_ids.size(); }
   std::size_t samples() const noexcept { return time_ms.size(); }
@@ -193,6 +196,23 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
       log.label[i] = std::uint8_t(l.data[i]);
     }
   }
+  // Optional joint state, the same columns as the torques.
+  for (auto [name, out] : {std::pair{"q", &log.q}, std::pair{"qd", &log.qd}}) {
+    if (!h5::exists(f.id(), name)) continue;
+    auto s = h5::read_array<double>(f.id(), name, path);
+    if (s.dims.size() != 2 || s.dims[0] != n || s.dims[1] != all)
+      throw Error(path + ": " + name + " has shape " + h5::dims_str(s.dims) + ", expected [" +
+                  std::to_string(n) + ", " + std::to_string(all) + "] like " + opt.signal);
+    out->resize(n * J);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0; k < J; ++k) {
+        const double v = s.data[i * all + std::size_t(cols[k])];
+        if (!std::isfinite(v))
+          throw Error(path + ": " + name + " has a non-finite value at sample " +
+                      std::to_string(i));
+        (*out)[i * J + k] = v;
+      }
+  }
   if (h5::exists(f.id(), "events")) {
     h5::Handle ev = h5::detail::check(H5Dopen2(f.id(), "events", H5P_DEFAULT), H5Dclose,
                                       path + ": cannot open events");
@@ -218,6 +238,8 @@ inline void write_log(const std::string& path, const TorqueLog& log) {
   if (log.joint_names.size() != J) throw Error(path + ": one joint name per joint needed");
   if (!log.label.empty() && log.label.size() != n)
     throw Error(path + ": one label per sample needed");
+  if ((!log.q.empty() && log.q.size() != n * J) || (!log.qd.empty() && log.qd.size() != n * J))
+    throw Error(path + ": q and qd must be samples x joints like tau_ext");
   write_atomically(path, [&](const std::string& tmp) {
     h5::File f = h5::File::create(tmp);
     h5::write_array<double>(f.id(), "tau_ext", {n, J}, log.tau.data(), path);
@@ -232,6 +254,8 @@ inline void write_log(const std::string& path, const TorqueLog& log) {
     h5::write_array<std::int64_t>(f.id(), "time_ms", {n}, log.time_ms.data(), path);
     if (!log.label.empty())
       h5::write_array<std::uint8_t>(f.id(), "label", {n}, log.label.data(), path);
+    if (!log.q.empty()) h5::write_array<double>(f.id(), "q", {n, J}, log.q.data(), path);
+    if (!log.qd.empty()) h5::write_array<double>(f.id(), "qd", {n, J}, log.qd.data(), path);
     if (!log.events.empty()) {
       std::vector<detail::EventRecord> rec;
       for (const auto& e : log.events)

@@ -212,6 +212,8 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
   }
   const std::size_t n = std::size_t(t_end * opt.rate_hz);
   log.tau.resize(n * dof);
+  log.q.resize(n * dof);
+  log.qd.resize(n * dof);
   log.time_ms.resize(n);
   log.label.assign(n, 0);
 
@@ -279,6 +281,7 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
       residual[j] += err.gain * dt * (ext[j] + model - residual[j]);
       const double measured = residual[j] + err.noise * r.normal();
       log.tau[i * dof + j] = std::round(measured / err.quantum) * err.quantum;
+      log.q[i * dof + j] = s.q[j], log.qd[i * dof + j] = s.qd[j];
     }
     log.time_ms[i] = std::int64_t(i);
     log.label[i] = collision ? (contact && opt.four_classes ? 3 : 2) : contact ? 1 : 0;

@@ -1,0 +1,183 @@
+// cacc-baseline: the robotics state of the art (observer residual with a constant or a
+// time-varying threshold, magnitude bands for contact against collision) side by side with a CNN
+// model, on labelled torque logs it was not fitted on: per-window accuracy, collision detection
+// delay and false alarms.
+//   cacc-baseline --train-logs a.h5 b.h5 --test-logs c.h5 [--model M.h5] [--out DIR]
+#include "cacc/baseline/observer_threshold.hpp"
+#include "cacc/data/windows.hpp"
+#include "cacc/dsp/representation.hpp"
+#include "cacc/io/atomic.hpp"
+#include "cacc/io/log_file.hpp"
+#include "cacc/train/metrics.hpp"
+#include "common/log_options.hpp"
+#include "common/registry.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+using namespace cacc;
+
+namespace {
+
+/// A classifier of the window of column col centred on ms.
+using Method = std::function<int(const io::TorqueLog&, std::size_t col, std::int64_t ms)>;
+
+struct Score {
+  std::string name;
+  std::vector<std::uint8_t> truth, pred;
+  std::vector<double> delays; ///< ms, detected collisions
+  std::size_t collisions = 0, false_alarms = 0, quiet_windows = 0;
+};
+
+/// Collisions of a log: [onset, end) of every run of Collision samples.
+std::vector<std::pair<std::int64_t, std::int64_t>> collisions(const io::TorqueLog& l) {
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  for (std::size_t i = 0; i < l.samples(); ++i) {
+    if (!(l.label[i] & 2) || (i > 0 && (l.label[i - 1] & 2))) continue;
+    std::size_t e = i;
+    while (e < l.samples() && (l.label[e] & 2)) ++e;
+    out.push_back({l.time_ms[i], l.time_ms[e - 1] + 1});
+  }
+  return out;
+}
+
+Score score(const std::string& name, const Method& m, const std::vector<io::TorqueLog>& logs,
+            int stride) {
+  Score s{name, {}, {}, {}, 0, 0, 0};
+  for (const auto& l : logs) {
+    const auto [lo, hi] = data::window_range(l, {});
+    for (std::size_t col = 0; col < l.joints(); ++col)
+      for (std::int64_t ms = lo; ms <= hi; ms += stride) {
+        const int y = l.label[l.index_at(ms)] & 3, p = m(l, col, ms);
+        s.truth.push_back(std::uint8_t(y == 3 ? 2 : y));
+        s.pred.push_back(std::uint8_t(p));
+      }
+    // Arm level: a collision is detected when any joint's window calls it, the delay counted to
+    // when that window was complete (decision point + 50 ms). Alarms: Collision calls on windows
+    // whose decision point is not within a collision.
+    for (const auto [on, off] : collisions(l)) {
+      ++s.collisions;
+      std::optional<std::int64_t> hit;
+      for (std::int64_t ms = std::max(on, lo); ms < std::min(off + 50, hi + 1) && !hit; ++ms)
+        for (std::size_t col = 0; col < l.joints() && !hit; ++col)
+          if (m(l, col, ms) == 2) hit = ms;
+      if (hit) s.delays.push_back(double(*hit + 50 - on));
+    }
+  }
+  for (std::size_t i = 0; i < s.truth.size(); ++i)
+    if (s.truth[i] != 2) ++s.quiet_windows, s.false_alarms += s.pred[i] == 2;
+  return s;
+}
+
+std::string row(const Score& s) {
+  const train::Confusion cm(3, s.truth.data(), s.pred.data(), s.truth.size());
+  std::vector<double> d = s.delays;
+  std::sort(d.begin(), d.end());
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%-30s %8.4f %8.4f %9zu/%-3zu %9s %9s %10.4f", s.name.c_str(),
+                cm.accuracy(), (cm.recall(0) + cm.recall(1) + cm.recall(2)) / 3, s.delays.size(),
+                s.collisions, d.empty() ? "-" : std::to_string(int(d[d.size() / 2])).c_str(),
+                d.empty() ? "-" : std::to_string(int(d.back())).c_str(),
+                s.quiet_windows ? double(s.false_alarms) / double(s.quiet_windows) : 0.0);
+  return buf;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cacc-baseline: observer-residual thresholds (constant and time-varying, fitted on "
+               "training logs) against a CNN model on test logs: per-window accuracy, collision "
+               "detection delay, false alarms"};
+  std::vector<std::string> train_logs, test_logs;
+  std::string model, out = "baseline";
+  int stride = 10;
+  apps::LogFlags log_flags;
+  app.add_option("--train-logs", train_logs, "labelled logs to fit the thresholds on")->required();
+  app.add_option("--test-logs", test_logs, "labelled logs to score on")->required();
+  app.add_option("--model", model, "also score this CNN model (cacc-train)");
+  app.add_option("--stride", stride, "ms between scored decision points")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--out", out, "directory for report.txt")->capture_default_str();
+  log_flags.add(app);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    std::vector<io::TorqueLog> train, test;
+    for (const auto& p : train_logs) train.push_back(log_flags.read(p));
+    for (const auto& p : test_logs) test.push_back(log_flags.read(p));
+    for (const auto* set : {&train, &test})
+      for (std::size_t k = 0; k < set->size(); ++k)
+        if ((*set)[k].label.empty() || (*set)[k].joints() != train.front().joints())
+          throw Error((set == &train ? train_logs : test_logs)[k] +
+                      ": needs /label and the joints of the first training log");
+
+    std::vector<Score> scores;
+    const auto constant = baseline::ObserverThreshold::fit(train, false);
+    scores.push_back(score(
+        "observer, constant threshold",
+        [&](const io::TorqueLog& l, std::size_t c, std::int64_t ms) {
+          return constant.classify(l, c, ms);
+        },
+        test, stride));
+    const bool have_qd =
+        std::all_of(train.begin(), train.end(), [](const auto& l) { return !l.qd.empty(); }) &&
+        std::all_of(test.begin(), test.end(), [](const auto& l) { return !l.qd.empty(); });
+    if (have_qd) {
+      const auto varying = baseline::ObserverThreshold::fit(train, true);
+      scores.push_back(score(
+          "observer, time-varying thr.",
+          [&](const io::TorqueLog& l, std::size_t c, std::int64_t ms) {
+            return varying.classify(l, c, ms);
+          },
+          test, stride));
+    } else {
+      std::cerr << "cacc-baseline: no /qd in the logs: the time-varying threshold is left out\n";
+    }
+    if (!model.empty()) {
+      auto net = apps::load_network(model);
+      const auto& md = net.info.metadata;
+      const std::string rep = md.count("representation") ? md.at("representation") : "thesis";
+      auto tensor = dsp::make_window_tensor(rep, md.count("preprocess")
+                                                     ? dsp::parse_preprocess(md.at("preprocess"))
+                                                     : dsp::PreprocessParams{});
+      if (tensor->elems() != net.net->input_shape().size())
+        throw Error(model + ": its representation does not fit its network");
+      std::vector<double> buf(100);
+      std::vector<float> x(tensor->elems()), p(net.net->output_size());
+      scores.push_back(score(
+          "CNN " + std::filesystem::path(model).filename().string(),
+          [&](const io::TorqueLog& l, std::size_t c, std::int64_t ms) {
+            data::window_at(l, c, ms, {}, buf);
+            tensor->compute(buf, x.data());
+            net.net->forward_batch(x, p);
+            const int k = int(std::max_element(p.begin(), p.end()) - p.begin());
+            return k > 2 ? 2 : k;
+          },
+          test, stride));
+    }
+    std::ostringstream os;
+    os << "cacc-baseline: fitted on " << train.size() << " logs, scored on " << test.size()
+       << " logs, every joint, a window every " << stride << " ms\n";
+    char head[256];
+    std::snprintf(head, sizeof head, "%-30s %8s %8s %13s %9s %9s %10s\n", "method", "accuracy",
+                  "macro-R", "collisions", "delay p50", "delay max", "false alarm");
+    os << head;
+    for (const auto& s : scores) os << row(s) << "\n";
+    os << "(accuracy and macro recall per window; collisions detected at arm level, delay in ms "
+          "from onset to the end of the first window called Collision; false alarm: share of "
+          "non-collision windows called Collision)\n";
+    std::filesystem::create_directories(out);
+    io::write_text_atomically(out + "/report.txt", [&](std::ostream& f) { f << os.str(); });
+    std::cout << os.str() << "wrote " << out << "/report.txt\n";
+  } catch (const std::exception& e) {
+    std::cerr << "cacc-baseline: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
