@@ -8,10 +8,18 @@ target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::
 add_executable(cacc-predict cacc-predict.cpp)
 target_link_libraries(cacc-predict PRIVATE cacc_app_common)
 # The shipped default model: read from the source tree in a build, from share/cacc when installed.
-target_compile_definitions(cacc-predict PRIVATE
+set(CACC_MODEL_DEFINES
   CACC_SOURCE_MODEL="${PROJECT_SOURCE_DIR}/models/default.h5"
   CACC_INSTALLED_MODEL="${CMAKE_INSTALL_FULL_DATADIR}/cacc/default.h5")
+target_compile_definitions(cacc-predict PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-predict)
+
+# The real-time loop on a log (ThesisNet instantiated here for its streaming classifier).
+add_executable(cacc-replay cacc-replay.cpp)
+target_link_libraries(cacc-replay PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)
+target_include_directories(cacc-replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cacc-replay PRIVATE ${CACC_MODEL_DEFINES})
+install(TARGETS cacc-replay)
 
 add_executable(cacc-spectrogram cacc-spectrogram.cpp)
 target_link_libraries(cacc-spectrogram PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)

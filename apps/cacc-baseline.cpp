@@ -48,10 +48,11 @@ std::vector<std::pair<std::int64_t, std::int64_t>> collisions(const io::TorqueLo
 }
 
 Score score(const std::string& name, const Method& m, const std::vector<io::TorqueLog>& logs,
-            int stride) {
+            int stride, const data::WindowSpec& spec) {
+  const int tail = spec.length - spec.lead;
   Score s{name, {}, {}, {}, 0, 0, 0};
   for (const auto& l : logs) {
-    const auto [lo, hi] = data::window_range(l, {});
+    const auto [lo, hi] = data::window_range(l, spec);
     for (std::size_t col = 0; col < l.joints(); ++col)
       for (std::int64_t ms = lo; ms <= hi; ms += stride) {
         const int y = l.label[l.index_at(ms)] & 3, p = m(l, col, ms);
@@ -59,15 +60,15 @@ Score score(const std::string& name, const Method& m, const std::vector<io::Torq
         s.pred.push_back(std::uint8_t(p));
       }
     // Arm level: a collision is detected when any joint's window calls it, the delay counted to
-    // when that window was complete (decision point + 50 ms). Alarms: Collision calls on windows
+    // when that window was complete (decision point + tail). Alarms: Collision calls on windows
     // whose decision point is not within a collision.
     for (const auto [on, off] : collisions(l)) {
       ++s.collisions;
       std::optional<std::int64_t> hit;
-      for (std::int64_t ms = std::max(on, lo); ms < std::min(off + 50, hi + 1) && !hit; ++ms)
+      for (std::int64_t ms = std::max(on, lo); ms < std::min(off + tail, hi + 1) && !hit; ++ms)
         for (std::size_t col = 0; col < l.joints() && !hit; ++col)
           if (m(l, col, ms) == 2) hit = ms;
-      if (hit) s.delays.push_back(double(*hit + 50 - on));
+      if (hit) s.delays.push_back(double(*hit + tail - on));
     }
   }
   for (std::size_t i = 0; i < s.truth.size(); ++i)
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> train_logs, test_logs;
   std::string model, out = "baseline";
   int stride = 10;
+  std::optional<int> lead;
   apps::LogFlags log_flags;
   app.add_option("--train-logs", train_logs, "labelled logs to fit the thresholds on")->required();
   app.add_option("--test-logs", test_logs, "labelled logs to score on")->required();
@@ -104,6 +106,10 @@ int main(int argc, char** argv) {
   app.add_option("--stride", stride, "ms between scored decision points")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--lead", lead,
+                 "ms of each 100 ms window before its decision point (default: "
+                 "the model's; without one 50, centred)")
+      ->check(CLI::Range(0, 99));
   app.add_option("--out", out, "directory for report.txt")->capture_default_str();
   log_flags.add(app);
   CLI11_PARSE(app, argc, argv);
@@ -117,53 +123,58 @@ int main(int argc, char** argv) {
           throw Error((set == &train ? train_logs : test_logs)[k] +
                       ": needs /label and the joints of the first training log");
 
+    // One window for every method: the model's, or --lead.
+    std::optional<apps::LoadedNetwork> net;
+    if (!model.empty()) net = apps::load_network(model);
+    data::WindowSpec spec = net ? data::window_spec_of(net->info.metadata) : data::WindowSpec{};
+    if (lead) spec.lead = *lead;
     std::vector<Score> scores;
-    const auto constant = baseline::ObserverThreshold::fit(train, false);
+    const auto constant = baseline::ObserverThreshold::fit(train, false, spec);
     scores.push_back(score(
         "observer, constant threshold",
         [&](const io::TorqueLog& l, std::size_t c, std::int64_t ms) {
-          return constant.classify(l, c, ms);
+          return constant.classify(l, c, ms, spec);
         },
-        test, stride));
+        test, stride, spec));
     const bool have_qd =
         std::all_of(train.begin(), train.end(), [](const auto& l) { return !l.qd.empty(); }) &&
         std::all_of(test.begin(), test.end(), [](const auto& l) { return !l.qd.empty(); });
     if (have_qd) {
-      const auto varying = baseline::ObserverThreshold::fit(train, true);
+      const auto varying = baseline::ObserverThreshold::fit(train, true, spec);
       scores.push_back(score(
           "observer, time-varying thr.",
           [&](const io::TorqueLog& l, std::size_t c, std::int64_t ms) {
-            return varying.classify(l, c, ms);
+            return varying.classify(l, c, ms, spec);
           },
-          test, stride));
+          test, stride, spec));
     } else {
       std::cerr << "cacc-baseline: no /qd in the logs: the time-varying threshold is left out\n";
     }
-    if (!model.empty()) {
-      auto net = apps::load_network(model);
-      const auto& md = net.info.metadata;
+    if (net) {
+      const auto& md = net->info.metadata;
       const std::string rep = md.count("representation") ? md.at("representation") : "thesis";
       auto tensor = dsp::make_window_tensor(rep, md.count("preprocess")
                                                      ? dsp::parse_preprocess(md.at("preprocess"))
                                                      : dsp::PreprocessParams{});
-      if (tensor->elems() != net.net->input_shape().size())
+      if (tensor->elems() != net->net->input_shape().size())
         throw Error(model + ": its representation does not fit its network");
       std::vector<double> buf(100);
-      std::vector<float> x(tensor->elems()), p(net.net->output_size());
+      std::vector<float> x(tensor->elems()), p(net->net->output_size());
       scores.push_back(score(
           "CNN " + std::filesystem::path(model).filename().string(),
           [&](const io::TorqueLog& l, std::size_t c, std::int64_t ms) {
-            data::window_at(l, c, ms, {}, buf);
+            data::window_at(l, c, ms, spec, buf);
             tensor->compute(buf, x.data());
-            net.net->forward_batch(x, p);
+            net->net->forward_batch(x, p);
             const int k = int(std::max_element(p.begin(), p.end()) - p.begin());
             return k > 2 ? 2 : k;
           },
-          test, stride));
+          test, stride, spec));
     }
     std::ostringstream os;
     os << "cacc-baseline: fitted on " << train.size() << " logs, scored on " << test.size()
-       << " logs, every joint, a window every " << stride << " ms\n";
+       << " logs, every joint, a window every " << stride << " ms, " << spec.lead
+       << " ms of it before its decision point\n";
     char head[256];
     std::snprintf(head, sizeof head, "%-30s %8s %8s %13s %9s %9s %10s\n", "method", "accuracy",
                   "macro-R", "collisions", "delay p50", "delay max", "false alarm");

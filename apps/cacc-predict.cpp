@@ -249,7 +249,9 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
     q.joint = int(ask("--joint", "joint id (" + ids + ")"));
   }
   const std::size_t col = log.column(*q.joint);
-  const auto [first, last] = data::window_range(log, {});
+  const data::WindowSpec spec = data::window_spec_of(c.net.info.metadata);
+  const int tail = spec.length - spec.lead; // ms of a window from its decision point on
+  const auto [first, last] = data::window_range(log, spec);
   if (!q.start)
     q.start = ask("--start", "start ms (windows exist for " + std::to_string(first) + ".." +
                                  std::to_string(last) + ")");
@@ -285,7 +287,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   for (std::int64_t t = *q.start; t < *q.end; t += q.stride) {
     Row r{data::window_file_name(*q.joint, t), std::vector<float>(k), -1};
     clk.start();
-    data::window_at(log, col, t, {}, buf);
+    data::window_at(log, col, t, spec, buf);
     tensor->compute(buf, x.data());
     c.net.net->forward_batch(x, r.p);
     lat.us.push_back(clk.us());
@@ -296,7 +298,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   }
 
   // Detection delay of every labelled collision that starts in the range: when the first window
-  // classified Collision was complete (its decision point + 50 ms), after the onset.
+  // classified Collision was complete (its decision point + tail), after the onset.
   std::ostringstream delays;
   const auto& cls = c.net.info.classes;
   const int coll = int(std::find(cls.begin(), cls.end(), "Collision") - cls.begin());
@@ -308,16 +310,16 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
       std::size_t e = i;
       while (e < log.samples() && (log.label[e] & 2)) ++e;
       const std::int64_t on = log.time_ms[i], off = log.time_ms[e - 1] + 1;
-      // Windows still overlap the collision until 50 ms after it ends.
+      // Windows still overlap the collision until `tail` ms after it ends.
       std::optional<std::int64_t> hit;
       for (std::size_t w = 0; w < ms.size(); ++w)
-        if (ms[w] >= on && ms[w] < off + 50 && pred[w] == coll) {
+        if (ms[w] >= on && ms[w] < off + tail && pred[w] == coll) {
           hit = ms[w];
           break;
         }
       delays << "collision " << ++n << " at " << on << " ms (" << off - on << " ms long): ";
       if (hit)
-        delays << "detected by the window centred on " << *hit << " ms, delay " << *hit + 50 - on
+        delays << "detected by the window of " << *hit << " ms, delay " << *hit + tail - on
                << " ms\n";
       else
         delays << "missed\n";
@@ -424,7 +426,7 @@ int main(int argc, char** argv) {
       const io::TorqueLog log = sample_log(joint);
       std::cout << "no --input: predicting the built-in sample log (simulated, seed 1, "
                 << log.samples() / 1000.0 << " s)\n";
-      const auto [first, last] = data::window_range(log, {});
+      const auto [first, last] = data::window_range(log, data::window_spec_of(c.net.info.metadata));
       if (!q.joint) q.joint = joint;
       if (!q.start) q.start = first;
       if (!q.end) q.end = last + 1;

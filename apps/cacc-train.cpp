@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
       d.group = std::move(train_part.group);
       if (d.y.empty()) throw Error(dataset + ": no Train samples");
       d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
-      d.representation = t.representation;
+      d.representation = t.representation, d.window_lead = t.window_lead;
     }
     if (net == "thesis") return apps::run_training<models::ThesisNet>(a, d);
     return apps::run_training<models::TunedNet>(a, d);

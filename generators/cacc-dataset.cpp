@@ -61,7 +61,8 @@ void parallel(std::size_t n, int threads, Make&& make, F&& f) {
 }
 
 void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs,
-                  const std::vector<data::WindowRef>& win, std::size_t classes, int threads) {
+                  const std::vector<data::WindowRef>& win, std::size_t classes, int threads,
+                  const data::WindowSpec& spec) {
   fs::create_directories(dir);
   {
     std::ofstream os(dir + "/labels.csv");
@@ -81,7 +82,7 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
   parallel(win.size(), threads, make, [&](std::size_t i, dsp::ThesisTensor& t) {
     std::vector<double> buf(100);
     std::vector<float> scratch(t.size());
-    data::window_at(logs[win[i].log], win[i].col, win[i].ms, {}, buf);
+    data::window_at(logs[win[i].log], win[i].col, win[i].ms, spec, buf);
     t.compute(buf, scratch.data());
     cv::Mat rgba(ti::height, ti::width, CV_8UC4);
     ti::render_rgba(t.indices().data(), rgba.ptr<std::uint8_t>(0));
@@ -111,8 +112,8 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
 /// Tensors of the representation for every window (multi-joint: one sample per decision point,
 /// the chosen joints as channels).
 void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data::WindowRef>& win,
-                  const std::string& representation, int joints, const dsp::PreprocessParams& p,
-                  int threads, std::vector<float>& x) {
+                  const data::WindowSpec& spec, const std::string& representation, int joints,
+                  const dsp::PreprocessParams& p, int threads, std::vector<float>& x) {
   const auto make = [&] { return dsp::make_window_tensor(representation, p, joints); };
   const std::size_t per = make()->elems(), J = std::size_t(joints);
   x.resize(win.size() / J * per);
@@ -120,7 +121,7 @@ void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data
     std::vector<double> buf(100 * J);
     for (std::size_t j = 0; j < J; ++j) {
       const auto& w = win[s * J + j];
-      data::window_at(logs[w.log], w.col, w.ms, {}, std::span<double>(buf.data() + j * 100, 100));
+      data::window_at(logs[w.log], w.col, w.ms, spec, std::span<double>(buf.data() + j * 100, 100));
     }
     tensor.compute(buf, x.data() + s * per);
   });
@@ -129,8 +130,9 @@ void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data
 void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
               const std::vector<std::string>& sources, std::vector<data::WindowRef> win,
               std::size_t classes, const dsp::PreprocessParams& p, int threads,
-              const std::string& representation, std::size_t joints) {
+              const std::string& representation, std::size_t joints, const data::WindowSpec& spec) {
   data::TensorDataset d;
+  d.window_lead = spec.lead;
   d.class_names.assign(class_names.begin(), class_names.begin() + std::ptrdiff_t(classes));
   d.preprocess = dsp::to_string(p);
   d.representation = representation;
@@ -141,7 +143,7 @@ void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
   const int J = multi ? int(joints) : 1;
   const auto probe = dsp::make_window_tensor(representation, p, J);
   d.shape = DynShape{probe->size(), probe->size(), probe->channels()};
-  fill_tensors(logs, win, representation, J, p, threads, d.x);
+  fill_tensors(logs, win, spec, representation, J, p, threads, d.x);
   if (multi) {
     std::vector<data::WindowRef> per_point;
     for (std::size_t i = 0; i < win.size(); i += joints) per_point.push_back(win[i]);
@@ -178,6 +180,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"thesis", "h5"}));
   app.add_option("--joints", o.joints, "joint ids to use (default: all)");
   app.add_option("--stride", o.stride_ms, "ms between decision points")->capture_default_str();
+  app.add_option("--lead", o.spec.lead,
+                 "ms of each 100 ms window before its decision point (50: centred, as the "
+                 "thesis; 90: a causal window for a control loop, labelled 10 ms before its end)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   app.add_option("--split-by", split_by, "log | block: what goes whole into one split")
       ->check(CLI::IsMember({"log", "block"}))
       ->capture_default_str();
@@ -234,9 +241,9 @@ int main(int argc, char** argv) {
     try {
       if (format == "h5")
         write_h5(tmp, logs, logs_in, win, classes, pp, threads, representation,
-                 o.joints.empty() ? logs.front().joints() : o.joints.size());
+                 o.joints.empty() ? logs.front().joints() : o.joints.size(), o.spec);
       else
-        write_thesis(tmp, logs, win, classes, threads);
+        write_thesis(tmp, logs, win, classes, threads, o.spec);
     } catch (...) {
       fs::remove_all(tmp);
       throw;

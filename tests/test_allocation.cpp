@@ -1,80 +1,10 @@
 // Inference allocates nothing: every global allocation is counted while forward runs.
 #define BOOST_TEST_MODULE allocation
-// Our operator new is malloc underneath, so our operator delete rightly calls free.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#include "cacc/core/random.hpp"
+#include "cacc/data/windows.hpp"
+#include "cacc/realtime/counting_allocator.hpp"
+#include "cacc/realtime/stream.hpp"
 #include "common.hpp"
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-#ifndef CACC_SANITIZED
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-#endif
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-void note() {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1);
-}
-/// The allocation under operator new, not counted a second time as a malloc.
-void* raw_alloc(std::size_t n) {
-#ifdef CACC_SANITIZED
-  return std::malloc(n);
-#else
-  return __libc_malloc(n);
-#endif
-}
-} // namespace
-
-// Every replaceable form of operator new funnels through note().
-void* operator new(std::size_t n) {
-  note();
-  if (void* p = raw_alloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return ::operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  note();
-  return raw_alloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept {
-  return ::operator new(n, t);
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  note();
-  const std::size_t al = std::size_t(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return ::operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-
-#ifndef CACC_SANITIZED
-// malloc too (ASan owns malloc in the sanitizer build, so there only operator new is counted).
-extern "C" void* malloc(std::size_t n) {
-  note();
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t m) {
-  note();
-  return __libc_calloc(n, m);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  note();
-  return __libc_realloc(p, n);
-}
-#endif
 
 using namespace cacc;
 
@@ -84,14 +14,7 @@ static_assert(noexcept(std::declval<ThesisNetwork&>().forward(
 static_assert(noexcept(std::declval<ThesisNetwork&>().forward_batch(
     std::declval<std::span<const float>>(), std::declval<std::span<float>>())));
 
-template <class F>
-long allocations_during(F&& f) {
-  allocations = 0;
-  counting = true;
-  f();
-  counting = false;
-  return allocations.load();
-}
+using rt::allocations_during;
 
 BOOST_AUTO_TEST_SUITE(allocation)
 
@@ -121,6 +44,100 @@ BOOST_AUTO_TEST_CASE(forward_allocates_nothing) {
   });
   BOOST_TEST(n == 0);
   BOOST_TEST(std::abs(one[0] - ref.y[0]) < 1e-4f); // and it computed something real
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(realtime)
+
+using Stream = rt::StreamingClassifier<models::ThesisNet, dsp::repr::Thesis, 7>;
+static_assert(noexcept(std::declval<Stream&>().push(std::declval<std::span<const double, 7>>())));
+
+/// A 7-joint torque signal with some structure (tones, steps) and its ticks.
+std::vector<double> signal(std::size_t ticks) {
+  std::vector<double> v(ticks * 7);
+  Rng r(3);
+  for (std::size_t i = 0; i < ticks; ++i)
+    for (std::size_t j = 0; j < 7; ++j)
+      v[i * 7 + j] = 0.3 * std::sin(0.05 * double(i * (j + 1))) + 0.05 * r.normal() +
+                     ((i / 700) % 3 == 1 ? 2.0 : 0.0);
+  return v;
+}
+
+BOOST_AUTO_TEST_CASE(push_allocates_nothing_even_for_a_long_log) {
+  const auto m =
+      io::load_model(test::fixture("thesis_net.model.h5"), models::ThesisNet::topology());
+  auto s = std::make_unique<Stream>(m.weights);
+  auto tau = signal(3000);
+  tau[500 * 7 + 2] = NAN;                             // a fault on the way
+  for (const std::size_t ticks : {3000ul, 30000ul}) { // and ten times as long
+    long classified = 0;
+    const long n = allocations_during([&] {
+      for (std::size_t i = 0; i < ticks; ++i) {
+        const std::size_t k = i % 3000;
+        classified +=
+            s->push(std::span<const double, 7>(tau.data() + k * 7, 7)).classified_joint >= 0;
+      }
+    });
+    BOOST_TEST(n == 0);
+    BOOST_TEST(classified > long(ticks) - 100); // it did classify, every tick once warm
+  }
+}
+
+BOOST_AUTO_TEST_CASE(each_tick_classifies_the_next_joint_on_its_last_100_samples) {
+  // Against the batch path: the window cut from the log by data::window_at, the same tensor code,
+  // and a separate network.
+  const auto m =
+      io::load_model(test::fixture("thesis_net.model.h5"), models::ThesisNet::topology());
+  auto s = std::make_unique<Stream>(m.weights);
+  auto net = make_network<models::ThesisNet>(m.weights);
+  dsp::WindowTensor<dsp::repr::Thesis> tensor;
+  io::TorqueLog log;
+  const std::size_t ticks = 400;
+  log.tau = signal(ticks);
+  log.joint_ids = {1, 2, 3, 4, 5, 6, 7};
+  log.joint_names.assign(7, "j");
+  for (std::size_t i = 0; i < ticks; ++i) log.time_ms.push_back(std::int64_t(i));
+  std::vector<double> w(100);
+  std::vector<float> x(3072);
+  std::array<float, 3> want{};
+  int checked = 0;
+  for (std::size_t i = 0; i < ticks; ++i) {
+    const auto t = s->push(std::span<const double, 7>(log.tau.data() + i * 7, 7));
+    if (i < 99) {
+      BOOST_TEST(t.classified_joint == -1);
+      continue;
+    }
+    BOOST_TEST_REQUIRE(t.classified_joint == int((i - 99) % 7));
+    // The window [i - 99, i]: decision point i - 49 with the thesis's lead of 50.
+    data::window_at(log, std::size_t(t.classified_joint), std::int64_t(i) - 49, {}, w);
+    tensor.compute(w, x.data());
+    net->forward(std::span<const float, 3072>(x), want);
+    const auto got = s->probabilities(t.classified_joint);
+    for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
+    ++checked;
+  }
+  BOOST_TEST(checked == 301);
+}
+
+BOOST_AUTO_TEST_CASE(non_finite_samples_are_held_and_flagged) {
+  const auto m =
+      io::load_model(test::fixture("thesis_net.model.h5"), models::ThesisNet::topology());
+  auto a = std::make_unique<Stream>(m.weights), b = std::make_unique<Stream>(m.weights);
+  auto tau = signal(300), held = tau;
+  tau[150 * 7 + 3] = NAN, tau[151 * 7 + 3] = INFINITY;
+  held[150 * 7 + 3] = held[151 * 7 + 3] = held[149 * 7 + 3]; // what the policy promises
+  for (std::size_t i = 0; i < 300; ++i) {
+    const auto ta = a->push(std::span<const double, 7>(tau.data() + i * 7, 7));
+    const auto tb = b->push(std::span<const double, 7>(held.data() + i * 7, 7));
+    BOOST_TEST(ta.fault == (i >= 150 && i < 251), "tick " << i); // while inside the window
+    BOOST_TEST(!tb.fault);
+    if (ta.classified_joint >= 0)
+      for (int k = 0; k < 3; ++k)
+        BOOST_TEST(a->probabilities(ta.classified_joint)[std::size_t(k)] ==
+                   b->probabilities(tb.classified_joint)[std::size_t(k)]);
+  }
+  BOOST_TEST(a->faults() == 2);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -18,6 +18,7 @@ struct TrainData {
   std::vector<std::string> classes;
   DynShape shape;
   std::string preprocess, representation = "thesis", source;
+  int window_lead = 50;
 };
 
 struct TrainArgs {

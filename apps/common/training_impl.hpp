@@ -161,6 +161,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   io::save_model(a.model, Seq::topology(), t.weights(), d.classes,
                  {{"preprocess", d.preprocess},
                   {"representation", d.representation},
+                  {"window_lead", std::to_string(d.window_lead)},
                   {"trained_with", a.command},
                   {"trained_on", d.source},
                   {"trained_at", when},

@@ -72,8 +72,9 @@ struct ObserverThreshold {
     const Joint& p = joints[col];
     return f.peak >= p.collision_nm || f.rate >= p.collision_rate ? 2 : 1;
   }
-  int classify(const io::TorqueLog& log, std::size_t col, std::int64_t ms) const {
-    return classify(features(log, col, ms), col);
+  int classify(const io::TorqueLog& log, std::size_t col, std::int64_t ms,
+               const data::WindowSpec& spec = {}) const {
+    return classify(features(log, col, ms, spec), col);
   }
 
   /// Fits every joint on labelled logs (all with the same joints): the threshold so that 99.9 %
@@ -81,7 +82,7 @@ struct ObserverThreshold {
   /// |qd| and |qdd| over those samples), then the bands that best separate Contact from
   /// Collision windows (balanced accuracy over windows every `stride` ms).
   static ObserverThreshold fit(const std::vector<io::TorqueLog>& logs, bool time_varying,
-                               int stride = 10) {
+                               const data::WindowSpec& spec = {}, int stride = 10) {
     if (logs.empty()) throw Error("the observer baseline needs labelled training logs");
     ObserverThreshold m;
     m.time_varying = time_varying;
@@ -112,12 +113,13 @@ struct ObserverThreshold {
       std::vector<double> excess;
       p.c = 0;
       for (const auto& l : logs) {
-        const auto [lo, hi] = data::window_range(l, {});
+        const auto [lo, hi] = data::window_range(l, spec);
         for (std::int64_t ms = lo; ms <= hi; ms += stride) {
-          const std::size_t first = l.index_at(ms - 50);
+          const std::size_t first = l.index_at(ms - spec.lead);
           double e = -std::numeric_limits<double>::infinity();
           bool quiet = true;
-          for (std::size_t i = first; i < first + 100 && i < l.samples() && quiet; ++i) {
+          for (std::size_t i = first;
+               i < first + std::size_t(spec.length) && i < l.samples() && quiet; ++i) {
             quiet = l.label[i] == 0;
             e = std::max(e, std::abs(l.at(i, col)) - m.threshold(l, i, col));
           }
@@ -133,11 +135,11 @@ struct ObserverThreshold {
       // Contact from Collision.
       std::vector<std::pair<Features, int>> w;
       for (const auto& l : logs) {
-        const auto [lo, hi] = data::window_range(l, {});
+        const auto [lo, hi] = data::window_range(l, spec);
         for (std::int64_t ms = lo; ms <= hi; ms += stride) {
           const int y = l.label[l.index_at(ms)];
           if (y != 1 && y != 2) continue;
-          const Features f = m.features(l, col, ms);
+          const Features f = m.features(l, col, ms, spec);
           if (f.exceeds) w.push_back({f, y});
         }
       }

@@ -19,8 +19,9 @@ struct TensorDataset {
   std::vector<std::string> class_names;
   std::string representation = "thesis"; ///< how windows became tensors
   std::string preprocess;                ///< its parameters, as text
-  std::vector<std::string> sources;      ///< the logs, in /log order
-  DynShape shape;                        ///< per sample
+  int window_lead = 50; ///< ms of each window before its decision point (50: centred, the thesis)
+  std::vector<std::string> sources; ///< the logs, in /log order
+  DynShape shape;                   ///< per sample
   std::vector<float> x;
   std::vector<std::uint8_t> y, split;
   std::vector<std::int32_t> joint, log;
@@ -63,6 +64,7 @@ inline void write_tensor_dataset(const std::string& path, const TensorDataset& d
     h5::write_string_attrs(r, "classes", d.class_names, false, path);
     h5::write_string_attr(r, "representation", d.representation, path);
     h5::write_string_attr(r, "preprocess", d.preprocess, path);
+    h5::write_numeric_attrs<std::int64_t>(r, "window_lead", {d.window_lead}, true, path);
     if (!d.sources.empty()) h5::write_string_attrs(r, "sources", d.sources, false, path);
     h5::write_array<float>(
         r, "x", {n, std::size_t(d.shape.h), std::size_t(d.shape.w), std::size_t(d.shape.c)},
@@ -88,6 +90,8 @@ inline TensorDataset read_tensor_dataset(const std::string& path) {
   d.class_names = h5::read_string_attrs(r, "classes", path);
   d.representation = h5::read_string_attr(r, "representation", path);
   d.preprocess = h5::read_string_attr(r, "preprocess", path);
+  if (h5::has_attr(r, "window_lead"))
+    d.window_lead = int(h5::read_numeric_attrs<std::int64_t>(r, "window_lead", path).at(0));
   if (h5::has_attr(r, "sources")) d.sources = h5::read_string_attrs(r, "sources", path);
   auto x = h5::read_array<float>(r, "x", path);
   if (x.dims.size() != 4) throw Error(path + ": /x must be [N, H, W, C]");

@@ -7,6 +7,8 @@
 #include "cacc/core/error.hpp"
 #include "cacc/io/log_file.hpp"
 
+#include <cstdlib>
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
@@ -31,6 +33,17 @@ inline void window_at(const io::TorqueLog& log, std::size_t col, std::int64_t ms
                 std::to_string(log.time_ms.front()) + " to " + std::to_string(log.time_ms.back()) +
                 " ms without gaps there");
   for (int k = 0; k < spec.length; ++k) out[std::size_t(k)] = log.at(first + std::size_t(k), col);
+}
+
+/// The window of a model: its `window_lead` metadata (absent: the thesis's centred windows).
+inline WindowSpec window_spec_of(const std::map<std::string, std::string>& metadata) {
+  WindowSpec s;
+  if (const auto it = metadata.find("window_lead"); it != metadata.end()) {
+    s.lead = std::atoi(it->second.c_str());
+    if (s.lead < 0 || s.lead >= s.length)
+      throw Error("window_lead " + it->second + " is not in [0, " + std::to_string(s.length) + ")");
+  }
+  return s;
 }
 
 /// The range of decision points [first, last] whose windows the log holds.

@@ -1,0 +1,65 @@
+// The real-time loop: one 1 kHz tick of the streaming classifier (7 joints, one classified per
+// tick, round robin), with per-tick percentiles. Weights are random: timing does not depend on
+// their values.
+#include "cacc/layers/layers.hpp"
+#include "cacc/models/thesis.hpp"
+#include "cacc/realtime/stream.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace {
+
+cacc::Weights random_weights(const cacc::Topology& t) {
+  std::mt19937 g(1);
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  cacc::Weights w;
+  w.layers.resize(t.layers.size());
+  for (std::size_t i = 0; i < t.layers.size(); ++i) {
+    for (const auto& p : t.layers[i].params) {
+      std::vector<float> a(p.count());
+      for (auto& v : a) v = p.name == "moving_variance" || p.name == "gamma" ? 1.0f : u(g);
+      w.layers[i].arrays.push_back(std::move(a));
+    }
+    w.layers[i].epsilon = 1e-3;
+  }
+  return w;
+}
+
+void BM_StreamTick_ThesisNet_7Joints(benchmark::State& state) {
+  using Clf = cacc::rt::StreamingClassifier<cacc::models::ThesisNet, cacc::dsp::repr::Thesis, 7>;
+  auto clf = std::make_unique<Clf>(random_weights(cacc::models::ThesisNet::topology()));
+  std::vector<double> tau(7 * 1000);
+  std::mt19937 g(2);
+  std::normal_distribution<double> n(0, 0.1);
+  for (auto& v : tau) v = n(g);
+  for (int i = 0; i < 200; ++i)
+    clf->push(std::span<const double, 7>(tau.data() + (i % 1000) * 7, 7));
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto a = std::chrono::steady_clock::now();
+    auto t = clf->push(std::span<const double, 7>(tau.data() + (i++ % 1000) * 7, 7));
+    benchmark::DoNotOptimize(t);
+    const auto b = std::chrono::steady_clock::now();
+    if (us.size() < us.capacity())
+      us.push_back(std::chrono::duration<double, std::micro>(b - a).count());
+  }
+  std::sort(us.begin(), us.end());
+  auto q = [&](double p) {
+    return us.empty() ? 0.0 : us[std::min(us.size() - 1, std::size_t(p * double(us.size())))];
+  };
+  state.counters["p50_us"] = q(0.5);
+  state.counters["p99_us"] = q(0.99);
+  state.counters["p99.9_us"] = q(0.999);
+  state.counters["max_us"] = us.empty() ? 0.0 : us.back();
+}
+BENCHMARK(BM_StreamTick_ThesisNet_7Joints)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
+
+} // namespace

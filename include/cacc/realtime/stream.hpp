@@ -1,0 +1,148 @@
+#pragma once
+/// \file
+/// A streaming contact classifier for a 1 kHz control loop: push() the J joint torques once per
+/// tick. Inside: a ring buffer per joint, the window -> tensor path of the data pipeline (FFTW
+/// plans made in the constructor, executed on member buffers), the compiled network, and a
+/// scheduler that classifies one joint per tick, round robin (each of 7 joints every 7 ms), plus
+/// a debounced arm state.
+///
+/// Real-time contract: push() is noexcept, allocates nothing, takes no lock, and does the same
+/// work every tick (at most one window and one forward pass); everything is allocated in the
+/// constructor.
+///
+/// The window of a tick t is the last 100 samples, [t - 99, t]; a model trained on windows whose
+/// decision point is `lead` ms after their start (cacc-dataset --lead) classifies the state of
+/// tick t - 99 + lead (lead 90: ten ticks ago).
+///
+/// Non-finite samples: the joint's last finite value is held in its buffer (a leading run holds
+/// 0), the joint is flagged faulty for as long as a held value is inside its window, and the
+/// fault count grows; inference goes on over the held values.
+///
+/// Debouncing, per class c above No Contact: a joint confirms c after `confirm[c]` consecutive
+/// classifications of class >= c; the arm state rises at once to the highest class any joint
+/// confirms, and falls only after `hold_ticks` ticks without a confirmation of it.
+#include "cacc/core/network.hpp"
+#include "cacc/dsp/representation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+namespace cacc::rt {
+
+struct StreamConfig {
+  dsp::PreprocessParams preprocess{};
+  /// Consecutive classifications of one joint that confirm Contact (index 1) and Collision (2).
+  std::array<int, 3> confirm{1, 3, 2};
+  int hold_ticks = 100; ///< ticks a confirmed state is held after its last confirmation
+};
+
+template <class Seq, class Repr = dsp::repr::Thesis, int J = 7, class Backend = DefaultBackend>
+class StreamingClassifier {
+public:
+  static constexpr int joints = J, window = 100, buffer = 128; // buffer: a power of two >= window
+  static constexpr std::size_t classes = Seq::output_shape::size;
+  static_assert(Repr::joints == 1, "cacc: the streaming classifier runs one joint per window");
+  static_assert(dsp::WindowTensor<Repr>::elems == Seq::input_shape::size,
+                "cacc: the representation's tensor is not the network's input shape");
+  static_assert(classes >= 3, "cacc: the classes are No Contact, Contact, Collision[, ...]");
+
+  struct Tick {
+    int classified_joint = -1; ///< the joint classified on this tick, -1: none (warming up)
+    int state = 0;             ///< debounced arm state (class id; 3 and above count as Collision)
+    bool fault = false;        ///< a held (non-finite) sample is inside some joint's window
+  };
+
+  StreamingClassifier(const Weights& w, StreamConfig c = {})
+      : cfg_(c), net_(make_network<Seq, Backend>(w)),
+        tensor_(std::make_unique<dsp::WindowTensor<Repr>>(c.preprocess)) {
+    for (auto& b : ring_) b.fill(0.0);
+    for (auto& p : probs_) p.fill(0.0f);
+    last_.fill(0.0);
+  }
+
+  Tick push(std::span<const double, J> tau) noexcept {
+    const std::size_t slot = std::size_t(ticks_ & (buffer - 1));
+    for (int j = 0; j < J; ++j) {
+      double v = tau[std::size_t(j)];
+      if (!std::isfinite(v)) {
+        v = last_[std::size_t(j)];
+        ++faults_;
+        held_until_[std::size_t(j)] = ticks_ + window;
+      } else {
+        last_[std::size_t(j)] = v;
+      }
+      ring_[std::size_t(j)][slot] = v;
+    }
+    Tick out;
+    if (ticks_ + 1 >= window) {
+      const int j = next_;
+      next_ = next_ + 1 == J ? 0 : next_ + 1;
+      classify(j, slot);
+      out.classified_joint = j;
+    }
+    update_state();
+    for (int j = 0; j < J; ++j) out.fault = out.fault || held_until_[std::size_t(j)] > ticks_;
+    out.state = state_;
+    ++ticks_;
+    return out;
+  }
+
+  int state() const noexcept { return state_; }
+  /// The latest probabilities of joint j (zeros before its first classification).
+  std::span<const float, classes> probabilities(int j) const noexcept {
+    return probs_[std::size_t(j)];
+  }
+  /// The latest class of joint j.
+  int joint_class(int j) const noexcept { return cls_[std::size_t(j)]; }
+  std::int64_t ticks() const noexcept { return ticks_; }
+  std::int64_t faults() const noexcept { return faults_; }
+
+private:
+  void classify(int j, std::size_t newest) noexcept {
+    // The last `window` samples, oldest first.
+    const auto& b = ring_[std::size_t(j)];
+    for (int k = 0; k < window; ++k)
+      win_[std::size_t(k)] = b[(newest + buffer - std::size_t(window - 1 - k)) & (buffer - 1)];
+    tensor_->compute(win_, x_.data());
+    net_->forward(std::span<const float, Seq::input_shape::size>(x_), probs_[std::size_t(j)]);
+    const auto& p = probs_[std::size_t(j)];
+    int c = int(std::max_element(p.begin(), p.end()) - p.begin());
+    if (c > 2) c = 2; // Contact+Collision counts as a collision for the arm
+    cls_[std::size_t(j)] = c;
+    for (int k = 1; k < 3; ++k) {
+      int& run = run_[std::size_t(j)][std::size_t(k)];
+      run = c >= k ? run + 1 : 0;
+      if (run >= cfg_.confirm[std::size_t(k)]) confirmed_at_[std::size_t(k)] = ticks_;
+    }
+  }
+
+  void update_state() noexcept {
+    int s = 0;
+    for (int k = 2; k >= 1 && s == 0; --k)
+      if (confirmed_at_[std::size_t(k)] >= 0 &&
+          ticks_ - confirmed_at_[std::size_t(k)] < std::int64_t(cfg_.hold_ticks))
+        s = k;
+    state_ = s;
+  }
+
+  StreamConfig cfg_;
+  std::unique_ptr<Network<Seq, Backend>> net_;
+  std::unique_ptr<dsp::WindowTensor<Repr>> tensor_;
+  std::array<std::array<double, buffer>, J> ring_{};
+  std::array<double, J> last_{};
+  std::array<std::int64_t, J> held_until_{};
+  std::array<double, window> win_{};
+  std::array<float, Seq::input_shape::size> x_{};
+  std::array<std::array<float, classes>, J> probs_{};
+  std::array<int, J> cls_{};
+  std::array<std::array<int, 3>, J> run_{};
+  std::array<std::int64_t, 3> confirmed_at_{-1, -1, -1};
+  std::int64_t ticks_ = 0, faults_ = 0;
+  int next_ = 0, state_ = 0;
+};
+
+} // namespace cacc::rt
