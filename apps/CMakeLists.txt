@@ -46,3 +46,7 @@ install(TARGETS cacc-threshold)
 add_executable(cacc-baseline cacc-baseline.cpp)
 target_link_libraries(cacc-baseline PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)
 install(TARGETS cacc-baseline)
+
+add_executable(cacc-export cacc-export.cpp)
+target_link_libraries(cacc-export PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)
+install(TARGETS cacc-export)

@@ -62,7 +62,7 @@ Score score(const std::string& name, const Method& m, const std::vector<io::Torq
     // Arm level: a collision is detected when any joint's window calls it, the delay counted to
     // when that window was complete (decision point + tail). Alarms: Collision calls on windows
     // whose decision point is not within a collision.
-    for (const auto [on, off] : collisions(l)) {
+    for (const auto& [on, off] : collisions(l)) {
       ++s.collisions;
       std::optional<std::int64_t> hit;
       for (std::int64_t ms = std::max(on, lo); ms < std::min(off + tail, hi + 1) && !hit; ++ms)

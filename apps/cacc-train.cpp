@@ -44,7 +44,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--ema", a.ema,
-                 "keep a moving average of the weights with this momentum (0: off, Keras: 0.99)")
+                 "validate and keep a moving average of the weights with this momentum (0: off); "
+                 "it steadies BatchNorm nets on small correlated data (grouped CV: 0.83 +- 0.08 "
+                 "against 0.73 +- 0.20 without, thesis data)")
       ->check(CLI::Range(0.0, 0.99999))
       ->capture_default_str();
   app.add_option("--label-smoothing", a.label_smoothing, "Keras' label smoothing")

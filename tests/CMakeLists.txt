@@ -31,8 +31,23 @@ cacc_test(test_baseline test_baseline.cpp)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   cacc_test(test_cli test_cli.cpp)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
-                   cacc-evaluate cacc-threshold cacc-baseline)
+                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay)
+  # The shipped model's accuracy on fresh simulated logs must stay at least this
+  # (docs/default-model.md gives the measured figure).
+  target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.70)
   target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
+endif()
+
+# A program built from a cacc-export header.
+if(CACC_BUILD_APPS)
+  set(generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  add_custom_command(OUTPUT ${generated}/thesis_net_model.hpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${generated}
+    COMMAND cacc-export --model ${CMAKE_CURRENT_SOURCE_DIR}/reference/thesis_net.model.h5
+            --out ${generated}/thesis_net_model.hpp --namespace fixture_model
+    DEPENDS cacc-export ${CMAKE_CURRENT_SOURCE_DIR}/reference/thesis_net.model.h5)
+  cacc_test(test_export test_export.cpp ${generated}/thesis_net_model.hpp)
+  target_include_directories(test_export PRIVATE ${generated})
 endif()
 
 # Layers that do not fit must stop the build with the layer's own message.
@@ -52,3 +67,11 @@ add_test(NAME install_and_find_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.sh ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer ${PROJECT_BINARY_DIR}/package_consumer)
 set_tests_properties(install_and_find_package PROPERTIES PASS_REGULAR_EXPRESSION "0.3333 0.3333 0.3333")
+
+# examples/control_loop built against the installed package with an exported default model.
+if(CACC_BUILD_APPS)
+  add_test(NAME control_loop_example
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/control_loop.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR}/examples/control_loop ${PROJECT_BINARY_DIR}/control_loop_example)
+  set_tests_properties(control_loop_example PROPERTIES PASS_REGULAR_EXPRESSION "ticks=300 ")
+endif()

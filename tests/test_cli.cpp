@@ -27,7 +27,8 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(CACC_BIN_DIR) + "/" + args + " 2>&1";
+  const std::string cmd =
+      (args.rfind("sh ", 0) == 0 ? args : std::string(CACC_BIN_DIR) + "/" + args) + " 2>&1";
   Result r;
   FILE* p = popen(cmd.c_str(), "r");
   BOOST_REQUIRE(p);
@@ -476,6 +477,61 @@ BOOST_AUTO_TEST_CASE(scores_thresholds_and_a_model_side_by_side) {
   r = run("cacc-baseline --train-logs " + d / "s7.h5" + " --test-logs " + d / "none.h5");
   BOOST_TEST(r.status != 0);
   BOOST_TEST(lines(r.output) == 1u, r.output);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(shipped_model)
+
+BOOST_AUTO_TEST_CASE(classifies_freshly_simulated_logs_it_never_saw) {
+  // docs/default-model.md: trained on simulated seeds 1001-1012; these seeds are new to it.
+  TempDir d;
+  for (int s : {3001, 3002})
+    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
+                           d / ("s" + std::to_string(s) + ".h5"))
+                           .status == 0);
+  const std::string model = std::string(CACC_SOURCE_DIR) + "/models/default.h5";
+  auto r = run("cacc-dataset --logs " + d / "s3001.h5" + " " + d / "s3002.h5" + " --out " +
+               d / "fresh.h5" +
+               " --representation fixed_db --split-by log --test-fraction 0 "
+               "--max-per-class 2000 --stride 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-evaluate --model " + model + " --dataset " + d / "fresh.h5" +
+          " --split Train --out " + d / "eval");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto at = r.output.rfind("accuracy: ");
+  BOOST_TEST_REQUIRE(at != std::string::npos);
+  const double acc = std::stod(r.output.substr(at + 10));
+  BOOST_TEST(acc >= CACC_DEFAULT_MODEL_MIN_ACCURACY, "accuracy " << acc);
+}
+
+BOOST_AUTO_TEST_CASE(predict_without_arguments_runs_the_main_job) {
+  TempDir d;
+  const auto r =
+      run("sh -c 'cd " + d.path.string() + " && " + CACC_BIN_DIR + "/cacc-predict --stride 20'");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("built-in sample log") != std::string::npos, r.output);
+  for (const char* f :
+       {"predictions/predictions.csv", "predictions/timeline.png", "predictions/summary.txt"})
+    BOOST_TEST(fs::exists(d.path / f), f);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(cacc_replay)
+
+BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
+  TempDir d;
+  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 9 --out " + d / "s.h5").status == 0);
+  const auto r = run("cacc-replay --log " + d / "s.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  for (const char* k : {"tick_latency_us p50=", "deadline_misses=", "heap_allocations_in_loop=0\n",
+                        "detection_delay_ms median=", "collision_recall=", "false_alarms_per_min=",
+                        "window_accuracy="})
+    BOOST_TEST(r.output.find(k) != std::string::npos, k << " not in\n" << r.output);
+  const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
+  BOOST_TEST(bad.status != 0);
+  BOOST_TEST(bad.output.find("compiled for 7") != std::string::npos, bad.output);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

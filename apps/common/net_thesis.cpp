@@ -6,7 +6,8 @@
 namespace cacc::apps {
 NetworkEntry thesis_net_entry() {
   using Net = models::ThesisNet;
-  return {"ThesisNet", Net::topology(), [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
+  return {"ThesisNet", "cacc::models::ThesisNet", Net::topology(),
+          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
             return std::make_unique<NetworkModel<Net>>(w);
           }};
 }

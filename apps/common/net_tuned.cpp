@@ -6,7 +6,8 @@
 namespace cacc::apps {
 NetworkEntry tuned_net_entry() {
   using Net = models::TunedNet;
-  return {"TunedNet", Net::topology(), [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
+  return {"TunedNet", "cacc::models::TunedNet", Net::topology(),
+          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
             return std::make_unique<NetworkModel<Net>>(w);
           }};
 }

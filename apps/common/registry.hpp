@@ -11,6 +11,7 @@ namespace cacc::apps {
 
 struct NetworkEntry {
   std::string name;
+  std::string type; ///< its C++ type, e.g. "cacc::models::ThesisNet" (for generated code)
   Topology topology;
   std::unique_ptr<AnyNetwork> (*make)(const Weights&);
 };

@@ -26,7 +26,7 @@ struct TrainArgs {
   bool resume = false;
   train::OptimiserConfig optimiser;
   int batch_size = 32, epochs = 200, patience = 3, kfold = 0, threads = 2;
-  double validation_fraction = 0.2, ema = 0, label_smoothing = 0, batchnorm_momentum = 0.99;
+  double validation_fraction = 0.2, ema = 0.99, label_smoothing = 0, batchnorm_momentum = 0.99;
   std::uint64_t seed = 1;
   bool class_weights = true, random_folds = false, augment = false, cv_only = false;
   image::Augment augmentation;
