@@ -170,6 +170,9 @@ int predict_images(Common& c, const std::string& input, const std::string& split
 
   const auto pp = model_preprocess(c.net.info);
   const DynShape in = c.net.net->input_shape();
+  if (const std::string rep = model_representation(c.net.info); rep != "thesis")
+    throw Error(c.model_path + ": a model of '" + rep +
+                "' tensors; images are the thesis's representation (predict a log instead)");
   if (DynShape{pp.size, pp.size, 3} != in)
     throw Error(c.model_path + ": it preprocesses images to " + std::to_string(pp.size) + "x" +
                 std::to_string(pp.size) + "x3 but its network takes " + in.str());

@@ -103,6 +103,10 @@ int main(int argc, char** argv) {
                  "consecutive windows of one joint that confirm a collision")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--collision-probability", cfg.collision_probability,
+                 "call a window Collision only from this probability on (0: argmax)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--hold-ms", cfg.hold_ticks, "how long a confirmed state is held")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -175,8 +179,11 @@ int main(int argc, char** argv) {
       alarms += r.state[i] == 2 && r.state[i - 1] != 2 && !near[i];
     const double minutes = double(log.time_ms.back() - log.time_ms.front() + 1) / 60000.0;
     if (labelled) {
-      std::printf("detection_delay_ms median=%.1f p95=%.1f\n", quantile(delays, 0.5),
-                  quantile(delays, 0.95));
+      if (delays.empty())
+        std::printf("detection_delay_ms median=nan p95=nan\n");
+      else
+        std::printf("detection_delay_ms median=%.1f p95=%.1f\n", quantile(delays, 0.5),
+                    quantile(delays, 0.95));
       std::printf("collision_recall=%.4f\n",
                   collisions ? double(delays.size()) / double(collisions) : 1.0);
       std::printf("false_alarms_per_min=%.3f\n", double(alarms) / minutes);

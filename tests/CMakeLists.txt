@@ -34,7 +34,7 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
                    cacc-evaluate cacc-threshold cacc-baseline cacc-replay)
   # The shipped model's accuracy on fresh simulated logs must stay at least this
   # (docs/default-model.md gives the measured figure).
-  target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.70)
+  target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.75)
   target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
 endif()
 

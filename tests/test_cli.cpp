@@ -186,6 +186,8 @@ BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
       {"--input " + log + " --joint 14 --end 1101", "--start is missing"},
       {"--model " + test::fixture("odd_net.model.h5") + " --input " + d / "bad",
        "matches no network"},
+      {"--model " + std::string(CACC_SOURCE_DIR) + "/models/default.h5 --input " + d / "bad",
+       "images are the thesis's representation"},
   };
   for (const auto& c : cases) {
     const std::string args =

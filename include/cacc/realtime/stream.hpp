@@ -18,6 +18,9 @@
 /// 0), the joint is flagged faulty for as long as a held value is inside its window, and the
 /// fault count grows; inference goes on over the held values.
 ///
+/// A window is called Collision when that is its likeliest class and, if `collision_probability`
+/// is set, its Collision probability reaches it.
+///
 /// Debouncing, per class c above No Contact: a joint confirms c after `confirm[c]` consecutive
 /// classifications of class >= c; the arm state rises at once to the highest class any joint
 /// confirms, and falls only after `hold_ticks` ticks without a confirmation of it.
@@ -38,6 +41,10 @@ struct StreamConfig {
   /// Consecutive classifications of one joint that confirm Contact (index 1) and Collision (2).
   std::array<int, 3> confirm{1, 3, 2};
   int hold_ticks = 100; ///< ticks a confirmed state is held after its last confirmation
+  /// A window is a Collision only when its Collision probability reaches this (else the likelier
+  /// of the others): a model trained on balanced classes sees collisions far more often than a
+  /// robot does, and this undoes that prior. 0: plain argmax.
+  float collision_probability = 0;
 };
 
 template <class Seq, class Repr = dsp::repr::Thesis, int J = 7, class Backend = DefaultBackend>
@@ -112,6 +119,11 @@ private:
     const auto& p = probs_[std::size_t(j)];
     int c = int(std::max_element(p.begin(), p.end()) - p.begin());
     if (c > 2) c = 2; // Contact+Collision counts as a collision for the arm
+    if (c == 2 && cfg_.collision_probability > 0) {
+      float coll = 0;
+      for (std::size_t k = 2; k < classes; ++k) coll += p[k];
+      if (coll < cfg_.collision_probability) c = p[1] > p[0] ? 1 : 0;
+    }
     cls_[std::size_t(j)] = c;
     for (int k = 1; k < 3; ++k) {
       int& run = run_[std::size_t(j)][std::size_t(k)];
