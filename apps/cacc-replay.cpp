@@ -19,6 +19,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <type_traits>
 #include <vector>
 
 using namespace cacc;
@@ -95,6 +97,9 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "torque log (docs/log-format.md)")->required();
   app.add_option("--model", model, "model file (default: the shipped model)");
   app.add_flag("--realtime", paced, "pace the ticks at 1 kHz (absolute deadlines)");
+  std::optional<std::int64_t> start_ms, end_ms;
+  app.add_option("--start", start_ms, "replay from this time_ms on (default: the start)");
+  app.add_option("--end", end_ms, "replay up to this time_ms, exclusive (default: the end)");
   app.add_option("--confirm-contact", cfg.confirm[1],
                  "consecutive windows of one joint that confirm a contact")
       ->check(CLI::PositiveNumber)
@@ -124,7 +129,19 @@ int main(int argc, char** argv) {
     const std::string rep = md.count("representation") ? md.at("representation") : "thesis";
     if (md.count("preprocess")) cfg.preprocess = dsp::parse_preprocess(md.at("preprocess"));
     const data::WindowSpec spec = data::window_spec_of(md);
-    const io::TorqueLog log = log_flags.read(log_path);
+    io::TorqueLog log = log_flags.read(log_path);
+    if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
+      const std::size_t a = start_ms ? log.index_at(*start_ms) : 0,
+                        b = end_ms ? log.index_at(*end_ms) : log.samples();
+      if (b <= a) throw Error("--start/--end select no sample of " + log_path);
+      const std::size_t Jl = log.joints();
+      auto cut = [&](auto& v, std::size_t per) {
+        if (!v.empty())
+          v = std::vector<typename std::decay_t<decltype(v)>::value_type>(
+              v.begin() + std::ptrdiff_t(a * per), v.begin() + std::ptrdiff_t(b * per));
+      };
+      cut(log.tau, Jl), cut(log.q, Jl), cut(log.qd, Jl), cut(log.time_ms, 1), cut(log.label, 1);
+    }
     if (log.joints() != J)
       throw Error(log_path + ": " + std::to_string(log.joints()) +
                   " joints; the streaming classifier is compiled for " + std::to_string(J));

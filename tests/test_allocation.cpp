@@ -69,12 +69,17 @@ BOOST_AUTO_TEST_CASE(push_allocates_nothing_even_for_a_long_log) {
       io::load_model(test::fixture("thesis_net.model.h5"), models::ThesisNet::topology());
   auto s = std::make_unique<Stream>(m.weights);
   auto tau = signal(3000);
-  tau[500 * 7 + 2] = NAN;                             // a fault on the way
-  for (const std::size_t ticks : {3000ul, 30000ul}) { // and ten times as long
+  tau[200 * 7 + 2] = NAN; // a fault on the way
+#ifdef CACC_SANITIZED
+  const std::size_t base = 300; // the sanitizer build's network is much slower
+#else
+  const std::size_t base = 3000;
+#endif
+  for (const std::size_t ticks : {base, 10 * base}) { // and ten times as long
     long classified = 0;
     const long n = allocations_during([&] {
       for (std::size_t i = 0; i < ticks; ++i) {
-        const std::size_t k = i % 3000;
+        const std::size_t k = i % base;
         classified +=
             s->push(std::span<const double, 7>(tau.data() + k * 7, 7)).classified_joint >= 0;
       }

@@ -525,12 +525,19 @@ BOOST_AUTO_TEST_SUITE(cacc_replay)
 BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
   TempDir d;
   BOOST_TEST_REQUIRE(run("cacc-simulate --seed 9 --out " + d / "s.h5").status == 0);
-  const auto r = run("cacc-replay --log " + d / "s.h5");
+  // Three seconds around the log's collision (the whole log is slow in the sanitizer build).
+  std::int64_t onset = 0;
+  for (const auto& e : io::read_log(d / "s.h5").events)
+    if (e.cls == 2) onset = e.start_ms;
+  BOOST_TEST_REQUIRE(onset > 2000);
+  const auto r = run("cacc-replay --log " + d / "s.h5" + " --start " +
+                     std::to_string(onset - 2000) + " --end " + std::to_string(onset + 1000));
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   for (const char* k : {"tick_latency_us p50=", "deadline_misses=", "heap_allocations_in_loop=0\n",
                         "detection_delay_ms median=", "collision_recall=", "false_alarms_per_min=",
                         "window_accuracy="})
     BOOST_TEST(r.output.find(k) != std::string::npos, k << " not in\n" << r.output);
+  BOOST_TEST(r.output.find(" ticks=3000 ") != std::string::npos, r.output); // the range only
   const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
   BOOST_TEST(bad.status != 0);
   BOOST_TEST(bad.output.find("compiled for 7") != std::string::npos, bad.output);
