@@ -14,6 +14,7 @@
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/tensor_file.hpp"
 #include "cacc/sim/simulator.hpp"
+#include "common/default_model.hpp"
 #include "common/log_options.hpp"
 #include "common/registry.hpp"
 #include "common/staging.hpp"
@@ -43,15 +44,6 @@ std::string shortest(float v) {
   char buf[32];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-/// The shipped default model: $CACC_DEFAULT_MODEL, else the source tree's, else the installed one.
-std::string default_model() {
-  if (const char* e = std::getenv("CACC_DEFAULT_MODEL")) return e;
-  for (const char* p : {CACC_SOURCE_MODEL, CACC_INSTALLED_MODEL})
-    if (fs::is_regular_file(p)) return p;
-  throw Error(std::string("the shipped default model is neither at ") + CACC_SOURCE_MODEL +
-              " nor at " + CACC_INSTALLED_MODEL + ": pass --model M.h5");
 }
 
 struct Row {
@@ -416,7 +408,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     Common c;
-    c.model_path = model.empty() ? default_model() : model;
+    c.model_path = model.empty() ? apps::default_model() : model;
     c.net = apps::load_network(c.model_path);
     c.out_dir = out_dir, c.csv = csv;
     if (raw) {

@@ -9,6 +9,7 @@
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/thesis.hpp"
 #include "cacc/realtime/stream.hpp"
+#include "common/default_model.hpp"
 #include "common/log_options.hpp"
 
 #include <CLI/CLI.hpp>
@@ -118,12 +119,7 @@ int main(int argc, char** argv) {
   log_flags.add(app);
   CLI11_PARSE(app, argc, argv);
   try {
-    if (model.empty()) {
-      const char* e = std::getenv("CACC_DEFAULT_MODEL");
-      model = e                                                     ? e
-              : std::filesystem::is_regular_file(CACC_SOURCE_MODEL) ? CACC_SOURCE_MODEL
-                                                                    : CACC_INSTALLED_MODEL;
-    }
+    if (model.empty()) model = apps::default_model();
     const io::Model m = io::load_model(model, models::ThesisNet::topology());
     const auto& md = m.info.metadata;
     const std::string rep = md.count("representation") ? md.at("representation") : "thesis";

@@ -50,6 +50,13 @@ struct TempDir {
   std::string operator/(const std::string& f) const { return (path / f).string(); }
 };
 
+/// d/s<seed>.h5: a simulated log.
+void simulate(const TempDir& d, int seed) {
+  const auto r = run("cacc-simulate --seed " + std::to_string(seed) + " --out " +
+                     d / ("s" + std::to_string(seed) + ".h5"));
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+}
+
 std::string predict(const std::string& model, const std::string& input, const std::string& csv) {
   return "cacc-predict --model " + model + " --raw --input " + input + " --csv " + csv;
 }
@@ -277,10 +284,7 @@ BOOST_AUTO_TEST_CASE(simulate_is_deterministic_and_draws_its_log) {
 
 BOOST_AUTO_TEST_CASE(dataset_formats_agree_and_splits_do_not_leak) {
   TempDir d;
-  for (int s : {1, 2, 3})
-    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
-                           d / ("s" + std::to_string(s) + ".h5"))
-                           .status == 0);
+  for (int s : {1, 2, 3}) simulate(d, s);
   const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5" + " " + d / "s3.h5";
   const std::string opts = " --joints 2 4 --stride 25 --block-ms 1000 --test-fraction 0.3 --seed 4";
   auto r = run("cacc-dataset" + logs + opts + " --out " + d / "thesis");
@@ -347,10 +351,7 @@ BOOST_AUTO_TEST_SUITE(train_and_evaluate)
 
 BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   TempDir d;
-  for (int s : {1, 2})
-    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
-                           d / ("s" + std::to_string(s) + ".h5"))
-                           .status == 0);
+  for (int s : {1, 2}) simulate(d, s);
   BOOST_TEST_REQUIRE(run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
                          " --joints 2 --stride 20 --max-per-class 60 --test-fraction 0.3 --out " +
                          d / "ds.h5")
@@ -464,10 +465,7 @@ BOOST_AUTO_TEST_SUITE(cacc_baseline)
 
 BOOST_AUTO_TEST_CASE(scores_thresholds_and_a_model_side_by_side) {
   TempDir d;
-  for (int s : {7, 8})
-    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
-                           d / ("s" + std::to_string(s) + ".h5"))
-                           .status == 0);
+  for (int s : {7, 8}) simulate(d, s);
   auto r =
       run("cacc-baseline --train-logs " + d / "s7.h5" + " --test-logs " + d / "s8.h5" +
           " --model " + test::fixture("thesis_net.model.h5") + " --stride 50 --out " + d / "bl");
@@ -488,10 +486,7 @@ BOOST_AUTO_TEST_SUITE(shipped_model)
 BOOST_AUTO_TEST_CASE(classifies_freshly_simulated_logs_it_never_saw) {
   // docs/default-model.md: trained on simulated seeds 1001-1012; these seeds are new to it.
   TempDir d;
-  for (int s : {3001, 3002})
-    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
-                           d / ("s" + std::to_string(s) + ".h5"))
-                           .status == 0);
+  for (int s : {3001, 3002}) simulate(d, s);
   const std::string model = std::string(CACC_SOURCE_DIR) + "/models/default.h5";
   auto r = run("cacc-dataset --logs " + d / "s3001.h5" + " " + d / "s3002.h5" + " --out " +
                d / "fresh.h5" +
