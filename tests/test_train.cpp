@@ -2,9 +2,12 @@
 // precision), against PyTorch for the thesis net on a fixed batch, optimiser steps against PyTorch.
 #define BOOST_TEST_MODULE train
 #include "cacc/core/network.hpp"
+#include "cacc/data/windows.hpp"
+#include "cacc/dsp/representation.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/thesis.hpp"
+#include "cacc/sim/simulator.hpp"
 #include "cacc/train.hpp"
 
 #include <boost/test/unit_test.hpp>
@@ -305,6 +308,48 @@ BOOST_AUTO_TEST_CASE(learns_bars) {
   BOOST_TEST(cm.accuracy() >= 0.95, "validation accuracy " << cm.accuracy());
   BOOST_TEST(h.epochs[std::size_t(h.best_epoch - 1)].val_accuracy ==
              cm.accuracy()); // best weights restored
+}
+
+BOOST_AUTO_TEST_CASE(learns_contact_states_from_simulated_logs) {
+  // Windows of two simulated logs (every joint, fixed-dB spectra) train a small BatchNorm net with
+  // the app's defaults (Adam 1e-3, class weights, weight averaging); a third log it never saw is
+  // scored. Measured: 0.83 on this machine; the bar leaves room for other SIMD paths.
+  using Net = Sequential<Input<32, 32, 3>, Conv2D<8, 3, Act::relu>, BatchNorm, MaxPool2D<4>,
+                         Conv2D<16, 3, Act::relu>, BatchNorm, MaxPool2D<2>, Flatten,
+                         Dense<32, Act::relu>, Dense<3>, Softmax>;
+  std::vector<io::TorqueLog> logs;
+  for (std::uint64_t s : {41, 42, 43}) logs.push_back(sim::simulate({.seed = s}));
+  dsp::WindowTensor<dsp::repr::FixedDb> tensor;
+  auto windows = [&](std::size_t l, std::vector<float>& x, std::vector<std::uint8_t>& y) {
+    const auto [lo, hi] = data::window_range(logs[l], {});
+    std::vector<double> w(100);
+    std::size_t per_class[3] = {};
+    for (std::int64_t ms = lo; ms <= hi; ms += 7)
+      for (std::size_t j = 0; j < 7; ++j) {
+        const std::uint8_t c = logs[l].label[logs[l].index_at(ms)];
+        if (c > 2 || (c < 2 && per_class[c] >= 600)) continue; // every collision, 600 of the rest
+        ++per_class[c];
+        data::window_at(logs[l], j, ms, {}, w);
+        x.resize(x.size() + 3072);
+        tensor.compute(w, x.data() + x.size() - 3072);
+        y.push_back(c);
+      }
+  };
+  std::vector<float> x, vx;
+  std::vector<std::uint8_t> y, vy, pred;
+  windows(0, x, y), windows(1, x, y), windows(2, vx, vy);
+  train::Trainer<Net, float> t(2, 5);
+  train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+  train::FitOptions o;
+  o.epochs = 8;
+  o.ema = 0.99;
+  o.class_weight = train::balanced_class_weights(y.data(), y.size(), 3);
+  const train::Batch tr{x.data(), y.data(), y.size()}, va{vx.data(), vy.data(), vy.size()};
+  train::fit(t, opt, tr, nullptr, o);
+  train::evaluate(t, va, pred);
+  const train::Confusion cm(3, vy.data(), pred.data(), vy.size());
+  BOOST_TEST_MESSAGE("accuracy on the unseen log: " << cm.accuracy());
+  BOOST_TEST(cm.accuracy() >= 0.70, "accuracy on the unseen log " << cm.accuracy());
 }
 
 BOOST_AUTO_TEST_CASE(stops_after_patience_epochs_without_improvement) {
