@@ -152,10 +152,7 @@ int main(int argc, char** argv) {
     }
     if (net) {
       const auto& md = net->info.metadata;
-      const std::string rep = md.count("representation") ? md.at("representation") : "thesis";
-      auto tensor = dsp::make_window_tensor(rep, md.count("preprocess")
-                                                     ? dsp::parse_preprocess(md.at("preprocess"))
-                                                     : dsp::PreprocessParams{});
+      auto tensor = dsp::make_window_tensor(dsp::representation_of(md), dsp::preprocess_of(md));
       if (tensor->elems() != net->net->input_shape().size())
         throw Error(model + ": its representation does not fit its network");
       std::vector<double> buf(100);

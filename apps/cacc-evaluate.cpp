@@ -83,8 +83,7 @@ int main(int argc, char** argv) {
       names = t.class_names;
     } else {
       const auto ds = data::read_thesis_dataset(dataset, split, false);
-      const auto pp = meta.count("preprocess") ? dsp::parse_preprocess(meta.at("preprocess"))
-                                               : dsp::PreprocessParams{};
+      const auto pp = dsp::preprocess_of(meta);
       if (pp.size != net.input_shape().h)
         throw Error(model + ": its preprocessing does not fit its input");
       x = image::load_tensors(ds, pp);

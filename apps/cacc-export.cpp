@@ -2,6 +2,7 @@
 // HDF5: the network type, the weights as constexpr arrays (BatchNorm folded into a per-channel
 // scale and shift), the representation and preprocessing the model was trained with.
 //   cacc-export --model M.h5 --out model.hpp [--namespace my_model]
+#include "cacc/dsp/preprocess.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/layers/detail/fold.hpp"
 #include "common/registry.hpp"
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
       if (e.name == loaded.name) entry = &e;
     const io::Model m = io::load_model(model, entry->topology);
     const auto& md = m.info.metadata;
-    const std::string rep = md.count("representation") ? md.at("representation") : "thesis";
+    const std::string rep = dsp::representation_of(md);
     const std::string pre = md.count("preprocess") ? md.at("preprocess") : "";
     const std::string lead = md.count("window_lead") ? md.at("window_lead") : "50";
     const Topology& topo = entry->topology;

@@ -118,18 +118,6 @@ std::string summary(const std::vector<Row>& rows, const std::vector<std::string>
   return os.str();
 }
 
-/// The preprocessing and representation the model was trained with (model file metadata).
-dsp::PreprocessParams model_preprocess(const io::ModelInfo& info) {
-  const auto it = info.metadata.find("preprocess");
-  dsp::PreprocessParams p =
-      it == info.metadata.end() ? dsp::PreprocessParams{} : dsp::parse_preprocess(it->second);
-  return p;
-}
-std::string model_representation(const io::ModelInfo& info) {
-  const auto it = info.metadata.find("representation");
-  return it == info.metadata.end() ? "thesis" : it->second;
-}
-
 struct Common {
   apps::LoadedNetwork net;
   std::string model_path, out_dir, csv;
@@ -160,9 +148,9 @@ int predict_images(Common& c, const std::string& input, const std::string& split
   }
   if (items.empty()) throw Error(input + ": no PNG images in it");
 
-  const auto pp = model_preprocess(c.net.info);
+  const auto pp = dsp::preprocess_of(c.net.info.metadata);
   const DynShape in = c.net.net->input_shape();
-  if (const std::string rep = model_representation(c.net.info); rep != "thesis")
+  if (const std::string rep = dsp::representation_of(c.net.info.metadata); rep != "thesis")
     throw Error(c.model_path + ": a model of '" + rep +
                 "' tensors; images are the thesis's representation (predict a log instead)");
   if (DynShape{pp.size, pp.size, 3} != in)
@@ -260,10 +248,10 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
                 std::to_string(first) + ".." + std::to_string(last) + " ms");
   if (q.stride < 1) throw Error("--stride must be at least 1 ms");
 
-  const std::string rep = model_representation(c.net.info);
+  const std::string rep = dsp::representation_of(c.net.info.metadata);
   if (rep == "multi_joint")
     throw Error(c.model_path + ": a multi-joint model; cacc-predict takes one joint per run");
-  auto tensor = dsp::make_window_tensor(rep, model_preprocess(c.net.info));
+  auto tensor = dsp::make_window_tensor(rep, dsp::preprocess_of(c.net.info.metadata));
   const DynShape in = c.net.net->input_shape();
   if (tensor->elems() != in.size())
     throw Error(c.model_path + ": its representation '" + rep + "' makes " +

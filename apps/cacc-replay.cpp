@@ -122,8 +122,8 @@ int main(int argc, char** argv) {
     if (model.empty()) model = apps::default_model();
     const io::Model m = io::load_model(model, models::ThesisNet::topology());
     const auto& md = m.info.metadata;
-    const std::string rep = md.count("representation") ? md.at("representation") : "thesis";
-    if (md.count("preprocess")) cfg.preprocess = dsp::parse_preprocess(md.at("preprocess"));
+    const std::string rep = dsp::representation_of(md);
+    cfg.preprocess = dsp::preprocess_of(md);
     const data::WindowSpec spec = data::window_spec_of(md);
     io::TorqueLog log = log_flags.read(log_path);
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays

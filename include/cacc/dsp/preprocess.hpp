@@ -7,6 +7,7 @@
 /// equalize_adapthist(clip_limit=0.1); its clip 0.1 is OpenCV's 25.6 (both count against 256 bins).
 #include "cacc/core/error.hpp"
 
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -50,6 +51,17 @@ inline PreprocessParams parse_preprocess(const std::string& s) {
     }
   }
   return p;
+}
+
+/// What a model file's metadata (or a dataset's) says its inputs were made with; absent keys
+/// mean the thesis's image and the default preprocessing.
+inline PreprocessParams preprocess_of(const std::map<std::string, std::string>& metadata) {
+  const auto it = metadata.find("preprocess");
+  return it == metadata.end() ? PreprocessParams{} : parse_preprocess(it->second);
+}
+inline std::string representation_of(const std::map<std::string, std::string>& metadata) {
+  const auto it = metadata.find("representation");
+  return it == metadata.end() ? "thesis" : it->second;
 }
 
 } // namespace cacc::dsp
