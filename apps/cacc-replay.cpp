@@ -3,6 +3,7 @@
 //   cacc-replay --log LOG.h5 [--model M.h5] [--realtime]
 #include "cacc/realtime/counting_allocator.hpp" // this program's operator new counts
 
+#include "cacc/baseline/observer_threshold.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/model_file.hpp"
@@ -35,6 +36,7 @@ struct Run {
   std::vector<std::uint8_t> state; ///< debounced arm state per tick
   std::vector<std::int8_t> cls;    ///< class of the window classified on the tick (-1: none)
   std::vector<std::uint8_t> joint; ///< which joint was classified
+  std::vector<float> p_collision;  ///< its Collision probability
   long allocations = 0, deadline_misses = 0;
 };
 
@@ -50,6 +52,7 @@ Run replay(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& c
   r.state.assign(n, 0);
   r.cls.assign(n, -1);
   r.joint.assign(n, 0);
+  r.p_collision.assign(n, 0.0f);
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   long misses = 0;
@@ -72,6 +75,8 @@ Run replay(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& c
     if (t.classified_joint >= 0) {
       r.cls[i] = std::int8_t(clf->joint_class(t.classified_joint));
       r.joint[i] = std::uint8_t(t.classified_joint);
+      const auto p = clf->probabilities(t.classified_joint);
+      for (std::size_t k = 2; k < p.size(); ++k) r.p_collision[i] += p[k];
     }
   }
   r.allocations = rt::stop_counting_allocations();
@@ -83,6 +88,66 @@ double quantile(std::vector<float> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return double(v[std::min(v.size() - 1, std::size_t(q * double(v.size())))]);
+}
+
+/// The observer threshold baseline in the same loop shape: it is cheap enough to judge every
+/// joint on every tick, each on its window [t - 99, t], debounced the same way.
+std::vector<std::uint8_t> observer_states(const io::TorqueLog& log,
+                                          const baseline::ObserverThreshold& ob,
+                                          const data::WindowSpec& spec,
+                                          const rt::DebounceConfig& cfg) {
+  std::vector<std::uint8_t> state(log.samples(), 0);
+  rt::Debouncer<J> d(cfg);
+  const std::size_t len = std::size_t(spec.length);
+  for (std::size_t i = 0; i < log.samples(); ++i) {
+    if (i + 1 >= len) {
+      const std::int64_t ms = log.time_ms[i + 1 - len] + spec.lead;
+      for (int j = 0; j < J; ++j) d.classified(j, ob.classify(log, std::size_t(j), ms, spec), i);
+    }
+    state[i] = std::uint8_t(d.update(std::int64_t(i)));
+  }
+  return state;
+}
+
+struct Detection {
+  std::vector<float> delays; ///< ms from each found collision's onset to the Collision state
+  std::size_t collisions = 0, alarms = 0;
+  double minutes = 0;
+};
+
+/// From each labelled collision onset to the first tick in Collision state (within the collision
+/// plus 200 ms); alarms: Collision states that begin away from any collision.
+Detection detect(const io::TorqueLog& log, const std::vector<std::uint8_t>& state, int hold) {
+  Detection d;
+  const std::size_t n = log.samples();
+  std::vector<std::uint8_t> near(n, 0); // ticks where a Collision state is explained
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(log.label[i] & 2) || (i > 0 && (log.label[i - 1] & 2))) continue;
+    ++d.collisions;
+    std::size_t e = i;
+    while (e < n && (log.label[e] & 2)) ++e;
+    const std::size_t until = std::min(n, e + 200);
+    for (std::size_t k = i; k < until; ++k)
+      if (state[k] == 2) {
+        d.delays.push_back(float(log.time_ms[k] - log.time_ms[i]));
+        break;
+      }
+    for (std::size_t k = i; k < std::min(n, until + std::size_t(hold)); ++k) near[k] = 1;
+  }
+  for (std::size_t i = 1; i < n; ++i) d.alarms += state[i] == 2 && state[i - 1] != 2 && !near[i];
+  d.minutes = double(log.time_ms.back() - log.time_ms.front() + 1) / 60000.0;
+  return d;
+}
+
+void print_detection(const Detection& d, const char* prefix, const char* suffix) {
+  if (d.delays.empty())
+    std::printf("%sdetection_delay_ms median=nan p95=nan%s\n", prefix, suffix);
+  else
+    std::printf("%sdetection_delay_ms median=%.1f p95=%.1f%s\n", prefix, quantile(d.delays, 0.5),
+                quantile(d.delays, 0.95), suffix);
+  std::printf("%scollision_recall=%.4f%s\n", prefix,
+              d.collisions ? double(d.delays.size()) / double(d.collisions) : 1.0, suffix);
+  std::printf("%sfalse_alarms_per_min=%.3f%s\n", prefix, double(d.alarms) / d.minutes, suffix);
 }
 
 } // namespace
@@ -116,6 +181,14 @@ int main(int argc, char** argv) {
   app.add_option("--hold-ms", cfg.hold_ticks, "how long a confirmed state is held")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  std::vector<std::string> baseline_logs;
+  app.add_option("--baseline-train-logs", baseline_logs,
+                 "fit the observer threshold baseline on these labelled logs and report its "
+                 "detection beside the network's (baseline_* lines)");
+  std::string trace;
+  app.add_option(
+      "--trace", trace,
+      "write every tick as CSV: time_ms;label;state;joint;class;p_collision[;baseline_state]");
   log_flags.add(app);
   CLI11_PARSE(app, argc, argv);
   try {
@@ -169,41 +242,40 @@ int main(int argc, char** argv) {
       const int y = log.label[point] > 2 ? 2 : log.label[point];
       ok += r.cls[i] == y, ++windows;
     }
-    // Detection: from each labelled collision onset to the first tick in Collision state (within
-    // the collision plus 200 ms); alarms: Collision states that begin away from any collision.
-    std::vector<float> delays;
-    std::size_t collisions = 0, alarms = 0;
-    std::vector<std::uint8_t> near(n, 0); // ticks where a Collision state is explained
-    for (std::size_t i = 0; i < n && labelled; ++i) {
-      if (!(log.label[i] & 2) || (i > 0 && (log.label[i - 1] & 2))) continue;
-      ++collisions;
-      std::size_t e = i;
-      while (e < n && (log.label[e] & 2)) ++e;
-      const std::size_t until = std::min(n, e + 200);
-      for (std::size_t k = i; k < until; ++k)
-        if (r.state[k] == 2) {
-          delays.push_back(float(log.time_ms[k] - log.time_ms[i]));
-          break;
-        }
-      for (std::size_t k = i; k < std::min(n, until + std::size_t(cfg.hold_ticks)); ++k)
-        near[k] = 1;
-    }
-    for (std::size_t i = 1; i < n; ++i)
-      alarms += r.state[i] == 2 && r.state[i - 1] != 2 && !near[i];
-    const double minutes = double(log.time_ms.back() - log.time_ms.front() + 1) / 60000.0;
+    std::vector<std::uint8_t> base_state;
     if (labelled) {
-      if (delays.empty())
-        std::printf("detection_delay_ms median=nan p95=nan\n");
-      else
-        std::printf("detection_delay_ms median=%.1f p95=%.1f\n", quantile(delays, 0.5),
-                    quantile(delays, 0.95));
-      std::printf("collision_recall=%.4f\n",
-                  collisions ? double(delays.size()) / double(collisions) : 1.0);
-      std::printf("false_alarms_per_min=%.3f\n", double(alarms) / minutes);
+      print_detection(detect(log, r.state, cfg.hold_ticks), "", "");
       std::printf("window_accuracy=%.4f\n", windows ? double(ok) / double(windows) : 0.0);
+      if (!baseline_logs.empty()) {
+        std::vector<io::TorqueLog> train;
+        for (const auto& p : baseline_logs) train.push_back(log_flags.read(p));
+        const bool tv = std::all_of(train.begin(), train.end(),
+                                    [](const io::TorqueLog& l) { return !l.qd.empty(); }) &&
+                        !log.qd.empty();
+        const auto ob = baseline::ObserverThreshold::fit(train, tv, spec);
+        const std::string method =
+            std::string(" method=observer_") + (tv ? "time_varying" : "constant");
+        base_state = observer_states(log, ob, spec, cfg);
+        print_detection(detect(log, base_state, cfg.hold_ticks), "baseline_", method.c_str());
+      }
     } else {
       std::printf("labels=none\n");
     }
+    if (!trace.empty())
+      io::write_text_atomically(trace, [&](std::ostream& os) {
+        os << "time_ms;label;state;joint;class;p_collision"
+           << (base_state.empty() ? "" : ";baseline_state") << "\n";
+        for (std::size_t i = 0; i < n; ++i) {
+          os << log.time_ms[i] << ';' << (labelled ? int(log.label[i]) : -1) << ';'
+             << int(r.state[i]) << ';';
+          if (r.cls[i] >= 0)
+            os << int(r.joint[i]) << ';' << int(r.cls[i]) << ';' << r.p_collision[i];
+          else
+            os << ";;";
+          if (!base_state.empty()) os << ';' << int(base_state[i]);
+          os << '\n';
+        }
+      });
   } catch (const std::exception& e) {
     std::cerr << "cacc-replay: error: " << e.what() << "\n";
     return 1;

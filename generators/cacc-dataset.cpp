@@ -195,6 +195,9 @@ int main(int argc, char** argv) {
   app.add_option("--predict-fraction", o.predict_fraction, "share of logs/blocks for Predict")
       ->capture_default_str();
   app.add_flag("--balance", o.balance, "undersample Train to the rarest class");
+  app.add_flag("--label-by-link", o.label_by_link,
+               "label a collision only on the joints that can feel it (joints up to the link of "
+               "its /events entry; columns in chain order)");
   app.add_option("--max-per-class", o.max_per_class,
                  "at most this many windows per class and split");
   app.add_option("--seed", o.seed, "seed of the split and the sampling")->capture_default_str();
@@ -219,6 +222,8 @@ int main(int argc, char** argv) {
     if (representation != "thesis" && format == "thesis")
       throw Error("--representation " + representation +
                   " needs the h5 format (the thesis format is its images)");
+    if (representation == "multi_joint" && o.label_by_link)
+      throw Error("--label-by-link labels single joints; multi_joint windows hold all of them");
     if (representation == "multi_joint" && (o.balance || o.max_per_class))
       throw Error("multi_joint windows cannot be balanced per joint yet: leave out --balance and "
                   "--max-per-class");

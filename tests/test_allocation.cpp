@@ -50,6 +50,33 @@ BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(realtime)
 
+// Hand-worked: confirm Contact after 2, Collision after 3 consecutive windows of one joint, hold 5.
+BOOST_AUTO_TEST_CASE(debouncing_confirms_rises_holds_and_falls) {
+  rt::Debouncer<2> d(rt::DebounceConfig{{1, 2, 3}, 5});
+  // tick: joint, class -> expected arm state after the tick
+  const struct {
+    int joint, cls, state;
+  } seq[] = {
+      {0, 2, 0},            // joint 0: a first Collision window confirms nothing (Contact needs 2)
+      {1, 2, 0},            // joint 1: its first; runs are per joint
+      {0, 2, 1},            // joint 0: 2 windows >= Contact -> Contact
+      {0, 1, 1},            // the Collision run of joint 0 breaks; Contact goes on
+      {0, 2, 1}, {0, 2, 1}, // Collision runs 1, 2
+      {0, 3, 2},            // tick 6: 3 (Contact+Collision) counts as a Collision: run 3
+      {0, 1, 2}, {0, 1, 2}, // Contact confirmed on ticks 7 and 8; Collision held
+      {1, 0, 2}, {1, 0, 2}, // held for 5 ticks after tick 6 ...
+      {1, 0, 1},            // ... tick 11: Collision released, Contact (tick 8) still held
+      {1, 0, 1},            // tick 12
+      {1, 0, 0},            // tick 13: 5 ticks after the last Contact confirmation
+  };
+  std::int64_t t = 0;
+  for (const auto& s : seq) {
+    d.classified(s.joint, s.cls, t);
+    BOOST_TEST(d.update(t) == s.state, "tick " << t);
+    ++t;
+  }
+}
+
 using Stream = rt::StreamingClassifier<models::ThesisNet, dsp::repr::Thesis, 7>;
 static_assert(noexcept(std::declval<Stream&>().push(std::declval<std::span<const double, 7>>())));
 

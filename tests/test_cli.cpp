@@ -525,14 +525,56 @@ BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
   for (const auto& e : io::read_log(d / "s.h5").events)
     if (e.cls == 2) onset = e.start_ms;
   BOOST_TEST_REQUIRE(onset > 2000);
+  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 10 --out " + d / "fit.h5").status == 0);
   const auto r = run("cacc-replay --log " + d / "s.h5" + " --start " +
-                     std::to_string(onset - 2000) + " --end " + std::to_string(onset + 1000));
+                     std::to_string(onset - 2000) + " --end " + std::to_string(onset + 1000) +
+                     " --baseline-train-logs " + d / "fit.h5" + " --trace " + d / "trace.csv");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
-  for (const char* k : {"tick_latency_us p50=", "deadline_misses=", "heap_allocations_in_loop=0\n",
-                        "detection_delay_ms median=", "collision_recall=", "false_alarms_per_min=",
-                        "window_accuracy="})
+  for (const char* k :
+       {"tick_latency_us p50=", "deadline_misses=", "heap_allocations_in_loop=0\n",
+        "detection_delay_ms median=", "collision_recall=", "false_alarms_per_min=",
+        "window_accuracy=", "baseline_detection_delay_ms median=", "baseline_collision_recall=",
+        "baseline_false_alarms_per_min=", "method=observer_time_varying"})
     BOOST_TEST(r.output.find(k) != std::string::npos, k << " not in\n" << r.output);
   BOOST_TEST(r.output.find(" ticks=3000 ") != std::string::npos, r.output); // the range only
+
+  // The detection lines, recomputed from the per-tick trace: the one collision's delay is the
+  // first Collision state from its onset on (within the collision + 200 ms), for both detectors.
+  std::ifstream tr(d / "trace.csv");
+  std::string line;
+  std::getline(tr, line);
+  BOOST_TEST(line == "time_ms;label;state;joint;class;p_collision;baseline_state");
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(tr, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ';');) f.push_back(x);
+    if (line.back() == ';') f.push_back("");
+    rows.push_back(f);
+  }
+  BOOST_TEST_REQUIRE(rows.size() == 3000u);
+  auto delay_of = [&](std::size_t col) {
+    std::size_t i = 0;
+    while (!(std::stoi(rows[i][1]) & 2)) ++i;
+    std::size_t e = i;
+    while (e < rows.size() && (std::stoi(rows[e][1]) & 2)) ++e;
+    for (std::size_t k = i; k < std::min(rows.size(), e + 200); ++k)
+      if (rows[k][col] == "2")
+        return std::to_string(std::stoll(rows[k][0]) - std::stoll(rows[i][0]));
+    return std::string("nan");
+  };
+  const std::string net = delay_of(2), base = delay_of(6);
+  BOOST_TEST(r.output.find("\ndetection_delay_ms median=" + net + (net == "nan" ? "" : ".0")) !=
+                 std::string::npos,
+             net << " vs\n"
+                 << r.output);
+  BOOST_TEST(r.output.find("baseline_detection_delay_ms median=" + base +
+                           (base == "nan" ? "" : ".0")) != std::string::npos,
+             base << " vs\n"
+                  << r.output);
+  BOOST_TEST(r.output.find(std::string("\ncollision_recall=") + (net == "nan" ? "0" : "1") +
+                           ".0000") != std::string::npos,
+             r.output);
   const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
   BOOST_TEST(bad.status != 0);
   BOOST_TEST(bad.output.find("compiled for 7") != std::string::npos, bad.output);

@@ -151,6 +151,44 @@ BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis_data()) {
     for (int c : f) BOOST_TEST(c > 0);
 }
 
+// A hand-built 3-joint log: samples 300-339 a collision on link 1 (0-based: felt by joints 0 and
+// 1 only), samples 600-639 one on link 1 during a contact (label 3).
+BOOST_AUTO_TEST_CASE(collisions_labelled_only_on_the_joints_that_feel_them) {
+  io::TorqueLog log;
+  log.joint_ids = {1, 2, 3};
+  log.joint_names = {"j1", "j2", "j3"};
+  const std::size_t n = 1000;
+  log.tau.assign(n * 3, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    log.time_ms.push_back(std::int64_t(i));
+    log.label.push_back(i >= 300 && i < 340   ? 2
+                        : i >= 550 && i < 700 ? (i >= 600 && i < 640 ? 3 : 1)
+                                              : 0);
+  }
+  log.events = {{300, 340, 2, 1, 80.0, "collision"}, {600, 640, 3, 1, 60.0, "collision"}};
+  data::LogDatasetOptions o;
+  o.split_by_log = true, o.test_fraction = 0;
+  o.label_by_link = true;
+  std::map<std::pair<std::size_t, std::int64_t>, int> y;
+  for (const auto& w : data::enumerate_windows({log}, o)) y[{w.col, w.ms}] = w.label;
+  BOOST_TEST(y.at({0, 320}) == 2);
+  BOOST_TEST(y.at({1, 320}) == 2);
+  BOOST_TEST(y.at({2, 320}) == 0); // past the link: nothing to feel
+  BOOST_TEST(y.at({1, 620}) == 3);
+  BOOST_TEST(y.at({2, 620}) == 1); // the contact it does feel
+  BOOST_TEST(y.at({2, 500}) == 0);
+  BOOST_TEST(y.at({2, 560}) == 1);
+  o.label_by_link = false; // the arm's label on every joint
+  for (const auto& w : data::enumerate_windows({log}, o)) y[{w.col, w.ms}] = w.label;
+  BOOST_TEST(y.at({2, 320}) == 2);
+  BOOST_TEST(y.at({2, 620}) == 3);
+  // Collisions without links cannot be labelled by link.
+  log.events.clear();
+  o.label_by_link = true;
+  BOOST_TEST(error_of([&] { data::enumerate_windows({log}, o); }).find("no /events") !=
+             std::string::npos);
+}
+
 BOOST_AUTO_TEST_CASE(augmentation) {
   Rng r(1);
   std::vector<float> x(2 * 32 * 32 * 3);

@@ -42,7 +42,23 @@ struct LogDatasetOptions {
   bool balance = false;          ///< undersample Train to the rarest class
   std::size_t max_per_class = 0; ///< cap per class and split (0: none), taken at random
   std::uint64_t seed = 1;
+  /// Label a collision only on the joints that can feel it: a force on link k of a serial chain
+  /// (the log's columns in chain order, base first) makes torque on joints 0..k alone, so the
+  /// windows of joints past the link of the log's collision event get the label without the
+  /// collision (2 -> 0, 3 -> 1). Needs /events with links (the simulator writes them).
+  bool label_by_link = false;
 };
+
+/// The label of column `col` at sample i under LogDatasetOptions::label_by_link.
+inline std::uint8_t label_seen_by(const io::TorqueLog& log, std::size_t i, std::size_t col) {
+  const std::uint8_t y = log.label[i];
+  if (!(y & 2)) return y;
+  const std::int64_t ms = log.time_ms[i];
+  for (const auto& e : log.events)
+    if ((e.cls & 2) && e.link >= 0 && e.start_ms <= ms && ms < e.end_ms)
+      if (col <= std::size_t(e.link)) return y;
+  return std::uint8_t(y & 1); // no collision this joint can feel acts here
+}
 
 inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>& logs,
                                                 const LogDatasetOptions& o) {
@@ -68,6 +84,12 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     const auto& log = logs[l];
     if (log.label.empty())
       throw Error("log " + std::to_string(l + 1) + " has no /label: a dataset needs labels");
+    if (o.label_by_link &&
+        std::none_of(log.events.begin(), log.events.end(),
+                     [](const io::LogEvent& e) { return (e.cls & 2) && e.link >= 0; }) &&
+        std::any_of(log.label.begin(), log.label.end(), [](std::uint8_t y) { return y & 2; }))
+      throw Error("log " + std::to_string(l + 1) +
+                  " has collisions but no /events with their links: cannot label by link");
     for (std::size_t i = 0; i < log.samples(); ++i) {
       const auto key = std::pair(l, block_of(log.time_ms[i]));
       auto it = unit_of.find(key);
@@ -111,7 +133,9 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
           (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
         continue;
       for (std::size_t c : cols)
-        out.push_back({l, c, log.joint_ids[c], ms, log.label[i], units[u].split, std::int64_t(u)});
+        out.push_back({l, c, log.joint_ids[c], ms,
+                       o.label_by_link ? label_seen_by(log, i, c) : log.label[i], units[u].split,
+                       std::int64_t(u)});
     }
   }
 

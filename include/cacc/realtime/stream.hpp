@@ -21,11 +21,10 @@
 /// A window is called Collision when that is its likeliest class and, if `collision_probability`
 /// is set, its Collision probability reaches it.
 ///
-/// Debouncing, per class c above No Contact: a joint confirms c after `confirm[c]` consecutive
-/// classifications of class >= c; the arm state rises at once to the highest class any joint
-/// confirms, and falls only after `hold_ticks` ticks without a confirmation of it.
+/// Debouncing: rt::Debouncer (debounce.hpp), fed with each classification.
 #include "cacc/core/network.hpp"
 #include "cacc/dsp/representation.hpp"
+#include "cacc/realtime/debounce.hpp"
 
 #include <algorithm>
 #include <array>
@@ -36,11 +35,9 @@
 
 namespace cacc::rt {
 
-struct StreamConfig {
+/// The debouncing (confirm, hold_ticks: DebounceConfig) and what the windows need.
+struct StreamConfig : DebounceConfig {
   dsp::PreprocessParams preprocess{};
-  /// Consecutive classifications of one joint that confirm Contact (index 1) and Collision (2).
-  std::array<int, 3> confirm{1, 3, 2};
-  int hold_ticks = 100; ///< ticks a confirmed state is held after its last confirmation
   /// A window is a Collision only when its Collision probability reaches this (else the likelier
   /// of the others): a model trained on balanced classes sees collisions far more often than a
   /// robot does, and this undoes that prior. 0: plain argmax.
@@ -64,7 +61,7 @@ public:
   };
 
   StreamingClassifier(const Weights& w, StreamConfig c = {})
-      : cfg_(c), net_(make_network<Seq, Backend>(w)),
+      : cfg_(c), debounce_(c), net_(make_network<Seq, Backend>(w)),
         tensor_(std::make_unique<dsp::WindowTensor<Repr>>(c.preprocess)) {
     for (auto& b : ring_) b.fill(0.0);
     for (auto& p : probs_) p.fill(0.0f);
@@ -91,14 +88,13 @@ public:
       classify(j, slot);
       out.classified_joint = j;
     }
-    update_state();
+    out.state = debounce_.update(ticks_);
     for (int j = 0; j < J; ++j) out.fault = out.fault || held_until_[std::size_t(j)] > ticks_;
-    out.state = state_;
     ++ticks_;
     return out;
   }
 
-  int state() const noexcept { return state_; }
+  int state() const noexcept { return debounce_.state(); }
   /// The latest probabilities of joint j (zeros before its first classification).
   std::span<const float, classes> probabilities(int j) const noexcept {
     return probs_[std::size_t(j)];
@@ -125,23 +121,11 @@ private:
       if (coll < cfg_.collision_probability) c = p[1] > p[0] ? 1 : 0;
     }
     cls_[std::size_t(j)] = c;
-    for (int k = 1; k < 3; ++k) {
-      int& run = run_[std::size_t(j)][std::size_t(k)];
-      run = c >= k ? run + 1 : 0;
-      if (run >= cfg_.confirm[std::size_t(k)]) confirmed_at_[std::size_t(k)] = ticks_;
-    }
-  }
-
-  void update_state() noexcept {
-    int s = 0;
-    for (int k = 2; k >= 1 && s == 0; --k)
-      if (confirmed_at_[std::size_t(k)] >= 0 &&
-          ticks_ - confirmed_at_[std::size_t(k)] < std::int64_t(cfg_.hold_ticks))
-        s = k;
-    state_ = s;
+    debounce_.classified(j, c, ticks_);
   }
 
   StreamConfig cfg_;
+  Debouncer<J> debounce_;
   std::unique_ptr<Network<Seq, Backend>> net_;
   std::unique_ptr<dsp::WindowTensor<Repr>> tensor_;
   std::array<std::array<double, buffer>, J> ring_{};
@@ -151,10 +135,8 @@ private:
   std::array<float, Seq::input_shape::size> x_{};
   std::array<std::array<float, classes>, J> probs_{};
   std::array<int, J> cls_{};
-  std::array<std::array<int, 3>, J> run_{};
-  std::array<std::int64_t, 3> confirmed_at_{-1, -1, -1};
   std::int64_t ticks_ = 0, faults_ = 0;
-  int next_ = 0, state_ = 0;
+  int next_ = 0;
 };
 
 } // namespace cacc::rt
