@@ -115,6 +115,7 @@ endif()
 
 if(CACC_BUILD_APPS OR CACC_BUILD_GENERATORS)
   find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
 endif()
 if(CACC_BUILD_APPS)
   add_subdirectory(apps)

@@ -27,13 +27,62 @@ target_include_directories(cacc-spectrogram PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 install(TARGETS cacc-spectrogram)
 
 # Training: each network's trainer instantiated once.
+# cacc-train's command line and data loading (no network in it), shared with the trial trainers.
+add_library(cacc_train_main STATIC common/train_main.cpp)
+target_include_directories(cacc_train_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohmann_json::nlohmann_json
+                                      PRIVATE CLI11::CLI11)
+
 add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.cpp)
-target_include_directories(cacc_app_training PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cacc_app_training PUBLIC cacc::cacc cacc_build_flags)
+target_link_libraries(cacc_app_training PUBLIC cacc_train_main)
 
 add_executable(cacc-train cacc-train.cpp)
-target_link_libraries(cacc-train PRIVATE cacc_app_training CLI11::CLI11)
+target_link_libraries(cacc-train PRIVATE cacc_app_training)
 install(TARGETS cacc-train)
+
+# A trial trainer: cacc-train over one candidate network (a generated header). cacc-tune compiles
+# one per candidate with exactly this target's flags, which CMake writes out here; the target
+# itself (the example candidate) is built only on request (`--target cacc-trial`).
+add_executable(cacc-trial EXCLUDE_FROM_ALL cacc-trial.cpp)
+target_link_libraries(cacc-trial PRIVATE cacc_train_main)
+find_program(CACC_CCACHE ccache)
+set(_launcher "")
+if(CACC_CCACHE)
+  set(_launcher ${CACC_CCACHE})
+endif()
+set(_trial cacc-trial)
+set(_defs $<TARGET_PROPERTY:${_trial},COMPILE_DEFINITIONS>)
+set(_opts $<TARGET_PROPERTY:${_trial},COMPILE_OPTIONS>)
+set(_lopts $<TARGET_PROPERTY:${_trial},LINK_OPTIONS>)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+separate_arguments(_cflags UNIX_COMMAND "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
+list(JOIN _cflags "\n" _cflags)
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/share/cacc/tune/toolchain.txt CONTENT
+"# cacc-tune's compile and link of a trial trainer (docs/tuning.md); one argument per line.
+[compiler]
+${CMAKE_CXX_COMPILER}
+[version]
+${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}
+[launcher]
+${_launcher}
+[source]
+${CMAKE_CURRENT_SOURCE_DIR}/cacc-trial.cpp
+[compile]
+${_cflags}
+${CMAKE_CXX20_STANDARD_COMPILE_OPTION}
+$<JOIN:${_opts},\n>
+$<$<BOOL:${_defs}>:-D$<JOIN:${_defs},\n-D>>
+-I$<JOIN:$<REMOVE_DUPLICATES:$<FILTER:$<TARGET_PROPERTY:${_trial},INCLUDE_DIRECTORIES>,EXCLUDE,^/usr/include/?$>>,\n-I>
+[link]
+$<JOIN:${_lopts},\n>
+$<TARGET_FILE:cacc_train_main>
+$<JOIN:${HDF5_C_LIBRARIES},\n>
+$<TARGET_FILE:opencv_imgcodecs>
+$<TARGET_FILE:opencv_imgproc>
+$<TARGET_FILE:opencv_core>
+${CACC_FFTW_LIBRARY}
+-pthread
+")
 
 add_executable(cacc-evaluate cacc-evaluate.cpp)
 target_link_libraries(cacc-evaluate PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)

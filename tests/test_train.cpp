@@ -98,6 +98,33 @@ BOOST_AUTO_TEST_CASE(every_layer_against_finite_differences) {
   check_gradients<C>(4, 3);
 }
 
+// set_dropout: the rate every Dropout layer uses in training, counted on a big batch, and kept
+// values scaled by 1 / (1 - rate) exactly.
+BOOST_AUTO_TEST_CASE(dropout_rate_is_a_run_time_setting) {
+  using N = Sequential<Input<1, 1, 400>, Dropout<0.5f>, Flatten, Dense<3>, Softmax>;
+  train::Trainer<N, double> t(1, 7);
+  const int n = 50;
+  std::vector<double> x(std::size_t(n) * 400, 1.0);
+  auto share_and_kept = [&](double set, double rate) {
+    t.set_dropout(set);
+    t.forward(x.data(), n, true);
+    const auto& a = t.activation(1); // the Dropout's output
+    std::size_t zeros = 0;
+    bool kept_ok = true;
+    for (double v : a) {
+      zeros += v == 0.0;
+      kept_ok = kept_ok && (v == 0.0 || std::abs(v - 1.0 / (1.0 - rate)) < 1e-12);
+    }
+    BOOST_TEST(kept_ok);
+    return double(zeros) / double(a.size());
+  };
+  BOOST_TEST(std::abs(share_and_kept(0.2, 0.2) - 0.2) < 0.01); // 20 000 draws: sd 0.003
+  BOOST_TEST(std::abs(share_and_kept(0.6, 0.6) - 0.6) < 0.01);
+  BOOST_TEST(std::abs(share_and_kept(-1, 0.5) - 0.5) < 0.01); // back to the layer's own
+  BOOST_TEST(share_and_kept(0.0, 0.0) == 0.0);
+  BOOST_CHECK_THROW(t.set_dropout(1.0), Error);
+}
+
 BOOST_AUTO_TEST_CASE(label_smoothing_against_finite_differences_and_by_hand) {
   using A =
       Sequential<Input<4, 4, 2>, Conv2D<3, 3, Act::relu>, BatchNorm, Flatten, Dense<4>, Softmax>;

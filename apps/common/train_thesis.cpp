@@ -4,4 +4,5 @@
 
 namespace cacc::apps {
 template int run_training<models::ThesisNet>(const TrainArgs&, const TrainData&);
+template Latency inference_latency<models::ThesisNet>(int);
 } // namespace cacc::apps

@@ -4,4 +4,5 @@
 
 namespace cacc::apps {
 template int run_training<models::TunedNet>(const TrainArgs&, const TrainData&);
+template Latency inference_latency<models::TunedNet>(int);
 } // namespace cacc::apps

@@ -23,6 +23,8 @@ struct TrainData {
 
 struct TrainArgs {
   std::string model, log_dir, monitor = "loss", command, checkpoint;
+  std::string result;  ///< JSON outcome (cacc-tune's trial protocol), empty: none
+  double dropout = -1; ///< one rate for every Dropout layer, < 0: each layer's own
   bool resume = false;
   train::OptimiserConfig optimiser;
   int batch_size = 32, epochs = 200, patience = 3, kfold = 0, threads = 2;
@@ -35,5 +37,12 @@ struct TrainArgs {
 /// Trains (and cross-validates with --kfold) one network type; instantiated per network.
 template <class Seq>
 int run_training(const TrainArgs& a, const TrainData& d);
+
+struct Latency {
+  double median_us = 0, p99_us = 0;
+};
+/// Batch-1 inference latency of the network type (inference Network, this thread).
+template <class Seq>
+Latency inference_latency(int threads);
 
 } // namespace cacc::apps

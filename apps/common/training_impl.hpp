@@ -1,5 +1,6 @@
 #pragma once
 // The body of run_training<Seq>: included by one translation unit per network.
+#include "cacc/core/network.hpp"
 #include "cacc/data/split.hpp"
 #include "cacc/image/history_plot.hpp"
 #include "cacc/image/io.hpp"
@@ -8,7 +9,10 @@
 #include "cacc/train.hpp"
 #include "training.hpp"
 
+#include <nlohmann/json.hpp>
 #include <unistd.h>
+
+#include <chrono>
 
 #include <cmath>
 #include <cstdio>
@@ -68,10 +72,45 @@ inline void write_history(const std::string& stem, const train::History& h,
   image::write_png(stem + ".png", image::plot_history(h, title));
 }
 
+inline nlohmann::json epochs_json(const train::History& h) {
+  nlohmann::json v = nlohmann::json::array();
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+  for (const auto& e : h.epochs)
+    v.push_back({{"epoch", e.epoch},
+                 {"loss", num(e.loss)},
+                 {"accuracy", num(e.accuracy)},
+                 {"val_loss", num(e.val_loss)},
+                 {"val_accuracy", num(e.val_accuracy)},
+                 {"seconds", e.seconds}});
+  return v;
+}
+
 } // namespace detail
 
 template <class Seq>
+Latency inference_latency(int) {
+  train::Trainer<Seq, float> t(1, 1); // he_uniform weights: the time does not depend on them
+  auto net = make_network<Seq>(t.weights());
+  std::vector<float> x(Seq::input_shape::size), y(Seq::output_shape::size);
+  Rng r(3);
+  for (auto& v : x) v = float(r.uniform());
+  using clock = std::chrono::steady_clock;
+  std::vector<double> us;
+  for (int i = 0; i < 230; ++i) {
+    const auto t0 = clock::now();
+    net->forward(std::span<const float, Seq::input_shape::size>(x.data(), x.size()),
+                 std::span<float, Seq::output_shape::size>(y.data(), y.size()));
+    const double dt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
+    if (i >= 30) us.push_back(dt); // warm-up
+  }
+  std::sort(us.begin(), us.end());
+  return {us[us.size() / 2], us[std::min(us.size() - 1, us.size() * 99 / 100)]};
+}
+
+template <class Seq>
 int run_training(const TrainArgs& a, const TrainData& d) {
+  const auto started = std::chrono::steady_clock::now();
+  nlohmann::json result = {{"status", "completed"}, {"parameters", Seq::topology().parameters()}};
   if (d.shape != Seq::topology().input)
     throw Error("the dataset's samples are " + d.shape.str() + ", the network takes " +
                 Seq::topology().input.str());
@@ -97,6 +136,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
     t.init(train::Init::thesis, seed);
     t.set_batchnorm_momentum(a.batchnorm_momentum);
     t.set_label_smoothing(a.label_smoothing);
+    t.set_dropout(a.dropout);
     train::Optimiser<float> opt(a.optimiser);
     detail::Progress prog{.epochs = a.epochs};
     fo.on_batch = [&](int e, std::size_t done, std::size_t total, double l, double acc) {
@@ -136,7 +176,15 @@ int run_training(const TrainArgs& a, const TrainData& d) {
       var += (v - mean) * (v - mean) / double(acc.size() > 1 ? acc.size() - 1 : 1);
     std::printf("kfold %d (%s folds): val_accuracy %.4f +- %.4f\n", a.kfold,
                 a.random_folds ? "random" : "grouped", mean, std::sqrt(var));
-    if (a.cv_only) return 0;
+    result["kfold"] = {{"k", a.kfold}, {"mean", mean}, {"std", std::sqrt(var)}, {"folds", acc}};
+    if (a.cv_only) {
+      result["train_seconds"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      if (!a.result.empty())
+        io::write_text_atomically(a.result,
+                                  [&](std::ostream& os) { os << result.dump(1) << "\n"; });
+      return 0;
+    }
   }
 
   // The model: trained on the training part, early-stopped on a grouped validation part.
@@ -166,6 +214,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
                   {"trained_on", d.source},
                   {"trained_at", when},
                   {"seed", std::to_string(a.seed)},
+                  {"dropout", a.dropout >= 0 ? std::to_string(a.dropout) : "per layer"},
                   {"epochs_run", std::to_string(h.epochs.size())},
                   {"best_epoch", std::to_string(h.best_epoch)},
                   {"val_accuracy", std::to_string(val_acc)}});
@@ -179,6 +228,17 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   detail::write_history(stem, h, "cacc-train: " + a.model);
   std::printf("best epoch %d of %zu; validation accuracy %.4f\n", h.best_epoch, h.epochs.size(),
               val_acc);
+  if (!a.result.empty()) {
+    result["epochs"] = detail::epochs_json(h);
+    result["best_epoch"] = h.best_epoch;
+    result["val_accuracy"] = std::isfinite(val_acc) ? nlohmann::json(val_acc) : nlohmann::json();
+    const double vl = h.best_epoch >= 1 ? h.epochs[std::size_t(h.best_epoch - 1)].val_loss : NAN;
+    result["val_loss"] = std::isfinite(vl) ? nlohmann::json(vl) : nlohmann::json();
+    result["model"] = a.model;
+    result["train_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    io::write_text_atomically(a.result, [&](std::ostream& os) { os << result.dump(1) << "\n"; });
+  }
   std::printf("saved %s; history %s.csv, %s.png\n", a.model.c_str(), stem.c_str(), stem.c_str());
   return 0;
 }

@@ -42,6 +42,13 @@ struct Topology {
     return s;
   }
   DynShape output() const { return layers.empty() ? input : layers.back().out; }
+  /// Numbers in all parameter arrays (BatchNorm's moving statistics included, as Keras counts).
+  std::size_t parameters() const {
+    std::size_t n = 0;
+    for (const auto& l : layers)
+      for (const auto& p : l.params) n += p.count();
+    return n;
+  }
 
   /// "03_batchnorm": the group name of layer i in a model file.
   std::string group_name(std::size_t i) const {

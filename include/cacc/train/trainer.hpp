@@ -54,6 +54,14 @@ public:
       if constexpr (requires { l.momentum; }) l.momentum = T(m);
     });
   }
+  /// One dropout rate for every Dropout layer (a tuning hyper-parameter); negative: each layer's
+  /// own rate again.
+  void set_dropout(double rate) {
+    if (rate >= 1.0) throw Error("dropout rate must be below 1");
+    each([&](auto& l, std::size_t) {
+      if constexpr (requires { l.own_rate; }) l.rate = rate >= 0 ? rate : l.own_rate;
+    });
+  }
   /// Keras' label smoothing: targets (1 - s) one-hot + s / classes.
   void set_label_smoothing(double s) { smoothing_ = s; }
 
@@ -132,6 +140,9 @@ public:
     run_forward(std::make_index_sequence<depth>{});
     return acts_[depth].data();
   }
+
+  /// The output of layer i - 1 of the last forward pass (0: the input), n x its shape.
+  const std::vector<T>& activation(std::size_t i) const { return acts_[i]; }
 
   /// The loss of the last forward pass against labels y, and (unless loss_only) its gradients,
   /// accumulated into the parameters' grad arrays after zeroing them.

@@ -95,18 +95,22 @@ struct Trainable<Dropout<R>, T> : NoParams<T> {
   DynShape in, out;
   std::vector<T> mask;
   bool active = false;
+  /// The rate used in training: the layer's own unless Trainer::set_dropout overrides it (a
+  /// run-time hyper-parameter: inference ignores dropout, so the topology stays the same).
+  static constexpr double own_rate = double(R);
+  double rate = own_rate;
   Trainable(DynShape i, DynShape o) : in(i), out(o) {}
   void forward(const T* x, T* y, const Pass& p) {
     const std::size_t n = std::size_t(p.n) * in.size();
-    active = p.training && p.dropout && R > 0.0f;
+    active = p.training && p.dropout && rate > 0.0;
     if (!active) {
       parallel_elements(p, in.size(), [&](std::size_t i) { y[i] = x[i]; });
       return;
     }
     mask.resize(n);
-    const T keep = T(1) / T(1 - R);
+    const T keep = T(1) / T(1 - rate);
     for (std::size_t i = 0; i < n; ++i)
-      y[i] = x[i] * (mask[i] = p.rng->uniform() >= double(R) ? keep : T(0));
+      y[i] = x[i] * (mask[i] = p.rng->uniform() >= rate ? keep : T(0));
   }
   void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
     if (!dx) return;

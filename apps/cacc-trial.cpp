@@ -1,0 +1,20 @@
+// A trial trainer: cacc-train's command line over one candidate network, the type
+// cacc::tune::Candidate of the header CACC_CANDIDATE_HEADER (cacc-tune generates it and compiles
+// this file once per candidate; docs/tuning.md).
+#ifndef CACC_CANDIDATE_HEADER
+#define CACC_CANDIDATE_HEADER "tune/example_candidate.hpp"
+#endif
+#include CACC_CANDIDATE_HEADER
+
+#include "common/train_main.hpp"
+#include "common/training_impl.hpp"
+
+int main(int argc, char** argv) {
+  using cacc::tune::Candidate;
+  const cacc::apps::TrainNet nets[] = {{"candidate", cacc::tune::candidate_name,
+                                        &cacc::apps::run_training<Candidate>,
+                                        &cacc::apps::inference_latency<Candidate>}};
+  return cacc::apps::train_main(argc, argv, nets,
+                                std::string("cacc-trial: train the candidate network ") +
+                                    cacc::tune::candidate_name + " (cacc-train's flags)");
+}

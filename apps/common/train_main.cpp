@@ -1,0 +1,161 @@
+// cacc-train's command line and data loading, shared by cacc-train and the trial trainers that
+// cacc-tune compiles (one per candidate network).
+#include "train_main.hpp"
+
+#include "cacc/data/split.hpp"
+#include "cacc/data/tensor_dataset.hpp"
+#include "cacc/data/thesis_dataset.hpp"
+#include "cacc/image/dataset.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+
+namespace cacc::apps {
+
+int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about) {
+  if (nets.empty()) throw Error("train_main: no network compiled in");
+  CLI::App app{about};
+  apps::TrainArgs a;
+  std::string dataset, format, net = nets.front().name, optimiser = "adam", result;
+  bool measure_latency = false;
+  double lr = 0;
+  dsp::PreprocessParams pp;
+  bool no_clahe = false, no_class_weights = false;
+  app.add_option("--dataset", dataset,
+                 "dataset directory (thesis format) or .h5 tensor file (required)");
+  app.add_option("--format", format, "thesis | h5 (default: by --dataset)")
+      ->check(CLI::IsMember({"thesis", "h5"}));
+  auto* model_opt =
+      app.add_option("--model", a.model, "output model file (HDF5, docs/model-format.md)");
+  std::vector<std::string> names;
+  std::string net_help = "network:";
+  for (const auto& n : nets)
+    names.push_back(n.name), net_help += " " + n.name + " (" + n.type + ")";
+  app.add_option("--net", net, net_help)->check(CLI::IsMember(names))->capture_default_str();
+  app.add_option("--inner-optimiser,--inner_optimiser", optimiser, "adam | sgd | rms")
+      ->check(CLI::IsMember({"adam", "sgd", "rms", "rmsprop"}))
+      ->capture_default_str();
+  app.add_option("--learning-rate,--learning_rate", lr,
+                 "learning rate (default: Keras' for the optimiser)");
+  app.add_option("--momentum", a.optimiser.momentum, "SGD momentum")->capture_default_str();
+  app.add_flag("--nesterov", a.optimiser.nesterov, "SGD with Nesterov momentum");
+  double weight_decay = 0;
+  app.add_option("--weight-decay", weight_decay, "decoupled weight decay on kernels (AdamW)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--ema", a.ema,
+                 "validate and keep a moving average of the weights with this momentum (0: off); "
+                 "it steadies BatchNorm nets on small correlated data (grouped CV: 0.83 +- 0.08 "
+                 "against 0.73 +- 0.20 without, thesis data)")
+      ->check(CLI::Range(0.0, 0.99999))
+      ->capture_default_str();
+  app.add_option("--dropout", a.dropout,
+                 "one dropout rate for every Dropout layer (default: each layer's own)")
+      ->check(CLI::Range(0.0, 0.95));
+  app.add_option("--label-smoothing", a.label_smoothing, "Keras' label smoothing")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  app.add_option("--batchnorm-momentum", a.batchnorm_momentum,
+                 "momentum of BatchNorm's moving statistics")
+      ->check(CLI::Range(0.0, 0.9999))
+      ->capture_default_str();
+  app.add_option("--batch-size", a.batch_size, "mini-batch size")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--epochs", a.epochs, "at most this many epochs")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--patience", a.patience, "early stopping patience (0: off)")
+      ->capture_default_str();
+  app.add_option("--monitor", a.monitor, "loss | val_loss | val_accuracy")
+      ->check(CLI::IsMember({"loss", "val_loss", "val_accuracy"}))
+      ->capture_default_str();
+  app.add_option("--validation-fraction", a.validation_fraction,
+                 "share of groups held out for validation")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  app.add_option("--kfold", a.kfold, "also cross-validate with k grouped folds (0: no)")
+      ->capture_default_str();
+  app.add_flag("--cv-only", a.cv_only, "only cross-validate (--kfold): train no model");
+  app.add_flag("--random-folds", a.random_folds,
+               "k-fold over random windows, as the thesis did (leaks)");
+  app.add_flag("--augment", a.augment, "augment as the thesis did (rotation, zoom, shift, shear)");
+  app.add_option("--rotation", a.augmentation.rotation_deg, "augmentation rotation, degrees")
+      ->capture_default_str();
+  app.add_option("--zoom", a.augmentation.zoom, "augmentation zoom")->capture_default_str();
+  app.add_option("--shift", a.augmentation.shift, "augmentation width/height shift")
+      ->capture_default_str();
+  app.add_option("--shear", a.augmentation.shear, "augmentation shear")->capture_default_str();
+  app.add_flag("--no-class-weights", no_class_weights,
+               "do not weight classes by max count / count");
+  app.add_option("--clahe-clip", pp.clip_limit, "CLAHE clip limit (thesis-format images)")
+      ->capture_default_str();
+  app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side")->capture_default_str();
+  app.add_flag("--no-clahe", no_clahe, "resize only");
+  app.add_option("--seed", a.seed, "random seed")->capture_default_str();
+  app.add_option("--threads", a.threads, "threads")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--log-dir", a.log_dir, "directory for the history (CSV and PNG)");
+  app.add_option("--checkpoint", a.checkpoint, "write the training state here after every epoch");
+  app.add_flag("--resume", a.resume, "continue from --checkpoint (same data, network and seed)");
+  app.add_option("--result", a.result,
+                 "also write the run's outcome as JSON here (what cacc-tune reads)");
+  app.add_flag("--measure-latency", measure_latency,
+               "only measure the network's batch-1 inference latency and print it");
+  CLI11_PARSE(app, argc, argv);
+  const TrainNet& chosen =
+      *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });
+  try {
+    if (measure_latency) {
+      const auto l = chosen.latency(a.threads);
+      std::printf("latency_us median=%.2f p99=%.2f\n", l.median_us, l.p99_us);
+      return 0;
+    }
+    if (dataset.empty()) throw Error("--dataset is required");
+    for (int i = 0; i < argc; ++i) a.command += (i ? " " : "") + std::string(argv[i]);
+    a.optimiser = [&] {
+      auto c = train::OptimiserConfig::keras(train::OptimiserConfig::parse(optimiser));
+      c.momentum = a.optimiser.momentum, c.nesterov = a.optimiser.nesterov;
+      if (lr > 0) c.learning_rate = lr;
+      c.weight_decay = weight_decay;
+      return c;
+    }();
+    a.class_weights = !no_class_weights;
+    if (a.cv_only && a.kfold < 2) throw Error("--cv-only needs --kfold K (K >= 2)");
+    if (!a.cv_only && model_opt->count() == 0) throw Error("--model is required");
+    if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
+    pp.clahe = !no_clahe;
+    if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
+    apps::TrainData d;
+    d.source = dataset;
+    if (format == "thesis") {
+      const auto ds = data::read_thesis_dataset(dataset, "Train");
+      std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
+      d.x = image::load_tensors(ds, pp);
+      for (const auto& s : ds.samples) d.y.push_back(std::uint8_t(s.class_id));
+      for (int g : data::run_ids(ds)) d.group.push_back(g);
+      d.classes = ds.class_names;
+      d.shape = DynShape{pp.size, pp.size, 3};
+      d.preprocess = dsp::to_string(pp);
+    } else {
+      const auto t = data::read_tensor_dataset(dataset);
+      auto train_part = t.select(0); // Train only: Test and Predict stay unseen
+      d.x = std::move(train_part.x), d.y = std::move(train_part.y),
+      d.group = std::move(train_part.group);
+      if (d.y.empty()) throw Error(dataset + ": no Train samples");
+      d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
+      d.representation = t.representation, d.window_lead = t.window_lead;
+    }
+    return chosen.run(a, d);
+  } catch (const std::exception& e) {
+    std::cerr << std::filesystem::path(argv[0]).filename().string() << ": error: " << e.what()
+              << "\n";
+    return 1;
+  }
+}
+
+} // namespace cacc::apps

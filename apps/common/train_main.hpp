@@ -1,0 +1,20 @@
+#pragma once
+// cacc-train's whole command line over a set of compiled networks: cacc-train passes ThesisNet
+// and TunedNet, a cacc-tune trial trainer its one candidate.
+#include "training.hpp"
+
+#include <span>
+#include <string>
+
+namespace cacc::apps {
+
+struct TrainNet {
+  std::string name, type;
+  int (*run)(const TrainArgs&, const TrainData&);
+  Latency (*latency)(int threads); ///< batch-1 inference latency of the network type
+};
+
+/// Parses the flags (--help lists them), loads the dataset and trains the chosen network.
+int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about);
+
+} // namespace cacc::apps
