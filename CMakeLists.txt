@@ -26,6 +26,7 @@ include(CMakePackageConfigHelpers)
 #   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV)
 #   cacc::sim   - the robot-log simulator (orocos-kdl)
 #   cacc::train - training (Eigen; checkpoints in HDF5)
+#   cacc::tune  - search spaces, Hyperband, Gaussian processes (nlohmann-json, Eigen)
 #   cacc::cacc  - everything
 # ---------------------------------------------------------------------------
 # xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
@@ -78,12 +79,21 @@ add_library(cacc::train ALIAS cacc_train)
 set_target_properties(cacc_train PROPERTIES EXPORT_NAME train)
 target_link_libraries(cacc_train INTERFACE cacc_core cacc_io Eigen3::Eigen Threads::Threads)
 
+# cacc::tune - search spaces, Hyperband's schedule, the Gaussian process (nlohmann-json, Eigen)
+find_package(nlohmann_json 3 REQUIRED)
+add_library(cacc_tune INTERFACE)
+add_library(cacc::tune ALIAS cacc_tune)
+set_target_properties(cacc_tune PROPERTIES EXPORT_NAME tune)
+target_link_libraries(cacc_tune INTERFACE cacc_core Eigen3::Eigen nlohmann_json::nlohmann_json)
+
 add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
-target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train)
+target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train
+                                     cacc_tune)
 
-install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc EXPORT caccTargets)
+install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc_tune cacc
+        EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in
@@ -115,7 +125,6 @@ endif()
 
 if(CACC_BUILD_APPS OR CACC_BUILD_GENERATORS)
   find_package(CLI11 REQUIRED)
-  find_package(nlohmann_json 3 REQUIRED)
 endif()
 if(CACC_BUILD_APPS)
   add_subdirectory(apps)

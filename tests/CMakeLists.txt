@@ -28,6 +28,7 @@ cacc_test(test_train test_train.cpp)
 target_link_libraries(test_train PRIVATE cacc::train)
 cacc_test(test_allocation test_allocation.cpp)
 cacc_test(test_baseline test_baseline.cpp)
+cacc_test(test_tune test_tune.cpp)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   cacc_test(test_cli test_cli.cpp)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train

@@ -1,0 +1,197 @@
+// The tuning library: Hyperband's schedule against the paper's table, the search space file, the
+// Gaussian process against scikit-learn, the acquisitions against hand-computed values.
+#define BOOST_TEST_MODULE tune
+#include "cacc/tune/gp.hpp"
+#include "cacc/tune/hyperband.hpp"
+#include "cacc/tune/space.hpp"
+
+#include <boost/test/unit_test.hpp>
+
+#include <fstream>
+#include <set>
+
+using namespace cacc;
+using namespace cacc::tune;
+
+namespace {
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+nlohmann::json fixture(const std::string& f) {
+  std::ifstream is(std::string(CACC_REFERENCE_DIR) + "/" + f);
+  return nlohmann::json::parse(is);
+}
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(hyperband)
+
+// Li et al. (JMLR 2018), Table 1: R = 81, eta = 3, (n_i, r_i) per bracket s and round i.
+BOOST_AUTO_TEST_CASE(schedule_equals_the_papers_table) {
+  const int table[5][5][2] = {
+      {{81, 1}, {27, 3}, {9, 9}, {3, 27}, {1, 81}}, // s = 4
+      {{34, 3}, {11, 9}, {3, 27}, {1, 81}},         // s = 3
+      {{15, 9}, {5, 27}, {1, 81}},                  // s = 2
+      {{8, 27}, {2, 81}},                           // s = 1
+      {{5, 81}},                                    // s = 0
+  };
+  const auto rounds = hyperband_schedule(81, 3);
+  BOOST_TEST_REQUIRE(rounds.size() == 15u);
+  std::size_t k = 0;
+  for (int s = 4; s >= 0; --s)
+    for (int i = 0; i <= s; ++i, ++k) {
+      BOOST_TEST(rounds[k].bracket == s);
+      BOOST_TEST(rounds[k].round == i);
+      BOOST_TEST(rounds[k].configs == table[4 - s][i][0], "s=" << s << " i=" << i);
+      BOOST_TEST(rounds[k].epochs == table[4 - s][i][1], "s=" << s << " i=" << i);
+    }
+}
+
+BOOST_AUTO_TEST_CASE(small_budgets_and_bad_arguments) {
+  // R = 9, eta = 3: s_max = 2, B = 27: (9,1)(3,3)(1,9) / (5,3)(1,9) -> n = ceil(27/9*3/2) = 5 /
+  // (3,9)
+  const auto r = hyperband_schedule(9, 3);
+  const int want[][4] = {{2, 0, 9, 1}, {2, 1, 3, 3}, {2, 2, 1, 9},
+                         {1, 0, 5, 3}, {1, 1, 1, 9}, {0, 0, 3, 9}};
+  BOOST_TEST_REQUIRE(r.size() == 6u);
+  for (std::size_t k = 0; k < 6; ++k) {
+    BOOST_TEST(r[k].bracket == want[k][0]);
+    BOOST_TEST(r[k].round == want[k][1]);
+    BOOST_TEST(r[k].configs == want[k][2]);
+    BOOST_TEST(r[k].epochs == want[k][3]);
+  }
+  BOOST_TEST(hyperband_schedule(1, 3).size() == 1u); // s_max = 0: one bracket of one round
+  BOOST_CHECK_THROW(hyperband_schedule(0, 3), Error);
+  BOOST_CHECK_THROW(hyperband_schedule(27, 1), Error);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(space)
+
+const char* thesis_space = R"({"parameters": [
+  {"name": "filters", "role": "shape", "values": [32, 64, 128, 256, 512], "default": 32},
+  {"name": "units", "role": "shape", "values": [32, 64, 128, 256, 512], "default": 128},
+  {"name": "dropout", "flag": "--dropout", "values": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6], "default": 0.3},
+  {"name": "learning_rate", "flag": "--learning-rate", "values": [0.1, 0.01, 0.001, 0.0001],
+   "default": 0.001},
+  {"name": "optimiser", "flag": "--inner-optimiser", "values": ["adam", "sgd", "rms"],
+   "default": "adam"}]})";
+
+BOOST_AUTO_TEST_CASE(enumerates_encodes_and_restricts) {
+  Space s = Space::parse(nlohmann::json::parse(thesis_space), "space.json");
+  BOOST_TEST(s.size() == 5u * 5 * 6 * 4 * 3);
+  std::set<std::string> seen;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const Config c = s.at(k);
+    BOOST_TEST_REQUIRE(s.index(c) == k);
+    seen.insert(c.dump());
+  }
+  BOOST_TEST(seen.size() == s.size()); // all distinct
+  const Config d = s.defaults();
+  BOOST_TEST(d["filters"] == 32);
+  BOOST_TEST(d["optimiser"] == "adam");
+  // rank-scaled numbers (learning rate 1e-3 is rank 1 of 4 ascending: 1/3), one-hot strings
+  const auto x = s.encode(d);
+  const std::vector<double> want = {0.0, 0.5, 0.4, 1.0 / 3.0, 1, 0, 0};
+  BOOST_TEST_REQUIRE(x.size() == want.size());
+  for (std::size_t k = 0; k < x.size(); ++k) BOOST_TEST(std::abs(x[k] - want[k]) < 1e-12);
+  BOOST_TEST(s.shape_of(d).dump() == R"({"filters":32,"units":128})");
+
+  s.search_only({"learning_rate"}); // --train one
+  BOOST_TEST(s.size() == 4u);
+  BOOST_TEST(s.encode(s.at(2)).size() == 1u);
+  s.fix("learning_rate", 0.01);
+  BOOST_TEST(s.size() == 1u);
+  BOOST_TEST(s.defaults()["learning_rate"] == 0.01);
+  BOOST_CHECK_THROW(s.fix("learning_rate", 0.5), Error);
+}
+
+BOOST_AUTO_TEST_CASE(bad_spaces_say_what_is_wrong) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"parameters": []})", "no parameters"},
+      {R"({"params": []})", "\"parameters\" array"},
+      {R"({"parameters": [{"name": "units", "role": "shape", "values": [], "default": 1}]})",
+       "units has no values"},
+      {R"({"parameters": [{"name": "units", "role": "shape", "values": [8], "default": 16}]})",
+       "default 16 is not one of its values"},
+      {R"({"parameters": [{"name": "kernel", "role": "shape", "values": [3], "default": 3}]})",
+       "not one cacc-tune can compile"},
+      {R"({"parameters": [{"name": "units", "role": "shape", "values": [0.5], "default": 0.5}]})",
+       "not a size"},
+      {R"({"parameters": [{"name": "dropout", "values": [0.1], "default": 0.1}]})",
+       "needs the trial's \"flag\""},
+      {R"({"parameters": [{"name": "a", "flag": "--a", "values": [1, "x"], "default": 1}]})",
+       "mixes numbers and strings"},
+      {R"({"parameters": [{"name": "a", "flag": "--a", "values": [1], "default": 1},
+                          {"name": "a", "flag": "--a", "values": [2], "default": 2}]})",
+       "appears twice"},
+  };
+  for (const auto& [text, message] : cases) {
+    const std::string e =
+        error_of([&] { Space::parse(nlohmann::json::parse(text), "space.json"); });
+    BOOST_TEST(e.find(message) != std::string::npos, text << " -> " << e);
+    BOOST_TEST(e.rfind("space.json: ", 0) == 0u);
+  }
+  BOOST_TEST(error_of([] { Space::load("/nonexistent/space.json"); }).find("cannot open") !=
+             std::string::npos);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(gaussian_process)
+
+BOOST_AUTO_TEST_CASE(posterior_and_likelihood_equal_scikit_learn) {
+  const auto j = fixture("gp.json");
+  const auto& f = j["fixed"];
+  const std::size_t n = j["X"].size();
+  Points X{Eigen::Index(n), 3};
+  Eigen::VectorXd y{Eigen::Index(n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) X(Eigen::Index(i), d) = j["X"][i][std::size_t(d)].get<double>();
+    y[Eigen::Index(i)] = j["y"][i].get<double>();
+  }
+  GpHyper h{f["length"].get<std::vector<double>>(), f["signal"].get<double>(),
+            f["noise"].get<double>()};
+  const GaussianProcess gp(X, y, h);
+  BOOST_TEST(std::abs(gp.log_marginal_likelihood() - f["log_marginal_likelihood"].get<double>()) <
+             1e-9);
+  for (std::size_t t = 0; t < j["X_test"].size(); ++t) {
+    const auto [m, s] = gp.predict(j["X_test"][t].get<std::vector<double>>());
+    BOOST_TEST(std::abs(m - f["mean"][t].get<double>()) < 1e-9);
+    BOOST_TEST(std::abs(s - f["std"][t].get<double>()) < 1e-9);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(fit_reaches_scikit_learns_optimum) {
+  const auto j = fixture("gp.json");
+  std::vector<std::vector<double>> xs;
+  std::vector<double> ys;
+  for (std::size_t i = 0; i < j["X"].size(); ++i)
+    xs.push_back(j["X"][i].get<std::vector<double>>()), ys.push_back(j["y"][i].get<double>());
+  const FittedGp gp(xs, ys);
+  const double sk = j["fitted"]["log_marginal_likelihood"].get<double>();
+  BOOST_TEST(gp.log_marginal_likelihood() > sk - 0.01, gp.log_marginal_likelihood()
+                                                           << " vs " << sk);
+  // It interpolates its (nearly noise-free) data in the targets' units.
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    BOOST_TEST(std::abs(gp.predict(xs[i]).first - ys[i]) < 0.05);
+}
+
+BOOST_AUTO_TEST_CASE(acquisitions_by_hand) {
+  // z = (0.7 - 0.5) / 0.2 = 1: EI = 0.2 Phi(1) + 0.2 phi(1) = 0.2 (0.841345 + 0.241971)
+  BOOST_TEST(std::abs(expected_improvement(0.7, 0.2, 0.5) - 0.2 * (0.8413447461 + 0.2419707245)) <
+             1e-9);
+  BOOST_TEST(expected_improvement(0.4, 0.0, 0.5) == 0.0);
+  BOOST_TEST(std::abs(expected_improvement(0.7, 0.0, 0.5) - 0.2) < 1e-15);
+  // z = -1: 0.2 (-Phi(-1)) + 0.2 phi(1) = 0.2 (0.2419707245 - 0.1586552539)
+  BOOST_TEST(std::abs(expected_improvement(0.3, 0.2, 0.5) - 0.2 * (0.2419707245 - 0.1586552539)) <
+             1e-9);
+  BOOST_TEST(std::abs(upper_confidence_bound(0.5, 0.1, 2.0) - 0.7) < 1e-15);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
