@@ -57,6 +57,16 @@ set(_lopts $<TARGET_PROPERTY:${_trial},LINK_OPTIONS>)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 separate_arguments(_cflags UNIX_COMMAND "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
 list(JOIN _cflags "\n" _cflags)
+configure_file(tune/thesis-space.json ${PROJECT_BINARY_DIR}/share/cacc/tune/thesis-space.json
+               COPYONLY)
+install(FILES tune/thesis-space.json DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc/tune)
+
+add_executable(cacc-tune cacc-tune.cpp)
+target_link_libraries(cacc-tune PRIVATE cacc::io cacc::image cacc::tune cacc_build_flags
+                                        CLI11::CLI11)
+add_dependencies(cacc-tune cacc_train_main cacc-train)
+install(TARGETS cacc-tune)
+
 file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/share/cacc/tune/toolchain.txt CONTENT
 "# cacc-tune's compile and link of a trial trainer (docs/tuning.md); one argument per line.
 [compiler]

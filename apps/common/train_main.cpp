@@ -2,6 +2,8 @@
 // cacc-tune compiles (one per candidate network).
 #include "train_main.hpp"
 
+#include "export_header.hpp"
+
 #include "cacc/data/split.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
@@ -104,6 +106,10 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_flag("--resume", a.resume, "continue from --checkpoint (same data, network and seed)");
   app.add_option("--result", a.result,
                  "also write the run's outcome as JSON here (what cacc-tune reads)");
+  std::string export_header, ns = "cacc_model";
+  app.add_option("--export-header", export_header,
+                 "only write the --model file as a compile-time header (as cacc-export)");
+  app.add_option("--namespace", ns, "namespace of --export-header's names")->capture_default_str();
   app.add_flag("--measure-latency", measure_latency,
                "only measure the network's batch-1 inference latency and print it");
   CLI11_PARSE(app, argc, argv);
@@ -113,6 +119,14 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (measure_latency) {
       const auto l = chosen.latency(a.threads);
       std::printf("latency_us median=%.2f p99=%.2f\n", l.median_us, l.p99_us);
+      return 0;
+    }
+    if (!export_header.empty()) {
+      if (a.model.empty()) throw Error("--export-header needs --model M.h5");
+      const Topology topo = chosen.topology();
+      const io::Model m = io::load_model(a.model, topo);
+      write_model_header(a.model, m, topo, chosen.type, chosen.name, ns, export_header);
+      std::printf("wrote %s (%s)\n", export_header.c_str(), chosen.type.c_str());
       return 0;
     }
     if (dataset.empty()) throw Error("--dataset is required");

@@ -1,6 +1,7 @@
 #pragma once
 // cacc-train's whole command line over a set of compiled networks: cacc-train passes ThesisNet
 // and TunedNet, a cacc-tune trial trainer its one candidate.
+#include "cacc/core/topology.hpp"
 #include "training.hpp"
 
 #include <span>
@@ -9,7 +10,8 @@
 namespace cacc::apps {
 
 struct TrainNet {
-  std::string name, type;
+  std::string name, type; ///< a short name (--net) and the C++ type
+  Topology (*topology)();
   int (*run)(const TrainArgs&, const TrainData&);
   Latency (*latency)(int threads); ///< batch-1 inference latency of the network type
 };

@@ -7,4 +7,6 @@
 namespace cacc::tune {
 using Candidate = cacc::models::ThesisFamily<32, 32, 32, 32, cacc::models::default_classes>;
 inline constexpr const char* candidate_name = "filters=32 units=32";
+inline constexpr const char* candidate_type =
+    "cacc::models::ThesisFamily<32, 32, 32, 32, cacc::models::default_classes>";
 } // namespace cacc::tune

@@ -1,0 +1,967 @@
+// cacc-tune: the thesis's automated optimisation (KerasTuner's random search, Bayesian
+// optimisation and Hyperband) where a candidate's shape is a newly compiled network: each shape
+// is written as a header, compiled into a trial trainer (cacc-trial) with the project's own flags
+// and cached by hash; run-time hyper-parameters are flags of the trial; trials are processes.
+//   cacc-tune --dataset DIR --optimiser random|bayesian|hyperband --max-trials N --max-epochs E
+// docs/tuning.md describes the work directory, trials.jsonl and the report.
+#include "cacc/data/thesis_dataset.hpp"
+#include "cacc/io/atomic.hpp"
+#include "cacc/io/hdf5.hpp"
+#include "cacc/tune/gp.hpp"
+#include "cacc/tune/hyperband.hpp"
+#include "cacc/tune/space.hpp"
+#include "common/tune_report.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+using namespace cacc;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+volatile std::sig_atomic_t interrupted = 0;
+extern "C" void on_signal(int) { interrupted = 1; }
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream is(p, std::ios::binary);
+  if (!is) throw Error(p.string() + ": cannot read");
+  std::ostringstream ss;
+  ss << is.rdbuf();
+  return ss.str();
+}
+
+/// FNV-1a, 64 bits: stable across runs and machines (std::hash is neither).
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void add(const std::string& s) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull; // separator
+  }
+  std::string hex() const {
+    char b[17];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+    return b;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// The trial trainer's compile and link line, as CMake wrote it (apps/CMakeLists.txt).
+struct Toolchain {
+  std::string text, compiler, version, launcher, source;
+  std::vector<std::string> compile, link;
+  std::string fingerprint; ///< of everything a trial binary is built from besides its header
+
+  static Toolchain load(const fs::path& path) {
+    Toolchain t;
+    t.text = read_file(path);
+    std::istringstream is(t.text);
+    std::string line, section;
+    for (std::string l; std::getline(is, l);) {
+      if (l.empty() || l[0] == '#') continue;
+      if (l.front() == '[' && l.back() == ']') {
+        section = l.substr(1, l.size() - 2);
+        continue;
+      }
+      if (section == "compiler") t.compiler = l;
+      if (section == "version") t.version = l;
+      if (section == "launcher") t.launcher = l;
+      if (section == "source") t.source = l;
+      if (section == "compile") t.compile.push_back(l);
+      if (section == "link") t.link.push_back(l);
+    }
+    if (t.compiler.empty() || t.source.empty() || t.link.empty())
+      throw Error(path.string() + ": not a cacc-tune toolchain file (rebuild cacc)");
+    // The binary depends on the trial source, the static library and every header under the
+    // source tree's include/ and apps/common/: all of them go into the hash.
+    Fnv f;
+    f.add(t.text);
+    f.add(read_file(t.source));
+    for (const auto& l : t.link)
+      if (l.size() > 2 && l.substr(l.size() - 2) == ".a" && fs::exists(l)) f.add(read_file(l));
+    const fs::path src = fs::path(t.source).parent_path().parent_path();
+    std::vector<fs::path> files;
+    for (const auto* dir : {"include", "apps/common", "apps/tune"})
+      if (fs::exists(src / dir))
+        for (const auto& e : fs::recursive_directory_iterator(src / dir))
+          if (e.is_regular_file()) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& p : files) f.add(p.string()), f.add(read_file(p));
+    t.fingerprint = f.hex();
+    return t;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Child processes: posix_spawn with stdout and stderr into a log file.
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw Error("cannot start " + argv[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
+  return "ended abnormally";
+}
+
+/// The last n lines of a log (what a failure report shows).
+std::string tail_of(const fs::path& p, int n = 6) {
+  std::ifstream is(p);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(is, l);)
+    if (!l.empty()) lines.push_back(l.size() > 300 ? l.substr(0, 300) + "..." : l);
+  std::string out;
+  for (std::size_t i = lines.size() > std::size_t(n) ? lines.size() - std::size_t(n) : 0;
+       i < lines.size(); ++i)
+    out += (out.empty() ? "" : "\n") + lines[i];
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct Options {
+  std::string dataset, space_path, optimiser = "random", inner, train = "all",
+                                   objective = "val_accuracy";
+  std::string work_dir = "tune-work", cache_dir, model, acquisition = "ei", trial_args;
+  int max_trials = 10, max_epochs = 10, factor = 3, jobs = 1, threads = 0, initial_points = 3,
+      kfold = 5;
+  std::uint64_t seed = 1;
+  double latency_budget_us = 0;
+  bool resume = false, dry_run = false;
+};
+
+/// What identifies a search: a work directory holds one.
+json search_identity(const Options& o, const std::string& space_text) {
+  return {{"dataset", fs::absolute(o.dataset).lexically_normal().string()},
+          {"space", json::parse(space_text)},
+          {"optimiser", o.optimiser},
+          {"inner_optimiser", o.inner},
+          {"train", o.train},
+          {"objective", o.objective},
+          {"kfold", o.objective == "kfold" ? o.kfold : 0},
+          {"max_epochs", o.max_epochs},
+          {"factor", o.optimiser == "hyperband" ? o.factor : 0},
+          {"initial_points", o.optimiser == "bayesian" ? o.initial_points : 0},
+          {"acquisition", o.optimiser == "bayesian" ? o.acquisition : ""},
+          {"latency_budget_us", o.latency_budget_us},
+          {"trial_args", o.trial_args},
+          {"seed", o.seed}};
+}
+
+struct Candidate {
+  std::string hash, header, type, binary; ///< binary: the trial trainer
+  std::vector<std::string> extra;         ///< arguments before the trainer's own (--net thesis)
+  enum State { absent, compiling, ready, failed } state = absent;
+  double compile_seconds = 0;
+  std::optional<double> latency_us;
+  std::string error;
+  bool cached = false;
+};
+
+struct Trial {
+  int id = -1;
+  tune::Config config;
+  std::string cand; ///< candidate hash
+  int epochs = 0, bracket = -1, round = -1, parent = -1;
+  std::string status = "pending"; // pending, running, completed, failed, rejected
+  double objective = NAN, train_seconds = 0, started = 0;
+  json result;
+  std::string error;
+  pid_t pid = -1;
+  std::string key() const {
+    return json{{"c", config}, {"e", epochs}, {"b", bracket}, {"r", round}}.dump();
+  }
+  bool finished() const {
+    return status == "completed" || status == "failed" || status == "rejected";
+  }
+};
+
+std::string config_str(const tune::Config& c) {
+  std::string s;
+  for (const auto& [k, v] : c.items())
+    s += (s.empty() ? "" : " ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+class Tuner {
+public:
+  Tuner(Options o, tune::Space space, std::string space_text, Toolchain tc, fs::path bin_dir,
+        int classes)
+      : o_(std::move(o)), space_(std::move(space)), space_text_(std::move(space_text)),
+        tc_(std::move(tc)), bin_dir_(std::move(bin_dir)), classes_(classes), rng_(o_.seed) {
+    // absolute: the compiler looks for the candidate header from the trial source's directory
+    work_ = fs::absolute(o_.work_dir).lexically_normal();
+    cache_ = o_.cache_dir.empty() ? work_ / "cache" : fs::absolute(o_.cache_dir).lexically_normal();
+  }
+
+  int run() {
+    prepare_work_dir();
+    started_ = now_s();
+    std::printf("cacc-tune: %s search over %zu configurations (%s), %s; work dir %s\n",
+                o_.optimiser.c_str(), space_.size(), o_.train.c_str(), o_.objective.c_str(),
+                work_.c_str());
+    while (true) {
+      if (interrupted) return stop_children();
+      propose();
+      start_compile();
+      start_trials();
+      const bool busy = compiling_ || running() > 0;
+      if (!busy && !pending_work()) break;
+      reap();
+      if (!reaped_) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return finish();
+  }
+
+private:
+  // -- the work directory ---------------------------------------------------------------------
+  void prepare_work_dir() {
+    const json id = search_identity(o_, space_text_);
+    const fs::path sj = work_ / "search.json";
+    if (fs::exists(sj)) {
+      if (!o_.resume)
+        throw Error(work_.string() + " holds a search already: --resume continues it, or choose "
+                                     "another --work-dir");
+      json old;
+      try {
+        old = json::parse(read_file(sj));
+      } catch (const json::exception&) {
+        throw Error(sj.string() + ": corrupt (not JSON)");
+      }
+      for (const auto& [k, v] : id.items())
+        if (!old.contains(k) || old[k] != v)
+          throw Error(work_.string() + " holds a different search (" + k + ": " +
+                      (old.contains(k) ? old[k].dump() : "absent") + " there, " + v.dump() +
+                      " here)");
+      load_log();
+    } else {
+      if (fs::exists(work_) && !fs::is_empty(work_) && !o_.resume)
+        throw Error(work_.string() + " exists and is not a cacc-tune work dir");
+      fs::create_directories(work_);
+      io::write_text_atomically(sj.string(), [&](std::ostream& os) { os << id.dump(1) << "\n"; });
+    }
+    fs::create_directories(work_ / "trials");
+    fs::create_directories(work_ / "candidates");
+    fs::create_directories(cache_);
+  }
+
+  void load_log() {
+    std::ifstream is(work_ / "trials.jsonl");
+    int line_no = 0;
+    for (std::string l; std::getline(is, l);) {
+      ++line_no;
+      if (l.empty()) continue;
+      json j;
+      try {
+        j = json::parse(l);
+      } catch (const json::exception&) {
+        std::fprintf(stderr, "cacc-tune: trials.jsonl line %d is cut off (ignored)\n", line_no);
+        continue;
+      }
+      Trial t;
+      t.id = j.at("trial_id");
+      t.config = j.at("config");
+      t.epochs = j.value("epochs", 0);
+      t.bracket = j.value("bracket", -1);
+      t.round = j.value("round", -1);
+      t.parent = j.value("parent", -1);
+      t.status = j.at("status");
+      t.objective = j.contains("objective") && j["objective"].is_number()
+                        ? j["objective"].get<double>()
+                        : NAN;
+      t.train_seconds = j.value("train_seconds", 0.0);
+      if (j.contains("metrics")) t.result = j["metrics"];
+      t.error = j.value("error", "");
+      next_id_ = std::max(next_id_, t.id + 1);
+      if (t.finished()) done_[t.key()] = t;
+    }
+    std::printf("resuming: %zu finished trials on record\n", done_.size());
+  }
+
+  void log_state(const Trial& t, const Candidate* c) {
+    json j = {{"trial_id", t.id},
+              {"config", t.config},
+              {"hash", t.cand},
+              {"status", t.status},
+              {"epochs", t.epochs},
+              {"time", std::time(nullptr)},
+              {"elapsed_seconds", now_s() - started_}};
+    if (t.bracket >= 0) j["bracket"] = t.bracket, j["round"] = t.round, j["parent"] = t.parent;
+    if (std::isfinite(t.objective)) j["objective"] = t.objective;
+    if (!t.result.is_null()) j["metrics"] = t.result;
+    if (t.status == "completed" || t.status == "failed") j["train_seconds"] = t.train_seconds;
+    if (c) {
+      j["compile_seconds"] = c->compile_seconds;
+      j["compile_cached"] = c->cached;
+      if (c->latency_us) j["latency_us"] = *c->latency_us;
+    }
+    if (!t.error.empty()) j["error"] = t.error;
+    std::ofstream os(work_ / "trials.jsonl", std::ios::app);
+    os << j.dump() << "\n";
+    os.flush();
+    if (!os) throw Error((work_ / "trials.jsonl").string() + ": cannot write");
+  }
+
+  // -- candidates -----------------------------------------------------------------------------
+  bool fixed_net() const { return o_.train == "one" || o_.train == "none"; }
+
+  Candidate& candidate_for(const tune::Config& c) {
+    if (fixed_net()) {
+      auto& k = cands_["thesis-fixed"];
+      if (k.hash.empty()) {
+        k.hash = "thesis-fixed", k.type = "cacc::models::ThesisNet";
+        k.binary = (bin_dir_ / "cacc-train").string(), k.extra = {"--net", "thesis"};
+        k.state = Candidate::ready;
+      }
+      return k;
+    }
+    const tune::Config shape = space_.shape_of(c);
+    const int F = shape.value("filters", 0), U = shape.value("units", 128);
+    const std::string filters =
+        F > 0 ? std::to_string(F) + ", " + std::to_string(F) + ", " + std::to_string(F)
+              : "32, 64, 128";
+    const std::string type = "cacc::models::ThesisFamily<" + filters + ", " + std::to_string(U) +
+                             ", " + std::to_string(classes_) + ">";
+    const std::string header =
+        "// Generated by cacc-tune for " + shape.dump() +
+        ". Do not edit.\n#pragma once\n#include \"cacc/models/thesis.hpp\"\n\nnamespace "
+        "cacc::tune {\nusing Candidate = " +
+        type + ";\ninline constexpr const char* candidate_name = \"" + config_str(shape) +
+        "\";\ninline constexpr const char* candidate_type = \"" + type +
+        "\";\n} // namespace cacc::tune\n";
+    Fnv f;
+    f.add(header), f.add(tc_.fingerprint);
+    const std::string h = f.hex();
+    auto& k = cands_[h];
+    if (k.hash.empty()) {
+      k.hash = h, k.header = header, k.type = type;
+      k.binary = (cache_ / h / "cacc-trial").string();
+      if (fs::exists(k.binary)) k.state = Candidate::ready, k.cached = true;
+      if (const auto lat = cache_ / h / "latency_us"; k.cached && fs::exists(lat))
+        k.latency_us = std::stod(read_file(lat));
+    }
+    return k;
+  }
+
+  void start_compile() {
+    if (compiling_) return;
+    for (auto& t : trials_) {
+      if (t.status != "pending") continue;
+      Candidate& c = cands_.at(t.cand);
+      if (c.state != Candidate::absent) continue;
+      const fs::path dir = cache_ / c.hash;
+      fs::create_directories(dir);
+      const fs::path hdr = work_ / "candidates" / (c.hash + ".hpp");
+      io::write_text_atomically(hdr.string(), [&](std::ostream& os) { os << c.header; });
+      io::write_text_atomically((dir / "candidate.hpp").string(),
+                                [&](std::ostream& os) { os << c.header; });
+      fs::remove(dir / "compile.log");
+      std::vector<std::string> cc;
+      if (!tc_.launcher.empty()) cc.push_back(tc_.launcher);
+      cc.push_back(tc_.compiler);
+      for (const auto& a : tc_.compile) cc.push_back(a);
+      cc.push_back("-DCACC_CANDIDATE_HEADER=\"" + (dir / "candidate.hpp").string() + "\"");
+      cc.insert(cc.end(), {"-c", tc_.source, "-o", (dir / "trial.o").string()});
+      std::vector<std::string> ld = {tc_.compiler, (dir / "trial.o").string()};
+      for (const auto& a : tc_.link) ld.push_back(a);
+      ld.insert(ld.end(), {"-o", (dir / "cacc-trial.tmp").string()});
+      compile_ = {c.hash, std::move(ld), now_s()};
+      std::printf("[compile] %s: %s\n", c.hash.c_str(), c.type.c_str());
+      std::fflush(stdout);
+      compile_pid_ = spawn(cc, dir / "compile.log");
+      compiling_ = true, linking_ = false;
+      c.state = Candidate::compiling;
+      return;
+    }
+  }
+
+  void compile_step_done(int status) {
+    Candidate& c = cands_.at(compile_.hash);
+    const fs::path dir = cache_ / c.hash;
+    if (status != 0) {
+      compiling_ = false;
+      c.state = Candidate::failed;
+      c.compile_seconds = now_s() - compile_.started;
+      c.error = "compile of " + c.type + " failed (" + describe_status(status) +
+                "): " + tail_of(dir / "compile.log", 8) + " [" + (dir / "compile.log").string() +
+                "]";
+      std::printf("[compile] %s FAILED: see %s\n", c.hash.c_str(), (dir / "compile.log").c_str());
+      return;
+    }
+    if (!linking_) {
+      linking_ = true;
+      compile_pid_ = spawn(compile_.link, dir / "compile.log");
+      return;
+    }
+    compiling_ = false;
+    fs::rename(dir / "cacc-trial.tmp", dir / "cacc-trial");
+    fs::remove(dir / "trial.o");
+    c.compile_seconds = now_s() - compile_.started;
+    compile_total_ += c.compile_seconds;
+    ++compiled_;
+    c.state = Candidate::ready;
+    std::printf("[compile] %s ready in %.1f s\n", c.hash.c_str(), c.compile_seconds);
+  }
+
+  /// Batch-1 inference latency of a ready candidate, measured once (and cached with it).
+  double latency_of(Candidate& c) {
+    if (c.latency_us) return *c.latency_us;
+    const fs::path log = work_ / "candidates" / (c.hash + ".latency.log");
+    fs::remove(log);
+    std::vector<std::string> argv = {c.binary};
+    argv.insert(argv.end(), c.extra.begin(), c.extra.end());
+    argv.push_back("--measure-latency");
+    const pid_t pid = spawn(argv, log);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    const std::string out = read_file(log);
+    const auto at = out.find("latency_us median=");
+    if (status != 0 || at == std::string::npos)
+      throw Error("latency measurement of " + c.type + " failed: " + tail_of(log));
+    c.latency_us = std::stod(out.substr(at + 18));
+    if (c.hash != "thesis-fixed")
+      io::write_text_atomically((cache_ / c.hash / "latency_us").string(),
+                                [&](std::ostream& os) { os << *c.latency_us << "\n"; });
+    return *c.latency_us;
+  }
+
+  // -- trials ---------------------------------------------------------------------------------
+  int running() const {
+    int n = 0;
+    for (const auto& t : trials_) n += t.status == "running";
+    return n;
+  }
+  bool pending_work() const {
+    for (const auto& t : trials_)
+      if (t.status == "pending") return true;
+    return false;
+  }
+
+  /// Adds a trial; one finished before (same config, epochs, bracket, round) is taken as it was.
+  Trial& add_trial(tune::Config c, int epochs, int bracket = -1, int round = -1, int parent = -1) {
+    Trial t;
+    t.config = std::move(c), t.epochs = epochs, t.bracket = bracket, t.round = round,
+    t.parent = parent;
+    t.cand = candidate_for(t.config).hash;
+    if (auto it = done_.find(t.key()); it != done_.end()) {
+      t = it->second;
+      t.cand = candidate_for(t.config).hash;
+      std::printf("[trial %d] %s: %s on record (objective %.4f)\n", t.id,
+                  config_str(t.config).c_str(), t.status.c_str(), t.objective);
+    } else {
+      t.id = next_id_++;
+    }
+    trials_.push_back(std::move(t));
+    if (trials_.back().finished()) on_finished(trials_.back());
+    return trials_.back();
+  }
+
+  void start_trials() {
+    for (auto& t : trials_) {
+      if (t.status != "pending") continue;
+      Candidate& c = cands_.at(t.cand);
+      if (c.state == Candidate::failed) {
+        t.status = "failed", t.error = c.error;
+        log_state(t, &c);
+        std::printf("[trial %d] failed: %s\n", t.id, c.error.c_str());
+        on_finished(t);
+        continue;
+      }
+      if (c.state != Candidate::ready) continue;
+      if (running() >= o_.jobs) return;
+      if (o_.latency_budget_us > 0 && latency_of(c) > o_.latency_budget_us) {
+        t.status = "rejected";
+        t.error = "latency " + std::to_string(*c.latency_us) + " us over the budget of " +
+                  std::to_string(o_.latency_budget_us) + " us";
+        log_state(t, &c);
+        std::printf("[trial %d] %s: rejected (%s)\n", t.id, config_str(t.config).c_str(),
+                    t.error.c_str());
+        rejected_shapes_.insert(space_.shape_of(t.config).dump());
+        on_finished(t);
+        continue;
+      }
+      if (!c.latency_us) latency_of(c);
+      launch(t, c);
+    }
+  }
+
+  void launch(Trial& t, Candidate& c) {
+    const fs::path dir = work_ / "trials" / std::to_string(t.id);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::vector<std::string> a = {c.binary};
+    a.insert(a.end(), c.extra.begin(), c.extra.end());
+    const int threads =
+        o_.threads > 0
+            ? o_.threads
+            : std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, o_.jobs));
+    a.insert(a.end(), {"--dataset",    o_.dataset,
+                       "--model",      (dir / "model.h5").string(),
+                       "--result",     (dir / "result.json").string(),
+                       "--log-dir",    dir.string(),
+                       "--epochs",     std::to_string(t.epochs),
+                       "--patience",   "0",
+                       "--monitor",    o_.objective == "val_loss" ? "val_loss" : "val_accuracy",
+                       "--seed",       std::to_string(o_.seed),
+                       "--threads",    std::to_string(threads),
+                       "--checkpoint", (dir / "checkpoint.h5").string()});
+    if (t.parent >= 0) { // Hyperband: go on from the previous round's state
+      const fs::path from = work_ / "trials" / std::to_string(t.parent) / "checkpoint.h5";
+      fs::copy_file(from, dir / "checkpoint.h5", fs::copy_options::overwrite_existing);
+      a.push_back("--resume");
+    }
+    if (o_.objective == "kfold") a.insert(a.end(), {"--kfold", std::to_string(o_.kfold)});
+    for (const auto& p : space_.params) {
+      if (p.shape || (fixed_net() && p.name == "dropout")) continue;
+      if (o_.train == "none" && p.name == "learning_rate") continue; // Keras' default
+      const auto& v = t.config.at(p.name);
+      a.push_back(p.flag);
+      a.push_back(v.is_string() ? v.get<std::string>() : v.dump());
+    }
+    std::istringstream extra(o_.trial_args);
+    for (std::string w; extra >> w;) a.push_back(w);
+    {
+      std::ofstream cmd(dir / "command.txt");
+      for (const auto& w : a) cmd << w << " ";
+      cmd << "\n";
+    }
+    t.pid = spawn(a, dir / "log.txt");
+    t.status = "running", t.started = now_s();
+    log_state(t, &c);
+    std::printf("[trial %d] %s: training %d epochs%s (candidate %s)\n", t.id,
+                config_str(t.config).c_str(), t.epochs,
+                t.parent >= 0 ? (" from trial " + std::to_string(t.parent)).c_str() : "",
+                c.hash.c_str());
+    std::fflush(stdout);
+  }
+
+  void trial_done(Trial& t, int status) {
+    const fs::path dir = work_ / "trials" / std::to_string(t.id);
+    t.train_seconds = now_s() - t.started;
+    train_total_ += t.train_seconds;
+    t.pid = -1;
+    json r;
+    if (status == 0) {
+      try {
+        r = json::parse(read_file(dir / "result.json"));
+      } catch (const std::exception& e) {
+        t.status = "failed", t.error = std::string("no result: ") + e.what();
+      }
+    } else {
+      t.status = "failed", t.error = describe_status(status) + ": " + tail_of(dir / "log.txt");
+    }
+    if (t.status != "failed") {
+      t.result = r;
+      const json* v = nullptr;
+      if (o_.objective == "kfold" && r.contains("kfold")) v = &r["kfold"]["mean"];
+      if (o_.objective == "val_accuracy" && r.contains("val_accuracy")) v = &r["val_accuracy"];
+      if (o_.objective == "val_loss" && r.contains("val_loss")) v = &r["val_loss"];
+      if (v && v->is_number()) {
+        t.objective = o_.objective == "val_loss" ? -v->get<double>() : v->get<double>();
+        t.status = "completed";
+      } else {
+        t.status = "failed", t.error = "the result has no " + o_.objective;
+      }
+    }
+    log_state(t, &cands_.at(t.cand));
+    if (t.status == "completed")
+      std::printf("[trial %d] completed: %s %.4f in %.0f s\n", t.id, o_.objective.c_str(),
+                  o_.objective == "val_loss" ? -t.objective : t.objective, t.train_seconds);
+    else
+      std::printf("[trial %d] failed: %s\n", t.id, t.error.c_str());
+    std::fflush(stdout);
+    on_finished(t);
+  }
+
+  void reap() {
+    reaped_ = false;
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid <= 0) return;
+    reaped_ = true;
+    if (compiling_ && pid == compile_pid_) return compile_step_done(status);
+    for (auto& t : trials_)
+      if (t.status == "running" && t.pid == pid) return trial_done(t, status);
+  }
+
+  int stop_children() {
+    for (auto& t : trials_)
+      if (t.status == "running" && t.pid > 0) kill(t.pid, SIGTERM);
+    if (compiling_) kill(compile_pid_, SIGTERM);
+    while (wait(nullptr) > 0) {
+    }
+    std::fprintf(stderr, "cacc-tune: interrupted; `--resume` continues from %s\n",
+                 (work_ / "trials.jsonl").c_str());
+    return 130;
+  }
+
+  // -- the optimisers -------------------------------------------------------------------------
+  /// How many trials may wait beyond those running: one, so the next candidate compiles while
+  /// the current ones train.
+  int wanted() const {
+    int open = 0;
+    for (const auto& t : trials_) open += t.status == "pending" || t.status == "running";
+    return o_.jobs + 1 - open;
+  }
+  int counted() const { // trials that count towards --max-trials
+    int n = 0;
+    for (const auto& t : trials_) n += t.status != "rejected";
+    return n;
+  }
+  bool tried(const tune::Config& c) const {
+    for (const auto& t : trials_)
+      if (t.config == c) return true;
+    return rejected_shapes_.count(space_.shape_of(c).dump()) > 0;
+  }
+  std::optional<tune::Config> draw_new() {
+    for (int k = 0; k < 2000; ++k) {
+      const tune::Config c = space_.at(std::size_t(rng_.uniform() * double(space_.size())));
+      if (!tried(c)) return c;
+    }
+    for (std::size_t k = 0; k < space_.size(); ++k) // nearly exhausted: the first left
+      if (!tried(space_.at(k))) return space_.at(k);
+    return std::nullopt;
+  }
+
+  void propose() {
+    if (o_.optimiser == "hyperband") return propose_hyperband();
+    if (o_.train == "none") {
+      if (trials_.empty()) add_trial(space_.defaults(), o_.max_epochs);
+      return;
+    }
+    while (wanted() > 0 && counted() < o_.max_trials) {
+      std::optional<tune::Config> c;
+      if (o_.optimiser == "bayesian" && counted() >= o_.initial_points) {
+        c = propose_bayesian();
+        // too few results for a GP yet: wait for them, unless nothing else would run
+        if (!c && wanted() <= o_.jobs) return;
+      }
+      if (!c) c = draw_new();
+      if (!c) return; // the space is exhausted
+      add_trial(*c, o_.max_epochs);
+    }
+  }
+
+  /// The configuration that maximises the acquisition under a GP of the finished trials, pending
+  /// ones standing in with the worst objective seen (the "constant liar" that lets the next
+  /// candidate compile while the current one trains).
+  std::optional<tune::Config> propose_bayesian() {
+    std::vector<std::vector<double>> xs;
+    std::vector<double> ys;
+    double worst = INFINITY, best = -INFINITY;
+    for (const auto& t : trials_)
+      if (t.status == "completed")
+        xs.push_back(space_.encode(t.config)), ys.push_back(t.objective),
+            worst = std::min(worst, t.objective), best = std::max(best, t.objective);
+    if (xs.size() < 2) return std::nullopt;
+    for (const auto& t : trials_)
+      if (t.status == "pending" || t.status == "running")
+        xs.push_back(space_.encode(t.config)), ys.push_back(worst);
+    const tune::FittedGp gp(xs, ys, o_.seed + xs.size());
+    std::optional<tune::Config> arg;
+    double top = -INFINITY;
+    for (std::size_t k = 0; k < space_.size(); ++k) {
+      const tune::Config c = space_.at(k);
+      if (tried(c)) continue;
+      const auto [mu, sd] = gp.predict(space_.encode(c));
+      const double a = o_.acquisition == "ucb" ? tune::upper_confidence_bound(mu, sd, 2.0)
+                                               : tune::expected_improvement(mu, sd, best, 0.01);
+      if (a > top) top = a, arg = c;
+    }
+    return arg;
+  }
+
+  void propose_hyperband() {
+    if (hb_.empty()) hb_ = tune::hyperband_schedule(o_.max_epochs, o_.factor);
+    while (hb_at_ < hb_.size()) {
+      const auto& r = hb_[hb_at_];
+      if (!hb_round_started_) {
+        hb_round_ids_.clear();
+        if (r.round == 0) {
+          for (int k = 0; k < r.configs; ++k) {
+            auto c = draw_new();
+            if (!c) break;
+            hb_round_ids_.push_back(add_trial(*c, r.epochs, r.bracket, 0).id);
+          }
+        } else {
+          // the best configs of the previous round go on from where they stopped
+          std::vector<const Trial*> prev;
+          for (int id : hb_prev_ids_)
+            if (const Trial* t = find(id); t && t->status == "completed") prev.push_back(t);
+          std::sort(prev.begin(), prev.end(),
+                    [](const Trial* a, const Trial* b) { return a->objective > b->objective; });
+          std::vector<std::pair<tune::Config, int>> keep;
+          for (std::size_t k = 0; k < prev.size() && int(k) < r.configs; ++k)
+            keep.push_back({prev[k]->config, prev[k]->id});
+          for (auto& [c, parent] : keep)
+            hb_round_ids_.push_back(add_trial(c, r.epochs, r.bracket, r.round, parent).id);
+        }
+        hb_round_started_ = true;
+      }
+      for (int id : hb_round_ids_)
+        if (!find(id)->finished()) return; // the round is still running
+      hb_prev_ids_ = hb_round_ids_;
+      ++hb_at_, hb_round_started_ = false;
+      if (hb_at_ < hb_.size() && hb_[hb_at_].round == 0) hb_prev_ids_.clear();
+    }
+  }
+
+  Trial* find(int id) {
+    for (auto& t : trials_)
+      if (t.id == id) return &t;
+    return nullptr;
+  }
+  void on_finished(const Trial&) {}
+
+  // -- the end --------------------------------------------------------------------------------
+  int finish() {
+    const double wall = now_s() - started_;
+    const Trial* best = nullptr;
+    for (const auto& t : trials_)
+      if (t.status == "completed" && (!best || t.objective > best->objective ||
+                                      (t.objective == best->objective && t.epochs > best->epochs)))
+        best = &t;
+    apps::TuneSummary s;
+    s.objective = o_.objective, s.optimiser = o_.optimiser;
+    s.wall_seconds = wall, s.compile_seconds = compile_total_, s.train_seconds = train_total_;
+    s.compiled = compiled_;
+    for (const auto& t : trials_) {
+      apps::TuneRow row{t.id,        config_str(t.config),
+                        t.status,    t.epochs,
+                        t.objective, t.train_seconds,
+                        NAN,         NAN,
+                        t.bracket,   t.round};
+      const Candidate& c = cands_.at(t.cand);
+      row.compile_seconds = c.compile_seconds;
+      if (c.latency_us) row.latency_us = *c.latency_us;
+      s.rows.push_back(row);
+    }
+    if (best) {
+      s.best_id = best->id, s.best_config = config_str(best->config);
+      s.best_objective = best->objective;
+      const fs::path from = work_ / "trials" / std::to_string(best->id) / "model.h5";
+      const fs::path model = o_.model.empty() ? work_ / "best.h5" : fs::path(o_.model);
+      io::write_atomically(model.string(), [&](const std::string& tmp) {
+        fs::copy_file(from, tmp, fs::copy_options::overwrite_existing);
+      });
+      s.best_model = model.string();
+      Candidate& c = cands_.at(best->cand);
+      std::vector<std::string> a = {c.binary};
+      a.insert(a.end(), c.extra.begin(), c.extra.end());
+      const fs::path hpp = fs::path(model).replace_extension(".hpp");
+      a.insert(a.end(), {"--model", model.string(), "--export-header", hpp.string(), "--namespace",
+                         "tuned_model"});
+      const fs::path log = work_ / "export.log";
+      fs::remove(log);
+      const pid_t pid = spawn(a, log);
+      int status = 0;
+      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      if (status != 0) throw Error("exporting the best model failed: " + tail_of(log));
+      s.best_header = hpp.string();
+    }
+    apps::write_tune_report(work_.string(), s);
+    std::printf("%s", apps::tune_summary_text(s).c_str());
+    if (!best) {
+      std::fprintf(stderr, "cacc-tune: error: no trial completed (see %s)\n",
+                   (work_ / "trials.jsonl").c_str());
+      return 1;
+    }
+    return 0;
+  }
+
+  Options o_;
+  tune::Space space_;
+  std::string space_text_;
+  Toolchain tc_;
+  fs::path bin_dir_, work_, cache_;
+  int classes_;
+  Rng rng_;
+  std::map<std::string, Candidate> cands_;
+  std::vector<Trial> trials_;
+  std::map<std::string, Trial> done_;
+  std::set<std::string> rejected_shapes_;
+  int next_id_ = 0, compiled_ = 0;
+  struct {
+    std::string hash;
+    std::vector<std::string> link;
+    double started = 0;
+  } compile_;
+  pid_t compile_pid_ = -1;
+  bool compiling_ = false, linking_ = false, reaped_ = false;
+  double started_ = 0, compile_total_ = 0, train_total_ = 0;
+  std::vector<tune::HyperbandRound> hb_;
+  std::size_t hb_at_ = 0;
+  bool hb_round_started_ = false;
+  std::vector<int> hb_round_ids_, hb_prev_ids_;
+};
+
+int classes_of(const std::string& dataset) {
+  if (fs::is_directory(dataset)) return int(data::read_labels(dataset).size());
+  h5::File f = h5::File::open(dataset);
+  return int(h5::read_string_attrs(f.id(), "classes", dataset).size());
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cacc-tune: search network shapes and training settings (random search, Bayesian "
+               "optimisation, Hyperband); every shape is a compiled trial trainer"};
+  Options o;
+  app.add_option("--dataset", o.dataset, "dataset (thesis-format directory or .h5 tensors)");
+  app.add_option("--space", o.space_path,
+                 "search space JSON (default: the thesis's, share/cacc/tune/thesis-space.json)");
+  app.add_option("--optimiser", o.optimiser, "random | bayesian | hyperband")
+      ->check(CLI::IsMember({"random", "bayesian", "hyperband"}))
+      ->capture_default_str();
+  app.add_option("--inner-optimiser,--inner_optimiser", o.inner,
+                 "fix the training optimiser (adam | sgd | rms); default: searched if the space "
+                 "has it")
+      ->check(CLI::IsMember({"adam", "sgd", "rms"}));
+  app.add_option("--train", o.train,
+                 "all: search the whole space; one: only the learning rate of the fixed net; "
+                 "none: train the fixed net; pred: predict with the best model found")
+      ->check(CLI::IsMember({"all", "one", "none", "pred"}))
+      ->capture_default_str();
+  app.add_option("--max-trials", o.max_trials, "trials (random, bayesian)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-epochs", o.max_epochs, "epochs per trial (random, bayesian); R (hyperband)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--factor", o.factor, "hyperband's eta")
+      ->check(CLI::Range(2, 100))
+      ->capture_default_str();
+  app.add_option("--initial-points", o.initial_points, "random trials before the GP (bayesian)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--acquisition", o.acquisition, "ei | ucb (bayesian)")
+      ->check(CLI::IsMember({"ei", "ucb"}))
+      ->capture_default_str();
+  app.add_option("--objective", o.objective,
+                 "val_accuracy | val_loss | kfold (grouped k-fold mean, --kfold)")
+      ->check(CLI::IsMember({"val_accuracy", "val_loss", "kfold"}))
+      ->capture_default_str();
+  app.add_option("--kfold", o.kfold, "folds of --objective kfold")
+      ->check(CLI::Range(2, 20))
+      ->capture_default_str();
+  app.add_option("--latency-budget-us", o.latency_budget_us,
+                 "reject candidates whose batch-1 inference takes longer (0: no budget)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--work-dir", o.work_dir, "where everything goes")->capture_default_str();
+  app.add_option("--cache-dir", o.cache_dir, "compiled candidates (default: WORK_DIR/cache)");
+  app.add_option("--model", o.model, "the best model (default: WORK_DIR/best.h5)");
+  app.add_flag("--resume", o.resume, "continue the search in --work-dir");
+  app.add_option("--jobs", o.jobs, "trials at a time")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "threads per trial (default: cores / jobs)");
+  app.add_option("--seed", o.seed, "seed of the search and the trials")->capture_default_str();
+  app.add_option("--trial-args", o.trial_args,
+                 "more flags for every trial (cacc-train's, e.g. \"--batch-size 64\")");
+  app.add_flag("--dry-run", o.dry_run, "print the plan (hyperband: its schedule) and stop");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (o.optimiser == "hyperband" && o.dry_run) {
+      for (const auto& r : tune::hyperband_schedule(o.max_epochs, o.factor))
+        std::printf("bracket=%d round=%d configs=%d epochs=%d\n", r.bracket, r.round, r.configs,
+                    r.epochs);
+      return 0;
+    }
+    const fs::path exe = fs::canonical("/proc/self/exe");
+    const fs::path bin_dir = exe.parent_path(), share = bin_dir.parent_path() / "share" / "cacc";
+    if (o.train == "pred") {
+      if (o.dataset.empty()) throw Error("--train pred needs --dataset");
+      const fs::path model = o.model.empty() ? fs::path(o.work_dir) / "best.h5" : fs::path(o.model);
+      if (!fs::exists(model))
+        throw Error(model.string() + " does not exist: run a search first (--train all|one)");
+      const std::string cmd = (bin_dir / "cacc-predict").string();
+      std::vector<char*> args;
+      std::vector<std::string> a = {cmd,
+                                    "--model",
+                                    model.string(),
+                                    "--input",
+                                    o.dataset,
+                                    "--output",
+                                    (fs::path(o.work_dir) / "predictions").string()};
+      for (auto& s : a) args.push_back(s.data());
+      args.push_back(nullptr);
+      execv(cmd.c_str(), args.data());
+      throw Error("cannot run " + cmd + ": " + std::strerror(errno));
+    }
+    if (o.dataset.empty()) throw Error("--dataset is required");
+    if (!fs::exists(o.dataset)) throw Error(o.dataset + ": no such dataset");
+    if (o.space_path.empty()) {
+      o.space_path = (share / "tune" / "thesis-space.json").string();
+    }
+    const std::string space_text = read_file(o.space_path);
+    tune::Space space = tune::Space::load(o.space_path);
+    if (!o.inner.empty()) {
+      if (space.has("optimiser")) space.fix("optimiser", o.inner);
+    }
+    if (o.train == "one") {
+      if (!space.has("learning_rate")) throw Error(o.space_path + " has no learning_rate");
+      space.search_only({"learning_rate"});
+    }
+    if (o.train == "none") space.search_only({});
+    if (o.optimiser == "bayesian" && space.encode(space.defaults()).empty())
+      throw Error("nothing to search: every parameter has one value");
+    if (o.dry_run) {
+      std::printf("optimiser=%s train=%s configurations=%zu trials=%d epochs=%d\n",
+                  o.optimiser.c_str(), o.train.c_str(), space.size(), o.max_trials, o.max_epochs);
+      return 0;
+    }
+    fs::path tc_path = share / "tune" / "toolchain.txt";
+    if (const char* e = std::getenv("CACC_TUNE_TOOLCHAIN")) tc_path = e;
+    if (!fs::exists(tc_path))
+      throw Error(tc_path.string() + " is missing: cacc-tune runs from the build tree it was "
+                                     "built in (it compiles candidates with that tree's flags)");
+    Toolchain tc = Toolchain::load(tc_path);
+    const int classes = classes_of(o.dataset);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    Tuner t(o, std::move(space), space_text, std::move(tc), bin_dir, classes);
+    return t.run();
+  } catch (const std::exception& e) {
+    std::cerr << "cacc-tune: error: " << e.what() << "\n";
+    return 1;
+  }
+}
