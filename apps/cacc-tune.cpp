@@ -550,8 +550,7 @@ private:
     }
     if (o_.objective == "kfold") a.insert(a.end(), {"--kfold", std::to_string(o_.kfold)});
     for (const auto& p : space_.params) {
-      if (p.shape || (fixed_net() && p.name == "dropout")) continue;
-      if (o_.train == "none" && p.name == "learning_rate") continue; // Keras' default
+      if (p.shape) continue;
       const auto& v = t.config.at(p.name);
       a.push_back(p.flag);
       a.push_back(v.is_string() ? v.get<std::string>() : v.dump());
@@ -934,14 +933,24 @@ int main(int argc, char** argv) {
     }
     const std::string space_text = read_file(o.space_path);
     tune::Space space = tune::Space::load(o.space_path);
-    if (!o.inner.empty()) {
-      if (space.has("optimiser")) space.fix("optimiser", o.inner);
+    if (!o.inner.empty()) { // fixed: in the space, or passed to every trial
+      if (space.has("optimiser"))
+        space.fix("optimiser", o.inner);
+      else
+        o.trial_args += " --inner-optimiser " + o.inner;
     }
-    if (o.train == "one") {
-      if (!space.has("learning_rate")) throw Error(o.space_path + " has no learning_rate");
-      space.search_only({"learning_rate"});
+    if (o.train == "one" || o.train == "none") {   // the thesis's fixed net: its own shape and
+      std::vector<std::string> drop = {"dropout"}; // dropouts; --train none: Keras' defaults
+      for (const auto& p : space.params)
+        if (p.shape || (o.train == "none" && p.name != "optimiser")) drop.push_back(p.name);
+      space.drop(drop);
+      if (o.train == "one") {
+        if (!space.has("learning_rate")) throw Error(o.space_path + " has no learning_rate");
+        space.search_only({"learning_rate"});
+      } else {
+        space.search_only({});
+      }
     }
-    if (o.train == "none") space.search_only({});
     if (o.optimiser == "bayesian" && space.encode(space.defaults()).empty())
       throw Error("nothing to search: every parameter has one value");
     if (o.dry_run) {

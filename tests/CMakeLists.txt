@@ -37,6 +37,8 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   # (docs/default-model.md gives the measured figure).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.75)
   target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
+  cacc_test(test_tune_cli test_tune_cli.cpp)
+  add_dependencies(test_tune_cli cacc-tune cacc-train cacc-simulate cacc-dataset)
 endif()
 
 # A program built from a cacc-export header.

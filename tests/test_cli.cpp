@@ -3,6 +3,7 @@
 #include "cacc/data.hpp"
 #include "cacc/image.hpp"
 #include "cacc/models/thesis.hpp"
+#include "cli_common.hpp"
 #include "common.hpp"
 
 #include <opencv2/core.hpp>
@@ -17,38 +18,10 @@
 #include <sstream>
 
 using namespace cacc;
+using namespace cacc::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Result {
-  int status = -1;
-  std::string output; // stdout and stderr
-};
-
-Result run(const std::string& args) {
-  const std::string cmd =
-      (args.rfind("sh ", 0) == 0 ? args : std::string(CACC_BIN_DIR) + "/" + args) + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  BOOST_REQUIRE(p);
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-std::size_t lines(const std::string& s) {
-  return std::size_t(std::count(s.begin(), s.end(), '\n'));
-}
-
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("cacc-cli-" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& f) const { return (path / f).string(); }
-};
 
 /// d/s<seed>.h5: a simulated log.
 void simulate(const TempDir& d, int seed) {

@@ -117,6 +117,12 @@ public:
       if (std::find(names.begin(), names.end(), p.name) == names.end())
         p.values = {p.value_default};
   }
+  /// Removes parameters that do not apply (the fixed net has no shape to search).
+  void drop(const std::vector<std::string>& names) {
+    std::erase_if(params, [&](const Param& p) {
+      return std::find(names.begin(), names.end(), p.name) != names.end();
+    });
+  }
   /// Fixes one parameter at a value (which must be one of its values).
   void fix(const std::string& n, const nlohmann::json& v) {
     for (auto& p : params)

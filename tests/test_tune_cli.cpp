@@ -1,0 +1,171 @@
+// cacc-tune end to end on a tiny dataset: a candidate compiled once and cached, trials recorded in
+// trials.jsonl, the report and the best model with its header, --resume without repeating
+// trials, and the failures it must report clearly.
+#define BOOST_TEST_MODULE tune_cli
+#include "cacc/io/model_file.hpp"
+#include "cli_common.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <set>
+
+using namespace cacc;
+using namespace cacc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<nlohmann::json> trial_log(const std::string& path) {
+  std::vector<nlohmann::json> v;
+  std::ifstream is(path);
+  for (std::string l; std::getline(is, l);) v.push_back(nlohmann::json::parse(l));
+  return v;
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+struct Setup {
+  TempDir d;
+  std::string tune;
+  Setup() {
+    for (int s : {1, 2})
+      BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
+                             d / ("s" + std::to_string(s) + ".h5"))
+                             .status == 0);
+    BOOST_TEST_REQUIRE(run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
+                           " --joints 2 --stride 20 --max-per-class 40 --test-fraction 0 --out " +
+                           d / "ds.h5")
+                           .status == 0);
+    std::ofstream(d / "space.json") << R"({"parameters": [
+      {"name": "filters", "role": "shape", "values": [4], "default": 4},
+      {"name": "units", "role": "shape", "values": [8], "default": 8},
+      {"name": "learning_rate", "flag": "--learning-rate", "values": [0.01, 0.001],
+       "default": 0.001}]})";
+    tune = "cacc-tune --dataset " + d / "ds.h5" + " --space " + d / "space.json" +
+           " --threads 1 ";
+  }
+};
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(cacc_tune)
+
+BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
+  Setup s;
+  const std::string w = s.d / "w";
+  auto r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --work-dir " + w);
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(count(r.output, "[compile] ") == 2u, r.output); // started, ready: one candidate
+  const auto log = trial_log(w + "/trials.jsonl");
+  BOOST_TEST_REQUIRE(log.size() == 4u); // running and completed, per trial
+  double best = -1;
+  std::set<double> rates;
+  for (const auto& j : log) {
+    BOOST_TEST(j["hash"] == log[0]["hash"]);
+    for (const char* k : {"trial_id", "config", "hash", "status", "compile_seconds", "latency_us"})
+      BOOST_TEST(j.contains(k), k << " not in " << j.dump());
+    if (j["status"] == "completed") {
+      BOOST_TEST(j["metrics"]["epochs"].size() == 1u);
+      BOOST_TEST(j["objective"] == j["metrics"]["val_accuracy"]);
+      BOOST_TEST(j.contains("train_seconds"));
+      best = std::max(best, j["objective"].get<double>());
+      rates.insert(j["config"]["learning_rate"].get<double>());
+    }
+  }
+  BOOST_TEST(rates.size() == 2u); // two distinct configurations
+  char want[64];
+  std::snprintf(want, sizeof want, "val_accuracy=%.4f", best);
+  BOOST_TEST(r.output.find(std::string("best trial=")) != std::string::npos);
+  BOOST_TEST(r.output.find(want) != std::string::npos, want << " not in\n" << r.output);
+  for (const char* f : {"report.txt", "report.png", "best.h5", "best.hpp", "search.json"})
+    BOOST_TEST(fs::exists(w + "/" + f), f);
+  std::ifstream hpp(w + "/best.hpp");
+  const std::string header((std::istreambuf_iterator<char>(hpp)), {});
+  BOOST_TEST(header.find("using Net = cacc::models::ThesisFamily<4, 4, 4, 8, 3>;") !=
+             std::string::npos);
+  BOOST_TEST(io::read_model_info(w + "/best.h5").topology.find("conv2d(4,5,relu)") !=
+             std::string::npos);
+
+  // --resume: nothing to run again, nothing to compile, nothing appended.
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --resume --work-dir " + w);
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(count(r.output, "on record (") == 2u, r.output);
+  BOOST_TEST(count(r.output, "[compile]") == 0u, r.output);
+  BOOST_TEST(trial_log(w + "/trials.jsonl").size() == 4u);
+
+  // The same work dir for another search, or again without --resume: refused.
+  r = run(s.tune + "--optimiser random --max-trials 2 --max-epochs 2 --resume --work-dir " + w);
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(r.output.find("holds a different search (max_epochs") != std::string::npos, r.output);
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --work-dir " + w);
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(r.output.find("--resume continues it") != std::string::npos, r.output);
+
+  // Another search over the same cache: the candidate is not compiled again. A budget no
+  // candidate meets rejects them all and says so.
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 1 --latency-budget-us 0.001 --cache-dir " + w +
+          "/cache --work-dir " + s.d / "w2");
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(count(r.output, "[compile]") == 0u, r.output);
+  BOOST_TEST(r.output.find("rejected (latency") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("cacc-tune: error: no trial completed") != std::string::npos, r.output);
+  const auto rejected = trial_log(s.d / "w2/trials.jsonl");
+  // one line: a rejected shape rules out every configuration of it
+  BOOST_TEST_REQUIRE(rejected.size() == 1u);
+  BOOST_TEST(rejected[0]["status"] == "rejected");
+
+  // A trial that fails is recorded as failed and the search goes on to the next.
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --trial-args=--no-such-flag --cache-dir " +
+          w + "/cache --work-dir " + s.d / "w3");
+  BOOST_TEST(r.status == 1);
+  const auto failed = trial_log(s.d / "w3/trials.jsonl");
+  BOOST_TEST_REQUIRE(failed.size() == 4u);
+  BOOST_TEST(failed[1]["status"] == "failed");
+  BOOST_TEST(failed[3]["status"] == "failed");
+  BOOST_TEST(failed[1]["error"].get<std::string>().find("--no-such-flag") != std::string::npos,
+             failed[1].dump());
+}
+
+BOOST_AUTO_TEST_CASE(compile_errors_name_the_candidate) {
+  Setup s;
+  // A toolchain whose compile line cannot work.
+  std::ifstream is(std::string(CACC_BIN_DIR) + "/../share/cacc/tune/toolchain.txt");
+  std::string tc((std::istreambuf_iterator<char>(is)), {});
+  tc.replace(tc.find("[compile]\n"), 10, "[compile]\n--no-such-compiler-flag\n");
+  std::ofstream(s.d / "toolchain.txt") << tc;
+  const auto r = run("sh -c 'CACC_TUNE_TOOLCHAIN=" + s.d / "toolchain.txt" + " " + CACC_BIN_DIR +
+                     "/" + s.tune + "--max-epochs 1 --max-trials 1 --work-dir " + s.d / "w" + " 2>&1'");
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(r.output.find("compile of cacc::models::ThesisFamily<4, 4, 4, 8, 3> failed") !=
+                 std::string::npos,
+             r.output);
+  BOOST_TEST(r.output.find("no-such-compiler-flag") != std::string::npos, r.output);
+}
+
+BOOST_AUTO_TEST_CASE(hyperband_schedule_and_bad_input) {
+  const auto r = run("cacc-tune --optimiser hyperband --max-epochs 81 --factor 3 --dry-run");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(lines(r.output) == 15u);
+  BOOST_TEST(r.output.rfind("bracket=4 round=0 configs=81 epochs=1\n", 0) == 0u);
+  BOOST_TEST(r.output.find("\nbracket=3 round=0 configs=34 epochs=3\n") != std::string::npos);
+  BOOST_TEST(r.output.find("\nbracket=0 round=0 configs=5 epochs=81\n") != std::string::npos);
+
+  TempDir d;
+  std::ofstream(d / "empty.json") << R"({"parameters": []})";
+  auto b = run("cacc-tune --dataset " + d / "empty.json" + " --space " + d / "empty.json");
+  BOOST_TEST(b.status == 1);
+  BOOST_TEST(b.output ==
+             "cacc-tune: error: " + d / "empty.json" + ": the search space has no parameters\n");
+  b = run("cacc-tune --dataset /nonexistent");
+  BOOST_TEST(b.status == 1);
+  BOOST_TEST(b.output.find("no such dataset") != std::string::npos);
+  b = run("cacc-tune --optimiser grid");
+  BOOST_TEST(b.status != 0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
