@@ -242,8 +242,11 @@ public:
       propose();
       start_compile();
       start_trials();
-      const bool busy = compiling_ || running() > 0;
-      if (!busy && !pending_work()) break;
+      if (!compiling_ && running() == 0 && !pending_work()) {
+        propose(); // a rejected or recorded trial may have freed a place
+        if (!pending_work()) break;
+        continue;
+      }
       reap();
       if (!reaped_) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
@@ -489,8 +492,8 @@ private:
     } else {
       t.id = next_id_++;
     }
+    if (t.status == "rejected") rejected_shapes_.insert(space_.shape_of(t.config).dump());
     trials_.push_back(std::move(t));
-    if (trials_.back().finished()) on_finished(trials_.back());
     return trials_.back();
   }
 
@@ -502,7 +505,6 @@ private:
         t.status = "failed", t.error = c.error;
         log_state(t, &c);
         std::printf("[trial %d] failed: %s\n", t.id, c.error.c_str());
-        on_finished(t);
         continue;
       }
       if (c.state != Candidate::ready) continue;
@@ -515,7 +517,6 @@ private:
         std::printf("[trial %d] %s: rejected (%s)\n", t.id, config_str(t.config).c_str(),
                     t.error.c_str());
         rejected_shapes_.insert(space_.shape_of(t.config).dump());
-        on_finished(t);
         continue;
       }
       if (!c.latency_us) latency_of(c);
@@ -607,7 +608,6 @@ private:
     else
       std::printf("[trial %d] failed: %s\n", t.id, t.error.c_str());
     std::fflush(stdout);
-    on_finished(t);
   }
 
   void reap() {
@@ -748,7 +748,6 @@ private:
       if (t.id == id) return &t;
     return nullptr;
   }
-  void on_finished(const Trial&) {}
 
   // -- the end --------------------------------------------------------------------------------
   int finish() {
