@@ -7,6 +7,7 @@
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/hdf5.hpp"
+#include "cacc/io/tensorboard.hpp"
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
 #include "cacc/tune/space.hpp"
@@ -602,12 +603,32 @@ private:
       }
     }
     log_state(t, &cands_.at(t.cand));
+    if (t.status == "completed") log_tensorboard(t);
     if (t.status == "completed")
       std::printf("[trial %d] completed: %s %.4f in %.0f s\n", t.id, o_.objective.c_str(),
                   o_.objective == "val_loss" ? -t.objective : t.objective, t.train_seconds);
     else
       std::printf("[trial %d] failed: %s\n", t.id, t.error.c_str());
     std::fflush(stdout);
+  }
+
+  /// TensorBoard: the trial's own runs (trials/ID/train, .../validation) come from the trial
+  /// trainer; here its hyper-parameters and objective (trials/ID/hparams: a string as its index
+  /// among the parameter's values) and the search's progress (search: objective and best so far,
+  /// step = trial id).
+  void log_tensorboard(const Trial& t) {
+    io::EventWriter hp((work_ / "trials" / std::to_string(t.id) / "hparams").string());
+    for (const auto& p : space_.params) {
+      const auto& v = t.config.at(p.name);
+      hp.scalar("hp/" + p.name, v.is_number() ? v.get<double>() : double(p.index_of(v)), t.id);
+    }
+    const double shown = o_.objective == "val_loss" ? -t.objective : t.objective;
+    hp.scalar("objective/" + o_.objective, shown, t.id);
+    if (!search_tb_) search_tb_ = std::make_unique<io::EventWriter>((work_ / "search").string());
+    best_seen_ = std::max(best_seen_, t.objective);
+    search_tb_->scalar("objective/" + o_.objective, shown, t.id);
+    search_tb_->scalar("best/" + o_.objective,
+                       o_.objective == "val_loss" ? -best_seen_ : best_seen_, t.id);
   }
 
   void reap() {
@@ -648,7 +669,18 @@ private:
   bool tried(const tune::Config& c) const {
     for (const auto& t : trials_)
       if (t.config == c) return true;
-    return rejected_shapes_.count(space_.shape_of(c).dump()) > 0;
+    return over_budget(space_.shape_of(c));
+  }
+  /// A shape at least as big in every shape parameter as one over the latency budget is over it
+  /// too (more filters or units never run faster): not drawn, not compiled.
+  bool over_budget(const tune::Config& shape) const {
+    for (const auto& r : rejected_shapes_) {
+      const auto j = json::parse(r);
+      bool bigger = true;
+      for (const auto& [k, v] : j.items()) bigger = bigger && shape.at(k).get<int>() >= v.get<int>();
+      if (bigger) return true;
+    }
+    return false;
   }
   std::optional<tune::Config> draw_new() {
     for (int k = 0; k < 2000; ++k) {
@@ -830,6 +862,8 @@ private:
   std::size_t hb_at_ = 0;
   bool hb_round_started_ = false;
   std::vector<int> hb_round_ids_, hb_prev_ids_;
+  std::unique_ptr<io::EventWriter> search_tb_;
+  double best_seen_ = -INFINITY;
 };
 
 int classes_of(const std::string& dataset) {

@@ -29,6 +29,7 @@ target_link_libraries(test_train PRIVATE cacc::train)
 cacc_test(test_allocation test_allocation.cpp)
 cacc_test(test_baseline test_baseline.cpp)
 cacc_test(test_tune test_tune.cpp)
+cacc_test(test_tensorboard test_tensorboard.cpp)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   cacc_test(test_cli test_cli.cpp)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train

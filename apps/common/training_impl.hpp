@@ -6,6 +6,7 @@
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/io/tensorboard.hpp"
 #include "cacc/train.hpp"
 #include "training.hpp"
 
@@ -128,8 +129,16 @@ int run_training(const TrainArgs& a, const TrainData& d) {
       image::augment(x, n, s.h, s.w, s.c, aug, r);
     };
   }
+  // TensorBoard runs (docs/logging.md): LOG_DIR/[fold_K/]train and .../validation, Keras' tags.
   auto fit_one = [&](const detail::Split& tr, const detail::Split* va, std::uint64_t seed,
-                     train::Trainer<Seq, float>& t, const std::string& title) {
+                     train::Trainer<Seq, float>& t, const std::string& title,
+                     const std::string& run = "") {
+    std::unique_ptr<io::EventWriter> tb_train, tb_val;
+    if (!a.log_dir.empty()) {
+      const std::string base = a.log_dir + (run.empty() ? "" : "/" + run);
+      tb_train = std::make_unique<io::EventWriter>(base + "/train");
+      if (va) tb_val = std::make_unique<io::EventWriter>(base + "/validation");
+    }
     fo.class_weight = a.class_weights
                           ? train::balanced_class_weights(tr.y.data(), tr.y.size(), classes)
                           : std::vector<float>{};
@@ -142,7 +151,18 @@ int run_training(const TrainArgs& a, const TrainData& d) {
     fo.on_batch = [&](int e, std::size_t done, std::size_t total, double l, double acc) {
       prog.batch(e, done, total, l, acc);
     };
-    fo.on_epoch = [&](const train::EpochLog& e) { prog.epoch(e); };
+    fo.on_epoch = [&](const train::EpochLog& e) {
+      prog.epoch(e);
+      if (tb_train) { // step: the 0-based epoch, as Keras' TensorBoard callback
+        tb_train->scalar("epoch_loss", e.loss, e.epoch - 1);
+        tb_train->scalar("epoch_accuracy", e.accuracy, e.epoch - 1);
+        tb_train->scalar("epoch_learning_rate", e.learning_rate, e.epoch - 1);
+      }
+      if (tb_val && std::isfinite(e.val_loss)) {
+        tb_val->scalar("epoch_loss", e.val_loss, e.epoch - 1);
+        tb_val->scalar("epoch_accuracy", e.val_accuracy, e.epoch - 1);
+      }
+    };
     std::printf("%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
                 va ? va->y.size() : 0);
     auto vb = va ? va->batch() : train::Batch{};
@@ -161,7 +181,8 @@ int run_training(const TrainArgs& a, const TrainData& d) {
       detail::take(d, folds, f, true, va);
       train::Trainer<Seq, float> t(a.threads, a.seed + std::uint64_t(f));
       const auto h = fit_one(tr, &va, a.seed + std::uint64_t(f), t,
-                             "fold " + std::to_string(f + 1) + "/" + std::to_string(a.kfold));
+                             "fold " + std::to_string(f + 1) + "/" + std::to_string(a.kfold),
+                             "fold_" + std::to_string(f + 1));
       std::vector<std::uint8_t> pred;
       const auto vb = va.batch();
       train::evaluate(t, vb, pred);
