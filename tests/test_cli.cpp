@@ -5,6 +5,7 @@
 #include "cacc/models/thesis.hpp"
 #include "cli_common.hpp"
 #include "common.hpp"
+#include "tb_reader.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -343,6 +344,40 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   while (std::getline(hist, line)) ++rows;
   BOOST_TEST(rows == 3); // header and two epochs
   BOOST_TEST(fs::exists(d / "m.history.png"));
+
+  // TensorBoard runs: the model's train/validation and one pair per fold; the logged scalars are
+  // the history's (docs/logging.md).
+  const auto t = run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "m2.h5" +
+                     " --epochs 2 --patience 0 --kfold 2 --seed 3 --log-dir " + d / "logs");
+  BOOST_TEST_REQUIRE(t.status == 0, t.output);
+  std::ifstream h2(d / "logs/history.csv");
+  std::getline(h2, line);
+  std::vector<std::vector<double>> rows2;
+  while (std::getline(h2, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ';');) v.push_back(std::stod(x));
+    rows2.push_back(v); // epoch;loss;accuracy;val_loss;val_accuracy;seconds;learning_rate
+  }
+  BOOST_TEST_REQUIRE(rows2.size() == 2u);
+  auto scalars = [&](const std::string& run_dir, const std::string& tag) {
+    std::vector<std::pair<std::int64_t, float>> v;
+    for (const auto& e : read_run(d / run_dir))
+      if (e.tag == tag) v.push_back({e.step, e.value});
+    return v;
+  };
+  const auto loss = scalars("logs/train", "epoch_loss");
+  const auto vacc = scalars("logs/validation", "epoch_accuracy");
+  BOOST_TEST_REQUIRE(loss.size() == 2u);
+  BOOST_TEST_REQUIRE(vacc.size() == 2u);
+  for (std::size_t e = 0; e < 2; ++e) {
+    BOOST_TEST(loss[e].first == std::int64_t(e));
+    BOOST_TEST(std::abs(loss[e].second - rows2[e][1]) < 1e-5 * std::max(1.0, rows2[e][1]));
+    BOOST_TEST(std::abs(vacc[e].second - rows2[e][4]) < 1e-6);
+  }
+  BOOST_TEST(scalars("logs/train", "epoch_learning_rate").size() == 2u);
+  for (const char* run_dir : {"logs/fold_1/train", "logs/fold_2/validation"})
+    BOOST_TEST(scalars(run_dir, "epoch_accuracy").size() == 2u, run_dir);
 
   // cacc-evaluate's accuracy line equals the accuracy of the model's own predictions.
   const auto e = run("cacc-evaluate --model " + d / "m.h5" + " --dataset " + d / "ds.h5" +

@@ -2,6 +2,7 @@
 // written file read back by an independent reader (bitwise CRC, its own protobuf decoding).
 #define BOOST_TEST_MODULE tensorboard
 #include "cacc/io/tensorboard.hpp"
+#include "tb_reader.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -11,6 +12,7 @@
 #include <vector>
 
 using namespace cacc;
+using namespace cacc::test;
 namespace fs = std::filesystem;
 
 namespace {
@@ -20,98 +22,6 @@ std::string hex(const std::string& s) {
   std::string o;
   for (unsigned char c : s) o += d[c >> 4], o += d[c & 15];
   return o;
-}
-
-// --- an independent reader ---------------------------------------------------------------------
-std::uint32_t crc32c_bitwise(const unsigned char* p, std::size_t n) {
-  std::uint32_t c = 0xffffffffu;
-  for (std::size_t i = 0; i < n; ++i) {
-    c ^= p[i];
-    for (int k = 0; k < 8; ++k) c = c & 1 ? (c >> 1) ^ 0x82F63B78u : c >> 1;
-  }
-  return c ^ 0xffffffffu;
-}
-std::uint32_t unmask(std::uint32_t m) {
-  const std::uint32_t r = m - 0xa282ead8u;
-  return (r >> 17) | (r << 15);
-}
-template <class T>
-T le(const unsigned char* p) {
-  T v{};
-  for (std::size_t i = 0; i < sizeof(T); ++i) reinterpret_cast<unsigned char*>(&v)[i] = p[i];
-  return v;
-}
-std::uint64_t varint(const std::string& s, std::size_t& i) {
-  std::uint64_t v = 0;
-  for (int shift = 0;; shift += 7) {
-    const auto b = static_cast<unsigned char>(s.at(i++));
-    v |= std::uint64_t(b & 0x7f) << shift;
-    if (!(b & 0x80)) return v;
-  }
-}
-struct Event {
-  double wall_time = 0;
-  std::int64_t step = 0;
-  std::string file_version, tag;
-  float value = 0;
-};
-// field -> (wire type, payload) of one message
-std::multimap<int, std::string> fields(const std::string& m) {
-  std::multimap<int, std::string> out;
-  for (std::size_t i = 0; i < m.size();) {
-    const std::uint64_t key = varint(m, i);
-    const int field = int(key >> 3), wire = int(key & 7);
-    if (wire == 0) {
-      const std::size_t a = i;
-      varint(m, i);
-      out.insert({field, m.substr(a, i - a)});
-    } else if (wire == 1) {
-      out.insert({field, m.substr(i, 8)}), i += 8;
-    } else if (wire == 5) {
-      out.insert({field, m.substr(i, 4)}), i += 4;
-    } else if (wire == 2) {
-      const std::size_t n = varint(m, i);
-      out.insert({field, m.substr(i, n)}), i += n;
-    } else {
-      BOOST_FAIL("unexpected wire type " << wire);
-    }
-  }
-  return out;
-}
-std::vector<Event> read_events(const std::string& path) {
-  std::ifstream is(path, std::ios::binary);
-  const std::string b((std::istreambuf_iterator<char>(is)), {});
-  const auto* u = reinterpret_cast<const unsigned char*>(b.data());
-  std::vector<Event> out;
-  for (std::size_t i = 0; i < b.size();) {
-    BOOST_TEST_REQUIRE(i + 12 <= b.size());
-    const auto n = le<std::uint64_t>(u + i);
-    BOOST_TEST_REQUIRE(unmask(le<std::uint32_t>(u + i + 8)) == crc32c_bitwise(u + i, 8));
-    BOOST_TEST_REQUIRE(i + 16 + n <= b.size());
-    const std::string data = b.substr(i + 12, n);
-    BOOST_TEST_REQUIRE(unmask(le<std::uint32_t>(u + i + 12 + n)) == crc32c_bitwise(u + i + 12, n));
-    Event e;
-    for (const auto& [f, v] : fields(data)) {
-      const auto* q = reinterpret_cast<const unsigned char*>(v.data());
-      if (f == 1) e.wall_time = le<double>(q);
-      if (f == 2) {
-        std::size_t k = 0;
-        e.step = std::int64_t(varint(v, k));
-      }
-      if (f == 3) e.file_version = v;
-      if (f == 5)
-        for (const auto& [vf, value] : fields(v)) {
-          BOOST_TEST_REQUIRE(vf == 1);
-          for (const auto& [tf, t] : fields(value)) {
-            if (tf == 1) e.tag = t;
-            if (tf == 2) e.value = le<float>(reinterpret_cast<const unsigned char*>(t.data()));
-          }
-        }
-    }
-    out.push_back(e);
-    i += 16 + n;
-  }
-  return out;
 }
 
 } // namespace

@@ -4,10 +4,12 @@
 #define BOOST_TEST_MODULE tune_cli
 #include "cacc/io/model_file.hpp"
 #include "cli_common.hpp"
+#include "tb_reader.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <map>
 #include <set>
 
 using namespace cacc;
@@ -46,8 +48,7 @@ struct Setup {
       {"name": "units", "role": "shape", "values": [8], "default": 8},
       {"name": "learning_rate", "flag": "--learning-rate", "values": [0.01, 0.001],
        "default": 0.001}]})";
-    tune = "cacc-tune --dataset " + d / "ds.h5" + " --space " + d / "space.json" +
-           " --threads 1 ";
+    tune = "cacc-tune --dataset " + d / "ds.h5" + " --space " + d / "space.json" + " --threads 1 ";
   }
 };
 
@@ -91,6 +92,23 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(io::read_model_info(w + "/best.h5").topology.find("conv2d(4,5,relu)") !=
              std::string::npos);
 
+  // TensorBoard: each trial's train/validation runs, its hyper-parameters and objective, and the
+  // search's progress, all equal to the trial log.
+  for (const auto& j : log) {
+    if (j["status"] != "completed") continue;
+    const fs::path t = fs::path(w) / "trials" / std::to_string(j["trial_id"].get<int>());
+    BOOST_TEST(read_run(t / "train").size() == 4u); // version, loss, accuracy, learning rate
+    BOOST_TEST(read_run(t / "validation").size() == 3u);
+    std::map<std::string, float> hp;
+    for (const auto& e : read_run(t / "hparams")) hp[e.tag] = e.value;
+    BOOST_TEST(hp.at("hp/learning_rate") == float(j["config"]["learning_rate"].get<double>()));
+    BOOST_TEST(hp.at("objective/val_accuracy") == float(j["objective"].get<double>()));
+  }
+  std::size_t search_objectives = 0;
+  for (const auto& e : read_run(fs::path(w) / "search"))
+    search_objectives += e.tag == "objective/val_accuracy";
+  BOOST_TEST(search_objectives == 2u);
+
   // --resume: nothing to run again, nothing to compile, nothing appended.
   r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --resume --work-dir " + w);
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
@@ -108,8 +126,10 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
 
   // Another search over the same cache: the candidate is not compiled again. A budget no
   // candidate meets rejects them all and says so.
-  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 1 --latency-budget-us 0.001 --cache-dir " + w +
-          "/cache --work-dir " + s.d / "w2");
+  r = run(
+      s.tune +
+      "--max-epochs 1 --optimiser random --max-trials 1 --latency-budget-us 0.001 --cache-dir " +
+      w + "/cache --work-dir " + s.d / "w2");
   BOOST_TEST(r.status == 1);
   BOOST_TEST(count(r.output, "[compile]") == 0u, r.output);
   BOOST_TEST(r.output.find("rejected (latency") != std::string::npos, r.output);
@@ -120,8 +140,10 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(rejected[0]["status"] == "rejected");
 
   // A trial that fails is recorded as failed and the search goes on to the next.
-  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --trial-args=--no-such-flag --cache-dir " +
-          w + "/cache --work-dir " + s.d / "w3");
+  r = run(
+      s.tune +
+      "--max-epochs 1 --optimiser random --max-trials 2 --trial-args=--no-such-flag --cache-dir " +
+      w + "/cache --work-dir " + s.d / "w3");
   BOOST_TEST(r.status == 1);
   const auto failed = trial_log(s.d / "w3/trials.jsonl");
   BOOST_TEST_REQUIRE(failed.size() == 4u);
@@ -138,8 +160,9 @@ BOOST_AUTO_TEST_CASE(compile_errors_name_the_candidate) {
   std::string tc((std::istreambuf_iterator<char>(is)), {});
   tc.replace(tc.find("[compile]\n"), 10, "[compile]\n--no-such-compiler-flag\n");
   std::ofstream(s.d / "toolchain.txt") << tc;
-  const auto r = run("sh -c 'CACC_TUNE_TOOLCHAIN=" + s.d / "toolchain.txt" + " " + CACC_BIN_DIR +
-                     "/" + s.tune + "--max-epochs 1 --max-trials 1 --work-dir " + s.d / "w" + " 2>&1'");
+  const auto r =
+      run("sh -c 'CACC_TUNE_TOOLCHAIN=" + s.d / "toolchain.txt" + " " + CACC_BIN_DIR + "/" +
+          s.tune + "--max-epochs 1 --max-trials 1 --work-dir " + s.d / "w" + " 2>&1'");
   BOOST_TEST(r.status == 1);
   BOOST_TEST(r.output.find("compile of cacc::models::ThesisFamily<4, 4, 4, 8, 3> failed") !=
                  std::string::npos,
