@@ -5,6 +5,8 @@
 
 #include "thesis_data.hpp"
 
+#include "error_of.hpp"
+
 #include <boost/test/unit_test.hpp>
 
 #include <filesystem>
@@ -44,14 +46,7 @@ void make_tiny(const TempDir& d) {
   d.write("Train.csv", csv);
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 bool has(const std::string& s, const std::string& p) { return s.find(p) != s.npos; }
 } // namespace
 

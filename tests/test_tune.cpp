@@ -5,6 +5,8 @@
 #include "cacc/tune/hyperband.hpp"
 #include "cacc/tune/space.hpp"
 
+#include "error_of.hpp"
+
 #include <boost/test/unit_test.hpp>
 
 #include <fstream>
@@ -14,14 +16,7 @@ using namespace cacc;
 using namespace cacc::tune;
 
 namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 nlohmann::json fixture(const std::string& f) {
   std::ifstream is(std::string(CACC_REFERENCE_DIR) + "/" + f);
   return nlohmann::json::parse(is);
