@@ -179,6 +179,15 @@ BOOST_AUTO_TEST_CASE(hyperband_schedule_and_bad_input) {
   BOOST_TEST(r.output.find("\nbracket=0 round=0 configs=5 epochs=81\n") != std::string::npos);
 
   TempDir d;
+  // The thesis's modes over its space (apps/tune/thesis-space.json): 1800 configurations;
+  // --train one: the fixed net's 4 learning rates; none: the fixed net once.
+  for (const auto& [mode, want] :
+       {std::pair{"all", "configurations=1800 "}, std::pair{"one", "configurations=4 "},
+        std::pair{"none", "configurations=1 "}}) {
+    const auto m = run("cacc-tune --dataset " + d / "" + " --train " + mode + " --dry-run");
+    BOOST_TEST(m.status == 0, m.output);
+    BOOST_TEST(m.output.find(want) != std::string::npos, mode << ": " << m.output);
+  }
   std::ofstream(d / "empty.json") << R"({"parameters": []})";
   auto b = run("cacc-tune --dataset " + d / "empty.json" + " --space " + d / "empty.json");
   BOOST_TEST(b.status == 1);
