@@ -8,9 +8,11 @@ using namespace cacc;
 int main(int argc, char** argv) {
   const apps::TrainNet nets[] = {
       {"thesis", "cacc::models::ThesisNet", &models::ThesisNet::topology,
-       &apps::run_training<models::ThesisNet>, &apps::inference_latency<models::ThesisNet>},
+       &apps::run_training<models::ThesisNet>, &apps::inference_latency<models::ThesisNet>,
+       &apps::predict_probabilities<models::ThesisNet>},
       {"tuned", "cacc::models::TunedNet", &models::TunedNet::topology,
-       &apps::run_training<models::TunedNet>, &apps::inference_latency<models::TunedNet>}};
+       &apps::run_training<models::TunedNet>, &apps::inference_latency<models::TunedNet>,
+       &apps::predict_probabilities<models::TunedNet>}};
   return apps::train_main(
       argc, argv, nets,
       "cacc-train: train a network on spectrogram windows (thesis-format dataset or HDF5 "

@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
   using cacc::tune::Candidate;
   const cacc::apps::TrainNet nets[] = {{"candidate", cacc::tune::candidate_type,
                                         &Candidate::topology, &cacc::apps::run_training<Candidate>,
-                                        &cacc::apps::inference_latency<Candidate>}};
+                                        &cacc::apps::inference_latency<Candidate>,
+                                        &cacc::apps::predict_probabilities<Candidate>}};
   return cacc::apps::train_main(argc, argv, nets,
                                 std::string("cacc-trial: train the candidate network ") +
                                     cacc::tune::candidate_name + " (cacc-train's flags)");

@@ -159,7 +159,8 @@ std::string tail_of(const fs::path& p, int n = 6) {
 struct Options {
   std::string dataset, space_path, optimiser = "random", inner, train = "all",
                                    objective = "val_accuracy";
-  std::string work_dir = "tune-work", cache_dir, model, acquisition = "ei", trial_args;
+  std::string work_dir = "tune-work", cache_dir, model, acquisition = "ei", trial_args,
+              split = "Test";
   int max_trials = 10, max_epochs = 10, factor = 3, jobs = 1, threads = 0, initial_points = 3,
       kfold = 5;
   std::uint64_t seed = 1;
@@ -666,9 +667,10 @@ private:
     for (const auto& t : trials_) n += t.status != "rejected";
     return n;
   }
-  bool tried(const tune::Config& c) const {
+  /// Tried already (Hyperband: in this bracket; its brackets draw afresh), or over the budget.
+  bool tried(const tune::Config& c, int bracket = -1) const {
     for (const auto& t : trials_)
-      if (t.config == c) return true;
+      if (t.config == c && t.bracket == bracket) return true;
     return over_budget(space_.shape_of(c));
   }
   /// A shape at least as big in every shape parameter as one over the latency budget is over it
@@ -677,18 +679,19 @@ private:
     for (const auto& r : rejected_shapes_) {
       const auto j = json::parse(r);
       bool bigger = true;
-      for (const auto& [k, v] : j.items()) bigger = bigger && shape.at(k).get<int>() >= v.get<int>();
+      for (const auto& [k, v] : j.items())
+        bigger = bigger && shape.at(k).get<int>() >= v.get<int>();
       if (bigger) return true;
     }
     return false;
   }
-  std::optional<tune::Config> draw_new() {
+  std::optional<tune::Config> draw_new(int bracket = -1) {
     for (int k = 0; k < 2000; ++k) {
       const tune::Config c = space_.at(std::size_t(rng_.uniform() * double(space_.size())));
-      if (!tried(c)) return c;
+      if (!tried(c, bracket)) return c;
     }
     for (std::size_t k = 0; k < space_.size(); ++k) // nearly exhausted: the first left
-      if (!tried(space_.at(k))) return space_.at(k);
+      if (!tried(space_.at(k), bracket)) return space_.at(k);
     return std::nullopt;
   }
 
@@ -748,8 +751,8 @@ private:
         hb_round_ids_.clear();
         if (r.round == 0) {
           for (int k = 0; k < r.configs; ++k) {
-            auto c = draw_new();
-            if (!c) break;
+            auto c = draw_new(r.bracket);
+            if (!c) break; // fewer configurations than the bracket wants
             hb_round_ids_.push_back(add_trial(*c, r.epochs, r.bracket, 0).id);
           }
         } else {
@@ -827,6 +830,12 @@ private:
       }
       if (status != 0) throw Error("exporting the best model failed: " + tail_of(log));
       s.best_header = hpp.string();
+      // what --train pred runs: the best model's own trial trainer
+      const json best_j = {{"trial_id", best->id},         {"config", best->config},
+                           {"objective", best->objective}, {"model", model.string()},
+                           {"binary", c.binary},           {"arguments", c.extra}};
+      io::write_text_atomically((work_ / "best.json").string(),
+                                [&](std::ostream& os) { os << best_j.dump(1) << "\n"; });
     }
     apps::write_tune_report(work_.string(), s);
     std::printf("%s", apps::tune_summary_text(s).c_str());
@@ -929,6 +938,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the search and the trials")->capture_default_str();
   app.add_option("--trial-args", o.trial_args,
                  "more flags for every trial (cacc-train's, e.g. \"--batch-size 64\")");
+  app.add_option("--split", o.split, "the split --train pred classifies (Train | Test | Predict)")
+      ->check(CLI::IsMember({"Train", "Test", "Predict"}))
+      ->capture_default_str();
   app.add_flag("--dry-run", o.dry_run, "print the plan (hyperband: its schedule) and stop");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -940,24 +952,27 @@ int main(int argc, char** argv) {
     }
     const fs::path exe = fs::canonical("/proc/self/exe");
     const fs::path bin_dir = exe.parent_path(), share = bin_dir.parent_path() / "share" / "cacc";
-    if (o.train == "pred") {
+    if (o.train == "pred") { // the best model of a finished search, by its own trial trainer
       if (o.dataset.empty()) throw Error("--train pred needs --dataset");
-      const fs::path model = o.model.empty() ? fs::path(o.work_dir) / "best.h5" : fs::path(o.model);
-      if (!fs::exists(model))
-        throw Error(model.string() + " does not exist: run a search first (--train all|one)");
-      const std::string cmd = (bin_dir / "cacc-predict").string();
+      const fs::path bj = fs::path(o.work_dir) / "best.json";
+      if (!fs::exists(bj))
+        throw Error(bj.string() + " does not exist: run a search first (--train all|one|none)");
+      json b;
+      try {
+        b = json::parse(read_file(bj));
+      } catch (const json::exception&) {
+        throw Error(bj.string() + ": corrupt (not JSON)");
+      }
+      std::vector<std::string> a = {b.at("binary").get<std::string>()};
+      for (const auto& x : b.at("arguments")) a.push_back(x.get<std::string>());
+      const std::string model = o.model.empty() ? b.at("model").get<std::string>() : o.model;
+      a.insert(a.end(), {"--model", model, "--dataset", o.dataset, "--predict-split", o.split,
+                         "--predictions", (fs::path(o.work_dir) / "predictions").string()});
       std::vector<char*> args;
-      std::vector<std::string> a = {cmd,
-                                    "--model",
-                                    model.string(),
-                                    "--input",
-                                    o.dataset,
-                                    "--output",
-                                    (fs::path(o.work_dir) / "predictions").string()};
-      for (auto& s : a) args.push_back(s.data());
+      for (auto& x : a) args.push_back(x.data());
       args.push_back(nullptr);
-      execv(cmd.c_str(), args.data());
-      throw Error("cannot run " + cmd + ": " + std::strerror(errno));
+      execv(args[0], args.data());
+      throw Error("cannot run " + a[0] + ": " + std::strerror(errno));
     }
     if (o.dataset.empty()) throw Error("--dataset is required");
     if (!fs::exists(o.dataset)) throw Error(o.dataset + ": no such dataset");

@@ -2,6 +2,7 @@
 // trials.jsonl, the report and the best model with its header, --resume without repeating
 // trials, and the failures it must report clearly.
 #define BOOST_TEST_MODULE tune_cli
+#include "cacc/data/tensor_dataset.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cli_common.hpp"
 #include "tb_reader.hpp"
@@ -116,6 +117,28 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(count(r.output, "[compile]") == 0u, r.output);
   BOOST_TEST(trial_log(w + "/trials.jsonl").size() == 4u);
 
+  // --train pred: the best model classifies a split by its own trial trainer; the summary's
+  // accuracy is the CSV's.
+  r = run(s.tune + "--train pred --split Train --work-dir " + w);
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream csv(w + "/predictions/predictions.csv");
+  std::string line;
+  std::getline(csv, line);
+  BOOST_TEST(line == "index;class_id;label;p0;p1;p2;true_class_id");
+  std::size_t n = 0, ok = 0;
+  while (std::getline(csv, line)) {
+    const auto a = line.find(';'), b = line.find(';', a + 1);
+    ok += line.substr(a + 1, b - a - 1) == line.substr(line.rfind(';') + 1), ++n;
+  }
+  const std::size_t train = data::read_tensor_dataset(s.d / "ds.h5").select(0).y.size();
+  BOOST_TEST(n == train);
+  std::ifstream sum(w + "/predictions/summary.txt");
+  const std::string summary((std::istreambuf_iterator<char>(sum)), {});
+  BOOST_TEST(summary.find("samples=" + std::to_string(train) + "\n") != std::string::npos,
+             summary);
+  BOOST_TEST(std::abs(std::stod(summary.substr(summary.find("accuracy=") + 9)) -
+                      double(ok) / double(n)) < 1e-5);
+
   // The same work dir for another search, or again without --resume: refused.
   r = run(s.tune + "--optimiser random --max-trials 2 --max-epochs 2 --resume --work-dir " + w);
   BOOST_TEST(r.status == 1);
@@ -151,6 +174,51 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(failed[3]["status"] == "failed");
   BOOST_TEST(failed[1]["error"].get<std::string>().find("--no-such-flag") != std::string::npos,
              failed[1].dump());
+
+  // Bayesian optimisation: 2 random points, then the GP's choice, all distinct.
+  std::ofstream(s.d / "space3.json") << R"({"parameters": [
+      {"name": "filters", "role": "shape", "values": [4], "default": 4},
+      {"name": "units", "role": "shape", "values": [8], "default": 8},
+      {"name": "learning_rate", "flag": "--learning-rate", "values": [0.1, 0.01, 0.001],
+       "default": 0.001}]})";
+  const std::string tune3 = "cacc-tune --dataset " + s.d / "ds.h5" + " --space " +
+                            s.d / "space3.json" + " --threads 1 --cache-dir " + w + "/cache ";
+  r = run(tune3 +
+          "--optimiser bayesian --initial-points 2 --max-trials 3 --max-epochs 1 "
+          "--work-dir " +
+          s.d / "bo");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::set<double> bo_rates;
+  for (const auto& j : trial_log(s.d / "bo/trials.jsonl"))
+    if (j["status"] == "completed") bo_rates.insert(j["config"]["learning_rate"].get<double>());
+  BOOST_TEST(bo_rates.size() == 3u, r.output);
+
+  // Hyperband, R = 3, eta = 3: bracket 1 wants 3 configurations at 1 epoch (the space has 3),
+  // its best goes on to 3 epochs from its checkpoint; bracket 0 trains 2 for 3 epochs.
+  r = run(tune3 + "--optimiser hyperband --max-epochs 3 --factor 3 --work-dir " + s.d / "hb");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::map<int, nlohmann::json> done;
+  for (const auto& j : trial_log(s.d / "hb/trials.jsonl"))
+    if (j["status"] == "completed") done[j["trial_id"].get<int>()] = j;
+  BOOST_TEST_REQUIRE(done.size() == 6u, r.output);
+  int continued = 0;
+  for (const auto& [id, j] : done) {
+    if (j["bracket"] == 1 && j["round"] == 0) BOOST_TEST(j["metrics"]["epochs"].size() == 1u);
+    if (j["bracket"] == 0) BOOST_TEST(j["metrics"]["epochs"].size() == 3u);
+    if (j["bracket"] == 1 && j["round"] == 1) {
+      ++continued;
+      const auto& parent = done.at(j["parent"].get<int>());
+      BOOST_TEST(parent["config"] == j["config"]);
+      for (const auto& [id2, k] : done) // the best of its round
+        if (k["bracket"] == 1 && k["round"] == 0)
+          BOOST_TEST(parent["objective"].get<double>() >= k["objective"].get<double>());
+      // the epochs of round 0 come from the checkpoint; two more were trained
+      const auto& e = j["metrics"]["epochs"];
+      BOOST_TEST_REQUIRE(e.size() == 3u);
+      BOOST_TEST(e[0]["loss"] == parent["metrics"]["epochs"][0]["loss"]);
+    }
+  }
+  BOOST_TEST(continued == 1);
 }
 
 BOOST_AUTO_TEST_CASE(compile_errors_name_the_candidate) {

@@ -17,6 +17,66 @@
 
 namespace cacc::apps {
 
+namespace {
+
+/// One split of a dataset in memory: a thesis-format directory (its images preprocessed with pp)
+/// or an HDF5 tensor file.
+TrainData load_split(const std::string& dataset, const std::string& format,
+                     const std::string& split, const dsp::PreprocessParams& pp) {
+  TrainData d;
+  d.source = dataset;
+  if (format == "thesis") {
+    const auto ds = data::read_thesis_dataset(dataset, split, split == "Train");
+    std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
+    d.x = image::load_tensors(ds, pp);
+    for (const auto& s : ds.samples) d.y.push_back(std::uint8_t(s.class_id));
+    for (int g : data::run_ids(ds)) d.group.push_back(g);
+    d.classes = ds.class_names;
+    d.shape = DynShape{pp.size, pp.size, 3};
+    d.preprocess = dsp::to_string(pp);
+  } else {
+    const auto t = data::read_tensor_dataset(dataset);
+    const std::uint8_t which = split == "Train" ? 0 : split == "Test" ? 1 : 2;
+    auto part = t.select(which); // training reads Train only: Test and Predict stay unseen
+    d.x = std::move(part.x), d.y = std::move(part.y), d.group = std::move(part.group);
+    d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
+    d.representation = t.representation, d.window_lead = t.window_lead;
+  }
+  return d;
+}
+
+/// DIR/predictions.csv (index;class_id;label;p0..;true_class_id) and DIR/summary.txt.
+void write_predictions(const std::string& dir, const io::Model& m, const TrainData& d,
+                       const std::vector<float>& p) {
+  const std::size_t n = d.y.size(), k = n ? p.size() / n : 0;
+  std::filesystem::create_directories(dir);
+  std::vector<std::size_t> count(k, 0);
+  std::size_t ok = 0;
+  io::write_text_atomically(dir + "/predictions.csv", [&](std::ostream& os) {
+    os << "index;class_id;label";
+    for (std::size_t c = 0; c < k; ++c) os << ";p" << c;
+    os << ";true_class_id\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      const float* q = p.data() + i * k;
+      const std::size_t c = std::size_t(std::max_element(q, q + k) - q);
+      ++count[c], ok += c == d.y[i];
+      os << i << ";" << c << ";" << (c < m.info.classes.size() ? m.info.classes[c] : "?");
+      for (std::size_t j = 0; j < k; ++j) os << ";" << q[j];
+      os << ";" << int(d.y[i]) << "\n";
+    }
+  });
+  io::write_text_atomically(dir + "/summary.txt", [&](std::ostream& os) {
+    os << "samples=" << n << "\n";
+    for (std::size_t c = 0; c < k; ++c)
+      os << (c < m.info.classes.size() ? m.info.classes[c] : "?") << "=" << count[c] << "\n";
+    if (n) os << "accuracy=" << double(ok) / double(n) << "\n";
+  });
+  std::printf("%zu predictions in %s/predictions.csv; accuracy %.4f\n", n, dir.c_str(),
+              n ? double(ok) / double(n) : 0.0);
+}
+
+} // namespace
+
 int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about) {
   if (nets.empty()) throw Error("train_main: no network compiled in");
   CLI::App app{about};
@@ -110,6 +170,13 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_option("--export-header", export_header,
                  "only write the --model file as a compile-time header (as cacc-export)");
   app.add_option("--namespace", ns, "namespace of --export-header's names")->capture_default_str();
+  std::string predict_split, predictions = "predictions";
+  app.add_option("--predict-split", predict_split,
+                 "only classify this split of --dataset with --model (Train | Test | Predict)")
+      ->check(CLI::IsMember({"Train", "Test", "Predict"}));
+  app.add_option("--predictions", predictions,
+                 "output directory of --predict-split (predictions.csv, summary.txt)")
+      ->capture_default_str();
   app.add_flag("--measure-latency", measure_latency,
                "only measure the network's batch-1 inference latency and print it");
   CLI11_PARSE(app, argc, argv);
@@ -144,26 +211,20 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
     pp.clahe = !no_clahe;
     if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
-    apps::TrainData d;
-    d.source = dataset;
-    if (format == "thesis") {
-      const auto ds = data::read_thesis_dataset(dataset, "Train");
-      std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
-      d.x = image::load_tensors(ds, pp);
-      for (const auto& s : ds.samples) d.y.push_back(std::uint8_t(s.class_id));
-      for (int g : data::run_ids(ds)) d.group.push_back(g);
-      d.classes = ds.class_names;
-      d.shape = DynShape{pp.size, pp.size, 3};
-      d.preprocess = dsp::to_string(pp);
-    } else {
-      const auto t = data::read_tensor_dataset(dataset);
-      auto train_part = t.select(0); // Train only: Test and Predict stay unseen
-      d.x = std::move(train_part.x), d.y = std::move(train_part.y),
-      d.group = std::move(train_part.group);
-      if (d.y.empty()) throw Error(dataset + ": no Train samples");
-      d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
-      d.representation = t.representation, d.window_lead = t.window_lead;
+    if (!predict_split.empty()) {
+      if (a.model.empty()) throw Error("--predict-split needs --model M.h5");
+      const io::Model m = io::load_model(a.model, chosen.topology());
+      // the model's own preprocessing for images
+      const TrainData d =
+          load_split(dataset, format, predict_split, dsp::preprocess_of(m.info.metadata));
+      if (d.shape != chosen.topology().input)
+        throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
+                    chosen.topology().input.str());
+      write_predictions(predictions, m, d, chosen.predict(m.weights, d.x));
+      return 0;
     }
+    apps::TrainData d = load_split(dataset, format, "Train", pp);
+    if (d.y.empty()) throw Error(dataset + ": no Train samples");
     return chosen.run(a, d);
   } catch (const std::exception& e) {
     std::cerr << std::filesystem::path(argv[0]).filename().string() << ": error: " << e.what()

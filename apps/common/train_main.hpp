@@ -14,6 +14,7 @@ struct TrainNet {
   Topology (*topology)();
   int (*run)(const TrainArgs&, const TrainData&);
   Latency (*latency)(int threads); ///< batch-1 inference latency of the network type
+  std::vector<float> (*predict)(const Weights&, const std::vector<float>&);
 };
 
 /// Parses the flags (--help lists them), loads the dataset and trains the chosen network.

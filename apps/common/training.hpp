@@ -1,6 +1,7 @@
 #pragma once
 // cacc-train's work, independent of the network: data in memory, flags, and the run.
 #include "cacc/core/shape.hpp"
+#include "cacc/core/weights.hpp"
 #include "cacc/dsp/preprocess.hpp"
 #include "cacc/image/augment.hpp"
 #include "cacc/train/optimiser.hpp"
@@ -37,6 +38,10 @@ struct TrainArgs {
 /// Trains (and cross-validates with --kfold) one network type; instantiated per network.
 template <class Seq>
 int run_training(const TrainArgs& a, const TrainData& d);
+
+/// The class probabilities of n samples (n x classes) under a model of the network type.
+template <class Seq>
+std::vector<float> predict_probabilities(const Weights& w, const std::vector<float>& x);
 
 struct Latency {
   double median_us = 0, p99_us = 0;

@@ -89,6 +89,18 @@ inline nlohmann::json epochs_json(const train::History& h) {
 } // namespace detail
 
 template <class Seq>
+std::vector<float> predict_probabilities(const Weights& w, const std::vector<float>& x) {
+  constexpr std::size_t in = Seq::input_shape::size, out = Seq::output_shape::size;
+  if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
+  auto net = make_network<Seq>(w);
+  std::vector<float> p(x.size() / in * out);
+  for (std::size_t i = 0; i < x.size() / in; ++i)
+    net->forward(std::span<const float, in>(x.data() + i * in, in),
+                 std::span<float, out>(p.data() + i * out, out));
+  return p;
+}
+
+template <class Seq>
 Latency inference_latency(int) {
   train::Trainer<Seq, float> t(1, 1); // he_uniform weights: the time does not depend on them
   auto net = make_network<Seq>(t.weights());
