@@ -65,6 +65,12 @@ add_executable(cacc-tune cacc-tune.cpp)
 target_link_libraries(cacc-tune PRIVATE cacc::io cacc::image cacc::tune cacc_build_flags
                                         CLI11::CLI11)
 add_dependencies(cacc-tune cacc_train_main cacc-train)
+# --backend mpi when MPI is there (libopenmpi-dev); without it cacc-tune says so and runs locally.
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  target_link_libraries(cacc-tune PRIVATE MPI::MPI_C)
+  target_compile_definitions(cacc-tune PRIVATE CACC_WITH_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+endif()
 install(TARGETS cacc-tune)
 
 file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/share/cacc/tune/toolchain.txt CONTENT

@@ -12,13 +12,16 @@
 #include "cacc/tune/hyperband.hpp"
 #include "cacc/tune/space.hpp"
 #include "common/tune_report.hpp"
+#include "tune/process.hpp"
+#ifdef CACC_WITH_MPI
+#include "tune/mpi.hpp"
+#endif
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -35,8 +38,6 @@
 #include <sstream>
 #include <thread>
 
-extern char** environ;
-
 using namespace cacc;
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -50,13 +51,7 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream is(p, std::ios::binary);
-  if (!is) throw Error(p.string() + ": cannot read");
-  std::ostringstream ss;
-  ss << is.rdbuf();
-  return ss.str();
-}
+std::string read_file(const fs::path& p) { return tune::read_text(p); }
 
 /// FNV-1a, 64 bits: stable across runs and machines (std::hash is neither).
 struct Fnv {
@@ -119,41 +114,9 @@ struct Toolchain {
   }
 };
 
-// ---------------------------------------------------------------------------------------------
-// Child processes: posix_spawn with stdout and stderr into a log file.
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw Error("cannot start " + argv[0] + ": " + std::strerror(rc));
-  return pid;
-}
-
-std::string describe_status(int status) {
-  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
-  return "ended abnormally";
-}
-
-/// The last n lines of a log (what a failure report shows).
-std::string tail_of(const fs::path& p, int n = 6) {
-  std::ifstream is(p);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(is, l);)
-    if (!l.empty()) lines.push_back(l.size() > 300 ? l.substr(0, 300) + "..." : l);
-  std::string out;
-  for (std::size_t i = lines.size() > std::size_t(n) ? lines.size() - std::size_t(n) : 0;
-       i < lines.size(); ++i)
-    out += (out.empty() ? "" : "\n") + lines[i];
-  return out;
-}
+using tune::describe_status;
+using tune::spawn;
+using tune::tail_of;
 
 // ---------------------------------------------------------------------------------------------
 struct Options {
@@ -166,6 +129,9 @@ struct Options {
   std::uint64_t seed = 1;
   double latency_budget_us = 0;
   bool resume = false, dry_run = false;
+  std::string backend = "local";
+  double trial_timeout = 0, worker_timeout = 60; ///< seconds (0: no trial timeout)
+  int retries = 0; ///< runs again of a trial that timed out or lost its worker
 };
 
 /// What identifies a search: a work directory holds one.
@@ -194,6 +160,7 @@ struct Candidate {
   std::optional<double> latency_us;
   std::string error;
   bool cached = false;
+  int builder = -1; ///< MPI: the rank compiling it
 };
 
 struct Trial {
@@ -206,6 +173,8 @@ struct Trial {
   json result;
   std::string error;
   pid_t pid = -1;
+  int attempts = 0, worker = -1; ///< worker: the MPI rank running it
+  bool timed_out = false;
   std::string key() const {
     return json{{"c", config}, {"e", epochs}, {"b", bracket}, {"r", round}}.dump();
   }
@@ -242,18 +211,29 @@ public:
     while (true) {
       if (interrupted) return stop_children();
       propose();
-      start_compile();
-      start_trials();
+      if (mpi()) {
+        start_trials_mpi();
+      } else {
+        start_compile();
+        start_trials();
+      }
       if (!compiling_ && running() == 0 && !pending_work()) {
         propose(); // a rejected or recorded trial may have freed a place
         if (!pending_work()) break;
         continue;
       }
-      reap();
+      if (mpi()) {
+        poll_workers();
+      } else {
+        enforce_timeouts();
+        reap();
+      }
       if (!reaped_) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     return finish();
   }
+
+  ~Tuner() { stop_workers(); }
 
 private:
   // -- the work directory ---------------------------------------------------------------------
@@ -385,36 +365,64 @@ private:
     return k;
   }
 
+  struct CompileJob {
+    std::vector<std::string> cc, ld;
+    fs::path log, tmp, binary, object;
+  };
+  /// Writes the candidate's header and gives its compile and link commands.
+  CompileJob compile_job(const Candidate& c) {
+    const fs::path dir = cache_ / c.hash;
+    fs::create_directories(dir);
+    const fs::path hdr = work_ / "candidates" / (c.hash + ".hpp");
+    io::write_text_atomically(hdr.string(), [&](std::ostream& os) { os << c.header; });
+    io::write_text_atomically((dir / "candidate.hpp").string(),
+                              [&](std::ostream& os) { os << c.header; });
+    fs::remove(dir / "compile.log");
+    CompileJob j{
+        {}, {}, dir / "compile.log", dir / "cacc-trial.tmp", dir / "cacc-trial", dir / "trial.o"};
+    if (!tc_.launcher.empty()) j.cc.push_back(tc_.launcher);
+    j.cc.push_back(tc_.compiler);
+    for (const auto& a : tc_.compile) j.cc.push_back(a);
+    j.cc.push_back("-DCACC_CANDIDATE_HEADER=\"" + (dir / "candidate.hpp").string() + "\"");
+    j.cc.insert(j.cc.end(), {"-c", tc_.source, "-o", j.object.string()});
+    j.ld = {tc_.compiler, j.object.string()};
+    for (const auto& a : tc_.link) j.ld.push_back(a);
+    j.ld.insert(j.ld.end(), {"-o", j.tmp.string()});
+    std::printf("[compile] %s: %s\n", c.hash.c_str(), c.type.c_str());
+    std::fflush(stdout);
+    return j;
+  }
+
   void start_compile() {
     if (compiling_) return;
     for (auto& t : trials_) {
       if (t.status != "pending") continue;
       Candidate& c = cands_.at(t.cand);
       if (c.state != Candidate::absent) continue;
-      const fs::path dir = cache_ / c.hash;
-      fs::create_directories(dir);
-      const fs::path hdr = work_ / "candidates" / (c.hash + ".hpp");
-      io::write_text_atomically(hdr.string(), [&](std::ostream& os) { os << c.header; });
-      io::write_text_atomically((dir / "candidate.hpp").string(),
-                                [&](std::ostream& os) { os << c.header; });
-      fs::remove(dir / "compile.log");
-      std::vector<std::string> cc;
-      if (!tc_.launcher.empty()) cc.push_back(tc_.launcher);
-      cc.push_back(tc_.compiler);
-      for (const auto& a : tc_.compile) cc.push_back(a);
-      cc.push_back("-DCACC_CANDIDATE_HEADER=\"" + (dir / "candidate.hpp").string() + "\"");
-      cc.insert(cc.end(), {"-c", tc_.source, "-o", (dir / "trial.o").string()});
-      std::vector<std::string> ld = {tc_.compiler, (dir / "trial.o").string()};
-      for (const auto& a : tc_.link) ld.push_back(a);
-      ld.insert(ld.end(), {"-o", (dir / "cacc-trial.tmp").string()});
-      compile_ = {c.hash, std::move(ld), now_s()};
-      std::printf("[compile] %s: %s\n", c.hash.c_str(), c.type.c_str());
-      std::fflush(stdout);
-      compile_pid_ = spawn(cc, dir / "compile.log");
+      CompileJob j = compile_job(c);
+      compile_ = {c.hash, std::move(j.ld), now_s()};
+      compile_pid_ = spawn(j.cc, j.log);
       compiling_ = true, linking_ = false;
       c.state = Candidate::compiling;
       return;
     }
+  }
+
+  void compile_failed(Candidate& c, int status, double seconds) {
+    const fs::path log = cache_ / c.hash / "compile.log";
+    c.state = Candidate::failed;
+    c.compile_seconds = seconds;
+    c.error = "compile of " + c.type + " failed (" + describe_status(status) +
+              "): " + tail_of(log, 8) + " [" + log.string() + "]";
+    std::printf("[compile] %s FAILED: see %s\n", c.hash.c_str(), log.c_str());
+  }
+  void compiled(Candidate& c, double seconds) {
+    fs::remove(cache_ / c.hash / "trial.o");
+    c.compile_seconds = seconds;
+    compile_total_ += c.compile_seconds;
+    ++compiled_;
+    c.state = Candidate::ready;
+    std::printf("[compile] %s ready in %.1f s\n", c.hash.c_str(), c.compile_seconds);
   }
 
   void compile_step_done(int status) {
@@ -422,13 +430,7 @@ private:
     const fs::path dir = cache_ / c.hash;
     if (status != 0) {
       compiling_ = false;
-      c.state = Candidate::failed;
-      c.compile_seconds = now_s() - compile_.started;
-      c.error = "compile of " + c.type + " failed (" + describe_status(status) +
-                "): " + tail_of(dir / "compile.log", 8) + " [" + (dir / "compile.log").string() +
-                "]";
-      std::printf("[compile] %s FAILED: see %s\n", c.hash.c_str(), (dir / "compile.log").c_str());
-      return;
+      return compile_failed(c, status, now_s() - compile_.started);
     }
     if (!linking_) {
       linking_ = true;
@@ -437,35 +439,47 @@ private:
     }
     compiling_ = false;
     fs::rename(dir / "cacc-trial.tmp", dir / "cacc-trial");
-    fs::remove(dir / "trial.o");
-    c.compile_seconds = now_s() - compile_.started;
-    compile_total_ += c.compile_seconds;
-    ++compiled_;
-    c.state = Candidate::ready;
-    std::printf("[compile] %s ready in %.1f s\n", c.hash.c_str(), c.compile_seconds);
+    compiled(c, now_s() - compile_.started);
+  }
+
+  std::vector<std::string> latency_argv(const Candidate& c) const {
+    std::vector<std::string> argv = {c.binary};
+    argv.insert(argv.end(), c.extra.begin(), c.extra.end());
+    argv.push_back("--measure-latency");
+    return argv;
+  }
+  fs::path latency_log(const Candidate& c) const {
+    return work_ / "candidates" / (c.hash + ".latency.log");
+  }
+  void set_latency(Candidate& c, double us) {
+    c.latency_us = us;
+    if (c.hash != "thesis-fixed")
+      io::write_text_atomically((cache_ / c.hash / "latency_us").string(),
+                                [&](std::ostream& os) { os << us << "\n"; });
   }
 
   /// Batch-1 inference latency of a ready candidate, measured once (and cached with it).
   double latency_of(Candidate& c) {
     if (c.latency_us) return *c.latency_us;
-    const fs::path log = work_ / "candidates" / (c.hash + ".latency.log");
-    fs::remove(log);
-    std::vector<std::string> argv = {c.binary};
-    argv.insert(argv.end(), c.extra.begin(), c.extra.end());
-    argv.push_back("--measure-latency");
-    const pid_t pid = spawn(argv, log);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    const std::string out = read_file(log);
-    const auto at = out.find("latency_us median=");
-    if (status != 0 || at == std::string::npos)
-      throw Error("latency measurement of " + c.type + " failed: " + tail_of(log));
-    c.latency_us = std::stod(out.substr(at + 18));
-    if (c.hash != "thesis-fixed")
-      io::write_text_atomically((cache_ / c.hash / "latency_us").string(),
-                                [&](std::ostream& os) { os << *c.latency_us << "\n"; });
-    return *c.latency_us;
+    const fs::path log = latency_log(c);
+    const int status = tune::run_and_wait(latency_argv(c), log);
+    const double us = status == 0 ? tune::parse_latency(read_file(log)) : -1;
+    if (us < 0) throw Error("latency measurement of " + c.type + " failed: " + tail_of(log));
+    set_latency(c, us);
+    return us;
+  }
+
+  bool over_latency_budget(const Candidate& c) const {
+    return o_.latency_budget_us > 0 && c.latency_us && *c.latency_us > o_.latency_budget_us;
+  }
+  void reject(Trial& t, const Candidate& c) {
+    t.status = "rejected";
+    t.error = "latency " + std::to_string(*c.latency_us) + " us over the budget of " +
+              std::to_string(o_.latency_budget_us) + " us";
+    log_state(t, &c);
+    std::printf("[trial %d] %s: rejected (%s)\n", t.id, config_str(t.config).c_str(),
+                t.error.c_str());
+    rejected_shapes_.insert(space_.shape_of(t.config).dump());
   }
 
   // -- trials ---------------------------------------------------------------------------------
@@ -511,41 +525,27 @@ private:
       }
       if (c.state != Candidate::ready) continue;
       if (running() >= o_.jobs) return;
-      if (o_.latency_budget_us > 0 && latency_of(c) > o_.latency_budget_us) {
-        t.status = "rejected";
-        t.error = "latency " + std::to_string(*c.latency_us) + " us over the budget of " +
-                  std::to_string(o_.latency_budget_us) + " us";
-        log_state(t, &c);
-        std::printf("[trial %d] %s: rejected (%s)\n", t.id, config_str(t.config).c_str(),
-                    t.error.c_str());
-        rejected_shapes_.insert(space_.shape_of(t.config).dump());
+      latency_of(c);
+      if (over_latency_budget(c)) {
+        reject(t, c);
         continue;
       }
-      if (!c.latency_us) latency_of(c);
       launch(t, c);
     }
   }
 
-  void launch(Trial& t, Candidate& c) {
+  /// A trial's command line (without --threads) in its freshly made folder.
+  std::vector<std::string> trial_argv(const Trial& t, const Candidate& c) {
     const fs::path dir = work_ / "trials" / std::to_string(t.id);
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::vector<std::string> a = {c.binary};
     a.insert(a.end(), c.extra.begin(), c.extra.end());
-    const int threads =
-        o_.threads > 0
-            ? o_.threads
-            : std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, o_.jobs));
-    a.insert(a.end(), {"--dataset",    o_.dataset,
-                       "--model",      (dir / "model.h5").string(),
-                       "--result",     (dir / "result.json").string(),
-                       "--log-dir",    dir.string(),
-                       "--epochs",     std::to_string(t.epochs),
-                       "--patience",   "0",
-                       "--monitor",    o_.objective == "val_loss" ? "val_loss" : "val_accuracy",
-                       "--seed",       std::to_string(o_.seed),
-                       "--threads",    std::to_string(threads),
-                       "--checkpoint", (dir / "checkpoint.h5").string()});
+    a.insert(a.end(), {"--dataset", o_.dataset, "--model", (dir / "model.h5").string(), "--result",
+                       (dir / "result.json").string(), "--log-dir", dir.string(), "--epochs",
+                       std::to_string(t.epochs), "--patience", "0", "--monitor",
+                       o_.objective == "val_loss" ? "val_loss" : "val_accuracy", "--seed",
+                       std::to_string(o_.seed), "--checkpoint", (dir / "checkpoint.h5").string()});
     if (t.parent >= 0) { // Hyperband: go on from the previous round's state
       const fs::path from = work_ / "trials" / std::to_string(t.parent) / "checkpoint.h5";
       fs::copy_file(from, dir / "checkpoint.h5", fs::copy_options::overwrite_existing);
@@ -560,24 +560,53 @@ private:
     }
     std::istringstream extra(o_.trial_args);
     for (std::string w; extra >> w;) a.push_back(w);
-    {
-      std::ofstream cmd(dir / "command.txt");
-      for (const auto& w : a) cmd << w << " ";
-      cmd << "\n";
-    }
-    t.pid = spawn(a, dir / "log.txt");
-    t.status = "running", t.started = now_s();
+    std::ofstream cmd(dir / "command.txt");
+    for (const auto& w : a) cmd << w << " ";
+    cmd << "\n";
+    return a;
+  }
+
+  void launch(Trial& t, Candidate& c) {
+    std::vector<std::string> a = trial_argv(t, c);
+    const int threads =
+        o_.threads > 0
+            ? o_.threads
+            : std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, o_.jobs));
+    a.insert(a.end(), {"--threads", std::to_string(threads)});
+    t.pid = spawn(a, work_ / "trials" / std::to_string(t.id) / "log.txt");
+    started(t, c);
+  }
+
+  void started(Trial& t, const Candidate& c) {
+    t.status = "running", t.started = now_s(), t.timed_out = false, ++t.attempts;
     log_state(t, &c);
-    std::printf("[trial %d] %s: training %d epochs%s (candidate %s)\n", t.id,
-                config_str(t.config).c_str(), t.epochs,
-                t.parent >= 0 ? (" from trial " + std::to_string(t.parent)).c_str() : "",
-                c.hash.c_str());
+    std::printf(
+        "[trial %d] %s: %s %d epochs%s (candidate %s)%s\n", t.id, config_str(t.config).c_str(),
+        c.state == Candidate::ready ? "training" : "compiling, then training", t.epochs,
+        t.parent >= 0 ? (" from trial " + std::to_string(t.parent)).c_str() : "", c.hash.c_str(),
+        t.worker > 0 ? (" on rank " + std::to_string(t.worker)).c_str() : "");
     std::fflush(stdout);
   }
 
-  void trial_done(Trial& t, int status) {
+  /// A trial that timed out or lost its worker: pending again while --retries allows.
+  bool retry(Trial& t, const std::string& why) {
+    if (t.attempts > o_.retries) return false;
+    t.status = "retrying", t.error = why, t.pid = -1, t.worker = -1;
+    log_state(t, &cands_.at(t.cand));
+    std::printf("[trial %d] %s; run again (attempt %d of %d)\n", t.id, why.c_str(), t.attempts + 1,
+                o_.retries + 1);
+    t.status = "pending", t.error.clear();
+    return true;
+  }
+
+  void trial_done(Trial& t, int status, std::optional<double> seconds = std::nullopt) {
     const fs::path dir = work_ / "trials" / std::to_string(t.id);
-    t.train_seconds = now_s() - t.started;
+    t.train_seconds = seconds ? *seconds : now_s() - t.started;
+    if (t.timed_out) {
+      const std::string why =
+          "timed out after " + std::to_string(int(o_.trial_timeout)) + " s (--trial-timeout)";
+      if (retry(t, why)) return;
+    }
     train_total_ += t.train_seconds;
     t.pid = -1;
     json r;
@@ -587,6 +616,9 @@ private:
       } catch (const std::exception& e) {
         t.status = "failed", t.error = std::string("no result: ") + e.what();
       }
+    } else if (t.timed_out) {
+      t.status = "failed",
+      t.error = "timed out after " + std::to_string(int(o_.trial_timeout)) + " s (--trial-timeout)";
     } else {
       t.status = "failed", t.error = describe_status(status) + ": " + tail_of(dir / "log.txt");
     }
@@ -632,6 +664,15 @@ private:
                        o_.objective == "val_loss" ? -best_seen_ : best_seen_, t.id);
   }
 
+  /// --trial-timeout (local backend; an MPI worker times its own trial).
+  void enforce_timeouts() {
+    if (o_.trial_timeout <= 0) return;
+    for (auto& t : trials_)
+      if (t.status == "running" && t.pid > 0 && !t.timed_out &&
+          now_s() - t.started > o_.trial_timeout)
+        t.timed_out = true, kill(t.pid, SIGKILL);
+  }
+
   void reap() {
     reaped_ = false;
     int status = 0;
@@ -644,6 +685,7 @@ private:
   }
 
   int stop_children() {
+    stop_workers();
     for (auto& t : trials_)
       if (t.status == "running" && t.pid > 0) kill(t.pid, SIGTERM);
     if (compiling_) kill(compile_pid_, SIGTERM);
@@ -652,6 +694,189 @@ private:
     std::fprintf(stderr, "cacc-tune: interrupted; `--resume` continues from %s\n",
                  (work_ / "trials.jsonl").c_str());
     return 130;
+  }
+
+  // -- the MPI backend: rank 0's side (the workers' is tune/mpi.hpp) -------------------------
+  bool mpi() const { return o_.backend == "mpi"; }
+
+  struct Worker {
+    int rank = 0;
+    bool alive = true;
+    int trial = -1; ///< running, or -1: free
+    double last_heard = 0, compile_s = 0, latency_s = 0, train_s = 0, lost_at = 0;
+    int trials = 0;
+  };
+
+#ifdef CACC_WITH_MPI
+  Worker* free_worker() {
+    for (auto& w : workers_)
+      if (w.alive && w.trial < 0) return &w;
+    return nullptr;
+  }
+  Worker& worker(int rank) { return workers_.at(std::size_t(rank - 1)); }
+
+  /// Hands pending trials to free workers: with the candidate's compile if nobody has built it
+  /// and its latency if nobody has measured it (the worker rejects it against the budget).
+  void start_trials_mpi() {
+    for (auto& t : trials_) {
+      if (t.status != "pending") continue;
+      Candidate& c = cands_.at(t.cand);
+      if (c.state == Candidate::failed) {
+        t.status = "failed", t.error = c.error;
+        log_state(t, &c);
+        std::printf("[trial %d] failed: %s\n", t.id, c.error.c_str());
+        continue;
+      }
+      if (c.state == Candidate::compiling) continue; // a worker is building it
+      if (c.state == Candidate::ready && over_latency_budget(c)) {
+        reject(t, c);
+        continue;
+      }
+      Worker* w = free_worker();
+      if (!w) return;
+      const fs::path dir = work_ / "trials" / std::to_string(t.id);
+      json job = {{"trial_id", t.id},
+                  {"budget_us", o_.latency_budget_us},
+                  {"threads", o_.threads},
+                  {"timeout_s", o_.trial_timeout}};
+      job["train"] = {{"argv", trial_argv(t, c)}, {"log", (dir / "log.txt").string()}};
+      if (c.state == Candidate::absent) {
+        const CompileJob j = compile_job(c);
+        job["compile"] = {{"cc", j.cc},
+                          {"ld", j.ld},
+                          {"log", j.log.string()},
+                          {"tmp", j.tmp.string()},
+                          {"binary", j.binary.string()}};
+        c.state = Candidate::compiling, c.builder = w->rank;
+      }
+      if (!c.latency_us)
+        job["latency"] = {{"argv", latency_argv(c)}, {"log", (dir / "latency.log").string()}};
+      t.worker = w->rank, w->trial = t.id, w->last_heard = now_s();
+      tune::mpi::send(w->rank, tune::mpi::job, job);
+      started(t, c);
+    }
+  }
+
+  void poll_workers() {
+    reaped_ = false;
+    const double now = now_s();
+    while (auto m = tune::mpi::poll()) {
+      reaped_ = true;
+      Worker& w = worker(m->from);
+      if (!w.alive) continue; // given up for lost: its trial is someone else's now
+      w.last_heard = now;
+      if (m->tag == tune::mpi::result) on_result(w, m->body);
+    }
+    for (auto& w : workers_)
+      if (w.alive && w.trial >= 0 && now - w.last_heard > o_.worker_timeout) lose(w);
+    if (now - last_ping_ > o_.worker_timeout / 6) {
+      for (const auto& w : workers_)
+        if (w.alive) tune::mpi::send(w.rank, tune::mpi::ping, json());
+      last_ping_ = now;
+    }
+    if (!free_worker() &&
+        std::none_of(workers_.begin(), workers_.end(), [](const Worker& w) { return w.alive; }))
+      throw Error("every worker rank is lost; `--resume` continues the search from " +
+                  (work_ / "trials.jsonl").string());
+  }
+
+  void on_result(Worker& w, const json& r) {
+    Trial* t = find(r.at("trial_id").get<int>());
+    w.trial = -1, ++w.trials;
+    if (!t || t->status != "running") return;
+    Candidate& c = cands_.at(t->cand);
+    if (r.contains("compile")) {
+      const int st = r["compile"].at("status");
+      const double sec = r["compile"].at("seconds");
+      w.compile_s += sec;
+      if (st != 0) {
+        compile_failed(c, st, sec);
+        t->status = "failed", t->error = c.error;
+        log_state(*t, &c);
+        std::printf("[trial %d] failed: %s\n", t->id, c.error.c_str());
+        return;
+      }
+      compiled(c, sec);
+    }
+    w.latency_s += r.value("latency_seconds", 0.0);
+    if (r.contains("latency_error")) {
+      t->status = "failed";
+      t->error =
+          "latency measurement of " + c.type + " failed: " + r["latency_error"].get<std::string>();
+      log_state(*t, &c);
+      std::printf("[trial %d] failed: %s\n", t->id, t->error.c_str());
+      return;
+    }
+    if (r.contains("latency_us")) set_latency(c, r["latency_us"].get<double>());
+    if (r.value("rejected", false)) return reject(*t, c);
+    const json& tr = r.at("train");
+    w.train_s += tr.at("seconds").get<double>();
+    t->timed_out = tr.value("timed_out", false);
+    trial_done(*t, tr.at("status").get<int>(), tr.at("seconds").get<double>());
+  }
+
+  void lose(Worker& w) {
+    w.alive = false, w.lost_at = now_s();
+    lost_ranks.insert(w.rank), done_ranks.insert(w.rank);
+    --o_.jobs;
+    const std::string why = "worker rank " + std::to_string(w.rank) + " lost (silent for " +
+                            std::to_string(int(o_.worker_timeout)) + " s, --worker-timeout)";
+    std::printf("[rank %d] lost\n", w.rank);
+    Trial* t = find(w.trial);
+    w.trial = -1;
+    if (!t) return;
+    Candidate& c = cands_.at(t->cand);
+    if (c.state == Candidate::compiling && c.builder == w.rank) c.state = Candidate::absent;
+    t->timed_out = false;
+    if (retry(*t, why)) return;
+    t->status = "failed", t->error = why, t->train_seconds = now_s() - t->started;
+    log_state(*t, &c);
+    std::printf("[trial %d] failed: %s\n", t->id, why.c_str());
+  }
+
+  void stop_workers() {
+    for (auto& w : workers_)
+      if (w.alive)
+        tune::mpi::send(w.rank, tune::mpi::stop, {{"finalize", lost_ranks.empty()}}),
+            w.alive = false, done_ranks.insert(w.rank);
+  }
+#else
+  void start_trials_mpi() {}
+  void poll_workers() {}
+  void stop_workers() {}
+#endif
+
+public:
+  /// MPI: ranks 1..n-1 work for this one.
+  void use_workers(int n) {
+    for (int r = 1; r <= n; ++r) workers_.push_back(Worker{r});
+    o_.jobs = n;
+  }
+  static inline std::set<int> lost_ranks; ///< MPI ranks given up for lost (never finalised with)
+  static inline std::set<int> done_ranks; ///< MPI ranks stopped or lost
+
+private:
+  /// Where each worker's time went (MPI): lines for the summary and the report.
+  std::vector<std::string> worker_report(double wall) const {
+    std::vector<std::string> out;
+    double sc = 0, sl = 0, st = 0, sw = 0;
+    char b[256];
+    for (const auto& w : workers_) {
+      const double life = (w.lost_at > 0 ? w.lost_at - started_ : wall);
+      const double wait = std::max(0.0, life - w.compile_s - w.latency_s - w.train_s);
+      std::snprintf(b, sizeof b,
+                    "worker rank=%d trials=%d compile_s=%.1f latency_s=%.1f train_s=%.1f "
+                    "wait_s=%.1f lost=%d",
+                    w.rank, w.trials, w.compile_s, w.latency_s, w.train_s, wait,
+                    w.lost_at > 0 ? 1 : 0);
+      out.emplace_back(b);
+      sc += w.compile_s, sl += w.latency_s, st += w.train_s, sw += wait;
+    }
+    const double all = std::max(1e-9, sc + sl + st + sw);
+    std::snprintf(b, sizeof b, "workers=%zu compile=%.1f%% latency=%.1f%% train=%.1f%% wait=%.1f%%",
+                  workers_.size(), 100 * sc / all, 100 * sl / all, 100 * st / all, 100 * sw / all);
+    if (!workers_.empty()) out.emplace_back(b);
+    return out;
   }
 
   // -- the optimisers -------------------------------------------------------------------------
@@ -796,6 +1021,7 @@ private:
     s.objective = o_.objective, s.optimiser = o_.optimiser;
     s.wall_seconds = wall, s.compile_seconds = compile_total_, s.train_seconds = train_total_;
     s.compiled = compiled_;
+    s.notes = worker_report(wall);
     for (const auto& t : trials_) {
       apps::TuneRow row{t.id,        config_str(t.config),
                         t.status,    t.epochs,
@@ -823,12 +1049,8 @@ private:
       a.insert(a.end(), {"--model", model.string(), "--export-header", hpp.string(), "--namespace",
                          "tuned_model"});
       const fs::path log = work_ / "export.log";
-      fs::remove(log);
-      const pid_t pid = spawn(a, log);
-      int status = 0;
-      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      if (status != 0) throw Error("exporting the best model failed: " + tail_of(log));
+      if (tune::run_and_wait(a, log) != 0)
+        throw Error("exporting the best model failed: " + tail_of(log));
       s.best_header = hpp.string();
       // what --train pred runs: the best model's own trial trainer
       const json best_j = {{"trial_id", best->id},         {"config", best->config},
@@ -873,6 +1095,8 @@ private:
   std::vector<int> hb_round_ids_, hb_prev_ids_;
   std::unique_ptr<io::EventWriter> search_tb_;
   double best_seen_ = -INFINITY;
+  std::vector<Worker> workers_;
+  double last_ping_ = 0;
 };
 
 int classes_of(const std::string& dataset) {
@@ -880,6 +1104,9 @@ int classes_of(const std::string& dataset) {
   h5::File f = h5::File::open(dataset);
   return int(h5::read_string_attrs(f.id(), "classes", dataset).size());
 }
+
+int tune_main(Options& o, int workers);
+int mpi_main(Options& o, int argc, char** argv);
 
 } // namespace
 
@@ -942,7 +1169,39 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"Train", "Test", "Predict"}))
       ->capture_default_str();
   app.add_flag("--dry-run", o.dry_run, "print the plan (hyperband: its schedule) and stop");
+  app.add_option("--backend", o.backend,
+                 "local: trials are child processes (--jobs); mpi: rank 0 searches, ranks 1..N-1 "
+                 "compile and train (mpirun -np N cacc-tune ... --backend mpi)")
+      ->check(CLI::IsMember({"local", "mpi"}))
+      ->capture_default_str();
+  app.add_option("--trial-timeout", o.trial_timeout,
+                 "seconds a trial may train before it is killed and failed (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--retries", o.retries,
+                 "runs again of a trial that timed out or whose worker was lost")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--worker-timeout", o.worker_timeout,
+                 "mpi: seconds of silence after which a worker (or, for a worker, rank 0) is "
+                 "lost; heartbeats every sixth of it")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (o.backend == "mpi") {
+#ifdef CACC_WITH_MPI
+    return mpi_main(o, argc, argv);
+#else
+    std::cerr << "cacc-tune: error: --backend mpi: this cacc-tune was built without MPI (install "
+                 "libopenmpi-dev and openmpi-bin, then build again)\n";
+    return 1;
+#endif
+  }
+  return tune_main(o, 0);
+}
+
+namespace {
+
+int tune_main(Options& o, int workers) {
   try {
     if (o.optimiser == "hyperband" && o.dry_run) {
       for (const auto& r : tune::hyperband_schedule(o.max_epochs, o.factor))
@@ -1016,9 +1275,48 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     Tuner t(o, std::move(space), space_text, std::move(tc), bin_dir, classes);
+    if (workers > 0) t.use_workers(workers);
     return t.run();
   } catch (const std::exception& e) {
     std::cerr << "cacc-tune: error: " << e.what() << "\n";
     return 1;
   }
 }
+
+#ifdef CACC_WITH_MPI
+/// `--backend mpi`: rank 0 runs the search (tune_main), every other rank a worker.
+int mpi_main(Options& o, int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  // the workers on this node share its cores
+  MPI_Comm node;
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
+  int local = 0, leader_here = rank == 0, leaders = 0;
+  MPI_Comm_size(node, &local);
+  MPI_Allreduce(&leader_here, &leaders, 1, MPI_INT, MPI_MAX, node);
+  MPI_Comm_free(&node);
+  int rc = 0;
+  if (rank > 0) {
+    rc = tune::mpi::Worker(rank, o.worker_timeout, std::max(1, local - leaders)).run();
+  } else if (size < 2) {
+    std::cerr << "cacc-tune: error: --backend mpi needs at least 2 ranks (mpirun -np N, N >= 2: "
+                 "rank 0 searches, the others train)\n";
+    rc = 1;
+  } else {
+    rc = tune_main(o, size - 1);
+    for (int r = 1; r < size; ++r) // those the search never started (an error before it)
+      if (!Tuner::done_ranks.count(r))
+        tune::mpi::send(r, tune::mpi::stop, {{"finalize", Tuner::lost_ranks.empty()}});
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  // a lost worker never reaches MPI_Finalize; waiting for it would hang
+  if (!Tuner::lost_ranks.empty()) _exit(rc);
+  MPI_Finalize();
+  return rc;
+}
+#endif
+
+} // namespace

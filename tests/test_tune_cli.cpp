@@ -134,8 +134,7 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(n == train);
   std::ifstream sum(w + "/predictions/summary.txt");
   const std::string summary((std::istreambuf_iterator<char>(sum)), {});
-  BOOST_TEST(summary.find("samples=" + std::to_string(train) + "\n") != std::string::npos,
-             summary);
+  BOOST_TEST(summary.find("samples=" + std::to_string(train) + "\n") != std::string::npos, summary);
   BOOST_TEST(std::abs(std::stod(summary.substr(summary.find("accuracy=") + 9)) -
                       double(ok) / double(n)) < 1e-5);
 
@@ -174,6 +173,19 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(failed[3]["status"] == "failed");
   BOOST_TEST(failed[1]["error"].get<std::string>().find("--no-such-flag") != std::string::npos,
              failed[1].dump());
+
+  // --trial-timeout: a trial that trains too long is killed and failed; with --retries, run
+  // again first (a `retrying` line, not a finished trial).
+  r = run(s.tune + "--max-epochs 100000 --optimiser random --max-trials 1 --trial-timeout 2 " +
+          "--retries 1 --cache-dir " + w + "/cache --work-dir " + s.d / "w4");
+  BOOST_TEST(r.status == 1, r.output);
+  const auto timed = trial_log(s.d / "w4/trials.jsonl");
+  BOOST_TEST_REQUIRE(timed.size() == 4u); // running, retrying, running, failed
+  BOOST_TEST(timed[1]["status"] == "retrying");
+  BOOST_TEST(timed[3]["status"] == "failed");
+  BOOST_TEST(timed[3]["error"].get<std::string>().find("timed out after 2 s") != std::string::npos,
+             timed[3].dump());
+  BOOST_TEST(timed[3]["train_seconds"].get<double>() < 30.0);
 
   // Bayesian optimisation: 2 random points, then the GP's choice, all distinct.
   std::ofstream(s.d / "space3.json") << R"({"parameters": [

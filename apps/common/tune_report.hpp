@@ -27,6 +27,7 @@ struct TuneSummary {
   std::vector<TuneRow> rows;
   int best_id = -1, compiled = 0;
   double best_objective = NAN, wall_seconds = 0, compile_seconds = 0, train_seconds = 0;
+  std::vector<std::string> notes; ///< more lines (MPI: where each worker's time went)
 };
 
 inline std::string tune_summary_text(const TuneSummary& s) {
@@ -47,6 +48,7 @@ inline std::string tune_summary_text(const TuneSummary& s) {
   std::snprintf(b, sizeof b, "overlap_saved_seconds=%.1f\n",
                 std::max(0.0, s.train_seconds + s.compile_seconds - s.wall_seconds));
   o += b;
+  for (const auto& n : s.notes) o += n + "\n";
   if (s.best_id >= 0) {
     const double v = s.objective == "val_loss" ? -s.best_objective : s.best_objective;
     std::snprintf(b, sizeof b, "best trial=%d %s=%.4f %s\n", s.best_id, s.objective.c_str(), v,
