@@ -12,8 +12,11 @@
 
 #include <boost/test/unit_test.hpp>
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <filesystem>
+#include <thread>
 
 #include <cmath>
 #include <unistd.h>
@@ -46,9 +49,9 @@ void check_gradients(int n, std::uint64_t seed, double label_smoothing = 0) {
   t.reseed(99);
   t.forward(x.data(), n, true);
   t.backward(y.data(), cw);
-  std::vector<std::vector<double>> analytic;
-  for (auto& p : t.parameters()) analytic.push_back(p.grad ? *p.grad : std::vector<double>{});
-  const std::vector<double> dx = t.input_grad();
+  std::vector<Buffer<double>> analytic;
+  for (auto& p : t.parameters()) analytic.push_back(p.grad ? *p.grad : Buffer<double>{});
+  const Buffer<double> dx = t.input_grad();
   const double h = 1e-6;
   auto close = [](double a, double b) { return std::abs(a - b) <= 1e-6 + 1e-5 * std::abs(b); };
   auto params = t.parameters();
@@ -212,6 +215,42 @@ BOOST_AUTO_TEST_CASE(deterministic_for_seed_and_threads) {
   BOOST_TEST(grads(1) == grads(1));
 }
 
+// Vectorised loops over a buffer peel as many scalars as its address asks for, so a float sum's
+// order, and its rounding, can follow where the allocator put the buffers (two training threads,
+// allocator arenas). Blocks allocated beforehand move the trainer's buffers; the numbers of a few
+// training steps must stay the same to the bit.
+BOOST_AUTO_TEST_CASE(the_same_wherever_its_buffers_are) {
+  using Net = models::ThesisNet;
+  constexpr int n = 32;
+  auto train_steps = [](std::size_t shift) {
+    std::vector<std::unique_ptr<char[]>> junk; // lives until the trainer is gone
+    for (std::size_t k = 0; k < shift; ++k) junk.emplace_back(new char[8 + 16 * (k % 4)]);
+    train::Trainer<Net, float> t(2, 7);
+    train::OptimiserConfig c = train::OptimiserConfig::keras(train::OptimiserKind::rmsprop);
+    c.learning_rate = 0.1;
+    train::Optimiser<float> opt(c);
+    Rng r(1);
+    std::vector<float> x(n * Net::input_shape::size);
+    for (auto& v : x) v = float(r.uniform());
+    std::vector<std::uint8_t> y(n);
+    for (auto& v : y) v = std::uint8_t(r.integer(0, 2));
+    std::vector<float> losses;
+    for (int step = 0; step < 3; ++step) {
+      t.forward(x.data(), n, true);
+      losses.push_back(float(t.backward(y.data())));
+      opt.step(t.parameters());
+    }
+    for (auto& p : t.parameters()) losses.insert(losses.end(), p.value->begin(), p.value->end());
+    return losses;
+  };
+  const auto ref = train_steps(0);
+  for (std::size_t shift : {1, 3}) BOOST_TEST(train_steps(shift) == ref, shift);
+  // the trainer's threads allocating from the main arena, not their own (as MALLOC_ARENA_MAX=1)
+  mallopt(M_ARENA_MAX, 1);
+  for (std::size_t shift : {0, 3}) BOOST_TEST(train_steps(shift) == ref, shift);
+  mallopt(M_ARENA_MAX, 8 * int(std::thread::hardware_concurrency()));
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(optimisers)
@@ -221,15 +260,15 @@ BOOST_AUTO_TEST_CASE(two_steps_equal_pytorch) {
   auto get = [&](const char* n) { return h5::read_array<float>(f.id(), n, f.path()).data; };
   const auto p0 = get("p0"), g1 = get("g1"), g2 = get("g2");
   auto run = [&](train::OptimiserConfig c) {
-    std::vector<float> p = p0, g;
+    Buffer<float> p(p0.begin(), p0.end()), g;
     train::Optimiser<float> opt(c);
     for (const auto* gi : {&g1, &g2}) {
-      g = *gi;
+      g.assign(gi->begin(), gi->end());
       opt.step({{&p, &g, 0}});
     }
     return p;
   };
-  auto check = [&](const std::vector<float>& got, const char* name) {
+  auto check = [&](const Buffer<float>& got, const char* name) {
     const auto want = get(name);
     float worst = 0;
     for (std::size_t i = 0; i < want.size(); ++i)
@@ -248,10 +287,10 @@ BOOST_AUTO_TEST_CASE(two_steps_equal_pytorch) {
   check(run(adam), "adam_torch");
   // Decoupled weight decay on a kernel: PyTorch's AdamW.
   adam.weight_decay = 0.05;
-  std::vector<float> p = p0, g;
+  Buffer<float> p(p0.begin(), p0.end()), g;
   train::Optimiser<float> opt(adam);
   for (const auto* gi : {&g1, &g2}) {
-    g = *gi;
+    g.assign(gi->begin(), gi->end());
     opt.step({{&p, &g, 0, /*kernel=*/true}});
   }
   check(p, "adamw_torch");
@@ -262,7 +301,7 @@ BOOST_AUTO_TEST_CASE(two_steps_equal_pytorch) {
 BOOST_AUTO_TEST_CASE(keras_adam_by_hand) {
   // Keras: alpha = lr sqrt(1 - b2^t) / (1 - b1^t); p -= alpha m / (sqrt(v) + eps). One step from
   // zero moments with g = 0.5: m = 0.05, v = 0.00025, alpha = 1e-3 * sqrt(0.001) / 0.1.
-  std::vector<float> p = {1.0f}, g = {0.5f};
+  Buffer<float> p = {1.0f}, g = {0.5f};
   train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
   opt.step({{&p, &g, 0}});
   const double alpha = 1e-3 * std::sqrt(0.001) / 0.1;

@@ -223,7 +223,7 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
   }
 
   std::vector<std::size_t> order(train.n);
-  std::vector<float> bx(std::size_t(o.batch_size) * in);
+  Buffer<float> bx(std::size_t(o.batch_size) * in);
   std::vector<std::uint8_t> by(static_cast<std::size_t>(o.batch_size)), pred;
   for (int epoch = int(h.epochs.size()) + 1; epoch <= o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -28,8 +28,8 @@ enum class Init { thesis, he_uniform, glorot_uniform };
 
 template <class T>
 struct ParamRef {
-  std::vector<T>* value;
-  std::vector<T>* grad; ///< null: not trained (BatchNorm's moving statistics)
+  Buffer<T>* value;
+  Buffer<T>* grad; ///< null: not trained (BatchNorm's moving statistics)
   int layer;
   bool kernel = false; ///< a conv or dense kernel (what weight decay applies to)
 };
@@ -142,7 +142,7 @@ public:
   }
 
   /// The output of layer i - 1 of the last forward pass (0: the input), n x its shape.
-  const std::vector<T>& activation(std::size_t i) const { return acts_[i]; }
+  const Buffer<T>& activation(std::size_t i) const { return acts_[i]; }
 
   /// The loss of the last forward pass against labels y, and (unless loss_only) its gradients,
   /// accumulated into the parameters' grad arrays after zeroing them.
@@ -150,7 +150,7 @@ public:
                   bool loss_only = false) {
     const int n = n_;
     const T* p = acts_[depth].data();
-    std::vector<T>& d = dbuf_[depth % 2];
+    Buffer<T>& d = dbuf_[depth % 2];
     d.assign(std::size_t(n) * classes, T(0));
     double loss = 0;
     constexpr double eps = 1e-7;
@@ -174,7 +174,7 @@ public:
   }
 
   /// The input gradient of the last backward pass (n x H x W x C).
-  const std::vector<T>& input_grad() const { return dbuf_[0]; }
+  const Buffer<T>& input_grad() const { return dbuf_[0]; }
 
 private:
   template <std::size_t I>
@@ -197,8 +197,8 @@ private:
   template <std::size_t I>
   void backward_one() {
     // dbuf_[(I + 1) % 2] holds d loss / d output of layer I; write d / d input to dbuf_[I % 2].
-    std::vector<T>& dy = dbuf_[(I + 1) % 2];
-    std::vector<T>& dx = dbuf_[I % 2];
+    Buffer<T>& dy = dbuf_[(I + 1) % 2];
+    Buffer<T>& dx = dbuf_[I % 2];
     dx.resize(std::size_t(n_) * Seq::dims[I].size());
     std::get<I>(layers_).backward(acts_[I].data(), acts_[I + 1].data(), dy.data(), dx.data(),
                                   pass_);
@@ -212,8 +212,8 @@ private:
   Rng rng_;
   std::uint64_t seed_;
   decltype(make(std::make_index_sequence<depth>{})) layers_;
-  std::array<std::vector<T>, depth + 1> acts_;
-  std::array<std::vector<T>, 2> dbuf_;
+  std::array<Buffer<T>, depth + 1> acts_;
+  std::array<Buffer<T>, 2> dbuf_;
   Pass pass_;
   int n_ = 0;
   double smoothing_ = 0;

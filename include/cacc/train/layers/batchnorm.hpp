@@ -15,16 +15,16 @@ struct Trainable<BatchNorm, T> {
   DynShape in, out;
   int c;
   T epsilon = T(1e-3), momentum = T(0.99);
-  std::vector<T> gamma, beta, mean, var, ggamma, gbeta, none;
-  std::vector<T> xhat, inv_std;
+  Buffer<T> gamma, beta, mean, var, ggamma, gbeta, none;
+  Buffer<T> xhat, inv_std;
 
   Trainable(DynShape i, DynShape o)
       : in(i), out(o), c(i.c), gamma(std::size_t(c), T(1)), beta(std::size_t(c), T(0)),
         mean(std::size_t(c), T(0)), var(std::size_t(c), T(1)), ggamma(std::size_t(c)),
         gbeta(std::size_t(c)), inv_std(std::size_t(c)) {}
-  std::vector<std::vector<T>*> params() { return {&gamma, &beta, &mean, &var}; }
+  std::vector<Buffer<T>*> params() { return {&gamma, &beta, &mean, &var}; }
   /// The moving statistics are not trained: no gradient.
-  std::vector<std::vector<T>*> grads() { return {&ggamma, &gbeta, nullptr, nullptr}; }
+  std::vector<Buffer<T>*> grads() { return {&ggamma, &gbeta, nullptr, nullptr}; }
 
   /// Per-channel sums over samples [lo, hi) of f(sample element index j, channel k).
   template <class F>
@@ -56,7 +56,7 @@ struct Trainable<BatchNorm, T> {
   void forward(const T* x, T* y, const Pass& p) {
     const std::size_t m = std::size_t(p.n) * in.size() / std::size_t(c);
     if (!p.training) {
-      std::vector<T> scale(static_cast<std::size_t>(c)), shift(static_cast<std::size_t>(c));
+      Buffer<T> scale(static_cast<std::size_t>(c)), shift(static_cast<std::size_t>(c));
       for (int k = 0; k < c; ++k) {
         scale[std::size_t(k)] = gamma[std::size_t(k)] / std::sqrt(var[std::size_t(k)] + epsilon);
         shift[std::size_t(k)] = beta[std::size_t(k)] - mean[std::size_t(k)] * scale[std::size_t(k)];

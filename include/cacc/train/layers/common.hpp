@@ -3,10 +3,11 @@
 /// What every trainable layer sees: the batch, the thread pool, the random source for dropout, and
 /// whether this is a training pass. A trainable layer (Trainable<Layer, T>) has
 ///   Trainable(DynShape in, DynShape out, const Layer-specific params)
-///   std::vector<std::vector<T>*> params(), grads()   in the layer's ParamSpec order (Keras layout)
+///   std::vector<Buffer<T>*> params(), grads()   in the layer's ParamSpec order (Keras layout)
 ///   void forward(const T* x, T* y, const Pass&)       batch-major H x W x C samples
 ///   void backward(const T* x, const T* y, const T* dy, T* dx, const Pass&)
 ///        accumulates parameter gradients (the trainer zeroes them); dx may be null.
+#include "cacc/core/aligned.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/core/shape.hpp"
 #include "cacc/train/thread_pool.hpp"

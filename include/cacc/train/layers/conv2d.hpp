@@ -14,16 +14,16 @@ template <int F, int K, Act A, class T>
 struct Trainable<Conv2D<F, K, A>, T> {
   DynShape in, out;
   std::size_t kkc, hw;
-  std::vector<T> w, b, gw, gb;
-  std::vector<T> cols; // [n][hw][kkc], kept from forward for backward
-  std::vector<std::vector<T>> part_w, part_b, dcols;
+  Buffer<T> w, b, gw, gb;
+  Buffer<T> cols; // [n][hw][kkc], kept from forward for backward
+  std::vector<Buffer<T>> part_w, part_b, dcols;
 
   Trainable(DynShape i, DynShape o)
       : in(i), out(o), kkc(std::size_t(K) * K * i.c), hw(std::size_t(i.h) * i.w), w(kkc * F), b(F),
         gw(w.size()), gb(F) {}
 
-  std::vector<std::vector<T>*> params() { return {&w, &b}; }
-  std::vector<std::vector<T>*> grads() { return {&gw, &gb}; }
+  std::vector<Buffer<T>*> params() { return {&w, &b}; }
+  std::vector<Buffer<T>*> grads() { return {&gw, &gb}; }
 
   void im2col(const T* x, T* c) const {
     for (int y = 0; y < in.h; ++y)

@@ -10,12 +10,12 @@ template <int U, Act A, class T>
 struct Trainable<Dense<U, A>, T> {
   DynShape in, out;
   std::size_t n_in;
-  std::vector<T> w, b, gw, gb;
+  Buffer<T> w, b, gw, gb;
 
   Trainable(DynShape i, DynShape o)
       : in(i), out(o), n_in(i.size()), w(n_in * U), b(U), gw(w.size()), gb(U) {}
-  std::vector<std::vector<T>*> params() { return {&w, &b}; }
-  std::vector<std::vector<T>*> grads() { return {&gw, &gb}; }
+  std::vector<Buffer<T>*> params() { return {&w, &b}; }
+  std::vector<Buffer<T>*> grads() { return {&gw, &gb}; }
 
   void forward(const T* x, T* y, const Pass& p) {
     MapR<T> Y(y, p.n, U);

@@ -17,8 +17,8 @@ namespace cacc::train {
 /// Layers without trainable parameters.
 template <class T>
 struct NoParams {
-  std::vector<std::vector<T>*> params() { return {}; }
-  std::vector<std::vector<T>*> grads() { return {}; }
+  std::vector<Buffer<T>*> params() { return {}; }
+  std::vector<Buffer<T>*> grads() { return {}; }
 };
 
 /// f(s) for every sample of the batch, samples split over the pool.
@@ -93,7 +93,7 @@ struct Trainable<MaxPool2D<P>, T> : NoParams<T> {
 template <float R, class T>
 struct Trainable<Dropout<R>, T> : NoParams<T> {
   DynShape in, out;
-  std::vector<T> mask;
+  Buffer<T> mask;
   bool active = false;
   /// The rate used in training: the layer's own unless Trainer::set_dropout overrides it (a
   /// run-time hyper-parameter: inference ignores dropout, so the topology stays the same).
