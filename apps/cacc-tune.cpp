@@ -882,10 +882,16 @@ private:
   // -- the optimisers -------------------------------------------------------------------------
   /// How many trials may wait beyond those running: one, so the next candidate compiles while
   /// the current ones train.
+  /// MPI: also one more for each free worker while pending trials wait for a candidate another
+  /// worker compiles (so the free one can compile the next shape instead of idling).
   int wanted() const {
-    int open = 0;
-    for (const auto& t : trials_) open += t.status == "pending" || t.status == "running";
-    return o_.jobs + 1 - open;
+    int open = 0, waiting = 0, free = 0;
+    for (const auto& t : trials_) {
+      open += t.status == "pending" || t.status == "running";
+      waiting += t.status == "pending" && cands_.at(t.cand).state == Candidate::compiling;
+    }
+    for (const auto& w : workers_) free += w.alive && w.trial < 0;
+    return o_.jobs + 1 - open + std::min(free, waiting);
   }
   int counted() const { // trials that count towards --max-trials
     int n = 0;
