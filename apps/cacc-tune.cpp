@@ -513,14 +513,18 @@ private:
     return trials_.back();
   }
 
+  void fail(Trial& t, const Candidate* c, std::string error) {
+    t.status = "failed", t.error = std::move(error);
+    log_state(t, c);
+    std::printf("[trial %d] failed: %s\n", t.id, t.error.c_str());
+  }
+
   void start_trials() {
     for (auto& t : trials_) {
       if (t.status != "pending") continue;
       Candidate& c = cands_.at(t.cand);
       if (c.state == Candidate::failed) {
-        t.status = "failed", t.error = c.error;
-        log_state(t, &c);
-        std::printf("[trial %d] failed: %s\n", t.id, c.error.c_str());
+        fail(t, &c, c.error);
         continue;
       }
       if (c.state != Candidate::ready) continue;
@@ -722,9 +726,7 @@ private:
       if (t.status != "pending") continue;
       Candidate& c = cands_.at(t.cand);
       if (c.state == Candidate::failed) {
-        t.status = "failed", t.error = c.error;
-        log_state(t, &c);
-        std::printf("[trial %d] failed: %s\n", t.id, c.error.c_str());
+        fail(t, &c, c.error);
         continue;
       }
       if (c.state == Candidate::compiling) continue; // a worker is building it
@@ -791,21 +793,15 @@ private:
       w.compile_s += sec;
       if (st != 0) {
         compile_failed(c, st, sec);
-        t->status = "failed", t->error = c.error;
-        log_state(*t, &c);
-        std::printf("[trial %d] failed: %s\n", t->id, c.error.c_str());
-        return;
+        return fail(*t, &c, c.error);
       }
       compiled(c, sec);
     }
     w.latency_s += r.value("latency_seconds", 0.0);
     if (r.contains("latency_error")) {
-      t->status = "failed";
-      t->error =
-          "latency measurement of " + c.type + " failed: " + r["latency_error"].get<std::string>();
-      log_state(*t, &c);
-      std::printf("[trial %d] failed: %s\n", t->id, t->error.c_str());
-      return;
+      return fail(*t, &c,
+                  "latency measurement of " + c.type +
+                      " failed: " + r["latency_error"].get<std::string>());
     }
     if (r.contains("latency_us")) set_latency(c, r["latency_us"].get<double>());
     if (r.value("rejected", false)) return reject(*t, c);
@@ -829,9 +825,8 @@ private:
     if (c.state == Candidate::compiling && c.builder == w.rank) c.state = Candidate::absent;
     t->timed_out = false;
     if (retry(*t, why)) return;
-    t->status = "failed", t->error = why, t->train_seconds = now_s() - t->started;
-    log_state(*t, &c);
-    std::printf("[trial %d] failed: %s\n", t->id, why.c_str());
+    t->train_seconds = now_s() - t->started;
+    fail(*t, &c, why);
   }
 
   void stop_workers() {

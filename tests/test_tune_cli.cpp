@@ -6,6 +6,7 @@
 #include "cacc/io/model_file.hpp"
 #include "cli_common.hpp"
 #include "tb_reader.hpp"
+#include "tune_fixture.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -36,19 +37,8 @@ struct Setup {
   TempDir d;
   std::string tune;
   Setup() {
-    for (int s : {1, 2})
-      BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
-                             d / ("s" + std::to_string(s) + ".h5"))
-                             .status == 0);
-    BOOST_TEST_REQUIRE(run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
-                           " --joints 2 --stride 20 --max-per-class 40 --test-fraction 0 --out " +
-                           d / "ds.h5")
-                           .status == 0);
-    std::ofstream(d / "space.json") << R"({"parameters": [
-      {"name": "filters", "role": "shape", "values": [4], "default": 4},
-      {"name": "units", "role": "shape", "values": [8], "default": 8},
-      {"name": "learning_rate", "flag": "--learning-rate", "values": [0.01, 0.001],
-       "default": 0.001}]})";
+    make_tune_dataset(d);
+    write_tune_space(d, "[0.01, 0.001]");
     tune = "cacc-tune --dataset " + d / "ds.h5" + " --space " + d / "space.json" + " --threads 1 ";
   }
 };

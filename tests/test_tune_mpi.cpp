@@ -3,6 +3,7 @@
 // completes; rank 0 killed and `--resume` repeats no finished trial.
 #define BOOST_TEST_MODULE tune_mpi
 #include "cli_common.hpp"
+#include "tune_fixture.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -92,19 +93,8 @@ struct Setup {
   Setup() {
     setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1); // CI runs as root
     setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-    for (int s : {1, 2})
-      BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::to_string(s) + " --out " +
-                             d / ("s" + std::to_string(s) + ".h5"))
-                             .status == 0);
-    BOOST_TEST_REQUIRE(run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
-                           " --joints 2 --stride 20 --max-per-class 40 --test-fraction 0 --out " +
-                           d / "ds.h5")
-                           .status == 0);
-    std::ofstream(d / "space.json") << R"({"parameters": [
-      {"name": "filters", "role": "shape", "values": [4], "default": 4},
-      {"name": "units", "role": "shape", "values": [8], "default": 8},
-      {"name": "learning_rate", "flag": "--learning-rate",
-       "values": [0.03, 0.01, 0.003, 0.001, 0.0003], "default": 0.001}]})";
+    make_tune_dataset(d);
+    write_tune_space(d, "[0.03, 0.01, 0.003, 0.001, 0.0003]");
     tune = std::string(CACC_BIN_DIR) + "/cacc-tune --dataset " + d / "ds.h5" + " --space " +
            d / "space.json" + " --threads 1 --seed 3 --cache-dir " + d / "cache" + " ";
     mpirun = std::string(CACC_MPIEXEC) + " --oversubscribe --enable-recovery -np 3 ";
