@@ -18,7 +18,8 @@ function(cacc_test name)
 endfunction()
 
 cacc_test(test_layers test_layers.cpp)
-cacc_test(test_networks main_networks.cpp test_thesis_net.cpp test_tuned_net.cpp test_odd_net.cpp)
+cacc_test(test_networks main_networks.cpp test_thesis_net.cpp test_tuned_net.cpp test_odd_net.cpp
+          test_profile_net.cpp)
 cacc_test(test_model_file test_model_file.cpp)
 cacc_test(test_dsp test_dsp.cpp)
 cacc_test(test_log_file test_log_file.cpp)

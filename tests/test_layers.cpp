@@ -81,6 +81,47 @@ BOOST_AUTO_TEST_CASE(softmax) {
   test::check_against_reference<Sequential<Input<1, 1, 7>, Softmax>>("layer_softmax");
 }
 
+BOOST_AUTO_TEST_CASE(conv1d_k5_relu) {
+  test::check_against_reference<Sequential<Input<1, 17, 3>, Conv1D<8, 5, Act::relu>>>(
+      "layer_conv1d");
+}
+BOOST_AUTO_TEST_CASE(conv1d_k3) {
+  test::check_against_reference<Sequential<Input<1, 9, 6>, Conv1D<5, 3>>>("layer_conv1d_k3");
+}
+BOOST_AUTO_TEST_CASE(maxpool1d_odd_width) {
+  test::check_against_reference<Sequential<Input<1, 13, 5>, MaxPool1D<2>>>("layer_maxpool1d");
+}
+BOOST_AUTO_TEST_CASE(global_average_pool) {
+  test::check_against_reference<Sequential<Input<1, 11, 6>, GlobalAveragePool>>("layer_global_avg");
+}
+BOOST_AUTO_TEST_CASE(global_max_pool_2d) {
+  test::check_against_reference<Sequential<Input<3, 4, 5>, GlobalMaxPool>>("layer_global_max");
+}
+BOOST_AUTO_TEST_CASE(global_avg_max_pool_concatenates_means_first) {
+  test::check_against_reference<Sequential<Input<1, 10, 9>, GlobalAvgMaxPool>>(
+      "layer_global_avg_max");
+  // By hand: channel 0 holds 1, 2, 3, channel 1 holds -1, 5, 0.
+  using S = Sequential<Input<1, 3, 2>, GlobalAvgMaxPool>;
+  const std::vector<float> x = {1, -1, 2, 5, 3, 0};
+  const std::vector<float> want = {2, 4.0f / 3, 3, 5};
+  BOOST_TEST(
+      test::max_abs_diff(test::run_model<S, DefaultBackend>(Weights::zeros(S::topology()), x),
+                         want) < 1e-6f);
+}
+
+BOOST_AUTO_TEST_CASE(one_d_shapes_and_keras_kernel_layout) {
+  using S = Sequential<Input<1, 129, 2>, Conv1D<16, 5>, MaxPool1D<2>, Conv1D<32, 3>,
+                       GlobalAvgMaxPool, Dense<3>>;
+  static_assert(std::is_same_v<S::shape<2>, Shape<1, 64, 16>>);
+  static_assert(std::is_same_v<S::shape<4>, Shape<1, 1, 64>>);
+  const auto t = S::topology();
+  BOOST_TEST(t.str() == "input(1,129,2);conv1d(16,5,linear);maxpool1d(2);conv1d(32,3,linear);"
+                        "global_avg_max_pool;dense(3,linear)");
+  BOOST_TEST(t.layers[0].params[0].dims == (std::vector<std::size_t>{5, 2, 16}));
+  BOOST_TEST(t.group_name(3) == "03_global_avg_max_pool");
+  BOOST_TEST(S::flops() == 2.0 * (129 * 16 * 5 * 2 + 64 * 32 * 3 * 16 + 64 * 3));
+}
+
 BOOST_AUTO_TEST_CASE(shapes_are_derived) {
   using S =
       Sequential<Input<28, 20, 1>, Conv2D<8, 3>, MaxPool2D<2>, MaxPool2D<3>, Flatten, Dense<7>>;

@@ -6,6 +6,7 @@
 #include "cacc/dsp/representation.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/layers/layers.hpp"
+#include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
 #include "cacc/sim/simulator.hpp"
 #include "cacc/train.hpp"
@@ -99,6 +100,14 @@ BOOST_AUTO_TEST_CASE(every_layer_against_finite_differences) {
   check_gradients<B>(3, 2);
   using C = Sequential<Input<7, 5, 3>, Conv2D<4, 3>, MaxPool2D<3>, Flatten, Dense<3>, Softmax>;
   check_gradients<C>(4, 3);
+  // The 1-D layers: odd widths, a pool that drops the last bin, global mean and max.
+  using D = Sequential<Input<1, 13, 2>, Conv1D<3, 5, Act::relu>, BatchNorm, MaxPool1D<2>,
+                       Conv1D<4, 3>, GlobalAvgMaxPool, Dense<3>, Softmax>;
+  check_gradients<D>(5, 4);
+  using E = Sequential<Input<3, 4, 2>, Conv2D<3, 3>, GlobalMaxPool, Dense<3>, Softmax>;
+  check_gradients<E>(3, 5);
+  using F = Sequential<Input<1, 7, 3>, Conv1D<4, 1>, GlobalAveragePool, Dense<3>, Softmax>;
+  check_gradients<F>(3, 6);
 }
 
 // set_dropout: the rate every Dropout layer uses in training, counted on a big batch, and kept
@@ -147,13 +156,12 @@ BOOST_AUTO_TEST_CASE(label_smoothing_against_finite_differences_and_by_hand) {
   BOOST_TEST(std::abs(t.input_grad()[1] - (0.75 - 0.9)) < 1e-12);
 }
 
-/// Loss, gradients and moving statistics of the thesis net on PyTorch's fixed batch (float64);
+/// Loss, gradients and moving statistics of a net on PyTorch's fixed batch (float64);
 /// `tol` is relative to each array's largest gradient.
-template <class T>
-void thesis_against_pytorch(double tol) {
-  using Net = models::ThesisNet;
-  const auto model = io::load_model(fixture("train_thesis_net.model.h5"), Net::topology());
-  h5::File f = h5::File::open(fixture("train_thesis_net.grad.h5"));
+template <class Net, class T>
+void against_pytorch(const std::string& name, double tol, int arrays) {
+  const auto model = io::load_model(fixture("train_" + name + ".model.h5"), Net::topology());
+  h5::File f = h5::File::open(fixture("train_" + name + ".grad.h5"));
   const auto x = h5::read_array<T>(f.id(), "x", f.path());
   const auto y64 = h5::read_array<std::int64_t>(f.id(), "y", f.path());
   const auto cw = h5::read_array<T>(f.id(), "class_weight", f.path());
@@ -187,13 +195,24 @@ void thesis_against_pytorch(double tol) {
                  g << " " << spec.name << ": worst " << worst << " of " << scale);
       compared += p.grad != nullptr;
     }
-  BOOST_TEST(compared == 30);
+  BOOST_TEST(compared == arrays);
 }
 
-BOOST_AUTO_TEST_CASE(thesis_net_against_pytorch_double) { thesis_against_pytorch<double>(1e-9); }
+BOOST_AUTO_TEST_CASE(thesis_net_against_pytorch_double) {
+  against_pytorch<models::ThesisNet, double>("thesis_net", 1e-9, 30);
+}
 
 // float32 against the float64 reference: 1.1e-5 of each array's scale measured.
-BOOST_AUTO_TEST_CASE(thesis_net_against_pytorch_float) { thesis_against_pytorch<float>(5e-5); }
+BOOST_AUTO_TEST_CASE(thesis_net_against_pytorch_float) {
+  against_pytorch<models::ThesisNet, float>("thesis_net", 5e-5, 30);
+}
+
+BOOST_AUTO_TEST_CASE(profile_net_against_pytorch_double) {
+  against_pytorch<models::ProfileNet, double>("profile_net", 1e-9, 12);
+}
+BOOST_AUTO_TEST_CASE(profile_net_against_pytorch_float) {
+  against_pytorch<models::ProfileNet, float>("profile_net", 5e-5, 12);
+}
 
 BOOST_AUTO_TEST_CASE(deterministic_for_seed_and_threads) {
   using Net = Sequential<Input<8, 8, 3>, Conv2D<8, 3, Act::relu>, BatchNorm, MaxPool2D<2>,

@@ -5,4 +5,5 @@
 #include "cacc/core/network.hpp"
 #include "cacc/core/tensor.hpp"
 #include "cacc/layers/layers.hpp"
+#include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"

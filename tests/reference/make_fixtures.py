@@ -36,6 +36,13 @@ def thesis_family(f1, f2, f3, units, classes):
     return (32, 32, 3), layers
 
 
+def profile_family(bins, channels, f1, f2, units, classes):
+    return (1, bins, channels), [
+        ("conv1d", f1, 5, "relu"), ("batchnorm",), ("maxpool1d", 2),
+        ("conv1d", f2, 5, "relu"), ("batchnorm",), ("global_avg_max_pool",),
+        ("dense", units, "relu"), ("dropout", 0.3), ("dense", classes, "linear"), ("softmax",)]
+
+
 NETS = {
     "thesis_net": thesis_family(32, 64, 128, 128, 3) + (6,),
     "tuned_net": thesis_family(64, 64, 64, 64, 3) + (4,),
@@ -59,17 +66,25 @@ NETS = {
     "layer_relu": ((3, 4, 5), [("relu",)], 4),
     "layer_flatten_dense": ((3, 3, 5), [("flatten",), ("dense", 4, "linear")], 4),
     "layer_softmax": ((1, 1, 7), [("softmax",)], 4),
+    "layer_conv1d": ((1, 17, 3), [("conv1d", 8, 5, "relu")], 4),
+    "layer_conv1d_k3": ((1, 9, 6), [("conv1d", 5, 3, "linear")], 4),
+    "layer_maxpool1d": ((1, 13, 5), [("maxpool1d", 2)], 4),
+    "layer_global_avg": ((1, 11, 6), [("global_avg_pool",)], 4),
+    "layer_global_max": ((3, 4, 5), [("global_max_pool",)], 4),
+    "layer_global_avg_max": ((1, 10, 9), [("global_avg_max_pool",)], 4),
+    # The 1-D profile network (last, so the fixtures above keep their random draws).
+    "profile_net": profile_family(129, 2, 16, 32, 32, 3) + (6,),
 }
 
 
 def canonical(layer):
     kind = layer[0]
-    if kind == "conv2d":
-        return f"conv2d({layer[1]},{layer[2]},{layer[3]})"
+    if kind in ("conv2d", "conv1d"):
+        return f"{kind}({layer[1]},{layer[2]},{layer[3]})"
     if kind == "dense":
         return f"dense({layer[1]},{layer[2]})"
-    if kind == "maxpool2d":
-        return f"maxpool2d({layer[1]})"
+    if kind in ("maxpool2d", "maxpool1d"):
+        return f"{kind}({layer[1]})"
     if kind == "dropout":
         return f"dropout({layer[1]!r})"
     return kind
@@ -78,6 +93,18 @@ def canonical(layer):
 class ToNCHW(nn.Module):
     def forward(self, x):
         return x.permute(0, 3, 1, 2)
+
+
+class GlobalPool(nn.Module):
+    """Means and / or maxima over all pixels of each channel (NCHW in, N x C' out)."""
+
+    def __init__(self, avg, mx):
+        super().__init__()
+        self.avg, self.mx = avg, mx
+
+    def forward(self, x):
+        parts = ([x.mean(dim=(2, 3))] if self.avg else []) + ([x.amax(dim=(2, 3))] if self.mx else [])
+        return torch.cat(parts, dim=1)
 
 
 class FlattenNHWC(nn.Module):
@@ -106,6 +133,22 @@ def build(input_shape, layers, gen):
             p["bias"] = conv.bias.detach().numpy()
             p["@activation"] = act
             c = f
+        elif kind == "conv1d":
+            _, f, k, act = layer
+            assert h == 1
+            conv = nn.Conv2d(c, f, (1, k), padding=(0, k // 2))
+            mods.append(conv)
+            if act == "relu":
+                mods.append(nn.ReLU())
+            p["kernel"] = conv.weight.detach()[:, :, 0, :].permute(2, 1, 0).numpy()  # [k, cin, cout]
+            p["bias"] = conv.bias.detach().numpy()
+            p["@activation"] = act
+            c = f
+        elif kind in ("global_avg_pool", "global_max_pool", "global_avg_max_pool"):
+            avg, mx = kind != "global_max_pool", kind != "global_avg_pool"
+            mods.append(GlobalPool(avg, mx))
+            c, flat = c * (avg + mx), True
+            h = w = 1
         elif kind == "dense":
             _, u, act = layer
             lin = nn.Linear(c if flat else h * w * c, u)
@@ -134,6 +177,9 @@ def build(input_shape, layers, gen):
         elif kind == "maxpool2d":
             mods.append(nn.MaxPool2d(layer[1]))
             h, w = h // layer[1], w // layer[1]
+        elif kind == "maxpool1d":
+            mods.append(nn.MaxPool2d((1, layer[1])))
+            w = w // layer[1]
         elif kind == "dropout":
             mods.append(nn.Dropout(layer[1]))
         elif kind == "flatten":

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Reference data for the training engine, from Debian's python3-torch:
 
-  train_thesis_net.model.h5  start weights (model format)
+  train_thesis_net.model.h5  start weights (model format); train_profile_net.* the same for
+                             ProfileNet (a batch /x [N,1,129,2])
   train_thesis_net.grad.h5   (computed in float64) a batch /x [N,32,32,3], /y [N], /class_weight [3]; the loss
                              (Keras semantics: mean over the batch of class-weighted cross-entropy,
                              BatchNorm in training mode with batch statistics, no dropout) as /loss;
@@ -23,23 +24,29 @@ import torch
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from make_fixtures import build, thesis_family, write_model  # noqa: E402
+from make_fixtures import build, profile_family, thesis_family, write_model  # noqa: E402
 
 
 def keras_grad(kind, name, g):
     if kind == "conv2d" and name == "kernel":
         return g.permute(2, 3, 1, 0)
+    if kind == "conv1d" and name == "kernel":
+        return g[:, :, 0, :].permute(2, 1, 0)
     if kind == "dense" and name == "kernel":
         return g.t()
     return g
 
 
 def thesis_gradients():
-    torch.manual_seed(5)
-    gen = torch.Generator().manual_seed(11)
-    input_shape, layers = thesis_family(32, 64, 128, 128, 3)
+    net_gradients("thesis_net", thesis_family(32, 64, 128, 128, 3), 5, 11)
+
+
+def net_gradients(name, family, torch_seed, gen_seed):
+    torch.manual_seed(torch_seed)
+    gen = torch.Generator().manual_seed(gen_seed)
+    input_shape, layers = family
     net, params, _ = build(input_shape, layers, gen)
-    write_model(os.path.join(HERE, "train_thesis_net.model.h5"), input_shape, layers, params,
+    write_model(os.path.join(HERE, f"train_{name}.model.h5"), input_shape, layers, params,
                 ["No Contact", "Contact", "Collision"])
     net = net.double().train()  # float64: a reference whose own rounding is negligible
     for m in net.modules():
@@ -54,7 +61,7 @@ def thesis_gradients():
     probs = net(x)
     loss = (-torch.log(probs[torch.arange(n), y]) * w[y]).mean()  # Keras: divide by N
     loss.backward()
-    with h5py.File(os.path.join(HERE, "train_thesis_net.grad.h5"), "w") as f:
+    with h5py.File(os.path.join(HERE, f"train_{name}.grad.h5"), "w") as f:
         f["x"] = x.numpy()
         f["y"] = y.numpy().astype(np.uint8)
         f["class_weight"] = w.numpy()
@@ -66,7 +73,7 @@ def thesis_gradients():
         for i, layer in enumerate(layers):
             kind = layer[0]
             mod = mods[mi]
-            if kind in ("conv2d", "dense"):
+            if kind in ("conv2d", "conv1d", "dense"):
                 g = f.create_group(f"grad/{i:02d}_{kind}")
                 g["kernel"] = keras_grad(kind, "kernel", mod.weight.grad).numpy()
                 g["bias"] = mod.bias.grad.numpy()
@@ -113,5 +120,6 @@ def optimiser_steps():
 
 if __name__ == "__main__":
     thesis_gradients()
+    net_gradients("profile_net", profile_family(129, 2, 16, 32, 32, 3), 6, 12)
     optimiser_steps()
     print("wrote train fixtures")

@@ -54,7 +54,7 @@ constexpr Tile choose_tile(int h, int w, int nvec, int registers) {
 
 /// One tile. `in` points at the input pixel under kernel tap (0, 0) of the tile's first output
 /// pixel, `w`, `bias`, `es`, `et` at the tile's first output channel, `out` at its first output.
-template <class B, Layout I, Layout O, int K, int PH, int PW, int V, Act A, bool Epi>
+template <class B, Layout I, Layout O, int KH, int KW, int PH, int PW, int V, Act A, bool Epi>
 [[gnu::always_inline]] inline void conv_tile(const float* __restrict in, const float* __restrict w,
                                              const float* __restrict bias, const float* es,
                                              const float* et, float* __restrict out) noexcept {
@@ -69,10 +69,10 @@ template <class B, Layout I, Layout O, int K, int PH, int PW, int V, Act A, bool
 #pragma GCC unroll 64
     for (int p = 0; p < P; ++p) acc[p][v] = b;
   }
-  for (int kh = 0; kh < K; ++kh) {
-    for (int kw = 0; kw < K; ++kw) {
+  for (int kh = 0; kh < KH; ++kh) {
+    for (int kw = 0; kw < KW; ++kw) {
       const float* ip = in + kh * irow + std::size_t(kw) * I.cs;
-      const float* wp = w + std::size_t(kh * K + kw) * I.c * O.cs;
+      const float* wp = w + std::size_t(kh * KW + kw) * I.c * O.cs;
 #pragma GCC unroll 4
       for (int ci = 0; ci < I.c; ++ci) {
         B wv[V];
@@ -108,7 +108,7 @@ template <class B, Layout I, Layout O, int K, int PH, int PW, int V, Act A, bool
 
 /// Tiles rows [y0, y1) x all columns x vectors [v0, v0 + V * count) with PH x PW x V tiles, and
 /// the column remainder with PH x (w % PW).
-template <class B, Layout I, Layout O, int K, int PH, int PW, int V, Act A, bool Epi>
+template <class B, Layout I, Layout O, int KH, int KW, int PH, int PW, int V, Act A, bool Epi>
 inline void conv_rows(const float* in, const float* w, const float* b, const float* es,
                       const float* et, float* out, int y0, int y1, int v0, int count) noexcept {
   constexpr int L = int(B::size);
@@ -118,34 +118,37 @@ inline void conv_rows(const float* in, const float* w, const float* b, const flo
     for (int y = y0; y < y1; y += PH) {
       int x = 0;
       for (; x + PW <= O.w; x += PW)
-        conv_tile<B, I, O, K, PH, PW, V, A, Epi>(in + I.at(y - K / 2, x - K / 2), w + co, b + co,
-                                                 es + co, et + co, out + O.at(y, x) + co);
+        conv_tile<B, I, O, KH, KW, PH, PW, V, A, Epi>(in + I.at(y - KH / 2, x - KW / 2), w + co,
+                                                      b + co, es + co, et + co,
+                                                      out + O.at(y, x) + co);
       if constexpr (RW > 0)
-        conv_tile<B, I, O, K, PH, RW, V, A, Epi>(in + I.at(y - K / 2, x - K / 2), w + co, b + co,
-                                                 es + co, et + co, out + O.at(y, x) + co);
+        conv_tile<B, I, O, KH, KW, PH, RW, V, A, Epi>(in + I.at(y - KH / 2, x - KW / 2), w + co,
+                                                      b + co, es + co, et + co,
+                                                      out + O.at(y, x) + co);
     }
   }
 }
 
-template <class Backend, Layout I, Layout O, int K, Act A, bool Epi>
+template <class Backend, Layout I, Layout O, int KH, int KW, Act A, bool Epi>
 void conv2d(const float* in, const float* w, const float* b, const float* es, const float* et,
             float* out) noexcept {
   using B = typename Backend::batch;
   constexpr int L = Backend::lanes;
   static_assert(O.cs % L == 0, "conv2d_simd: output channel stride must be a multiple of lanes");
-  static_assert(I.pad >= K / 2, "conv2d input needs a halo of K / 2");
+  static_assert(I.pad >= KH / 2 && I.pad >= KW / 2, "conv2d input needs a halo of K / 2");
   constexpr int nvec = O.cs / L;
   constexpr Tile t = choose_tile(O.h, O.w, nvec, Backend::registers);
   constexpr int RH = O.h % t.ph, RV = nvec % t.v;
   constexpr int yfull = O.h - RH, vfull = nvec / t.v;
-  conv_rows<B, I, O, K, t.ph, t.pw, t.v, A, Epi>(in, w, b, es, et, out, 0, yfull, 0, vfull);
+  conv_rows<B, I, O, KH, KW, t.ph, t.pw, t.v, A, Epi>(in, w, b, es, et, out, 0, yfull, 0, vfull);
   if constexpr (RH > 0)
-    conv_rows<B, I, O, K, RH, t.pw, t.v, A, Epi>(in, w, b, es, et, out, yfull, O.h, 0, vfull);
+    conv_rows<B, I, O, KH, KW, RH, t.pw, t.v, A, Epi>(in, w, b, es, et, out, yfull, O.h, 0, vfull);
   if constexpr (RV > 0) {
-    conv_rows<B, I, O, K, t.ph, t.pw, RV, A, Epi>(in, w, b, es, et, out, 0, yfull, vfull * t.v, 1);
+    conv_rows<B, I, O, KH, KW, t.ph, t.pw, RV, A, Epi>(in, w, b, es, et, out, 0, yfull, vfull * t.v,
+                                                       1);
     if constexpr (RH > 0)
-      conv_rows<B, I, O, K, RH, t.pw, RV, A, Epi>(in, w, b, es, et, out, yfull, O.h, vfull * t.v,
-                                                  1);
+      conv_rows<B, I, O, KH, KW, RH, t.pw, RV, A, Epi>(in, w, b, es, et, out, yfull, O.h,
+                                                       vfull * t.v, 1);
   }
 }
 

@@ -18,8 +18,9 @@ constexpr bool vectorisable() {
 }
 } // namespace detail
 
-/// 'valid' max pooling with a P x P window and stride P (Keras MaxPooling2D defaults).
-template <class Backend, Layout I, Layout O, int P>
+/// 'valid' max pooling with a PH x PW window and stride (PH, PW) (Keras MaxPooling2D defaults;
+/// PH = 1 is MaxPooling1D along a row).
+template <class Backend, Layout I, Layout O, int PH, int PW>
 void maxpool2d(const float* in, float* out) noexcept {
   static_assert(I.cs == O.cs, "maxpool keeps the channel stride");
   for (int y = 0; y < O.h; ++y)
@@ -29,17 +30,17 @@ void maxpool2d(const float* in, float* out) noexcept {
         using B = typename Backend::batch;
         constexpr int L = Backend::lanes;
         for (int c = 0; c < I.cs; c += L) {
-          B m = B::load_aligned(in + I.at(y * P, x * P) + c);
-          for (int dy = 0; dy < P; ++dy)
-            for (int dx = 0; dx < P; ++dx)
-              m = xsimd::max(m, B::load_aligned(in + I.at(y * P + dy, x * P + dx) + c));
+          B m = B::load_aligned(in + I.at(y * PH, x * PW) + c);
+          for (int dy = 0; dy < PH; ++dy)
+            for (int dx = 0; dx < PW; ++dx)
+              m = xsimd::max(m, B::load_aligned(in + I.at(y * PH + dy, x * PW + dx) + c));
           m.store_aligned(op + c);
         }
       } else {
         for (int c = 0; c < I.c; ++c) {
-          float m = in[I.at(y * P, x * P) + c];
-          for (int dy = 0; dy < P; ++dy)
-            for (int dx = 0; dx < P; ++dx) m = std::max(m, in[I.at(y * P + dy, x * P + dx) + c]);
+          float m = in[I.at(y * PH, x * PW) + c];
+          for (int dy = 0; dy < PH; ++dy)
+            for (int dx = 0; dx < PW; ++dx) m = std::max(m, in[I.at(y * PH + dy, x * PW + dx) + c]);
           op[c] = m;
         }
       }

@@ -1,6 +1,10 @@
 #pragma once
 /// \file
-/// Conv2D<filters, kernel, activation>: stride 1, 'same' padding, Keras kernel [kh, kw, cin, cout].
+/// Convolutions, stride 1, 'same' padding, Keras kernel layout:
+///  - Conv2D<filters, kernel, activation>: kernel [k, k, cin, cout];
+///  - Conv1D<filters, kernel, activation>: along the width of a 1 x W x C input (a profile of W
+///    bins), kernel [k, cin, cout] (Keras' Conv1D). In memory it is the 1 x k case of the 2-D
+///    kernels, so both share one implementation.
 #include "cacc/core/layer.hpp"
 #include "cacc/core/weights.hpp"
 #include "cacc/kernels/conv2d_scalar.hpp"
@@ -12,17 +16,54 @@
 
 namespace cacc {
 
-template <int Filters, int Kernel, Act A = Act::linear>
-struct Conv2D {
-  static_assert(Filters > 0, "cacc: Conv2D needs at least one filter");
-  static_assert(Kernel > 0 && Kernel % 2 == 1,
-                "cacc: Conv2D kernel must be odd ('same' padding with stride 1)");
-  static constexpr std::string_view kind = "conv2d";
-  static constexpr LayerInfo info{Op::conv2d, A, Kernel};
+namespace detail {
+
+/// What Conv2D and Conv1D share: a KH x KW kernel over a channels-last input.
+template <int Filters, int KH, int KW, Act A>
+struct ConvCore {
+  static_assert(Filters > 0, "cacc: a convolution needs at least one filter");
+  static_assert(KH > 0 && KH % 2 == 1 && KW > 0 && KW % 2 == 1,
+                "cacc: a convolution kernel must be odd ('same' padding with stride 1)");
+  static constexpr LayerInfo info{Op::conv2d, A, KH > KW ? KH : KW};
   static constexpr DynShape out(DynShape in) { return {in.h, in.w, Filters}; }
   static constexpr double flops(DynShape in) {
-    return 2.0 * in.h * in.w * Filters * Kernel * Kernel * in.c;
+    return 2.0 * in.h * in.w * Filters * KH * KW * in.c;
   }
+
+  template <class Ctx>
+  struct stage {
+    static constexpr Layout I = Ctx::in, O = Ctx::out;
+    static constexpr Fusion F = Ctx::fusion;
+    static constexpr bool epi = F.bn_epi >= 0;
+    alignas(64) float out[O.elems()]{};
+    alignas(64) float w[std::size_t(KH) * KW * I.c * O.cs]{};
+    alignas(64) float b[O.cs]{};
+    alignas(64) float es[epi ? O.cs : 1]{};
+    alignas(64) float et[epi ? O.cs : 1]{};
+
+    void prepare(const Weights& wt) {
+      const auto& own = wt.layers[Ctx::index];
+      std::optional<detail::Affine> fold;
+      if constexpr (F.bn_fold >= 0) fold = detail::bn_affine(wt.layers[F.bn_fold]);
+      detail::pack_linear(own.arrays[0], own.arrays[1], std::size_t(KH) * KW * I.c, Filters, O.cs,
+                          nullptr, fold ? &*fold : nullptr, w, b);
+      if constexpr (epi) detail::pack_affine(detail::bn_affine(wt.layers[F.bn_epi]), es, et);
+    }
+    void run(const float* in) noexcept {
+      using Bk = typename Ctx::backend;
+      if constexpr (Bk::lanes == 1)
+        kernels::scalar::conv2d<I, O, KH, KW, F.act, epi>(in, w, b, es, et, out);
+      else
+        kernels::simd::conv2d<Bk, I, O, KH, KW, F.act, epi>(in, w, b, es, et, out);
+    }
+  };
+};
+
+} // namespace detail
+
+template <int Filters, int Kernel, Act A = Act::linear>
+struct Conv2D : detail::ConvCore<Filters, Kernel, Kernel, A> {
+  static constexpr std::string_view kind = "conv2d";
   template <int I, class In>
   static constexpr bool check() {
     return true;
@@ -36,34 +77,26 @@ struct Conv2D {
              {std::size_t(Kernel), std::size_t(Kernel), std::size_t(in.c), std::size_t(Filters)}},
             {"bias", {std::size_t(Filters)}}};
   }
+};
 
-  template <class Ctx>
-  struct stage {
-    static constexpr Layout I = Ctx::in, O = Ctx::out;
-    static constexpr Fusion F = Ctx::fusion;
-    static constexpr bool epi = F.bn_epi >= 0;
-    alignas(64) float out[O.elems()]{};
-    alignas(64) float w[std::size_t(Kernel) * Kernel * I.c * O.cs]{};
-    alignas(64) float b[O.cs]{};
-    alignas(64) float es[epi ? O.cs : 1]{};
-    alignas(64) float et[epi ? O.cs : 1]{};
-
-    void prepare(const Weights& wt) {
-      const auto& own = wt.layers[Ctx::index];
-      std::optional<detail::Affine> fold;
-      if constexpr (F.bn_fold >= 0) fold = detail::bn_affine(wt.layers[F.bn_fold]);
-      detail::pack_linear(own.arrays[0], own.arrays[1], std::size_t(Kernel) * Kernel * I.c, Filters,
-                          O.cs, nullptr, fold ? &*fold : nullptr, w, b);
-      if constexpr (epi) detail::pack_affine(detail::bn_affine(wt.layers[F.bn_epi]), es, et);
-    }
-    void run(const float* in) noexcept {
-      using Bk = typename Ctx::backend;
-      if constexpr (Bk::lanes == 1)
-        kernels::scalar::conv2d<I, O, Kernel, F.act, epi>(in, w, b, es, et, out);
-      else
-        kernels::simd::conv2d<Bk, I, O, Kernel, F.act, epi>(in, w, b, es, et, out);
-    }
-  };
+template <int Filters, int Kernel, Act A = Act::linear>
+struct Conv1D : detail::ConvCore<Filters, 1, Kernel, A> {
+  static constexpr std::string_view kind = "conv1d";
+  template <int I, class In>
+  static constexpr bool check() {
+    static_assert(In::h == 1, "cacc: Conv1D needs a 1 x W x C input (a profile of W bins; I and "
+                              "In in the instantiation note are the layer index and its input "
+                              "shape)");
+    return true;
+  }
+  static std::string canonical() {
+    return "conv1d(" + std::to_string(Filters) + "," + std::to_string(Kernel) + "," +
+           std::string(act_name(A)) + ")";
+  }
+  static std::vector<ParamSpec> params(DynShape in) {
+    return {{"kernel", {std::size_t(Kernel), std::size_t(in.c), std::size_t(Filters)}},
+            {"bias", {std::size_t(Filters)}}};
+  }
 };
 
 } // namespace cacc

@@ -7,6 +7,7 @@
 #include "cacc/layers/dense.hpp"
 #include "cacc/layers/dropout.hpp"
 #include "cacc/layers/flatten.hpp"
+#include "cacc/layers/global_pool.hpp"
 #include "cacc/layers/maxpool2d.hpp"
 #include "cacc/layers/relu.hpp"
 #include "cacc/layers/softmax.hpp"

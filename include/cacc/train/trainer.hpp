@@ -94,9 +94,10 @@ public:
         const auto& spec = desc.params[k];
         auto& v = *ps[k];
         if (spec.name == "kernel") {
+          // Keras: a conv's fans are receptive field x in / out channels; a dense kernel's are
+          // its rows and columns. Both are count / out and count / in.
           const std::size_t out = spec.dims.back(), fan_in = spec.count() / out;
-          const std::size_t fan_out =
-              desc.kind == "conv2d" ? spec.dims[0] * spec.dims[1] * out : out;
+          const std::size_t fan_out = spec.count() / spec.dims[spec.dims.size() - 2];
           const bool glorot =
               how == Init::glorot_uniform || (how == Init::thesis && i == last_dense);
           const double limit =

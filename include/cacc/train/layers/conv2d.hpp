@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// Conv2D for training: im2col per sample, one GEMM (Eigen) per sample forward and two backward,
-/// samples split over the pool's threads; weight gradients reduced in chunk order.
+/// Conv2D and Conv1D for training: im2col per sample, one GEMM (Eigen) per sample forward and two
+/// backward, samples split over the pool's threads; weight gradients reduced in chunk order.
 #include "cacc/layers/conv2d.hpp"
 #include "cacc/train/layers/common.hpp"
 
@@ -10,17 +10,18 @@
 
 namespace cacc::train {
 
-template <int F, int K, Act A, class T>
-struct Trainable<Conv2D<F, K, A>, T> {
+/// A KH x KW convolution ('same', stride 1) over H x W x C samples.
+template <int F, int KH, int KW, Act A, class T>
+struct TrainableConv {
   DynShape in, out;
   std::size_t kkc, hw;
   Buffer<T> w, b, gw, gb;
   Buffer<T> cols; // [n][hw][kkc], kept from forward for backward
   std::vector<Buffer<T>> part_w, part_b, dcols;
 
-  Trainable(DynShape i, DynShape o)
-      : in(i), out(o), kkc(std::size_t(K) * K * i.c), hw(std::size_t(i.h) * i.w), w(kkc * F), b(F),
-        gw(w.size()), gb(F) {}
+  TrainableConv(DynShape i, DynShape o)
+      : in(i), out(o), kkc(std::size_t(KH) * KW * i.c), hw(std::size_t(i.h) * i.w), w(kkc * F),
+        b(F), gw(w.size()), gb(F) {}
 
   std::vector<Buffer<T>*> params() { return {&w, &b}; }
   std::vector<Buffer<T>*> grads() { return {&gw, &gb}; }
@@ -29,11 +30,11 @@ struct Trainable<Conv2D<F, K, A>, T> {
     for (int y = 0; y < in.h; ++y)
       for (int xx = 0; xx < in.w; ++xx) {
         T* row = c + (std::size_t(y) * in.w + xx) * kkc;
-        for (int kh = 0; kh < K; ++kh) {
-          const int iy = y + kh - K / 2;
-          for (int kw = 0; kw < K; ++kw) {
-            const int ix = xx + kw - K / 2;
-            T* dst = row + std::size_t(kh * K + kw) * in.c;
+        for (int kh = 0; kh < KH; ++kh) {
+          const int iy = y + kh - KH / 2;
+          for (int kw = 0; kw < KW; ++kw) {
+            const int ix = xx + kw - KW / 2;
+            T* dst = row + std::size_t(kh * KW + kw) * in.c;
             if (iy < 0 || iy >= in.h || ix < 0 || ix >= in.w)
               std::fill_n(dst, in.c, T(0));
             else
@@ -47,13 +48,13 @@ struct Trainable<Conv2D<F, K, A>, T> {
     for (int y = 0; y < in.h; ++y)
       for (int xx = 0; xx < in.w; ++xx) {
         const T* row = c + (std::size_t(y) * in.w + xx) * kkc;
-        for (int kh = 0; kh < K; ++kh) {
-          const int iy = y + kh - K / 2;
+        for (int kh = 0; kh < KH; ++kh) {
+          const int iy = y + kh - KH / 2;
           if (iy < 0 || iy >= in.h) continue;
-          for (int kw = 0; kw < K; ++kw) {
-            const int ix = xx + kw - K / 2;
+          for (int kw = 0; kw < KW; ++kw) {
+            const int ix = xx + kw - KW / 2;
             if (ix < 0 || ix >= in.w) continue;
-            const T* src = row + std::size_t(kh * K + kw) * in.c;
+            const T* src = row + std::size_t(kh * KW + kw) * in.c;
             T* d = dx + (std::size_t(iy) * in.w + ix) * in.c;
             for (int ch = 0; ch < in.c; ++ch) d[ch] += src[ch];
           }
@@ -111,6 +112,15 @@ struct Trainable<Conv2D<F, K, A>, T> {
     for (int c = 0; c < chunks; ++c)
       for (int k = 0; k < F; ++k) gb[std::size_t(k)] += part_b[std::size_t(c)][std::size_t(k)];
   }
+};
+
+template <int F, int K, Act A, class T>
+struct Trainable<Conv2D<F, K, A>, T> : TrainableConv<F, K, K, A, T> {
+  using TrainableConv<F, K, K, A, T>::TrainableConv;
+};
+template <int F, int K, Act A, class T>
+struct Trainable<Conv1D<F, K, A>, T> : TrainableConv<F, 1, K, A, T> {
+  using TrainableConv<F, 1, K, A, T>::TrainableConv;
 };
 
 } // namespace cacc::train

@@ -1,8 +1,10 @@
 #pragma once
 /// \file
-/// ReLU, MaxPool2D, Dropout (inverted, seeded mask), Flatten, Softmax for training.
+/// ReLU, MaxPool2D/1D, global pooling, Dropout (inverted, seeded mask), Flatten, Softmax for
+/// training.
 #include "cacc/layers/dropout.hpp"
 #include "cacc/layers/flatten.hpp"
+#include "cacc/layers/global_pool.hpp"
 #include "cacc/layers/maxpool2d.hpp"
 #include "cacc/layers/relu.hpp"
 #include "cacc/layers/softmax.hpp"
@@ -50,11 +52,12 @@ struct Trainable<ReLU, T> : NoParams<T> {
   }
 };
 
-template <int P, class T>
-struct Trainable<MaxPool2D<P>, T> : NoParams<T> {
+/// PH x PW windows, stride (PH, PW).
+template <int PH, int PW, class T>
+struct TrainableMaxPool : NoParams<T> {
   DynShape in, out;
   std::vector<std::uint32_t> arg; // input index of each output's maximum
-  Trainable(DynShape i, DynShape o) : in(i), out(o) {}
+  TrainableMaxPool(DynShape i, DynShape o) : in(i), out(o) {}
   void forward(const T* x, T* y, const Pass& p) {
     arg.resize(std::size_t(p.n) * out.size());
     parallel_samples(p, [&](int s) { forward_one(x, y, s); });
@@ -64,11 +67,11 @@ struct Trainable<MaxPool2D<P>, T> : NoParams<T> {
       for (int ox = 0; ox < out.w; ++ox)
         for (int c = 0; c < out.c; ++c) {
           std::size_t best =
-              (std::size_t(oy * P) * in.w + std::size_t(ox * P)) * in.c + std::size_t(c);
-          for (int dy = 0; dy < P; ++dy)
-            for (int dx = 0; dx < P; ++dx) {
+              (std::size_t(oy * PH) * in.w + std::size_t(ox * PW)) * in.c + std::size_t(c);
+          for (int dy = 0; dy < PH; ++dy)
+            for (int dx = 0; dx < PW; ++dx) {
               const std::size_t i =
-                  (std::size_t(oy * P + dy) * in.w + std::size_t(ox * P + dx)) * in.c +
+                  (std::size_t(oy * PH + dy) * in.w + std::size_t(ox * PW + dx)) * in.c +
                   std::size_t(c);
               if (x[std::size_t(s) * in.size() + i] > x[std::size_t(s) * in.size() + best])
                 best = i;
@@ -88,6 +91,68 @@ struct Trainable<MaxPool2D<P>, T> : NoParams<T> {
         dx[std::size_t(s) * in.size() + arg[std::size_t(s) * out.size() + o]] +=
             dy[std::size_t(s) * out.size() + o];
   }
+};
+
+template <int P, class T>
+struct Trainable<MaxPool2D<P>, T> : TrainableMaxPool<P, P, T> {
+  using TrainableMaxPool<P, P, T>::TrainableMaxPool;
+};
+template <int P, class T>
+struct Trainable<MaxPool1D<P>, T> : TrainableMaxPool<1, P, T> {
+  using TrainableMaxPool<1, P, T>::TrainableMaxPool;
+};
+
+/// Means and / or maxima of each channel over all pixels; the gradient of a maximum goes to the
+/// first pixel that holds it (as PyTorch's max).
+template <bool Avg, bool Max, class T>
+struct TrainableGlobalPool : NoParams<T> {
+  DynShape in, out;
+  std::vector<std::uint32_t> arg; // pixel of each sample's and channel's maximum
+  TrainableGlobalPool(DynShape i, DynShape o) : in(i), out(o) {}
+  void forward(const T* x, T* y, const Pass& p) {
+    const std::size_t hw = std::size_t(in.h) * in.w, c = std::size_t(in.c);
+    arg.resize(std::size_t(p.n) * c);
+    parallel_samples(p, [&](int s) {
+      const T* xs = x + std::size_t(s) * in.size();
+      T* ys = y + std::size_t(s) * out.size();
+      for (std::size_t ch = 0; ch < c; ++ch) {
+        T sum = 0, best = xs[ch];
+        std::uint32_t at = 0;
+        for (std::size_t i = 0; i < hw; ++i) {
+          const T v = xs[i * c + ch];
+          sum += v;
+          if (v > best) best = v, at = std::uint32_t(i);
+        }
+        if constexpr (Avg) ys[ch] = sum / T(hw);
+        if constexpr (Max) ys[(Avg ? c : 0) + ch] = best, arg[std::size_t(s) * c + ch] = at;
+      }
+    });
+  }
+  void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
+    if (!dx) return;
+    const std::size_t hw = std::size_t(in.h) * in.w, c = std::size_t(in.c);
+    parallel_samples(p, [&](int s) {
+      T* d = dx + std::size_t(s) * in.size();
+      const T* g = dy + std::size_t(s) * out.size();
+      for (std::size_t i = 0; i < hw; ++i)
+        for (std::size_t ch = 0; ch < c; ++ch) d[i * c + ch] = Avg ? g[ch] / T(hw) : T(0);
+      if constexpr (Max)
+        for (std::size_t ch = 0; ch < c; ++ch)
+          d[std::size_t(arg[std::size_t(s) * c + ch]) * c + ch] += g[(Avg ? c : 0) + ch];
+    });
+  }
+};
+template <class T>
+struct Trainable<GlobalAveragePool, T> : TrainableGlobalPool<true, false, T> {
+  using TrainableGlobalPool<true, false, T>::TrainableGlobalPool;
+};
+template <class T>
+struct Trainable<GlobalMaxPool, T> : TrainableGlobalPool<false, true, T> {
+  using TrainableGlobalPool<false, true, T>::TrainableGlobalPool;
+};
+template <class T>
+struct Trainable<GlobalAvgMaxPool, T> : TrainableGlobalPool<true, true, T> {
+  using TrainableGlobalPool<true, true, T>::TrainableGlobalPool;
 };
 
 template <float R, class T>

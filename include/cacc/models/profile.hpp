@@ -1,0 +1,25 @@
+#pragma once
+/// \file
+/// ProfileNet: a 1-D CNN over a window's spectrum profile (docs/models.md). Each thesis image is
+/// one FFT segment drawn 573 times side by side, so a 1 x 129 profile of its PSD bins carries all
+/// it shows; this net reads the profile (channel 0) and each bin's position (channel 1, 0..1) with
+/// two 5-tap convolutions, pools globally (mean and max of each filter) and classifies.
+#include "cacc/layers/layers.hpp"
+
+namespace cacc::models {
+
+inline constexpr int profile_bins = 129; ///< PSD bins of a 256-point segment (NFFT of the thesis)
+
+/// conv5-F1, BatchNorm, pool 2, conv5-F2, BatchNorm, global mean+max, dense U, softmax.
+template <int Bins, int Channels, int F1, int F2, int U, int Classes>
+using ProfileFamily = Sequential<Input<1, Bins, Channels>,                              //
+                                 Conv1D<F1, 5, Act::relu>, BatchNorm, MaxPool1D<2>,     //
+                                 Conv1D<F2, 5, Act::relu>, BatchNorm, GlobalAvgMaxPool, //
+                                 Dense<U, Act::relu>, Dropout<0.3f>, Dense<Classes>, Softmax>;
+
+/// 129 bins x (profile, bin position), 16 and 32 filters, dense 32 (0.4 MFLOP per window).
+template <int Classes = 3>
+using ProfileNetT = ProfileFamily<profile_bins, 2, 16, 32, 32, Classes>;
+using ProfileNet = ProfileNetT<>;
+
+} // namespace cacc::models
