@@ -1,7 +1,8 @@
 
 
 # The compiled networks, each instantiated once, shared by every app.
-add_library(cacc_app_common STATIC common/registry.cpp common/net_thesis.cpp common/net_tuned.cpp)
+add_library(cacc_app_common STATIC common/registry.cpp common/net_thesis.cpp common/net_tuned.cpp
+                                   common/net_profile.cpp)
 target_include_directories(cacc_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::CLI11)
 
@@ -33,7 +34,8 @@ target_include_directories(cacc_train_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohmann_json::nlohmann_json
                                       PRIVATE CLI11::CLI11)
 
-add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.cpp)
+add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.cpp
+                                     common/train_profile.cpp)
 target_link_libraries(cacc_app_training PUBLIC cacc_train_main)
 
 add_executable(cacc-train cacc-train.cpp)

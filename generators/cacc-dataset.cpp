@@ -142,7 +142,7 @@ void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
   // sample keeps each decision point once, its joints as channels.
   const int J = multi ? int(joints) : 1;
   const auto probe = dsp::make_window_tensor(representation, p, J);
-  d.shape = DynShape{probe->size(), probe->size(), probe->channels()};
+  d.shape = probe->shape();
   fill_tensors(logs, win, spec, representation, J, p, threads, d.x);
   if (multi) {
     std::vector<data::WindowRef> per_point;
@@ -208,8 +208,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
   app.add_option(
          "--representation", representation,
-         "thesis | fixed_db | time_frequency | multi_joint (h5 format; docs/dataset-format.md)")
-      ->check(CLI::IsMember({"thesis", "fixed_db", "time_frequency", "multi_joint"}))
+         "thesis | fixed_db | time_frequency | multi_joint | profile | profile_abs (h5 format; "
+         "docs/dataset-format.md)")
+      ->check(CLI::IsMember(
+          {"thesis", "fixed_db", "time_frequency", "multi_joint", "profile", "profile_abs"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");

@@ -75,6 +75,7 @@ endfunction()
 cacc_compile_fail(dense_without_flatten "Dense needs a flat input")
 cacc_compile_fail(pool_too_large "MaxPool2D window is larger than its input")
 cacc_compile_fail(even_kernel "Conv2D kernel must be odd")
+cacc_compile_fail(conv1d_on_image "Conv1D needs a 1 x W x C input")
 
 # The installed package works with find_package(cacc).
 add_test(NAME install_and_find_package

@@ -306,3 +306,137 @@ BOOST_AUTO_TEST_CASE(multi_joint_channels_follow_their_joint) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(profile)
+
+namespace {
+/// The profile recovered from an RGB(A) image in memory.
+std::vector<float> profile_of_image(const cv::Mat& im, dsp::ProfileParams p) {
+  cv::Mat rgb;
+  cv::cvtColor(im, rgb, im.channels() == 4 ? cv::COLOR_BGRA2RGB : cv::COLOR_BGR2RGB);
+  const auto idx = dsp::thesis_image_indices(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows, "image");
+  std::vector<float> out(std::size_t(dsp::profile_bins) * p.channels());
+  dsp::profile_from_indices(idx.data(), nullptr, p, out.data());
+  return out;
+}
+} // namespace
+
+// A window's profile computed from its samples equals the one recovered from matplotlib's drawing
+// of it, value for value: models trained on either run on either.
+BOOST_AUTO_TEST_CASE(profile_of_samples_equals_profile_of_matplotlib_image) {
+  h5::File f = h5::File::open(dsp_fixture("psd.h5"));
+  const int n = int(h5::read_numeric_attrs<std::int64_t>(f.id(), "images", f.path())[0]);
+  dsp::ProfileTensor t;
+  BOOST_TEST(t.channels() == 2);
+  std::vector<float> got(t.size());
+  for (int i = 0; i < n; ++i) {
+    t.compute(read_doubles(f, "w" + std::to_string(i)), got.data());
+    const auto want = profile_of_image(
+        cv::imread(dsp_fixture("spec_" + std::to_string(i) + ".png"), cv::IMREAD_UNCHANGED), {});
+    BOOST_TEST(got == want, "window " << i);
+  }
+  BOOST_TEST(n >= 8);
+}
+
+// The profile holds the dB values min-max scaled to colour indices (by hand: the loudest bin is
+// 255 / 255, the quietest 0), then each bin's position.
+BOOST_AUTO_TEST_CASE(channels_by_hand) {
+  std::vector<double> w(100);
+  for (int i = 0; i < 100; ++i) w[std::size_t(i)] = std::sin(2 * 3.141592653589793 * 125 * i / 1e3);
+  dsp::ProfileTensor t({true, true});
+  BOOST_TEST(t.channels() == 3);
+  std::vector<float> p(t.size());
+  t.compute(w, p.data());
+  int peak = 0;
+  for (int k = 0; k < dsp::profile_bins; ++k)
+    if (p[std::size_t(k) * 3] > p[std::size_t(peak) * 3]) peak = k;
+  BOOST_TEST(peak == 32); // 125 Hz at 1000 / 256 Hz a bin
+  BOOST_TEST(p[std::size_t(peak) * 3] == 1.0f);
+  BOOST_TEST(*std::min_element(p.begin(), p.end()) == 0.0f);
+  BOOST_TEST(p[std::size_t(64) * 3 + 2] == 0.5f); // position of bin 64 of 0..128
+  // Absolute level: 7.5 x the signal is 17.5 dB louder, /100 on the fixed scale; the image
+  // channel does not change.
+  auto loud = w;
+  for (auto& v : loud) v *= 7.5;
+  std::vector<float> q(t.size());
+  t.compute(loud, q.data());
+  BOOST_TEST(q[std::size_t(peak) * 3] == p[std::size_t(peak) * 3]);
+  BOOST_TEST(std::abs((q[std::size_t(peak) * 3 + 1] - p[std::size_t(peak) * 3 + 1]) -
+                      20 * std::log10(7.5) / 100) < 1e-6);
+}
+
+BOOST_AUTO_TEST_CASE(images_that_are_no_spectrogram_are_refused) {
+  cv::Mat small(100, 100, CV_8UC3, cv::Scalar(84, 1, 68));
+  BOOST_CHECK_EXCEPTION(profile_of_image(small, {}), Error, [](const Error& e) {
+    return std::string(e.what()).find("573x420, this image is 100x100") != std::string::npos;
+  });
+  cv::Mat grey(ti::height, ti::width, CV_8UC3, cv::Scalar(128, 128, 128));
+  BOOST_CHECK_EXCEPTION(profile_of_image(grey, {}), Error, [](const Error& e) {
+    return std::string(e.what()).find("no viridis colour") != std::string::npos;
+  });
+  BOOST_CHECK_THROW(image::load_profiles(data::Dataset{}, {true, true}), Error); // no level
+}
+
+// On the thesis's own images: the recovered indices, drawn again, give back the image bit for bit
+// (viridis' two duplicate entries are one colour, so either index draws it).
+BOOST_AUTO_TEST_CASE(thesis_images_round_trip, *test::needs_thesis_data()) {
+  namespace fs = std::filesystem;
+  int checked = 0;
+  cv::Mat back(ti::height, ti::width, CV_8UC4);
+  for (const char* cls : {"0", "1", "2"}) {
+    int taken = 0;
+    for (const auto& e : fs::directory_iterator(std::string(CACC_THESIS_DATA) + "/Train/" + cls)) {
+      if (taken++ == 20) break;
+      const cv::Mat rgb = image::load_rgb(e.path().string());
+      const auto idx =
+          dsp::thesis_image_indices(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows, e.path());
+      ti::render_rgba(idx.data(), back.ptr<std::uint8_t>());
+      cv::Mat back_rgb;
+      cv::cvtColor(back, back_rgb, cv::COLOR_RGBA2RGB);
+      BOOST_TEST(cv::norm(back_rgb, rgb, cv::NORM_INF) == 0.0, e.path());
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked == 60);
+}
+
+BOOST_AUTO_TEST_CASE(augmentation_moves_peaks_within_its_limits) {
+  const dsp::ProfileParams p{false, true};
+  std::vector<float> one(std::size_t(dsp::profile_bins) * 2, 0.0f);
+  for (int k = 0; k < dsp::profile_bins; ++k) one[std::size_t(k) * 2 + 1] = float(k) / 128;
+  one[std::size_t(80) * 2] = 1.0f; // a peak at bin 80
+  const int n = 400;
+  std::vector<float> x;
+  for (int i = 0; i < n; ++i) x.insert(x.end(), one.begin(), one.end());
+  Rng r(3);
+  auto peaks = [&](dsp::ProfileAugment a) {
+    auto y = x;
+    dsp::augment_profiles(y.data(), n, p, a, r);
+    std::vector<double> at;
+    for (int s = 0; s < n; ++s) {
+      const float* v = y.data() + std::size_t(s) * dsp::profile_bins * 2;
+      double num = 0, den = 0;
+      for (int k = 0; k < dsp::profile_bins; ++k) {
+        num += k * v[k * 2], den += v[k * 2];
+        BOOST_TEST_REQUIRE(v[k * 2 + 1] == one[std::size_t(k) * 2 + 1]); // position untouched
+        BOOST_TEST_REQUIRE((v[k * 2] >= 0.0f && v[k * 2] <= 1.0f));
+      }
+      at.push_back(num / den);
+    }
+    return std::pair{*std::min_element(at.begin(), at.end()),
+                     *std::max_element(at.begin(), at.end())};
+  };
+  const auto none = peaks({0, 0, 0});
+  BOOST_TEST(none.first == 80.0);
+  BOOST_TEST(none.second == 80.0);
+  const auto shift = peaks({0, 1.5, 0});
+  BOOST_TEST(shift.first >= 78.5 - 1e-4);
+  BOOST_TEST(shift.second <= 81.5 + 1e-4);
+  BOOST_TEST(shift.second - shift.first > 2.5); // 400 draws span most of the 3 bins
+  const auto stretch = peaks({0.1, 0, 0});
+  BOOST_TEST(stretch.first >= 72.0 - 1e-4); // 80 x 0.9
+  BOOST_TEST(stretch.second <= 88.0 + 1e-4);
+  BOOST_TEST(stretch.second - stretch.first > 14.0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

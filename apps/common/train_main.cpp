@@ -21,24 +21,39 @@ namespace {
 
 /// One split of a dataset in memory: a thesis-format directory (its images preprocessed with pp)
 /// or an HDF5 tensor file.
+/// A thesis-format directory gives the network what it takes: the preprocessed image, or for a
+/// profile network (input 1 x 129 x C) each image's spectrum profile (docs/dataset-format.md).
 TrainData load_split(const std::string& dataset, const std::string& format,
-                     const std::string& split, const dsp::PreprocessParams& pp) {
+                     const std::string& split, const dsp::PreprocessParams& pp, DynShape input) {
   TrainData d;
   d.source = dataset;
   if (format == "thesis") {
     const auto ds = data::read_thesis_dataset(dataset, split, split == "Train");
-    std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
-    d.x = image::load_tensors(ds, pp);
     for (const auto& s : ds.samples) d.y.push_back(std::uint8_t(s.class_id));
+    for (const auto& s : ds.samples) d.joint.push_back(s.window.joint);
     for (int g : data::run_ids(ds)) d.group.push_back(g);
     d.classes = ds.class_names;
-    d.shape = DynShape{pp.size, pp.size, 3};
-    d.preprocess = dsp::to_string(pp);
+    if (input.h == 1) {
+      const auto p = dsp::profile_params_of("profile");
+      if (input != DynShape{1, dsp::profile_bins, p->channels()})
+        throw Error(dataset + ": thesis images give profiles of 1x129x" +
+                    std::to_string(p->channels()) + ", the network takes " + input.str());
+      std::printf("loading the spectrum profiles of %zu images of %s\n", ds.samples.size(),
+                  dataset.c_str());
+      d.x = image::load_profiles(ds, *p);
+      d.shape = input, d.representation = "profile";
+    } else {
+      std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
+      d.x = image::load_tensors(ds, pp);
+      d.shape = DynShape{pp.size, pp.size, 3};
+      d.preprocess = dsp::to_string(pp);
+    }
   } else {
     const auto t = data::read_tensor_dataset(dataset);
     const std::uint8_t which = split == "Train" ? 0 : split == "Test" ? 1 : 2;
     auto part = t.select(which); // training reads Train only: Test and Predict stay unseen
     d.x = std::move(part.x), d.y = std::move(part.y), d.group = std::move(part.group);
+    d.joint.assign(part.joint.begin(), part.joint.end());
     d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
     d.representation = t.representation, d.window_lead = t.window_lead;
   }
@@ -141,16 +156,30 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       ->capture_default_str();
   app.add_option("--kfold", a.kfold, "also cross-validate with k grouped folds (0: no)")
       ->capture_default_str();
-  app.add_flag("--cv-only", a.cv_only, "only cross-validate (--kfold): train no model");
+  app.add_flag("--leave-one-joint-out", a.leave_one_joint_out,
+               "also cross-validate with one fold per joint (a fold holds one joint's windows)");
+  app.add_flag("--cv-only", a.cv_only,
+               "only cross-validate (--kfold, --leave-one-joint-out): train no model");
   app.add_flag("--random-folds", a.random_folds,
                "k-fold over random windows, as the thesis did (leaks)");
-  app.add_flag("--augment", a.augment, "augment as the thesis did (rotation, zoom, shift, shear)");
+  app.add_flag("--augment", a.augment,
+               "augment training batches: images as the thesis did (rotation, zoom, shift, "
+               "shear), spectrum profiles by stretch, bin shift and noise");
   app.add_option("--rotation", a.augmentation.rotation_deg, "augmentation rotation, degrees")
       ->capture_default_str();
   app.add_option("--zoom", a.augmentation.zoom, "augmentation zoom")->capture_default_str();
   app.add_option("--shift", a.augmentation.shift, "augmentation width/height shift")
       ->capture_default_str();
   app.add_option("--shear", a.augmentation.shear, "augmentation shear")->capture_default_str();
+  app.add_option("--stretch", a.profile_augmentation.stretch,
+                 "profile augmentation: frequency stretch about 0 Hz, +- this fraction")
+      ->capture_default_str();
+  app.add_option("--bin-shift", a.profile_augmentation.shift,
+                 "profile augmentation: frequency shift, +- this many bins")
+      ->capture_default_str();
+  app.add_option("--noise", a.profile_augmentation.noise,
+                 "profile augmentation: Gaussian noise of this sd")
+      ->capture_default_str();
   app.add_flag("--no-class-weights", no_class_weights,
                "do not weight classes by max count / count");
   app.add_option("--clahe-clip", pp.clip_limit, "CLAHE clip limit (thesis-format images)")
@@ -206,7 +235,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       return c;
     }();
     a.class_weights = !no_class_weights;
-    if (a.cv_only && a.kfold < 2) throw Error("--cv-only needs --kfold K (K >= 2)");
+    if (a.cv_only && a.kfold < 2 && !a.leave_one_joint_out)
+      throw Error("--cv-only needs --kfold K (K >= 2) or --leave-one-joint-out");
     if (!a.cv_only && model_opt->count() == 0) throw Error("--model is required");
     if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
     pp.clahe = !no_clahe;
@@ -215,15 +245,15 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       if (a.model.empty()) throw Error("--predict-split needs --model M.h5");
       const io::Model m = io::load_model(a.model, chosen.topology());
       // the model's own preprocessing for images
-      const TrainData d =
-          load_split(dataset, format, predict_split, dsp::preprocess_of(m.info.metadata));
+      const TrainData d = load_split(dataset, format, predict_split,
+                                     dsp::preprocess_of(m.info.metadata), chosen.topology().input);
       if (d.shape != chosen.topology().input)
         throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
                     chosen.topology().input.str());
       write_predictions(predictions, m, d, chosen.predict(m.weights, d.x));
       return 0;
     }
-    apps::TrainData d = load_split(dataset, format, "Train", pp);
+    apps::TrainData d = load_split(dataset, format, "Train", pp, chosen.topology().input);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
     return chosen.run(a, d);
   } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 #include "cacc/core/shape.hpp"
 #include "cacc/core/weights.hpp"
 #include "cacc/dsp/preprocess.hpp"
+#include "cacc/dsp/profile.hpp"
 #include "cacc/image/augment.hpp"
 #include "cacc/train/optimiser.hpp"
 
@@ -16,6 +17,7 @@ struct TrainData {
   std::vector<float> x;
   std::vector<std::uint8_t> y;
   std::vector<std::int64_t> group; ///< whole groups go to one side of any split
+  std::vector<int> joint;          ///< each sample's joint (-1: unknown), for leave-one-joint-out
   std::vector<std::string> classes;
   DynShape shape;
   std::string preprocess, representation = "thesis", source;
@@ -32,7 +34,9 @@ struct TrainArgs {
   double validation_fraction = 0.2, ema = 0.99, label_smoothing = 0, batchnorm_momentum = 0.99;
   std::uint64_t seed = 1;
   bool class_weights = true, random_folds = false, augment = false, cv_only = false;
-  image::Augment augmentation;
+  bool leave_one_joint_out = false;         ///< also cross-validate with one fold per joint
+  image::Augment augmentation;              ///< for images
+  dsp::ProfileAugment profile_augmentation; ///< for spectrum profiles
 };
 
 /// Trains (and cross-validates with --kfold) one network type; instantiated per network.

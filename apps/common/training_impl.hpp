@@ -134,7 +134,11 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
   fo.monitor = a.monitor, fo.ema = a.ema;
-  if (a.augment) {
+  if (const auto profile = dsp::profile_params_of(d.representation); a.augment && profile) {
+    fo.augment = [aug = a.profile_augmentation, p = *profile](float* x, std::size_t n, Rng& r) {
+      dsp::augment_profiles(x, n, p, aug, r);
+    };
+  } else if (a.augment) {
     const auto aug = a.augmentation;
     const DynShape s = d.shape;
     fo.augment = [aug, s](float* x, std::size_t n, Rng& r) {
@@ -181,43 +185,77 @@ int run_training(const TrainArgs& a, const TrainData& d) {
     return train::fit(t, opt, tr.batch(), va ? &vb : nullptr, fo);
   };
 
-  // Cross-validation over whole groups (or, to show the leak, random folds).
-  if (a.kfold > 1) {
-    const auto folds =
-        a.random_folds ? data::random_folds(d.y.size(), a.kfold, unsigned(a.seed))
-                       : data::folds_of_groups(d.group, d.y, classes, a.kfold, unsigned(a.seed));
+  // Cross-validation over whole groups (or, to show the leak, random folds), and over joints.
+  // One fold's model is trained on the rest; `names[f]` says what fold f holds.
+  auto cross_validate = [&](const std::vector<int>& folds, const std::vector<std::string>& names,
+                            const std::string& what) {
+    const int k = int(names.size());
     std::vector<double> acc;
-    for (int f = 0; f < a.kfold; ++f) {
+    std::size_t right = 0, total = 0; // over all folds' windows
+    for (int f = 0; f < k; ++f) {
       detail::Split tr, va;
       detail::take(d, folds, f, false, tr);
       detail::take(d, folds, f, true, va);
       train::Trainer<Seq, float> t(a.threads, a.seed + std::uint64_t(f));
       const auto h = fit_one(tr, &va, a.seed + std::uint64_t(f), t,
-                             "fold " + std::to_string(f + 1) + "/" + std::to_string(a.kfold),
-                             "fold_" + std::to_string(f + 1));
+                             "fold " + std::to_string(f + 1) + "/" + std::to_string(k) + names[f],
+                             what + "_" + std::to_string(f + 1));
       std::vector<std::uint8_t> pred;
       const auto vb = va.batch();
       train::evaluate(t, vb, pred);
       const train::Confusion cm(classes, va.y.data(), pred.data(), va.y.size());
       acc.push_back(cm.accuracy());
-      std::printf("fold %d/%d: val_accuracy %.4f (best epoch %d)\n", f + 1, a.kfold, cm.accuracy(),
-                  h.best_epoch);
+      for (std::size_t i = 0; i < va.y.size(); ++i) right += pred[i] == va.y[i];
+      total += va.y.size();
+      std::printf("fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k, names[f].c_str(),
+                  cm.accuracy(), h.best_epoch);
     }
     double mean = 0, var = 0;
     for (double v : acc) mean += v / double(acc.size());
     for (double v : acc)
       var += (v - mean) * (v - mean) / double(acc.size() > 1 ? acc.size() - 1 : 1);
-    std::printf("kfold %d (%s folds): val_accuracy %.4f +- %.4f\n", a.kfold,
-                a.random_folds ? "random" : "grouped", mean, std::sqrt(var));
-    result["kfold"] = {{"k", a.kfold}, {"mean", mean}, {"std", std::sqrt(var)}, {"folds", acc}};
-    if (a.cv_only) {
-      result["train_seconds"] =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      if (!a.result.empty())
-        io::write_text_atomically(a.result,
-                                  [&](std::ostream& os) { os << result.dump(1) << "\n"; });
-      return 0;
-    }
+    struct Cv {
+      std::vector<double> folds;
+      double mean, sd, pooled;
+    };
+    return Cv{acc, mean, std::sqrt(var), total ? double(right) / double(total) : NAN};
+  };
+  if (a.kfold > 1) {
+    const auto folds =
+        a.random_folds ? data::random_folds(d.y.size(), a.kfold, unsigned(a.seed))
+                       : data::folds_of_groups(d.group, d.y, classes, a.kfold, unsigned(a.seed));
+    const auto cv = cross_validate(folds, std::vector<std::string>(std::size_t(a.kfold)), "fold");
+    std::printf("kfold %d (%s folds): val_accuracy %.4f +- %.4f (pooled %.4f)\n", a.kfold,
+                a.random_folds ? "random" : "grouped", cv.mean, cv.sd, cv.pooled);
+    result["kfold"] = {{"k", a.kfold},
+                       {"mean", cv.mean},
+                       {"std", cv.sd},
+                       {"pooled", cv.pooled},
+                       {"folds", cv.folds}};
+  }
+  if (a.leave_one_joint_out) {
+    std::vector<int> joints;
+    const auto folds = data::joint_folds(d.joint, &joints);
+    if (joints.size() < 2 || joints.front() < 0)
+      throw Error(d.source + ": leave-one-joint-out needs every sample's joint and at least two "
+                             "joints");
+    std::vector<std::string> names;
+    for (int j : joints) names.push_back(" (joint " + std::to_string(j) + ")");
+    const auto cv = cross_validate(folds, names, "joint");
+    std::printf("leave-one-joint-out (%zu joints): val_accuracy %.4f +- %.4f (pooled %.4f)\n",
+                joints.size(), cv.mean, cv.sd, cv.pooled);
+    result["leave_one_joint_out"] = {{"joints", joints},
+                                     {"mean", cv.mean},
+                                     {"std", cv.sd},
+                                     {"pooled", cv.pooled},
+                                     {"folds", cv.folds}};
+  }
+  if (a.cv_only) { // train_main made sure some cross-validation ran
+    result["train_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (!a.result.empty())
+      io::write_text_atomically(a.result, [&](std::ostream& os) { os << result.dump(1) << "\n"; });
+    return 0;
   }
 
   // The model: trained on the training part, early-stopped on a grouped validation part.

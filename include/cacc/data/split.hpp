@@ -118,17 +118,22 @@ inline std::vector<int> random_folds(std::size_t n, int k, unsigned seed = 1) {
   return fold;
 }
 
-/// fold[i] = index of the sample's joint in the sorted list of joints (one fold per joint).
-inline std::vector<int> joint_folds(const Dataset& d, std::vector<int>* joints = nullptr) {
-  std::vector<int> js;
-  for (const auto& s : d.samples) js.push_back(s.window.joint);
+/// fold[i] = index of joint[i] in the sorted list of joints (one fold per joint), which goes to
+/// `joints` if given.
+inline std::vector<int> joint_folds(const std::vector<int>& joint,
+                                    std::vector<int>* joints = nullptr) {
+  std::vector<int> js = joint;
   std::sort(js.begin(), js.end());
   js.erase(std::unique(js.begin(), js.end()), js.end());
   std::vector<int> fold;
-  for (const auto& s : d.samples)
-    fold.push_back(int(std::lower_bound(js.begin(), js.end(), s.window.joint) - js.begin()));
+  for (int j : joint) fold.push_back(int(std::lower_bound(js.begin(), js.end(), j) - js.begin()));
   if (joints) *joints = js;
   return fold;
+}
+inline std::vector<int> joint_folds(const Dataset& d, std::vector<int>* joints = nullptr) {
+  std::vector<int> joint;
+  for (const auto& s : d.samples) joint.push_back(s.window.joint);
+  return joint_folds(joint, joints);
 }
 
 } // namespace cacc::data

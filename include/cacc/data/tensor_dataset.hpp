@@ -34,6 +34,7 @@ struct TensorDataset {
     std::vector<float> x;
     std::vector<std::uint8_t> y;
     std::vector<std::int64_t> group;
+    std::vector<std::int32_t> joint;
   };
   Part select(std::uint8_t which) const {
     Part p;
@@ -44,6 +45,7 @@ struct TensorDataset {
                    x.begin() + std::ptrdiff_t((i + 1) * per));
         p.y.push_back(y[i]);
         p.group.push_back(group[i]);
+        p.joint.push_back(joint[i]);
       }
     return p;
   }

@@ -6,6 +6,7 @@
 
 #include <fftw3.h>
 
+#include <cmath>
 #include <complex>
 #include <mutex>
 
@@ -40,7 +41,12 @@ public:
   double* input() noexcept { return in_; }
   /// Bin k of the last transform (k in [0, n / 2]).
   std::complex<double> output(int k) const noexcept { return {out_[k][0], out_[k][1]}; }
-  double power(int k) const noexcept { return out_[k][0] * out_[k][0] + out_[k][1] * out_[k][1]; }
+  /// |bin k|^2, with one explicit fused multiply-add: left to the compiler (-march with FMA,
+  /// GCC's default -ffp-contract=fast), each inlined copy could round differently, and the same
+  /// window would get PSDs that differ in the last bit depending on where it was computed.
+  double power(int k) const noexcept {
+    return std::fma(out_[k][0], out_[k][0], out_[k][1] * out_[k][1]);
+  }
   void execute() noexcept { fftw_execute(plan_); }
 
 private:

@@ -7,9 +7,13 @@
 ///  - `TimeFrequency`: a true spectrogram, NFFT 32 with a hop of 4 (18 frames x 17 bins of the 100
 ///    samples), so *when* in the window energy arrives is visible;
 ///  - `MultiJoint<J>`: J joints as channels, each its PSD on the fixed dB scale.
-/// All give 32 x 32 x C tensors in [0, 1]; `compute` allocates nothing.
+/// All give 32 x 32 x C tensors in [0, 1]; `compute` allocates nothing. The spectrum profiles of
+/// profile.hpp (1 x 129 x C: `profile`, `profile_abs`) are on offer at run time too
+/// (make_window_tensor).
 #include "cacc/core/error.hpp"
+#include "cacc/core/shape.hpp"
 #include "cacc/dsp/opencv_compat.hpp"
+#include "cacc/dsp/profile.hpp"
 #include "cacc/dsp/psd.hpp"
 #include "cacc/dsp/thesis_image.hpp"
 #include "cacc/dsp/thesis_tensor.hpp"
@@ -131,9 +135,8 @@ class AnyWindowTensor {
 public:
   virtual ~AnyWindowTensor() = default;
   virtual int joints() const noexcept = 0;
-  virtual int channels() const noexcept = 0;
-  virtual int size() const noexcept = 0; ///< height = width
-  std::size_t elems() const noexcept { return std::size_t(size() * size() * channels()); }
+  virtual DynShape shape() const noexcept = 0; ///< of the tensor compute() writes
+  std::size_t elems() const noexcept { return shape().size(); }
   virtual void compute(std::span<const double> samples, float* out) noexcept = 0;
 };
 
@@ -143,8 +146,7 @@ public:
   explicit WindowTensorModel(const PreprocessParams& p)
       : t_(p), size_(std::is_same_v<R, repr::Thesis> ? p.size : WindowTensor<R>::size) {}
   int joints() const noexcept override { return R::joints; }
-  int size() const noexcept override { return size_; }
-  int channels() const noexcept override { return R::channels; }
+  DynShape shape() const noexcept override { return {size_, size_, R::channels}; }
   void compute(std::span<const double> samples, float* out) noexcept override {
     t_.compute(samples, out);
   }
@@ -154,13 +156,28 @@ private:
   int size_;
 };
 
-/// The representation called `name` (thesis | fixed_db | time_frequency | multi_joint; the last
-/// for 2, 3 or 7 joints). Throws cacc::Error for anything else.
+/// A spectrum profile (profile.hpp) behind the same interface.
+class ProfileTensorModel final : public AnyWindowTensor {
+public:
+  explicit ProfileTensorModel(ProfileParams p) : t_(p) {}
+  int joints() const noexcept override { return 1; }
+  DynShape shape() const noexcept override { return {1, profile_bins, t_.channels()}; }
+  void compute(std::span<const double> samples, float* out) noexcept override {
+    t_.compute(samples, out);
+  }
+
+private:
+  ProfileTensor t_;
+};
+
+/// The representation called `name` (thesis | fixed_db | time_frequency | multi_joint | profile |
+/// profile_abs; multi_joint for 2, 3 or 7 joints). Throws cacc::Error for anything else.
 inline std::unique_ptr<AnyWindowTensor>
 make_window_tensor(const std::string& name, const PreprocessParams& p, int joints = 1) {
   if (name == "thesis") return std::make_unique<WindowTensorModel<repr::Thesis>>(p);
   if (name == "fixed_db") return std::make_unique<WindowTensorModel<repr::FixedDb>>(p);
   if (name == "time_frequency") return std::make_unique<WindowTensorModel<repr::TimeFrequency>>(p);
+  if (const auto pp = profile_params_of(name)) return std::make_unique<ProfileTensorModel>(*pp);
   if (name == "multi_joint") {
     if (joints == 2) return std::make_unique<WindowTensorModel<repr::MultiJoint<2>>>(p);
     if (joints == 3) return std::make_unique<WindowTensorModel<repr::MultiJoint<3>>>(p);
@@ -168,7 +185,7 @@ make_window_tensor(const std::string& name, const PreprocessParams& p, int joint
     throw Error("multi_joint takes 2, 3 or 7 joints, not " + std::to_string(joints));
   }
   throw Error("unknown representation '" + name +
-              "' (thesis, fixed_db, time_frequency, multi_joint)");
+              "' (thesis, fixed_db, time_frequency, multi_joint, profile, profile_abs)");
 }
 
 } // namespace cacc::dsp

@@ -2,6 +2,7 @@
 /// \file
 /// Decodes and preprocesses every image of a dataset into network inputs, checking each image.
 #include "cacc/data/thesis_dataset.hpp"
+#include "cacc/dsp/profile.hpp"
 #include "cacc/image/preprocess.hpp"
 
 #include <functional>
@@ -9,6 +10,12 @@
 #include <vector>
 
 namespace cacc::image {
+
+inline void check_size(const data::Sample& s, const cv::Mat& rgb) {
+  if (s.width > 0 && (rgb.cols != s.width || rgb.rows != s.height))
+    throw Error(s.path + ": image is " + std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
+                ", its CSV row says " + std::to_string(s.width) + "x" + std::to_string(s.height));
+}
 
 /// N x size x size x 3 floats. An image that cannot be read, or whose size differs from its CSV
 /// row's Width;Height, is an error naming the file. `progress(done, total)` is called now and then.
@@ -20,11 +27,30 @@ load_tensors(const data::Dataset& d, const dsp::PreprocessParams& p,
   for (std::size_t i = 0; i < d.samples.size(); ++i) {
     const auto& s = d.samples[i];
     const cv::Mat rgb = load_rgb(s.path);
-    if (s.width > 0 && (rgb.cols != s.width || rgb.rows != s.height))
-      throw Error(s.path + ": image is " + std::to_string(rgb.cols) + "x" +
-                  std::to_string(rgb.rows) + ", its CSV row says " + std::to_string(s.width) + "x" +
-                  std::to_string(s.height));
+    check_size(s, rgb);
     preprocess(rgb, p, std::span<float>(out.data() + i * per, per));
+    if (progress && (i % 256 == 0 || i + 1 == d.samples.size())) progress(i + 1, d.samples.size());
+  }
+  return out;
+}
+
+/// N x 1 x 129 x p.channels() floats: each image's spectrum profile (dsp/profile.hpp), recovered
+/// from its pixels. The absolute-level channel is not in an image: asking for it is an error.
+inline std::vector<float>
+load_profiles(const data::Dataset& d, const dsp::ProfileParams& p,
+              const std::function<void(std::size_t, std::size_t)>& progress = {}) {
+  if (p.absolute)
+    throw Error("a thesis image has no absolute level (its colours are scaled per window): the "
+                "profile_abs representation needs logs");
+  const std::size_t per = std::size_t(dsp::profile_bins) * p.channels();
+  std::vector<float> out(d.samples.size() * per);
+  for (std::size_t i = 0; i < d.samples.size(); ++i) {
+    const auto& s = d.samples[i];
+    cv::Mat rgb = load_rgb(s.path);
+    check_size(s, rgb);
+    if (!rgb.isContinuous()) rgb = rgb.clone();
+    const auto idx = dsp::thesis_image_indices(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows, s.path);
+    dsp::profile_from_indices(idx.data(), nullptr, p, out.data() + i * per);
     if (progress && (i % 256 == 0 || i + 1 == d.samples.size())) progress(i + 1, d.samples.size());
   }
   return out;

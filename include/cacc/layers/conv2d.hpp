@@ -18,12 +18,9 @@ namespace cacc {
 
 namespace detail {
 
-/// What Conv2D and Conv1D share: a KH x KW kernel over a channels-last input.
+/// What Conv2D and Conv1D share: a KH x KW kernel (odd sizes) over a channels-last input.
 template <int Filters, int KH, int KW, Act A>
 struct ConvCore {
-  static_assert(Filters > 0, "cacc: a convolution needs at least one filter");
-  static_assert(KH > 0 && KH % 2 == 1 && KW > 0 && KW % 2 == 1,
-                "cacc: a convolution kernel must be odd ('same' padding with stride 1)");
   static constexpr LayerInfo info{Op::conv2d, A, KH > KW ? KH : KW};
   static constexpr DynShape out(DynShape in) { return {in.h, in.w, Filters}; }
   static constexpr double flops(DynShape in) {
@@ -63,6 +60,9 @@ struct ConvCore {
 
 template <int Filters, int Kernel, Act A = Act::linear>
 struct Conv2D : detail::ConvCore<Filters, Kernel, Kernel, A> {
+  static_assert(Filters > 0, "cacc: Conv2D needs at least one filter");
+  static_assert(Kernel > 0 && Kernel % 2 == 1,
+                "cacc: Conv2D kernel must be odd ('same' padding with stride 1)");
   static constexpr std::string_view kind = "conv2d";
   template <int I, class In>
   static constexpr bool check() {
@@ -81,6 +81,9 @@ struct Conv2D : detail::ConvCore<Filters, Kernel, Kernel, A> {
 
 template <int Filters, int Kernel, Act A = Act::linear>
 struct Conv1D : detail::ConvCore<Filters, 1, Kernel, A> {
+  static_assert(Filters > 0, "cacc: Conv1D needs at least one filter");
+  static_assert(Kernel > 0 && Kernel % 2 == 1,
+                "cacc: Conv1D kernel must be odd ('same' padding with stride 1)");
   static constexpr std::string_view kind = "conv1d";
   template <int I, class In>
   static constexpr bool check() {

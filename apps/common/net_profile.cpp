@@ -1,0 +1,14 @@
+// ProfileNet, instantiated once for every app.
+#include "cacc/layers/layers.hpp"
+#include "cacc/models/profile.hpp"
+#include "registry.hpp"
+
+namespace cacc::apps {
+NetworkEntry profile_net_entry() {
+  using Net = models::ProfileNet;
+  return {"ProfileNet", "cacc::models::ProfileNet", Net::topology(),
+          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
+            return std::make_unique<NetworkModel<Net>>(w);
+          }};
+}
+} // namespace cacc::apps
