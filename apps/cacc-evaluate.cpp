@@ -84,9 +84,15 @@ int main(int argc, char** argv) {
     } else {
       const auto ds = data::read_thesis_dataset(dataset, split, false);
       const auto pp = dsp::preprocess_of(meta);
-      if (pp.size != net.input_shape().h)
-        throw Error(model + ": its preprocessing does not fit its input");
-      x = image::load_tensors(ds, pp);
+      if (const auto profile = dsp::profile_params_of(dsp::representation_of(meta))) {
+        if (DynShape{1, dsp::profile_bins, profile->channels()} != net.input_shape())
+          throw Error(model + ": its representation does not fit its input");
+        x = image::load_profiles(ds, *profile); // each image's spectrum profile
+      } else {
+        if (pp.size != net.input_shape().h)
+          throw Error(model + ": its preprocessing does not fit its input");
+        x = image::load_tensors(ds, pp);
+      }
       for (const auto& s : ds.samples) y.push_back(std::uint8_t(s.class_id));
       names = ds.class_names;
     }

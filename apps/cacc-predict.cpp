@@ -7,6 +7,7 @@
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/dsp/representation.hpp"
+#include "cacc/image/dataset.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/image/plot.hpp"
 #include "cacc/image/preprocess.hpp"
@@ -150,10 +151,16 @@ int predict_images(Common& c, const std::string& input, const std::string& split
 
   const auto pp = dsp::preprocess_of(c.net.info.metadata);
   const DynShape in = c.net.net->input_shape();
-  if (const std::string rep = dsp::representation_of(c.net.info.metadata); rep != "thesis")
+  // Images are the thesis's representation; a profile model reads each image's spectrum profile.
+  const std::string rep = dsp::representation_of(c.net.info.metadata);
+  const auto profile = dsp::profile_params_of(rep);
+  if (rep != "thesis" && !profile)
     throw Error(c.model_path + ": a model of '" + rep +
                 "' tensors; images are the thesis's representation (predict a log instead)");
-  if (DynShape{pp.size, pp.size, 3} != in)
+  if (profile && DynShape{1, dsp::profile_bins, profile->channels()} != in)
+    throw Error(c.model_path + ": its representation '" + rep + "' does not fit its network " +
+                in.str());
+  if (!profile && DynShape{pp.size, pp.size, 3} != in)
     throw Error(c.model_path + ": it preprocesses images to " + std::to_string(pp.size) + "x" +
                 std::to_string(pp.size) + "x3 but its network takes " + in.str());
   const std::size_t k = c.net.net->output_size();
@@ -168,7 +175,10 @@ int predict_images(Common& c, const std::string& input, const std::string& split
     Row r{fs::path(path).filename().string(), std::vector<float>(k), truth};
     clk.start();
     const cv::Mat rgb = image::load_rgb(path);
-    image::preprocess(rgb, pp, x);
+    if (profile)
+      image::image_profile(rgb, *profile, x.data(), path);
+    else
+      image::preprocess(rgb, pp, x);
     c.net.net->forward_batch(x, r.p);
     lat.us.push_back(clk.us());
     // The image with its predicted label, as in the thesis's figure.

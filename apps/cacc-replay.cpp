@@ -8,6 +8,7 @@
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/layers/layers.hpp"
+#include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "common/default_model.hpp"
@@ -34,25 +35,23 @@ constexpr int J = 7;
 struct Run {
   std::vector<float> latency_us;   ///< per tick
   std::vector<std::uint8_t> state; ///< debounced arm state per tick
-  std::vector<std::int8_t> cls;    ///< class of the window classified on the tick (-1: none)
-  std::vector<std::uint8_t> joint; ///< which joint was classified
-  std::vector<float> p_collision;  ///< its Collision probability
+  std::vector<std::int8_t> cls;    ///< per tick and joint: the class of its window, -1: none
+  std::vector<float> p_collision;  ///< per tick and joint: its Collision probability
   long allocations = 0, deadline_misses = 0;
 };
 
 std::int64_t ns(const timespec& t) { return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec; }
 
-template <class Repr>
+template <class Net, class Repr, int PerTick>
 Run replay(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& cfg, bool paced) {
-  using Clf = rt::StreamingClassifier<models::ThesisNet, Repr, J>;
+  using Clf = rt::StreamingClassifier<Net, Repr, J, PerTick>;
   auto clf = std::make_unique<Clf>(w, cfg);
   const std::size_t n = log.samples();
   Run r;
   r.latency_us.assign(n, 0.0f);
   r.state.assign(n, 0);
-  r.cls.assign(n, -1);
-  r.joint.assign(n, 0);
-  r.p_collision.assign(n, 0.0f);
+  r.cls.assign(n * J, -1);
+  r.p_collision.assign(n * J, 0.0f);
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   long misses = 0;
@@ -72,11 +71,10 @@ Run replay(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& c
     // Paced: the tick must end before the next one starts; unpaced: within the 1 ms budget.
     misses += paced ? ns(b) > ns(next) + 1'000'000 : took > 1'000'000;
     r.state[i] = std::uint8_t(t.state);
-    if (t.classified_joint >= 0) {
-      r.cls[i] = std::int8_t(clf->joint_class(t.classified_joint));
-      r.joint[i] = std::uint8_t(t.classified_joint);
-      const auto p = clf->probabilities(t.classified_joint);
-      for (std::size_t k = 2; k < p.size(); ++k) r.p_collision[i] += p[k];
+    for (int c = 0, j = t.classified_joint; c < t.classified; ++c, j = (j + 1) % J) {
+      r.cls[i * J + std::size_t(j)] = std::int8_t(clf->joint_class(j));
+      const auto p = clf->probabilities(j);
+      for (std::size_t k = 2; k < p.size(); ++k) r.p_collision[i * J + std::size_t(j)] += p[k];
     }
   }
   r.allocations = rt::stop_counting_allocations();
@@ -154,8 +152,9 @@ void print_detection(const Detection& d, const char* prefix, const char* suffix)
 
 int main(int argc, char** argv) {
   CLI::App app{"cacc-replay: run a torque log through the real-time streaming classifier (one "
-               "joint classified per 1 ms tick, round robin, debounced arm state) and report "
-               "tick latency, allocations and collision detection as key=value lines"};
+               "joint classified per 1 ms tick round robin, or every joint every tick with a "
+               "profile network; debounced arm state) and report tick latency, allocations and "
+               "collision detection as key=value lines"};
   std::string log_path, model;
   bool paced = false;
   rt::StreamConfig cfg;
@@ -163,6 +162,11 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "torque log (docs/log-format.md)")->required();
   app.add_option("--model", model, "model file (default: the shipped model)");
   app.add_flag("--realtime", paced, "pace the ticks at 1 kHz (absolute deadlines)");
+  std::string schedule;
+  app.add_option("--schedule", schedule,
+                 "round-robin (one joint per tick; ThesisNet) | all-joints (every joint every "
+                 "tick; a profile network's default)")
+      ->check(CLI::IsMember({"round-robin", "all-joints"}));
   std::optional<std::int64_t> start_ms, end_ms;
   app.add_option("--start", start_ms, "replay from this time_ms on (default: the start)");
   app.add_option("--end", end_ms, "replay up to this time_ms, exclusive (default: the end)");
@@ -193,7 +197,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (model.empty()) model = apps::default_model();
-    const io::Model m = io::load_model(model, models::ThesisNet::topology());
+    // The networks compiled in: ThesisNet (one joint per tick) and ProfileNet (all joints every
+    // tick, or one with --schedule round-robin).
+    const std::string topo = io::read_model_info(model).topology;
+    const bool profile_net = topo == models::ProfileNet::topology().str();
+    const io::Model m = io::load_model(model, profile_net ? models::ProfileNet::topology()
+                                                          : models::ThesisNet::topology());
     const auto& md = m.info.metadata;
     const std::string rep = dsp::representation_of(md);
     cfg.preprocess = dsp::preprocess_of(md);
@@ -214,19 +223,30 @@ int main(int argc, char** argv) {
     if (log.joints() != J)
       throw Error(log_path + ": " + std::to_string(log.joints()) +
                   " joints; the streaming classifier is compiled for " + std::to_string(J));
+    if (schedule.empty()) schedule = profile_net ? "all-joints" : "round-robin";
+    if (!profile_net && schedule != "round-robin")
+      throw Error("--schedule all-joints takes a profile network: ThesisNet's 0.4 ms a joint "
+                  "would miss the 1 ms tick");
     Run r;
-    if (rep == "thesis")
-      r = replay<dsp::repr::Thesis>(log, m.weights, cfg, paced);
-    else if (rep == "fixed_db")
-      r = replay<dsp::repr::FixedDb>(log, m.weights, cfg, paced);
+    if (!profile_net && rep == "thesis")
+      r = replay<models::ThesisNet, dsp::repr::Thesis, 1>(log, m.weights, cfg, paced);
+    else if (!profile_net && rep == "fixed_db")
+      r = replay<models::ThesisNet, dsp::repr::FixedDb, 1>(log, m.weights, cfg, paced);
+    else if (profile_net && rep == "profile" && schedule == "all-joints")
+      r = replay<models::ProfileNet, dsp::repr::Profile, J>(log, m.weights, cfg, paced);
+    else if (profile_net && rep == "profile")
+      r = replay<models::ProfileNet, dsp::repr::Profile, 1>(log, m.weights, cfg, paced);
     else
-      throw Error(model + ": representation '" + rep +
-                  "' is not compiled into cacc-replay (thesis, fixed_db)");
+      throw Error(model + ": representation '" + rep + "' of " +
+                  (profile_net ? "ProfileNet" : "ThesisNet") +
+                  " is not compiled into cacc-replay (ThesisNet: thesis, fixed_db; ProfileNet: "
+                  "profile)");
 
     const std::size_t n = log.samples();
-    std::printf("log=%s model=%s ticks=%zu representation=%s window_lead=%d mode=%s\n",
-                log_path.c_str(), model.c_str(), n, rep.c_str(), spec.lead,
-                paced ? "realtime" : "fast");
+    std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d mode=%s "
+                "schedule=%s\n",
+                log_path.c_str(), model.c_str(), profile_net ? "ProfileNet" : "ThesisNet", n,
+                rep.c_str(), spec.lead, paced ? "realtime" : "fast", schedule.c_str());
     std::printf("tick_latency_us p50=%.1f p99=%.1f p99.9=%.1f max=%.1f\n",
                 quantile(r.latency_us, 0.5), quantile(r.latency_us, 0.99),
                 quantile(r.latency_us, 0.999), quantile(r.latency_us, 1.0));
@@ -236,12 +256,14 @@ int main(int argc, char** argv) {
     // Window accuracy: each classification against the label of its window's decision point.
     std::size_t ok = 0, windows = 0;
     const bool labelled = !log.label.empty();
-    for (std::size_t i = 0; i < n && labelled; ++i) {
-      if (r.cls[i] < 0) continue;
-      const std::size_t point = i + 1 - std::size_t(spec.length) + std::size_t(spec.lead);
-      const int y = log.label[point] > 2 ? 2 : log.label[point];
-      ok += r.cls[i] == y, ++windows;
-    }
+    for (std::size_t i = 0; i < n && labelled; ++i)
+      for (std::size_t j = 0; j < std::size_t(J); ++j) {
+        const int c = r.cls[i * J + j];
+        if (c < 0) continue;
+        const std::size_t point = i + 1 - std::size_t(spec.length) + std::size_t(spec.lead);
+        const int y = log.label[point] > 2 ? 2 : log.label[point];
+        ok += c == y, ++windows;
+      }
     std::vector<std::uint8_t> base_state;
     if (labelled) {
       print_detection(detect(log, r.state, cfg.hold_ticks), "", "");
@@ -268,8 +290,16 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < n; ++i) {
           os << log.time_ms[i] << ';' << (labelled ? int(log.label[i]) : -1) << ';'
              << int(r.state[i]) << ';';
-          if (r.cls[i] >= 0)
-            os << int(r.joint[i]) << ';' << int(r.cls[i]) << ';' << r.p_collision[i];
+          // The joint classified on this tick most likely in collision (one per tick round robin).
+          int best = -1;
+          for (int j = 0; j < J; ++j)
+            if (r.cls[i * J + std::size_t(j)] >= 0 &&
+                (best < 0 ||
+                 r.p_collision[i * J + std::size_t(j)] > r.p_collision[i * J + std::size_t(best)]))
+              best = j;
+          if (best >= 0)
+            os << best << ';' << int(r.cls[i * J + std::size_t(best)]) << ';'
+               << r.p_collision[i * J + std::size_t(best)];
           else
             os << ";;";
           if (!base_state.empty()) os << ';' << int(base_state[i]);

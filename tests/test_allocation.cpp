@@ -172,4 +172,49 @@ BOOST_AUTO_TEST_CASE(non_finite_samples_are_held_and_flagged) {
   BOOST_TEST(a->faults() == 2);
 }
 
+using ProfileStream = rt::StreamingClassifier<models::ProfileNet, dsp::repr::Profile, 7, 7>;
+static_assert(
+    noexcept(std::declval<ProfileStream&>().push(std::declval<std::span<const double, 7>>())));
+
+// ProfileNet is small enough to classify all 7 joints on every tick: each against the batch path
+// (window_at, the profile code, a separate network), and still no allocation.
+BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
+  const auto m =
+      io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
+  auto s = std::make_unique<ProfileStream>(m.weights);
+  auto net = make_network<models::ProfileNet>(m.weights);
+  dsp::ProfileTensor tensor;
+  io::TorqueLog log;
+  const std::size_t ticks = 300;
+  log.tau = signal(ticks);
+  log.joint_ids = {1, 2, 3, 4, 5, 6, 7};
+  log.joint_names.assign(7, "j");
+  for (std::size_t i = 0; i < ticks; ++i) log.time_ms.push_back(std::int64_t(i));
+  std::vector<double> w(100);
+  std::vector<float> x(tensor.size());
+  std::array<float, 3> want{};
+  int checked = 0;
+  long allocations = 0;
+  for (std::size_t i = 0; i < ticks; ++i) {
+    ProfileStream::Tick t;
+    allocations += allocations_during(
+        [&] { t = s->push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
+    if (i < 99) {
+      BOOST_TEST(t.classified == 0);
+      continue;
+    }
+    BOOST_TEST_REQUIRE(t.classified == 7);
+    for (int j = 0; j < 7; ++j) {
+      data::window_at(log, std::size_t(j), std::int64_t(i) - 49, {}, w);
+      tensor.compute(w, x.data());
+      net->forward(std::span<const float, 258>(x), want);
+      const auto got = s->probabilities(j);
+      for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked == 201 * 7);
+  BOOST_TEST(allocations == 0);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

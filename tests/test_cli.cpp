@@ -2,6 +2,7 @@
 #define BOOST_TEST_MODULE cli
 #include "cacc/data.hpp"
 #include "cacc/image.hpp"
+#include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
 #include "cli_common.hpp"
 #include "common.hpp"
@@ -399,16 +400,24 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   BOOST_TEST(fs::exists(d / "ev/report.txt"));
   BOOST_TEST(fs::exists(d / "ev/confusion.png"));
 
-  // Interrupted after 1 of 2 epochs and resumed: it continues with epoch 2 and finishes. (The
-  // resumed ThesisNet is not yet bit-identical to an uninterrupted run, see test_train's
-  // resume test for the exact case on a small net; tracked on the training issue.)
-  const std::string base =
-      "cacc-train --dataset " + d / "ds.h5" + " --patience 0 --seed 4 --checkpoint " + d / "ck.h5";
-  BOOST_TEST_REQUIRE(run(base + " --epochs 1 --model " + d / "half.h5").status == 0);
-  const auto resumed = run(base + " --epochs 2 --resume --model " + d / "resumed.h5");
+  // Interrupted after 1 of 2 epochs and resumed: it continues with epoch 2 and ends with the
+  // very weights of an uninterrupted 2-epoch run.
+  const std::string base = "cacc-train --dataset " + d / "ds.h5" + " --patience 0 --seed 4";
+  const std::string ck = " --checkpoint " + d / "ck.h5";
+  BOOST_TEST_REQUIRE(run(base + ck + " --epochs 1 --model " + d / "half.h5").status == 0);
+  const auto resumed = run(base + ck + " --epochs 2 --resume --model " + d / "resumed.h5");
   BOOST_TEST_REQUIRE(resumed.status == 0, resumed.output);
   BOOST_TEST(resumed.output.find("Epoch 1/2") == std::string::npos);
   BOOST_TEST(resumed.output.find("Epoch 2/2") != std::string::npos);
+  BOOST_TEST_REQUIRE(run(base + " --epochs 2 --model " + d / "whole.h5").status == 0);
+  const auto topo = models::ThesisNet::topology();
+  const auto a = io::load_model(d / "resumed.h5", topo), b = io::load_model(d / "whole.h5", topo);
+  std::size_t arrays = 0, differ = 0;
+  for (std::size_t l = 0; l < a.weights.layers.size(); ++l)
+    for (std::size_t k = 0; k < a.weights.layers[l].arrays.size(); ++k)
+      ++arrays, differ += a.weights.layers[l].arrays[k] != b.weights.layers[l].arrays[k];
+  BOOST_TEST(arrays == 44u);
+  BOOST_TEST(differ == 0u);
   BOOST_TEST(
       run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "x.h5" + " --resume").status !=
       0);
@@ -437,6 +446,83 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {
   std::string s;
   std::getline(in, s);
   BOOST_TEST(s == "previous");
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(profile_net)
+
+// ProfileNet end to end: profiles from images equal profiles from logs, so a model trained on a
+// thesis-format directory scores the same on the HDF5 profiles of the same windows, and it runs
+// in the real-time loop on every joint every tick.
+BOOST_AUTO_TEST_CASE(profile_net_trains_on_images_and_runs_on_logs) {
+  TempDir d;
+  for (int s : {1, 2}) simulate(d, s);
+  const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5";
+  const std::string opts =
+      " --joints 2 4 --stride 20 --max-per-class 60 --test-fraction 0.3 --seed 4";
+  auto r = run("cacc-dataset" + logs + opts + " --out " + d / "img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-dataset" + logs + opts + " --representation profile --out " + d / "p.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto h5 = data::read_tensor_dataset(d / "p.h5");
+  BOOST_TEST(h5.representation == "profile");
+  BOOST_TEST((h5.shape == DynShape{1, 129, 2}));
+  const auto train = data::read_thesis_dataset(d / "img", "Train");
+  const auto test = data::read_thesis_dataset(d / "img", "Test", false);
+  data::Dataset both; // the images in the h5's order (its Train and Test rows interleave)
+  std::size_t ti = 0, si = 0;
+  for (std::size_t i = 0; i < h5.size(); ++i)
+    both.samples.push_back(h5.split[i] == 0 ? train.samples.at(ti++) : test.samples.at(si++));
+  const auto from_images = image::load_profiles(both, {false, true});
+  BOOST_TEST_REQUIRE(from_images.size() == h5.x.size());
+  BOOST_TEST(from_images == h5.x);
+
+  r = run("cacc-train --dataset " + d / "img" + " --net profile --model " + d / "pm.h5" +
+          " --epochs 3 --patience 0 --augment --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("spectrum profiles of") != std::string::npos, r.output);
+  const auto m = io::load_model(d / "pm.h5", models::ProfileNet::topology());
+  BOOST_TEST(m.info.metadata.at("representation") == "profile");
+  const auto on_h5 = run("cacc-evaluate --model " + d / "pm.h5" + " --dataset " + d / "p.h5" +
+                         " --split Test --out " + d / "e1");
+  const auto on_img = run("cacc-evaluate --model " + d / "pm.h5" + " --dataset " + d / "img" +
+                          " --split Test --out " + d / "e2");
+  BOOST_TEST_REQUIRE(on_h5.status == 0, on_h5.output);
+  BOOST_TEST_REQUIRE(on_img.status == 0, on_img.output);
+  const auto acc = [](const std::string& o) { return o.substr(o.rfind("accuracy: ")); };
+  BOOST_TEST(acc(on_h5.output) == acc(on_img.output));
+  const auto pi = run("cacc-predict --model " + d / "pm.h5" + " --input " + d / "img" +
+                      " --split Test --output " + d / "pred");
+  BOOST_TEST(pi.status == 0, pi.output);
+  BOOST_TEST(pi.output.find("(ProfileNet)") != std::string::npos, pi.output);
+
+  // Leave-one-joint-out: one fold per joint, reported beside the grouped folds.
+  r = run("cacc-train --dataset " + d / "p.h5" +
+          " --net profile --cv-only --kfold 2 --leave-one-joint-out --epochs 2 --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("fold 1/2 (joint 2): val_accuracy") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("leave-one-joint-out (2 joints): val_accuracy") != std::string::npos);
+  BOOST_TEST(r.output.find("kfold 2 (grouped folds): val_accuracy") != std::string::npos);
+
+  const auto rp = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "pm.h5" +
+                      " --start 5000 --end 8000");
+  BOOST_TEST_REQUIRE(rp.status == 0, rp.output);
+  for (const char* k : {"network=ProfileNet", "schedule=all-joints", "heap_allocations_in_loop=0\n",
+                        "window_accuracy="})
+    BOOST_TEST(rp.output.find(k) != std::string::npos, k << " not in\n" << rp.output);
+
+  // A thesis-image model's tensors do not fit ProfileNet, nor the other way round.
+  BOOST_TEST_REQUIRE(run("cacc-dataset" + logs + opts + " --out " + d / "t.h5").status == 0);
+  const auto bad = run("cacc-train --dataset " + d / "t.h5" + " --net profile --model " +
+                       d / "x.h5" + " --epochs 1");
+  BOOST_TEST(bad.status != 0);
+  BOOST_TEST(bad.output.find("samples are 32x32x3, the network takes 1x129x2") != std::string::npos,
+             bad.output);
+  const auto bad2 = run("cacc-evaluate --model " + d / "pm.h5" + " --dataset " + d / "t.h5" +
+                        " --out " + d / "e3");
+  BOOST_TEST(bad2.status != 0);
+  BOOST_TEST(!fs::exists(d / "x.h5"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

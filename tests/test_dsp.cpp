@@ -374,7 +374,11 @@ BOOST_AUTO_TEST_CASE(images_that_are_no_spectrogram_are_refused) {
   BOOST_CHECK_EXCEPTION(profile_of_image(grey, {}), Error, [](const Error& e) {
     return std::string(e.what()).find("no viridis colour") != std::string::npos;
   });
-  BOOST_CHECK_THROW(image::load_profiles(data::Dataset{}, {true, true}), Error); // no level
+  std::vector<float> out(129 * 3);
+  BOOST_CHECK_EXCEPTION(
+      image::image_profile(grey, {true, true}, out.data(), "x.png"), Error, [](const Error& e) {
+        return std::string(e.what()).find("no absolute level") != std::string::npos;
+      });
 }
 
 // On the thesis's own images: the recovered indices, drawn again, give back the image bit for bit

@@ -29,6 +29,8 @@ inline const char* repr_type(const std::string& r) {
   if (r == "thesis") return "cacc::dsp::repr::Thesis";
   if (r == "fixed_db") return "cacc::dsp::repr::FixedDb";
   if (r == "time_frequency") return "cacc::dsp::repr::TimeFrequency";
+  if (r == "profile") return "cacc::dsp::repr::Profile";
+  if (r == "profile_abs") return "cacc::dsp::repr::ProfileAbs";
   throw Error("representation '" + r + "' cannot be exported for one joint's stream");
 }
 
@@ -52,7 +54,8 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
        << "). Do not edit: export again.\n"
        << "// BatchNorm layers hold their folded form: gamma = scale, beta = shift, mean 0, var "
           "1.\n#include \"cacc/core/weights.hpp\"\n#include \"cacc/dsp/representation.hpp\"\n"
-          "#include \"cacc/layers/layers.hpp\"\n#include \"cacc/models/thesis.hpp\"\n\n#include "
+          "#include \"cacc/layers/layers.hpp\"\n#include \"cacc/models/profile.hpp\"\n"
+          "#include \"cacc/models/thesis.hpp\"\n\n#include "
           "<iterator>\n\n"
        << "namespace " << ns << " {\n\n"
        << "using Net = " << type << ";\n"

@@ -49,6 +49,21 @@ struct MultiJoint {
   static constexpr int joints = J, channels = J;
   static constexpr const char* name = "multi_joint";
 };
+/// The spectrum profiles of profile.hpp: 1 x 129 x channels.
+struct Profile {
+  static constexpr int joints = 1, channels = 2;
+  static constexpr const char* name = "profile";
+  static constexpr ProfileParams params{false, true};
+};
+struct ProfileAbs {
+  static constexpr int joints = 1, channels = 3;
+  static constexpr const char* name = "profile_abs";
+  static constexpr ProfileParams params{true, true};
+};
+template <class R>
+concept ProfileRepr = requires {
+  R::params;
+};
 } // namespace repr
 
 template <class R>
@@ -128,6 +143,31 @@ private:
   std::vector<double> psd_, z_;
   std::vector<std::vector<std::pair<int, double>>> rows_;
 };
+
+/// A profile representation with WindowTensor's interface (compile-time size, compute()).
+template <repr::ProfileRepr R>
+class ProfileWindowTensor {
+public:
+  static constexpr int joints = 1, channels = R::channels;
+  static constexpr std::size_t elems = std::size_t(profile_bins) * channels;
+  explicit ProfileWindowTensor(PreprocessParams = {}) : t_(R::params) {}
+  void compute(std::span<const double> samples, float* out) noexcept { t_.compute(samples, out); }
+
+private:
+  ProfileTensor t_;
+};
+
+/// The tensor code of a representation chosen at compile time.
+template <class R>
+struct window_tensor {
+  using type = WindowTensor<R>;
+};
+template <repr::ProfileRepr R>
+struct window_tensor<R> {
+  using type = ProfileWindowTensor<R>;
+};
+template <class R>
+using window_tensor_t = typename window_tensor<R>::type;
 
 /// A representation picked at run time (by a model file's or a dataset's `representation`), for
 /// programs that serve any model. compute() is as WindowTensor's.

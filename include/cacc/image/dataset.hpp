@@ -34,23 +34,29 @@ load_tensors(const data::Dataset& d, const dsp::PreprocessParams& p,
   return out;
 }
 
-/// N x 1 x 129 x p.channels() floats: each image's spectrum profile (dsp/profile.hpp), recovered
-/// from its pixels. The absolute-level channel is not in an image: asking for it is an error.
+/// The spectrum profile (dsp/profile.hpp) an RGB thesis image shows; `what` names it in errors.
+/// The absolute-level channel is not in an image: asking for it is an error.
+inline void image_profile(const cv::Mat& rgb, const dsp::ProfileParams& p, float* out,
+                          const std::string& what) {
+  if (p.absolute)
+    throw Error(what + ": a thesis image has no absolute level (its colours are scaled per "
+                       "window): the profile_abs representation needs logs");
+  const cv::Mat c = rgb.isContinuous() ? rgb : rgb.clone();
+  const auto idx = dsp::thesis_image_indices(c.ptr<std::uint8_t>(), c.cols, c.rows, what);
+  dsp::profile_from_indices(idx.data(), nullptr, p, out);
+}
+
+/// N x 1 x 129 x p.channels() floats: each image's spectrum profile, recovered from its pixels.
 inline std::vector<float>
 load_profiles(const data::Dataset& d, const dsp::ProfileParams& p,
               const std::function<void(std::size_t, std::size_t)>& progress = {}) {
-  if (p.absolute)
-    throw Error("a thesis image has no absolute level (its colours are scaled per window): the "
-                "profile_abs representation needs logs");
   const std::size_t per = std::size_t(dsp::profile_bins) * p.channels();
   std::vector<float> out(d.samples.size() * per);
   for (std::size_t i = 0; i < d.samples.size(); ++i) {
     const auto& s = d.samples[i];
-    cv::Mat rgb = load_rgb(s.path);
+    const cv::Mat rgb = load_rgb(s.path);
     check_size(s, rgb);
-    if (!rgb.isContinuous()) rgb = rgb.clone();
-    const auto idx = dsp::thesis_image_indices(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows, s.path);
-    dsp::profile_from_indices(idx.data(), nullptr, p, out.data() + i * per);
+    image_profile(rgb, p, out.data() + i * per, s.path);
     if (progress && (i % 256 == 0 || i + 1 == d.samples.size())) progress(i + 1, d.samples.size());
   }
   return out;

@@ -3,11 +3,12 @@
 /// A streaming contact classifier for a 1 kHz control loop: push() the J joint torques once per
 /// tick. Inside: a ring buffer per joint, the window -> tensor path of the data pipeline (FFTW
 /// plans made in the constructor, executed on member buffers), the compiled network, and a
-/// scheduler that classifies one joint per tick, round robin (each of 7 joints every 7 ms), plus
-/// a debounced arm state.
+/// scheduler that classifies PerTick joints per tick, round robin (PerTick = 1: each of 7 joints
+/// every 7 ms, what ThesisNet's 0.4 ms allow; PerTick = J: every joint every tick, what a profile
+/// network's microseconds allow), plus a debounced arm state.
 ///
 /// Real-time contract: push() is noexcept, allocates nothing, takes no lock, and does the same
-/// work every tick (at most one window and one forward pass); everything is allocated in the
+/// work every tick (at most PerTick windows and forward passes); everything is allocated in the
 /// constructor.
 ///
 /// The window of a tick t is the last 100 samples, [t - 99, t]; a model trained on windows whose
@@ -44,25 +45,30 @@ struct StreamConfig : DebounceConfig {
   float collision_probability = 0;
 };
 
-template <class Seq, class Repr = dsp::repr::Thesis, int J = 7, class Backend = DefaultBackend>
+template <class Seq, class Repr = dsp::repr::Thesis, int J = 7, int PerTick = 1,
+          class Backend = DefaultBackend>
 class StreamingClassifier {
 public:
-  static constexpr int joints = J, window = 100, buffer = 128; // buffer: a power of two >= window
+  static constexpr int joints = J, per_tick = PerTick, window = 100,
+                       buffer = 128; // buffer: a power of two >= window
   static constexpr std::size_t classes = Seq::output_shape::size;
+  using Tensor = dsp::window_tensor_t<Repr>;
   static_assert(Repr::joints == 1, "cacc: the streaming classifier runs one joint per window");
-  static_assert(dsp::WindowTensor<Repr>::elems == Seq::input_shape::size,
+  static_assert(Tensor::elems == Seq::input_shape::size,
                 "cacc: the representation's tensor is not the network's input shape");
+  static_assert(PerTick >= 1 && PerTick <= J, "cacc: classify 1 to J joints per tick");
   static_assert(classes >= 3, "cacc: the classes are No Contact, Contact, Collision[, ...]");
 
   struct Tick {
-    int classified_joint = -1; ///< the joint classified on this tick, -1: none (warming up)
+    int classified_joint = -1; ///< the (first) joint classified on this tick, -1: none (warming up)
+    int classified = 0;        ///< joints classified on this tick: classified_joint and the next
     int state = 0;             ///< debounced arm state (class id; 3 and above count as Collision)
     bool fault = false;        ///< a held (non-finite) sample is inside some joint's window
   };
 
   StreamingClassifier(const Weights& w, StreamConfig c = {})
       : cfg_(c), debounce_(c), net_(make_network<Seq, Backend>(w)),
-        tensor_(std::make_unique<dsp::WindowTensor<Repr>>(c.preprocess)) {
+        tensor_(std::make_unique<Tensor>(c.preprocess)) {
     for (auto& b : ring_) b.fill(0.0);
     for (auto& p : probs_) p.fill(0.0f);
     last_.fill(0.0);
@@ -83,10 +89,11 @@ public:
     }
     Tick out;
     if (ticks_ + 1 >= window) {
-      const int j = next_;
-      next_ = next_ + 1 == J ? 0 : next_ + 1;
-      classify(j, slot);
-      out.classified_joint = j;
+      out.classified_joint = next_, out.classified = PerTick;
+      for (int k = 0; k < PerTick; ++k) {
+        classify(next_, slot);
+        next_ = next_ + 1 == J ? 0 : next_ + 1;
+      }
     }
     out.state = debounce_.update(ticks_);
     for (int j = 0; j < J; ++j) out.fault = out.fault || held_until_[std::size_t(j)] > ticks_;
@@ -127,7 +134,7 @@ private:
   StreamConfig cfg_;
   Debouncer<J> debounce_;
   std::unique_ptr<Network<Seq, Backend>> net_;
-  std::unique_ptr<dsp::WindowTensor<Repr>> tensor_;
+  std::unique_ptr<Tensor> tensor_;
   std::array<std::array<double, buffer>, J> ring_{};
   std::array<double, J> last_{};
   std::array<std::int64_t, J> held_until_{};
