@@ -59,9 +59,10 @@ set(_lopts $<TARGET_PROPERTY:${_trial},LINK_OPTIONS>)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 separate_arguments(_cflags UNIX_COMMAND "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
 list(JOIN _cflags "\n" _cflags)
-configure_file(tune/thesis-space.json ${PROJECT_BINARY_DIR}/share/cacc/tune/thesis-space.json
-               COPYONLY)
-install(FILES tune/thesis-space.json DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc/tune)
+foreach(_space thesis-space.json families-space.json)
+  configure_file(tune/${_space} ${PROJECT_BINARY_DIR}/share/cacc/tune/${_space} COPYONLY)
+  install(FILES tune/${_space} DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc/tune)
+endforeach()
 
 add_executable(cacc-tune cacc-tune.cpp)
 target_link_libraries(cacc-tune PRIVATE cacc::io cacc::image cacc::tune cacc_build_flags

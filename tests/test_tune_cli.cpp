@@ -223,6 +223,46 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(continued == 1);
 }
 
+// family is a shape parameter: a thesis-format directory feeds the 2-D net its images and the 1-D
+// net its profiles, so one search compares both.
+BOOST_AUTO_TEST_CASE(searches_both_families_on_a_thesis_format_dataset) {
+  TempDir d;
+  make_tune_dataset(d);
+  BOOST_TEST_REQUIRE(run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
+                         " --joints 2 --stride 20 --max-per-class 40 --test-fraction 0 --out " +
+                         d / "img")
+                         .status == 0);
+  std::ofstream(d / "space.json") << R"({"parameters": [
+      {"name": "family", "role": "shape", "values": ["thesis", "profile"], "default": "profile"},
+      {"name": "filters", "role": "shape", "values": [4], "default": 4},
+      {"name": "units", "role": "shape", "values": [8], "default": 8}]})";
+  const std::string w = d / "w";
+  const auto r =
+      run("cacc-tune --dataset " + d / "img" + " --space " + d / "space.json" +
+          " --threads 1 --max-epochs 1 --optimiser random --max-trials 2 --work-dir " + w);
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::map<std::string, nlohmann::json> done;
+  for (const auto& j : trial_log(w + "/trials.jsonl"))
+    if (j["status"] == "completed") done[j["config"]["family"].get<std::string>()] = j;
+  BOOST_TEST_REQUIRE(done.size() == 2u, r.output);
+  BOOST_TEST(r.output.find("ThesisFamily<4, 4, 4, 8, 3>") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("ProfileFamily<cacc::models::profile_bins, 2, 2, 4, 8, 3>") !=
+                 std::string::npos,
+             r.output);
+  // The profile net is two orders of magnitude cheaper to run.
+  BOOST_TEST(done["profile"]["latency_us"].get<double>() * 20 <
+             done["thesis"]["latency_us"].get<double>());
+  const auto bad = run("cacc-tune --dataset " + d / "img" + " --space " + d / "bad.json" +
+                       " --max-trials 1 --work-dir " + d / "w2");
+  BOOST_TEST(bad.status != 0);
+  std::ofstream(d / "bad.json") << R"({"parameters": [
+      {"name": "family", "role": "shape", "values": ["thesis", "resnet"], "default": "thesis"}]})";
+  const auto bad2 = run("cacc-tune --dataset " + d / "img" + " --space " + d / "bad.json" +
+                        " --max-trials 1 --work-dir " + d / "w3");
+  BOOST_TEST(bad2.status != 0);
+  BOOST_TEST(bad2.output.find("\"resnet\" is not a family") != std::string::npos, bad2.output);
+}
+
 BOOST_AUTO_TEST_CASE(compile_errors_name_the_candidate) {
   Setup s;
   // A toolchain whose compile line cannot work.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// A tuning search space as data (docs/tuning.md): named parameters, each a finite list of values
-/// with a default. Shape parameters (`"role": "shape"`: filters, units) change the compiled
+/// with a default. Shape parameters (`"role": "shape"`: family, filters, units) change the compiled
 /// network; every other parameter is passed to the trial trainer as its `"flag"` and never causes
 /// a rebuild. A configuration is a JSON object {name: value}.
 #include "cacc/core/error.hpp"
@@ -37,8 +37,12 @@ class Space {
 public:
   std::vector<Param> params;
 
-  /// The shape parameters cacc-tune knows how to compile (the thesis family's template arguments).
-  static bool known_shape(const std::string& n) { return n == "filters" || n == "units"; }
+  /// The shape parameters cacc-tune knows how to compile: the network family ("thesis": the
+  /// 2-D ThesisFamily, "profile": the 1-D ProfileFamily) and its filters and units.
+  static bool known_shape(const std::string& n) {
+    return n == "family" || n == "filters" || n == "units";
+  }
+  static bool known_family(const nlohmann::json& v) { return v == "thesis" || v == "profile"; }
 
   static Space parse(const nlohmann::json& j, const std::string& where) {
     auto fail = [&](const std::string& m) { throw Error(where + ": " + m); };
@@ -72,10 +76,15 @@ public:
       const std::string role = p.value("role", "run-time");
       if (role == "shape") {
         if (!known_shape(q.name))
-          fail("shape parameter " + q.name + " is not one cacc-tune can compile (filters, units)");
+          fail("shape parameter " + q.name +
+               " is not one cacc-tune can compile (family, filters, units)");
         for (const auto& v : q.values)
-          if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 4096)
-            fail("shape parameter " + q.name + ": " + v.dump() + " is not a size in [1, 4096]");
+          if (q.name == "family"
+                  ? !known_family(v)
+                  : !v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 4096)
+            fail("shape parameter " + q.name + ": " + v.dump() +
+                 (q.name == "family" ? " is not a family (\"thesis\", \"profile\")"
+                                     : " is not a size in [1, 4096]"));
         q.shape = true;
       } else if (role == "run-time") {
         q.flag = p.value("flag", "");
