@@ -197,12 +197,17 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (model.empty()) model = apps::default_model();
-    // The networks compiled in: ThesisNet (one joint per tick) and ProfileNet (all joints every
-    // tick, or one with --schedule round-robin).
+    // The networks compiled in: ThesisNet (one joint per tick), ProfileNet and ProfileAbsNet
+    // (all joints every tick, or one with --schedule round-robin).
     const std::string topo = io::read_model_info(model).topology;
-    const bool profile_net = topo == models::ProfileNet::topology().str();
-    const io::Model m = io::load_model(model, profile_net ? models::ProfileNet::topology()
-                                                          : models::ThesisNet::topology());
+    const std::string net = topo == models::ProfileNet::topology().str()      ? "ProfileNet"
+                            : topo == models::ProfileAbsNet::topology().str() ? "ProfileAbsNet"
+                                                                              : "ThesisNet";
+    const bool profile_net = net != "ThesisNet";
+    const io::Model m =
+        io::load_model(model, net == "ProfileNet"      ? models::ProfileNet::topology()
+                              : net == "ProfileAbsNet" ? models::ProfileAbsNet::topology()
+                                                       : models::ThesisNet::topology());
     const auto& md = m.info.metadata;
     const std::string rep = dsp::representation_of(md);
     cfg.preprocess = dsp::preprocess_of(md);
@@ -228,25 +233,27 @@ int main(int argc, char** argv) {
       throw Error("--schedule all-joints takes a profile network: ThesisNet's 0.4 ms a joint "
                   "would miss the 1 ms tick");
     Run r;
-    if (!profile_net && rep == "thesis")
+    const bool all = schedule == "all-joints";
+    if (net == "ThesisNet" && rep == "thesis")
       r = replay<models::ThesisNet, dsp::repr::Thesis, 1>(log, m.weights, cfg, paced);
-    else if (!profile_net && rep == "fixed_db")
+    else if (net == "ThesisNet" && rep == "fixed_db")
       r = replay<models::ThesisNet, dsp::repr::FixedDb, 1>(log, m.weights, cfg, paced);
-    else if (profile_net && rep == "profile" && schedule == "all-joints")
-      r = replay<models::ProfileNet, dsp::repr::Profile, J>(log, m.weights, cfg, paced);
-    else if (profile_net && rep == "profile")
-      r = replay<models::ProfileNet, dsp::repr::Profile, 1>(log, m.weights, cfg, paced);
+    else if (net == "ProfileNet" && rep == "profile")
+      r = all ? replay<models::ProfileNet, dsp::repr::Profile, J>(log, m.weights, cfg, paced)
+              : replay<models::ProfileNet, dsp::repr::Profile, 1>(log, m.weights, cfg, paced);
+    else if (net == "ProfileAbsNet" && rep == "profile_abs")
+      r = all ? replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, J>(log, m.weights, cfg, paced)
+              : replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, 1>(log, m.weights, cfg, paced);
     else
-      throw Error(model + ": representation '" + rep + "' of " +
-                  (profile_net ? "ProfileNet" : "ThesisNet") +
+      throw Error(model + ": representation '" + rep + "' of " + net +
                   " is not compiled into cacc-replay (ThesisNet: thesis, fixed_db; ProfileNet: "
-                  "profile)");
+                  "profile; ProfileAbsNet: profile_abs)");
 
     const std::size_t n = log.samples();
     std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d mode=%s "
                 "schedule=%s\n",
-                log_path.c_str(), model.c_str(), profile_net ? "ProfileNet" : "ThesisNet", n,
-                rep.c_str(), spec.lead, paced ? "realtime" : "fast", schedule.c_str());
+                log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
+                paced ? "realtime" : "fast", schedule.c_str());
     std::printf("tick_latency_us p50=%.1f p99=%.1f p99.9=%.1f max=%.1f\n",
                 quantile(r.latency_us, 0.5), quantile(r.latency_us, 0.99),
                 quantile(r.latency_us, 0.999), quantile(r.latency_us, 1.0));

@@ -16,7 +16,10 @@ int main(int argc, char** argv) {
        &apps::predict_probabilities<models::TunedNet>},
       {"profile", "cacc::models::ProfileNet", &models::ProfileNet::topology,
        &apps::run_training<models::ProfileNet>, &apps::inference_latency<models::ProfileNet>,
-       &apps::predict_probabilities<models::ProfileNet>}};
+       &apps::predict_probabilities<models::ProfileNet>},
+      {"profile_abs", "cacc::models::ProfileAbsNet", &models::ProfileAbsNet::topology,
+       &apps::run_training<models::ProfileAbsNet>, &apps::inference_latency<models::ProfileAbsNet>,
+       &apps::predict_probabilities<models::ProfileAbsNet>}};
   return apps::train_main(
       argc, argv, nets,
       "cacc-train: train a network on spectrogram windows (thesis-format dataset or HDF5 "

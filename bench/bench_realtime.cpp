@@ -1,7 +1,8 @@
-// The real-time loop: one 1 kHz tick of the streaming classifier (7 joints, one classified per
-// tick, round robin), with per-tick percentiles. Weights are random: timing does not depend on
-// their values.
+// The real-time loop: one 1 kHz tick of the streaming classifier with per-tick percentiles:
+// ThesisNet classifying one of 7 joints a tick (round robin), ProfileNet all 7 joints every tick.
+// Weights are random: timing does not depend on their values.
 #include "cacc/layers/layers.hpp"
+#include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
 #include "cacc/realtime/stream.hpp"
 
@@ -31,9 +32,9 @@ cacc::Weights random_weights(const cacc::Topology& t) {
   return w;
 }
 
-void BM_StreamTick_ThesisNet_7Joints(benchmark::State& state) {
-  using Clf = cacc::rt::StreamingClassifier<cacc::models::ThesisNet, cacc::dsp::repr::Thesis, 7>;
-  auto clf = std::make_unique<Clf>(random_weights(cacc::models::ThesisNet::topology()));
+template <class Clf, class Net>
+void stream_tick(benchmark::State& state) {
+  auto clf = std::make_unique<Clf>(random_weights(Net::topology()));
   std::vector<double> tau(7 * 1000);
   std::mt19937 g(2);
   std::normal_distribution<double> n(0, 0.1);
@@ -60,6 +61,17 @@ void BM_StreamTick_ThesisNet_7Joints(benchmark::State& state) {
   state.counters["p99.9_us"] = q(0.999);
   state.counters["max_us"] = us.empty() ? 0.0 : us.back();
 }
+void BM_StreamTick_ThesisNet_7Joints(benchmark::State& state) {
+  using Net = cacc::models::ThesisNet;
+  stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::Thesis, 7>, Net>(state);
+}
+void BM_StreamTick_ProfileNet_7Joints_AllEveryTick(benchmark::State& state) {
+  using Net = cacc::models::ProfileNet;
+  stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::Profile, 7, 7>, Net>(state);
+}
 BENCHMARK(BM_StreamTick_ThesisNet_7Joints)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
+BENCHMARK(BM_StreamTick_ProfileNet_7Joints_AllEveryTick)
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(3.0);
 
 } // namespace

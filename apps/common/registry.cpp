@@ -5,6 +5,7 @@ namespace cacc::apps {
 NetworkEntry thesis_net_entry();
 NetworkEntry tuned_net_entry();
 NetworkEntry profile_net_entry();
+NetworkEntry profile_abs_net_entry();
 
 const std::vector<NetworkEntry>& compiled_networks() {
   static const std::vector<NetworkEntry> all = [] {
@@ -12,6 +13,7 @@ const std::vector<NetworkEntry>& compiled_networks() {
     v.push_back(thesis_net_entry());
     v.push_back(tuned_net_entry());
     v.push_back(profile_net_entry());
+    v.push_back(profile_abs_net_entry());
     return v;
   }();
   return all;

@@ -149,8 +149,12 @@ thesis_image_indices(const std::uint8_t* rgb, int width, int height, const std::
 /// resampling: value at bin k <- the old profile at k / factor - shift, linearly interpolated,
 /// held at the ends), then Gaussian noise of sd `noise`, clamped to [0, 1]. The position channel
 /// is left alone: it says where a bin is, not what it holds. Setting a value to 0 switches it off.
+/// Defaults: shift only. Measured on the thesis data (ProfileNet, 12 epochs, 3 seeds,
+/// docs/models.md), the shift gave leave-one-joint-out 0.865 pooled against 0.849 without
+/// augmentation, while a stretch of 0.1 and noise of 0.02 each cost accuracy (noise 0.02: grouped
+/// CV 0.844 against 0.889).
 struct ProfileAugment {
-  double stretch = 0.1, shift = 1.5, noise = 0.02;
+  double stretch = 0, shift = 1.5, noise = 0;
   bool any() const { return stretch > 0 || shift > 0 || noise > 0; }
 };
 

@@ -22,4 +22,10 @@ template <int Classes = 3>
 using ProfileNetT = ProfileFamily<profile_bins, 2, 16, 32, 32, Classes>;
 using ProfileNet = ProfileNetT<>;
 
+/// ProfileNet with the absolute-level channel the images lack (representation profile_abs:
+/// image content, fixed-scale dB, bin position), for logs.
+template <int Classes = 3>
+using ProfileAbsNetT = ProfileFamily<profile_bins, 3, 16, 32, 32, Classes>;
+using ProfileAbsNet = ProfileAbsNetT<>;
+
 } // namespace cacc::models
