@@ -91,6 +91,16 @@ std::vector<double> signal(std::size_t ticks) {
   return v;
 }
 
+/// signal(ticks) as a 7-joint log at 1 kHz.
+io::TorqueLog log_of(std::size_t ticks) {
+  io::TorqueLog log;
+  log.tau = signal(ticks);
+  log.joint_ids = {1, 2, 3, 4, 5, 6, 7};
+  log.joint_names.assign(7, "j");
+  for (std::size_t i = 0; i < ticks; ++i) log.time_ms.push_back(std::int64_t(i));
+  return log;
+}
+
 BOOST_AUTO_TEST_CASE(push_allocates_nothing_even_for_a_long_log) {
   const auto m =
       io::load_model(test::fixture("thesis_net.model.h5"), models::ThesisNet::topology());
@@ -124,12 +134,8 @@ BOOST_AUTO_TEST_CASE(each_tick_classifies_the_next_joint_on_its_last_100_samples
   auto s = std::make_unique<Stream>(m.weights);
   auto net = make_network<models::ThesisNet>(m.weights);
   dsp::WindowTensor<dsp::repr::Thesis> tensor;
-  io::TorqueLog log;
   const std::size_t ticks = 400;
-  log.tau = signal(ticks);
-  log.joint_ids = {1, 2, 3, 4, 5, 6, 7};
-  log.joint_names.assign(7, "j");
-  for (std::size_t i = 0; i < ticks; ++i) log.time_ms.push_back(std::int64_t(i));
+  const io::TorqueLog log = log_of(ticks);
   std::vector<double> w(100);
   std::vector<float> x(3072);
   std::array<float, 3> want{};
@@ -184,12 +190,8 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   auto s = std::make_unique<ProfileStream>(m.weights);
   auto net = make_network<models::ProfileNet>(m.weights);
   dsp::ProfileTensor tensor;
-  io::TorqueLog log;
   const std::size_t ticks = 300;
-  log.tau = signal(ticks);
-  log.joint_ids = {1, 2, 3, 4, 5, 6, 7};
-  log.joint_names.assign(7, "j");
-  for (std::size_t i = 0; i < ticks; ++i) log.time_ms.push_back(std::int64_t(i));
+  const io::TorqueLog log = log_of(ticks);
   std::vector<double> w(100);
   std::vector<float> x(tensor.size());
   std::array<float, 3> want{};

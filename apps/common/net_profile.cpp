@@ -5,17 +5,9 @@
 
 namespace cacc::apps {
 NetworkEntry profile_net_entry() {
-  using Net = models::ProfileNet;
-  return {"ProfileNet", "cacc::models::ProfileNet", Net::topology(),
-          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
-            return std::make_unique<NetworkModel<Net>>(w);
-          }};
+  return network_entry<models::ProfileNet>("ProfileNet", "cacc::models::ProfileNet");
 }
 NetworkEntry profile_abs_net_entry() {
-  using Net = models::ProfileAbsNet;
-  return {"ProfileAbsNet", "cacc::models::ProfileAbsNet", Net::topology(),
-          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
-            return std::make_unique<NetworkModel<Net>>(w);
-          }};
+  return network_entry<models::ProfileAbsNet>("ProfileAbsNet", "cacc::models::ProfileAbsNet");
 }
 } // namespace cacc::apps

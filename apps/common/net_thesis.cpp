@@ -5,10 +5,6 @@
 
 namespace cacc::apps {
 NetworkEntry thesis_net_entry() {
-  using Net = models::ThesisNet;
-  return {"ThesisNet", "cacc::models::ThesisNet", Net::topology(),
-          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
-            return std::make_unique<NetworkModel<Net>>(w);
-          }};
+  return network_entry<models::ThesisNet>("ThesisNet", "cacc::models::ThesisNet");
 }
 } // namespace cacc::apps

@@ -5,10 +5,6 @@
 
 namespace cacc::apps {
 NetworkEntry tuned_net_entry() {
-  using Net = models::TunedNet;
-  return {"TunedNet", "cacc::models::TunedNet", Net::topology(),
-          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
-            return std::make_unique<NetworkModel<Net>>(w);
-          }};
+  return network_entry<models::TunedNet>("TunedNet", "cacc::models::TunedNet");
 }
 } // namespace cacc::apps

@@ -16,6 +16,15 @@ struct NetworkEntry {
   std::unique_ptr<AnyNetwork> (*make)(const Weights&);
 };
 
+/// The entry of network type Net (call it in Net's own net_*.cpp: it instantiates Net).
+template <class Net>
+NetworkEntry network_entry(std::string name, std::string type) {
+  return {std::move(name), std::move(type), Net::topology(),
+          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
+            return std::make_unique<NetworkModel<Net>>(w);
+          }};
+}
+
 /// Every network compiled into this program (each instantiated in its own net_*.cpp).
 const std::vector<NetworkEntry>& compiled_networks();
 
