@@ -72,11 +72,11 @@ public:
         if (m->tag == job) run_job(m->body);
         if (stopped_) return stopped(stop_);
       } else if (now_s() - last_heard_ > leader_timeout_s_) {
-        return lost_leader();
+        lost_leader();
       } else {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
-      if (leader_lost_) return lost_leader();
+      if (leader_lost_) lost_leader();
     }
   }
 
@@ -96,10 +96,12 @@ private:
     return 0;
   }
 
-  int lost_leader() const {
+  [[noreturn]] void lost_leader() const {
     std::fprintf(stderr, "cacc-tune: worker %d: rank 0 is silent for %.0f s; stopping\n", rank_,
                  leader_timeout_s_);
-    return 1;
+    std::fflush(stdout);
+    std::fflush(stderr);
+    _exit(1); // MPI_Finalize would wait for the lost rank 0 (it did, now and then, for ever)
   }
 
   /// Runs one child process, sending heartbeats and watching rank 0 meanwhile.
