@@ -35,7 +35,8 @@ target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohman
                                       PRIVATE CLI11::CLI11)
 
 add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.cpp
-                                     common/train_profile.cpp common/train_profile_abs.cpp)
+                                     common/train_profile.cpp common/train_profile_abs.cpp
+                                     common/train_profile_arm.cpp)
 target_link_libraries(cacc_app_training PUBLIC cacc_train_main)
 
 add_executable(cacc-train cacc-train.cpp)

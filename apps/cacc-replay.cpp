@@ -82,6 +82,39 @@ Run replay(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& c
   return r;
 }
 
+using ReplayFn = Run (*)(const io::TorqueLog&, const Weights&, const rt::StreamConfig&, bool);
+
+/// A (network, representation) pair compiled into this program, and its loop per schedule
+/// (nullptr: not on offer).
+struct Compiled {
+  const char* net;
+  Topology (*topology)();
+  const char* representation;
+  ReplayFn round_robin, all_joints, whole_arm;
+};
+
+const Compiled compiled[] = {
+    {"ThesisNet", &models::ThesisNet::topology, "thesis",
+     &replay<models::ThesisNet, dsp::repr::Thesis, 1>, nullptr, nullptr},
+    {"ThesisNet", &models::ThesisNet::topology, "fixed_db",
+     &replay<models::ThesisNet, dsp::repr::FixedDb, 1>, nullptr, nullptr},
+    {"ProfileNet", &models::ProfileNet::topology, "profile",
+     &replay<models::ProfileNet, dsp::repr::Profile, 1>,
+     &replay<models::ProfileNet, dsp::repr::Profile, J>, nullptr},
+    {"ProfileAbsNet", &models::ProfileAbsNet::topology, "profile_abs",
+     &replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, 1>,
+     &replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, J>, nullptr},
+    {"ProfileArmNet", &models::ProfileArmNet::topology, "profile_arm", nullptr, nullptr,
+     &replay<models::ProfileArmNet, dsp::repr::ProfileArm<J>, 1>},
+};
+
+std::string compiled_list() {
+  std::string s;
+  for (const auto& c : compiled)
+    s += std::string(s.empty() ? "" : ", ") + c.net + " with " + c.representation;
+  return s;
+}
+
 double quantile(std::vector<float> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -165,8 +198,9 @@ int main(int argc, char** argv) {
   std::string schedule;
   app.add_option("--schedule", schedule,
                  "round-robin (one joint per tick; ThesisNet) | all-joints (every joint every "
-                 "tick; a profile network's default)")
-      ->check(CLI::IsMember({"round-robin", "all-joints"}));
+                 "tick; a profile network's default) | whole-arm (one window of all joints every "
+                 "tick; ProfileArmNet)")
+      ->check(CLI::IsMember({"round-robin", "all-joints", "whole-arm"}));
   std::optional<std::int64_t> start_ms, end_ms;
   app.add_option("--start", start_ms, "replay from this time_ms on (default: the start)");
   app.add_option("--end", end_ms, "replay up to this time_ms, exclusive (default: the end)");
@@ -197,17 +231,16 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (model.empty()) model = apps::default_model();
-    // The networks compiled in: ThesisNet (one joint per tick), ProfileNet and ProfileAbsNet
-    // (all joints every tick, or one with --schedule round-robin).
+    // The compiled (network, representation) pairs: the model's topology picks the network.
     const std::string topo = io::read_model_info(model).topology;
-    const std::string net = topo == models::ProfileNet::topology().str()      ? "ProfileNet"
-                            : topo == models::ProfileAbsNet::topology().str() ? "ProfileAbsNet"
-                                                                              : "ThesisNet";
-    const bool profile_net = net != "ThesisNet";
-    const io::Model m =
-        io::load_model(model, net == "ProfileNet"      ? models::ProfileNet::topology()
-                              : net == "ProfileAbsNet" ? models::ProfileAbsNet::topology()
-                                                       : models::ThesisNet::topology());
+    const auto by_topology =
+        std::find_if(std::begin(compiled), std::end(compiled),
+                     [&](const Compiled& c) { return c.topology().str() == topo; });
+    if (by_topology == std::end(compiled))
+      throw Error(model + ": its topology matches no network compiled into cacc-replay (" +
+                  compiled_list() + ")");
+    const std::string net = by_topology->net;
+    const io::Model m = io::load_model(model, by_topology->topology());
     const auto& md = m.info.metadata;
     const std::string rep = dsp::representation_of(md);
     cfg.preprocess = dsp::preprocess_of(md);
@@ -228,26 +261,24 @@ int main(int argc, char** argv) {
     if (log.joints() != J)
       throw Error(log_path + ": " + std::to_string(log.joints()) +
                   " joints; the streaming classifier is compiled for " + std::to_string(J));
-    if (schedule.empty()) schedule = profile_net ? "all-joints" : "round-robin";
-    if (!profile_net && schedule != "round-robin")
-      throw Error("--schedule all-joints takes a profile network: ThesisNet's 0.4 ms a joint "
-                  "would miss the 1 ms tick");
-    Run r;
-    const bool all = schedule == "all-joints";
-    if (net == "ThesisNet" && rep == "thesis")
-      r = replay<models::ThesisNet, dsp::repr::Thesis, 1>(log, m.weights, cfg, paced);
-    else if (net == "ThesisNet" && rep == "fixed_db")
-      r = replay<models::ThesisNet, dsp::repr::FixedDb, 1>(log, m.weights, cfg, paced);
-    else if (net == "ProfileNet" && rep == "profile")
-      r = all ? replay<models::ProfileNet, dsp::repr::Profile, J>(log, m.weights, cfg, paced)
-              : replay<models::ProfileNet, dsp::repr::Profile, 1>(log, m.weights, cfg, paced);
-    else if (net == "ProfileAbsNet" && rep == "profile_abs")
-      r = all ? replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, J>(log, m.weights, cfg, paced)
-              : replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, 1>(log, m.weights, cfg, paced);
-    else
+    const auto it = std::find_if(std::begin(compiled), std::end(compiled), [&](const Compiled& c) {
+      return c.net == net && c.representation == rep;
+    });
+    if (it == std::end(compiled))
       throw Error(model + ": representation '" + rep + "' of " + net +
-                  " is not compiled into cacc-replay (ThesisNet: thesis, fixed_db; ProfileNet: "
-                  "profile; ProfileAbsNet: profile_abs)");
+                  " is not compiled into cacc-replay (" + compiled_list() + ")");
+    // The default schedule: the most each tick the network allows.
+    if (schedule.empty())
+      schedule = it->whole_arm ? "whole-arm" : it->all_joints ? "all-joints" : "round-robin";
+    const ReplayFn run = schedule == "whole-arm"    ? it->whole_arm
+                         : schedule == "all-joints" ? it->all_joints
+                                                    : it->round_robin;
+    if (!run)
+      throw Error("--schedule " + schedule + " does not suit " + net +
+                  (net == "ThesisNet" ? " (0.4 ms a joint: one joint a tick, round-robin)"
+                   : it->whole_arm    ? " (one window of the whole arm: whole-arm)"
+                                      : " (round-robin or all-joints)"));
+    const Run r = run(log, m.weights, cfg, paced);
 
     const std::size_t n = log.samples();
     std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d mode=%s "

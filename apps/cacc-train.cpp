@@ -8,21 +8,15 @@ using namespace cacc;
 
 int main(int argc, char** argv) {
   const apps::TrainNet nets[] = {
-      {"thesis", "cacc::models::ThesisNet", &models::ThesisNet::topology,
-       &apps::run_training<models::ThesisNet>, &apps::inference_latency<models::ThesisNet>,
-       &apps::predict_probabilities<models::ThesisNet>},
-      {"tuned", "cacc::models::TunedNet", &models::TunedNet::topology,
-       &apps::run_training<models::TunedNet>, &apps::inference_latency<models::TunedNet>,
-       &apps::predict_probabilities<models::TunedNet>},
-      {"profile", "cacc::models::ProfileNet", &models::ProfileNet::topology,
-       &apps::run_training<models::ProfileNet>, &apps::inference_latency<models::ProfileNet>,
-       &apps::predict_probabilities<models::ProfileNet>},
-      {"profile_abs", "cacc::models::ProfileAbsNet", &models::ProfileAbsNet::topology,
-       &apps::run_training<models::ProfileAbsNet>, &apps::inference_latency<models::ProfileAbsNet>,
-       &apps::predict_probabilities<models::ProfileAbsNet>}};
+      apps::train_net<models::ThesisNet>("thesis", "cacc::models::ThesisNet"),
+      apps::train_net<models::TunedNet>("tuned", "cacc::models::TunedNet"),
+      apps::train_net<models::ProfileNet>("profile", "cacc::models::ProfileNet"),
+      apps::train_net<models::ProfileAbsNet>("profile_abs", "cacc::models::ProfileAbsNet"),
+      apps::train_net<models::ProfileArmNet>("profile_arm", "cacc::models::ProfileArmNet")};
   return apps::train_main(
       argc, argv, nets,
       "cacc-train: train a network on spectrogram windows (thesis-format dataset or HDF5 "
-      "tensors; --net profile reads each window's spectrum profile), with early stopping on a "
+      "tensors; --net profile reads each window's spectrum profile, --net profile_arm the whole "
+      "arm's), with early stopping on a "
       "validation split by joint and time block");
 }

@@ -109,20 +109,22 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
       }
 }
 
-/// Tensors of the representation for every window (multi-joint: one sample per decision point,
-/// the chosen joints as channels).
+/// Tensors of the representation for every window (a whole-arm representation: the columns
+/// `arm`, in this order, as channels; else each window's own column).
 void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data::WindowRef>& win,
-                  const data::WindowSpec& spec, const std::string& representation, int joints,
-                  const dsp::PreprocessParams& p, int threads, std::vector<float>& x) {
-  const auto make = [&] { return dsp::make_window_tensor(representation, p, joints); };
-  const std::size_t per = make()->elems(), J = std::size_t(joints);
-  x.resize(win.size() / J * per);
-  parallel(win.size() / J, threads, make, [&](std::size_t s, dsp::AnyWindowTensor& tensor) {
-    std::vector<double> buf(100 * J);
-    for (std::size_t j = 0; j < J; ++j) {
-      const auto& w = win[s * J + j];
-      data::window_at(logs[w.log], w.col, w.ms, spec, std::span<double>(buf.data() + j * 100, 100));
-    }
+                  const data::WindowSpec& spec, const std::string& representation,
+                  const std::vector<std::size_t>& arm, const dsp::PreprocessParams& p, int threads,
+                  std::vector<float>& x) {
+  const int J = arm.empty() ? 1 : int(arm.size());
+  const auto make = [&] { return dsp::make_window_tensor(representation, p, J); };
+  const std::size_t per = make()->elems(), L = std::size_t(spec.length);
+  x.resize(win.size() * per);
+  parallel(win.size(), threads, make, [&](std::size_t s, dsp::AnyWindowTensor& tensor) {
+    std::vector<double> buf(L * std::size_t(J));
+    const auto& w = win[s];
+    for (std::size_t j = 0; j < std::size_t(J); ++j)
+      data::window_at(logs[w.log], arm.empty() ? w.col : arm[j], w.ms, spec,
+                      std::span<double>(buf.data() + j * L, L));
     tensor.compute(buf, x.data() + s * per);
   });
 }
@@ -130,29 +132,21 @@ void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data
 void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
               const std::vector<std::string>& sources, std::vector<data::WindowRef> win,
               std::size_t classes, const dsp::PreprocessParams& p, int threads,
-              const std::string& representation, std::size_t joints, const data::WindowSpec& spec) {
+              const std::string& representation, const std::vector<std::size_t>& arm,
+              const data::WindowSpec& spec) {
   data::TensorDataset d;
   d.window_lead = spec.lead;
   d.class_names.assign(class_names.begin(), class_names.begin() + std::ptrdiff_t(classes));
   d.preprocess = dsp::to_string(p);
   d.representation = representation;
   d.sources = sources;
-  const bool multi = representation == "multi_joint";
-  // Windows come joint by joint per decision point (enumerate_windows' order): a multi-joint
-  // sample keeps each decision point once, its joints as channels.
-  const int J = multi ? int(joints) : 1;
-  const auto probe = dsp::make_window_tensor(representation, p, J);
+  const auto probe = dsp::make_window_tensor(representation, p, arm.empty() ? 1 : int(arm.size()));
   d.shape = probe->shape();
-  fill_tensors(logs, win, spec, representation, J, p, threads, d.x);
-  if (multi) {
-    std::vector<data::WindowRef> per_point;
-    for (std::size_t i = 0; i < win.size(); i += joints) per_point.push_back(win[i]);
-    win = std::move(per_point);
-  }
+  fill_tensors(logs, win, spec, representation, arm, p, threads, d.x);
   for (const auto& w : win) {
     d.y.push_back(w.label);
     d.split.push_back(std::uint8_t(w.split));
-    d.joint.push_back(representation == "multi_joint" ? -1 : w.joint);
+    d.joint.push_back(w.joint);
     d.log.push_back(std::int32_t(w.log));
     d.ms.push_back(w.ms);
     d.group.push_back(w.group);
@@ -208,10 +202,12 @@ int main(int argc, char** argv) {
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
   app.add_option(
          "--representation", representation,
-         "thesis | fixed_db | time_frequency | multi_joint | profile | profile_abs (h5 format; "
+         "thesis | fixed_db | time_frequency | multi_joint | profile | profile_abs | profile_arm "
+         "(h5 "
+         "format; multi_joint and profile_arm: one window of all the joints per decision point; "
          "docs/dataset-format.md)")
-      ->check(CLI::IsMember(
-          {"thesis", "fixed_db", "time_frequency", "multi_joint", "profile", "profile_abs"}))
+      ->check(CLI::IsMember({"thesis", "fixed_db", "time_frequency", "multi_joint", "profile",
+                             "profile_abs", "profile_arm"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
@@ -224,15 +220,21 @@ int main(int argc, char** argv) {
     if (representation != "thesis" && format == "thesis")
       throw Error("--representation " + representation +
                   " needs the h5 format (the thesis format is its images)");
-    if (representation == "multi_joint" && o.label_by_link)
-      throw Error("--label-by-link labels single joints; multi_joint windows hold all of them");
-    if (representation == "multi_joint" && (o.balance || o.max_per_class))
-      throw Error("multi_joint windows cannot be balanced per joint yet: leave out --balance and "
-                  "--max-per-class");
+    o.whole_arm = representation == "multi_joint" || representation == "profile_arm";
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
     std::vector<io::TorqueLog> logs;
     for (const auto& l : logs_in) logs.push_back(log_flags.read(l));
     const auto win = data::enumerate_windows(logs, o);
+    std::vector<std::size_t> arm; // a whole-arm window's columns
+    if (o.whole_arm) {
+      for (const auto& l : logs)
+        if (l.joint_ids != logs.front().joint_ids)
+          throw Error("whole-arm windows need logs with the same joints");
+      if (o.joints.empty())
+        for (std::size_t c = 0; c < logs.front().joints(); ++c) arm.push_back(c);
+      else
+        for (int j : o.joints) arm.push_back(logs.front().column(j));
+    }
     if (win.empty()) throw Error("no windows: the logs are shorter than one window");
     std::size_t classes = 3, counts[3][4] = {};
     for (const auto& w : win)
@@ -247,8 +249,7 @@ int main(int argc, char** argv) {
     fs::remove_all(tmp);
     try {
       if (format == "h5")
-        write_h5(tmp, logs, logs_in, win, classes, pp, threads, representation,
-                 o.joints.empty() ? logs.front().joints() : o.joints.size(), o.spec);
+        write_h5(tmp, logs, logs_in, win, classes, pp, threads, representation, arm, o.spec);
       else
         write_thesis(tmp, logs, win, classes, threads, o.spec);
     } catch (...) {

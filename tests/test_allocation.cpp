@@ -219,4 +219,63 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   BOOST_TEST(allocations == 0);
 }
 
+using ArmStream = rt::StreamingClassifier<models::ProfileArmNet, dsp::repr::ProfileArm<7>, 7, 1>;
+static_assert(ArmStream::whole_arm);
+static_assert(
+    noexcept(std::declval<ArmStream&>().push(std::declval<std::span<const double, 7>>())));
+
+/// Random weights for a topology (positive variances): for tests of the plumbing, not of a model.
+Weights random_weights(const Topology& t, std::uint64_t seed) {
+  Weights w = Weights::zeros(t);
+  Rng r(seed);
+  for (std::size_t i = 0; i < t.layers.size(); ++i)
+    for (std::size_t k = 0; k < w.layers[i].arrays.size(); ++k)
+      for (auto& v : w.layers[i].arrays[k])
+        v = t.layers[i].params[k].name == "moving_variance" ? float(r.uniform(0.5, 1.5))
+                                                            : float(r.uniform(-0.3, 0.3));
+  return w;
+}
+
+// A whole-arm window: all 7 joints in one profile, classified every tick, one class for the arm;
+// against the batch path (window_at for each joint, the profile code, a separate network).
+BOOST_AUTO_TEST_CASE(profile_arm_net_classifies_the_whole_arm_every_tick) {
+  using Net = models::ProfileArmNet;
+  const Weights wts = random_weights(Net::topology(), 5);
+  auto s = std::make_unique<ArmStream>(wts);
+  auto net = make_network<Net>(wts);
+  dsp::ProfileTensor tensor(dsp::repr::ProfileArm<7>::params);
+  BOOST_TEST(tensor.size() == Net::input_shape::size);
+  const std::size_t ticks = 300;
+  const io::TorqueLog log = log_of(ticks);
+  std::vector<double> w(700);
+  std::vector<float> x(tensor.size());
+  std::array<float, 3> want{};
+  int checked = 0;
+  long allocations = 0;
+  for (std::size_t i = 0; i < ticks; ++i) {
+    ArmStream::Tick t;
+    allocations += allocations_during(
+        [&] { t = s->push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
+    if (i < 99) {
+      BOOST_TEST(t.classified == 0);
+      continue;
+    }
+    BOOST_TEST_REQUIRE(t.classified_joint == 0);
+    BOOST_TEST_REQUIRE(t.classified == 7);
+    for (std::size_t j = 0; j < 7; ++j)
+      data::window_at(log, j, std::int64_t(i) - 49, {}, std::span<double>(w.data() + j * 100, 100));
+    tensor.compute(w, x.data());
+    net->forward(std::span<const float, Net::input_shape::size>(x), want);
+    const int cls = int(std::max_element(want.begin(), want.end()) - want.begin());
+    for (int j = 0; j < 7; ++j) {
+      const auto got = s->probabilities(j);
+      for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
+      BOOST_TEST(s->joint_class(j) == cls);
+    }
+    ++checked;
+  }
+  BOOST_TEST(checked == 201);
+  BOOST_TEST(allocations == 0);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -525,6 +525,60 @@ BOOST_AUTO_TEST_CASE(profile_net_trains_on_images_and_runs_on_logs) {
   BOOST_TEST(!fs::exists(d / "x.h5"));
 }
 
+// The whole arm in one window: cacc-dataset cuts one per decision point (all joints, the arm's
+// label), ProfileArmNet trains on it, and the real-time loop classifies the arm every tick.
+BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
+  TempDir d;
+  for (int s : {1, 2}) simulate(d, s);
+  const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5";
+  const std::string opts = " --stride 10 --max-per-class 80 --test-fraction 0.3 --seed 4";
+  auto r = run("cacc-dataset" + logs + opts + " --representation profile_arm --out " + d / "a.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto h5 = data::read_tensor_dataset(d / "a.h5");
+  BOOST_TEST(h5.representation == "profile_arm");
+  BOOST_TEST((h5.shape == DynShape{1, 129, 8}));
+  BOOST_TEST(h5.size() <= 6 * 80u); // 3 classes, 2 splits: at most 80 windows each
+  BOOST_TEST(std::all_of(h5.joint.begin(), h5.joint.end(), [](int j) { return j == -1; }));
+  for (std::size_t i = 1; i < h5.size(); ++i) // one window per decision point
+    BOOST_TEST_REQUIRE(!(h5.log[i] == h5.log[i - 1] && h5.ms[i] == h5.ms[i - 1]));
+  const auto by_link = run("cacc-dataset" + logs + opts +
+                           " --representation profile_arm --label-by-link --out " + d / "b.h5");
+  BOOST_TEST(by_link.status != 0);
+  BOOST_TEST(by_link.output.find("whole-arm window") != std::string::npos, by_link.output);
+  BOOST_TEST(!fs::exists(d / "b.h5"));
+
+  r = run("cacc-train --dataset " + d / "a.h5" + " --net profile_arm --model " + d / "am.h5" +
+          " --epochs 2 --patience 0 --augment --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto m = io::load_model(d / "am.h5", models::ProfileArmNet::topology());
+  BOOST_TEST(m.info.metadata.at("representation") == "profile_arm");
+  const auto wrong = run("cacc-train --dataset " + d / "a.h5" + " --net profile --model " +
+                         d / "x.h5" + " --epochs 1");
+  BOOST_TEST(wrong.status != 0);
+  BOOST_TEST(wrong.output.find("samples are 1x129x8, the network takes 1x129x2") !=
+                 std::string::npos,
+             wrong.output);
+  const auto ev = run("cacc-evaluate --model " + d / "am.h5" + " --dataset " + d / "a.h5" +
+                      " --split Test --out " + d / "e");
+  BOOST_TEST(ev.status == 0, ev.output);
+  const auto pr = run("cacc-predict --model " + d / "am.h5" + " --input " + d / "s1.h5" +
+                      " --joint 1 --start 5000 --end 5100 --output " + d / "p");
+  BOOST_TEST(pr.status != 0);
+  BOOST_TEST(pr.output.find("one joint per run") != std::string::npos, pr.output);
+
+  const auto rp = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "am.h5" +
+                      " --start 5000 --end 8000");
+  BOOST_TEST_REQUIRE(rp.status == 0, rp.output);
+  for (const char* k : {"network=ProfileArmNet", "schedule=whole-arm",
+                        "heap_allocations_in_loop=0\n", "window_accuracy="})
+    BOOST_TEST(rp.output.find(k) != std::string::npos, k << " not in\n" << rp.output);
+  const auto rr = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "am.h5" +
+                      " --schedule all-joints --start 5000 --end 6000");
+  BOOST_TEST(rr.status != 0);
+  BOOST_TEST(rr.output.find("does not suit ProfileArmNet") != std::string::npos, rr.output);
+  BOOST_TEST(!fs::exists(d / "x.h5"));
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(cacc_threshold)

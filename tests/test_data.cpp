@@ -184,6 +184,37 @@ BOOST_AUTO_TEST_CASE(collisions_labelled_only_on_the_joints_that_feel_them) {
              std::string::npos);
 }
 
+// Whole-arm windows: one per decision point, labelled by the arm, and balanced as such.
+BOOST_AUTO_TEST_CASE(whole_arm_windows_are_one_per_decision_point) {
+  io::TorqueLog log;
+  log.joint_ids = {1, 2, 3};
+  log.joint_names = {"j1", "j2", "j3"};
+  const std::size_t n = 1000;
+  log.tau.assign(n * 3, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    log.time_ms.push_back(std::int64_t(i)), log.label.push_back(i >= 300 && i < 340 ? 2 : 0);
+  data::LogDatasetOptions o;
+  o.split_by_log = true, o.test_fraction = 0, o.whole_arm = true;
+  const auto all = data::enumerate_windows({log}, o);
+  BOOST_TEST(all.size() == n - 99); // decision points 50 .. 950, once each
+  std::set<std::int64_t> seen;
+  for (const auto& w : all) {
+    BOOST_TEST_REQUIRE(w.joint == -1);
+    BOOST_TEST_REQUIRE(w.col == 0u);
+    BOOST_TEST_REQUIRE(int(w.label) == int(log.label[std::size_t(w.ms)]));
+    seen.insert(w.ms);
+  }
+  BOOST_TEST(seen.size() == all.size());
+  o.balance = true; // 40 collision points: 40 of each class
+  const auto balanced = data::enumerate_windows({log}, o);
+  BOOST_TEST(balanced.size() == 80u);
+  BOOST_TEST(std::count_if(balanced.begin(), balanced.end(),
+                           [](const data::WindowRef& w) { return w.label == 2; }) == 40);
+  o.label_by_link = true;
+  BOOST_TEST(error_of([&] { data::enumerate_windows({log}, o); }).find("whole-arm") !=
+             std::string::npos);
+}
+
 BOOST_AUTO_TEST_CASE(augmentation) {
   Rng r(1);
   std::vector<float> x(2 * 32 * 32 * 3);

@@ -365,6 +365,38 @@ BOOST_AUTO_TEST_CASE(channels_by_hand) {
                       20 * std::log10(7.5) / 100) < 1e-6);
 }
 
+// The whole-arm profile: each joint's absolute level side by side, then the bin position; joint
+// 3's channel against matplotlib's PSD of its window in dB on the fixed scale, every joint's
+// against the one-joint profile of its window alone.
+BOOST_AUTO_TEST_CASE(arm_profile_holds_each_joints_level) {
+  h5::File f = h5::File::open(dsp_fixture("psd.h5"));
+  std::vector<double> arm;
+  for (int j = 0; j < 7; ++j) {
+    const auto w = read_doubles(f, j == 3 ? std::string("x0") : "w" + std::to_string(j));
+    BOOST_TEST_REQUIRE(w.size() == 100u);
+    arm.insert(arm.end(), w.begin(), w.end());
+  }
+  const auto p = dsp::repr::ProfileArm<7>::params;
+  dsp::ProfileTensor t(p), one({true, false});
+  BOOST_TEST(t.channels() == 8);
+  std::vector<float> got(t.size()), single(one.size());
+  t.compute(arm, got.data());
+  const auto pxx = h5::read_array<double>(f.id(), "pxx0", f.path());
+  for (int k = 0; k < dsp::profile_bins; ++k) {
+    const double want =
+        std::clamp((10 * std::log10(pxx.data[std::size_t(k)]) + 70) / 100, 0.0, 1.0);
+    BOOST_TEST(std::abs(got[std::size_t(k) * 8 + 3] - want) < 1e-6, "bin " << k);
+    BOOST_TEST(got[std::size_t(k) * 8 + 7] == float(k) / 128.0f);
+  }
+  for (std::size_t j = 0; j < 7; ++j) {
+    one.compute(std::span<const double>(arm).subspan(j * 100, 100), single.data());
+    for (std::size_t k = 0; k < std::size_t(dsp::profile_bins); ++k)
+      BOOST_TEST_REQUIRE(got[k * 8 + j] == single[k * 2 + 1], "joint " << j << " bin " << k);
+  }
+  BOOST_CHECK_THROW(dsp::make_window_tensor("profile_arm", {}, 1), Error);
+  BOOST_TEST(dsp::make_window_tensor("profile_arm", {}, 7)->shape().str() == "1x129x8");
+}
+
 BOOST_AUTO_TEST_CASE(images_that_are_no_spectrogram_are_refused) {
   cv::Mat small(100, 100, CV_8UC3, cv::Scalar(84, 1, 68));
   BOOST_CHECK_EXCEPTION(profile_of_image(small, {}), Error, [](const Error& e) {

@@ -25,13 +25,16 @@ inline std::string quoted(const std::string& s) {
   return o + "\"";
 }
 
-inline const char* repr_type(const std::string& r) {
+/// The representation's C++ type (profile_arm: for a network taking `channels` = joints + 1).
+inline std::string repr_type(const std::string& r, int channels) {
+  if (r == "profile_arm")
+    return "cacc::dsp::repr::ProfileArm<" + std::to_string(channels - 1) + ">";
   if (r == "thesis") return "cacc::dsp::repr::Thesis";
   if (r == "fixed_db") return "cacc::dsp::repr::FixedDb";
   if (r == "time_frequency") return "cacc::dsp::repr::TimeFrequency";
   if (r == "profile") return "cacc::dsp::repr::Profile";
   if (r == "profile_abs") return "cacc::dsp::repr::ProfileAbs";
-  throw Error("representation '" + r + "' cannot be exported for one joint's stream");
+  throw Error("representation '" + r + "' cannot be exported for the streaming classifier");
 }
 
 } // namespace export_detail
@@ -59,7 +62,7 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
           "<iterator>\n\n"
        << "namespace " << ns << " {\n\n"
        << "using Net = " << type << ";\n"
-       << "using Representation = " << repr_type(rep) << ";\n"
+       << "using Representation = " << repr_type(rep, topo.input.c) << ";\n"
        << "inline constexpr const char* topology = " << quoted(topo.str()) << ";\n"
        << "inline constexpr const char* preprocess = " << quoted(pre) << ";\n"
        << "inline constexpr int window_lead = " << std::stoi(lead) << ";\n"

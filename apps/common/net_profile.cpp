@@ -1,4 +1,4 @@
-// ProfileNet and ProfileAbsNet, instantiated once for every app.
+// ProfileNet, ProfileAbsNet and ProfileArmNet, instantiated once for every app.
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/profile.hpp"
 #include "registry.hpp"
@@ -9,5 +9,8 @@ NetworkEntry profile_net_entry() {
 }
 NetworkEntry profile_abs_net_entry() {
   return network_entry<models::ProfileAbsNet>("ProfileAbsNet", "cacc::models::ProfileAbsNet");
+}
+NetworkEntry profile_arm_net_entry() {
+  return network_entry<models::ProfileArmNet>("ProfileArmNet", "cacc::models::ProfileArmNet");
 }
 } // namespace cacc::apps

@@ -6,6 +6,7 @@ NetworkEntry thesis_net_entry();
 NetworkEntry tuned_net_entry();
 NetworkEntry profile_net_entry();
 NetworkEntry profile_abs_net_entry();
+NetworkEntry profile_arm_net_entry();
 
 const std::vector<NetworkEntry>& compiled_networks() {
   static const std::vector<NetworkEntry> all = [] {
@@ -14,6 +15,7 @@ const std::vector<NetworkEntry>& compiled_networks() {
     v.push_back(tuned_net_entry());
     v.push_back(profile_net_entry());
     v.push_back(profile_abs_net_entry());
+    v.push_back(profile_arm_net_entry());
     return v;
   }();
   return all;

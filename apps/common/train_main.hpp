@@ -17,6 +17,14 @@ struct TrainNet {
   std::vector<float> (*predict)(const Weights&, const std::vector<float>&);
 };
 
+/// The entry of network type Net (its run_training, inference_latency and predict_probabilities
+/// instantiated in one train_*.cpp).
+template <class Net>
+TrainNet train_net(std::string name, std::string type) {
+  return {std::move(name),    std::move(type),         &Net::topology,
+          &run_training<Net>, &inference_latency<Net>, &predict_probabilities<Net>};
+}
+
 /// Parses the flags (--help lists them), loads the dataset and trains the chosen network.
 int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about);
 

@@ -25,7 +25,7 @@ inline const char* split_name(Split s) {
 struct WindowRef {
   std::size_t log = 0; ///< index into the logs
   std::size_t col = 0; ///< column in that log
-  int joint = 0;       ///< joint id
+  int joint = 0;       ///< joint id (-1: the whole arm, LogDatasetOptions::whole_arm)
   std::int64_t ms = 0; ///< decision point
   std::uint8_t label = 0;
   Split split = Split::train;
@@ -47,6 +47,9 @@ struct LogDatasetOptions {
   /// windows of joints past the link of the log's collision event get the label without the
   /// collision (2 -> 0, 3 -> 1). Needs /events with links (the simulator writes them).
   bool label_by_link = false;
+  /// One window per decision point for all the chosen joints together (col: the first of them,
+  /// joint -1), labelled by the log's label: for representations of the whole arm.
+  bool whole_arm = false;
 };
 
 /// The label of column `col` at sample i under LogDatasetOptions::label_by_link.
@@ -67,6 +70,8 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     throw Error("test and predict fractions must be >= 0 and leave something to train on");
   if (!o.split_by_log && o.block_ms < 4 * o.spec.length)
     throw Error("time blocks must be at least 4 windows long");
+  if (o.whole_arm && o.label_by_link)
+    throw Error("--label-by-link labels single joints; a whole-arm window holds all of them");
   Rng rng(o.seed);
 
   // Units that are split as a whole: logs, or (log, block). Stratified by the rarest class they
@@ -132,10 +137,13 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
       if ((lo_unit != unit_of.end() && units[lo_unit->second].split != units[u].split) ||
           (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
         continue;
-      for (std::size_t c : cols)
-        out.push_back({l, c, log.joint_ids[c], ms,
-                       o.label_by_link ? label_seen_by(log, i, c) : log.label[i], units[u].split,
-                       std::int64_t(u)});
+      if (o.whole_arm)
+        out.push_back({l, cols.front(), -1, ms, log.label[i], units[u].split, std::int64_t(u)});
+      else
+        for (std::size_t c : cols)
+          out.push_back({l, c, log.joint_ids[c], ms,
+                         o.label_by_link ? label_seen_by(log, i, c) : log.label[i], units[u].split,
+                         std::int64_t(u)});
     }
   }
 

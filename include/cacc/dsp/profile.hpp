@@ -1,13 +1,14 @@
 #pragma once
 /// \file
 /// The spectrum profile of a window: its 129 PSD bins as a 1 x 129 x C tensor, bin 0 (0 Hz) first.
-/// Channels, in this order:
-///  - the thesis image's content: each bin's colour index on the per-window min-max dB scale,
-///    over 255 (so a profile computed from a log and one recovered from a thesis PNG are equal);
+/// Channels, in this order, for each of the window's joints (one, or the arm's J side by side):
+///  - the thesis image's content (optional for several joints): each bin's colour index on the
+///    per-window min-max dB scale, over 255 (so a profile computed from a log and one recovered
+///    from a thesis PNG are equal);
 ///  - optionally its absolute level on the fixed dB scale of representation.hpp (what the images
 ///    lack: the image of x equals that of 7.5 x);
-///  - optionally each bin's position, k / 128 (lets a network with global pooling tell where in
-///    frequency its filters fired).
+/// then optionally each bin's position, k / 128 (lets a network with global pooling tell where in
+/// frequency its filters fired).
 /// `ProfileTensor::compute` allocates nothing. `thesis_image_indices` recovers the colour indices
 /// from a thesis image (one column; viridis inverted by nearest table entry, exact for images
 /// matplotlib or cacc-dataset drew).
@@ -35,15 +36,23 @@ inline constexpr double profile_db_lo = -70.0, profile_db_hi = 30.0;
 struct ProfileParams {
   bool absolute = false; ///< add the fixed-scale dB channel
   bool position = true;  ///< add the bin-position channel
-  int channels() const noexcept { return 1 + int(absolute) + int(position); }
+  bool content = true;   ///< the image's channel (per-window min-max scale)
+  int joints = 1;        ///< joints side by side (each its content and/or absolute channel)
+  constexpr int per_joint() const noexcept { return int(content) + int(absolute); }
+  constexpr int channels() const noexcept { return joints * per_joint() + int(position); }
   bool operator==(const ProfileParams&) const = default;
 };
 
 /// The profile parameters of a profile representation's name (`profile`: the image's content and
-/// the bin position; `profile_abs`: and the absolute level), or nothing for other names.
-inline std::optional<ProfileParams> profile_params_of(const std::string& name) {
+/// the bin position; `profile_abs`: and the absolute level; `profile_arm`: the absolute level of
+/// each of `joints` joints and the bin position), or nothing for other names.
+inline std::optional<ProfileParams> profile_params_of(const std::string& name, int joints = 7) {
   if (name == "profile") return ProfileParams{false, true};
   if (name == "profile_abs") return ProfileParams{true, true};
+  if (name == "profile_arm") {
+    if (joints < 2) throw Error("profile_arm takes 2 or more joints");
+    return ProfileParams{true, true, false, joints};
+  }
   return std::nullopt;
 }
 
@@ -59,19 +68,20 @@ inline constexpr std::array<std::uint8_t, 256> viridis_canonical = [] {
   return c;
 }();
 
-/// The profile's values from the 129 colour indices and (for the absolute channel) dB values.
-/// out: 129 x p.channels() floats, channels-last.
+/// Joint `joint`'s channels of a profile from its 129 colour indices and (for the absolute channel)
+/// dB values, and the position channel (written with every joint: the same values). out: 129 x
+/// p.channels() floats, channels-last.
 inline void profile_from_indices(const std::uint8_t* idx, const double* db, ProfileParams p,
-                                 float* out) noexcept {
+                                 float* out, int joint = 0) noexcept {
   const int c = p.channels();
   for (int k = 0; k < profile_bins; ++k) {
     float* o = out + std::size_t(k) * c;
-    int j = 0;
-    o[j++] = float(viridis_canonical[idx[k]]) / 255.0f;
+    int j = joint * p.per_joint();
+    if (p.content) o[j++] = float(viridis_canonical[idx[k]]) / 255.0f;
     if (p.absolute)
       o[j++] =
           float(std::clamp((db[k] - profile_db_lo) / (profile_db_hi - profile_db_lo), 0.0, 1.0));
-    if (p.position) o[j++] = float(k) / float(profile_bins - 1);
+    if (p.position) o[c - 1] = float(k) / float(profile_bins - 1);
   }
 }
 
@@ -80,19 +90,26 @@ public:
   explicit ProfileTensor(ProfileParams p = {}, SpecgramParams s = {})
       : p_(p), spec_(s), psd_(std::size_t(spec_.bins())), z_(psd_.size()), idx_(psd_.size()) {
     if (spec_.bins() != profile_bins) throw Error("a spectrum profile needs NFFT 256 (129 bins)");
+    if (p.joints < 1 || p.per_joint() < 1)
+      throw Error("a spectrum profile needs a channel a joint");
   }
   const ProfileParams& params() const noexcept { return p_; }
   int channels() const noexcept { return p_.channels(); }
   std::size_t size() const noexcept { return std::size_t(profile_bins) * channels(); }
 
-  /// window: at most NFFT samples (100 for the thesis's windows); out: size() floats.
+  /// window: joints x length samples, joint-major (length at most NFFT; 100 for the thesis's
+  /// windows); out: size() floats.
   void compute(std::span<const double> window, float* out) noexcept {
-    const std::size_t n = std::min<std::size_t>(window.size(), std::size_t(spec_.params().nfft));
-    spec_.segment_psd(window.data(), n, psd_.data());
-    for (std::size_t k = 0; k < psd_.size(); ++k) z_[k] = to_db(psd_[k]);
-    thesis_image::colour_indices(z_.data(), idx_.data());
-    profile_from_indices(idx_.data(), z_.data(), p_, out);
+    const std::size_t len = window.size() / std::size_t(p_.joints);
+    const std::size_t n = std::min<std::size_t>(len, std::size_t(spec_.params().nfft));
+    for (int j = 0; j < p_.joints; ++j) {
+      spec_.segment_psd(window.data() + std::size_t(j) * len, n, psd_.data());
+      for (std::size_t k = 0; k < psd_.size(); ++k) z_[k] = to_db(psd_[k]);
+      thesis_image::colour_indices(z_.data(), idx_.data());
+      profile_from_indices(idx_.data(), z_.data(), p_, out, j);
+    }
   }
+  /// The colour indices of the last joint computed.
   std::span<const std::uint8_t> indices() const noexcept { return idx_; }
 
 private:

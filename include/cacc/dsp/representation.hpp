@@ -60,6 +60,16 @@ struct ProfileAbs {
   static constexpr const char* name = "profile_abs";
   static constexpr ProfileParams params{true, true};
 };
+/// The arm's J joints side by side: each joint's absolute level (fixed dB scale), then the bin
+/// position: 1 x 129 x (J + 1). One window (and one class) for the whole arm: a collision on link k
+/// makes torque on joints 1..k alone, an intended contact at the tool on all of them.
+template <int J>
+struct ProfileArm {
+  static_assert(J >= 2, "at least two joints");
+  static constexpr int joints = J, channels = J + 1;
+  static constexpr const char* name = "profile_arm";
+  static constexpr ProfileParams params{true, true, false, J};
+};
 template <class R>
 concept ProfileRepr = requires {
   R::params;
@@ -148,9 +158,10 @@ private:
 template <repr::ProfileRepr R>
 class ProfileWindowTensor {
 public:
-  static constexpr int joints = 1, channels = R::channels;
+  static constexpr int joints = R::joints, channels = R::channels;
   static constexpr std::size_t elems = std::size_t(profile_bins) * channels;
-  explicit ProfileWindowTensor(PreprocessParams = {}) : t_(R::params) {}
+  static_assert(R::params.channels() == channels);
+  ProfileWindowTensor() : t_(R::params) {}
   void compute(std::span<const double> samples, float* out) noexcept { t_.compute(samples, out); }
 
 private:
@@ -200,7 +211,7 @@ private:
 class ProfileTensorModel final : public AnyWindowTensor {
 public:
   explicit ProfileTensorModel(ProfileParams p) : t_(p) {}
-  int joints() const noexcept override { return 1; }
+  int joints() const noexcept override { return t_.params().joints; }
   DynShape shape() const noexcept override { return {1, profile_bins, t_.channels()}; }
   void compute(std::span<const double> samples, float* out) noexcept override {
     t_.compute(samples, out);
@@ -211,13 +222,15 @@ private:
 };
 
 /// The representation called `name` (thesis | fixed_db | time_frequency | multi_joint | profile |
-/// profile_abs; multi_joint for 2, 3 or 7 joints). Throws cacc::Error for anything else.
+/// profile_abs | profile_arm; multi_joint for 2, 3 or 7 joints, profile_arm for 2 or more).
+/// Throws cacc::Error for anything else.
 inline std::unique_ptr<AnyWindowTensor>
 make_window_tensor(const std::string& name, const PreprocessParams& p, int joints = 1) {
   if (name == "thesis") return std::make_unique<WindowTensorModel<repr::Thesis>>(p);
   if (name == "fixed_db") return std::make_unique<WindowTensorModel<repr::FixedDb>>(p);
   if (name == "time_frequency") return std::make_unique<WindowTensorModel<repr::TimeFrequency>>(p);
-  if (const auto pp = profile_params_of(name)) return std::make_unique<ProfileTensorModel>(*pp);
+  if (const auto pp = profile_params_of(name, joints))
+    return std::make_unique<ProfileTensorModel>(*pp);
   if (name == "multi_joint") {
     if (joints == 2) return std::make_unique<WindowTensorModel<repr::MultiJoint<2>>>(p);
     if (joints == 3) return std::make_unique<WindowTensorModel<repr::MultiJoint<3>>>(p);
@@ -225,7 +238,8 @@ make_window_tensor(const std::string& name, const PreprocessParams& p, int joint
     throw Error("multi_joint takes 2, 3 or 7 joints, not " + std::to_string(joints));
   }
   throw Error("unknown representation '" + name +
-              "' (thesis, fixed_db, time_frequency, multi_joint, profile, profile_abs)");
+              "' (thesis, fixed_db, time_frequency, multi_joint, profile, profile_abs, "
+              "profile_arm)");
 }
 
 } // namespace cacc::dsp

@@ -28,4 +28,10 @@ template <int Classes = 3>
 using ProfileAbsNetT = ProfileFamily<profile_bins, 3, 16, 32, 32, Classes>;
 using ProfileAbsNet = ProfileAbsNetT<>;
 
+/// The whole arm in one window (representation profile_arm: the absolute level of each of 7
+/// joints, bin position), one class for the arm; 32 filters in both convolutions.
+template <int Classes = 3>
+using ProfileArmNetT = ProfileFamily<profile_bins, 8, 32, 32, 32, Classes>;
+using ProfileArmNet = ProfileArmNetT<>;
+
 } // namespace cacc::models

@@ -5,7 +5,9 @@
 /// plans made in the constructor, executed on member buffers), the compiled network, and a
 /// scheduler that classifies PerTick joints per tick, round robin (PerTick = 1: each of 7 joints
 /// every 7 ms, what ThesisNet's 0.4 ms allow; PerTick = J: every joint every tick, what a profile
-/// network's microseconds allow), plus a debounced arm state.
+/// network's microseconds allow), plus a debounced arm state. A whole-arm representation (one
+/// window holds all J joints: dsp::repr::ProfileArm<J>) is classified once every tick, one class
+/// for the arm.
 ///
 /// Real-time contract: push() is noexcept, allocates nothing, takes no lock, and does the same
 /// work every tick (at most PerTick windows and forward passes); everything is allocated in the
@@ -33,6 +35,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <type_traits>
 
 namespace cacc::rt {
 
@@ -53,7 +56,11 @@ public:
                        buffer = 128; // buffer: a power of two >= window
   static constexpr std::size_t classes = Seq::output_shape::size;
   using Tensor = dsp::window_tensor_t<Repr>;
-  static_assert(Repr::joints == 1, "cacc: the streaming classifier runs one joint per window");
+  /// One window of all J joints, classified every tick (else one joint a window, PerTick a tick).
+  static constexpr bool whole_arm = Repr::joints > 1;
+  static_assert(Repr::joints == 1 || Repr::joints == J,
+                "cacc: a window holds one joint or all J joints");
+  static_assert(!whole_arm || PerTick == 1, "cacc: a whole-arm window is classified once a tick");
   static_assert(Tensor::elems == Seq::input_shape::size,
                 "cacc: the representation's tensor is not the network's input shape");
   static_assert(PerTick >= 1 && PerTick <= J, "cacc: classify 1 to J joints per tick");
@@ -61,14 +68,15 @@ public:
 
   struct Tick {
     int classified_joint = -1; ///< the (first) joint classified on this tick, -1: none (warming up)
-    int classified = 0;        ///< joints classified on this tick: classified_joint and the next
-    int state = 0;             ///< debounced arm state (class id; 3 and above count as Collision)
-    bool fault = false;        ///< a held (non-finite) sample is inside some joint's window
+    int classified = 0; ///< joints classified on this tick: classified_joint and the next (whole
+                        ///< arm: 0 and J, all of them in one window)
+    int state = 0;      ///< debounced arm state (class id; 3 and above count as Collision)
+    bool fault = false; ///< a held (non-finite) sample is inside some joint's window
   };
 
   StreamingClassifier(const Weights& w, StreamConfig c = {})
       : cfg_(c), debounce_(c), net_(make_network<Seq, Backend>(w)),
-        tensor_(std::make_unique<Tensor>(c.preprocess)) {
+        tensor_(make_tensor(c.preprocess)) {
     for (auto& b : ring_) b.fill(0.0);
     for (auto& p : probs_) p.fill(0.0f);
     last_.fill(0.0);
@@ -88,7 +96,10 @@ public:
       ring_[std::size_t(j)][slot] = v;
     }
     Tick out;
-    if (ticks_ + 1 >= window) {
+    if (ticks_ + 1 >= window && whole_arm) {
+      out.classified_joint = 0, out.classified = J;
+      classify(0, slot);
+    } else if (ticks_ + 1 >= window) {
       out.classified_joint = next_, out.classified = PerTick;
       for (int k = 0; k < PerTick; ++k) {
         classify(next_, slot);
@@ -102,7 +113,8 @@ public:
   }
 
   int state() const noexcept { return debounce_.state(); }
-  /// The latest probabilities of joint j (zeros before its first classification).
+  /// The latest probabilities of joint j (zeros before its first classification; whole arm: the
+  /// arm's, for every j).
   std::span<const float, classes> probabilities(int j) const noexcept {
     return probs_[std::size_t(j)];
   }
@@ -112,11 +124,21 @@ public:
   std::int64_t faults() const noexcept { return faults_; }
 
 private:
+  static std::unique_ptr<Tensor> make_tensor(const dsp::PreprocessParams& p) {
+    if constexpr (std::is_constructible_v<Tensor, dsp::PreprocessParams>)
+      return std::make_unique<Tensor>(p);
+    else
+      return std::make_unique<Tensor>();
+  }
+
+  /// Classifies joint j (whole arm: all joints, j = 0) on its last `window` samples.
   void classify(int j, std::size_t newest) noexcept {
-    // The last `window` samples, oldest first.
-    const auto& b = ring_[std::size_t(j)];
-    for (int k = 0; k < window; ++k)
-      win_[std::size_t(k)] = b[(newest + buffer - std::size_t(window - 1 - k)) & (buffer - 1)];
+    for (int w = 0; w < Repr::joints; ++w) { // oldest sample first, joint-major
+      const auto& b = ring_[std::size_t(j + w)];
+      for (int k = 0; k < window; ++k)
+        win_[std::size_t(w * window + k)] =
+            b[(newest + buffer - std::size_t(window - 1 - k)) & (buffer - 1)];
+    }
     tensor_->compute(win_, x_.data());
     net_->forward(std::span<const float, Seq::input_shape::size>(x_), probs_[std::size_t(j)]);
     const auto& p = probs_[std::size_t(j)];
@@ -128,6 +150,8 @@ private:
       if (coll < cfg_.collision_probability) c = p[1] > p[0] ? 1 : 0;
     }
     cls_[std::size_t(j)] = c;
+    if constexpr (whole_arm)
+      for (int o = 1; o < J; ++o) probs_[std::size_t(o)] = p, cls_[std::size_t(o)] = c;
     debounce_.classified(j, c, ticks_);
   }
 
@@ -138,7 +162,7 @@ private:
   std::array<std::array<double, buffer>, J> ring_{};
   std::array<double, J> last_{};
   std::array<std::int64_t, J> held_until_{};
-  std::array<double, window> win_{};
+  std::array<double, std::size_t(window) * Repr::joints> win_{};
   std::array<float, Seq::input_shape::size> x_{};
   std::array<std::array<float, classes>, J> probs_{};
   std::array<int, J> cls_{};
