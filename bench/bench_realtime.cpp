@@ -1,5 +1,6 @@
 // The real-time loop: one 1 kHz tick of the streaming classifier with per-tick percentiles:
-// ThesisNet classifying one of 7 joints a tick (round robin), ProfileNet all 7 joints every tick.
+// ThesisNet classifying one of 7 joints a tick (round robin), ProfileNet all 7 joints every tick,
+// ProfileArmNet one window of the whole arm every tick.
 // Weights are random: timing does not depend on their values.
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/profile.hpp"
@@ -16,25 +17,9 @@
 
 namespace {
 
-cacc::Weights random_weights(const cacc::Topology& t) {
-  std::mt19937 g(1);
-  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
-  cacc::Weights w;
-  w.layers.resize(t.layers.size());
-  for (std::size_t i = 0; i < t.layers.size(); ++i) {
-    for (const auto& p : t.layers[i].params) {
-      std::vector<float> a(p.count());
-      for (auto& v : a) v = p.name == "moving_variance" || p.name == "gamma" ? 1.0f : u(g);
-      w.layers[i].arrays.push_back(std::move(a));
-    }
-    w.layers[i].epsilon = 1e-3;
-  }
-  return w;
-}
-
 template <class Clf, class Net>
 void stream_tick(benchmark::State& state) {
-  auto clf = std::make_unique<Clf>(random_weights(Net::topology()));
+  auto clf = std::make_unique<Clf>(cacc::Weights::random(Net::topology(), 1));
   std::vector<double> tau(7 * 1000);
   std::mt19937 g(2);
   std::normal_distribution<double> n(0, 0.1);
@@ -69,8 +54,15 @@ void BM_StreamTick_ProfileNet_7Joints_AllEveryTick(benchmark::State& state) {
   using Net = cacc::models::ProfileNet;
   stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::Profile, 7, 7>, Net>(state);
 }
+void BM_StreamTick_ProfileArmNet_WholeArmEveryTick(benchmark::State& state) {
+  using Net = cacc::models::ProfileArmNet;
+  stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::ProfileArm<7>, 7>, Net>(state);
+}
 BENCHMARK(BM_StreamTick_ThesisNet_7Joints)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 BENCHMARK(BM_StreamTick_ProfileNet_7Joints_AllEveryTick)
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(3.0);
+BENCHMARK(BM_StreamTick_ProfileArmNet_WholeArmEveryTick)
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(3.0);
 

@@ -13,26 +13,9 @@
 
 namespace {
 
-/// Random weights of a realistic scale (he-uniform kernels, unit BatchNorm statistics).
-template <class Seq>
-cacc::Weights random_weights(unsigned seed) {
-  const auto t = Seq::topology();
-  auto w = cacc::Weights::zeros(t);
-  std::mt19937 g(seed);
-  for (std::size_t i = 0; i < t.layers.size(); ++i)
-    for (std::size_t k = 0; k < t.layers[i].params.size(); ++k) {
-      const auto& spec = t.layers[i].params[k];
-      if (spec.name != "kernel") continue;
-      const std::size_t fan_in = spec.count() / spec.dims.back();
-      std::uniform_real_distribution<float> u(-std::sqrt(6.0f / fan_in), std::sqrt(6.0f / fan_in));
-      for (auto& v : w.layers[i].arrays[k]) v = u(g);
-    }
-  return w;
-}
-
 template <class Seq>
 void BM_Network(benchmark::State& state, std::size_t batch) {
-  auto net = cacc::make_network<Seq>(random_weights<Seq>(1));
+  auto net = cacc::make_network<Seq>(cacc::Weights::random(Seq::topology(), 1));
   std::vector<float> x(batch * Seq::input_shape::size), y(batch * Seq::output_shape::size);
   std::mt19937 g(2);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
@@ -65,12 +48,14 @@ void BM_TunedNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::TunedNet
 void BM_TunedNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::TunedNet>(s, 32); }
 void BM_ProfileNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ProfileNet>(s, 1); }
 void BM_ProfileNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::ProfileNet>(s, 32); }
+void BM_ProfileArmNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ProfileArmNet>(s, 1); }
 BENCHMARK(BM_ThesisNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ThesisNet_Batch32)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TunedNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TunedNet_Batch32)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProfileNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProfileNet_Batch32)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ProfileArmNet_Batch1)->Unit(benchmark::kMicrosecond);
 
 /// Single-core FP32 FMA throughput: 24 independent vector accumulators (enough to cover the FMA
 /// latency on two pipes), the widest vectors the build targets.

@@ -224,23 +224,11 @@ static_assert(ArmStream::whole_arm);
 static_assert(
     noexcept(std::declval<ArmStream&>().push(std::declval<std::span<const double, 7>>())));
 
-/// Random weights for a topology (positive variances): for tests of the plumbing, not of a model.
-Weights random_weights(const Topology& t, std::uint64_t seed) {
-  Weights w = Weights::zeros(t);
-  Rng r(seed);
-  for (std::size_t i = 0; i < t.layers.size(); ++i)
-    for (std::size_t k = 0; k < w.layers[i].arrays.size(); ++k)
-      for (auto& v : w.layers[i].arrays[k])
-        v = t.layers[i].params[k].name == "moving_variance" ? float(r.uniform(0.5, 1.5))
-                                                            : float(r.uniform(-0.3, 0.3));
-  return w;
-}
-
 // A whole-arm window: all 7 joints in one profile, classified every tick, one class for the arm;
 // against the batch path (window_at for each joint, the profile code, a separate network).
 BOOST_AUTO_TEST_CASE(profile_arm_net_classifies_the_whole_arm_every_tick) {
   using Net = models::ProfileArmNet;
-  const Weights wts = random_weights(Net::topology(), 5);
+  const Weights wts = Weights::random(Net::topology(), 5);
   auto s = std::make_unique<ArmStream>(wts);
   auto net = make_network<Net>(wts);
   dsp::ProfileTensor tensor(dsp::repr::ProfileArm<7>::params);

@@ -74,6 +74,8 @@ NETS = {
     "layer_global_avg_max": ((1, 10, 9), [("global_avg_max_pool",)], 4),
     # The 1-D profile network (last, so the fixtures above keep their random draws).
     "profile_net": profile_family(129, 2, 16, 32, 32, 3) + (6,),
+    "profile_abs_net": profile_family(129, 3, 16, 32, 32, 3) + (6,),
+    "profile_arm_net": profile_family(129, 8, 32, 32, 32, 3) + (6,),
 }
 
 

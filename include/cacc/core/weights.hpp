@@ -2,6 +2,7 @@
 /// \file
 /// The trainable parameters of a network in Keras layout, as stored in a model file.
 #include "cacc/core/error.hpp"
+#include "cacc/core/random.hpp"
 #include "cacc/core/topology.hpp"
 
 #include <cmath>
@@ -30,6 +31,24 @@ struct Weights {
         w.layers[i].arrays.emplace_back(p.count(), fill);
       }
     }
+    return w;
+  }
+
+  /// Random weights of a realistic scale for a topology, for timing and plumbing (benchmarks,
+  /// tests of code around a network), not a model: He-uniform kernels, biases and BatchNorm
+  /// shifts and means in +-0.1, gammas and variances in [0.5, 1.5].
+  static Weights random(const Topology& t, std::uint64_t seed) {
+    Weights w = zeros(t);
+    Rng r(seed);
+    for (std::size_t i = 0; i < t.layers.size(); ++i)
+      for (std::size_t k = 0; k < t.layers[i].params.size(); ++k) {
+        const auto& spec = t.layers[i].params[k];
+        const double limit =
+            spec.name == "kernel" ? std::sqrt(6.0 / double(spec.count() / spec.dims.back())) : 0.1;
+        const bool scale = spec.name == "gamma" || spec.name == "moving_variance";
+        for (auto& v : w.layers[i].arrays[k])
+          v = float(scale ? r.uniform(0.5, 1.5) : r.uniform(-limit, limit));
+      }
     return w;
   }
 
