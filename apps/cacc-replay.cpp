@@ -304,7 +304,11 @@ int main(int argc, char** argv) {
       }
     std::vector<std::uint8_t> base_state;
     if (labelled) {
-      print_detection(detect(log, r.state, cfg.hold_ticks), "", "");
+      const Detection det = detect(log, r.state, cfg.hold_ticks);
+      print_detection(det, "", "");
+      // What the rates are of, for pooling several logs.
+      std::printf("collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n", det.collisions,
+                  det.delays.size(), det.alarms, det.minutes);
       std::printf("window_accuracy=%.4f\n", windows ? double(ok) / double(windows) : 0.0);
       if (!baseline_logs.empty()) {
         std::vector<io::TorqueLog> train;

@@ -570,7 +570,7 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
                       " --start 5000 --end 8000");
   BOOST_TEST_REQUIRE(rp.status == 0, rp.output);
   for (const char* k : {"network=ProfileArmNet", "schedule=whole-arm",
-                        "heap_allocations_in_loop=0\n", "window_accuracy="})
+                        "heap_allocations_in_loop=0\n", "window_accuracy=", "\ncollisions="})
     BOOST_TEST(rp.output.find(k) != std::string::npos, k << " not in\n" << rp.output);
   const auto rr = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "am.h5" +
                       " --schedule all-joints --start 5000 --end 6000");
@@ -723,6 +723,11 @@ BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
   BOOST_TEST(r.output.find(std::string("\ncollision_recall=") + (net == "nan" ? "0" : "1") +
                            ".0000") != std::string::npos,
              r.output);
+  // The counts behind the rates: one collision, found or not; 3 000 ticks are 0.05 minutes.
+  BOOST_TEST(r.output.find(std::string("\ncollisions=1 found=") + (net == "nan" ? "0" : "1") +
+                           " false_alarms=") != std::string::npos,
+             r.output);
+  BOOST_TEST(r.output.find(" minutes=0.050\n") != std::string::npos, r.output);
   const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
   BOOST_TEST(bad.status != 0);
   BOOST_TEST(bad.output.find("compiled for 7") != std::string::npos, bad.output);
