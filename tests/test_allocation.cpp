@@ -182,6 +182,23 @@ using ProfileStream = rt::StreamingClassifier<models::ProfileNet, dsp::repr::Pro
 static_assert(
     noexcept(std::declval<ProfileStream&>().push(std::declval<std::span<const double, 7>>())));
 
+/// Pushes every tick of `log` through the stream, counting allocations inside push(); from the
+/// first full window on calls check(tick index, Tick). Returns the allocations.
+template <class Stream, class Check>
+long push_log(Stream& s, const io::TorqueLog& log, Check check) {
+  long allocations = 0;
+  for (std::size_t i = 0; i < log.samples(); ++i) {
+    typename Stream::Tick t;
+    allocations += allocations_during(
+        [&] { t = s.push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
+    if (i < 99)
+      BOOST_TEST(t.classified == 0);
+    else
+      check(i, t);
+  }
+  return allocations;
+}
+
 // ProfileNet is small enough to classify all 7 joints on every tick: each against the batch path
 // (window_at, the profile code, a separate network), and still no allocation.
 BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
@@ -190,21 +207,12 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   auto s = std::make_unique<ProfileStream>(m.weights);
   auto net = make_network<models::ProfileNet>(m.weights);
   dsp::ProfileTensor tensor;
-  const std::size_t ticks = 300;
-  const io::TorqueLog log = log_of(ticks);
+  const io::TorqueLog log = log_of(300);
   std::vector<double> w(100);
   std::vector<float> x(tensor.size());
   std::array<float, 3> want{};
   int checked = 0;
-  long allocations = 0;
-  for (std::size_t i = 0; i < ticks; ++i) {
-    ProfileStream::Tick t;
-    allocations += allocations_during(
-        [&] { t = s->push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
-    if (i < 99) {
-      BOOST_TEST(t.classified == 0);
-      continue;
-    }
+  const long allocations = push_log(*s, log, [&](std::size_t i, ProfileStream::Tick t) {
     BOOST_TEST_REQUIRE(t.classified == 7);
     for (int j = 0; j < 7; ++j) {
       data::window_at(log, std::size_t(j), std::int64_t(i) - 49, {}, w);
@@ -214,7 +222,7 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
       for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
       ++checked;
     }
-  }
+  });
   BOOST_TEST(checked == 201 * 7);
   BOOST_TEST(allocations == 0);
 }
@@ -233,21 +241,12 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_classifies_the_whole_arm_every_tick) {
   auto net = make_network<Net>(wts);
   dsp::ProfileTensor tensor(dsp::repr::ProfileArm<7>::params);
   BOOST_TEST(tensor.size() == Net::input_shape::size);
-  const std::size_t ticks = 300;
-  const io::TorqueLog log = log_of(ticks);
+  const io::TorqueLog log = log_of(300);
   std::vector<double> w(700);
   std::vector<float> x(tensor.size());
   std::array<float, 3> want{};
   int checked = 0;
-  long allocations = 0;
-  for (std::size_t i = 0; i < ticks; ++i) {
-    ArmStream::Tick t;
-    allocations += allocations_during(
-        [&] { t = s->push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
-    if (i < 99) {
-      BOOST_TEST(t.classified == 0);
-      continue;
-    }
+  const long allocations = push_log(*s, log, [&](std::size_t i, ArmStream::Tick t) {
     BOOST_TEST_REQUIRE(t.classified_joint == 0);
     BOOST_TEST_REQUIRE(t.classified == 7);
     for (std::size_t j = 0; j < 7; ++j)
@@ -261,7 +260,7 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_classifies_the_whole_arm_every_tick) {
       BOOST_TEST(s->joint_class(j) == cls);
     }
     ++checked;
-  }
+  });
   BOOST_TEST(checked == 201);
   BOOST_TEST(allocations == 0);
 }

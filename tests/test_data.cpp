@@ -146,20 +146,24 @@ BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis_data()) {
     for (int c : f) BOOST_TEST(c > 0);
 }
 
-// A hand-built 3-joint log: samples 300-339 a collision on link 1 (0-based: felt by joints 0 and
-// 1 only), samples 600-639 one on link 1 during a contact (label 3).
-BOOST_AUTO_TEST_CASE(collisions_labelled_only_on_the_joints_that_feel_them) {
+/// A silent 3-joint log of 1 000 samples at 1 kHz labelled label(i).
+template <class Label>
+io::TorqueLog three_joint_log(Label label) {
   io::TorqueLog log;
   log.joint_ids = {1, 2, 3};
   log.joint_names = {"j1", "j2", "j3"};
-  const std::size_t n = 1000;
-  log.tau.assign(n * 3, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    log.time_ms.push_back(std::int64_t(i));
-    log.label.push_back(i >= 300 && i < 340   ? 2
-                        : i >= 550 && i < 700 ? (i >= 600 && i < 640 ? 3 : 1)
-                                              : 0);
-  }
+  log.tau.assign(1000 * 3, 0.0);
+  for (std::size_t i = 0; i < 1000; ++i)
+    log.time_ms.push_back(std::int64_t(i)), log.label.push_back(std::uint8_t(label(i)));
+  return log;
+}
+
+// A hand-built 3-joint log: samples 300-339 a collision on link 1 (0-based: felt by joints 0 and
+// 1 only), samples 600-639 one on link 1 during a contact (label 3).
+BOOST_AUTO_TEST_CASE(collisions_labelled_only_on_the_joints_that_feel_them) {
+  io::TorqueLog log = three_joint_log([](std::size_t i) {
+    return i >= 300 && i < 340 ? 2 : i >= 550 && i < 700 ? (i >= 600 && i < 640 ? 3 : 1) : 0;
+  });
   log.events = {{300, 340, 2, 1, 80.0, "collision"}, {600, 640, 3, 1, 60.0, "collision"}};
   data::LogDatasetOptions o;
   o.split_by_log = true, o.test_fraction = 0;
@@ -186,13 +190,9 @@ BOOST_AUTO_TEST_CASE(collisions_labelled_only_on_the_joints_that_feel_them) {
 
 // Whole-arm windows: one per decision point, labelled by the arm, and balanced as such.
 BOOST_AUTO_TEST_CASE(whole_arm_windows_are_one_per_decision_point) {
-  io::TorqueLog log;
-  log.joint_ids = {1, 2, 3};
-  log.joint_names = {"j1", "j2", "j3"};
-  const std::size_t n = 1000;
-  log.tau.assign(n * 3, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
-    log.time_ms.push_back(std::int64_t(i)), log.label.push_back(i >= 300 && i < 340 ? 2 : 0);
+  const io::TorqueLog log =
+      three_joint_log([](std::size_t i) { return i >= 300 && i < 340 ? 2 : 0; });
+  const std::size_t n = log.samples();
   data::LogDatasetOptions o;
   o.split_by_log = true, o.test_fraction = 0, o.whole_arm = true;
   const auto all = data::enumerate_windows({log}, o);
