@@ -36,7 +36,8 @@ target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohman
 
 add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.cpp
                                      common/train_profile.cpp common/train_profile_abs.cpp
-                                     common/train_profile_arm.cpp)
+                                     common/train_profile_arm.cpp
+                                     common/train_profile_arm_detrend.cpp)
 target_link_libraries(cacc_app_training PUBLIC cacc_train_main)
 
 add_executable(cacc-train cacc-train.cpp)

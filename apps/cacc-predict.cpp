@@ -259,7 +259,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   if (q.stride < 1) throw Error("--stride must be at least 1 ms");
 
   const std::string rep = dsp::representation_of(c.net.info.metadata);
-  if (rep == "multi_joint" || rep == "profile_arm")
+  if (dsp::whole_arm_representation(rep))
     throw Error(c.model_path + ": a multi-joint model; cacc-predict takes one joint per run");
   auto tensor = dsp::make_window_tensor(rep, dsp::preprocess_of(c.net.info.metadata));
   const DynShape in = c.net.net->input_shape();

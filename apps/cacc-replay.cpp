@@ -106,6 +106,8 @@ const Compiled compiled[] = {
      &replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, J>, nullptr},
     {"ProfileArmNet", &models::ProfileArmNet::topology, "profile_arm", nullptr, nullptr,
      &replay<models::ProfileArmNet, dsp::repr::ProfileArm<J>, 1>},
+    {"ProfileArmDetrendNet", &models::ProfileArmDetrendNet::topology, "profile_arm_detrend",
+     nullptr, nullptr, &replay<models::ProfileArmDetrendNet, dsp::repr::ProfileArmDetrend<J>, 1>},
 };
 
 std::string compiled_list() {

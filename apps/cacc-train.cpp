@@ -12,7 +12,9 @@ int main(int argc, char** argv) {
       apps::train_net<models::TunedNet>("tuned", "cacc::models::TunedNet"),
       apps::train_net<models::ProfileNet>("profile", "cacc::models::ProfileNet"),
       apps::train_net<models::ProfileAbsNet>("profile_abs", "cacc::models::ProfileAbsNet"),
-      apps::train_net<models::ProfileArmNet>("profile_arm", "cacc::models::ProfileArmNet")};
+      apps::train_net<models::ProfileArmNet>("profile_arm", "cacc::models::ProfileArmNet"),
+      apps::train_net<models::ProfileArmDetrendNet>("profile_arm_detrend",
+                                                    "cacc::models::ProfileArmDetrendNet")};
   return apps::train_main(
       argc, argv, nets,
       "cacc-train: train a network on spectrogram windows (thesis-format dataset or HDF5 "

@@ -1,6 +1,6 @@
 // The real-time loop: one 1 kHz tick of the streaming classifier with per-tick percentiles:
 // ThesisNet classifying one of 7 joints a tick (round robin), ProfileNet all 7 joints every tick,
-// ProfileArmNet one window of the whole arm every tick.
+// ProfileArmNet (and ProfileArmDetrendNet) one window of the whole arm every tick.
 // Weights are random: timing does not depend on their values.
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/profile.hpp"
@@ -58,11 +58,19 @@ void BM_StreamTick_ProfileArmNet_WholeArmEveryTick(benchmark::State& state) {
   using Net = cacc::models::ProfileArmNet;
   stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::ProfileArm<7>, 7>, Net>(state);
 }
+void BM_StreamTick_ProfileArmDetrendNet_WholeArmEveryTick(benchmark::State& state) {
+  using Net = cacc::models::ProfileArmDetrendNet;
+  stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::ProfileArmDetrend<7>, 7>, Net>(
+      state);
+}
 BENCHMARK(BM_StreamTick_ThesisNet_7Joints)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 BENCHMARK(BM_StreamTick_ProfileNet_7Joints_AllEveryTick)
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(3.0);
 BENCHMARK(BM_StreamTick_ProfileArmNet_WholeArmEveryTick)
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(3.0);
+BENCHMARK(BM_StreamTick_ProfileArmDetrendNet_WholeArmEveryTick)
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(3.0);
 

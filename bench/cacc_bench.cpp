@@ -49,6 +49,9 @@ void BM_TunedNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::TunedNe
 void BM_ProfileNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ProfileNet>(s, 1); }
 void BM_ProfileNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::ProfileNet>(s, 32); }
 void BM_ProfileArmNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ProfileArmNet>(s, 1); }
+void BM_ProfileArmDetrendNet_Batch1(benchmark::State& s) {
+  BM_Network<cacc::models::ProfileArmDetrendNet>(s, 1);
+}
 BENCHMARK(BM_ThesisNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ThesisNet_Batch32)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TunedNet_Batch1)->Unit(benchmark::kMicrosecond);
@@ -56,6 +59,7 @@ BENCHMARK(BM_TunedNet_Batch32)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProfileNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProfileNet_Batch32)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProfileArmNet_Batch1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ProfileArmDetrendNet_Batch1)->Unit(benchmark::kMicrosecond);
 
 /// Single-core FP32 FMA throughput: 24 independent vector accumulators (enough to cover the FMA
 /// latency on two pipes), the widest vectors the build targets.

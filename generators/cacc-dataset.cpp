@@ -202,12 +202,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
   app.add_option(
          "--representation", representation,
-         "thesis | fixed_db | time_frequency | multi_joint | profile | profile_abs | profile_arm "
-         "(h5 "
-         "format; multi_joint and profile_arm: one window of all the joints per decision point; "
-         "docs/dataset-format.md)")
+         "thesis | fixed_db | time_frequency | multi_joint | profile | profile_abs | profile_arm | "
+         "profile_arm_detrend (h5 format; multi_joint and the profile_arm ones: one window of "
+         "all the joints per decision point; docs/dataset-format.md)")
       ->check(CLI::IsMember({"thesis", "fixed_db", "time_frequency", "multi_joint", "profile",
-                             "profile_abs", "profile_arm"}))
+                             "profile_abs", "profile_arm", "profile_arm_detrend"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
@@ -220,7 +219,7 @@ int main(int argc, char** argv) {
     if (representation != "thesis" && format == "thesis")
       throw Error("--representation " + representation +
                   " needs the h5 format (the thesis format is its images)");
-    o.whole_arm = representation == "multi_joint" || representation == "profile_arm";
+    o.whole_arm = dsp::whole_arm_representation(representation);
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
     std::vector<io::TorqueLog> logs;
     for (const auto& l : logs_in) logs.push_back(log_flags.read(l));

@@ -34,7 +34,7 @@ cacc_test(test_tensorboard test_tensorboard.cpp)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   cacc_test(test_cli test_cli.cpp)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
-                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay)
+                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-export)
   # The shipped model's accuracy on fresh simulated logs must stay at least this
   # (docs/default-model.md gives the measured figure).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.75)
@@ -70,7 +70,8 @@ function(cacc_compile_fail name message)
   target_link_libraries(compile_fail_${name} PRIVATE cacc::core)
   add_test(NAME compile_fail_${name}
     COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target compile_fail_${name})
-  set_tests_properties(compile_fail_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
+  set_tests_properties(compile_fail_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}"
+                       RESOURCE_LOCK build_tree)
 endfunction()
 cacc_compile_fail(dense_without_flatten "Dense needs a flat input")
 cacc_compile_fail(pool_too_large "MaxPool2D window is larger than its input")
@@ -81,12 +82,14 @@ cacc_compile_fail(conv1d_on_image "Conv1D needs a 1 x W x C input")
 add_test(NAME install_and_find_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.sh ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer ${PROJECT_BINARY_DIR}/package_consumer)
-set_tests_properties(install_and_find_package PROPERTIES PASS_REGULAR_EXPRESSION "0.3333 0.3333 0.3333")
+set_tests_properties(install_and_find_package PROPERTIES PASS_REGULAR_EXPRESSION "0.3333 0.3333 0.3333"
+                     RESOURCE_LOCK build_tree)
 
 # examples/control_loop built against the installed package with an exported default model.
 if(CACC_BUILD_APPS)
   add_test(NAME control_loop_example
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/control_loop.sh ${PROJECT_BINARY_DIR}
             ${PROJECT_SOURCE_DIR}/examples/control_loop ${PROJECT_BINARY_DIR}/control_loop_example)
-  set_tests_properties(control_loop_example PROPERTIES PASS_REGULAR_EXPRESSION "ticks=300 ")
+  set_tests_properties(control_loop_example PROPERTIES PASS_REGULAR_EXPRESSION "ticks=300 "
+                       RESOURCE_LOCK build_tree)
 endif()

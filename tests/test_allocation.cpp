@@ -6,6 +6,8 @@
 #include "cacc/realtime/stream.hpp"
 #include "common.hpp"
 
+#include <tuple>
+
 using namespace cacc;
 
 using ThesisNetwork = Network<models::ThesisNet>;
@@ -227,26 +229,33 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   BOOST_TEST(allocations == 0);
 }
 
-using ArmStream = rt::StreamingClassifier<models::ProfileArmNet, dsp::repr::ProfileArm<7>, 7, 1>;
-static_assert(ArmStream::whole_arm);
-static_assert(
-    noexcept(std::declval<ArmStream&>().push(std::declval<std::span<const double, 7>>())));
+template <class N, class R>
+struct ArmCase {
+  using Net = N;
+  using Repr = R;
+  using Stream = rt::StreamingClassifier<N, R, 7, 1>;
+  static_assert(Stream::whole_arm);
+  static_assert(noexcept(std::declval<Stream&>().push(std::declval<std::span<const double, 7>>())));
+};
+using ArmCases = std::tuple<ArmCase<models::ProfileArmNet, dsp::repr::ProfileArm<7>>,
+                            ArmCase<models::ProfileArmDetrendNet, dsp::repr::ProfileArmDetrend<7>>>;
 
 // A whole-arm window: all 7 joints in one profile, classified every tick, one class for the arm;
 // against the batch path (window_at for each joint, the profile code, a separate network).
-BOOST_AUTO_TEST_CASE(profile_arm_net_classifies_the_whole_arm_every_tick) {
-  using Net = models::ProfileArmNet;
+BOOST_AUTO_TEST_CASE_TEMPLATE(arm_nets_classify_the_whole_arm_every_tick, C, ArmCases) {
+  using Net = typename C::Net;
+  using ArmStream = typename C::Stream;
   const Weights wts = Weights::random(Net::topology(), 5);
   auto s = std::make_unique<ArmStream>(wts);
   auto net = make_network<Net>(wts);
-  dsp::ProfileTensor tensor(dsp::repr::ProfileArm<7>::params);
+  dsp::ProfileTensor tensor(C::Repr::params);
   BOOST_TEST(tensor.size() == Net::input_shape::size);
   const io::TorqueLog log = log_of(300);
   std::vector<double> w(700);
   std::vector<float> x(tensor.size());
   std::array<float, 3> want{};
   int checked = 0;
-  const long allocations = push_log(*s, log, [&](std::size_t i, ArmStream::Tick t) {
+  const long allocations = push_log(*s, log, [&](std::size_t i, typename ArmStream::Tick t) {
     BOOST_TEST_REQUIRE(t.classified_joint == 0);
     BOOST_TEST_REQUIRE(t.classified == 7);
     for (std::size_t j = 0; j < 7; ++j)

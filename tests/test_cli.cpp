@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -577,6 +578,32 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
   BOOST_TEST(rr.status != 0);
   BOOST_TEST(rr.output.find("does not suit ProfileArmNet") != std::string::npos, rr.output);
   BOOST_TEST(!fs::exists(d / "x.h5"));
+
+  // Each joint's detrended level beside its absolute one: ProfileArmDetrendNet, the same way
+  // through, and exported for a control loop with its representation.
+  r = run("cacc-dataset" + logs + opts + " --representation profile_arm_detrend --out " +
+          d / "c.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto dt = data::read_tensor_dataset(d / "c.h5");
+  BOOST_TEST(dt.representation == "profile_arm_detrend");
+  BOOST_TEST((dt.shape == DynShape{1, 129, 15}));
+  BOOST_TEST(dt.size() == h5.size()); // the same windows
+  r = run("cacc-train --dataset " + d / "c.h5" + " --net profile_arm_detrend --model " +
+          d / "cm.h5" + " --epochs 1 --patience 0 --augment --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto rd = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "cm.h5" +
+                      " --start 5000 --end 6000");
+  BOOST_TEST_REQUIRE(rd.status == 0, rd.output);
+  for (const char* k :
+       {"network=ProfileArmDetrendNet", "schedule=whole-arm", "heap_allocations_in_loop=0\n"})
+    BOOST_TEST(rd.output.find(k) != std::string::npos, k << " not in\n" << rd.output);
+  r = run("cacc-export --model " + d / "cm.h5" + " --out " + d / "cm.hpp");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream hpp(d / "cm.hpp");
+  const std::string header{std::istreambuf_iterator<char>(hpp), {}};
+  for (const char* k :
+       {"cacc::models::ProfileArmDetrendNet", "cacc::dsp::repr::ProfileArm<7, true>"})
+    BOOST_TEST(header.find(k) != std::string::npos, k);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

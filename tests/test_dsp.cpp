@@ -397,6 +397,52 @@ BOOST_AUTO_TEST_CASE(arm_profile_holds_each_joints_level) {
   BOOST_TEST(dsp::make_window_tensor("profile_arm", {}, 7)->shape().str() == "1x129x8");
 }
 
+// The detrended whole-arm profile: each joint's absolute level, then its level with the window's
+// mean removed (against matplotlib's PSD of the window less its mean, on the fixed scale), then
+// the bin position. A steady load (window 1 carries an offset of 12) leaves the detrended level
+// alone.
+BOOST_AUTO_TEST_CASE(detrended_arm_profile_holds_each_joints_change) {
+  h5::File f = h5::File::open(dsp_fixture("psd.h5"));
+  std::vector<double> arm;
+  for (int j = 0; j < 7; ++j) {
+    const auto w = read_doubles(f, "w" + std::to_string(j));
+    arm.insert(arm.end(), w.begin(), w.end());
+  }
+  const auto p = dsp::repr::ProfileArmDetrend<7>::params;
+  dsp::ProfileTensor t(p), plain(dsp::repr::ProfileArm<7>::params);
+  BOOST_TEST(t.channels() == 15);
+  BOOST_TEST(dsp::repr::ProfileArmDetrend<7>::channels == 15);
+  std::vector<float> got(t.size()), abs(plain.size());
+  t.compute(arm, got.data());
+  plain.compute(arm, abs.data());
+  for (int j = 0; j < 7; ++j) {
+    const auto pxx =
+        h5::read_array<double>(f.id(), "pxx_w" + std::to_string(j) + "_mean", f.path());
+    for (std::size_t k = 0; k < std::size_t(dsp::profile_bins); ++k) {
+      const double want = std::clamp((10 * std::log10(pxx.data[k]) + 70) / 100, 0.0, 1.0);
+      BOOST_TEST_REQUIRE(std::abs(got[k * 15 + std::size_t(2 * j) + 1] - want) < 1e-6,
+                         "joint " << j << " bin " << k);
+      BOOST_TEST_REQUIRE(got[k * 15 + std::size_t(2 * j)] == abs[k * 8 + std::size_t(j)]);
+    }
+  }
+  for (std::size_t k = 0; k < std::size_t(dsp::profile_bins); ++k)
+    BOOST_TEST(got[k * 15 + 14] == float(k) / 128.0f);
+  // Window 1's offset of 12 dominates its absolute level at low frequencies, not its detrended one.
+  BOOST_TEST(got[2] > got[3] + 0.2f);
+  auto shifted = arm;
+  for (std::size_t i = 100; i < 200; ++i) shifted[i] += 30.0;
+  std::vector<float> again(t.size());
+  t.compute(shifted, again.data());
+  for (std::size_t k = 0; k < std::size_t(dsp::profile_bins); ++k)
+    BOOST_TEST_REQUIRE(std::abs(again[k * 15 + 3] - got[k * 15 + 3]) < 1e-4, "bin " << k);
+  BOOST_TEST(dsp::make_window_tensor("profile_arm_detrend", {}, 7)->shape().str() == "1x129x15");
+  BOOST_TEST(dsp::profile_params_for_channels("profile_arm_detrend", 15)->joints == 7);
+  BOOST_TEST(dsp::profile_params_for_channels("profile_arm", 8)->joints == 7);
+  BOOST_TEST(!dsp::profile_params_for_channels("profile_arm_detrend", 8));
+  BOOST_TEST(dsp::whole_arm_representation("profile_arm_detrend"));
+  BOOST_TEST(!dsp::whole_arm_representation("profile_abs"));
+}
+
 BOOST_AUTO_TEST_CASE(images_that_are_no_spectrogram_are_refused) {
   cv::Mat small(100, 100, CV_8UC3, cv::Scalar(84, 1, 68));
   BOOST_CHECK_EXCEPTION(profile_of_image(small, {}), Error, [](const Error& e) {

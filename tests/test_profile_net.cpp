@@ -1,5 +1,5 @@
-// ProfileNet (the 1-D spectrum-profile network), ProfileAbsNet and ProfileArmNet against PyTorch,
-// every backend.
+// ProfileNet (the 1-D spectrum-profile network), ProfileAbsNet, ProfileArmNet and
+// ProfileArmDetrendNet against PyTorch, every backend.
 #include "common.hpp"
 
 using namespace cacc;
@@ -56,6 +56,12 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_matches_pytorch) {
   // 2 * (129*32*5*8 + 64*32*5*32 + 64*32 + 32*3), by hand
   BOOST_TEST(Arm::flops() == 2.0 * (129 * 32 * 5 * 8 + 64 * 32 * 5 * 32 + 64 * 32 + 32 * 3));
   check_family_member<Arm>("profile_arm_net");
+}
+
+BOOST_AUTO_TEST_CASE(profile_arm_detrend_net_matches_pytorch) {
+  using Arm = models::ProfileArmDetrendNet;
+  static_assert(std::is_same_v<Arm::input_shape, Shape<1, 129, 15>>);
+  check_family_member<Arm>("profile_arm_detrend_net");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

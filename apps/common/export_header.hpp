@@ -4,6 +4,7 @@
 // the representation and preprocessing the model was trained with.
 #include "cacc/core/topology.hpp"
 #include "cacc/dsp/preprocess.hpp"
+#include "cacc/dsp/profile.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/layers/detail/fold.hpp"
@@ -25,10 +26,15 @@ inline std::string quoted(const std::string& s) {
   return o + "\"";
 }
 
-/// The representation's C++ type (profile_arm: for a network taking `channels` = joints + 1).
+/// The representation's C++ type (the arm's: for a network taking `channels`).
 inline std::string repr_type(const std::string& r, int channels) {
-  if (r == "profile_arm")
-    return "cacc::dsp::repr::ProfileArm<" + std::to_string(channels - 1) + ">";
+  if (r == "profile_arm" || r == "profile_arm_detrend") {
+    const auto p = dsp::profile_params_for_channels(r, channels);
+    if (!p)
+      throw Error("a " + r + " network cannot take " + std::to_string(channels) + " channels");
+    return "cacc::dsp::repr::ProfileArm<" + std::to_string(p->joints) +
+           (p->detrended ? ", true>" : ">");
+  }
   if (r == "thesis") return "cacc::dsp::repr::Thesis";
   if (r == "fixed_db") return "cacc::dsp::repr::FixedDb";
   if (r == "time_frequency") return "cacc::dsp::repr::TimeFrequency";

@@ -1,4 +1,5 @@
-// ProfileNet, ProfileAbsNet and ProfileArmNet, instantiated once for every app.
+// ProfileNet, ProfileAbsNet, ProfileArmNet and ProfileArmDetrendNet, instantiated once for every
+// app.
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/profile.hpp"
 #include "registry.hpp"
@@ -12,5 +13,9 @@ NetworkEntry profile_abs_net_entry() {
 }
 NetworkEntry profile_arm_net_entry() {
   return network_entry<models::ProfileArmNet>("ProfileArmNet", "cacc::models::ProfileArmNet");
+}
+NetworkEntry profile_arm_detrend_net_entry() {
+  return network_entry<models::ProfileArmDetrendNet>("ProfileArmDetrendNet",
+                                                     "cacc::models::ProfileArmDetrendNet");
 }
 } // namespace cacc::apps

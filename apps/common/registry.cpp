@@ -7,6 +7,7 @@ NetworkEntry tuned_net_entry();
 NetworkEntry profile_net_entry();
 NetworkEntry profile_abs_net_entry();
 NetworkEntry profile_arm_net_entry();
+NetworkEntry profile_arm_detrend_net_entry();
 
 const std::vector<NetworkEntry>& compiled_networks() {
   static const std::vector<NetworkEntry> all = [] {
@@ -16,6 +17,7 @@ const std::vector<NetworkEntry>& compiled_networks() {
     v.push_back(profile_net_entry());
     v.push_back(profile_abs_net_entry());
     v.push_back(profile_arm_net_entry());
+    v.push_back(profile_arm_detrend_net_entry());
     return v;
   }();
   return all;

@@ -134,7 +134,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
   fo.monitor = a.monitor, fo.ema = a.ema;
-  if (const auto profile = dsp::profile_params_of(d.representation, std::max(2, d.shape.c - 1));
+  if (const auto profile = dsp::profile_params_for_channels(d.representation, d.shape.c);
       a.augment && profile) {
     fo.augment = [aug = a.profile_augmentation, p = *profile](float* x, std::size_t n, Rng& r) {
       dsp::augment_profiles(x, n, p, aug, r);

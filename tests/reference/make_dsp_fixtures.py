@@ -3,7 +3,8 @@
 
   include/cacc/dsp/viridis_lut.hpp   matplotlib's viridis as the uint8 table its images use
   tests/reference/dsp/psd.h5         windows /x<i> and mlab.specgram(x, Fs=1000) as /pxx<i>
-                                     [bins, segments], for several lengths
+                                     [bins, segments], for several lengths; the specgram of
+                                     each 100-sample window /w<i> less its mean as /pxx_w<i>_mean
   tests/reference/dsp/spec_<i>.png   the thesis's rendering of the 100-sample windows /w<i>
                                      (read_data.plot_raw_spec: specgram, tight_layout, axis off,
                                      savefig bbox_inches='tight', transparent, pad_inches=0)
@@ -68,6 +69,7 @@ def main():
         i = 0
         for x in windows(rng):
             f[f"w{i}"] = x
+            f[f"pxx_w{i}_mean"] = mlab.specgram(x - x.mean(), Fs=1000)[0]
             plot.close()
             plot.specgram(x, Fs=1000)
             plot.tight_layout()

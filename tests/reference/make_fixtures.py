@@ -76,6 +76,7 @@ NETS = {
     "profile_net": profile_family(129, 2, 16, 32, 32, 3) + (6,),
     "profile_abs_net": profile_family(129, 3, 16, 32, 32, 3) + (6,),
     "profile_arm_net": profile_family(129, 8, 32, 32, 32, 3) + (6,),
+    "profile_arm_detrend_net": profile_family(129, 15, 32, 32, 32, 3) + (6,),
 }
 
 

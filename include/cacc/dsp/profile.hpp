@@ -7,6 +7,11 @@
 ///    from a thesis PNG are equal);
 ///  - optionally its absolute level on the fixed dB scale of representation.hpp (what the images
 ///    lack: the image of x equals that of 7.5 x);
+///  - optionally its detrended level: the same scale for the window with its mean removed. The
+///    window of 100 samples under the first 100 points of a 256-point Hann window ends in a step,
+///    whose leakage carries a joint's steady load into every bin: under the 16 Nm of a wipe, a
+///    collision's 2 Nm moves the absolute level by under 0.01 of its scale and the detrended level
+///    by 0.1 to 0.3 (docs/realtime.md);
 /// then optionally each bin's position, k / 128 (lets a network with global pooling tell where in
 /// frequency its filters fired).
 /// `ProfileTensor::compute` allocates nothing. `thesis_image_indices` recovers the colour indices
@@ -34,26 +39,39 @@ inline constexpr int profile_bins = thesis_image::bins;
 inline constexpr double profile_db_lo = -70.0, profile_db_hi = 30.0;
 
 struct ProfileParams {
-  bool absolute = false; ///< add the fixed-scale dB channel
-  bool position = true;  ///< add the bin-position channel
-  bool content = true;   ///< the image's channel (per-window min-max scale)
-  int joints = 1;        ///< joints side by side (each its content and/or absolute channel)
-  constexpr int per_joint() const noexcept { return int(content) + int(absolute); }
+  bool absolute = false;  ///< add the fixed-scale dB channel
+  bool position = true;   ///< add the bin-position channel
+  bool content = true;    ///< the image's channel (per-window min-max scale)
+  int joints = 1;         ///< joints side by side (each its content, absolute, detrended channels)
+  bool detrended = false; ///< add the level of the window with its mean removed
+  constexpr int per_joint() const noexcept { return int(content) + int(absolute) + int(detrended); }
   constexpr int channels() const noexcept { return joints * per_joint() + int(position); }
   bool operator==(const ProfileParams&) const = default;
 };
 
 /// The profile parameters of a profile representation's name (`profile`: the image's content and
 /// the bin position; `profile_abs`: and the absolute level; `profile_arm`: the absolute level of
-/// each of `joints` joints and the bin position), or nothing for other names.
+/// each of `joints` joints and the bin position; `profile_arm_detrend`: each joint's absolute and
+/// detrended levels and the bin position), or nothing for other names.
 inline std::optional<ProfileParams> profile_params_of(const std::string& name, int joints = 7) {
   if (name == "profile") return ProfileParams{false, true};
   if (name == "profile_abs") return ProfileParams{true, true};
-  if (name == "profile_arm") {
-    if (joints < 2) throw Error("profile_arm takes 2 or more joints");
-    return ProfileParams{true, true, false, joints};
+  const bool arm = name == "profile_arm", detrend = name == "profile_arm_detrend";
+  if (arm || detrend) {
+    if (joints < 2) throw Error(name + " takes 2 or more joints");
+    return ProfileParams{true, true, false, joints, detrend};
   }
   return std::nullopt;
+}
+
+/// The profile parameters of `name` for tensors of `channels` channels (the arm's representations
+/// take their joint count from it), or nothing for other names and for a count that fits none.
+inline std::optional<ProfileParams> profile_params_for_channels(const std::string& name,
+                                                                int channels) {
+  auto p = profile_params_of(name, 2);
+  if (p && p->joints > 1) p->joints = std::max(2, (channels - int(p->position)) / p->per_joint());
+  if (p && p->channels() != channels) return std::nullopt;
+  return p;
 }
 
 /// viridis' 8-bit table has two pairs of equal entries (104/105, 137/138): an image cannot tell
@@ -68,19 +86,24 @@ inline constexpr std::array<std::uint8_t, 256> viridis_canonical = [] {
   return c;
 }();
 
-/// Joint `joint`'s channels of a profile from its 129 colour indices and (for the absolute channel)
-/// dB values, and the position channel (written with every joint: the same values). out: 129 x
-/// p.channels() floats, channels-last.
+/// A dB value on the profile's fixed scale, clamped to [0, 1].
+inline float profile_level(double db) noexcept {
+  return float(std::clamp((db - profile_db_lo) / (profile_db_hi - profile_db_lo), 0.0, 1.0));
+}
+
+/// Joint `joint`'s channels of a profile from its 129 colour indices and (for the absolute and
+/// detrended channels) dB values, and the position channel (written with every joint: the same
+/// values). out: 129 x p.channels() floats, channels-last.
 inline void profile_from_indices(const std::uint8_t* idx, const double* db, ProfileParams p,
-                                 float* out, int joint = 0) noexcept {
+                                 float* out, int joint = 0,
+                                 const double* db_detrended = nullptr) noexcept {
   const int c = p.channels();
   for (int k = 0; k < profile_bins; ++k) {
     float* o = out + std::size_t(k) * c;
     int j = joint * p.per_joint();
     if (p.content) o[j++] = float(viridis_canonical[idx[k]]) / 255.0f;
-    if (p.absolute)
-      o[j++] =
-          float(std::clamp((db[k] - profile_db_lo) / (profile_db_hi - profile_db_lo), 0.0, 1.0));
+    if (p.absolute) o[j++] = profile_level(db[k]);
+    if (p.detrended) o[j++] = profile_level(db_detrended[k]);
     if (p.position) o[c - 1] = float(k) / float(profile_bins - 1);
   }
 }
@@ -88,7 +111,8 @@ inline void profile_from_indices(const std::uint8_t* idx, const double* db, Prof
 class ProfileTensor {
 public:
   explicit ProfileTensor(ProfileParams p = {}, SpecgramParams s = {})
-      : p_(p), spec_(s), psd_(std::size_t(spec_.bins())), z_(psd_.size()), idx_(psd_.size()) {
+      : p_(p), spec_(s), psd_(std::size_t(spec_.bins())), z_(psd_.size()), zd_(psd_.size()),
+        idx_(psd_.size()), centred_(std::size_t(spec_.params().nfft)) {
     if (spec_.bins() != profile_bins) throw Error("a spectrum profile needs NFFT 256 (129 bins)");
     if (p.joints < 1 || p.per_joint() < 1)
       throw Error("a spectrum profile needs a channel a joint");
@@ -103,10 +127,19 @@ public:
     const std::size_t len = window.size() / std::size_t(p_.joints);
     const std::size_t n = std::min<std::size_t>(len, std::size_t(spec_.params().nfft));
     for (int j = 0; j < p_.joints; ++j) {
-      spec_.segment_psd(window.data() + std::size_t(j) * len, n, psd_.data());
+      const double* x = window.data() + std::size_t(j) * len;
+      spec_.segment_psd(x, n, psd_.data());
       for (std::size_t k = 0; k < psd_.size(); ++k) z_[k] = to_db(psd_[k]);
+      if (p_.detrended) {
+        double mean = 0;
+        for (std::size_t i = 0; i < n; ++i) mean += x[i];
+        mean /= double(std::max<std::size_t>(n, 1));
+        for (std::size_t i = 0; i < n; ++i) centred_[i] = x[i] - mean;
+        spec_.segment_psd(centred_.data(), n, psd_.data());
+        for (std::size_t k = 0; k < psd_.size(); ++k) zd_[k] = to_db(psd_[k]);
+      }
       thesis_image::colour_indices(z_.data(), idx_.data());
-      profile_from_indices(idx_.data(), z_.data(), p_, out, j);
+      profile_from_indices(idx_.data(), z_.data(), p_, out, j, zd_.data());
     }
   }
   /// The colour indices of the last joint computed.
@@ -115,8 +148,9 @@ public:
 private:
   ProfileParams p_;
   Specgram spec_;
-  std::vector<double> psd_, z_;
+  std::vector<double> psd_, z_, zd_;
   std::vector<std::uint8_t> idx_;
+  std::vector<double> centred_;
 };
 
 /// The viridis entry nearest to an RGB colour, and its squared distance.

@@ -62,19 +62,30 @@ struct ProfileAbs {
 };
 /// The arm's J joints side by side: each joint's absolute level (fixed dB scale), then the bin
 /// position: 1 x 129 x (J + 1). One window (and one class) for the whole arm: a collision on link k
-/// makes torque on joints 1..k alone, an intended contact at the tool on all of them.
-template <int J>
+/// makes torque on joints 1..k alone, an intended contact at the tool on all of them. Detrended:
+/// each joint's detrended level (profile.hpp) beside its absolute one, 1 x 129 x (2 J + 1)
+/// (`profile_arm_detrend`).
+template <int J, bool Detrended = false>
 struct ProfileArm {
   static_assert(J >= 2, "at least two joints");
-  static constexpr int joints = J, channels = J + 1;
-  static constexpr const char* name = "profile_arm";
-  static constexpr ProfileParams params{true, true, false, J};
+  static constexpr int joints = J, channels = (Detrended ? 2 : 1) * J + 1;
+  static constexpr const char* name = Detrended ? "profile_arm_detrend" : "profile_arm";
+  static constexpr ProfileParams params{true, true, false, J, Detrended};
 };
+template <int J>
+using ProfileArmDetrend = ProfileArm<J, true>;
+
 template <class R>
 concept ProfileRepr = requires {
   R::params;
 };
 } // namespace repr
+
+/// Whether the representation `name` holds the whole arm in one window (multi_joint,
+/// profile_arm, profile_arm_detrend) rather than one joint.
+inline bool whole_arm_representation(const std::string& name) {
+  return name == "multi_joint" || name == "profile_arm" || name == "profile_arm_detrend";
+}
 
 template <class R>
 class WindowTensor {
@@ -222,7 +233,8 @@ private:
 };
 
 /// The representation called `name` (thesis | fixed_db | time_frequency | multi_joint | profile |
-/// profile_abs | profile_arm; multi_joint for 2, 3 or 7 joints, profile_arm for 2 or more).
+/// profile_abs | profile_arm | profile_arm_detrend; multi_joint for 2, 3 or 7 joints, the
+/// profile_arm ones for 2 or more).
 /// Throws cacc::Error for anything else.
 inline std::unique_ptr<AnyWindowTensor>
 make_window_tensor(const std::string& name, const PreprocessParams& p, int joints = 1) {
@@ -239,7 +251,7 @@ make_window_tensor(const std::string& name, const PreprocessParams& p, int joint
   }
   throw Error("unknown representation '" + name +
               "' (thesis, fixed_db, time_frequency, multi_joint, profile, profile_abs, "
-              "profile_arm)");
+              "profile_arm, profile_arm_detrend)");
 }
 
 } // namespace cacc::dsp

@@ -34,4 +34,10 @@ template <int Classes = 3>
 using ProfileArmNetT = ProfileFamily<profile_bins, 8, 32, 32, 32, Classes>;
 using ProfileArmNet = ProfileArmNetT<>;
 
+/// ProfileArmNet reading each joint's detrended level beside its absolute one (representation
+/// profile_arm_detrend, 15 channels for 7 joints): a change on a joint under a steady load.
+template <int Classes = 3>
+using ProfileArmDetrendNetT = ProfileFamily<profile_bins, 15, 32, 32, 32, Classes>;
+using ProfileArmDetrendNet = ProfileArmDetrendNetT<>;
+
 } // namespace cacc::models
