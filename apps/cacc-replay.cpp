@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
   app.add_option("--schedule", schedule,
                  "round-robin (one joint per tick; ThesisNet) | all-joints (every joint every "
                  "tick; a profile network's default) | whole-arm (one window of all joints every "
-                 "tick; ProfileArmNet)")
+                 "tick; ProfileArmNet, ProfileArmDetrendNet)")
       ->check(CLI::IsMember({"round-robin", "all-joints", "whole-arm"}));
   std::optional<std::int64_t> start_ms, end_ms;
   app.add_option("--start", start_ms, "replay from this time_ms on (default: the start)");

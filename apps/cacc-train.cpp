@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   return apps::train_main(
       argc, argv, nets,
       "cacc-train: train a network on spectrogram windows (thesis-format dataset or HDF5 "
-      "tensors; --net profile reads each window's spectrum profile, --net profile_arm the whole "
+      "tensors; --net profile reads each window's spectrum profile, --net profile_arm and "
+      "profile_arm_detrend the whole "
       "arm's), with early stopping on a "
       "validation split by joint and time block");
 }
