@@ -6,7 +6,7 @@
 # cacc-replay on unseen 5-minute logs (--seed 7001..), pooled over them.
 #   scripts/measure-arm-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, arm.h5)
 # Environment: TRAIN_LOGS (192), TEST_LOGS (30), EPOCHS (30), NET (profile_arm_detrend |
-# profile_arm), P (0.9) and CONFIRM (8): the operating point, THREADS (2).
+# profile_arm), P (0.9) and CONFIRM (5): the operating point, THREADS (2).
 # About 45 minutes on 2 cores with the defaults.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,7 +27,7 @@ baseline=()
 for s in $(seq 5001 $((5000 + (n < 8 ? n : 8)))); do baseline+=("$work/train-$s.h5"); done
 for s in $(seq 7001 $((7000 + tests))); do
   "$bin/cacc-replay" --log "$work/test-$s.h5" --model "$out" --collision-probability "${P:-0.9}" \
-    --confirm-collision "${CONFIRM:-8}" --baseline-train-logs "${baseline[@]}"
+    --confirm-collision "${CONFIRM:-5}" --baseline-train-logs "${baseline[@]}"
 done | tee "$work/replay.txt"
 # Pooled over the logs: recall and false alarms per minute from the counts (the baseline's from
 # its rates and each log's counts).
