@@ -3,6 +3,7 @@
 find_package(Threads REQUIRED)
 add_executable(cacc-simulate cacc-simulate.cpp)
 target_link_libraries(cacc-simulate PRIVATE cacc::sim cacc::image cacc_build_flags CLI11::CLI11)
+target_include_directories(cacc-simulate PRIVATE ${PROJECT_SOURCE_DIR}/apps) # common/flags.hpp
 install(TARGETS cacc-simulate)
 
 add_executable(cacc-dataset cacc-dataset.cpp)

@@ -6,7 +6,9 @@
 #include "cacc/dsp/representation.hpp"
 #include "cacc/dsp/thesis_tensor.hpp"
 #include "cacc/image/io.hpp"
+#include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
+#include "common/flags.hpp"
 #include "common/log_options.hpp"
 
 #include <CLI/CLI.hpp>
@@ -173,7 +175,9 @@ int main(int argc, char** argv) {
   app.add_option("--format", format, "thesis | h5 (default: h5 when --out ends in .h5)")
       ->check(CLI::IsMember({"thesis", "h5"}));
   app.add_option("--joints", o.joints, "joint ids to use (default: all)");
-  app.add_option("--stride", o.stride_ms, "ms between decision points")->capture_default_str();
+  app.add_option("--stride", o.stride_ms, "ms between decision points")
+      ->check(apps::integer_range(1, 3600000))
+      ->capture_default_str();
   app.add_option("--lead", o.spec.lead,
                  "ms of each 100 ms window before its decision point (50: centred, as the "
                  "thesis; 90: a causal window for a control loop, labelled 10 ms before its end)")
@@ -183,10 +187,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"log", "block"}))
       ->capture_default_str();
   app.add_option("--block-ms", o.block_ms, "time block length for --split-by block")
+      ->check(apps::integer_range(100, 86400000))
       ->capture_default_str();
   app.add_option("--test-fraction", o.test_fraction, "share of logs/blocks for Test")
+      ->check(apps::real_range(0, 1))
       ->capture_default_str();
   app.add_option("--predict-fraction", o.predict_fraction, "share of logs/blocks for Predict")
+      ->check(apps::real_range(0, 1))
       ->capture_default_str();
   app.add_flag("--balance", o.balance, "undersample Train to the rarest class");
   app.add_flag("--label-by-link", o.label_by_link,
@@ -194,10 +201,14 @@ int main(int argc, char** argv) {
                "its /events entry; columns in chain order)");
   app.add_option("--max-per-class", o.max_per_class,
                  "at most this many windows per class and split");
-  app.add_option("--seed", o.seed, "seed of the split and the sampling")->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of the split and the sampling")
+      ->check(apps::integer_range(0))
+      ->capture_default_str();
   app.add_option("--clahe-clip", pp.clip_limit, "CLAHE clip limit (h5 format)")
+      ->check(apps::non_negative_real())
       ->capture_default_str();
   app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side (h5 format)")
+      ->check(apps::integer_range(1, 1024))
       ->capture_default_str();
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
   app.add_option(
@@ -215,6 +226,7 @@ int main(int argc, char** argv) {
   try {
     o.split_by_log = split_by == "log";
     pp.clahe = !no_clahe;
+    dsp::check_preprocess(pp, "--clahe-tiles/--clahe-clip");
     if (format.empty()) format = fs::path(out).extension() == ".h5" ? "h5" : "thesis";
     if (representation != "thesis" && format == "thesis")
       throw Error("--representation " + representation +
@@ -244,19 +256,12 @@ int main(int argc, char** argv) {
         throw Error("class " + std::to_string(c) + " (" + class_names[c] +
                     ") has no Train windows: add logs or change the split");
 
-    const std::string tmp = out + ".tmp-" + std::to_string(::getpid());
-    fs::remove_all(tmp);
-    try {
+    io::write_atomically(out, [&](const std::string& tmp) {
       if (format == "h5")
         write_h5(tmp, logs, logs_in, win, classes, pp, threads, representation, arm, o.spec);
       else
         write_thesis(tmp, logs, win, classes, threads, o.spec);
-    } catch (...) {
-      fs::remove_all(tmp);
-      throw;
-    }
-    fs::remove_all(out);
-    fs::rename(tmp, out);
+    });
     std::cout << "wrote " << out << " (" << format << "): " << win.size() << " windows\n";
     for (data::Split s : {data::Split::train, data::Split::test, data::Split::predict}) {
       std::cout << "  " << data::split_name(s) << ":";

@@ -1,8 +1,11 @@
 // cacc-simulate: a realistic torque log of the thesis's wiping task on a simulated LWR4.
 //   cacc-simulate --seed S --out LOG.h5 [--duration SECONDS] [--plot LOG.png] [--four-classes]
 #include "cacc/image/plot.hpp"
+#include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/sim/simulator.hpp"
+
+#include "common/flags.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -14,16 +17,22 @@ int main(int argc, char** argv) {
       "collision, react, move away) and write the observer's tau_ext with labels"};
   cacc::sim::SimOptions opt;
   std::string out, plot;
-  app.add_option("--seed", opt.seed, "random seed; the same seed gives the same log")->required();
+  app.add_option("--seed", opt.seed, "random seed; the same seed gives the same log")
+      ->check(cacc::apps::integer_range(0))
+      ->required();
   app.add_option("--out", out, "output log (HDF5, docs/log-format.md)")->required();
   app.add_option("--duration", opt.duration_s,
                  "seconds; longer than one task (25-35 s) repeats it with new parameters")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cacc::apps::real_range(0, 86400));
   app.add_flag("--four-classes", opt.four_classes,
                "label a collision during a contact 3 (Contact+Collision)");
   app.add_option("--plot", plot, "also draw the log as a PNG (joints over time, labels shaded)");
   CLI11_PARSE(app, argc, argv);
   try {
+    // Both outputs are checked before the simulation, and the plot is drawn before the log is
+    // written: a bad --plot leaves no log behind.
+    cacc::io::check_writable(out);
+    if (!plot.empty()) cacc::io::check_writable(plot);
     const auto log = cacc::sim::simulate(opt);
     cacc::io::write_log(out, log);
     std::size_t counts[4] = {};

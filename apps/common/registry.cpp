@@ -1,5 +1,7 @@
 #include "registry.hpp"
 
+#include "cacc/data/model_metadata.hpp"
+
 namespace cacc::apps {
 
 NetworkEntry thesis_net_entry();
@@ -29,6 +31,7 @@ LoadedNetwork load_network(const std::string& model_path) {
   for (const auto& e : compiled_networks()) {
     if (e.topology.str() != out.info.topology) continue;
     const io::Model m = io::load_model(model_path, e.topology);
+    data::check_model_metadata(m.info.metadata, model_path);
     out.name = e.name;
     out.info = m.info;
     out.net = e.make(m.weights);

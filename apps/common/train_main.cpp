@@ -3,7 +3,9 @@
 #include "train_main.hpp"
 
 #include "export_header.hpp"
+#include "flags.hpp"
 
+#include "cacc/data/model_metadata.hpp"
 #include "cacc/data/split.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
@@ -116,45 +118,50 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       ->check(CLI::IsMember({"adam", "sgd", "rms", "rmsprop"}))
       ->capture_default_str();
   app.add_option("--learning-rate,--learning_rate", lr,
-                 "learning rate (default: Keras' for the optimiser)");
-  app.add_option("--momentum", a.optimiser.momentum, "SGD momentum")->capture_default_str();
+                 "learning rate (default: Keras' for the optimiser)")
+      ->check(positive_real());
+  app.add_option("--momentum", a.optimiser.momentum, "SGD momentum")
+      ->check(real_range(0, 0.9999))
+      ->capture_default_str();
   app.add_flag("--nesterov", a.optimiser.nesterov, "SGD with Nesterov momentum");
   double weight_decay = 0;
   app.add_option("--weight-decay", weight_decay, "decoupled weight decay on kernels (AdamW)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative_real())
       ->capture_default_str();
   app.add_option("--ema", a.ema,
                  "validate and keep a moving average of the weights with this momentum (0: off); "
                  "it steadies BatchNorm nets on small correlated data (grouped CV: 0.83 +- 0.08 "
                  "against 0.73 +- 0.20 without, thesis data)")
-      ->check(CLI::Range(0.0, 0.99999))
+      ->check(real_range(0, 0.99999))
       ->capture_default_str();
   app.add_option("--dropout", a.dropout,
                  "one dropout rate for every Dropout layer (default: each layer's own)")
-      ->check(CLI::Range(0.0, 0.95));
+      ->check(real_range(0, 0.95));
   app.add_option("--label-smoothing", a.label_smoothing, "Keras' label smoothing")
-      ->check(CLI::Range(0.0, 0.5))
+      ->check(real_range(0, 0.5))
       ->capture_default_str();
   app.add_option("--batchnorm-momentum", a.batchnorm_momentum,
                  "momentum of BatchNorm's moving statistics")
-      ->check(CLI::Range(0.0, 0.9999))
+      ->check(real_range(0, 0.9999))
       ->capture_default_str();
   app.add_option("--batch-size", a.batch_size, "mini-batch size")
-      ->check(CLI::PositiveNumber)
+      ->check(integer_range(1, 1 << 20))
       ->capture_default_str();
   app.add_option("--epochs", a.epochs, "at most this many epochs")
-      ->check(CLI::PositiveNumber)
+      ->check(integer_range(1, 1000000))
       ->capture_default_str();
   app.add_option("--patience", a.patience, "early stopping patience (0: off)")
+      ->check(integer_range(0, 1000000))
       ->capture_default_str();
   app.add_option("--monitor", a.monitor, "loss | val_loss | val_accuracy")
       ->check(CLI::IsMember({"loss", "val_loss", "val_accuracy"}))
       ->capture_default_str();
   app.add_option("--validation-fraction", a.validation_fraction,
                  "share of groups held out for validation")
-      ->check(CLI::Range(0.0, 0.5))
+      ->check(real_range(0, 0.5))
       ->capture_default_str();
-  app.add_option("--kfold", a.kfold, "also cross-validate with k grouped folds (0: no)")
+  app.add_option("--kfold", a.kfold, "also cross-validate with k grouped folds (0: no; k >= 2)")
+      ->check(integer_range(0, 1000))
       ->capture_default_str();
   app.add_flag("--leave-one-joint-out", a.leave_one_joint_out,
                "also cross-validate with one fold per joint (a fold holds one joint's windows)");
@@ -166,27 +173,39 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                "augment training batches: images as the thesis did (rotation, zoom, shift, "
                "shear), spectrum profiles by stretch, bin shift and noise");
   app.add_option("--rotation", a.augmentation.rotation_deg, "augmentation rotation, degrees")
+      ->check(non_negative_real())
       ->capture_default_str();
-  app.add_option("--zoom", a.augmentation.zoom, "augmentation zoom")->capture_default_str();
+  app.add_option("--zoom", a.augmentation.zoom, "augmentation zoom")
+      ->check(non_negative_real())
+      ->capture_default_str();
   app.add_option("--shift", a.augmentation.shift, "augmentation width/height shift")
+      ->check(non_negative_real())
       ->capture_default_str();
-  app.add_option("--shear", a.augmentation.shear, "augmentation shear")->capture_default_str();
+  app.add_option("--shear", a.augmentation.shear, "augmentation shear")
+      ->check(non_negative_real())
+      ->capture_default_str();
   app.add_option("--stretch", a.profile_augmentation.stretch,
                  "profile augmentation: frequency stretch about 0 Hz, +- this fraction")
+      ->check(non_negative_real())
       ->capture_default_str();
   app.add_option("--bin-shift", a.profile_augmentation.shift,
                  "profile augmentation: frequency shift, +- this many bins")
+      ->check(non_negative_real())
       ->capture_default_str();
   app.add_option("--noise", a.profile_augmentation.noise,
                  "profile augmentation: Gaussian noise of this sd")
+      ->check(non_negative_real())
       ->capture_default_str();
   app.add_flag("--no-class-weights", no_class_weights,
                "do not weight classes by max count / count");
   app.add_option("--clahe-clip", pp.clip_limit, "CLAHE clip limit (thesis-format images)")
+      ->check(non_negative_real())
       ->capture_default_str();
-  app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side")->capture_default_str();
+  app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side")
+      ->check(integer_range(1, 1024))
+      ->capture_default_str();
   app.add_flag("--no-clahe", no_clahe, "resize only");
-  app.add_option("--seed", a.seed, "random seed")->capture_default_str();
+  app.add_option("--seed", a.seed, "random seed")->check(integer_range(0))->capture_default_str();
   app.add_option("--threads", a.threads, "threads")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
@@ -235,15 +254,18 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       return c;
     }();
     a.class_weights = !no_class_weights;
+    if (a.kfold == 1) throw Error("--kfold 1: cross-validation needs k >= 2 folds (0: none)");
     if (a.cv_only && a.kfold < 2 && !a.leave_one_joint_out)
       throw Error("--cv-only needs --kfold K (K >= 2) or --leave-one-joint-out");
     if (!a.cv_only && model_opt->count() == 0) throw Error("--model is required");
     if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
     pp.clahe = !no_clahe;
+    dsp::check_preprocess(pp, "--clahe-tiles/--clahe-clip");
     if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
     if (!predict_split.empty()) {
       if (a.model.empty()) throw Error("--predict-split needs --model M.h5");
       const io::Model m = io::load_model(a.model, chosen.topology());
+      data::check_model_metadata(m.info.metadata, a.model);
       // the model's own preprocessing for images
       const TrainData d = load_split(dataset, format, predict_split,
                                      dsp::preprocess_of(m.info.metadata), chosen.topology().input);

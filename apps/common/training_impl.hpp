@@ -20,6 +20,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <set>
 
 namespace cacc::apps {
 
@@ -222,6 +223,13 @@ int run_training(const TrainArgs& a, const TrainData& d) {
     return Cv{acc, mean, std::sqrt(var), total ? double(right) / double(total) : NAN};
   };
   if (a.kfold > 1) {
+    // More folds than groups would leave folds empty, and an empty fold scores 0.
+    const std::size_t units =
+        a.random_folds ? d.y.size() : std::set<std::int64_t>(d.group.begin(), d.group.end()).size();
+    if (units < std::size_t(a.kfold))
+      throw Error("--kfold " + std::to_string(a.kfold) + ": the data has only " +
+                  std::to_string(units) +
+                  (a.random_folds ? " windows" : " groups (runs or log blocks)"));
     const auto folds =
         a.random_folds ? data::random_folds(d.y.size(), a.kfold, unsigned(a.seed))
                        : data::folds_of_groups(d.group, d.y, classes, a.kfold, unsigned(a.seed));

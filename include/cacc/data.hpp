@@ -2,6 +2,7 @@
 /// \file
 /// Datasets: the thesis format, leak-free splits.
 #include "cacc/data/log_dataset.hpp"
+#include "cacc/data/model_metadata.hpp"
 #include "cacc/data/split.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"

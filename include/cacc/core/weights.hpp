@@ -74,8 +74,18 @@ struct Weights {
             throw Error("layer " + t.group_name(i) + " " + specs[k].name +
                         " contains a non-finite value");
       }
-      if (t.layers[i].kind == "batchnorm" && !(layers[i].epsilon > 0.0f))
-        throw Error("layer " + t.group_name(i) + ": epsilon must be positive");
+      if (t.layers[i].kind == "batchnorm") {
+        if (!(layers[i].epsilon > 0.0f))
+          throw Error("layer " + t.group_name(i) + ": epsilon must be positive");
+        // A negative variance makes every output NaN (the square root of a negative number).
+        for (std::size_t k = 0; k < specs.size(); ++k)
+          if (specs[k].name == "moving_variance")
+            for (float v : arrs[k])
+              if (v < 0)
+                throw Error("layer " + t.group_name(i) +
+                            " moving_variance holds a negative value (" + std::to_string(v) +
+                            "): a variance is never negative");
+      }
     }
   }
 };

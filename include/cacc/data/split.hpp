@@ -111,6 +111,9 @@ inline std::vector<int> folds_of_groups(const std::vector<std::int64_t>& group,
 
 /// The thesis's way (for comparison only: it leaks): samples shuffled into k folds.
 inline std::vector<int> random_folds(std::size_t n, int k, unsigned seed = 1) {
+  if (k < 2 || std::size_t(k) > n)
+    throw Error("random k-fold with k = " + std::to_string(k) +
+                " needs 2 <= k <= " + std::to_string(n) + " samples");
   std::vector<int> fold(n);
   for (std::size_t i = 0; i < n; ++i) fold[i] = int(i % std::size_t(k));
   std::mt19937 g(seed);

@@ -5,6 +5,7 @@
 /// read_data.create_predict_images did). Its label is the label of the sample at ms (the decision
 /// point; docs/dataset-format.md).
 #include "cacc/core/error.hpp"
+#include "cacc/core/parse.hpp"
 #include "cacc/io/log_file.hpp"
 
 #include <cstdlib>
@@ -36,12 +37,15 @@ inline void window_at(const io::TorqueLog& log, std::size_t col, std::int64_t ms
 }
 
 /// The window of a model: its `window_lead` metadata (absent: the thesis's centred windows).
-inline WindowSpec window_spec_of(const std::map<std::string, std::string>& metadata) {
+inline WindowSpec window_spec_of(const std::map<std::string, std::string>& metadata,
+                                 const std::string& where = "metadata") {
   WindowSpec s;
   if (const auto it = metadata.find("window_lead"); it != metadata.end()) {
-    s.lead = std::atoi(it->second.c_str());
-    if (s.lead < 0 || s.lead >= s.length)
-      throw Error("window_lead " + it->second + " is not in [0, " + std::to_string(s.length) + ")");
+    const long long lead = parse_integer(it->second, where + ": window_lead");
+    if (lead < 0 || lead >= s.length)
+      throw Error(where + ": window_lead " + it->second + " is not in [0, " +
+                  std::to_string(s.length) + ")");
+    s.lead = int(lead);
   }
   return s;
 }

@@ -6,7 +6,9 @@
 /// mean bin count, tiles x tiles grid), scale to [0, 1]. The thesis used skimage's resize and
 /// equalize_adapthist(clip_limit=0.1); its clip 0.1 is OpenCV's 25.6 (both count against 256 bins).
 #include "cacc/core/error.hpp"
+#include "cacc/core/parse.hpp"
 
+#include <cmath>
 #include <map>
 #include <sstream>
 #include <string>
@@ -27,37 +29,56 @@ inline std::string to_string(const PreprocessParams& p) {
      << ";tiles=" << p.tiles;
   return os.str();
 }
-inline PreprocessParams parse_preprocess(const std::string& s) {
+/// Throws unless `p` can be applied: a size of 1..1024, 1..size CLAHE tiles a side, a finite clip
+/// limit >= 0 (OpenCV divides by the tile count and the clip limit scales the histogram).
+inline void check_preprocess(const PreprocessParams& p, const std::string& where) {
+  if (p.size < 1 || p.size > 1024)
+    throw Error(where + ": preprocess size " + std::to_string(p.size) + " is not in 1..1024");
+  if (p.tiles < 1 || p.tiles > p.size)
+    throw Error(where + ": CLAHE tiles " + std::to_string(p.tiles) + " is not in 1.." +
+                std::to_string(p.size) + " (the image side)");
+  if (!std::isfinite(p.clip_limit) || p.clip_limit < 0)
+    throw Error(where + ": CLAHE clip limit " + std::to_string(p.clip_limit) +
+                " is not a finite number >= 0");
+}
+
+/// Parses and checks a to_string() text; errors begin with `where` (the file that said it).
+inline PreprocessParams parse_preprocess(const std::string& s,
+                                         const std::string& where = "preprocess") {
   PreprocessParams p;
   std::stringstream ss(s);
   std::string item;
+  const std::string what = where + ": preprocess '" + s + "'";
   while (std::getline(ss, item, ';')) {
     const auto eq = item.find('=');
-    if (eq == std::string::npos) throw Error("preprocess '" + s + "': expected key=value pairs");
+    if (eq == std::string::npos) throw Error(what + ": expected key=value pairs");
     const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
-    try {
-      if (k == "size")
-        p.size = std::stoi(v);
-      else if (k == "clahe")
-        p.clahe = std::stoi(v) != 0;
-      else if (k == "clip_limit")
-        p.clip_limit = std::stod(v);
-      else if (k == "tiles")
-        p.tiles = std::stoi(v);
-      else
-        throw Error("preprocess '" + s + "': unknown key '" + k + "'");
-    } catch (const std::logic_error&) {
-      throw Error("preprocess '" + s + "': bad value for " + k);
-    }
+    const auto integer = [&] {
+      const long long x = parse_integer(v, what + ": " + k);
+      if (x < -1000000 || x > 1000000) throw Error(what + ": " + k + " " + v + " is out of range");
+      return int(x);
+    };
+    if (k == "size")
+      p.size = integer();
+    else if (k == "clahe")
+      p.clahe = integer() != 0;
+    else if (k == "clip_limit")
+      p.clip_limit = parse_real(v, what + ": " + k);
+    else if (k == "tiles")
+      p.tiles = integer();
+    else
+      throw Error(what + ": unknown key '" + k + "'");
   }
+  check_preprocess(p, where);
   return p;
 }
 
 /// What a model file's metadata (or a dataset's) says its inputs were made with; absent keys
 /// mean the thesis's image and the default preprocessing.
-inline PreprocessParams preprocess_of(const std::map<std::string, std::string>& metadata) {
+inline PreprocessParams preprocess_of(const std::map<std::string, std::string>& metadata,
+                                      const std::string& where = "preprocess") {
   const auto it = metadata.find("preprocess");
-  return it == metadata.end() ? PreprocessParams{} : parse_preprocess(it->second);
+  return it == metadata.end() ? PreprocessParams{} : parse_preprocess(it->second, where);
 }
 inline std::string representation_of(const std::map<std::string, std::string>& metadata) {
   const auto it = metadata.find("representation");

@@ -47,6 +47,10 @@ private:
 namespace detail {
 inline void quiet() {
   static const bool once = [] {
+    // No clean-up at exit: a file whose close failed (a full disk) stays registered, and the
+    // library's atexit handler then crashed closing it again (SIGSEGV in H5F__close_cb after the
+    // error was printed). Every file is closed by its Handle; the process is ending anyway.
+    H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // we report errors ourselves, in one line
     return true;
   }();

@@ -146,7 +146,11 @@ inline Model load_model(const std::string& path, const Topology& expected) {
       lw.epsilon = eps[0];
     }
   }
-  m.weights.check(expected);
+  try {
+    m.weights.check(expected);
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
   return m;
 }
 
