@@ -4,7 +4,10 @@
 #include "cacc/realtime/counting_allocator.hpp" // this program's operator new counts
 
 #include "cacc/baseline/observer_threshold.hpp"
+#include "cacc/data/model_metadata.hpp"
 #include "cacc/data/windows.hpp"
+#include "cacc/eval/detection.hpp"
+#include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/layers/layers.hpp"
@@ -12,6 +15,7 @@
 #include "cacc/models/thesis.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "common/default_model.hpp"
+#include "common/flags.hpp"
 #include "common/log_options.hpp"
 
 #include <CLI/CLI.hpp>
@@ -117,12 +121,6 @@ std::string compiled_list() {
   return s;
 }
 
-double quantile(std::vector<float> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return double(v[std::min(v.size() - 1, std::size_t(q * double(v.size())))]);
-}
-
 /// The observer threshold baseline in the same loop shape: it is cheap enough to judge every
 /// joint on every tick, each on its window [t - 99, t], debounced the same way.
 std::vector<std::uint8_t> observer_states(const io::TorqueLog& log,
@@ -142,45 +140,16 @@ std::vector<std::uint8_t> observer_states(const io::TorqueLog& log,
   return state;
 }
 
-struct Detection {
-  std::vector<float> delays; ///< ms from each found collision's onset to the Collision state
-  std::size_t collisions = 0, alarms = 0;
-  double minutes = 0;
-};
-
-/// From each labelled collision onset to the first tick in Collision state (within the collision
-/// plus 200 ms); alarms: Collision states that begin away from any collision.
-Detection detect(const io::TorqueLog& log, const std::vector<std::uint8_t>& state, int hold) {
-  Detection d;
-  const std::size_t n = log.samples();
-  std::vector<std::uint8_t> near(n, 0); // ticks where a Collision state is explained
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!(log.label[i] & 2) || (i > 0 && (log.label[i - 1] & 2))) continue;
-    ++d.collisions;
-    std::size_t e = i;
-    while (e < n && (log.label[e] & 2)) ++e;
-    const std::size_t until = std::min(n, e + 200);
-    for (std::size_t k = i; k < until; ++k)
-      if (state[k] == 2) {
-        d.delays.push_back(float(log.time_ms[k] - log.time_ms[i]));
-        break;
-      }
-    for (std::size_t k = i; k < std::min(n, until + std::size_t(hold)); ++k) near[k] = 1;
-  }
-  for (std::size_t i = 1; i < n; ++i) d.alarms += state[i] == 2 && state[i - 1] != 2 && !near[i];
-  d.minutes = double(log.time_ms.back() - log.time_ms.front() + 1) / 60000.0;
-  return d;
+/// Scores a state trace of the log with the library's detection rules; prints its lines.
+eval::Detection detect(const io::TorqueLog& log, const std::vector<std::uint8_t>& state, int hold) {
+  return eval::detect(log.time_ms, log.label, state, {200, std::size_t(hold)});
 }
 
-void print_detection(const Detection& d, const char* prefix, const char* suffix) {
-  if (d.delays.empty())
-    std::printf("%sdetection_delay_ms median=nan p95=nan%s\n", prefix, suffix);
-  else
-    std::printf("%sdetection_delay_ms median=%.1f p95=%.1f%s\n", prefix, quantile(d.delays, 0.5),
-                quantile(d.delays, 0.95), suffix);
-  std::printf("%scollision_recall=%.4f%s\n", prefix,
-              d.collisions ? double(d.delays.size()) / double(d.collisions) : 1.0, suffix);
-  std::printf("%sfalse_alarms_per_min=%.3f%s\n", prefix, double(d.alarms) / d.minutes, suffix);
+void print_detection(const eval::Detection& d, const char* prefix, const char* suffix) {
+  std::printf("%sdetection_delay_ms median=%.1f p95=%.1f%s\n", prefix, d.delay_median(),
+              d.delay_p95(), suffix);
+  std::printf("%scollision_recall=%.4f%s\n", prefix, d.recall(), suffix);
+  std::printf("%sfalse_alarms_per_min=%.3f%s\n", prefix, d.false_alarms_per_min(), suffix);
 }
 
 } // namespace
@@ -208,18 +177,18 @@ int main(int argc, char** argv) {
   app.add_option("--end", end_ms, "replay up to this time_ms, exclusive (default: the end)");
   app.add_option("--confirm-contact", cfg.confirm[1],
                  "consecutive windows of one joint that confirm a contact")
-      ->check(CLI::PositiveNumber)
+      ->check(apps::integer_range(1, 100000))
       ->capture_default_str();
   app.add_option("--confirm-collision", cfg.confirm[2],
                  "consecutive windows of one joint that confirm a collision")
-      ->check(CLI::PositiveNumber)
+      ->check(apps::integer_range(1, 100000))
       ->capture_default_str();
   app.add_option("--collision-probability", cfg.collision_probability,
                  "call a window Collision only from this probability on (0: argmax)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(apps::real_range(0, 1))
       ->capture_default_str();
   app.add_option("--hold-ms", cfg.hold_ticks, "how long a confirmed state is held")
-      ->check(CLI::NonNegativeNumber)
+      ->check(apps::integer_range(0, 100000000))
       ->capture_default_str();
   std::vector<std::string> baseline_logs;
   app.add_option("--baseline-train-logs", baseline_logs,
@@ -243,9 +212,10 @@ int main(int argc, char** argv) {
                   compiled_list() + ")");
     const std::string net = by_topology->net;
     const io::Model m = io::load_model(model, by_topology->topology());
+    data::check_model_metadata(m.info.metadata, model);
     const auto& md = m.info.metadata;
     const std::string rep = dsp::representation_of(md);
-    cfg.preprocess = dsp::preprocess_of(md);
+    cfg.preprocess = dsp::preprocess_of(md, model);
     const data::WindowSpec spec = data::window_spec_of(md);
     io::TorqueLog log = log_flags.read(log_path);
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
@@ -280,16 +250,33 @@ int main(int argc, char** argv) {
                   (net == "ThesisNet" ? " (0.4 ms a joint: one joint a tick, round-robin)"
                    : it->whole_arm    ? " (one window of the whole arm: whole-arm)"
                                       : " (round-robin or all-joints)"));
+    if (!trace.empty()) io::check_writable(trace);
+    // The baseline is fitted before the replay, so that a bad training log fails at once.
+    struct Baseline {
+      baseline::ObserverThreshold fit;
+      bool time_varying;
+    };
+    std::optional<Baseline> baseline;
+    if (!baseline_logs.empty()) {
+      std::vector<io::TorqueLog> train;
+      for (const auto& p : baseline_logs) train.push_back(log_flags.read(p));
+      const bool tv = std::all_of(train.begin(), train.end(),
+                                  [](const io::TorqueLog& l) { return !l.qd.empty(); }) &&
+                      !log.qd.empty();
+      baseline = Baseline{baseline::ObserverThreshold::fit(train, tv, spec), tv};
+    }
     const Run r = run(log, m.weights, cfg, paced);
 
     const std::size_t n = log.samples();
+    const auto lat = [&](double q) {
+      return r.latency_us.empty() ? 0.0 : eval::quantile(r.latency_us, q);
+    };
     std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d mode=%s "
                 "schedule=%s\n",
                 log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
                 paced ? "realtime" : "fast", schedule.c_str());
-    std::printf("tick_latency_us p50=%.1f p99=%.1f p99.9=%.1f max=%.1f\n",
-                quantile(r.latency_us, 0.5), quantile(r.latency_us, 0.99),
-                quantile(r.latency_us, 0.999), quantile(r.latency_us, 1.0));
+    std::printf("tick_latency_us p50=%.1f p99=%.1f p99.9=%.1f max=%.1f\n", lat(0.5), lat(0.99),
+                lat(0.999), lat(1.0));
     std::printf("deadline_misses=%ld\n", r.deadline_misses);
     std::printf("heap_allocations_in_loop=%ld\n", r.allocations);
 
@@ -306,22 +293,16 @@ int main(int argc, char** argv) {
       }
     std::vector<std::uint8_t> base_state;
     if (labelled) {
-      const Detection det = detect(log, r.state, cfg.hold_ticks);
+      const eval::Detection det = detect(log, r.state, cfg.hold_ticks);
       print_detection(det, "", "");
       // What the rates are of, for pooling several logs.
       std::printf("collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n", det.collisions,
-                  det.delays.size(), det.alarms, det.minutes);
+                  det.found(), det.alarms, det.minutes);
       std::printf("window_accuracy=%.4f\n", windows ? double(ok) / double(windows) : 0.0);
-      if (!baseline_logs.empty()) {
-        std::vector<io::TorqueLog> train;
-        for (const auto& p : baseline_logs) train.push_back(log_flags.read(p));
-        const bool tv = std::all_of(train.begin(), train.end(),
-                                    [](const io::TorqueLog& l) { return !l.qd.empty(); }) &&
-                        !log.qd.empty();
-        const auto ob = baseline::ObserverThreshold::fit(train, tv, spec);
-        const std::string method =
-            std::string(" method=observer_") + (tv ? "time_varying" : "constant");
-        base_state = observer_states(log, ob, spec, cfg);
+      if (baseline) {
+        const std::string method = std::string(" method=observer_") +
+                                   (baseline->time_varying ? "time_varying" : "constant");
+        base_state = observer_states(log, baseline->fit, spec, cfg);
         print_detection(detect(log, base_state, cfg.hold_ticks), "baseline_", method.c_str());
       }
     } else {

@@ -1,0 +1,97 @@
+#pragma once
+// Collision detection as a robot sees it: episodes from the labels of a log, and for a per-tick
+// state trace (the debounced arm state of the real-time loop) the delay from each onset to the
+// first Collision state, recall, and false alarms a minute. One definition for cacc-replay,
+// cacc-baseline, cacc-predict and whatever calibrates an operating point.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <stdexcept>
+#include <vector>
+
+namespace cacc::eval {
+
+/// Label bits of a log's /label (docs/log-format.md): 0 No Contact, 1 Contact, 2 Collision,
+/// 3 Contact+Collision.
+constexpr bool is_contact(int label) noexcept { return (label & 1) != 0; }
+constexpr bool is_collision(int label) noexcept { return (label & 2) != 0; }
+
+/// A run of collision samples: indices [begin, end).
+struct Episode {
+  std::size_t begin = 0, end = 0;
+};
+
+/// Every maximal run of samples labelled Collision (or Contact+Collision), in order.
+inline std::vector<Episode> collision_episodes(std::span<const std::uint8_t> label) {
+  std::vector<Episode> out;
+  for (std::size_t i = 0; i < label.size(); ++i) {
+    if (!is_collision(label[i]) || (i > 0 && is_collision(label[i - 1]))) continue;
+    std::size_t e = i;
+    while (e < label.size() && is_collision(label[e])) ++e;
+    out.push_back({i, e});
+  }
+  return out;
+}
+
+/// The q-quantile of v (nearest rank below, as cacc-replay has always printed it); NaN if empty.
+inline double quantile(std::vector<float> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return double(v[std::min(v.size() - 1, std::size_t(q * double(v.size())))]);
+}
+
+struct Detection {
+  std::vector<float> delays; ///< ms from each found collision's onset to its first Collision state
+  std::size_t collisions = 0, alarms = 0;
+  double minutes = 0;
+
+  std::size_t found() const noexcept { return delays.size(); }
+  /// Found collisions over labelled ones (1 when there is none to find).
+  double recall() const noexcept { return collisions ? double(found()) / double(collisions) : 1.0; }
+  double false_alarms_per_min() const noexcept {
+    return minutes > 0 ? double(alarms) / minutes : 0.0;
+  }
+  double delay_median() const { return quantile(delays, 0.5); }
+  double delay_p95() const { return quantile(delays, 0.95); }
+};
+
+struct DetectionRules {
+  /// A Collision state within this many ticks after a collision ends still detects it (and is
+  /// no alarm): the windows that hold the collision come in up to a window later.
+  std::size_t explain_ticks = 200;
+  /// Ticks a confirmed state is held: a state still held from a collision is no alarm either.
+  std::size_t hold_ticks = 0;
+};
+
+/// Scores a per-tick state trace (state[i] == 2: the arm is in Collision at tick i) against the
+/// labels of the same ticks. A collision [b, e) is found at the first tick k in [b, e +
+/// explain_ticks) with state 2, its delay time_ms[k] - time_ms[b]. An alarm is a tick where the
+/// state becomes 2 outside every [b, e + explain_ticks + hold_ticks). Minutes: the trace's time
+/// span (first to last tick, one tick included).
+inline Detection detect(std::span<const std::int64_t> time_ms, std::span<const std::uint8_t> label,
+                        std::span<const std::uint8_t> state, const DetectionRules& rules = {}) {
+  const std::size_t n = time_ms.size();
+  if (label.size() != n || state.size() != n)
+    throw std::invalid_argument("cacc::eval::detect: time, label and state differ in length");
+  Detection d;
+  std::vector<std::uint8_t> explained(n, 0);
+  for (const Episode& ep : collision_episodes(label)) {
+    ++d.collisions;
+    const std::size_t until = std::min(n, ep.end + rules.explain_ticks);
+    for (std::size_t k = ep.begin; k < until; ++k)
+      if (state[k] == 2) {
+        d.delays.push_back(float(time_ms[k] - time_ms[ep.begin]));
+        break;
+      }
+    std::fill(explained.begin() + std::ptrdiff_t(ep.begin),
+              explained.begin() + std::ptrdiff_t(std::min(n, until + rules.hold_ticks)), 1);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    d.alarms += state[i] == 2 && (i == 0 || state[i - 1] != 2) && !explained[i];
+  if (n > 0) d.minutes = double(time_ms.back() - time_ms.front() + 1) / 60000.0;
+  return d;
+}
+
+} // namespace cacc::eval
