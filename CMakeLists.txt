@@ -117,8 +117,13 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
                                                     -Wno-restrict)
 endif()
 if(CACC_SANITIZE)
+  # Without use-after-scope: its poisoning of every SIMD temporary in the kernels' inner loops
+  # made a ThesisNet forward pass 94 ms instead of 23 ms (0.6 ms in Release), and the sanitizer
+  # tests four times slower. Heap, stack and global overflows, use after free, leaks and all of
+  # UBSan stay on.
   target_compile_options(cacc_build_flags INTERFACE
-    -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    -O1 -fsanitize=address,undefined -fno-sanitize-address-use-after-scope
+    -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(cacc_build_flags INTERFACE -fsanitize=address,undefined)
   target_compile_definitions(cacc_build_flags INTERFACE CACC_SANITIZED=1)
 endif()

@@ -6,14 +6,18 @@ set(CACC_THESIS_DATA "${PROJECT_SOURCE_DIR}/../shared/thesis-data" CACHE PATH
 
 # One Boost.Test module per area; a module may span several translation units so that each
 # network is instantiated in one place and the two cores compile in parallel.
-function(cacc_test name)
+function(cacc_test_module name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE cacc::cacc cacc_build_flags Boost::unit_test_framework)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK
     CACC_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
     CACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
     CACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CACC_THESIS_DATA="${CACC_THESIS_DATA}")
+endfunction()
+function(cacc_test name)
+  cacc_test_module(${name} ${ARGN})
   add_test(NAME ${name} COMMAND ${name} --log_level=test_suite)
 endfunction()
 
@@ -27,12 +31,29 @@ cacc_test(test_data test_data.cpp)
 cacc_test(test_sim test_sim.cpp)
 cacc_test(test_train test_train.cpp)
 target_link_libraries(test_train PRIVATE cacc::train)
-cacc_test(test_allocation test_allocation.cpp)
+cacc_test(test_realtime test_realtime.cpp)
 cacc_test(test_baseline test_baseline.cpp)
 cacc_test(test_tune test_tune.cpp)
 cacc_test(test_tensorboard test_tensorboard.cpp)
+cacc_test(test_eval test_eval.cpp)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
-  cacc_test(test_cli test_cli.cpp)
+  # The apps end to end: one module, a file per program, and a CTest entry per suite (or per
+  # case where a suite holds more than one long case) so that the cores share them.
+  cacc_test_module(test_cli cli/main.cpp cli/predict.cpp cli/spectrogram.cpp cli/dataset.cpp cli/train.cpp
+            cli/profile.cpp cli/baselines.cpp cli/replay.cpp)
+  set(CACC_CLI_TESTS
+    cacc_predict shipped_model cacc_spectrogram simulate_and_dataset train_and_evaluate
+    profile_net/profile_net_trains_on_images_and_runs_on_logs
+    profile_net/profile_arm_net_sees_the_whole_arm cacc_threshold cacc_baseline cacc_replay
+    cacc_replay_detection)
+  foreach(t IN LISTS CACC_CLI_TESTS)
+    string(REPLACE "/" "." name "cli.${t}")
+    add_test(NAME ${name} COMMAND test_cli --run_test=${t} --log_level=test_suite)
+  endforeach()
+  # Every test case of the module is in one of the entries above.
+  add_test(NAME cli.every_case_has_an_entry
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:test_cli> "-DENTRIES=${CACC_CLI_TESTS}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_entries.cmake)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
                    cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-export)
   # The shipped model's accuracy on fresh simulated logs must stay at least this
@@ -85,11 +106,27 @@ add_test(NAME install_and_find_package
 set_tests_properties(install_and_find_package PROPERTIES PASS_REGULAR_EXPRESSION "0.3333 0.3333 0.3333"
                      RESOURCE_LOCK build_tree)
 
-# examples/control_loop built against the installed package with an exported default model.
+# examples/control_loop built against the installed package with an exported default model: it
+# must report the impact as a Collision, and no tick may hang. The bound on the slowest tick is a
+# guard against a stall, not a speed target (cacc-bench measures those): ctest runs other tests
+# beside it on the same cores.
+set(CACC_EXAMPLE_MAX_TICK_US 20000 CACHE STRING "control_loop_example's bound on its slowest tick")
 if(CACC_BUILD_APPS)
   add_test(NAME control_loop_example
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/control_loop.sh ${PROJECT_BINARY_DIR}
-            ${PROJECT_SOURCE_DIR}/examples/control_loop ${PROJECT_BINARY_DIR}/control_loop_example)
-  set_tests_properties(control_loop_example PROPERTIES PASS_REGULAR_EXPRESSION "ticks=300 "
-                       RESOURCE_LOCK build_tree)
+            ${PROJECT_SOURCE_DIR}/examples/control_loop ${PROJECT_BINARY_DIR}/control_loop_example
+            ${CACC_EXAMPLE_MAX_TICK_US})
+  set_tests_properties(control_loop_example PROPERTIES RESOURCE_LOCK build_tree)
 endif()
+
+# The longest tests start first, so that two cores finish together (ctest orders a fresh build's
+# tests by COST; later runs use the times they measured).
+set(_cacc_long test_train test_realtime test_sim)
+if(TARGET test_cli)
+  list(APPEND _cacc_long test_tune_cli cli.shipped_model cli.cacc_baseline cli.cacc_replay
+       cli.train_and_evaluate)
+endif()
+if(TARGET test_tune_mpi)
+  list(APPEND _cacc_long test_tune_mpi)
+endif()
+set_tests_properties(${_cacc_long} PROPERTIES COST 100)

@@ -1,5 +1,7 @@
 #pragma once
 // Running the built programs from a test: their exit status and output, and a scratch directory.
+#include "common/files.hpp"
+
 #include <boost/test/unit_test.hpp>
 
 #include <sys/wait.h>
@@ -12,12 +14,20 @@
 
 namespace cacc::test {
 
+/// The sanitizer build runs the same programs many times slower (a ThesisNet forward pass: 23 ms
+/// against 0.6 ms): its end-to-end tests take the same paths through less data.
+#ifdef CACC_SANITIZED
+inline constexpr bool sanitized = true;
+#else
+inline constexpr bool sanitized = false;
+#endif
+
 struct Result {
   int status = -1;
   std::string output; // stdout and stderr
 };
 
-Result run(const std::string& args) {
+inline Result run(const std::string& args) {
   const std::string cmd =
       (args.rfind("sh ", 0) == 0 ? args : std::string(CACC_BIN_DIR) + "/" + args) + " 2>&1";
   Result r;
@@ -30,16 +40,15 @@ Result run(const std::string& args) {
   return r;
 }
 
-std::size_t lines(const std::string& s) {
+inline std::size_t lines(const std::string& s) {
   return std::size_t(std::count(s.begin(), s.end(), '\n'));
 }
 
-struct TempDir {
-  std::filesystem::path path =
-      std::filesystem::temp_directory_path() / ("cacc-cli-" + std::to_string(::getpid()));
-  TempDir() { std::filesystem::create_directories(path); }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string operator/(const std::string& f) const { return (path / f).string(); }
-};
+/// d/s<seed>.h5: a simulated log.
+inline void simulate(const TempDir& d, int seed) {
+  const auto r = run("cacc-simulate --seed " + std::to_string(seed) + " --out " +
+                     d / ("s" + std::to_string(seed) + ".h5"));
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+}
 
 } // namespace cacc::test

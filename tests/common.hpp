@@ -1,6 +1,7 @@
 #pragma once
-// Shared helpers: fixtures from tests/reference (written by make_fixtures.py with PyTorch).
+// Shared helpers: networks against the PyTorch fixtures in tests/reference.
 #include "cacc/cacc.hpp"
+#include "common/files.hpp"
 #include "thesis_data.hpp"
 
 #include <boost/test/unit_test.hpp>
@@ -12,10 +13,6 @@
 #include <vector>
 
 namespace cacc::test {
-
-inline std::string fixture(const std::string& name) {
-  return std::string(CACC_REFERENCE_DIR) + "/" + name;
-}
 
 struct Reference {
   std::size_t n = 0;

@@ -3,6 +3,7 @@
 #include "cacc/data.hpp"
 #include "cacc/image.hpp"
 
+#include "common/files.hpp"
 #include "thesis_data.hpp"
 
 #include "error_of.hpp"
@@ -20,16 +21,7 @@ namespace {
 const std::string thesis = CACC_THESIS_DATA;
 using test::needs_thesis_data;
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("cacc-data-" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string str() const { return path.string(); }
-  void write(const std::string& f, const std::string& text) const {
-    fs::create_directories((path / f).parent_path());
-    std::ofstream(path / f) << text;
-  }
-};
+using test::TempDir;
 
 /// A tiny valid dataset: two classes, 8x6 PNGs.
 void make_tiny(const TempDir& d) {

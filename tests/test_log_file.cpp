@@ -1,6 +1,7 @@
 // Torque logs: a log written by h5py reads as written; round trips; bad logs fail clearly.
 #define BOOST_TEST_MODULE log_file
 #include "cacc/io/log_file.hpp"
+#include "common/files.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -11,14 +12,8 @@ using namespace cacc;
 namespace fs = std::filesystem;
 
 namespace {
-std::string fixture() { return std::string(CACC_REFERENCE_DIR) + "/log_h5py.h5"; }
-
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("cacc-log-" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& f) const { return (path / f).string(); }
-};
+std::string fixture() { return test::fixture("log_h5py.h5"); }
+using test::TempDir;
 
 std::string error_of(const std::string& path, const io::LogReadOptions& o = {}) {
   try {

@@ -1,10 +1,10 @@
 // The model file: round trip, and every way a file can be wrong failing with a clear message.
 #define BOOST_TEST_MODULE model_file
+#include "cacc/data/model_metadata.hpp"
 #include "common.hpp"
 
 #include <filesystem>
 #include <fstream>
-#include <random>
 
 using namespace cacc;
 namespace fs = std::filesystem;
@@ -12,16 +12,7 @@ using Net = models::ThesisNet;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("cacc-test-" + std::to_string(::getpid()) + "-" +
-                                        std::to_string(std::random_device{}()));
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& f) const { return (path / f).string(); }
-};
+using test::TempDir;
 
 /// The error message of load_model, or "" when it loads.
 std::string load_error(const std::string& path, const Topology& t = Net::topology()) {
@@ -129,6 +120,49 @@ BOOST_AUTO_TEST_CASE(nan_weight) {
     H5Dclose(ds);
   });
   BOOST_TEST(contains(load_error(p), "layer 19_dense kernel contains a non-finite value"));
+  BOOST_TEST(load_error(p).rfind(p + ": ", 0) == 0u, load_error(p)); // it names the file
+}
+
+// A negative variance used to load and make every probability NaN (every window "No Contact").
+BOOST_AUTO_TEST_CASE(negative_variance) {
+  TempDir d;
+  const auto p = edited(d, [](hid_t f) {
+    hid_t ds = H5Dopen2(f, "layers/07_batchnorm/moving_variance", H5P_DEFAULT);
+    std::vector<float> v(64);
+    BOOST_REQUIRE(H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+    v[5] = -0.5f;
+    H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+  });
+  const std::string e = load_error(p);
+  BOOST_TEST(contains(e, p + ": layer 07_batchnorm moving_variance holds a negative value"), e);
+}
+
+// Metadata that shapes the inputs parses strictly, names the file, and refuses values the
+// pipeline cannot apply (tiles=0 died of SIGFPE in OpenCV; window_lead "abc" was read as 0).
+BOOST_AUTO_TEST_CASE(bad_input_metadata) {
+  const std::string f = "m.h5";
+  auto error = [&](const std::map<std::string, std::string>& md) {
+    try {
+      data::check_model_metadata(md, f);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  BOOST_TEST(error({}) == "no error");
+  BOOST_TEST(error({{"preprocess", "size=32;clahe=1;clip_limit=40;tiles=8"},
+                    {"window_lead", "90"}}) == "no error");
+  BOOST_TEST(contains(error({{"preprocess", "size=32;clahe=1;clip_limit=40;tiles=0"}}),
+                      "m.h5: CLAHE tiles 0 is not in 1..32"));
+  BOOST_TEST(contains(error({{"preprocess", "size=32;tiles=8x"}}), "m.h5: preprocess"));
+  BOOST_TEST(contains(error({{"preprocess", "size=32;tiles=8x"}}), "'8x' is not an integer"));
+  BOOST_TEST(contains(error({{"preprocess", "clip_limit=nan"}}), "'nan' is not a finite number"));
+  BOOST_TEST(contains(error({{"preprocess", "clip_limit=-1"}}), "clip limit"));
+  BOOST_TEST(contains(error({{"preprocess", "size=0"}}), "size 0 is not in 1..1024"));
+  BOOST_TEST(
+      contains(error({{"window_lead", "abc"}}), "m.h5: window_lead: 'abc' is not an integer"));
+  BOOST_TEST(contains(error({{"window_lead", "100"}}), "m.h5: window_lead 100 is not in [0, 100)"));
 }
 
 BOOST_AUTO_TEST_CASE(wrong_version_and_format) {

@@ -2,6 +2,7 @@
 // written file read back by an independent reader (bitwise CRC, its own protobuf decoding).
 #define BOOST_TEST_MODULE tensorboard
 #include "cacc/io/tensorboard.hpp"
+#include "common/files.hpp"
 #include "tb_reader.hpp"
 
 #include <boost/test/unit_test.hpp>
@@ -44,8 +45,8 @@ BOOST_AUTO_TEST_CASE(golden_scalar_event) {
 }
 
 BOOST_AUTO_TEST_CASE(written_file_reads_back) {
-  const fs::path dir = fs::temp_directory_path() / ("cacc-tb-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path;
   const double before = io::tb::now();
   std::string path;
   {
@@ -74,7 +75,6 @@ BOOST_AUTO_TEST_CASE(written_file_reads_back) {
     BOOST_TEST(ev[k + 1].step == std::get<2>(want[k]));
     BOOST_TEST(ev[k + 1].wall_time >= ev[0].wall_time);
   }
-  fs::remove_all(dir);
   BOOST_CHECK_THROW(io::EventWriter("/proc/no/such/dir"), Error);
 }
 

@@ -10,6 +10,7 @@
 #include "cacc/models/thesis.hpp"
 #include "cacc/sim/simulator.hpp"
 #include "cacc/train.hpp"
+#include "common/files.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -26,7 +27,7 @@ using namespace cacc;
 
 namespace {
 
-std::string fixture(const std::string& f) { return std::string(CACC_REFERENCE_DIR) + "/" + f; }
+using test::fixture;
 
 /// Perturbs every entry of a few parameters (or a sample of a large one) and the input, and
 /// compares the analytic gradient with (L(v + h) - L(v - h)) / 2h.
@@ -463,9 +464,8 @@ BOOST_AUTO_TEST_CASE(resume_continues_exactly) {
   std::vector<std::uint8_t> y;
   bars(200, 4, x, y);
   const train::Batch tr{x.data(), y.data(), y.size()};
-  const std::string ck =
-      (std::filesystem::temp_directory_path() / ("cacc-ck-" + std::to_string(::getpid()) + ".h5"))
-          .string();
+  const test::TempDir tmp;
+  const std::string ck = tmp / "ck.h5";
   std::vector<float> vx;
   std::vector<std::uint8_t> vy;
   bars(60, 5, vx, vy);
@@ -484,7 +484,6 @@ BOOST_AUTO_TEST_CASE(resume_continues_exactly) {
   const auto resumed = run(4, true);
   for (std::size_t i = 0; i < straight.layers.size(); ++i)
     BOOST_TEST(straight.layers[i].arrays == resumed.layers[i].arrays);
-  std::filesystem::remove(ck);
 }
 
 BOOST_AUTO_TEST_CASE(trained_weights_run_the_same_in_the_inference_network) {

@@ -1,7 +1,9 @@
 // A minimal control loop: every 1 ms (absolute deadlines), read 7 joint torques, push them into
 // the streaming classifier, react to its debounced state. The torques here are synthetic (motion
 // noise, a wiping contact from 1.0 s, an impact at 2.0 s); a robot reads its observer instead.
-//   control_loop [ticks]
+//   control_loop [ticks [max_tick_us]]
+// It fails (exit 1) when the impact is not reported as a Collision within 100 ms, or when a tick
+// took longer than max_tick_us (default: the 1 ms period).
 #include CACC_MODEL_HEADER
 
 #include "cacc/realtime/stream.hpp"
@@ -17,6 +19,8 @@ namespace model = cacc_model;
 
 int main(int argc, char** argv) {
   const long ticks = argc > 1 ? std::atol(argv[1]) : 3000;
+  const double max_tick_us = argc > 2 ? std::atof(argv[2]) : 1000.0;
+  constexpr long impact_at = 2000, wipe_from = 1000;
   using Classifier = cacc::rt::StreamingClassifier<model::Net, model::Representation, 7>;
   cacc::rt::StreamConfig cfg;
   cfg.preprocess = cacc::dsp::parse_preprocess(model::preprocess);
@@ -26,6 +30,7 @@ int main(int argc, char** argv) {
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   double worst_us = 0;
+  long misses = 0, collision_at = -1, early_collisions = 0;
   int state = 0;
   unsigned seed = 1;
   for (long t = 0; t < ticks; ++t) {
@@ -37,20 +42,39 @@ int main(int argc, char** argv) {
     for (int j = 0; j < 7; ++j) {
       seed = seed * 1103515245u + 12345u;
       const double noise = 0.02 * (double(seed >> 8 & 0xffff) / 65536.0 - 0.5);
-      const double wipe = t >= 1000 && t < 1800 ? 1.5 * (1 + 0.1 * std::sin(0.3 * double(t))) : 0;
-      const double impact =
-          t >= 2000 && t < 2030 ? 12 * std::sin(3.14159 * double(t - 2000) / 30) : 0;
+      const double wipe =
+          t >= wipe_from && t < 1800 ? 1.5 * (1 + 0.1 * std::sin(0.3 * double(t))) : 0;
+      const double impact = t >= impact_at && t < impact_at + 30
+                                ? 12 * std::sin(3.14159 * double(t - impact_at) / 30)
+                                : 0;
       tau[std::size_t(j)] = noise + (j == 1 || j == 3 ? wipe + impact : 0.2 * impact);
     }
     const auto r = clf->push(tau);
     clock_gettime(CLOCK_MONOTONIC, &b);
-    worst_us =
-        std::max(worst_us, double(b.tv_sec - a.tv_sec) * 1e6 + double(b.tv_nsec - a.tv_nsec) / 1e3);
+    const double us = double(b.tv_sec - a.tv_sec) * 1e6 + double(b.tv_nsec - a.tv_nsec) / 1e3;
+    worst_us = std::max(worst_us, us);
+    misses += us > 1000.0;
     if (r.state != state) {
       std::printf("tick %ld: %s -> %s\n", t, model::classes[state], model::classes[r.state]);
+      early_collisions += r.state == 2 && t < impact_at;
       state = r.state;
     }
+    if (collision_at < 0 && state == 2 && t >= impact_at) collision_at = t;
   }
-  std::printf("ticks=%ld max_tick_us=%.1f\n", ticks, worst_us);
-  return 0;
+  // Collision states before the impact are false alarms (the wipe is an intended contact); they
+  // are reported, not failed on: telling the two apart is the model's job, not the loop's.
+  std::printf("ticks=%ld max_tick_us=%.1f deadline_misses=%ld collision_detected_at=%ld "
+              "collisions_before_impact=%ld\n",
+              ticks, worst_us, misses, collision_at, early_collisions);
+  int rc = 0;
+  if (ticks > impact_at && (collision_at < 0 || collision_at - impact_at > 100)) {
+    std::printf("error: the impact at tick %ld was not reported as a Collision within 100 ms\n",
+                impact_at);
+    rc = 1;
+  }
+  if (worst_us > max_tick_us) {
+    std::printf("error: the slowest tick took %.1f us (allowed: %.1f)\n", worst_us, max_tick_us);
+    rc = 1;
+  }
+  return rc;
 }

@@ -1,5 +1,6 @@
-// Inference allocates nothing: every global allocation is counted while forward runs.
-#define BOOST_TEST_MODULE allocation
+// The real-time behaviour: inference and the streaming classifier allocate nothing (every global
+// allocation is counted), debouncing, schedules, and every tick against the batch path.
+#define BOOST_TEST_MODULE realtime
 #include "cacc/core/random.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/realtime/counting_allocator.hpp"

@@ -1,0 +1,216 @@
+// cacc-predict: probabilities against PyTorch, images and log windows alike, bad input
+// failing in one line; the shipped model and the main job.
+#include "cacc/models/thesis.hpp"
+#include "cli_common.hpp"
+#include "common.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace cacc;
+using namespace cacc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string predict(const std::string& model, const std::string& input, const std::string& csv) {
+  return "cacc-predict --model " + model + " --raw --input " + input + " --csv " + csv;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(cacc_predict)
+
+BOOST_AUTO_TEST_CASE(raw_probabilities_match_pytorch) {
+  TempDir d;
+  const auto r = run(predict(test::fixture("thesis_net.model.h5"),
+                             test::fixture("thesis_net.io.h5"), d / "out.csv"));
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("ThesisNet") != std::string::npos);
+  const auto ref = test::load_reference("thesis_net");
+  std::ifstream in(d / "out.csv");
+  std::string line;
+  std::getline(in, line);
+  BOOST_TEST(line == "path;class_id;label;p0;p1;p2");
+  std::vector<float> got;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string f[6];
+    for (auto& x : f) std::getline(ss, x, ';');
+    BOOST_TEST(std::stoul(f[0]) == rows);
+    const std::size_t best = std::stoul(f[1]);
+    const float* y = ref.y.data() + rows * 3;
+    BOOST_TEST(best == std::size_t(std::max_element(y, y + 3) - y));
+    const char* names[] = {"No Contact", "Contact", "Collision"};
+    BOOST_TEST(f[2] == names[best]);
+    for (int k = 3; k < 6; ++k) got.push_back(std::stof(f[k]));
+    ++rows;
+  }
+  BOOST_TEST(rows == ref.n);
+  BOOST_TEST(test::max_abs_diff(got, ref.y) <= 1e-4f);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_fails_in_one_line_and_writes_nothing) {
+  TempDir d;
+  const std::string csv = d / "out.csv";
+  const std::string thesis = test::fixture("thesis_net.model.h5");
+  const std::string x = test::fixture("thesis_net.io.h5");
+  std::ofstream(d / "junk.h5") << "junk";
+  struct Case {
+    std::string args, message;
+  } cases[] = {
+      {predict(d / "missing.h5", x, csv), "no such file"},
+      {predict(d / "junk.h5", x, csv), "not a readable HDF5 file"},
+      {predict(x, x, csv), "not a cacc model file"},
+      {predict(test::fixture("odd_net.model.h5"), x, csv), "matches no network compiled"},
+      {predict(thesis, test::fixture("odd_net.io.h5"), csv), "holds samples of 28x20x1"},
+      {predict(thesis, d / "missing.h5", csv), "no such file"},
+      {predict(thesis, x, csv) + " --raw-dataset /nope", "missing dataset /nope"},
+      {predict(thesis, x, d / "no/such/dir/out.csv"), "cannot"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run(c.args);
+    BOOST_TEST(r.status != 0, c.args);
+    BOOST_TEST(lines(r.output) == 1u, c.args << " printed:\n" << r.output);
+    BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << " printed: " << r.output);
+    BOOST_TEST(!fs::exists(csv), c.args);
+  }
+  BOOST_TEST(std::distance(fs::directory_iterator(d.path), fs::directory_iterator{}) == 1);
+}
+
+/// name -> probabilities, from a cacc-predict CSV.
+std::map<std::string, std::vector<float>> read_predictions(const std::string& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  BOOST_TEST(line == "path;class_id;label;p0;p1;p2");
+  std::map<std::string, std::vector<float>> out;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string f[6];
+    for (auto& x : f) std::getline(ss, x, ';');
+    out[f[0]] = {std::stof(f[3]), std::stof(f[4]), std::stof(f[5])};
+  }
+  return out;
+}
+
+BOOST_AUTO_TEST_CASE(images_and_log_windows_give_the_same_predictions) {
+  // The same windows three ways: the thesis's PNGs through OpenCV, the log through the direct
+  // tensor path, and the images of the log written by cacc-spectrogram.
+  TempDir d;
+  const std::string log = test::fixture("log_h5py.h5"),
+                    model = test::fixture("thesis_net.model.h5");
+  const std::string range = " --joint 14 --start 1100 --end 1112";
+  auto r = run("cacc-spectrogram --log " + log + range + " --out " + d / "img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-predict --model " + model + " --input " + d / "img" + " --output " + d / "p_img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("latency: first") != std::string::npos, r.output);
+  r = run("cacc-predict --model " + model + " --input " + log + range + " --output " + d / "p_log");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("accuracy: ") != std::string::npos, r.output); // the log is labelled
+  const auto a = read_predictions(d / "p_img/predictions.csv");
+  const auto b = read_predictions(d / "p_log/predictions.csv");
+  BOOST_TEST_REQUIRE(a.size() == 12u);
+  BOOST_TEST_REQUIRE(b.size() == 12u);
+  for (const auto& [name, p] : a) {
+    BOOST_TEST_REQUIRE(b.count(name) == 1u, name);
+    for (int k = 0; k < 3; ++k) BOOST_TEST(std::abs(p[k] - b.at(name)[k]) <= 1e-4f, name);
+    const cv::Mat shown = cv::imread(d / ("p_img/images/" + name));
+    BOOST_TEST(shown.cols == 573);
+    BOOST_TEST(shown.rows == 420);
+  }
+  const cv::Mat timeline = cv::imread(d / "p_log/timeline.png");
+  BOOST_TEST(timeline.cols == 1600);
+  BOOST_TEST(fs::exists(d / "p_log/summary.txt"));
+}
+
+BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
+  TempDir d;
+  const std::string log = test::fixture("log_h5py.h5"),
+                    model = test::fixture("thesis_net.model.h5");
+  fs::create_directories(d / "empty");
+  fs::create_directories(d / "bad");
+  BOOST_TEST_REQUIRE(run("cacc-spectrogram --log " + log +
+                         " --joint 14 --start 1100 --end 1102 "
+                         "--out " +
+                         d / "bad")
+                         .status == 0);
+  std::ofstream(d / "bad/window_tau_ext_14_spec_1200.png") << "not a png";
+  struct Case {
+    std::string args, message;
+  } cases[] = {
+      {"--input " + d / "empty", "no PNG images"},
+      {"--input " + d / "bad", "window_tau_ext_14_spec_1200.png: not a readable image"},
+      {"--input " + d / "nothing", "no such file"},
+      {"--input " + log + " --joint 9 --start 1100 --end 1101", "no joint 9"},
+      {"--input " + log + " --joint 14 --start 900 --end 1101", "outside"},
+      {"--input " + log + " --joint 14 --end 1101", "--start is missing"},
+      {"--model " + test::fixture("odd_net.model.h5") + " --input " + d / "bad",
+       "matches no network"},
+      {"--model " + std::string(CACC_SOURCE_DIR) + "/models/default.h5 --input " + d / "bad",
+       "images are the thesis's representation"},
+  };
+  for (const auto& c : cases) {
+    const std::string args =
+        c.args.rfind("--model", 0) == 0 ? c.args : "--model " + model + " " + c.args;
+    const auto r = run("cacc-predict " + args + " --output " + d / "out" + " < /dev/null");
+    BOOST_TEST(r.status != 0, c.args);
+    BOOST_TEST(lines(r.output) == 1u, c.args << " printed:\n" << r.output);
+    BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << " printed: " << r.output);
+    BOOST_TEST(!fs::exists(d / "out"), c.args);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(unknown_flag_and_help) {
+  BOOST_TEST(run("cacc-predict --no-such-flag").status != 0);
+  const auto h = run("cacc-predict --help");
+  BOOST_TEST(h.status == 0);
+  BOOST_TEST(h.output.find("--model") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(shipped_model)
+
+BOOST_AUTO_TEST_CASE(classifies_freshly_simulated_logs_it_never_saw) {
+  // docs/default-model.md: trained on simulated seeds 1001-1012; these seeds are new to it.
+  TempDir d;
+  for (int s : {3001, 3002}) simulate(d, s);
+  const std::string model = std::string(CACC_SOURCE_DIR) + "/models/default.h5";
+  // The sanitizer build takes the same path through 60 windows instead of 6 000, too few to
+  // hold the model to its accuracy: that is the Release build's check.
+  const std::string windows =
+      sanitized ? "--max-per-class 20 --stride 50" : "--max-per-class 2000 --stride 2";
+  auto r = run("cacc-dataset --logs " + d / "s3001.h5" + " " + d / "s3002.h5" + " --out " +
+               d / "fresh.h5" + " --representation fixed_db --split-by log --test-fraction 0 " +
+               windows);
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-evaluate --model " + model + " --dataset " + d / "fresh.h5" +
+          " --split Train --out " + d / "eval");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto at = r.output.rfind("accuracy: ");
+  BOOST_TEST_REQUIRE(at != std::string::npos);
+  const double acc = std::stod(r.output.substr(at + 10));
+  BOOST_TEST((acc >= 0 && acc <= 1), "accuracy " << acc);
+  if (!sanitized) BOOST_TEST(acc >= CACC_DEFAULT_MODEL_MIN_ACCURACY, "accuracy " << acc);
+}
+
+BOOST_AUTO_TEST_CASE(predict_without_arguments_runs_the_main_job) {
+  TempDir d;
+  const auto r =
+      run("sh -c 'cd " + d.path.string() + " && " + CACC_BIN_DIR + "/cacc-predict --stride 20'");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("built-in sample log") != std::string::npos, r.output);
+  for (const char* f :
+       {"predictions/predictions.csv", "predictions/timeline.png", "predictions/summary.txt"})
+    BOOST_TEST(fs::exists(d.path / f), f);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

@@ -1,0 +1,171 @@
+// The profile networks end to end: dataset, train, evaluate, predict, replay and export.
+#include "cacc/models/profile.hpp"
+#include "cacc/data.hpp"
+#include "cacc/image.hpp"
+#include "cacc/io/model_file.hpp"
+#include "cli_common.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+using namespace cacc;
+using namespace cacc::test;
+namespace fs = std::filesystem;
+
+BOOST_AUTO_TEST_SUITE(profile_net)
+
+// ProfileNet end to end: profiles from images equal profiles from logs, so a model trained on a
+// thesis-format directory scores the same on the HDF5 profiles of the same windows, and it runs
+// in the real-time loop on every joint every tick.
+BOOST_AUTO_TEST_CASE(profile_net_trains_on_images_and_runs_on_logs) {
+  TempDir d;
+  for (int s : {1, 2}) simulate(d, s);
+  const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5";
+  const std::string opts =
+      " --joints 2 4 --stride 20 --max-per-class 60 --test-fraction 0.3 --seed 4";
+  auto r = run("cacc-dataset" + logs + opts + " --out " + d / "img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-dataset" + logs + opts + " --representation profile --out " + d / "p.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto h5 = data::read_tensor_dataset(d / "p.h5");
+  BOOST_TEST(h5.representation == "profile");
+  BOOST_TEST((h5.shape == DynShape{1, 129, 2}));
+  const auto train = data::read_thesis_dataset(d / "img", "Train");
+  const auto test = data::read_thesis_dataset(d / "img", "Test", false);
+  data::Dataset both; // the images in the h5's order (its Train and Test rows interleave)
+  std::size_t ti = 0, si = 0;
+  for (std::size_t i = 0; i < h5.size(); ++i)
+    both.samples.push_back(h5.split[i] == 0 ? train.samples.at(ti++) : test.samples.at(si++));
+  const auto from_images = image::load_profiles(both, {false, true});
+  BOOST_TEST_REQUIRE(from_images.size() == h5.x.size());
+  BOOST_TEST(from_images == h5.x);
+
+  r = run("cacc-train --dataset " + d / "img" + " --net profile --model " + d / "pm.h5" +
+          " --epochs 3 --patience 0 --augment --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("spectrum profiles of") != std::string::npos, r.output);
+  const auto m = io::load_model(d / "pm.h5", models::ProfileNet::topology());
+  BOOST_TEST(m.info.metadata.at("representation") == "profile");
+  const auto on_h5 = run("cacc-evaluate --model " + d / "pm.h5" + " --dataset " + d / "p.h5" +
+                         " --split Test --out " + d / "e1");
+  const auto on_img = run("cacc-evaluate --model " + d / "pm.h5" + " --dataset " + d / "img" +
+                          " --split Test --out " + d / "e2");
+  BOOST_TEST_REQUIRE(on_h5.status == 0, on_h5.output);
+  BOOST_TEST_REQUIRE(on_img.status == 0, on_img.output);
+  const auto acc = [](const std::string& o) { return o.substr(o.rfind("accuracy: ")); };
+  BOOST_TEST(acc(on_h5.output) == acc(on_img.output));
+  const auto pi = run("cacc-predict --model " + d / "pm.h5" + " --input " + d / "img" +
+                      " --split Test --output " + d / "pred");
+  BOOST_TEST(pi.status == 0, pi.output);
+  BOOST_TEST(pi.output.find("(ProfileNet)") != std::string::npos, pi.output);
+
+  // Leave-one-joint-out: one fold per joint, reported beside the grouped folds.
+  r = run("cacc-train --dataset " + d / "p.h5" +
+          " --net profile --cv-only --kfold 2 --leave-one-joint-out --epochs 2 --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("fold 1/2 (joint 2): val_accuracy") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("leave-one-joint-out (2 joints): val_accuracy") != std::string::npos);
+  BOOST_TEST(r.output.find("kfold 2 (grouped folds): val_accuracy") != std::string::npos);
+
+  const auto rp = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "pm.h5" +
+                      " --start 5000 --end 8000");
+  BOOST_TEST_REQUIRE(rp.status == 0, rp.output);
+  for (const char* k : {"network=ProfileNet", "schedule=all-joints", "heap_allocations_in_loop=0\n",
+                        "window_accuracy="})
+    BOOST_TEST(rp.output.find(k) != std::string::npos, k << " not in\n" << rp.output);
+
+  // A thesis-image model's tensors do not fit ProfileNet, nor the other way round.
+  BOOST_TEST_REQUIRE(run("cacc-dataset" + logs + opts + " --out " + d / "t.h5").status == 0);
+  const auto bad = run("cacc-train --dataset " + d / "t.h5" + " --net profile --model " +
+                       d / "x.h5" + " --epochs 1");
+  BOOST_TEST(bad.status != 0);
+  BOOST_TEST(bad.output.find("samples are 32x32x3, the network takes 1x129x2") != std::string::npos,
+             bad.output);
+  const auto bad2 = run("cacc-evaluate --model " + d / "pm.h5" + " --dataset " + d / "t.h5" +
+                        " --out " + d / "e3");
+  BOOST_TEST(bad2.status != 0);
+  BOOST_TEST(!fs::exists(d / "x.h5"));
+}
+
+// The whole arm in one window: cacc-dataset cuts one per decision point (all joints, the arm's
+// label), ProfileArmNet trains on it, and the real-time loop classifies the arm every tick.
+BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
+  TempDir d;
+  for (int s : {1, 2}) simulate(d, s);
+  const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5";
+  const std::string opts = " --stride 10 --max-per-class 80 --test-fraction 0.3 --seed 4";
+  auto r = run("cacc-dataset" + logs + opts + " --representation profile_arm --out " + d / "a.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto h5 = data::read_tensor_dataset(d / "a.h5");
+  BOOST_TEST(h5.representation == "profile_arm");
+  BOOST_TEST((h5.shape == DynShape{1, 129, 8}));
+  BOOST_TEST(h5.size() <= 6 * 80u); // 3 classes, 2 splits: at most 80 windows each
+  BOOST_TEST(std::all_of(h5.joint.begin(), h5.joint.end(), [](int j) { return j == -1; }));
+  for (std::size_t i = 1; i < h5.size(); ++i) // one window per decision point
+    BOOST_TEST_REQUIRE(!(h5.log[i] == h5.log[i - 1] && h5.ms[i] == h5.ms[i - 1]));
+  const auto by_link = run("cacc-dataset" + logs + opts +
+                           " --representation profile_arm --label-by-link --out " + d / "b.h5");
+  BOOST_TEST(by_link.status != 0);
+  BOOST_TEST(by_link.output.find("whole-arm window") != std::string::npos, by_link.output);
+  BOOST_TEST(!fs::exists(d / "b.h5"));
+
+  r = run("cacc-train --dataset " + d / "a.h5" + " --net profile_arm --model " + d / "am.h5" +
+          " --epochs 2 --patience 0 --augment --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto m = io::load_model(d / "am.h5", models::ProfileArmNet::topology());
+  BOOST_TEST(m.info.metadata.at("representation") == "profile_arm");
+  const auto wrong = run("cacc-train --dataset " + d / "a.h5" + " --net profile --model " +
+                         d / "x.h5" + " --epochs 1");
+  BOOST_TEST(wrong.status != 0);
+  BOOST_TEST(wrong.output.find("samples are 1x129x8, the network takes 1x129x2") !=
+                 std::string::npos,
+             wrong.output);
+  const auto ev = run("cacc-evaluate --model " + d / "am.h5" + " --dataset " + d / "a.h5" +
+                      " --split Test --out " + d / "e");
+  BOOST_TEST(ev.status == 0, ev.output);
+  const auto pr = run("cacc-predict --model " + d / "am.h5" + " --input " + d / "s1.h5" +
+                      " --joint 1 --start 5000 --end 5100 --output " + d / "p");
+  BOOST_TEST(pr.status != 0);
+  BOOST_TEST(pr.output.find("one joint per run") != std::string::npos, pr.output);
+
+  const auto rp = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "am.h5" +
+                      " --start 5000 --end 8000");
+  BOOST_TEST_REQUIRE(rp.status == 0, rp.output);
+  for (const char* k : {"network=ProfileArmNet", "schedule=whole-arm",
+                        "heap_allocations_in_loop=0\n", "window_accuracy=", "\ncollisions="})
+    BOOST_TEST(rp.output.find(k) != std::string::npos, k << " not in\n" << rp.output);
+  const auto rr = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "am.h5" +
+                      " --schedule all-joints --start 5000 --end 6000");
+  BOOST_TEST(rr.status != 0);
+  BOOST_TEST(rr.output.find("does not suit ProfileArmNet") != std::string::npos, rr.output);
+  BOOST_TEST(!fs::exists(d / "x.h5"));
+
+  // Each joint's detrended level beside its absolute one: ProfileArmDetrendNet, the same way
+  // through, and exported for a control loop with its representation.
+  r = run("cacc-dataset" + logs + opts + " --representation profile_arm_detrend --out " +
+          d / "c.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto dt = data::read_tensor_dataset(d / "c.h5");
+  BOOST_TEST(dt.representation == "profile_arm_detrend");
+  BOOST_TEST((dt.shape == DynShape{1, 129, 15}));
+  BOOST_TEST(dt.size() == h5.size()); // the same windows
+  r = run("cacc-train --dataset " + d / "c.h5" + " --net profile_arm_detrend --model " +
+          d / "cm.h5" + " --epochs 1 --patience 0 --augment --seed 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto rd = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "cm.h5" +
+                      " --start 5000 --end 6000");
+  BOOST_TEST_REQUIRE(rd.status == 0, rd.output);
+  for (const char* k :
+       {"network=ProfileArmDetrendNet", "schedule=whole-arm", "heap_allocations_in_loop=0\n"})
+    BOOST_TEST(rd.output.find(k) != std::string::npos, k << " not in\n" << rd.output);
+  r = run("cacc-export --model " + d / "cm.h5" + " --out " + d / "cm.hpp");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream hpp(d / "cm.hpp");
+  const std::string header{std::istreambuf_iterator<char>(hpp), {}};
+  for (const char* k :
+       {"cacc::models::ProfileArmDetrendNet", "cacc::dsp::repr::ProfileArm<7, true>"})
+    BOOST_TEST(header.find(k) != std::string::npos, k);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

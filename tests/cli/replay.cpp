@@ -1,0 +1,172 @@
+// cacc-replay: the real-time loop over a log, its report keys and its detection counts.
+#include "cacc/io/log_file.hpp"
+#include "cacc/io/model_file.hpp"
+#include "cacc/models/profile.hpp"
+#include "cli_common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace cacc;
+using namespace cacc::test;
+namespace fs = std::filesystem;
+
+BOOST_AUTO_TEST_SUITE(cacc_replay)
+
+BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
+  TempDir d;
+  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 9 --out " + d / "s.h5").status == 0);
+  // A few seconds around the log's collision (the shipped ThesisNet classifies one joint a tick;
+  // the whole log is slow in the sanitizer build).
+  std::int64_t onset = 0;
+  for (const auto& e : io::read_log(d / "s.h5").events)
+    if (e.cls == 2) onset = e.start_ms;
+  BOOST_TEST_REQUIRE(onset > 2000);
+  const std::int64_t before = sanitized ? 1000 : 2000, after = sanitized ? 500 : 1000;
+  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 10 --out " + d / "fit.h5").status == 0);
+  const auto r = run("cacc-replay --log " + d / "s.h5" + " --start " +
+                     std::to_string(onset - before) + " --end " + std::to_string(onset + after) +
+                     " --baseline-train-logs " + d / "fit.h5" + " --trace " + d / "trace.csv");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  for (const char* k :
+       {"tick_latency_us p50=", "deadline_misses=", "heap_allocations_in_loop=0\n",
+        "\ndetection_delay_ms median=", "\ncollision_recall=", "\nfalse_alarms_per_min=",
+        "\ncollisions=1 found=", "window_accuracy=", "baseline_detection_delay_ms median=",
+        "baseline_collision_recall=", "baseline_false_alarms_per_min=",
+        "method=observer_time_varying", "network=ThesisNet", "schedule=round-robin"})
+    BOOST_TEST(r.output.find(k) != std::string::npos, k << " not in\n" << r.output);
+  const std::size_t ticks = std::size_t(before + after);
+  BOOST_TEST(r.output.find(" ticks=" + std::to_string(ticks) + " ") != std::string::npos,
+             r.output); // the range only
+  char minutes[48];
+  std::snprintf(minutes, sizeof minutes, " minutes=%.3f\n", double(ticks) / 60000.0);
+  BOOST_TEST(r.output.find(minutes) != std::string::npos, r.output);
+
+  // The trace: one row a tick, the labels of the log, states and classes in range.
+  std::ifstream tr(d / "trace.csv");
+  std::string line;
+  std::getline(tr, line);
+  BOOST_TEST(line == "time_ms;label;state;joint;class;p_collision;baseline_state");
+  std::size_t rows = 0, collision_rows = 0;
+  while (std::getline(tr, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ';');) f.push_back(x);
+    BOOST_TEST_REQUIRE(f.size() >= 6u, line);
+    BOOST_TEST(std::stoll(f[0]) == onset - before + std::int64_t(rows));
+    collision_rows += std::stoi(f[1]) == 2;
+    BOOST_TEST((f[2] == "0" || f[2] == "1" || f[2] == "2"), line);
+    ++rows;
+  }
+  BOOST_TEST(rows == ticks);
+  BOOST_TEST(collision_rows > 0u);
+  const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
+  BOOST_TEST(bad.status != 0);
+  BOOST_TEST(bad.output.find("compiled for 7") != std::string::npos, bad.output);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(cacc_replay_detection)
+
+namespace {
+
+/// A copy of the ProfileNet fixture that calls every window `cls` with certainty: its last dense
+/// layer's kernel is zero and its bias puts 30 on the class.
+std::string constant_model(const TempDir& d, const std::string& name, int cls) {
+  auto m = io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
+  // The last layer with weights (kernel, bias): the output layer.
+  auto& last = *std::find_if(m.weights.layers.rbegin(), m.weights.layers.rend(),
+                             [](const LayerWeights& l) { return l.arrays.size() == 2; });
+  BOOST_TEST_REQUIRE(last.arrays[1].size() == 3u);
+  std::fill(last.arrays[0].begin(), last.arrays[0].end(), 0.0f);
+  last.arrays[1] = {0, 0, 0};
+  last.arrays[1][std::size_t(cls)] = 30;
+  auto md = m.info.metadata;
+  md["representation"] = "profile";
+  io::save_model(d / name, models::ProfileNet::topology(), m.weights, m.info.classes, md);
+  return d / name;
+}
+
+/// 3 000 ticks of 7 quiet joints at 1 kHz from t = 10 000 ms, one collision labelled on ticks
+/// [2000, 2040).
+std::string one_collision_log(const TempDir& d) {
+  io::TorqueLog log;
+  log.joint_ids = {1, 2, 3, 4, 5, 6, 7};
+  log.joint_names.assign(7, "j");
+  for (std::size_t i = 0; i < 3000; ++i) {
+    log.time_ms.push_back(10000 + std::int64_t(i));
+    log.label.push_back(i >= 2000 && i < 2040 ? 2 : 0);
+    for (std::size_t j = 0; j < 7; ++j)
+      log.tau.push_back(0.1 * std::sin(0.01 * double(i * (j + 1))));
+  }
+  io::write_log(d / "one.h5", log);
+  return d / "one.h5";
+}
+
+} // namespace
+
+// Detection lines against answers worked out by hand from the rules (docs/realtime.md): a model
+// that never calls Collision finds nothing and raises nothing; one that always does is in
+// Collision from its first confirmed tick (tick 100: the first full window at tick 99, confirmed
+// by the second, every joint every tick), so it finds the collision at its onset (delay 0) and
+// raises exactly one alarm, at tick 100, over 0.05 minutes.
+BOOST_AUTO_TEST_CASE(constant_models_give_the_answers_worked_out_by_hand) {
+  TempDir d;
+  const std::string log = one_collision_log(d);
+  const auto never = run("cacc-replay --log " + log + " --model " + constant_model(d, "n.h5", 0) +
+                         " --trace " + d / "n.csv");
+  BOOST_TEST_REQUIRE(never.status == 0, never.output);
+  for (const char* k :
+       {"\ndetection_delay_ms median=nan p95=nan\n", "\ncollision_recall=0.0000\n",
+        "\nfalse_alarms_per_min=0.000\n", "\ncollisions=1 found=0 false_alarms=0 minutes=0.050\n"})
+    BOOST_TEST(never.output.find(k) != std::string::npos, k << " not in\n" << never.output);
+
+  const auto always = run("cacc-replay --log " + log + " --model " + constant_model(d, "a.h5", 2) +
+                          " --trace " + d / "a.csv");
+  BOOST_TEST_REQUIRE(always.status == 0, always.output);
+  for (const char* k :
+       {"\ndetection_delay_ms median=0.0 p95=0.0\n", "\ncollision_recall=1.0000\n",
+        "\nfalse_alarms_per_min=20.000\n", "\ncollisions=1 found=1 false_alarms=1 minutes=0.050\n"})
+    BOOST_TEST(always.output.find(k) != std::string::npos, k << " not in\n" << always.output);
+  // The trace shows the state the answers were worked out from.
+  std::ifstream tr(d / "a.csv");
+  std::string line;
+  std::getline(tr, line);
+  std::vector<std::string> states;
+  while (std::getline(tr, line)) {
+    std::stringstream ss(line);
+    std::string f[3];
+    for (auto& x : f) std::getline(ss, x, ';');
+    states.push_back(f[2]);
+  }
+  BOOST_TEST_REQUIRE(states.size() == 3000u);
+  BOOST_TEST(states[99] == "0");
+  BOOST_TEST(states[100] == "2");
+  BOOST_TEST(std::count(states.begin(), states.end(), "2") == 2900);
+}
+
+BOOST_AUTO_TEST_CASE(outputs_and_baseline_logs_are_checked_before_the_replay) {
+  TempDir d;
+  const std::string log = one_collision_log(d), model = constant_model(d, "n.h5", 0);
+  struct Case {
+    std::string args, message;
+  } cases[] = {
+      {" --trace " + d / "no/dir/t.csv", "no/dir/t.csv: cannot write there"},
+      {" --trace " + d.str(), "is a directory"},
+      {" --baseline-train-logs " + d / "none.h5", "none.h5"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run("cacc-replay --log " + log + " --model " + model + c.args);
+    BOOST_TEST(r.status != 0, c.args);
+    BOOST_TEST(lines(r.output) == 1u, c.args << " printed:\n" << r.output);
+    BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << " printed: " << r.output);
+    BOOST_TEST(r.output.find("tick_latency_us") == std::string::npos, c.args);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()

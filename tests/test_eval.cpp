@@ -1,0 +1,121 @@
+// Detection metrics (cacc/eval) on hand-made label and state traces with answers worked out by
+// hand from the rules in detection.hpp.
+#define BOOST_TEST_MODULE eval
+#include "cacc/eval/detection.hpp"
+
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+using namespace cacc;
+
+namespace {
+
+struct Trace {
+  std::vector<std::int64_t> time_ms;
+  std::vector<std::uint8_t> label, state;
+  explicit Trace(std::size_t n) : label(n, 0), state(n, 0) {
+    for (std::size_t i = 0; i < n; ++i) time_ms.push_back(5000 + std::int64_t(i));
+  }
+  void set(std::vector<std::uint8_t>& v, std::size_t from, std::size_t to, std::uint8_t x) {
+    for (std::size_t i = from; i < to; ++i) v[i] = x;
+  }
+};
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(detection)
+
+BOOST_AUTO_TEST_CASE(label_bits) {
+  BOOST_TEST(!eval::is_collision(0));
+  BOOST_TEST(!eval::is_collision(1));
+  BOOST_TEST(eval::is_collision(2));
+  BOOST_TEST(eval::is_collision(3)); // Contact+Collision
+  BOOST_TEST(eval::is_contact(1));
+  BOOST_TEST(eval::is_contact(3));
+  BOOST_TEST(!eval::is_contact(2));
+}
+
+BOOST_AUTO_TEST_CASE(episodes_are_the_runs_of_collision_labels) {
+  const std::vector<std::uint8_t> label = {0, 0, 2, 2, 0, 3, 3, 2, 1, 2};
+  const auto e = eval::collision_episodes(label);
+  BOOST_TEST_REQUIRE(e.size() == 3u);
+  BOOST_TEST(e[0].begin == 2u);
+  BOOST_TEST(e[0].end == 4u);
+  BOOST_TEST(e[1].begin == 5u); // 3 and 2 are one collision
+  BOOST_TEST(e[1].end == 8u);
+  BOOST_TEST(e[2].begin == 9u);
+  BOOST_TEST(e[2].end == 10u);
+  BOOST_TEST(eval::collision_episodes(std::vector<std::uint8_t>{0, 1, 1}).empty());
+}
+
+// Three collisions: A [100, 130) found 12 ms after its onset; B [500, 520) only answered at 730,
+// past its end + 200 ticks, so missed, and that state is an alarm; C [800, 810) with a state that
+// rose at 795, before it: found with delay 0, and the rise is an alarm. One more alarm at 400 (A
+// explains states up to 130 + 200).
+BOOST_AUTO_TEST_CASE(delay_recall_and_alarms_by_hand) {
+  Trace t(1000);
+  t.set(t.label, 100, 130, 2);
+  t.set(t.label, 500, 520, 2);
+  t.set(t.label, 800, 810, 3);
+  t.set(t.state, 112, 160, 2);
+  t.set(t.state, 400, 405, 2);
+  t.set(t.state, 730, 740, 2);
+  t.set(t.state, 795, 805, 2);
+  const auto d = eval::detect(t.time_ms, t.label, t.state);
+  BOOST_TEST(d.collisions == 3u);
+  BOOST_TEST(d.found() == 2u);
+  BOOST_TEST_REQUIRE(d.delays.size() == 2u);
+  BOOST_TEST(d.delays[0] == 12.0f);
+  BOOST_TEST(d.delays[1] == 0.0f);
+  BOOST_TEST(d.alarms == 3u);
+  BOOST_TEST(std::abs(d.recall() - 2.0 / 3.0) < 1e-12);
+  BOOST_TEST(std::abs(d.minutes - 1000.0 / 60000.0) < 1e-12);
+  BOOST_TEST(std::abs(d.false_alarms_per_min() - 180.0) < 1e-9);
+  BOOST_TEST(d.delay_median() == 12.0); // nearest rank below: index 1 of {0, 12}
+  BOOST_TEST(d.delay_p95() == 12.0);
+
+  // Held states: with a hold of 15 ticks, B's tail reaches 735, so the rise at 730 is explained.
+  const auto held = eval::detect(t.time_ms, t.label, t.state, {200, 15});
+  BOOST_TEST(held.alarms == 2u);
+  BOOST_TEST(held.found() == 2u);
+  // A shorter explanation window: A is still found (12 < 30 + 5), B's answer is further out.
+  const auto tight = eval::detect(t.time_ms, t.label, t.state, {5, 0});
+  BOOST_TEST(tight.found() == 2u);
+  BOOST_TEST(tight.alarms == 3u);
+}
+
+BOOST_AUTO_TEST_CASE(a_state_that_never_comes_and_one_that_never_goes) {
+  Trace t(600);
+  t.set(t.label, 200, 250, 2);
+  const auto none = eval::detect(t.time_ms, t.label, t.state);
+  BOOST_TEST(none.collisions == 1u);
+  BOOST_TEST(none.found() == 0u);
+  BOOST_TEST(none.recall() == 0.0);
+  BOOST_TEST(none.alarms == 0u);
+  BOOST_TEST(std::isnan(none.delay_median()));
+  t.set(t.state, 0, 600, 2); // in Collision from the first tick: one alarm, delay 0
+  const auto all = eval::detect(t.time_ms, t.label, t.state);
+  BOOST_TEST(all.found() == 1u);
+  BOOST_TEST(all.delays[0] == 0.0f);
+  BOOST_TEST(all.alarms == 1u);
+}
+
+BOOST_AUTO_TEST_CASE(no_collision_to_find_and_gaps_in_time) {
+  Trace t(100);
+  t.time_ms[50] = 7000; // time, not ticks, gives the minutes and the delays
+  for (std::size_t i = 51; i < 100; ++i) t.time_ms[i] = 7000 + std::int64_t(i - 50);
+  const auto d = eval::detect(t.time_ms, t.label, t.state);
+  BOOST_TEST(d.collisions == 0u);
+  BOOST_TEST(d.recall() == 1.0);
+  BOOST_TEST(std::abs(d.minutes - 2050.0 / 60000.0) < 1e-12);
+  std::vector<std::uint8_t> short_state(99, 0);
+  BOOST_CHECK_THROW(eval::detect(t.time_ms, t.label, short_state), std::invalid_argument);
+  const auto empty = eval::detect({}, {}, {});
+  BOOST_TEST(empty.minutes == 0.0);
+  BOOST_TEST(empty.false_alarms_per_min() == 0.0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
