@@ -486,6 +486,44 @@ BOOST_AUTO_TEST_CASE(resume_continues_exactly) {
     BOOST_TEST(straight.layers[i].arrays == resumed.layers[i].arrays);
 }
 
+// A checkpoint records what it belongs to; resuming it with other data or settings is refused
+// with the difference named (it used to continue and label the result with the new settings).
+BOOST_AUTO_TEST_CASE(resume_refuses_a_checkpoint_of_another_run) {
+  std::vector<float> x, x2;
+  std::vector<std::uint8_t> y, y2;
+  bars(100, 4, x, y);
+  bars(100, 7, x2, y2);
+  const test::TempDir tmp;
+  const std::string ck = tmp / "ck.h5";
+  auto run = [&](const std::vector<float>& xs, const std::vector<std::uint8_t>& ys, int batch,
+                 const std::string& run_id, bool resume) {
+    const train::Batch tr{xs.data(), ys.data(), ys.size()};
+    train::Trainer<Small, float> t(1, 9);
+    train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+    train::FitOptions o;
+    o.epochs = 2, o.patience = 0, o.checkpoint = ck, o.resume = resume, o.batch_size = batch;
+    o.run = run_id;
+    train::fit(t, opt, tr, nullptr, o);
+  };
+  auto refusal = [&](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  run(x, y, 32, "seed=3", false);
+  BOOST_TEST(refusal([&] { run(x, y, 32, "seed=3", true); }) == "no error");
+  const auto batch = refusal([&] { run(x, y, 16, "seed=3", true); });
+  BOOST_TEST(batch.find(ck + ": a checkpoint of another run (batch_size 32 there, 16 here)") == 0u,
+             batch);
+  const auto seed = refusal([&] { run(x, y, 32, "seed=4", true); });
+  BOOST_TEST(seed.find("(seed 3 there, 4 here)") != std::string::npos, seed);
+  const auto data = refusal([&] { run(x2, y2, 32, "seed=3", true); });
+  BOOST_TEST(data.find("(data ") != std::string::npos, data);
+}
+
 BOOST_AUTO_TEST_CASE(trained_weights_run_the_same_in_the_inference_network) {
   // After training, evaluation mode (moving statistics) and the compiled Network (BatchNorm folded
   // or fused) must give the same probabilities.

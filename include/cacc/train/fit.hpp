@@ -12,9 +12,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -41,6 +44,10 @@ struct FitOptions {
   std::vector<float> class_weight; ///< empty: all 1
   std::string checkpoint;          ///< file written after every epoch; empty: none
   bool resume = false;             ///< continue from `checkpoint`
+  /// What else a checkpoint belongs to (e.g. "seed=3 net=ThesisNet"): written into it, and a
+  /// resume refuses a checkpoint that says otherwise. The data, the batch size, the monitor and
+  /// the weight averaging are always compared.
+  std::string run;
   /// Keras' `use_ema`: validate, keep and return an exponential moving average of the trained
   /// weights with this momentum (0: off; Keras' default when on is 0.99). BatchNorm's moving
   /// statistics are taken as they are.
@@ -90,11 +97,57 @@ double evaluate(Trainer<Seq, float>& t, const Batch& data, std::vector<std::uint
 }
 
 namespace detail {
+/// What a checkpoint must match to be resumed: the run's description and a fingerprint of its
+/// training and validation data (FNV-1a over the samples' bytes and labels).
+inline std::string run_identity(const FitOptions& o, std::size_t sample_size, const Batch& train,
+                                const Batch* val) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  for (const Batch* d : {&train, val}) {
+    if (!d) continue;
+    mix(&d->n, sizeof d->n);
+    mix(d->x, d->n * sample_size * sizeof(float));
+    mix(d->y, d->n);
+  }
+  char fp[17];
+  std::snprintf(fp, sizeof fp, "%016llx", static_cast<unsigned long long>(h));
+  std::string s = "data=" + std::string(fp) + " samples=" + std::to_string(train.n) +
+                  " batch_size=" + std::to_string(o.batch_size) + " monitor=" + o.monitor +
+                  " ema=" + std::to_string(o.ema);
+  if (!o.run.empty()) s += " " + o.run;
+  return s;
+}
+
+/// The first `key=value` word of `a` that `b` says differently, as "key X there, Y here".
+inline std::string first_difference(const std::string& there, const std::string& here) {
+  auto words = [](const std::string& s) {
+    std::map<std::string, std::string> m;
+    std::istringstream is(s);
+    for (std::string w; is >> w;) {
+      const auto eq = w.find('=');
+      m[w.substr(0, eq)] = eq == std::string::npos ? "" : w.substr(eq + 1);
+    }
+    return m;
+  };
+  const auto a = words(there), b = words(here);
+  for (const auto& [k, v] : b) {
+    const auto it = a.find(k);
+    if (it == a.end()) return k + " missing there, " + v + " here";
+    if (it->second != v) return k + " " + it->second + " there, " + v + " here";
+  }
+  for (const auto& [k, v] : a)
+    if (!b.count(k)) return k + " " + v + " there, missing here";
+  return "";
+}
+
 inline void save_checkpoint(const std::string& path, const Topology& topo, const Weights& w,
                             const Weights& best, const Weights* ema,
                             const Optimiser<float>::State& opt,
                             const std::array<std::uint64_t, 4>& rng, const History& h, int wait,
-                            double best_value) {
+                            double best_value, const std::string& run) {
   io::write_atomically(path, [&](const std::string& tmp) {
     h5::File f = h5::File::create(tmp);
     io::write_layers(f.id(), "weights", topo, w, path);
@@ -103,6 +156,7 @@ inline void save_checkpoint(const std::string& path, const Topology& topo, const
     const hid_t r = f.id();
     h5::write_string_attr(r, "format", "cacc-checkpoint", path);
     h5::write_string_attr(r, "topology", topo.str(), path);
+    h5::write_string_attr(r, "run", run, path);
     h5::write_numeric_attrs<std::int64_t>(r, "optimiser_steps", {std::int64_t(opt.t)}, true, path);
     h5::write_numeric_attrs<std::int64_t>(r, "wait", {wait}, true, path);
     h5::write_numeric_attrs<std::int64_t>(r, "best_epoch", {h.best_epoch}, true, path);
@@ -182,6 +236,7 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
   // Validation and the kept weights see the average when there is one.
   auto model_weights = [&] { return o.ema > 0 ? ema : t.weights(); };
 
+  const std::string run = detail::run_identity(o, in, train, val);
   if (o.resume) {
     h5::File f = h5::File::open(o.checkpoint);
     if (!h5::has_attr(f.id(), "format") ||
@@ -189,6 +244,14 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
       throw Error(o.checkpoint + ": not a cacc checkpoint");
     if (h5::read_string_attr(f.id(), "topology", f.path()) != topo.str())
       throw Error(o.checkpoint + ": a checkpoint of another network");
+    const std::string there = h5::has_attr(f.id(), "run")
+                                  ? h5::read_string_attr(f.id(), "run", f.path())
+                                  : std::string("(none recorded)");
+    if (there != run)
+      throw Error(o.checkpoint + ": a checkpoint of another run (" +
+                  (there == "(none recorded)" ? std::string("it records none")
+                                              : detail::first_difference(there, run)) +
+                  "): resume with the same data and settings, or start without --resume");
     t.set_weights(detail::read_layers(f, "weights", topo));
     best_w = detail::read_layers(f, "best", topo);
     if (o.ema > 0) {
@@ -284,7 +347,7 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
     if (o.on_epoch) o.on_epoch(e);
     if (!o.checkpoint.empty())
       detail::save_checkpoint(o.checkpoint, topo, t.weights(), best_w, o.ema > 0 ? &ema : nullptr,
-                              opt.state(), rng.state(), h, wait, best);
+                              opt.state(), rng.state(), h, wait, best, run);
     if (o.patience > 0 && wait >= o.patience) {
       h.stopped_early = true;
       break;
