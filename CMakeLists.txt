@@ -1,5 +1,9 @@
 cmake_minimum_required(VERSION 3.20)
-project(cacc VERSION 0.1.0 LANGUAGES C CXX
+# The version is written once, in include/cacc/core/version.hpp.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/cacc/core/version.hpp _cacc_version
+     REGEX "inline constexpr const char\\* version = ")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" _cacc_version "${_cacc_version}")
+project(cacc VERSION ${_cacc_version} LANGUAGES C CXX
         DESCRIPTION "Compile-time CNNs for collision-aware contact classification")
 
 option(CACC_BUILD_APPS "Build the command-line apps" ON)
@@ -147,3 +151,4 @@ endif()
 
 # The shipped default model (docs/default-model.md), for cacc-predict and cacc-replay.
 install(FILES models/default.h5 DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc OPTIONAL)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/cacc)

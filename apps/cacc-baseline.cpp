@@ -6,9 +6,11 @@
 #include "cacc/baseline/observer_threshold.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/dsp/representation.hpp"
+#include "cacc/eval/detection.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/train/metrics.hpp"
+#include "common/flags.hpp"
 #include "common/log_options.hpp"
 #include "common/registry.hpp"
 
@@ -38,12 +40,8 @@ struct Score {
 /// Collisions of a log: [onset, end) of every run of Collision samples.
 std::vector<std::pair<std::int64_t, std::int64_t>> collisions(const io::TorqueLog& l) {
   std::vector<std::pair<std::int64_t, std::int64_t>> out;
-  for (std::size_t i = 0; i < l.samples(); ++i) {
-    if (!(l.label[i] & 2) || (i > 0 && (l.label[i - 1] & 2))) continue;
-    std::size_t e = i;
-    while (e < l.samples() && (l.label[e] & 2)) ++e;
-    out.push_back({l.time_ms[i], l.time_ms[e - 1] + 1});
-  }
+  for (const eval::Episode& ep : eval::collision_episodes(l.label))
+    out.push_back({l.time_ms[ep.begin], l.time_ms[ep.end - 1] + 1});
   return out;
 }
 
@@ -112,6 +110,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 99));
   app.add_option("--out", out, "directory for report.txt")->capture_default_str();
   log_flags.add(app);
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     std::vector<io::TorqueLog> train, test;

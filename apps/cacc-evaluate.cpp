@@ -2,12 +2,14 @@
 //   cacc-evaluate --model M.h5 --dataset DIR --split Test|Predict|Train [--out DIR]
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
+#include "cacc/data/thesis_images.hpp"
 #include "cacc/dsp/preprocess.hpp"
-#include "cacc/image/dataset.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/train/metrics.hpp"
+#include "common/flags.hpp"
 #include "common/registry.hpp"
+#include "common/staging.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -61,6 +63,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"Test", "Predict", "Train"}))
       ->capture_default_str();
   app.add_option("--out", out, "directory for report.txt and confusion.png")->capture_default_str();
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     auto loaded = apps::load_network(model);
@@ -87,11 +90,11 @@ int main(int argc, char** argv) {
       if (const auto profile = dsp::profile_params_of(dsp::representation_of(meta))) {
         if (DynShape{1, dsp::profile_bins, profile->channels()} != net.input_shape())
           throw Error(model + ": its representation does not fit its input");
-        x = image::load_profiles(ds, *profile); // each image's spectrum profile
+        x = data::load_profiles(ds, *profile); // each image's spectrum profile
       } else {
         if (pp.size != net.input_shape().h)
           throw Error(model + ": its preprocessing does not fit its input");
-        x = image::load_tensors(ds, pp);
+        x = data::load_tensors(ds, pp);
       }
       for (const auto& s : ds.samples) y.push_back(std::uint8_t(s.class_id));
       names = ds.class_names;
@@ -111,14 +114,16 @@ int main(int argc, char** argv) {
     const train::Confusion cm(k, y.data(), pred.data(), y.size());
     const std::string report = train::classification_report(cm, names, 4);
     const std::string conf = train::confusion_text(cm, names);
-    std::filesystem::create_directories(out);
-    io::write_text_atomically(out + "/report.txt", [&](std::ostream& os) {
+    // Both outputs or neither (report.txt stayed behind when confusion.png failed).
+    apps::Staging st(out);
+    io::write_text_atomically(st.path("report.txt"), [&](std::ostream& os) {
       os << "model: " << model << " (" << loaded.name << ")\ndataset: " << dataset << " split "
          << split << "\n\n"
          << report << "\n"
          << conf;
     });
-    image::write_png(out + "/confusion.png", confusion_png(cm, names));
+    image::write_png(st.path("confusion.png"), confusion_png(cm, names));
+    st.commit();
     std::cout << report << "\n"
               << conf << "\nwrote " << out << "/report.txt and " << out << "/confusion.png\n";
     std::printf("accuracy: %.4f\n", cm.accuracy());

@@ -5,17 +5,19 @@
 //   cacc-predict --input LOG.h5 --joint J --start MS --end MS
 //   cacc-predict --raw --input X.h5 --csv OUT.csv  probabilities of an [N, H, W, C] batch
 #include "cacc/data/thesis_dataset.hpp"
+#include "cacc/data/thesis_images.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/dsp/representation.hpp"
-#include "cacc/image/dataset.hpp"
+#include "cacc/eval/detection.hpp"
 #include "cacc/image/io.hpp"
-#include "cacc/image/plot.hpp"
 #include "cacc/image/preprocess.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/tensor_file.hpp"
+#include "cacc/plot/log.hpp"
 #include "cacc/sim/simulator.hpp"
 #include "common/default_model.hpp"
+#include "common/flags.hpp"
 #include "common/log_options.hpp"
 #include "common/registry.hpp"
 #include "common/staging.hpp"
@@ -142,9 +144,12 @@ int predict_images(Common& c, const std::string& input, const std::string& split
       throw Error(input + ": its classes (labels.csv) differ from the model's");
     for (const auto& s : ds.samples) items.push_back({s.path, s.class_id});
   } else {
-    for (const auto& e : fs::directory_iterator(input))
-      if (e.is_regular_file() && e.path().extension() == ".png")
-        items.push_back({e.path().string(), -1});
+    if (fs::is_regular_file(input)) // one image
+      items.push_back({input, -1});
+    else
+      for (const auto& e : fs::directory_iterator(input))
+        if (e.is_regular_file() && e.path().extension() == ".png")
+          items.push_back({e.path().string(), -1});
     std::sort(items.begin(), items.end());
   }
   if (items.empty()) throw Error(input + ": no PNG images in it");
@@ -298,11 +303,9 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   if (labelled && coll < int(cls.size())) {
     const std::size_t i0 = log.index_at(*q.start), i1 = log.index_at(*q.end - 1);
     int n = 0;
-    for (std::size_t i = std::max<std::size_t>(i0, 1); i <= i1; ++i) {
-      if (!(log.label[i] & 2) || (log.label[i - 1] & 2)) continue;
-      std::size_t e = i;
-      while (e < log.samples() && (log.label[e] & 2)) ++e;
-      const std::int64_t on = log.time_ms[i], off = log.time_ms[e - 1] + 1;
+    for (const eval::Episode& ep : eval::collision_episodes(log.label)) {
+      if (ep.begin < std::max<std::size_t>(i0, 1) || ep.begin > i1) continue;
+      const std::int64_t on = log.time_ms[ep.begin], off = log.time_ms[ep.end - 1] + 1;
       // Windows still overlap the collision until `tail` ms after it ends.
       std::optional<std::int64_t> hit;
       for (std::size_t w = 0; w < ms.size(); ++w)
@@ -329,10 +332,10 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   const bool csv_inside = c.csv.empty();
   write_csv(csv_inside ? st.path("predictions.csv") : c.csv, rows, cls);
   image::write_png(st.path("timeline.png"),
-                   image::plot_timeline(log, col, ms, pred,
-                                        "cacc-predict: " + fs::path(source).filename().string() +
-                                            ", joint " + std::to_string(*q.joint) + ", " +
-                                            fs::path(c.model_path).filename().string()));
+                   plot::plot_timeline(log, col, ms, pred,
+                                       "cacc-predict: " + fs::path(source).filename().string() +
+                                           ", joint " + std::to_string(*q.joint) + ", " +
+                                           fs::path(c.model_path).filename().string()));
   io::write_text_atomically(st.path("summary.txt"), [&](std::ostream& os) { os << sum; });
   st.commit();
   std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n" << sum;
@@ -369,7 +372,7 @@ io::TorqueLog sample_log(int& joint) {
   for (std::size_t j = 0; j < log.joints(); ++j) {
     double e = 0;
     for (std::size_t i = 0; i < log.samples(); ++i)
-      if (log.label[i] & 2) e += log.at(i, j) * log.at(i, j);
+      if (eval::is_collision(log.label[i])) e += log.at(i, j) * log.at(i, j);
     if (e > best_e) best_e = e, best = j;
   }
   joint = log.joint_ids[best];
@@ -403,6 +406,7 @@ int main(int argc, char** argv) {
   app.add_option("--raw-dataset", dataset, "dataset inside the --raw input file")
       ->capture_default_str();
   log_flags.add(app);
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     Common c;
@@ -425,7 +429,8 @@ int main(int argc, char** argv) {
       if (!q.end) q.end = last + 1;
       return predict_log(c, log, "the built-in sample log", q);
     }
-    if (fs::is_directory(input)) return predict_images(c, input, split);
+    if (fs::is_directory(input) || fs::path(input).extension() == ".png")
+      return predict_images(c, input, split);
     if (!fs::exists(input)) throw Error(input + ": no such file or directory");
     return predict_log(c, log_flags.read(input), input, q);
   } catch (const std::exception& e) {

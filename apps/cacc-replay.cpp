@@ -199,6 +199,7 @@ int main(int argc, char** argv) {
       "--trace", trace,
       "write every tick as CSV: time_ms;label;state;joint;class;p_collision[;baseline_state]");
   log_flags.add(app);
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     if (model.empty()) model = apps::default_model();

@@ -4,7 +4,9 @@
 #include "cacc/data/windows.hpp"
 #include "cacc/dsp/thesis_tensor.hpp"
 #include "cacc/image/io.hpp"
+#include "common/flags.hpp"
 #include "common/log_options.hpp"
+#include "common/staging.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -24,6 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--end", end, "end (exclusive), ms")->required();
   app.add_option("--out", out, "output directory")->required();
   log_flags.add(app);
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     const auto log = log_flags.read(log_path);
@@ -35,7 +38,8 @@ int main(int argc, char** argv) {
       throw cacc::Error("time range " + std::to_string(start) + "-" + std::to_string(end) +
                         " ms is outside the log: windows exist for " + std::to_string(lo) + "-" +
                         std::to_string(hi + 1) + " ms");
-    std::filesystem::create_directories(out);
+    // Staged: a failure or a kill midway leaves no partial set of images in --out.
+    cacc::apps::Staging st(out);
     cacc::dsp::ThesisTensor t;
     std::vector<double> w(std::size_t(spec.length));
     std::vector<float> scratch(t.size());
@@ -44,10 +48,11 @@ int main(int argc, char** argv) {
       cacc::data::window_at(log, col, ms, spec, w);
       t.compute(w, scratch.data());
       cacc::dsp::thesis_image::render_rgba(t.indices().data(), rgba.ptr<std::uint8_t>(0));
-      cacc::image::write_png(out + "/" + cacc::data::window_file_name(joint, ms), rgba);
+      cacc::image::write_png(st.path(cacc::data::window_file_name(joint, ms)), rgba);
       if ((ms - start) % 500 == 499)
         std::cerr << "  " << (ms - start + 1) << "/" << (end - start) << " images\r";
     }
+    st.commit();
     std::cout << "wrote " << (end - start) << " images to " << out << "\n";
   } catch (const std::exception& e) {
     std::cerr << "cacc-spectrogram: error: " << e.what() << "\n";

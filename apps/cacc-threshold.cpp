@@ -4,6 +4,7 @@
 #include "cacc/baseline/pixel_threshold.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/image/io.hpp"
+#include "common/flags.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("--split", split, "Train | Test | Predict")
       ->check(CLI::IsMember({"Train", "Test", "Predict"}))
       ->capture_default_str();
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     const auto ds = data::read_thesis_dataset(dataset, split, false);

@@ -11,6 +11,7 @@
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
 #include "cacc/tune/space.hpp"
+#include "common/flags.hpp"
 #include "common/tune_report.hpp"
 #include "tune/process.hpp"
 #ifdef CACC_WITH_MPI
@@ -259,6 +260,12 @@ private:
     } else {
       if (fs::exists(work_) && !fs::is_empty(work_) && !o_.resume)
         throw Error(work_.string() + " exists and is not a cacc-tune work dir");
+      // Without search.json nothing says which search the trials belong to: rerunning them
+      // under their old ids would overwrite trials/0..N.
+      if (fs::exists(work_ / "trials.jsonl") || fs::exists(work_ / "trials"))
+        throw Error(sj.string() + " is missing: " + work_.string() +
+                    " holds trials of an unknown search (restore search.json, or choose another "
+                    "--work-dir)");
       fs::create_directories(work_);
       io::write_text_atomically(sj.string(), [&](std::ostream& os) { os << id.dump(1) << "\n"; });
     }
@@ -269,14 +276,22 @@ private:
 
   void load_log() {
     std::ifstream is(work_ / "trials.jsonl");
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(is, l);) lines.push_back(l);
+    std::size_t last = lines.size();
+    while (last > 0 && lines[last - 1].empty()) --last;
     int line_no = 0;
-    for (std::string l; std::getline(is, l);) {
+    for (const std::string& l : lines) {
       ++line_no;
       if (l.empty()) continue;
       json j;
       try {
         j = json::parse(l);
       } catch (const json::exception&) {
+        // Only the last line can be cut off by a kill; a bad line before others is corruption.
+        if (std::size_t(line_no) != last)
+          throw Error((work_ / "trials.jsonl").string() + ": line " + std::to_string(line_no) +
+                      " is corrupt (not JSON) and more trials follow it");
         std::fprintf(stderr, "cacc-tune: trials.jsonl line %d is cut off (ignored)\n", line_no);
         continue;
       }
@@ -1197,6 +1212,7 @@ int main(int argc, char** argv) {
                  "lost; heartbeats every sixth of it")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   if (o.backend == "mpi") {
 #ifdef CACC_WITH_MPI

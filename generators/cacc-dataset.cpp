@@ -222,6 +222,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
   log_flags.add(app);
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     o.split_by_log = split_by == "log";

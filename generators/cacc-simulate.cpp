@@ -1,8 +1,8 @@
 // cacc-simulate: a realistic torque log of the thesis's wiping task on a simulated LWR4.
 //   cacc-simulate --seed S --out LOG.h5 [--duration SECONDS] [--plot LOG.png] [--four-classes]
-#include "cacc/image/plot.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
+#include "cacc/plot/log.hpp"
 #include "cacc/sim/simulator.hpp"
 
 #include "common/flags.hpp"
@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   app.add_flag("--four-classes", opt.four_classes,
                "label a collision during a contact 3 (Contact+Collision)");
   app.add_option("--plot", plot, "also draw the log as a PNG (joints over time, labels shaded)");
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     // Both outputs are checked before the simulation, and the plot is drawn before the log is
@@ -46,9 +47,9 @@ int main(int argc, char** argv) {
       std::cout << "  " << e.start_ms << "-" << e.end_ms << " ms  " << e.description << "  (peak "
                 << e.peak_force_n << " N)\n";
     if (!plot.empty()) {
-      cacc::image::write_png(plot, cacc::image::plot_log(log, "cacc-simulate --seed " +
-                                                                  std::to_string(opt.seed) +
-                                                                  ": tau_ext per joint [Nm]"));
+      cacc::image::write_png(plot, cacc::plot::plot_log(log, "cacc-simulate --seed " +
+                                                                 std::to_string(opt.seed) +
+                                                                 ": tau_ext per joint [Nm]"));
       std::cout << "plot: " << plot << "\n";
     }
   } catch (const std::exception& e) {

@@ -55,7 +55,7 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:test_cli> "-DENTRIES=${CACC_CLI_TESTS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_entries.cmake)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
-                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-export)
+                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-export cacc-tune)
   # The shipped model's accuracy on fresh simulated logs must stay at least this
   # (docs/default-model.md gives the measured figure).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.75)
@@ -98,6 +98,9 @@ cacc_compile_fail(dense_without_flatten "Dense needs a flat input")
 cacc_compile_fail(pool_too_large "MaxPool2D window is larger than its input")
 cacc_compile_fail(even_kernel "Conv2D kernel must be odd")
 cacc_compile_fail(conv1d_on_image "Conv1D needs a 1 x W x C input")
+
+# Every include of include/cacc/ follows the rooms table of docs/architecture.md.
+add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh ${PROJECT_SOURCE_DIR})
 
 # The installed package works with find_package(cacc).
 add_test(NAME install_and_find_package

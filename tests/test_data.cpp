@@ -80,7 +80,7 @@ BOOST_AUTO_TEST_CASE(reads_a_tiny_dataset_and_its_images) {
   const auto ds = cacc::data::read_thesis_dataset(d.str());
   BOOST_TEST(ds.samples.size() == 4u);
   BOOST_TEST(ds.class_names[1] == "Collision");
-  const auto x = image::load_tensors(ds, dsp::PreprocessParams{4, false, 40, 2});
+  const auto x = data::load_tensors(ds, dsp::PreprocessParams{4, false, 40, 2});
   BOOST_TEST(x.size() == 4u * 4 * 4 * 3);
   BOOST_TEST(std::abs(x[1] - 200.0f / 255) < 1e-6f); // RGB order kept
 }
@@ -111,9 +111,9 @@ BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
                            cacc::data::window_file_name(11, 101) + "\n");
   const auto ds = cacc::data::read_thesis_dataset(d.str());
   BOOST_TEST(
-      has(error_of([&] { image::load_tensors(ds, {}); }), "image is 8x6, its CSV row says 9x6"));
+      has(error_of([&] { data::load_tensors(ds, {}); }), "image is 8x6, its CSV row says 9x6"));
   d.write("Train/0/" + cacc::data::window_file_name(11, 100), "not a png");
-  BOOST_TEST(has(error_of([&] { image::load_tensors(ds, {}); }), "not a readable image"));
+  BOOST_TEST(has(error_of([&] { data::load_tensors(ds, {}); }), "not a readable image"));
 }
 
 BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis_data()) {

@@ -51,6 +51,7 @@ BOOST_AUTO_TEST_CASE(round_trip_is_exact) {
   io::save_model(d / "m.h5", Net::topology(), m.weights, m.info.classes, {{"trained_by", "test"}});
   const auto back = io::load_model(d / "m.h5", Net::topology());
   BOOST_TEST(back.info.metadata.at("trained_by") == "test");
+  BOOST_TEST(back.info.metadata.at("cacc_version") == cacc::version); // who wrote it
   for (std::size_t i = 0; i < m.weights.layers.size(); ++i) {
     BOOST_TEST(back.weights.layers[i].arrays == m.weights.layers[i].arrays);
     BOOST_TEST(back.weights.layers[i].epsilon == m.weights.layers[i].epsilon);

@@ -135,6 +135,26 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --work-dir " + w);
   BOOST_TEST(r.status == 1);
   BOOST_TEST(r.output.find("--resume continues it") != std::string::npos, r.output);
+  // A work dir that lost search.json, and one whose trials.jsonl is corrupt before its last line:
+  // refused, instead of rerunning trials under their old ids or skipping the bad one.
+  const std::string lost = s.d / "lost", corrupt = s.d / "corrupt";
+  for (const std::string& c : {lost, corrupt}) {
+    fs::create_directories(c);
+    fs::copy(w + "/trials.jsonl", c + "/trials.jsonl");
+  }
+  fs::copy_file(w + "/search.json", corrupt + "/search.json");
+  {
+    const auto lines = trial_log(w + "/trials.jsonl");
+    std::ofstream os(corrupt + "/trials.jsonl");
+    os << lines[0].dump() << "\n{\"trial_id\": 1, \"conf\n" << lines[1].dump() << "\n";
+  }
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --resume --work-dir " + lost);
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(r.output.find("search.json is missing") != std::string::npos, r.output);
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --resume --work-dir " +
+          corrupt);
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(r.output.find("trials.jsonl: line 2 is corrupt") != std::string::npos, r.output);
 
   // Another search over the same cache: the candidate is not compiled again. A budget no
   // candidate meets rejects them all and says so.

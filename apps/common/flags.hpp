@@ -2,6 +2,8 @@
 // Flag validators for every app. CLI11's own ranges let NaN through (every comparison with NaN is
 // false) and print their bounds with %f (DBL_MAX in 300 digits); these refuse NaN and infinities,
 // name the flag's value and print bounds as a person writes them.
+#include "cacc/version.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -53,6 +55,17 @@ inline CLI::Validator integer_range(long long lo,
         return {};
       },
       "INTEGER " + bounds);
+}
+
+/// What every app's command line has: --version ("cacc X.Y.Z") and errors in one line,
+/// "<program>: error: <what> (--help lists the flags)" (CLI11's own message takes two).
+inline void standard_flags(CLI::App& app, const char* argv0) {
+  app.set_version_flag("--version", std::string("cacc ") + cacc::version);
+  std::string name = argv0 ? argv0 : "cacc";
+  if (const auto slash = name.rfind('/'); slash != std::string::npos) name = name.substr(slash + 1);
+  app.failure_message([name](const CLI::App*, const CLI::Error& e) {
+    return name + ": error: " + e.what() + " (--help lists the flags)\n";
+  });
 }
 
 inline CLI::Validator positive_real() {

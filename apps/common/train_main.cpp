@@ -9,7 +9,8 @@
 #include "cacc/data/split.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
-#include "cacc/image/dataset.hpp"
+#include "cacc/data/thesis_images.hpp"
+#include "cacc/io/atomic.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -42,11 +43,11 @@ TrainData load_split(const std::string& dataset, const std::string& format,
                     std::to_string(p->channels()) + ", the network takes " + input.str());
       std::printf("loading the spectrum profiles of %zu images of %s\n", ds.samples.size(),
                   dataset.c_str());
-      d.x = image::load_profiles(ds, *p);
+      d.x = data::load_profiles(ds, *p);
       d.shape = input, d.representation = "profile";
     } else {
       std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
-      d.x = image::load_tensors(ds, pp);
+      d.x = data::load_tensors(ds, pp);
       d.shape = DynShape{pp.size, pp.size, 3};
       d.preprocess = dsp::to_string(pp);
     }
@@ -227,6 +228,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       ->capture_default_str();
   app.add_flag("--measure-latency", measure_latency,
                "only measure the network's batch-1 inference latency and print it");
+  cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   const TrainNet& chosen =
       *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });
@@ -275,6 +277,9 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       write_predictions(predictions, m, d, chosen.predict(m.weights, d.x));
       return 0;
     }
+    // Every output can be written, checked before any data is read or any epoch runs.
+    for (const std::string* p : {&a.model, &a.result, &a.checkpoint})
+      if (!p->empty() && !(p == &a.checkpoint && a.resume)) io::check_writable(*p);
     apps::TrainData d = load_split(dataset, format, "Train", pp, chosen.topology().input);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
     return chosen.run(a, d);

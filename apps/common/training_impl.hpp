@@ -2,7 +2,7 @@
 // The body of run_training<Seq>: included by one translation unit per network.
 #include "cacc/core/network.hpp"
 #include "cacc/data/split.hpp"
-#include "cacc/image/history_plot.hpp"
+#include "cacc/plot/history.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
@@ -71,7 +71,7 @@ inline void write_history(const std::string& stem, const train::History& h,
       os << e.epoch << ";" << e.loss << ";" << e.accuracy << ";" << e.val_loss << ";"
          << e.val_accuracy << ";" << e.seconds << ";" << e.learning_rate << "\n";
   });
-  image::write_png(stem + ".png", image::plot_history(h, title));
+  image::write_png(stem + ".png", plot::plot_history(h, title));
 }
 
 inline nlohmann::json epochs_json(const train::History& h) {
@@ -275,6 +275,10 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   detail::take(d, vfold, 0, true, va);
   train::Trainer<Seq, float> t(a.threads, a.seed);
   fo.checkpoint = a.checkpoint, fo.resume = a.resume;
+  fo.run = "seed=" + std::to_string(a.seed) +
+           " optimiser=" + std::to_string(int(a.optimiser.kind)) +
+           " learning_rate=" + std::to_string(a.optimiser.learning_rate) +
+           " augment=" + (a.augment ? "1" : "0");
   const auto h = fit_one(tr, a.validation_fraction > 0 ? &va : nullptr, a.seed, t, "model");
   std::vector<std::uint8_t> pred;
   double val_acc = NAN;

@@ -5,5 +5,6 @@
 #include "cacc/data/model_metadata.hpp"
 #include "cacc/data/split.hpp"
 #include "cacc/data/tensor_dataset.hpp"
+#include "cacc/data/thesis_images.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/data/windows.hpp"

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// Images (OpenCV): PNG in/out, preprocessing to network inputs.
+/// Images (OpenCV): PNG in/out, preprocessing to network inputs, augmentation, the spectrum
+/// profile an image shows.
 #include "cacc/image/augment.hpp"
-#include "cacc/image/dataset.hpp"
 #include "cacc/image/io.hpp"
-#include "cacc/image/plot.hpp"
 #include "cacc/image/preprocess.hpp"
+#include "cacc/image/profile.hpp"

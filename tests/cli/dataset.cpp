@@ -32,6 +32,24 @@ BOOST_AUTO_TEST_CASE(simulate_is_deterministic_and_draws_its_log) {
   const cv::Mat plot = cv::imread(d / "a.png");
   BOOST_TEST(plot.cols == 1600);
   BOOST_TEST(run("cacc-simulate --out " + d / "c.h5").status != 0); // --seed is required
+  const struct {
+    const char *args, *message;
+  } bad[] = {{"--seed 1 --duration nan", "--duration: 'nan' is not a finite number"},
+             {"--seed 1 --duration -1", "--duration: -1 is not >= 0"},
+             {"--seed -1", "--seed: -1 is not >= 0"}};
+  for (const auto& b : bad) {
+    const auto r = run("cacc-simulate " + std::string(b.args) + " --out " + d / "c.h5");
+    BOOST_TEST((r.status > 0 && r.status < 128), b.args << ": " << r.output);
+    BOOST_TEST(r.output.find(b.message) != std::string::npos, b.args << ": " << r.output);
+    BOOST_TEST(r.output.rfind("cacc-simulate: error: ", 0) == 0u, r.output);
+    BOOST_TEST(lines(r.output) == 1u, r.output);
+  }
+  const auto bad_plot =
+      run("cacc-simulate --seed 1 --out " + d / "c.h5" + " --plot " + d / "no/p.png");
+  BOOST_TEST(bad_plot.status == 1);
+  BOOST_TEST(bad_plot.output.find("no/p.png: cannot write there") != std::string::npos,
+             bad_plot.output);
+  BOOST_TEST(!fs::exists(d / "c.h5")); // checked before the log was written
 }
 
 BOOST_AUTO_TEST_CASE(dataset_formats_agree_and_splits_do_not_leak) {

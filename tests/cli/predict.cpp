@@ -1,6 +1,7 @@
 // cacc-predict: probabilities against PyTorch, images and log windows alike, bad input
 // failing in one line; the shipped model and the main job.
 #include "cacc/models/thesis.hpp"
+#include "cacc/version.hpp"
 #include "cli_common.hpp"
 #include "common.hpp"
 
@@ -66,6 +67,7 @@ BOOST_AUTO_TEST_CASE(bad_input_fails_in_one_line_and_writes_nothing) {
     std::string args, message;
   } cases[] = {
       {predict(d / "missing.h5", x, csv), "no such file"},
+      {predict(d.str(), x, csv), "is a directory, not a file"},
       {predict(d / "junk.h5", x, csv), "not a readable HDF5 file"},
       {predict(x, x, csv), "not a cacc model file"},
       {predict(test::fixture("odd_net.model.h5"), x, csv), "matches no network compiled"},
@@ -126,6 +128,15 @@ BOOST_AUTO_TEST_CASE(images_and_log_windows_give_the_same_predictions) {
     BOOST_TEST(shown.cols == 573);
     BOOST_TEST(shown.rows == 420);
   }
+  // One image as --input: the same prediction as in its folder.
+  const std::string one = a.begin()->first;
+  r = run("cacc-predict --model " + model + " --input " + d / ("img/" + one) + " --output " +
+          d / "p_one");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto single = read_predictions(d / "p_one/predictions.csv");
+  BOOST_TEST_REQUIRE(single.size() == 1u);
+  for (int k = 0; k < 3; ++k)
+    BOOST_TEST(std::abs(single.begin()->second[k] - a.at(one)[k]) <= 1e-6f);
   const cv::Mat timeline = cv::imread(d / "p_log/timeline.png");
   BOOST_TEST(timeline.cols == 1600);
   BOOST_TEST(fs::exists(d / "p_log/summary.txt"));
@@ -165,6 +176,19 @@ BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
     BOOST_TEST(lines(r.output) == 1u, c.args << " printed:\n" << r.output);
     BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << " printed: " << r.output);
     BOOST_TEST(!fs::exists(d / "out"), c.args);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(every_program_prints_its_version_and_help) {
+  for (const char* p : {"cacc-predict", "cacc-spectrogram", "cacc-simulate", "cacc-dataset",
+                        "cacc-train", "cacc-evaluate", "cacc-threshold", "cacc-baseline",
+                        "cacc-replay", "cacc-export", "cacc-tune"}) {
+    const auto v = run(std::string(p) + " --version");
+    BOOST_TEST(v.status == 0, p);
+    BOOST_TEST(v.output == "cacc " + std::string(cacc::version) + "\n", p << ": " << v.output);
+    const auto h = run(std::string(p) + " --help");
+    BOOST_TEST(h.status == 0, p);
+    BOOST_TEST(h.output.find("--version") != std::string::npos, p);
   }
 }
 

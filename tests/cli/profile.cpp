@@ -37,7 +37,7 @@ BOOST_AUTO_TEST_CASE(profile_net_trains_on_images_and_runs_on_logs) {
   std::size_t ti = 0, si = 0;
   for (std::size_t i = 0; i < h5.size(); ++i)
     both.samples.push_back(h5.split[i] == 0 ? train.samples.at(ti++) : test.samples.at(si++));
-  const auto from_images = image::load_profiles(both, {false, true});
+  const auto from_images = data::load_profiles(both, {false, true});
   BOOST_TEST_REQUIRE(from_images.size() == h5.x.size());
   BOOST_TEST(from_images == h5.x);
 

@@ -159,6 +159,7 @@ BOOST_AUTO_TEST_CASE(outputs_and_baseline_logs_are_checked_before_the_replay) {
       {" --trace " + d / "no/dir/t.csv", "no/dir/t.csv: cannot write there"},
       {" --trace " + d.str(), "is a directory"},
       {" --baseline-train-logs " + d / "none.h5", "none.h5"},
+      {" --collision-probability nan", "--collision-probability: 'nan' is not a finite number"},
   };
   for (const auto& c : cases) {
     const auto r = run("cacc-replay --log " + log + " --model " + model + c.args);

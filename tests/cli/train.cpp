@@ -152,6 +152,11 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {
       {"cacc-train --dataset x --model " + d / "m.h5" + " --seed -1", "--seed: -1 is not >= 0"},
       {"cacc-train --dataset x --model " + d / "m.h5" + " --momentum 2",
        "--momentum: 2 is not >= 0 and <= 0.9999"},
+      // Outputs checked before the data is read or an epoch runs (the model was written and
+      // then --result failed; an unwritable --model was found after training).
+      {"cacc-train --dataset x --model " + d / "no/dir/m.h5", "no/dir/m.h5: cannot write there"},
+      {"cacc-train --dataset x --model " + d / "m.h5" + " --result " + d / "no/dir/r.json",
+       "no/dir/r.json: cannot write there"},
   };
   for (const auto& c : cases) {
     const auto r = run(c.cmd);

@@ -8,6 +8,7 @@
 #include "cacc/core/error.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/data/windows.hpp"
+#include "cacc/eval/detection.hpp"
 #include "cacc/io/log_file.hpp"
 
 #include <algorithm>
@@ -55,10 +56,10 @@ struct LogDatasetOptions {
 /// The label of column `col` at sample i under LogDatasetOptions::label_by_link.
 inline std::uint8_t label_seen_by(const io::TorqueLog& log, std::size_t i, std::size_t col) {
   const std::uint8_t y = log.label[i];
-  if (!(y & 2)) return y;
+  if (!eval::is_collision(y)) return y;
   const std::int64_t ms = log.time_ms[i];
   for (const auto& e : log.events)
-    if ((e.cls & 2) && e.link >= 0 && e.start_ms <= ms && ms < e.end_ms)
+    if (eval::is_collision(e.cls) && e.link >= 0 && e.start_ms <= ms && ms < e.end_ms)
       if (col <= std::size_t(e.link)) return y;
   return std::uint8_t(y & 1); // no collision this joint can feel acts here
 }
@@ -90,9 +91,11 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     if (log.label.empty())
       throw Error("log " + std::to_string(l + 1) + " has no /label: a dataset needs labels");
     if (o.label_by_link &&
-        std::none_of(log.events.begin(), log.events.end(),
-                     [](const io::LogEvent& e) { return (e.cls & 2) && e.link >= 0; }) &&
-        std::any_of(log.label.begin(), log.label.end(), [](std::uint8_t y) { return y & 2; }))
+        std::none_of(
+            log.events.begin(), log.events.end(),
+            [](const io::LogEvent& e) { return eval::is_collision(e.cls) && e.link >= 0; }) &&
+        std::any_of(log.label.begin(), log.label.end(),
+                    [](std::uint8_t y) { return eval::is_collision(y); }))
       throw Error("log " + std::to_string(l + 1) +
                   " has collisions but no /events with their links: cannot label by link");
     for (std::size_t i = 0; i < log.samples(); ++i) {

@@ -112,7 +112,7 @@ inline std::vector<std::string> read_labels(const std::string& dir) {
 }
 
 /// Reads `<dir>/<split>.csv` and checks every row: known class id, existing image. Images are not
-/// decoded here (see image::load_dataset_tensors); `require_all_classes` refuses empty classes.
+/// decoded here (see data::load_tensors); `require_all_classes` refuses empty classes.
 inline Dataset read_thesis_dataset(const std::string& dir, const std::string& split = "Train",
                                    bool require_all_classes = true) {
   Dataset d;

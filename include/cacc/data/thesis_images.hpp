@@ -1,17 +1,19 @@
 #pragma once
 /// \file
-/// Decodes and preprocesses every image of a dataset into network inputs, checking each image.
+/// Decodes and preprocesses every image of a thesis-format dataset into network inputs (tensors
+/// or spectrum profiles), checking each image against its CSV row.
 #include "cacc/data/thesis_dataset.hpp"
-#include "cacc/dsp/profile.hpp"
+#include "cacc/image/io.hpp"
 #include "cacc/image/preprocess.hpp"
+#include "cacc/image/profile.hpp"
 
 #include <functional>
 #include <string>
 #include <vector>
 
-namespace cacc::image {
+namespace cacc::data {
 
-inline void check_size(const data::Sample& s, const cv::Mat& rgb) {
+inline void check_size(const Sample& s, const cv::Mat& rgb) {
   if (s.width > 0 && (rgb.cols != s.width || rgb.rows != s.height))
     throw Error(s.path + ": image is " + std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
                 ", its CSV row says " + std::to_string(s.width) + "x" + std::to_string(s.height));
@@ -20,46 +22,34 @@ inline void check_size(const data::Sample& s, const cv::Mat& rgb) {
 /// N x size x size x 3 floats. An image that cannot be read, or whose size differs from its CSV
 /// row's Width;Height, is an error naming the file. `progress(done, total)` is called now and then.
 inline std::vector<float>
-load_tensors(const data::Dataset& d, const dsp::PreprocessParams& p,
+load_tensors(const Dataset& d, const dsp::PreprocessParams& p,
              const std::function<void(std::size_t, std::size_t)>& progress = {}) {
   const std::size_t per = std::size_t(p.size) * p.size * 3;
   std::vector<float> out(d.samples.size() * per);
   for (std::size_t i = 0; i < d.samples.size(); ++i) {
     const auto& s = d.samples[i];
-    const cv::Mat rgb = load_rgb(s.path);
+    const cv::Mat rgb = image::load_rgb(s.path);
     check_size(s, rgb);
-    preprocess(rgb, p, std::span<float>(out.data() + i * per, per));
+    image::preprocess(rgb, p, std::span<float>(out.data() + i * per, per));
     if (progress && (i % 256 == 0 || i + 1 == d.samples.size())) progress(i + 1, d.samples.size());
   }
   return out;
 }
 
-/// The spectrum profile (dsp/profile.hpp) an RGB thesis image shows; `what` names it in errors.
-/// The absolute-level channel is not in an image: asking for it is an error.
-inline void image_profile(const cv::Mat& rgb, const dsp::ProfileParams& p, float* out,
-                          const std::string& what) {
-  if (p.absolute)
-    throw Error(what + ": a thesis image has no absolute level (its colours are scaled per "
-                       "window): the profile_abs representation needs logs");
-  const cv::Mat c = rgb.isContinuous() ? rgb : rgb.clone();
-  const auto idx = dsp::thesis_image_indices(c.ptr<std::uint8_t>(), c.cols, c.rows, what);
-  dsp::profile_from_indices(idx.data(), nullptr, p, out);
-}
-
 /// N x 1 x 129 x p.channels() floats: each image's spectrum profile, recovered from its pixels.
 inline std::vector<float>
-load_profiles(const data::Dataset& d, const dsp::ProfileParams& p,
+load_profiles(const Dataset& d, const dsp::ProfileParams& p,
               const std::function<void(std::size_t, std::size_t)>& progress = {}) {
   const std::size_t per = std::size_t(dsp::profile_bins) * p.channels();
   std::vector<float> out(d.samples.size() * per);
   for (std::size_t i = 0; i < d.samples.size(); ++i) {
     const auto& s = d.samples[i];
-    const cv::Mat rgb = load_rgb(s.path);
+    const cv::Mat rgb = image::load_rgb(s.path);
     check_size(s, rgb);
-    image_profile(rgb, p, out.data() + i * per, s.path);
+    image::image_profile(rgb, p, out.data() + i * per, s.path);
     if (progress && (i % 256 == 0 || i + 1 == d.samples.size())) progress(i + 1, d.samples.size());
   }
   return out;
 }
 
-} // namespace cacc::image
+} // namespace cacc::data

@@ -71,7 +71,10 @@ public:
   static File open(const std::string& path) {
     detail::quiet();
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": no such file");
+    if (!std::filesystem::is_regular_file(path, ec))
+      throw Error(path + (std::filesystem::is_directory(path, ec) ? ": is a directory, not a file"
+                          : std::filesystem::exists(path, ec)     ? ": is not a regular file"
+                                                                  : ": no such file"));
     hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     if (id < 0) throw Error(path + ": not a readable HDF5 file (corrupt or truncated?)");
     return File(Handle(id, H5Fclose), path);

@@ -3,6 +3,7 @@
 /// The model file (docs/model-format.md): HDF5, Keras-layout float32 arrays, one group per layer,
 /// checked against the compiled topology at load so a mismatch fails loudly and names both sides.
 #include "cacc/core/error.hpp"
+#include "cacc/core/version.hpp"
 #include "cacc/core/topology.hpp"
 #include "cacc/core/weights.hpp"
 #include "cacc/io/atomic.hpp"
@@ -187,7 +188,9 @@ inline void save_model(const std::string& path, const Topology& t, const Weights
     h5::write_string_attrs(root, "classes", classes, false, path);
     h5::write_numeric_attrs<std::int64_t>(root, "input_shape", {t.input.h, t.input.w, t.input.c},
                                           false, path);
-    for (const auto& [k, v] : metadata) h5::write_string_attr(root, k, v, path);
+    h5::write_string_attr(root, "cacc_version", cacc::version, path);
+    for (const auto& [k, v] : metadata)
+      if (k != "cacc_version") h5::write_string_attr(root, k, v, path);
     write_layers(root, "layers", t, w, path);
     f.close();
   });

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace cacc::image {
+namespace cacc::plot {
 
 inline cv::Mat plot_history(const train::History& h, const std::string& title) {
   const int W = 1260, H = 500, pw = 520, ph = 380, top = 60, left = 70;
@@ -62,4 +62,4 @@ inline cv::Mat plot_history(const train::History& h, const std::string& title) {
   return img;
 }
 
-} // namespace cacc::image
+} // namespace cacc::plot

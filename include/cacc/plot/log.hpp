@@ -2,6 +2,7 @@
 /// \file
 /// Pictures people would rather see than read: a torque log's joints over time, labelled periods
 /// shaded (OpenCV drawing).
+#include "cacc/eval/detection.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/log_file.hpp"
 
@@ -12,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace cacc::image {
+namespace cacc::plot {
 
 /// Background colours of the classes (RGB): none, Contact, Collision, Contact+Collision.
 inline const cv::Scalar class_shade[4] = {
@@ -149,7 +150,7 @@ inline cv::Mat plot_timeline(const io::TorqueLog& log, std::size_t col,
     bands(point_label, ms.size(), point_time, y_true, y_true + strip, false);
     // Collision onsets.
     for (std::size_t i = i0 + 1; i < i1; ++i)
-      if ((log.label[i] & 2) && !(log.label[i - 1] & 2)) {
+      if (eval::is_collision(log.label[i]) && !eval::is_collision(log.label[i - 1])) {
         const int x = xpix(double(log.time_ms[i]) / 1000);
         for (int y = top; y < y_pred + strip; y += 8)
           cv::line(img, {x, y}, {x, y + 4}, {200, 0, 0}, 1);
@@ -168,4 +169,4 @@ inline cv::Mat plot_timeline(const io::TorqueLog& log, std::size_t col,
   return img;
 }
 
-} // namespace cacc::image
+} // namespace cacc::plot

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Fails on an include against the layering in docs/architecture.md: a header in
+# include/cacc/ROOM/ may include headers of ROOM itself and of the rooms its row of the rooms
+# table names in its last column ("may include"); anything else is reported, one line each.
+#   bash scripts/check-layering.sh [source-dir]
+set -euo pipefail
+src=${1:-$(dirname "$0")/..}
+doc=$src/docs/architecture.md
+[ -f "$doc" ] || { echo "check-layering: $doc: no such file" >&2; exit 2; }
+declare -A allowed
+rooms=" $(cd "$src/include/cacc" && ls -d */ | tr -d / | tr '\n' ' ') "
+while IFS= read -r row; do
+  room=$(sed -E 's/^\| `([a-z_]+)\/` \|.*/\1/' <<<"$row")
+  allowed[$room]=" $room "
+  for w in $(awk -F'|' '{print $(NF-1)}' <<<"$row" | tr -c 'a-z_\n' ' '); do
+    [[ "$rooms" == *" $w "* ]] && allowed[$room]+="$w "
+  done
+done < <(grep -E '^\| `[a-z_]+/` \|' "$doc")
+[ ${#allowed[@]} -gt 0 ] || { echo "check-layering: no rooms table in $doc" >&2; exit 2; }
+bad=0
+for dir in "$src"/include/cacc/*/; do
+  room=$(basename "$dir")
+  if [ -z "${allowed[$room]:-}" ]; then
+    echo "include/cacc/$room/: a room docs/architecture.md does not list"; bad=1; continue
+  fi
+  while IFS= read -r hit; do
+    file=${hit%%:*}
+    to=$(sed -E 's/.*#include "cacc\/([a-z_]+)[\/.].*/\1/' <<<"$hit")
+    if [[ "${allowed[$room]}" != *" $to "* ]]; then
+      echo "${file#"$src"/}: includes cacc/$to/, which $room/ may not (it may include:${allowed[$room]% })"
+      bad=1
+    fi
+  done < <(grep -rHE '^#include "cacc/[a-z_]+[/.]' "$dir" || true)
+done
+[ $bad = 0 ] && echo "layering: every include of include/cacc/ follows docs/architecture.md"
+exit $bad
