@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 
 using namespace cacc;
@@ -118,23 +119,25 @@ std::string one_collision_log(const TempDir& d) {
 BOOST_AUTO_TEST_CASE(constant_models_give_the_answers_worked_out_by_hand) {
   TempDir d;
   const std::string log = one_collision_log(d);
-  const auto never = run("cacc-replay --log " + log + " --model " + constant_model(d, "n.h5", 0) +
-                         " --trace " + d / "n.csv");
-  BOOST_TEST_REQUIRE(never.status == 0, never.output);
-  for (const char* k :
-       {"\ndetection_delay_ms median=nan p95=nan\n", "\ncollision_recall=0.0000\n",
-        "\nfalse_alarms_per_min=0.000\n", "\ncollisions=1 found=0 false_alarms=0 minutes=0.050\n"})
-    BOOST_TEST(never.output.find(k) != std::string::npos, k << " not in\n" << never.output);
-
-  const auto always = run("cacc-replay --log " + log + " --model " + constant_model(d, "a.h5", 2) +
-                          " --trace " + d / "a.csv");
-  BOOST_TEST_REQUIRE(always.status == 0, always.output);
-  for (const char* k :
-       {"\ndetection_delay_ms median=0.0 p95=0.0\n", "\ncollision_recall=1.0000\n",
-        "\nfalse_alarms_per_min=20.000\n", "\ncollisions=1 found=1 false_alarms=1 minutes=0.050\n"})
-    BOOST_TEST(always.output.find(k) != std::string::npos, k << " not in\n" << always.output);
+  // The model's one class, and the lines worked out for it.
+  const auto replay = [&](const std::string& name, int cls,
+                          std::initializer_list<const char*> want) {
+    const auto r = run("cacc-replay --log " + log + " --model " +
+                       constant_model(d, name + ".h5", cls) + " --trace " + d / (name + ".csv"));
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    for (const char* k : want)
+      BOOST_TEST(r.output.find(k) != std::string::npos, k << " not in\n" << r.output);
+  };
+  replay("never", 0,
+         {"\ndetection_delay_ms median=nan p95=nan\n", "\ncollision_recall=0.0000\n",
+          "\nfalse_alarms_per_min=0.000\n",
+          "\ncollisions=1 found=0 false_alarms=0 minutes=0.050\n"});
+  replay("always", 2,
+         {"\ndetection_delay_ms median=0.0 p95=0.0\n", "\ncollision_recall=1.0000\n",
+          "\nfalse_alarms_per_min=20.000\n",
+          "\ncollisions=1 found=1 false_alarms=1 minutes=0.050\n"});
   // The trace shows the state the answers were worked out from.
-  std::ifstream tr(d / "a.csv");
+  std::ifstream tr(d / "always.csv");
   std::string line;
   std::getline(tr, line);
   std::vector<std::string> states;
