@@ -365,8 +365,10 @@ int predict_raw(Common& c, const std::string& input, const std::string& dataset)
 }
 
 /// The built-in sample: a simulated log (seed 1) and the joint that feels its collision most.
+/// It uses the legacy sensing model, the one models/default.h5 was trained on (the calibrated
+/// simulator's default model is issue 21's work; docs/simulator.md).
 io::TorqueLog sample_log(int& joint) {
-  io::TorqueLog log = sim::simulate({.seed = 1});
+  io::TorqueLog log = sim::simulate({.seed = 1, .sensor = sim::SensorModel::legacy()});
   std::size_t best = 0;
   double best_e = -1;
   for (std::size_t j = 0; j < log.joints(); ++j) {

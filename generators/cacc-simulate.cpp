@@ -8,8 +8,80 @@
 #include "common/flags.hpp"
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
 
 #include <iostream>
+
+namespace {
+
+/// Overrides a sensor model's fields from a JSON object (scripts/fit-simulator.py writes one):
+/// ranges as [lo, hi], scalars as numbers; an unknown key or a bad value is refused.
+void read_sensor_params(const std::string& path, cacc::sim::SensorModel& m) {
+  std::ifstream in(path);
+  if (!in) throw cacc::Error(path + ": cannot read the sensor parameters");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception&) {
+    throw cacc::Error(path + ": not valid JSON");
+  }
+  if (!j.is_object()) throw cacc::Error(path + ": expected a JSON object of sensor parameters");
+  auto range = [&](const char* key, cacc::sim::Range& r) {
+    const auto& v = j.at(key);
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number() ||
+        !(v[0].get<double>() >= 0) || !(v[1].get<double>() >= v[0].get<double>()) ||
+        !std::isfinite(v[1].get<double>()))
+      throw cacc::Error(path + ": " + key + " must be [lo, hi] with 0 <= lo <= hi");
+    r.lo = v[0].get<double>(), r.hi = v[1].get<double>();
+  };
+  auto scalar = [&](const char* key, double& x) {
+    const auto& v = j.at(key);
+    if (!v.is_number() || !(v.get<double>() >= 0) || !std::isfinite(v.get<double>()))
+      throw cacc::Error(path + ": " + key + " must be a number >= 0");
+    x = v.get<double>();
+  };
+  for (const auto& [key, value] : j.items()) {
+    (void)value;
+    if (key == "bias")
+      range("bias", m.bias);
+    else if (key == "sensor_noise")
+      range("sensor_noise", m.sensor_noise);
+    else if (key == "output_noise")
+      range("output_noise", m.output_noise);
+    else if (key == "gain")
+      range("gain", m.gain);
+    else if (key == "output_cutoff_hz")
+      range("output_cutoff_hz", m.output_cutoff_hz);
+    else if (key == "joint_resonance_hz")
+      range("joint_resonance_hz", m.joint_resonance_hz);
+    else if (key == "joint_damping")
+      range("joint_damping", m.joint_damping);
+    else if (key == "quantum")
+      scalar("quantum", m.quantum);
+    else if (key == "stick_slip")
+      scalar("stick_slip", m.stick_slip);
+    else if (key == "contact_vibration")
+      scalar("contact_vibration", m.contact_vibration);
+    else if (key == "collision_scale")
+      scalar("collision_scale", m.collision_scale);
+    else if (key == "contact_scale")
+      scalar("contact_scale", m.contact_scale);
+    else if (key == "impact_chatter")
+      scalar("impact_chatter", m.impact_chatter);
+    else if (key == "friction_smoothing")
+      scalar("friction_smoothing", m.friction_smoothing);
+    else if (key.starts_with("_"))
+      continue; // comments
+    else
+      throw cacc::Error(path + ": unknown sensor parameter '" + key + "'");
+  }
+  if (m.gain.lo <= 0) throw cacc::Error(path + ": gain must be positive");
+  if (m.friction_smoothing <= 0) throw cacc::Error(path + ": friction_smoothing must be positive");
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -26,12 +98,28 @@ int main(int argc, char** argv) {
       ->check(cacc::apps::real_range(0, 86400));
   app.add_flag("--four-classes", opt.four_classes,
                "label a collision during a contact 3 (Contact+Collision)");
+  std::string sensor = "calibrated", sensor_params;
+  app.add_option("--sensor", sensor,
+                 "sensing model: calibrated (fitted to the real robot, docs/simulator.md) or "
+                 "legacy (cacc 0.1.0's: white noise after the observer)")
+      ->check(CLI::IsMember({"calibrated", "legacy"}))
+      ->capture_default_str();
+  app.add_option("--sensor-params", sensor_params,
+                 "JSON file overriding the calibrated sensing model's parameters "
+                 "(scripts/fit-simulator.py writes one)")
+      ->check(CLI::ExistingFile);
   app.add_option("--plot", plot, "also draw the log as a PNG (joints over time, labels shaded)");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     // Both outputs are checked before the simulation, and the plot is drawn before the log is
     // written: a bad --plot leaves no log behind.
+    if (sensor == "legacy") {
+      if (!sensor_params.empty())
+        throw cacc::Error("--sensor-params overrides the calibrated model, not --sensor legacy");
+      opt.sensor = cacc::sim::SensorModel::legacy();
+    }
+    if (!sensor_params.empty()) read_sensor_params(sensor_params, opt.sensor);
     cacc::io::check_writable(out);
     if (!plot.empty()) cacc::io::check_writable(plot);
     const auto log = cacc::sim::simulate(opt);

@@ -5,13 +5,16 @@
 # them -> ThesisNet -> cacc-replay on 2 unseen 5-minute logs.
 #   scripts/make-realtime-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, realtime.h5)
 set -euo pipefail
+# The shipped models and the figures in the docs were made with the legacy sensing model
+# (docs/simulator.md); SENSOR=calibrated retrains on the calibrated simulator.
+sensor=${SENSOR:-legacy}
 cd "$(dirname "$0")/.."
 bin=${1:-build}/bin
 out=${2:-realtime.h5}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-for s in $(seq 5001 5016); do "$bin/cacc-simulate" --seed "$s" --duration 300 --out "$work/train-$s.h5" > /dev/null; done
-for s in 7001 7002; do "$bin/cacc-simulate" --seed "$s" --duration 300 --out "$work/test-$s.h5" > /dev/null; done
+for s in $(seq 5001 5016); do "$bin/cacc-simulate" --sensor "$sensor" --seed "$s" --duration 300 --out "$work/train-$s.h5" > /dev/null; done
+for s in 7001 7002; do "$bin/cacc-simulate" --sensor "$sensor" --seed "$s" --duration 300 --out "$work/test-$s.h5" > /dev/null; done
 "$bin/cacc-dataset" --logs "$work"/train-*.h5 --out "$work/train.h5" --representation fixed_db \
   --split-by log --test-fraction 0 --max-per-class 20000 --lead 90 --label-by-link --seed 1
 "$bin/cacc-train" --dataset "$work/train.h5" --model "$out" --epochs 10 --seed 1 \

@@ -9,6 +9,9 @@
 # profile_arm), P (0.9) and CONFIRM (5): the operating point, THREADS (2).
 # About 45 minutes on 2 cores with the defaults.
 set -euo pipefail
+# The shipped models and the figures in the docs were made with the legacy sensing model
+# (docs/simulator.md); SENSOR=calibrated retrains on the calibrated simulator.
+sensor=${SENSOR:-legacy}
 cd "$(dirname "$0")/.."
 bin=${1:-build}/bin
 out=${2:-arm.h5}
@@ -17,8 +20,8 @@ tests=${TEST_LOGS:-30}
 net=${NET:-profile_arm_detrend}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-for s in $(seq 5001 $((5000 + n))); do "$bin/cacc-simulate" --seed "$s" --duration 300 --out "$work/train-$s.h5" > /dev/null; done
-for s in $(seq 7001 $((7000 + tests))); do "$bin/cacc-simulate" --seed "$s" --duration 300 --out "$work/test-$s.h5" > /dev/null; done
+for s in $(seq 5001 $((5000 + n))); do "$bin/cacc-simulate" --sensor "$sensor" --seed "$s" --duration 300 --out "$work/train-$s.h5" > /dev/null; done
+for s in $(seq 7001 $((7000 + tests))); do "$bin/cacc-simulate" --sensor "$sensor" --seed "$s" --duration 300 --out "$work/test-$s.h5" > /dev/null; done
 "$bin/cacc-dataset" --logs "$work"/train-*.h5 --out "$work/train.h5" --representation "$net" \
   --split-by log --test-fraction 0 --max-per-class $((625 * n)) --lead 90 --seed 1
 "$bin/cacc-train" --dataset "$work/train.h5" --net "$net" --model "$out" --epochs "${EPOCHS:-30}" \

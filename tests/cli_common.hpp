@@ -44,10 +44,10 @@ inline std::size_t lines(const std::string& s) {
   return std::size_t(std::count(s.begin(), s.end(), '\n'));
 }
 
-/// d/s<seed>.h5: a simulated log.
-inline void simulate(const TempDir& d, int seed) {
-  const auto r = run("cacc-simulate --seed " + std::to_string(seed) + " --out " +
-                     d / ("s" + std::to_string(seed) + ".h5"));
+/// d/s<seed>.h5: a simulated log (sensor: "calibrated" or "legacy", docs/simulator.md).
+inline void simulate(const TempDir& d, int seed, const std::string& sensor = "calibrated") {
+  const auto r = run("cacc-simulate --seed " + std::to_string(seed) + " --sensor " + sensor +
+                     " --out " + d / ("s" + std::to_string(seed) + ".h5"));
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
 }
 

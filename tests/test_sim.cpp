@@ -1,10 +1,14 @@
 // The simulator: deterministic, kinematics checked by finite differences, labels consistent with
 // the forces it applied, the thesis's hard cases present.
 #define BOOST_TEST_MODULE sim
+#include "cacc/dsp/psd.hpp"
+#include "cacc/dsp/thesis_image.hpp"
 #include "cacc/sim.hpp"
 
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -67,13 +71,15 @@ BOOST_AUTO_TEST_CASE(one_task_is_25_to_35_seconds_and_repeats) {
 }
 
 BOOST_AUTO_TEST_CASE(labels_follow_the_forces) {
+  // The drawn forces (docs/simulator.md), scaled by the calibrated sensing model's factors.
+  const auto m = sim::SensorModel::calibrated();
   for (std::uint64_t s = 1; s <= 10; ++s) {
     const auto log = sim::simulate({.seed = s});
     int wipes = 0;
     for (const auto& e : log.events) {
       if (e.cls == 2) {
-        BOOST_TEST(e.peak_force_n >= 30.0);
-        BOOST_TEST(e.peak_force_n <= 250.0);
+        BOOST_TEST(e.peak_force_n >= 30.0 * m.collision_scale);
+        BOOST_TEST(e.peak_force_n <= 250.0 * m.collision_scale);
         BOOST_TEST(e.end_ms - e.start_ms >= 10);
         BOOST_TEST(e.end_ms - e.start_ms <= 80);
         // The impact's middle is labelled Collision, and the observer sees it: the largest change
@@ -88,8 +94,8 @@ BOOST_AUTO_TEST_CASE(labels_follow_the_forces) {
       } else {
         if (e.description.rfind("wipe", 0) == 0) {
           ++wipes;
-          BOOST_TEST(e.peak_force_n >= 10.0);
-          BOOST_TEST(e.peak_force_n <= 30.0);
+          BOOST_TEST(e.peak_force_n >= 10.0 * m.contact_scale);
+          BOOST_TEST(e.peak_force_n <= 30.0 * m.contact_scale);
         }
         const std::size_t mid = std::size_t((e.start_ms + e.end_ms) / 2);
         BOOST_TEST(log.label[mid] >= 1);
@@ -114,6 +120,110 @@ BOOST_AUTO_TEST_CASE(hard_cases_occur) {
   BOOST_TEST(abrupt > 0);
   BOOST_TEST(during > 0);
   BOOST_TEST(four == during); // with four classes, every collision during a wipe is class 3
+}
+
+namespace {
+
+/// The thesis image's colour indices (0-255, per-image limits) of the 100-sample window of column
+/// j centred on sample mid: what a thesis PNG shows of it (cacc/dsp/thesis_image.hpp).
+std::array<std::uint8_t, 129> image_profile(const io::TorqueLog& log, std::size_t j,
+                                            std::size_t mid) {
+  static dsp::Specgram spec;
+  std::vector<double> w(100), psd(129), z(129);
+  for (std::size_t k = 0; k < 100; ++k) w[k] = log.at(mid - 50 + k, j);
+  spec.segment_psd(w.data(), w.size(), psd.data());
+  for (std::size_t k = 0; k < 129; ++k) z[k] = dsp::to_db(psd[k]);
+  std::array<std::uint8_t, 129> idx{};
+  dsp::thesis_image::colour_indices(z.data(), idx.data());
+  return idx;
+}
+
+/// Mean |index difference| from the profile of a steady offset, whose spectrum is the window's
+/// own leakage: at 0 Hz -2 dB, at 3.9 Hz the maximum, at 500 Hz -40.4 dB (numpy, 100 ones
+/// zero-padded to 256, Hann, one-sided).
+double distance_from_a_steady_offset(const std::array<std::uint8_t, 129>& idx) {
+  static const auto steady = [] {
+    io::TorqueLog flat;
+    flat.tau.assign(200, 1.5), flat.time_ms.resize(200), flat.joint_ids = {1};
+    return image_profile(flat, 0, 100);
+  }();
+  double d = 0;
+  for (std::size_t k = 0; k < 129; ++k) d += std::abs(double(idx[k]) - double(steady[k]));
+  return d / 129;
+}
+
+/// Median distance of the No Contact windows (every 25 ms, all joints) of seeds 1-3.
+double quiet_distance(const sim::SensorModel& sensor) {
+  std::vector<double> d;
+  for (std::uint64_t s = 1; s <= 3; ++s) {
+    const auto log = sim::simulate({.seed = s, .sensor = sensor});
+    for (std::size_t mid = 100; mid + 100 < log.samples(); mid += 25)
+      if (log.label[mid - 50] == 0 && log.label[mid] == 0 && log.label[mid + 49] == 0)
+        for (std::size_t j = 0; j < log.joints(); ++j)
+          d.push_back(distance_from_a_steady_offset(image_profile(log, j, mid)));
+  }
+  std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(steady_offset_profile_is_the_windows_leakage) {
+  // The reference itself, against numpy's values for a constant window: bin 1 (3.9 Hz) is the
+  // maximum, bin 0 is 2.0 dB below it, bin 128 (the minimum) 40.36 dB below: index
+  // floor(256 (40.36 - 2.0) / 40.36) = 243 at bin 0, 0 at bin 128.
+  io::TorqueLog flat;
+  flat.tau.assign(200, -0.7), flat.time_ms.resize(200), flat.joint_ids = {1};
+  const auto idx = image_profile(flat, 0, 100);
+  BOOST_TEST(int(idx[1]) == 255);
+  BOOST_TEST(std::abs(int(idx[0]) - 243) <= 1);
+  BOOST_TEST(int(idx[128]) == 0);
+}
+
+BOOST_AUTO_TEST_CASE(calibrated_quiet_windows_look_like_a_steady_offset) {
+  // The real robot's No Contact images are a steady offset's to within about one colour index
+  // (docs/simulator.md: median 0.9 on the thesis's Train images); the legacy model's white
+  // noise after the observer put a flat floor under them (median about 60).
+  const double calibrated = quiet_distance(sim::SensorModel::calibrated());
+  const double legacy = quiet_distance(sim::SensorModel::legacy());
+  BOOST_TEST(calibrated < 2.0);
+  BOOST_TEST(legacy > 20.0);
+}
+
+BOOST_AUTO_TEST_CASE(calibrated_collisions_carry_more_20_to_80_hz_than_contacts) {
+  // The guarantee the realism work keeps: a collision's window shows more of bins 5-20
+  // (20-78 Hz) than a wipe's, on the joints the collision loads.
+  double coll = 0, cont = 0;
+  int nc = 0, nw = 0;
+  for (std::uint64_t s = 1; s <= 6; ++s) {
+    const auto log = sim::simulate({.seed = s});
+    for (const auto& e : log.events) {
+      const std::size_t mid = std::size_t((e.start_ms + e.end_ms) / 2);
+      const std::size_t joints = e.cls == 2 ? std::size_t(e.link) + 1 : log.joints();
+      for (std::size_t j = 0; j < joints; ++j) {
+        const auto idx = image_profile(log, j, mid);
+        double band = 0;
+        for (std::size_t k = 5; k <= 20; ++k) band += idx[k];
+        (e.cls == 2 ? coll : cont) += band / 16, ++(e.cls == 2 ? nc : nw);
+      }
+    }
+  }
+  BOOST_TEST_REQUIRE(nc > 0);
+  BOOST_TEST_REQUIRE(nw > 0);
+  BOOST_TEST(coll / nc > cont / nw + 10, "collision " << coll / nc << ", contact " << cont / nw);
+}
+
+BOOST_AUTO_TEST_CASE(legacy_and_calibrated_share_the_task) {
+  // The sensing model changes what the observer reports, not what happens: same events.
+  const auto a = sim::simulate({.seed = 5}),
+             b = sim::simulate({.seed = 5, .sensor = sim::SensorModel::legacy()});
+  BOOST_TEST_REQUIRE(a.events.size() == b.events.size());
+  for (std::size_t i = 0; i < a.events.size(); ++i) {
+    BOOST_TEST(a.events[i].start_ms == b.events[i].start_ms);
+    BOOST_TEST(a.events[i].end_ms == b.events[i].end_ms);
+    BOOST_TEST(a.events[i].link == b.events[i].link);
+  }
+  BOOST_TEST(a.tau != b.tau);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -50,6 +50,37 @@ BOOST_AUTO_TEST_CASE(simulate_is_deterministic_and_draws_its_log) {
   BOOST_TEST(bad_plot.output.find("no/p.png: cannot write there") != std::string::npos,
              bad_plot.output);
   BOOST_TEST(!fs::exists(d / "c.h5")); // checked before the log was written
+
+  // --sensor-params overrides the calibrated sensing model; bad files are refused by name.
+  d.write("full.json", "{\"collision_scale\": 1, \"_note\": \"comments start with _\"}");
+  const auto full =
+      run("cacc-simulate --seed 5 --out " + d / "full.h5" + " --sensor-params " + d / "full.json");
+  BOOST_TEST_REQUIRE(full.status == 0, full.output);
+  const auto scaled = io::read_log(d / "full.h5");
+  for (const auto& e : scaled.events)
+    if (e.cls == 2) BOOST_TEST(e.peak_force_n >= 30.0); // the unscaled draw: 30-250 N
+  BOOST_TEST(scaled.tau != a.tau);
+  const struct {
+    const char *json, *message;
+  } bad_params[] = {{"{\"bias\": [2, 1]}", "bias must be [lo, hi] with 0 <= lo <= hi"},
+                    {"{\"nosuch\": 1}", "unknown sensor parameter 'nosuch'"},
+                    {"{\"gain\": [0, 10]}", "gain must be positive"},
+                    {"{\"stick_slip\": -1}", "stick_slip must be a number >= 0"},
+                    {"[1, 2", "not valid JSON"}};
+  for (const auto& b : bad_params) {
+    d.write("bad.json", b.json);
+    const auto r =
+        run("cacc-simulate --seed 1 --out " + d / "c.h5" + " --sensor-params " + d / "bad.json");
+    BOOST_TEST(r.status == 1, b.json << ": " << r.output);
+    BOOST_TEST(r.output.find("bad.json: " + std::string(b.message)) != std::string::npos,
+               b.json << ": " << r.output);
+    BOOST_TEST(lines(r.output) == 1u, r.output);
+    BOOST_TEST(!fs::exists(d / "c.h5"));
+  }
+  const auto mixed = run("cacc-simulate --seed 1 --sensor legacy --out " + d / "c.h5" +
+                         " --sensor-params " + d / "full.json");
+  BOOST_TEST(mixed.status == 1, mixed.output);
+  BOOST_TEST(lines(mixed.output) == 1u, mixed.output);
 }
 
 BOOST_AUTO_TEST_CASE(dataset_formats_agree_and_splits_do_not_leak) {

@@ -204,9 +204,10 @@ BOOST_AUTO_TEST_SUITE_END()
 BOOST_AUTO_TEST_SUITE(shipped_model)
 
 BOOST_AUTO_TEST_CASE(classifies_freshly_simulated_logs_it_never_saw) {
-  // docs/default-model.md: trained on simulated seeds 1001-1012; these seeds are new to it.
+  // docs/default-model.md: trained on simulated seeds 1001-1012 of the legacy sensing model
+  // (docs/simulator.md); these seeds are new to it.
   TempDir d;
-  for (int s : {3001, 3002}) simulate(d, s);
+  for (int s : {3001, 3002}) simulate(d, s, "legacy");
   const std::string model = std::string(CACC_SOURCE_DIR) + "/models/default.h5";
   // The sanitizer build takes the same path through 60 windows instead of 6 000, too few to
   // hold the model to its accuracy: that is the Release build's check.

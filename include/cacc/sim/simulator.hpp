@@ -20,11 +20,56 @@
 
 namespace cacc::sim {
 
+/// A range a log's parameter is drawn from; log-uniform when both ends are positive and
+/// `log_scale` (scales), uniform otherwise.
+struct Range {
+  double lo = 0, hi = 0;
+  bool log_scale = true;
+  double draw(Rng& r) const noexcept {
+    if (log_scale && lo > 0 && hi > 0) return std::exp(r.uniform(std::log(lo), std::log(hi)));
+    return r.uniform(lo, hi);
+  }
+};
+
+/// How the robot senses and reports tau_ext: the part of the simulator fitted to the real
+/// robot's statistics (docs/simulator.md gives each value's range and how it was fitted;
+/// scripts/fit-simulator.py refits them from a thesis-format dataset). Each log draws its values
+/// from the ranges. `calibrated()` is the default; `legacy()` is the sensing model of cacc 0.1.0
+/// (white noise after the observer, coarse quantisation), kept so that figures measured with it
+/// can be reproduced: with it a seed gives the same log as before.
+struct SensorModel {
+  bool legacy_model = false;
+  Range bias{0.17, 1.5}; ///< static offset per joint, Nm (sensor offset, unmodelled statics)
+  Range sensor_noise{5e-4, 5e-3};      ///< white torque-sensor noise, Nm, entering the observer
+  Range output_noise{2e-4, 1.8e-3};    ///< white noise on the logged estimate, Nm
+  Range gain{500, 1000};               ///< observer gain, 1/s (first-order residual dynamics)
+  Range output_cutoff_hz{0, 0, false}; ///< first-order filter on the logged estimate; 0: none
+  /// The joint's elasticity between link and torque sensor: the sensed torque follows the
+  /// applied one through a second-order resonance (0 Hz: rigid), so an impact rings.
+  Range joint_resonance_hz{40, 90};
+  Range joint_damping{0.1, 0.3, false}; ///< damping ratio of that resonance
+  double quantum = 1e-4;                ///< logged resolution, Nm
+  double stick_slip = 1;                ///< scales the stick-slip modulation of the wiping friction
+  double contact_vibration = 0.2;       ///< relative vibration of the wiping normal force
+  double friction_smoothing = 0.01;     ///< velocity scale (rad/s) of the Coulomb-error tanh
+  double collision_scale = 0.125;       ///< scales every collision's drawn peak force
+  double contact_scale = 0.3;           ///< scales every intended contact's drawn peak force
+  double impact_chatter = 1; ///< relative white fluctuation of a collision's force (bouncing)
+
+  static SensorModel calibrated() { return {}; }
+  static SensorModel legacy() {
+    SensorModel m;
+    m.legacy_model = true;
+    return m;
+  }
+};
+
 struct SimOptions {
   std::uint64_t seed = 1;
   double duration_s = 0;     ///< 0: one task (25-35 s); longer: tasks repeat with new parameters
   bool four_classes = false; ///< label a collision during a contact 3 (Contact+Collision), not 2
   double rate_hz = 1000;
+  SensorModel sensor = SensorModel::calibrated();
 };
 
 /// An external force acting over [start, end).
@@ -188,11 +233,39 @@ struct ModelError {
   }
 };
 
+/// The sensing chain's values for one log, drawn from a SensorModel (from their own random
+/// stream, so that the task and the model error are those of the legacy simulator's seed).
+struct Sensing {
+  Joints bias{}, sensor_noise{}, output_noise{};
+  double gain = 50, output_alpha = 1; ///< output filter: y += alpha (x - y); 1: none
+  double omega = 0, zeta = 0.2;       ///< joint resonance, rad/s (0: rigid) and damping ratio
+
+  static Sensing sample(const SensorModel& m, std::uint64_t seed, double dt) {
+    Rng r(seed ^ 0x5e45e45e45e45e45ULL);
+    Sensing s;
+    for (std::size_t j = 0; j < std::size_t(dof); ++j) {
+      s.bias[j] = r.sign() * m.bias.draw(r);
+      s.sensor_noise[j] = m.sensor_noise.draw(r);
+      s.output_noise[j] = m.output_noise.draw(r);
+    }
+    s.gain = m.gain.draw(r);
+    const double fc = m.output_cutoff_hz.draw(r);
+    if (fc > 0) s.output_alpha = 1 - std::exp(-2 * std::numbers::pi * fc * dt);
+    s.omega = 2 * std::numbers::pi * m.joint_resonance_hz.draw(r);
+    s.zeta = m.joint_damping.draw(r);
+    return s;
+  }
+};
+
 inline io::TorqueLog simulate(const SimOptions& opt) {
   Rng r(opt.seed);
   const Arm arm;
   const ModelError err = ModelError::sample(r);
+  const SensorModel& sm = opt.sensor;
+  const bool legacy = sm.legacy_model;
   const double dt = 1.0 / opt.rate_hz;
+  const Sensing sens = Sensing::sample(sm, opt.seed, dt);
+  Rng noise_rng(opt.seed ^ 0x0b5e47e40b5e47e4ULL); // the sensing chain's noise
 
   std::vector<Task> tasks;
   double t_end = 0;
@@ -201,6 +274,9 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
     const double target = t_end + r.uniform(25, 35);
     if (task.traj.end() < target) task.traj.hold(task.traj.last(), target - task.traj.end());
     t_end = task.traj.end();
+    if (!legacy)
+      for (auto& f : task.forces)
+        f.peak *= f.kind == ForceEvent::collision ? sm.collision_scale : sm.contact_scale;
     tasks.push_back(std::move(task));
   } while (t_end < opt.duration_s);
 
@@ -217,7 +293,11 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
   log.time_ms.resize(n);
   log.label.assign(n, 0);
 
-  Joints residual{}; // the observer's state
+  Joints residual{};              // the observer's state
+  Joints logged{};                // the output filter's state
+  Joints strain{}, strain_rate{}; // the joint resonance's state
+  for (std::size_t j = 0; j < std::size_t(dof); ++j)
+    residual[j] = logged[j] = legacy ? 0 : sens.bias[j];
   std::size_t task_index = 0;
   Vec3 last_tip = arm.tip(tasks[0].traj.at(0).q);
   std::vector<double> peak_seen;
@@ -239,7 +319,9 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
     for (const auto& f : task.forces) {
       if (t < f.start || t >= f.end) continue;
       if (f.kind == ForceEvent::collision) {
-        const double mag = f.peak * detail::impact_shape(t - f.start, f.end - f.start, f.damping);
+        double mag = f.peak * detail::impact_shape(t - f.start, f.end - f.start, f.damping);
+        if (!legacy && sm.impact_chatter > 0)
+          mag = std::max(0.0, mag * (1 + sm.impact_chatter * noise_rng.normal()));
         add(arm.torque_from_force(s.q, f.link, f.offset,
                                   {mag * f.dir[0], mag * f.dir[1], mag * f.dir[2]}));
         collision = true;
@@ -254,13 +336,13 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
       } else {
         // Normal force with a little vibration, Coulomb friction against the sliding direction,
         // modulated by stick-slip (a sawtooth at the slip frequency).
-        fn *= 1.0 + 0.03 * r.normal();
+        fn *= 1.0 + (legacy ? 0.03 : sm.contact_vibration) * r.normal();
         const double dotn = v[0] * f.dir[0] + v[1] * f.dir[1] + v[2] * f.dir[2];
         Vec3 vt{v[0] - dotn * f.dir[0], v[1] - dotn * f.dir[1], v[2] - dotn * f.dir[2]};
         const double speed = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
         const double phase = std::fmod(t * f.stick_slip_hz, 1.0);
-        const double mu =
-            f.mu * (1.0 + f.stick_slip_amp * (2 * phase - 1)) * std::min(speed / 0.005, 1.0);
+        const double amp = legacy ? f.stick_slip_amp : f.stick_slip_amp * sm.stick_slip;
+        const double mu = f.mu * (1.0 + amp * (2 * phase - 1)) * std::min(speed / 0.005, 1.0);
         Vec3 force{fn * f.dir[0], fn * f.dir[1], fn * f.dir[2]};
         if (speed > 1e-6)
           for (int a = 0; a < 3; ++a) force[std::size_t(a)] -= mu * fn * vt[std::size_t(a)] / speed;
@@ -274,13 +356,37 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
     const Joints grav = arm.inverse_dynamics(s.q, {}, {});
     for (int k = 0; k < dof; ++k) {
       const std::size_t j = std::size_t(k);
+      const double smooth = legacy ? 0.01 : sm.friction_smoothing;
       const double model =
           err.inertia[j] * (full[j] - grav[j]) + err.gravity[j] * grav[j] +
-          err.viscous[j] * s.qd[j] + err.coulomb[j] * std::tanh(s.qd[j] / 0.01) +
+          err.viscous[j] * s.qd[j] + err.coulomb[j] * std::tanh(s.qd[j] / smooth) +
           err.drift_amp[j] * std::sin(2 * std::numbers::pi * err.drift_hz[j] * t + k);
-      residual[j] += err.gain * dt * (ext[j] + model - residual[j]);
-      const double measured = residual[j] + err.noise * r.normal();
-      log.tau[i * dof + j] = std::round(measured / err.quantum) * err.quantum;
+      if (legacy) {
+        residual[j] += err.gain * dt * (ext[j] + model - residual[j]);
+        const double measured = residual[j] + err.noise * r.normal();
+        log.tau[i * dof + j] = std::round(measured / err.quantum) * err.quantum;
+      } else {
+        // Sensor noise enters the observer with the torques; the estimate may be filtered once
+        // more before it is logged, with a little noise of its own, at the logged resolution.
+        double applied = ext[j] + model;
+        if (sens.omega > 0) {
+          // y'' = w^2 (u - y) - 2 zeta w y', semi-implicit Euler in 4 sub-steps (w dt / 4 < 0.2)
+          const double h = dt / 4, w = sens.omega;
+          if (i == 0) strain[j] = applied;
+          for (int sub = 0; sub < 4; ++sub) {
+            strain_rate[j] +=
+                h * (w * w * (applied - strain[j]) - 2 * sens.zeta * w * strain_rate[j]);
+            strain[j] += h * strain_rate[j];
+          }
+          applied = strain[j];
+        }
+        const double input = applied + sens.bias[j] + sens.sensor_noise[j] * noise_rng.normal();
+        residual[j] += sens.gain * dt * (input - residual[j]);
+        logged[j] += sens.output_alpha * (residual[j] - logged[j]);
+        const double measured = logged[j] + sens.output_noise[j] * noise_rng.normal();
+        log.tau[i * dof + j] =
+            sm.quantum > 0 ? std::round(measured / sm.quantum) * sm.quantum : measured;
+      }
       log.q[i * dof + j] = s.q[j], log.qd[i * dof + j] = s.qd[j];
     }
     log.time_ms[i] = std::int64_t(i);
