@@ -149,6 +149,8 @@ if(CACC_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# The shipped default model (docs/default-model.md), for cacc-predict and cacc-replay.
-install(FILES models/default.h5 DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc OPTIONAL)
+# The shipped default models (docs/default-model.md): for logs (cacc-predict, cacc-replay) and
+# for thesis images (cacc-predict, cacc-evaluate).
+install(FILES models/default.h5 models/default-image.h5 DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc
+        OPTIONAL)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/cacc)

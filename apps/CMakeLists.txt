@@ -8,10 +8,10 @@ target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::
 
 add_executable(cacc-predict cacc-predict.cpp)
 target_link_libraries(cacc-predict PRIVATE cacc_app_common)
-# The shipped default model: read from the source tree in a build, from share/cacc when installed.
+# The shipped default models: read from the source tree in a build, from share/cacc when installed.
 set(CACC_MODEL_DEFINES
-  CACC_SOURCE_MODEL="${PROJECT_SOURCE_DIR}/models/default.h5"
-  CACC_INSTALLED_MODEL="${CMAKE_INSTALL_FULL_DATADIR}/cacc/default.h5")
+  CACC_SOURCE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models"
+  CACC_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/cacc")
 target_compile_definitions(cacc-predict PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-predict)
 
@@ -107,6 +107,7 @@ ${CACC_FFTW_LIBRARY}
 
 add_executable(cacc-evaluate cacc-evaluate.cpp)
 target_link_libraries(cacc-evaluate PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)
+target_compile_definitions(cacc-evaluate PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-evaluate)
 
 add_executable(cacc-threshold cacc-threshold.cpp)

@@ -7,6 +7,7 @@
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/train/metrics.hpp"
+#include "common/default_model.hpp"
 #include "common/flags.hpp"
 #include "common/registry.hpp"
 #include "common/staging.hpp"
@@ -56,7 +57,9 @@ cv::Mat confusion_png(const train::Confusion& cm, const std::vector<std::string>
 int main(int argc, char** argv) {
   CLI::App app{"cacc-evaluate: score a model on a dataset split"};
   std::string model, dataset, split = "Test", out = "evaluation";
-  app.add_option("--model", model, "model file")->required();
+  app.add_option("--model", model,
+                 "model file (default for a thesis-format directory: the shipped image model, "
+                 "models/default-image.h5)");
   app.add_option("--dataset", dataset, "dataset directory (thesis format) or .h5 tensor file")
       ->required();
   app.add_option("--split", split, "Test | Predict | Train")
@@ -66,6 +69,12 @@ int main(int argc, char** argv) {
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
+    if (model.empty()) {
+      if (!std::filesystem::is_directory(dataset))
+        throw Error("--model is needed for a tensor dataset (" + dataset +
+                    "); the shipped image model is the default for thesis-format directories");
+      model = apps::default_image_model();
+    }
     auto loaded = apps::load_network(model);
     auto& net = *loaded.net;
     const auto& meta = loaded.info.metadata;

@@ -391,7 +391,9 @@ int main(int argc, char** argv) {
   bool raw = false;
   LogRequest q;
   apps::LogFlags log_flags;
-  app.add_option("--model", model, "model file (HDF5, docs/model-format.md; default: shipped)");
+  app.add_option("--model", model,
+                 "model file (HDF5, docs/model-format.md; default: models/default-image.h5 for "
+                 "images, models/default.h5 for logs)");
   app.add_option("--input,--dataset", input,
                  "a folder of PNGs, a thesis-format dataset (with --split), a torque log (.h5), "
                  "or with --raw a tensor batch");
@@ -412,7 +414,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     Common c;
-    c.model_path = model.empty() ? apps::default_model() : model;
+    // Images and thesis-format directories default to the image model, logs to the log model.
+    const bool images = !raw && !input.empty() &&
+                        (fs::is_directory(input) || fs::path(input).extension() == ".png");
+    c.model_path = !model.empty() ? model
+                   : images       ? apps::default_image_model()
+                                  : apps::default_model();
     c.net = apps::load_network(c.model_path);
     c.out_dir = out_dir, c.csv = csv;
     if (raw) {

@@ -229,7 +229,8 @@ int main(int argc, char** argv) {
           v = std::vector<typename std::decay_t<decltype(v)>::value_type>(
               v.begin() + std::ptrdiff_t(a * per), v.begin() + std::ptrdiff_t(b * per));
       };
-      cut(log.tau, Jl), cut(log.q, Jl), cut(log.qd, Jl), cut(log.time_ms, 1), cut(log.label, 1);
+      cut(log.tau, Jl), cut(log.q, Jl), cut(log.qd, Jl), cut(log.joint_label, Jl);
+      cut(log.time_ms, 1), cut(log.label, 1);
     }
     if (log.joints() != J)
       throw Error(log_path + ": " + std::to_string(log.joints()) +

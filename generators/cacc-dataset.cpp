@@ -199,6 +199,9 @@ int main(int argc, char** argv) {
   app.add_flag("--label-by-link", o.label_by_link,
                "label a collision only on the joints that can feel it (joints up to the link of "
                "its /events entry; columns in chain order)");
+  app.add_flag("--label-by-joint", o.label_by_joint,
+               "label each joint's windows by the class it feels (/joint_label) and leave out "
+               "a joint's windows while an event it does not feel acts");
   app.add_option("--max-per-class", o.max_per_class,
                  "at most this many windows per class and split");
   app.add_option("--seed", o.seed, "seed of the split and the sampling")

@@ -1,5 +1,6 @@
 // cacc-simulate: a realistic torque log of the thesis's wiping task on a simulated LWR4.
 //   cacc-simulate --seed S --out LOG.h5 [--duration SECONDS] [--plot LOG.png] [--four-classes]
+//                 [--sensor calibrated|legacy] [--sensor-params P.json] [--feel-nm NM]
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/plot/log.hpp"
@@ -98,6 +99,11 @@ int main(int argc, char** argv) {
       ->check(cacc::apps::real_range(0, 86400));
   app.add_flag("--four-classes", opt.four_classes,
                "label a collision during a contact 3 (Contact+Collision)");
+  app.add_option("--feel-nm", opt.feel_nm,
+                 "a joint feels an event (/joint_label) when its peak force loads the joint "
+                 "with more than this torque, Nm")
+      ->check(cacc::apps::non_negative_real())
+      ->capture_default_str();
   std::string sensor = "calibrated", sensor_params;
   app.add_option("--sensor", sensor,
                  "sensing model: calibrated (fitted to the real robot, docs/simulator.md) or "

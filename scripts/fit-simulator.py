@@ -25,26 +25,25 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import simulator_realism as sr  # noqa: E402
 
 # name, initial centre, range half-width factor (lo = c / w, hi = c * w; 0: a scalar), bounds
-# (physically plausible values for a torque-controlled arm), and the class whose windows fit it:
-# the quiet windows fix the sensing chain, the wipes the contact, the impacts the collision.
+# (physically plausible values for a torque-controlled arm).
 PARAMS = [
-    ("bias", 0.5, 3.0, (0.05, 10), (0,)),
-    ("sensor_noise", 1.6e-3, 3.0, (1e-4, 0.1), (0,)),
-    ("output_noise", 6e-4, 3.0, (1e-6, 0.03), (0,)),
-    ("gain", 700.0, 1.4, (10, 2000), (0, 1, 2)),
-    ("stick_slip", 1.0, 0, (0.01, 5), (1,)),
-    ("contact_vibration", 0.2, 0, (1e-3, 1), (1,)),
-    ("contact_scale", 0.3, 0, (0.01, 2), (1,)),
-    ("collision_scale", 0.125, 0, (0.01, 2), (2,)),
-    ("impact_chatter", 1.0, 0, (0.01, 3), (2,)),
-    ("joint_resonance_hz", 60.0, 1.5, (5, 300), (1, 2)),
-    ("joint_damping", 0.17, 1.7, (0.03, 0.7), (1, 2)),
+    ("bias", 0.18, 3.0, (0.05, 10)),
+    ("sensor_noise", 1e-4, 3.0, (1e-6, 0.1)),
+    ("output_noise", 3e-4, 3.0, (1e-6, 0.03)),
+    ("gain", 700.0, 1.4, (10, 2000)),
+    ("stick_slip", 0.7, 0, (0.01, 5)),
+    ("contact_vibration", 0.2, 0, (1e-3, 1)),
+    ("contact_scale", 0.21, 0, (0.01, 2)),
+    ("collision_scale", 0.125, 0, (0.01, 2)),
+    ("impact_chatter", 1.0, 0, (0.01, 3)),
+    ("joint_resonance_hz", 60.0, 1.5, (5, 300)),
+    ("joint_damping", 0.17, 1.7, (0.03, 0.7)),
 ]
 
 
 def as_json(values):
     out = {}
-    for (name, _, width, _, _), v in zip(PARAMS, values):
+    for (name, _, width, _), v in zip(PARAMS, values):
         out[name] = [v / width, v * width] if width else v
     return out
 
@@ -87,30 +86,23 @@ def main():
     values = [p[1] for p in PARAMS]
     best, parts = loss(values)
     print(f"start: loss {best:.4f} ({' '.join(f'{x:.4f}' for x in parts)})", flush=True)
-    for stage in range(3):
-        step = 2.0
-        for it in range(a.passes):
-            for i, (name, _, _, (lo, hi), stages) in enumerate(PARAMS):
-                if stage not in stages:
-                    continue
-                for factor in (step, 1 / step):
-                    while True:
-                        trial = list(values)
-                        trial[i] = min(max(values[i] * factor, lo), hi)
-                        if trial[i] == values[i]:
-                            break
-                        l, p = loss(trial)
-                        # a stage minimises its class's distance without making an earlier
-                        # class's worse than it was
-                        if p[stage] < parts[stage] - 1e-5 and all(
-                                p[k] <= parts[k] + 2e-3 for k in range(stage)):
-                            values, best, parts = trial, l, p
-                            print(f"{sr.CLASSES[stage]} pass {it + 1}: {name} = {values[i]:.4g}: "
-                                  f"loss {best:.4f} ({' '.join(f'{x:.4f}' for x in parts)})",
-                                  flush=True)
-                        else:
-                            break
-            step = math.sqrt(step)
+    step = 2.0
+    for it in range(a.passes):
+        for i, (name, _, _, (lo, hi)) in enumerate(PARAMS):
+            for factor in (step, 1 / step):
+                while True:
+                    trial = list(values)
+                    trial[i] = min(max(values[i] * factor, lo), hi)
+                    if trial[i] == values[i]:
+                        break
+                    l, p = loss(trial)
+                    if l < best - 1e-5:
+                        values, best, parts = trial, l, p
+                        print(f"pass {it + 1}: {name} = {values[i]:.4g}: loss {best:.4f} "
+                              f"({' '.join(f'{x:.4f}' for x in parts)})", flush=True)
+                    else:
+                        break
+        step = math.sqrt(step)
     result = as_json(values)
     result["_fit"] = {"dataset": os.path.abspath(a.dataset), "seeds": [seeds[0], seeds[-1]],
                       "loss": best, "per_class": parts,

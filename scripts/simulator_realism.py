@@ -124,11 +124,13 @@ def simulate_logs(simulate, seeds, workdir, sensor="calibrated", sensor_params=N
 
 def log_windows(path, stride=(20, 20, 1), lead=50, length=100):
     """The thesis's windows of one simulated log: (windows, classes, joints). Labels are the
-    centre sample's; a collision's windows only on the joints up to its link."""
+    centre sample's; an event's windows only on the joints that feel it (/joint_label; without
+    it, a collision's on the joints up to its link)."""
     import h5py
     with h5py.File(path, "r") as f:
         tau = f["tau_ext"][:]
         label = f["label"][:].astype(int)
+        joint_label = f["joint_label"][:].astype(int) if "joint_label" in f else None
         events = f["events"][:] if "events" in f else []
     label = np.where(label == 3, 2, label)
     link_at = np.full(len(label), -1)
@@ -140,10 +142,15 @@ def log_windows(path, stride=(20, 20, 1), lead=50, length=100):
     ms, c = ms[ms % np.array(stride)[c] == 0], c[ms % np.array(stride)[c] == 0]
     X, Y, J = [], [], []
     for j in range(tau.shape[1]):
-        keep = ~((c == 2) & (link_at[ms] >= 0) & (j > link_at[ms]))
+        if joint_label is not None:  # cacc-dataset --label-by-joint: the joints that feel it
+            y = np.where(joint_label[ms, j] == 3, 2, joint_label[ms, j])
+            keep = ~((y == 0) & (c != 0))
+            c_j = np.where(keep, y, c)
+        else:  # --label-by-link's rule
+            keep = ~((c == 2) & (link_at[ms] >= 0) & (j > link_at[ms]))
         idx = ms[keep][:, None] - lead + np.arange(length)[None, :]
         X.append(tau[idx, j])
-        Y.append(c[keep])
+        Y.append((c_j if joint_label is not None else c)[keep])
         J.append(np.full(int(keep.sum()), j))
     return np.concatenate(X), np.concatenate(Y), np.concatenate(J)
 

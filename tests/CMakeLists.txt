@@ -42,7 +42,8 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   cacc_test_module(test_cli cli/main.cpp cli/predict.cpp cli/spectrogram.cpp cli/dataset.cpp cli/train.cpp
             cli/profile.cpp cli/baselines.cpp cli/replay.cpp)
   set(CACC_CLI_TESTS
-    cacc_predict shipped_model cacc_spectrogram simulate_and_dataset train_and_evaluate
+    cacc_predict shipped_model shipped_image_model cacc_spectrogram simulate_and_dataset
+    train_and_evaluate
     profile_net/profile_net_trains_on_images_and_runs_on_logs
     profile_net/profile_arm_net_sees_the_whole_arm cacc_threshold cacc_baseline cacc_replay
     cacc_replay_detection)

@@ -180,6 +180,39 @@ BOOST_AUTO_TEST_CASE(collisions_labelled_only_on_the_joints_that_feel_them) {
              std::string::npos);
 }
 
+// Per-joint labels: joint 0 feels the contact (samples 200-399), joints 0 and 1 the collision
+// (600-639); joint 2 feels neither, so its windows during them are left out.
+BOOST_AUTO_TEST_CASE(label_by_joint_keeps_the_joints_that_feel_the_event) {
+  io::TorqueLog log = three_joint_log([](std::size_t i) {
+    return i >= 200 && i < 400 ? 1 : i >= 600 && i < 640 ? 2 : 0;
+  });
+  log.joint_label.assign(log.tau.size(), 0);
+  for (std::size_t i = 0; i < log.samples(); ++i) {
+    if (log.label[i] == 1) log.joint_label[i * 3] = 1;
+    if (log.label[i] == 2) log.joint_label[i * 3] = log.joint_label[i * 3 + 1] = 2;
+  }
+  data::LogDatasetOptions o;
+  o.split_by_log = true, o.test_fraction = 0, o.label_by_joint = true;
+  std::map<std::pair<std::size_t, std::int64_t>, int> y;
+  for (const auto& w : data::enumerate_windows({log}, o)) y[{w.col, w.ms}] = w.label;
+  BOOST_TEST(y.at({0, 300}) == 1);
+  BOOST_TEST(!y.count({1, 300})); // the contact acts, joint 1 does not feel it
+  BOOST_TEST(!y.count({2, 300}));
+  BOOST_TEST(y.at({0, 620}) == 2);
+  BOOST_TEST(y.at({1, 620}) == 2);
+  BOOST_TEST(!y.count({2, 620}));
+  BOOST_TEST(y.at({2, 500}) == 0); // quiet: every joint
+  BOOST_TEST(y.size() == 3 * (log.samples() - 99) - 2 * 200 - 40);
+  // Without /joint_label, or together with --label-by-link, it is refused.
+  o.label_by_link = true;
+  BOOST_TEST(error_of([&] { data::enumerate_windows({log}, o); }).find("choose one") !=
+             std::string::npos);
+  o.label_by_link = false;
+  log.joint_label.clear();
+  BOOST_TEST(error_of([&] { data::enumerate_windows({log}, o); }).find("no /joint_label") !=
+             std::string::npos);
+}
+
 // Whole-arm windows: one per decision point, labelled by the arm, and balanced as such.
 BOOST_AUTO_TEST_CASE(whole_arm_windows_are_one_per_decision_point) {
   const io::TorqueLog log =

@@ -95,6 +95,27 @@ BOOST_AUTO_TEST_CASE(round_trip) {
   BOOST_TEST(two.q[2 * 10] == log.q[7 * 10 + 2]);
   log.qd.pop_back();
   BOOST_CHECK_THROW(io::write_log(d / "bad.h5", log), Error);
+  log.qd.push_back(0);
+  // Per-joint labels: column by column too; a value outside 0-3 is refused by name.
+  log.joint_label.resize(log.tau.size());
+  for (std::size_t i = 0; i < log.joint_label.size(); ++i)
+    log.joint_label[i] = std::uint8_t(i % 7 % 4);
+  io::write_log(d / "joints.h5", log);
+  const auto labelled = io::read_log(d / "joints.h5", o);
+  BOOST_TEST_REQUIRE(labelled.joint_label.size() == 2 * log.samples());
+  BOOST_TEST(labelled.joint_label[2 * 3 + 1] == log.joint_label[3 * 7 + 5]); // 7 joints
+  log.joint_label[15] = 4;
+  io::write_log(d / "bad-label.h5", log);
+  try {
+    io::read_log(d / "bad-label.h5");
+    BOOST_FAIL("a joint label of 4 was accepted");
+  } catch (const Error& e) {
+    BOOST_TEST(std::string(e.what()).find("bad-label.h5: joint_label 4 at sample 2") !=
+                   std::string::npos,
+               e.what());
+  }
+  log.joint_label.pop_back();
+  BOOST_CHECK_THROW(io::write_log(d / "bad.h5", log), Error);
 }
 
 BOOST_AUTO_TEST_CASE(non_finite_values) {

@@ -213,6 +213,49 @@ BOOST_AUTO_TEST_CASE(calibrated_collisions_carry_more_20_to_80_hz_than_contacts)
   BOOST_TEST(coll / nc > cont / nw + 10, "collision " << coll / nc << ", contact " << cont / nw);
 }
 
+BOOST_AUTO_TEST_CASE(joint_labels_follow_the_loads) {
+  // A joint's label is the arm's where it feels the events and 0 elsewhere; a force on link k
+  // loads joints 0..k alone (J^T F), so no joint past a collision's link is labelled Collision.
+  int events = 0, felt = 0;
+  for (std::uint64_t s = 1; s <= 4; ++s) {
+    const auto log = sim::simulate({.seed = s});
+    BOOST_TEST_REQUIRE(log.joint_label.size() == log.tau.size());
+    for (std::size_t i = 0; i < log.samples(); ++i)
+      for (std::size_t j = 0; j < log.joints(); ++j) {
+        const int y = log.joint_label[i * log.joints() + j];
+        // (a joint may feel a wipe's contact and not the collision that happens during it)
+        const bool ok = y == 0 || y == log.label[i] || (log.label[i] == 2 && y == 1);
+        BOOST_TEST_REQUIRE(ok, "sample " << i << " joint " << j << ": " << y);
+      }
+    for (const auto& e : log.events) {
+      ++events;
+      const std::size_t mid = std::size_t((e.start_ms + e.end_ms) / 2);
+      bool any = false;
+      for (std::size_t j = 0; j < log.joints(); ++j) {
+        const int y = log.joint_label[mid * log.joints() + j];
+        any = any || y == e.cls;
+        if (e.cls == 2 && int(j) > e.link)
+          BOOST_TEST(y == 0, "joint " << j << " past link " << e.link);
+      }
+      felt += any;
+    }
+  }
+  BOOST_TEST(felt >= events * 3 / 4, felt << " of " << events << " events felt by a joint");
+  // The threshold's two ends: 0 Nm, every joint up to a collision's link feels it; a huge one,
+  // none does.
+  const auto all = sim::simulate({.seed = 2, .feel_nm = 0}),
+             none = sim::simulate({.seed = 2, .feel_nm = 1e9});
+  for (const auto& e : all.events)
+    if (e.cls == 2) {
+      const std::size_t mid = std::size_t((e.start_ms + e.end_ms) / 2);
+      for (std::size_t j = 0; j <= std::size_t(e.link); ++j)
+        BOOST_TEST(all.joint_label[mid * all.joints() + j] == 2);
+    }
+  BOOST_TEST(std::count(none.joint_label.begin(), none.joint_label.end(), 0) ==
+             std::ptrdiff_t(none.joint_label.size()));
+  BOOST_TEST(none.label == all.label); // the arm's label does not depend on it
+}
+
 BOOST_AUTO_TEST_CASE(legacy_and_calibrated_share_the_task) {
   // The sensing model changes what the observer reports, not what happens: same events.
   const auto a = sim::simulate({.seed = 5}),

@@ -4,6 +4,7 @@
 #include "cacc/version.hpp"
 #include "cli_common.hpp"
 #include "common.hpp"
+#include "thesis_data.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -236,6 +237,59 @@ BOOST_AUTO_TEST_CASE(predict_without_arguments_runs_the_main_job) {
   for (const char* f :
        {"predictions/predictions.csv", "predictions/timeline.png", "predictions/summary.txt"})
     BOOST_TEST(fs::exists(d.path / f), f);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+// models/default-image.h5: trained only on simulated logs (docs/default-model.md), the default
+// for images and thesis-format directories.
+BOOST_AUTO_TEST_SUITE(shipped_image_model)
+
+BOOST_AUTO_TEST_CASE(is_the_default_for_images_and_thesis_directories) {
+  TempDir d;
+  simulate(d, 4);
+  auto r =
+      run("cacc-dataset --logs " + d / "s4.h5" +
+          " --label-by-joint --stride 3 --max-per-class 12 --test-fraction 0 --out " + d / "img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-evaluate --dataset " + d / "img" + " --split Train --out " + d / "eval");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream report(d / "eval/report.txt");
+  const std::string text{std::istreambuf_iterator<char>(report), {}};
+  BOOST_TEST(text.find("models/default-image.h5") != std::string::npos, text);
+  std::string png;
+  for (const auto& e : fs::recursive_directory_iterator(d / "img"))
+    if (e.path().extension() == ".png") png = e.path().string();
+  BOOST_TEST_REQUIRE(!png.empty());
+  r = run("cacc-predict --input " + png + " --output " + d / "pred");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("models/default-image.h5") != std::string::npos, r.output);
+  // A log still gets the log model, and a tensor dataset needs --model.
+  r = run("cacc-predict --input " + d / "s4.h5" + " --joint 2 --start 1000 --end 1100 --output " +
+          d / "pred-log");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("models/default.h5") != std::string::npos, r.output);
+  r = run("cacc-dataset --logs " + d / "s4.h5" +
+          " --representation profile --stride 3 --max-per-class 5 --test-fraction 0 --out " +
+          d / "p.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-evaluate --dataset " + d / "p.h5" + " --split Train --out " + d / "eval2");
+  BOOST_TEST(r.status == 1, r.output);
+  BOOST_TEST(r.output.find("--model is needed for a tensor dataset") != std::string::npos,
+             r.output);
+  BOOST_TEST(lines(r.output) == 1u, r.output);
+}
+
+BOOST_AUTO_TEST_CASE(classifies_the_real_train_images, *test::needs_thesis_data()) {
+  // The target: at least 0.80 on the thesis's real Train images, which it never saw
+  // (docs/default-model.md: 0.829 for this model, 0.840 +- 0.010 over 3 training seeds).
+  if (sanitized) return; // 3 402 images: the Release build's check
+  const auto r = run("cacc-evaluate --dataset " + std::string(CACC_THESIS_DATA) +
+                     " --split Train --out " + TempDir{} / "eval");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto at = r.output.rfind("accuracy: ");
+  BOOST_TEST_REQUIRE(at != std::string::npos);
+  BOOST_TEST(std::stod(r.output.substr(at + 10)) >= 0.80, r.output.substr(at));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -48,6 +48,10 @@ struct LogDatasetOptions {
   /// windows of joints past the link of the log's collision event get the label without the
   /// collision (2 -> 0, 3 -> 1). Needs /events with links (the simulator writes them).
   bool label_by_link = false;
+  /// Label each joint's windows by the class that joint feels (/joint_label, which the simulator
+  /// writes), and leave out the windows of a joint that feels none of the events acting at the
+  /// decision point (a quiet joint's window during another joint's event shows nothing of it).
+  bool label_by_joint = false;
   /// One window per decision point for all the chosen joints together (col: the first of them,
   /// joint -1), labelled by the log's label: for representations of the whole arm.
   bool whole_arm = false;
@@ -71,8 +75,11 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     throw Error("test and predict fractions must be >= 0 and leave something to train on");
   if (!o.split_by_log && o.block_ms < 4 * o.spec.length)
     throw Error("time blocks must be at least 4 windows long");
-  if (o.whole_arm && o.label_by_link)
-    throw Error("--label-by-link labels single joints; a whole-arm window holds all of them");
+  if (o.whole_arm && (o.label_by_link || o.label_by_joint))
+    throw Error(std::string(o.label_by_link ? "--label-by-link" : "--label-by-joint") +
+                " labels single joints; a whole-arm window holds all of them");
+  if (o.label_by_link && o.label_by_joint)
+    throw Error("--label-by-link and --label-by-joint are two ways to label joints: choose one");
   Rng rng(o.seed);
 
   // Units that are split as a whole: logs, or (log, block). Stratified by the rarest class they
@@ -90,6 +97,9 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     const auto& log = logs[l];
     if (log.label.empty())
       throw Error("log " + std::to_string(l + 1) + " has no /label: a dataset needs labels");
+    if (o.label_by_joint && log.joint_label.empty())
+      throw Error("log " + std::to_string(l + 1) +
+                  " has no /joint_label: cannot label by joint (cacc-simulate writes it)");
     if (o.label_by_link &&
         std::none_of(
             log.events.begin(), log.events.end(),
@@ -143,10 +153,14 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
       if (o.whole_arm)
         out.push_back({l, cols.front(), -1, ms, log.label[i], units[u].split, std::int64_t(u)});
       else
-        for (std::size_t c : cols)
-          out.push_back({l, c, log.joint_ids[c], ms,
-                         o.label_by_link ? label_seen_by(log, i, c) : log.label[i], units[u].split,
-                         std::int64_t(u)});
+        for (std::size_t c : cols) {
+          std::uint8_t y = o.label_by_link ? label_seen_by(log, i, c) : log.label[i];
+          if (o.label_by_joint) {
+            y = log.joint_label[i * log.joints() + c];
+            if (y == 0 && log.label[i] != 0) continue; // it feels nothing of what acts here
+          }
+          out.push_back({l, c, log.joint_ids[c], ms, y, units[u].split, std::int64_t(u)});
+        }
     }
   }
 

@@ -2,7 +2,8 @@
 /// \file
 /// Torque logs (docs/log-format.md): /tau_ext float64 [N, J] in Nm with attributes
 /// sample_rate_hz, joint_names, joint_ids; /time_ms int64 [N]; optional /label uint8 [N]
-/// (0 No Contact, 1 Contact, 2 Collision, 3 Contact+Collision) and /events. The reader also takes
+/// (0 No Contact, 1 Contact, 2 Collision, 3 Contact+Collision), /joint_label uint8 [N, J] and
+/// /events. The reader also takes
 /// any 2-D numeric dataset by path, and a subset of its columns, so a lab's own logs load as they
 /// are.
 #include "cacc/core/error.hpp"
@@ -34,6 +35,9 @@ struct TorqueLog {
   std::vector<double> tau;           ///< [samples][joints], row-major, Nm
   std::vector<std::int64_t> time_ms; ///< [samples]
   std::vector<std::uint8_t> label;   ///< [samples], or empty when the log has no labels
+  /// The class each joint feels, [samples][joints] like tau, or empty: optional /joint_label
+  /// (the simulator writes it: an event's class on the joints its force loads, 0 elsewhere).
+  std::vector<std::uint8_t> joint_label;
   std::vector<LogEvent> events;
   /// Joint positions (rad) and velocities (rad/s), [samples][joints] like tau, or empty: optional
   /// /q and /qd (what a time-varying observer threshold needs).
@@ -196,6 +200,21 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
       log.label[i] = std::uint8_t(l.data[i]);
     }
   }
+  if (h5::exists(f.id(), "joint_label")) {
+    auto l = h5::read_array<std::int64_t>(f.id(), "joint_label", path);
+    if (l.dims.size() != 2 || l.dims[0] != n || l.dims[1] != all)
+      throw Error(path + ": joint_label has shape " + h5::dims_str(l.dims) + ", expected [" +
+                  std::to_string(n) + ", " + std::to_string(all) + "] like " + opt.signal);
+    log.joint_label.resize(n * J);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0; k < J; ++k) {
+        const std::int64_t v = l.data[i * all + std::size_t(cols[k])];
+        if (v < 0 || v > 3)
+          throw Error(path + ": joint_label " + std::to_string(v) + " at sample " +
+                      std::to_string(i) + " is not a class id (0-3)");
+        log.joint_label[i * J + k] = std::uint8_t(v);
+      }
+  }
   // Optional joint state, the same columns as the torques.
   for (auto [name, out] : {std::pair{"q", &log.q}, std::pair{"qd", &log.qd}}) {
     if (!h5::exists(f.id(), name)) continue;
@@ -240,6 +259,8 @@ inline void write_log(const std::string& path, const TorqueLog& log) {
     throw Error(path + ": one label per sample needed");
   if ((!log.q.empty() && log.q.size() != n * J) || (!log.qd.empty() && log.qd.size() != n * J))
     throw Error(path + ": q and qd must be samples x joints like tau_ext");
+  if (!log.joint_label.empty() && log.joint_label.size() != n * J)
+    throw Error(path + ": joint_label must be samples x joints like tau_ext");
   write_atomically(path, [&](const std::string& tmp) {
     h5::File f = h5::File::create(tmp);
     h5::write_array<double>(f.id(), "tau_ext", {n, J}, log.tau.data(), path);
@@ -254,6 +275,8 @@ inline void write_log(const std::string& path, const TorqueLog& log) {
     h5::write_array<std::int64_t>(f.id(), "time_ms", {n}, log.time_ms.data(), path);
     if (!log.label.empty())
       h5::write_array<std::uint8_t>(f.id(), "label", {n}, log.label.data(), path);
+    if (!log.joint_label.empty())
+      h5::write_array<std::uint8_t>(f.id(), "joint_label", {n, J}, log.joint_label.data(), path);
     if (!log.q.empty()) h5::write_array<double>(f.id(), "q", {n, J}, log.q.data(), path);
     if (!log.qd.empty()) h5::write_array<double>(f.id(), "qd", {n, J}, log.qd.data(), path);
     if (!log.events.empty()) {

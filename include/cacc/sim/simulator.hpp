@@ -39,21 +39,21 @@ struct Range {
 /// can be reproduced: with it a seed gives the same log as before.
 struct SensorModel {
   bool legacy_model = false;
-  Range bias{0.17, 1.5}; ///< static offset per joint, Nm (sensor offset, unmodelled statics)
-  Range sensor_noise{5e-4, 5e-3};      ///< white torque-sensor noise, Nm, entering the observer
-  Range output_noise{2e-4, 1.8e-3};    ///< white noise on the logged estimate, Nm
-  Range gain{500, 1000};               ///< observer gain, 1/s (first-order residual dynamics)
+  Range bias{0.06, 0.53}; ///< static offset per joint, Nm (sensor offset, unmodelled statics)
+  Range sensor_noise{3.3e-5, 3e-4};    ///< white torque-sensor noise, Nm, entering the observer
+  Range output_noise{1e-4, 9e-4};      ///< white noise on the logged estimate, Nm
+  Range gain{500, 980};                ///< observer gain, 1/s (first-order residual dynamics)
   Range output_cutoff_hz{0, 0, false}; ///< first-order filter on the logged estimate; 0: none
   /// The joint's elasticity between link and torque sensor: the sensed torque follows the
   /// applied one through a second-order resonance (0 Hz: rigid), so an impact rings.
   Range joint_resonance_hz{40, 90};
   Range joint_damping{0.1, 0.3, false}; ///< damping ratio of that resonance
   double quantum = 1e-4;                ///< logged resolution, Nm
-  double stick_slip = 1;                ///< scales the stick-slip modulation of the wiping friction
+  double stick_slip = 0.71;             ///< scales the stick-slip modulation of the wiping friction
   double contact_vibration = 0.2;       ///< relative vibration of the wiping normal force
   double friction_smoothing = 0.01;     ///< velocity scale (rad/s) of the Coulomb-error tanh
   double collision_scale = 0.125;       ///< scales every collision's drawn peak force
-  double contact_scale = 0.3;           ///< scales every intended contact's drawn peak force
+  double contact_scale = 0.21;          ///< scales every intended contact's drawn peak force
   double impact_chatter = 1; ///< relative white fluctuation of a collision's force (bouncing)
 
   static SensorModel calibrated() { return {}; }
@@ -70,6 +70,9 @@ struct SimOptions {
   bool four_classes = false; ///< label a collision during a contact 3 (Contact+Collision), not 2
   double rate_hz = 1000;
   SensorModel sensor = SensorModel::calibrated();
+  /// A joint feels an event (/joint_label) when the event's peak force, applied where and how it
+  /// acts, loads that joint with more than this torque (Nm).
+  double feel_nm = 1.0;
 };
 
 /// An external force acting over [start, end).
@@ -293,6 +296,22 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
   log.time_ms.resize(n);
   log.label.assign(n, 0);
 
+  // Which joints feel each event: its peak force at the pose where it starts (a contact: where it
+  // is halfway), through the Jacobian transpose.
+  std::vector<std::vector<Joints>> feels(tasks.size());
+  for (std::size_t ti = 0; ti < tasks.size(); ++ti)
+    for (const auto& f : tasks[ti].forces) {
+      const bool coll = f.kind == ForceEvent::collision;
+      const State at = tasks[ti].traj.at(coll ? f.start : 0.5 * (f.start + f.end));
+      const Vec3 F{f.peak * f.dir[0], f.peak * f.dir[1], f.peak * f.dir[2]};
+      const Joints tau = coll ? arm.torque_from_force(at.q, f.link, f.offset, F)
+                              : arm.torque_from_force(at.q, dof, {0, 0, 0}, F);
+      Joints m{};
+      for (std::size_t j = 0; j < std::size_t(dof); ++j) m[j] = std::abs(tau[j]) > opt.feel_nm;
+      feels[ti].push_back(m);
+    }
+  log.joint_label.assign(n * dof, 0);
+
   Joints residual{};              // the observer's state
   Joints logged{};                // the output filter's state
   Joints strain{}, strain_rate{}; // the joint resonance's state
@@ -313,12 +332,16 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
 
     Joints ext{};
     bool contact = false, collision = false;
+    Joints felt_contact{}, felt_collision{}; // > 0 where a joint feels an acting event
     auto add = [&](const Joints& tau) {
       for (int k = 0; k < dof; ++k) ext[std::size_t(k)] += tau[std::size_t(k)];
     };
-    for (const auto& f : task.forces) {
+    for (std::size_t fi = 0; fi < task.forces.size(); ++fi) {
+      const auto& f = task.forces[fi];
       if (t < f.start || t >= f.end) continue;
+      const Joints& feel = feels[task_index][fi];
       if (f.kind == ForceEvent::collision) {
+        for (std::size_t j = 0; j < std::size_t(dof); ++j) felt_collision[j] += feel[j];
         double mag = f.peak * detail::impact_shape(t - f.start, f.end - f.start, f.damping);
         if (!legacy && sm.impact_chatter > 0)
           mag = std::max(0.0, mag * (1 + sm.impact_chatter * noise_rng.normal()));
@@ -349,6 +372,8 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
         add(arm.torque_from_force(s.q, dof, {0, 0, 0}, force));
       }
       contact = contact || fn > 0.5;
+      if (fn > 0.5)
+        for (std::size_t j = 0; j < std::size_t(dof); ++j) felt_contact[j] += feel[j];
     }
 
     // The observer's input: the true external torque plus what its model gets wrong.
@@ -391,6 +416,12 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
     }
     log.time_ms[i] = std::int64_t(i);
     log.label[i] = collision ? (contact && opt.four_classes ? 3 : 2) : contact ? 1 : 0;
+    for (std::size_t j = 0; j < std::size_t(dof); ++j) {
+      const bool cj = felt_contact[j] > 0, kj = felt_collision[j] > 0;
+      log.joint_label[i * dof + j] = std::uint8_t(kj   ? (cj && opt.four_classes ? 3 : 2)
+                                                  : cj ? 1
+                                                       : 0);
+    }
   }
 
   for (const auto& task : tasks)
