@@ -6,7 +6,8 @@
 # cacc-replay on unseen 5-minute logs (--seed 7001..), pooled over them.
 #   scripts/measure-arm-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, arm.h5)
 # Environment: TRAIN_LOGS (192), TEST_LOGS (30), EPOCHS (30), NET (profile_arm_detrend |
-# profile_arm), P (0.9) and CONFIRM (5): the operating point, THREADS (2).
+# profile_arm), P (0.9) and CONFIRM (5): the operating point, SEED (1): the training seed,
+# THREADS (2), SENSOR (legacy | calibrated).
 # About 45 minutes on 2 cores with the defaults.
 set -euo pipefail
 # The shipped models and the figures in the docs were made with the legacy sensing model
@@ -25,7 +26,7 @@ for s in $(seq 7001 $((7000 + tests))); do "$bin/cacc-simulate" --sensor "$senso
 "$bin/cacc-dataset" --logs "$work"/train-*.h5 --out "$work/train.h5" --representation "$net" \
   --split-by log --test-fraction 0 --max-per-class $((625 * n)) --lead 90 --seed 1
 "$bin/cacc-train" --dataset "$work/train.h5" --net "$net" --model "$out" --epochs "${EPOCHS:-30}" \
-  --seed 1 --threads "${THREADS:-2}"
+  --seed "${SEED:-1}" --threads "${THREADS:-2}"
 baseline=()
 for s in $(seq 5001 $((5000 + (n < 8 ? n : 8)))); do baseline+=("$work/train-$s.h5"); done
 for s in $(seq 7001 $((7000 + tests))); do

@@ -128,7 +128,7 @@ endif()
 set(_cacc_long test_train test_realtime test_sim)
 if(TARGET test_cli)
   list(APPEND _cacc_long test_tune_cli cli.shipped_model cli.cacc_baseline cli.cacc_replay
-       cli.train_and_evaluate)
+       cli.train_and_evaluate cli.simulate_and_dataset)
 endif()
 if(TARGET test_tune_mpi)
   list(APPEND _cacc_long test_tune_mpi)
