@@ -4,10 +4,13 @@
 /// (docs/simulator.md): approach a solar panel, take the wiper (a short intended contact), three
 /// wipes across the panel (normal force ramped to 10-30 N, Coulomb friction with stick-slip
 /// vibration), a collision on a random link while moving on (Hunt-Crossley-like impact of 10-80 ms,
-/// 30-250 N), the reaction (stop, or stop and retract), then move away. tau_ext is the true J^T F
-/// through first-order observer dynamics (gain 25-100 1/s) plus model-error residuals that grow
-/// with velocity and acceleration, sensor noise and quantisation. Labels and events come from the
-/// simulation.
+/// 30-250 N), the reaction (stop, or stop and retract), then move away; the calibrated sensing
+/// model scales these forces (SensorModel::contact_scale, collision_scale). tau_ext is the true
+/// J^T F plus model-error residuals that grow with velocity and acceleration, as the sensing model
+/// reports them: calibrated (the default, fitted to the real robot's images: a static offset,
+/// an elastic joint, sensor noise through a wide-band observer) or legacy (cacc 0.1.0's: an
+/// observer of gain 25-100 1/s, white noise and coarse quantisation after it). Labels, per-joint
+/// labels and events come from the simulation.
 #include "cacc/core/random.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/sim/arm.hpp"
