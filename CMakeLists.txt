@@ -11,6 +11,7 @@ option(CACC_BUILD_GENERATORS "Build the data and code generators" ON)
 option(CACC_BUILD_TESTS "Build the Boost.Test suites" ON)
 option(CACC_BUILD_BENCH "Build cacc-bench (Google Benchmark)" ON)
 option(CACC_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+option(CACC_BUILD_FUZZ "Build the libFuzzer targets (clang; docs/reliability.md)" OFF)
 set(CACC_ARCH_FLAGS "-march=native" CACHE STRING "Target flags for apps, tests and bench")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -27,7 +28,7 @@ include(CMakePackageConfigHelpers)
 #   cacc::core  - tensors, layers, kernels, networks, models (std, xsimd)
 #   cacc::io    - model and tensor files, robot logs (HDF5)
 #   cacc::dsp   - spectrograms and the window -> tensor path (FFTW)
-#   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV)
+#   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV, libpng)
 #   cacc::sim   - the robot-log simulator (orocos-kdl)
 #   cacc::train - training (Eigen; checkpoints in HDF5)
 #   cacc::tune  - search spaces, Hyperband, Gaussian processes (nlohmann-json, Eigen)
@@ -61,12 +62,15 @@ set_target_properties(cacc_dsp PROPERTIES EXPORT_NAME dsp)
 target_link_libraries(cacc_dsp INTERFACE cacc_core $<BUILD_INTERFACE:${CACC_FFTW_LIBRARY}>)
 target_include_directories(cacc_dsp SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_FFTW_INCLUDE_DIR}>)
 
-# cacc::image - PNG in/out, OpenCV preprocessing, drawing
+# cacc::image - PNG in/out (libpng reads PNGs: its errors come back as text), OpenCV
+# preprocessing, drawing
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PNG REQUIRED)
 add_library(cacc_image INTERFACE)
 add_library(cacc::image ALIAS cacc_image)
 set_target_properties(cacc_image PROPERTIES EXPORT_NAME image)
-target_link_libraries(cacc_image INTERFACE cacc_dsp opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(cacc_image INTERFACE cacc_dsp opencv_core opencv_imgproc opencv_imgcodecs
+                                            PNG::PNG)
 
 # cacc::sim - the robot-log simulator (orocos-kdl, Eigen)
 find_package(orocos_kdl REQUIRED)
@@ -147,6 +151,10 @@ if(CACC_BUILD_TESTS)
 endif()
 if(CACC_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(CACC_BUILD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 # The shipped default models (docs/default-model.md): for logs (cacc-predict, cacc-replay) and

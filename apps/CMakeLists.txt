@@ -101,6 +101,7 @@ $<JOIN:${HDF5_C_LIBRARIES},\n>
 $<TARGET_FILE:opencv_imgcodecs>
 $<TARGET_FILE:opencv_imgproc>
 $<TARGET_FILE:opencv_core>
+$<JOIN:${PNG_LIBRARIES},\n>
 ${CACC_FFTW_LIBRARY}
 -pthread
 ")

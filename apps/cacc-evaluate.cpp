@@ -90,6 +90,10 @@ int main(int argc, char** argv) {
       if (meta.count("representation") && meta.at("representation") != t.representation)
         throw Error(dataset + ": representation '" + t.representation +
                     "', the model was trained on '" + meta.at("representation") + "'");
+      if (const int lead = data::window_spec_of(meta, model).lead; t.window_lead != lead)
+        throw Error(dataset + ": its windows lead their decision point by " +
+                    std::to_string(t.window_lead) + " ms, the model's by " + std::to_string(lead) +
+                    " ms (cacc-dataset --lead)");
       auto part = t.select(want);
       x = std::move(part.x), y = std::move(part.y);
       names = t.class_names;

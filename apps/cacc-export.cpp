@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
+    apps::export_detail::check_namespace(ns); // before the model is read
     const auto loaded = apps::load_network(model);
     const apps::NetworkEntry* entry = nullptr;
     for (const auto& e : apps::compiled_networks())

@@ -232,6 +232,12 @@ int main(int argc, char** argv) {
       cut(log.tau, Jl), cut(log.q, Jl), cut(log.qd, Jl), cut(log.joint_label, Jl);
       cut(log.time_ms, 1), cut(log.label, 1);
     }
+    // Shorter than one window, no tick is ever classified and every rate is vacuous (a 50-sample
+    // log reported collision_recall=1).
+    if (log.samples() < std::size_t(spec.length))
+      throw Error(log_path + ": " + std::to_string(log.samples()) +
+                  " samples replayed, fewer than one window of " + std::to_string(spec.length) +
+                  ": nothing would be classified");
     if (log.joints() != J)
       throw Error(log_path + ": " + std::to_string(log.joints()) +
                   " joints; the streaming classifier is compiled for " + std::to_string(J));

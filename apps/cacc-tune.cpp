@@ -13,6 +13,7 @@
 #include "cacc/tune/space.hpp"
 #include "common/flags.hpp"
 #include "common/tune_report.hpp"
+#include "tune/check_flags.hpp"
 #include "tune/process.hpp"
 #ifdef CACC_WITH_MPI
 #include "tune/mpi.hpp"
@@ -205,7 +206,7 @@ public:
 
   int run() {
     prepare_work_dir();
-    started_ = now_s();
+    started_ = now_s() - earlier_wall_; // a resumed search's clock goes on from its last record
     std::printf("cacc-tune: %s search over %zu configurations (%s), %s; work dir %s\n",
                 o_.optimiser.c_str(), space_.size(), o_.train.c_str(), o_.objective.c_str(),
                 work_.c_str());
@@ -281,6 +282,7 @@ private:
     std::size_t last = lines.size();
     while (last > 0 && lines[last - 1].empty()) --last;
     int line_no = 0;
+    std::map<std::string, double> compiled_before; // hash -> seconds of its one real compile
     for (const std::string& l : lines) {
       ++line_no;
       if (l.empty()) continue;
@@ -307,11 +309,18 @@ private:
                         ? j["objective"].get<double>()
                         : NAN;
       t.train_seconds = j.value("train_seconds", 0.0);
+      // What the earlier runs spent, so that a resumed search reports the whole search's time.
+      train_total_ += t.train_seconds;
+      earlier_wall_ = std::max(earlier_wall_, j.value("elapsed_seconds", 0.0));
+      if (j.contains("compile_seconds") && j["compile_seconds"].is_number() &&
+          !j.value("compile_cached", true))
+        compiled_before[j.value("hash", "")] = j["compile_seconds"].get<double>();
       if (j.contains("metrics")) t.result = j["metrics"];
       t.error = j.value("error", "");
       next_id_ = std::max(next_id_, t.id + 1);
       if (t.finished()) done_[t.key()] = t;
     }
+    for (const auto& [hash, seconds] : compiled_before) compile_total_ += seconds;
     std::printf("resuming: %zu finished trials on record\n", done_.size());
   }
 
@@ -1114,7 +1123,7 @@ private:
   } compile_;
   pid_t compile_pid_ = -1;
   bool compiling_ = false, linking_ = false, reaped_ = false;
-  double started_ = 0, compile_total_ = 0, train_total_ = 0;
+  double started_ = 0, compile_total_ = 0, train_total_ = 0, earlier_wall_ = 0;
   std::vector<tune::HyperbandRound> hb_;
   std::size_t hb_at_ = 0;
   bool hb_round_started_ = false;
@@ -1299,6 +1308,10 @@ int tune_main(Options& o, int workers) {
                                      "built in (it compiles candidates with that tree's flags)");
     Toolchain tc = Toolchain::load(tc_path);
     const int classes = classes_of(o.dataset);
+    std::vector<std::string> fixed;
+    if (o.objective == "kfold") fixed = {"--kfold", std::to_string(o.kfold)};
+    tune::check_trial_flags(bin_dir / "cacc-train", space, o.space_path, o.dataset, o.trial_args,
+                            fixed);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     Tuner t(o, std::move(space), space_text, std::move(tc), bin_dir, classes);

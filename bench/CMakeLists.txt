@@ -8,4 +8,8 @@ target_link_libraries(cacc-bench PRIVATE cacc::core cacc::dsp cacc::train cacc_b
 if(CACC_BUILD_TESTS)
   add_test(NAME bench_smoke COMMAND cacc-bench --benchmark_filter=Batch1|Spectrogram|StreamTick
                                                 --benchmark_min_time=0.01)
+  # A filter that matches nothing (a typo) ran no benchmark and exited 0.
+  add_test(NAME bench_filter_matching_nothing_fails
+           COMMAND cacc-bench --benchmark_filter=NoSuchBenchmark)
+  set_tests_properties(bench_filter_matching_nothing_fails PROPERTIES WILL_FAIL TRUE)
 endif()

@@ -85,4 +85,12 @@ BENCHMARK(BM_PeakFMA)->Unit(benchmark::kMicrosecond);
 
 } // namespace
 
-BENCHMARK_MAIN();
+// BENCHMARK_MAIN() exits 0 when --benchmark_filter is no regular expression or matches nothing
+// (a typo ran no benchmark and looked like success). The library prints the reason in one line.
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  const std::size_t ran = benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return ran == 0 ? 1 : 0;
+}

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 
 using namespace cacc;
@@ -101,6 +102,12 @@ BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
   BOOST_TEST(has(error_of(read), "class 1 (Collision) has no samples"));
   d.write("Train.csv", "nonsense\n");
   BOOST_TEST(has(error_of(read), "line 1: expected a header"));
+  // A width of 0 meant "no size" to the image check, which was then skipped.
+  for (const char* size : {"0;6", "-573;420", "8;0"}) {
+    d.write("Train.csv",
+            good + size + ";0;Train/0/" + cacc::data::window_file_name(11, 100) + "\n");
+    BOOST_TEST(has(error_of(read), "line 4: image size"), size);
+  }
   d.write("Train.csv", good + "x;6;0;Train/0/" + cacc::data::window_file_name(11, 100) + "\n");
   BOOST_TEST(has(error_of(read), "line 4: 'x' is not an integer"));
   BOOST_TEST(has(error_of([&] { cacc::data::read_thesis_dataset(d.str(), "Test"); }),
@@ -114,6 +121,44 @@ BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
       has(error_of([&] { data::load_tensors(ds, {}); }), "image is 8x6, its CSV row says 9x6"));
   d.write("Train/0/" + cacc::data::window_file_name(11, 100), "not a png");
   BOOST_TEST(has(error_of([&] { data::load_tensors(ds, {}); }), "not a readable image"));
+}
+
+BOOST_AUTO_TEST_CASE(bad_tensor_datasets_are_refused_naming_the_file) {
+  TempDir d;
+  data::TensorDataset t;
+  t.class_names = {"No Contact", "Contact", "Collision"};
+  t.representation = "profile";
+  t.shape = DynShape{1, 4, 2};
+  for (int i = 0; i < 3; ++i) {
+    t.x.insert(t.x.end(), 8, 0.5f);
+    t.y.push_back(std::uint8_t(i)), t.split.push_back(0), t.joint.push_back(11);
+    t.log.push_back(0), t.ms.push_back(100 * i), t.group.push_back(i);
+  }
+  const std::string path = d / "t.h5";
+  data::write_tensor_dataset(path, t);
+  BOOST_TEST(data::read_tensor_dataset(path).y.size() == 3u);
+  // One attribute or column rewritten in place at a time.
+  auto with = [&](const std::function<void(hid_t)>& edit) {
+    data::write_tensor_dataset(path, t);
+    h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    edit(f.get());
+    f = h5::Handle();
+    return error_of([&] { data::read_tensor_dataset(path); });
+  };
+  auto set_attr = [](hid_t f, const char* name, std::int64_t v) {
+    H5Adelete(f, name);
+    h5::write_numeric_attrs<std::int64_t>(f, name, {v}, true, "");
+  };
+  BOOST_TEST(has(with([&](hid_t f) { set_attr(f, "version", 7); }),
+                 "t.h5: tensor dataset version 7, this cacc reads version 1"));
+  BOOST_TEST(has(with([&](hid_t f) { set_attr(f, "window_lead", 100); }),
+                 "t.h5: window_lead 100 is not in [0, 100)"));
+  BOOST_TEST(has(with([&](hid_t f) {
+                   const std::vector<std::uint8_t> split = {0, 9, 1};
+                   H5Ldelete(f, "split", H5P_DEFAULT);
+                   h5::write_array<std::uint8_t>(f, "split", {3}, split.data(), "");
+                 }),
+                 "t.h5: split value 9 is not 0 (Train), 1 (Test) or 2 (Predict)"));
 }
 
 BOOST_AUTO_TEST_CASE(thesis_training_set, *needs_thesis_data()) {

@@ -1,5 +1,6 @@
 // Torque logs: a log written by h5py reads as written; round trips; bad logs fail clearly.
 #define BOOST_TEST_MODULE log_file
+#include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "common/files.hpp"
 
@@ -164,6 +165,47 @@ BOOST_AUTO_TEST_CASE(bad_logs) {
         << bytes.substr(0, std::size_t(bytes.size() * frac));
     BOOST_TEST(!error_of(d / "cut.h5").empty(), "truncated to " << frac);
   }
+}
+
+// Found or anticipated by the fuzz targets (tests/fuzz): what a file claims is checked before
+// anything is allocated for it or looked up by it.
+BOOST_AUTO_TEST_CASE(claims_a_file_cannot_back_are_refused) {
+  TempDir d;
+  {
+    h5::File f = h5::File::create(d / "dup.h5");
+    std::vector<double> v(6, 0.1);
+    h5::write_array<double>(f.id(), "tau_ext", {3, 2}, v.data(), "");
+    h5::Handle ds(H5Dopen2(f.id(), "tau_ext", H5P_DEFAULT), H5Dclose);
+    h5::write_numeric_attrs<std::int64_t>(ds.get(), "joint_ids", {14, 14}, false, "");
+    f.close();
+  }
+  BOOST_TEST(has(error_of(d / "dup.h5"), "joint id 14 appears twice in joint_ids"));
+  {
+    // 2^40 x 7 values in chunks that were never written: a 10 kB file claiming 61 TB.
+    h5::File f = h5::File::create(d / "huge.h5");
+    const hsize_t dims[2] = {hsize_t(1) << 40, 7}, chunk[2] = {1, 7};
+    h5::Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+    h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_chunk(dcpl.get(), 2, chunk);
+    h5::Handle ds(H5Dcreate2(f.id(), "tau_ext", H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT,
+                             dcpl.get(), H5P_DEFAULT),
+                  H5Dclose);
+    f.close();
+  }
+  const std::string e = error_of(d / "huge.h5");
+  BOOST_TEST((has(e, "claims [1099511627776, 7] values") && has(e, "memory")), e);
+}
+
+BOOST_AUTO_TEST_CASE(a_failed_write_says_why) {
+  TempDir d;
+  // errno is read where the failure happens ("cannot write (Success)" read it too late).
+  std::string e;
+  try {
+    io::write_text_atomically(d / "no/such/dir/x.txt", [](std::ostream& os) { os << "x"; });
+  } catch (const Error& x) {
+    e = x.what();
+  }
+  BOOST_TEST(has(e, "x.txt: cannot create file (No such file or directory)"), e);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -106,6 +106,21 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(count(r.output, "on record (") == 2u, r.output);
   BOOST_TEST(count(r.output, "[compile]") == 0u, r.output);
   BOOST_TEST(trial_log(w + "/trials.jsonl").size() == 4u);
+  { // the resumed run's report counts the whole search's time (it counted only its own)
+    std::ifstream rep(w + "/report.txt");
+    const std::string text((std::istreambuf_iterator<char>(rep)), {});
+    auto value = [&](const std::string& key) {
+      return std::stod(text.substr(text.find(key + "=") + key.size() + 1));
+    };
+    double train = 0, elapsed = 0;
+    for (const auto& j : trial_log(w + "/trials.jsonl"))
+      train += j.value("train_seconds", 0.0),
+          elapsed = std::max(elapsed, j.value("elapsed_seconds", 0.0));
+    BOOST_TEST(train > 0.0);
+    BOOST_TEST(std::abs(value("train_seconds") - train) < 0.1, text);
+    BOOST_TEST(value("wall_seconds") >= elapsed - 0.05, text);
+    BOOST_TEST(value("compile_seconds") > 0.0, text);
+  }
 
   // --train pred: the best model classifies a split by its own trial trainer; the summary's
   // accuracy is the CSV's.
@@ -171,17 +186,24 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST_REQUIRE(rejected.size() == 1u);
   BOOST_TEST(rejected[0]["status"] == "rejected");
 
-  // A trial that fails is recorded as failed and the search goes on to the next.
-  r = run(
-      s.tune +
-      "--max-epochs 1 --optimiser random --max-trials 2 --trial-args=--no-such-flag --cache-dir " +
-      w + "/cache --work-dir " + s.d / "w3");
+  // A flag the trainer does not know: refused before the search starts (every trial failed on
+  // it, each after a compile).
+  r = run(s.tune + "--max-epochs 1 --max-trials 2 --trial-args=--no-such-flag --cache-dir " + w +
+          "/cache --work-dir " + s.d / "w3");
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(lines(r.output) == 1u, r.output);
+  BOOST_TEST(r.output.find("--trial-args '--no-such-flag': ") != std::string::npos, r.output);
+  BOOST_TEST(!fs::exists(s.d / "w3"));
+  // A trial that fails (more folds than the data has groups, found once it is read) is recorded
+  // as failed and the search goes on to the next.
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 2 --trial-args='--kfold 100' " +
+          "--cache-dir " + w + "/cache --work-dir " + s.d / "w3");
   BOOST_TEST(r.status == 1);
   const auto failed = trial_log(s.d / "w3/trials.jsonl");
   BOOST_TEST_REQUIRE(failed.size() == 4u);
   BOOST_TEST(failed[1]["status"] == "failed");
   BOOST_TEST(failed[3]["status"] == "failed");
-  BOOST_TEST(failed[1]["error"].get<std::string>().find("--no-such-flag") != std::string::npos,
+  BOOST_TEST(failed[1]["error"].get<std::string>().find("--kfold 100") != std::string::npos,
              failed[1].dump());
 
   // --trial-timeout: a trial that trains too long is killed and failed; with --retries, run
@@ -328,6 +350,18 @@ BOOST_AUTO_TEST_CASE(hyperband_schedule_and_bad_input) {
   BOOST_TEST(b.output.find("no such dataset") != std::string::npos);
   b = run("cacc-tune --optimiser grid");
   BOOST_TEST(b.status != 0);
+  // A value the trainer refuses: found before anything compiles (every trial failed, each
+  // after a compile).
+  Setup s;
+  write_tune_space(s.d, "[0.001, -1]");
+  b = run(s.tune + "--max-trials 2 --work-dir " + s.d / "w");
+  BOOST_TEST(b.status == 1);
+  BOOST_TEST(lines(b.output) == 1u, b.output);
+  BOOST_TEST(b.output.find("space.json: parameter learning_rate = -1 (--learning-rate): "
+                           "cacc-train: error: --learning-rate: -1 is not > 0") !=
+                 std::string::npos,
+             b.output);
+  BOOST_TEST(!fs::exists(s.d / "w"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <iterator>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -43,13 +45,23 @@ public:
   /// The final place of `rel`.
   std::string final_path(const std::string& rel) const { return out_ + "/" + rel; }
 
-  /// Moves every staged file to its final place (replacing what was there).
+  /// Moves every staged file to its final place, replacing what was there; a staged folder
+  /// (`images/` of cacc-predict) replaces the old one whole, so that it holds this run's files
+  /// only (an earlier run's images stayed beside the new ones).
   void commit() {
     namespace fs = std::filesystem;
+    std::set<std::string> folders;
     for (const auto& rel : files_) {
-      const fs::path to = fs::path(out_) / rel;
-      fs::create_directories(to.parent_path());
-      fs::rename(fs::path(tmp_) / rel, to);
+      const fs::path r(rel);
+      if (std::distance(r.begin(), r.end()) > 1) {
+        folders.insert(r.begin()->string());
+        continue;
+      }
+      fs::rename(fs::path(tmp_) / rel, fs::path(out_) / rel);
+    }
+    for (const auto& f : folders) {
+      fs::remove_all(fs::path(out_) / f);
+      fs::rename(fs::path(tmp_) / f, fs::path(out_) / f);
     }
     fs::remove_all(tmp_);
     committed_ = true;

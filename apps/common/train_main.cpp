@@ -226,6 +226,9 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_option("--predictions", predictions,
                  "output directory of --predict-split (predictions.csv, summary.txt)")
       ->capture_default_str();
+  bool check_flags = false;
+  app.add_flag("--check-flags", check_flags,
+               "only check the flags (what cacc-tune does before it compiles a candidate)");
   app.add_flag("--measure-latency", measure_latency,
                "only measure the network's batch-1 inference latency and print it");
   cacc::apps::standard_flags(app, argv[0]);
@@ -259,10 +262,14 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (a.kfold == 1) throw Error("--kfold 1: cross-validation needs k >= 2 folds (0: none)");
     if (a.cv_only && a.kfold < 2 && !a.leave_one_joint_out)
       throw Error("--cv-only needs --kfold K (K >= 2) or --leave-one-joint-out");
-    if (!a.cv_only && model_opt->count() == 0) throw Error("--model is required");
+    if (!a.cv_only && model_opt->count() == 0 && !check_flags) throw Error("--model is required");
     if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
     pp.clahe = !no_clahe;
     dsp::check_preprocess(pp, "--clahe-tiles/--clahe-clip");
+    if (check_flags) {
+      std::printf("flags ok\n");
+      return 0;
+    }
     if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
     if (!predict_split.empty()) {
       if (a.model.empty()) throw Error("--predict-split needs --model M.h5");
@@ -271,6 +278,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       // the model's own preprocessing for images
       const TrainData d = load_split(dataset, format, predict_split,
                                      dsp::preprocess_of(m.info.metadata), chosen.topology().input);
+      if (d.y.empty()) throw Error(dataset + ": split " + predict_split + " has no samples");
       if (d.shape != chosen.topology().input)
         throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
                     chosen.topology().input.str());

@@ -1,5 +1,6 @@
 // cacc-predict: probabilities against PyTorch, images and log windows alike, bad input
 // failing in one line; the shipped model and the main job.
+#include "cacc/io/hdf5.hpp"
 #include "cacc/models/thesis.hpp"
 #include "cacc/version.hpp"
 #include "cli_common.hpp"
@@ -76,7 +77,14 @@ BOOST_AUTO_TEST_CASE(bad_input_fails_in_one_line_and_writes_nothing) {
       {predict(thesis, d / "missing.h5", csv), "no such file"},
       {predict(thesis, x, csv) + " --raw-dataset /nope", "missing dataset /nope"},
       {predict(thesis, x, d / "no/such/dir/out.csv"), "cannot"},
+      {predict(thesis, d / "empty.h5", csv), "empty.h5: /x holds no samples"},
   };
+  { // a batch of no samples (exited 0 with an empty CSV)
+    h5::File f = h5::File::create(d / "empty.h5");
+    const float none = 0;
+    h5::write_array<float>(f.id(), "x", {0, 32, 32, 3}, &none, "");
+    f.close();
+  }
   for (const auto& c : cases) {
     const auto r = run(c.args);
     BOOST_TEST(r.status != 0, c.args);
@@ -84,7 +92,7 @@ BOOST_AUTO_TEST_CASE(bad_input_fails_in_one_line_and_writes_nothing) {
     BOOST_TEST(r.output.find(c.message) != std::string::npos, c.args << " printed: " << r.output);
     BOOST_TEST(!fs::exists(csv), c.args);
   }
-  BOOST_TEST(std::distance(fs::directory_iterator(d.path), fs::directory_iterator{}) == 1);
+  BOOST_TEST(std::distance(fs::directory_iterator(d.path), fs::directory_iterator{}) == 2);
 }
 
 /// name -> probabilities, from a cacc-predict CSV.
@@ -138,6 +146,12 @@ BOOST_AUTO_TEST_CASE(images_and_log_windows_give_the_same_predictions) {
   BOOST_TEST_REQUIRE(single.size() == 1u);
   for (int k = 0; k < 3; ++k)
     BOOST_TEST(std::abs(single.begin()->second[k] - a.at(one)[k]) <= 1e-6f);
+  // Again into the folder of the 12-image run: its images/ holds this run's one image only.
+  r = run("cacc-predict --model " + model + " --input " + d / ("img/" + one) + " --output " +
+          d / "p_img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(std::distance(fs::directory_iterator(d / "p_img/images"), fs::directory_iterator{}) ==
+             1);
   const cv::Mat timeline = cv::imread(d / "p_log/timeline.png");
   BOOST_TEST(timeline.cols == 1600);
   BOOST_TEST(fs::exists(d / "p_log/summary.txt"));
@@ -155,11 +169,20 @@ BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
                          d / "bad")
                          .status == 0);
   std::ofstream(d / "bad/window_tau_ext_14_spec_1200.png") << "not a png";
+  // A PNG with one byte of its image data flipped: libpng used to print its own line first.
+  fs::create_directories(d / "flipped");
+  {
+    std::ifstream in(d / "bad/window_tau_ext_14_spec_1100.png", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    bytes[200] = char(bytes[200] ^ 0xff);
+    std::ofstream(d / "flipped/window_tau_ext_14_spec_1100.png", std::ios::binary) << bytes;
+  }
   struct Case {
     std::string args, message;
   } cases[] = {
       {"--input " + d / "empty", "no PNG images"},
       {"--input " + d / "bad", "window_tau_ext_14_spec_1200.png: not a readable image"},
+      {"--input " + d / "flipped", "window_tau_ext_14_spec_1100.png: not a readable image"},
       {"--input " + d / "nothing", "no such file"},
       {"--input " + log + " --joint 9 --start 1100 --end 1101", "no joint 9"},
       {"--input " + log + " --joint 14 --start 900 --end 1101", "outside"},

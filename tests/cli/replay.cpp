@@ -163,6 +163,9 @@ BOOST_AUTO_TEST_CASE(outputs_and_baseline_logs_are_checked_before_the_replay) {
       {" --trace " + d.str(), "is a directory"},
       {" --baseline-train-logs " + d / "none.h5", "none.h5"},
       {" --collision-probability nan", "--collision-probability: 'nan' is not a finite number"},
+      // 50 samples: no window is ever complete (it reported collision_recall=1).
+      {" --start 12000 --end 12050",
+       "50 samples replayed, fewer than one window of 100: nothing would be classified"},
   };
   for (const auto& c : cases) {
     const auto r = run("cacc-replay --log " + log + " --model " + model + c.args);

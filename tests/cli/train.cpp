@@ -39,6 +39,36 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   while (std::getline(hist, line)) ++rows;
   BOOST_TEST(rows == 3); // header and two epochs
   BOOST_TEST(fs::exists(d / "m.history.png"));
+  // The dataset has no Predict split: an empty CSV and exit 0 before, one line now.
+  const auto none = run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "m.h5" +
+                        " --predict-split Predict --predictions " + d / "pred");
+  BOOST_TEST(none.status != 0);
+  BOOST_TEST(none.output.find("ds.h5: split Predict has no samples") != std::string::npos,
+             none.output);
+  BOOST_TEST(!fs::exists(d / "pred"));
+  // A full disk (a 64 kB file-size limit) when the 2.2 MB model is written: one line naming it,
+  // no model and no temporary left.
+  const auto full = run("sh -c \"trap '' XFSZ; ulimit -f 64; exec " + std::string(CACC_BIN_DIR) +
+                        "/cacc-train --dataset " + d / "ds.h5" + " --model " + d / "full.h5" +
+                        " --epochs 1 --patience 0\"");
+  BOOST_TEST(full.status == 1, full.output);
+  const std::string said = full.output.substr(full.output.rfind("error: "));
+  BOOST_TEST(lines(said) == 1u, full.output);
+  BOOST_TEST(said.find(d / "full.h5: ") != std::string::npos, full.output);
+  BOOST_TEST(!fs::exists(d / "full.h5"));
+  for (const auto& e : fs::directory_iterator(d.path))
+    BOOST_TEST(e.path().string().find(".tmp-") == std::string::npos, e.path());
+  // Windows cut with another lead than the model's were evaluated as if they fitted.
+  const auto ds90 = run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
+                        " --joints 2 --stride 20 --max-per-class 10 --test-fraction 0.5 " +
+                        "--lead 90 --out " + d / "ds90.h5");
+  BOOST_TEST_REQUIRE(ds90.status == 0, ds90.output);
+  const auto lead = run("cacc-evaluate --model " + d / "m.h5" + " --dataset " + d / "ds90.h5" +
+                        " --out " + d / "ev90");
+  BOOST_TEST(lead.status != 0);
+  BOOST_TEST(lead.output.find("its windows lead their decision point by 90 ms, the model's by 50 "
+                              "ms") != std::string::npos,
+             lead.output);
 
   // TensorBoard runs: the model's train/validation and one pair per fold; the logged scalars are
   // the history's (docs/logging.md).
@@ -157,6 +187,12 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {
       {"cacc-train --dataset x --model " + d / "no/dir/m.h5", "no/dir/m.h5: cannot write there"},
       {"cacc-train --dataset x --model " + d / "m.h5" + " --result " + d / "no/dir/r.json",
        "no/dir/r.json: cannot write there"},
+      // What cacc-tune checks a space with before it compiles anything.
+      {"cacc-train --dataset x --check-flags --learning-rate -1", "--learning-rate: -1 is not > 0"},
+      // A C++ keyword as the namespace gave a header that does not compile.
+      {"cacc-export --model " + std::string(CACC_SOURCE_DIR) + "/models/default-image.h5 --out " +
+           d / "h.hpp" + " --namespace int",
+       "--namespace 'int': 'int' is a C++ keyword"},
   };
   for (const auto& c : cases) {
     const auto r = run(c.cmd);
@@ -167,6 +203,10 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {
   std::string s;
   std::getline(in, s);
   BOOST_TEST(s == "previous");
+  BOOST_TEST(!fs::exists(d / "h.hpp"));
+  const auto ok = run("cacc-train --dataset x --check-flags --learning-rate 0.01");
+  BOOST_TEST(ok.status == 0, ok.output);
+  BOOST_TEST(ok.output.find("flags ok") != std::string::npos, ok.output);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

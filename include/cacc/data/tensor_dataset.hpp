@@ -5,6 +5,7 @@
 /// /joint, /ms, /log, /split (0 Train, 1 Test, 2 Predict), /group (the unit of grouped CV).
 #include "cacc/core/error.hpp"
 #include "cacc/core/shape.hpp"
+#include "cacc/data/windows.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/hdf5.hpp"
 
@@ -88,15 +89,30 @@ inline TensorDataset read_tensor_dataset(const std::string& path) {
   if (!h5::has_attr(r, "format") ||
       h5::read_string_attr(r, "format", path) != tensor_dataset_format)
     throw Error(path + ": not a cacc tensor dataset");
+  // Version 1 is the only layout there is; a later one would be read wrongly, not refused.
+  if (!h5::has_attr(r, "version"))
+    throw Error(path + ": the tensor dataset has no version attribute");
+  if (const auto v = h5::read_numeric_attrs<std::int64_t>(r, "version", path);
+      v.size() != 1 || v[0] != 1)
+    throw Error(path + ": tensor dataset version " + std::to_string(v.empty() ? 0 : v[0]) +
+                ", this cacc reads version 1");
   TensorDataset d;
   d.class_names = h5::read_string_attrs(r, "classes", path);
   d.representation = h5::read_string_attr(r, "representation", path);
   d.preprocess = h5::read_string_attr(r, "preprocess", path);
-  if (h5::has_attr(r, "window_lead"))
-    d.window_lead = int(h5::read_numeric_attrs<std::int64_t>(r, "window_lead", path).at(0));
+  if (h5::has_attr(r, "window_lead")) {
+    const auto lead = h5::read_numeric_attrs<std::int64_t>(r, "window_lead", path);
+    const int length = WindowSpec{}.length;
+    if (lead.size() != 1 || lead[0] < 0 || lead[0] >= length)
+      throw Error(path + ": window_lead " + (lead.empty() ? "?" : std::to_string(lead[0])) +
+                  " is not in [0, " + std::to_string(length) + ")");
+    d.window_lead = int(lead[0]);
+  }
+  if (d.class_names.size() < 2) throw Error(path + ": a dataset needs at least two class names");
   if (h5::has_attr(r, "sources")) d.sources = h5::read_string_attrs(r, "sources", path);
   auto x = h5::read_array<float>(r, "x", path);
-  if (x.dims.size() != 4) throw Error(path + ": /x must be [N, H, W, C]");
+  if (x.dims.size() != 4 || x.dims[1] == 0 || x.dims[2] == 0 || x.dims[3] == 0)
+    throw Error(path + ": /x must be [N, H, W, C] with H, W, C > 0");
   d.shape = DynShape{int(x.dims[1]), int(x.dims[2]), int(x.dims[3])};
   d.x = std::move(x.data);
   const std::size_t n = x.dims[0];
@@ -112,7 +128,12 @@ inline TensorDataset read_tensor_dataset(const std::string& path) {
                   std::to_string(d.class_names.size()) + " classes");
     d.y.push_back(std::uint8_t(v));
   }
-  for (auto v : column("split")) d.split.push_back(std::uint8_t(v));
+  for (auto v : column("split")) {
+    if (v < 0 || v > 2)
+      throw Error(path + ": split value " + std::to_string(v) +
+                  " is not 0 (Train), 1 (Test) or 2 (Predict)");
+    d.split.push_back(std::uint8_t(v));
+  }
   for (auto v : column("joint")) d.joint.push_back(std::int32_t(v));
   for (auto v : column("log")) d.log.push_back(std::int32_t(v));
   d.ms = column("ms");

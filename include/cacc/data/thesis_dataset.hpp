@@ -141,7 +141,12 @@ inline Dataset read_thesis_dataset(const std::string& dir, const std::string& sp
     std::error_code ec;
     if (!std::filesystem::is_regular_file(s.path, ec))
       throw Error(where + ": " + f.back() + ": no such file");
-    if (has_size) s.width = detail::to_int(f[0], where), s.height = detail::to_int(f[1], where);
+    if (has_size) {
+      // 0 means "no size" to the image check, so a row must not be able to say it.
+      s.width = detail::to_int(f[0], where), s.height = detail::to_int(f[1], where);
+      if (s.width < 1 || s.height < 1 || s.width > 65535 || s.height > 65535)
+        throw Error(where + ": image size " + f[0] + "x" + f[1] + " is not in 1..65535");
+    }
     if (auto w = parse_window_name(s.path)) s.window = *w;
     d.samples.push_back(std::move(s));
   }

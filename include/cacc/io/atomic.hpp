@@ -70,8 +70,9 @@ void write_atomically(const std::string& path, F&& write) {
     std::string m = e.what();
     for (std::size_t at = m.find(tmp); at != std::string::npos; at = m.find(tmp, at))
       m.replace(at, tmp.size(), path);
-    if ((err == ENOSPC || err == EDQUOT || err == EFBIG) && m.find("space") == std::string::npos)
-      m += " (" + std::error_code(err, std::generic_category()).message() + ")";
+    const std::string full = std::error_code(err, std::generic_category()).message();
+    if ((err == ENOSPC || err == EDQUOT || err == EFBIG) && m.find(full) == std::string::npos)
+      m += " (" + full + ")";
     throw Error(m);
   } catch (...) {
     std::error_code ec;
@@ -94,11 +95,18 @@ void write_atomically(const std::string& path, F&& write) {
 template <class F>
 void write_text_atomically(const std::string& path, F&& fill) {
   write_atomically(path, [&](const std::string& tmp) {
+    // errno is read where the failure happens ("cannot write (Success)" read it too late).
+    auto why = [] {
+      const int err = errno;
+      return err ? " (" + std::error_code(err, std::generic_category()).message() + ")"
+                 : std::string();
+    };
+    errno = 0;
     std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-    if (!os) throw Error(path + ": cannot create file");
+    if (!os) throw Error(path + ": cannot create file" + why());
     fill(os);
     os.flush();
-    if (!os) throw Error(path + ": write failed");
+    if (!os) throw Error(path + ": write failed" + why());
   });
 }
 

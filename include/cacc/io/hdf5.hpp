@@ -5,6 +5,7 @@
 #include "cacc/core/error.hpp"
 
 #include <hdf5.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -45,6 +46,11 @@ private:
 };
 
 namespace detail {
+/// The machine's physical memory in bytes (a bound no array can exceed).
+inline long double memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGESIZE);
+  return pages > 0 && size > 0 ? static_cast<long double>(pages) * size : 1e12L;
+}
 inline void quiet() {
   static const bool once = [] {
     // No clean-up at exit: a file whose close failed (a full disk) stays registered, and the
@@ -152,7 +158,15 @@ inline std::vector<std::string> read_string_attrs(hid_t obj, const std::string& 
   const hssize_t n = detail::attr_points(a.get());
   std::vector<std::string> out;
   if (n <= 0) return out;
-  if (H5Tis_variable_str(type.get()) > 0) {
+  // An attribute's values are stored with it (at most 64 KiB in HDF5's object header): a
+  // crafted count beyond that is refused before anything is allocated for it.
+  const bool variable = H5Tis_variable_str(type.get()) > 0;
+  const long double want = static_cast<long double>(n) *
+                           (variable ? 16.0L : static_cast<long double>(H5Tget_size(type.get())));
+  if (want > static_cast<long double>(H5Aget_storage_size(a.get())) + 16)
+    throw Error(where + ": attribute '" + name + "' claims " + std::to_string(n) +
+                " strings, more than it stores (corrupt file?)");
+  if (variable) {
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
@@ -209,7 +223,12 @@ std::vector<T> read_numeric_attrs(hid_t obj, const std::string& name, const std:
   const auto cls = H5Tget_class(type.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT)
     throw Error(where + ": attribute '" + name + "' is not numeric");
-  std::vector<T> v(std::size_t(std::max<hssize_t>(detail::attr_points(a.get()), 0)));
+  const hssize_t n = detail::attr_points(a.get());
+  if (static_cast<long double>(n) * static_cast<long double>(H5Tget_size(type.get())) >
+      static_cast<long double>(H5Aget_storage_size(a.get())))
+    throw Error(where + ": attribute '" + name + "' claims " + std::to_string(n) +
+                " values, more than it stores (corrupt file?)");
+  std::vector<T> v(std::size_t(std::max<hssize_t>(n, 0)));
   if (!v.empty())
     detail::check(H5Aread(a.get(), native_type<T>(), v.data()),
                   where + ": cannot read attribute '" + name + "'");
@@ -264,6 +283,27 @@ inline std::string dims_str(const std::vector<std::size_t>& d) {
   return s + "]";
 }
 
+/// Refuses, before anything is allocated, a dataset whose header claims more values than fit in
+/// memory (`in_memory` bytes each) or than its file can hold (`in_file` bytes each): a crafted
+/// header can claim any size, as the data is read lazily, and std::bad_alloc or a 10 GB
+/// allocation followed. Deflate, the strongest filter cacc writes, compresses at most about
+/// 1032:1, so no dataset holds more than 1100 bytes per byte of its file.
+inline void check_claim(hid_t obj, long double values, std::size_t in_memory, std::size_t in_file,
+                        const std::string& what) {
+  if (values * static_cast<long double>(in_memory) > detail::memory_bytes())
+    throw Error(what + " (" + std::to_string(static_cast<double>(values * in_memory / 1e9)) +
+                " GB), more than this machine's memory");
+  if (const hid_t file = H5Iget_file_id(obj); file >= 0) {
+    hsize_t file_bytes = 0;
+    const bool sized = H5Fget_filesize(file, &file_bytes) >= 0;
+    H5Fclose(file);
+    const long double most = 1100.0L * static_cast<long double>(file_bytes) + (1 << 20);
+    if (sized && values * static_cast<long double>(in_file) > most)
+      throw Error(what + ", more than a file of " + std::to_string(file_bytes) +
+                  " bytes can hold (corrupt file?)");
+  }
+}
+
 template <class T>
 Array<T> read_array(hid_t loc, const std::string& path, const std::string& where) {
   if (!exists(loc, path)) throw Error(where + ": missing dataset " + path);
@@ -280,7 +320,10 @@ Array<T> read_array(hid_t loc, const std::string& path, const std::string& where
   H5Sget_simple_extent_dims(space.get(), d.data(), nullptr);
   Array<T> a;
   std::size_t n = 1;
-  for (auto x : d) a.dims.push_back(std::size_t(x)), n *= std::size_t(x);
+  long double claimed = 1;
+  for (auto x : d) a.dims.push_back(std::size_t(x)), n *= std::size_t(x), claimed *= x;
+  check_claim(ds.get(), claimed, sizeof(T), H5Tget_size(type.get()),
+              where + ": dataset " + path + " claims " + dims_str(a.dims) + " values");
   a.data.resize(n);
   if (n > 0)
     detail::check(H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()),

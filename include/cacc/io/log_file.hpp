@@ -117,7 +117,16 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
     if (v.size() != all)
       throw Error(path + ": joint_ids has " + std::to_string(v.size()) + " entries for " +
                   std::to_string(all) + " columns");
-    for (std::size_t j = 0; j < all; ++j) ids[j] = int(v[j]);
+    for (std::size_t j = 0; j < all; ++j) {
+      // Joints are looked up by id (windows, labels by link, --joints): two columns with one id
+      // would make every lookup of it silently take the first.
+      if (v[j] < 0 || v[j] > 1000000)
+        throw Error(path + ": joint id " + std::to_string(v[j]) + " is not in 0..1000000");
+      for (std::size_t k = 0; k < j; ++k)
+        if (v[k] == v[j])
+          throw Error(path + ": joint id " + std::to_string(v[j]) + " appears twice in joint_ids");
+      ids[j] = int(v[j]);
+    }
   }
   if (h5::has_attr(ds.get(), "joint_names")) {
     names = h5::read_string_attrs(ds.get(), "joint_names", path + ": " + opt.signal);
@@ -237,6 +246,12 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
                                       path + ": cannot open events");
     h5::Handle space(H5Dget_space(ev.get()), H5Sclose);
     const hssize_t m = H5Sget_simple_extent_npoints(space.get());
+    {
+      h5::Handle file_type(H5Dget_type(ev.get()), H5Tclose);
+      h5::check_claim(ev.get(), static_cast<long double>(m), sizeof(detail::EventRecord),
+                      H5Tget_size(file_type.get()),
+                      path + ": events claims " + std::to_string(m) + " rows");
+    }
     std::vector<detail::EventRecord> rec(std::size_t(std::max<hssize_t>(m, 0)));
     h5::Handle type = detail::event_type();
     if (!rec.empty()) {

@@ -36,6 +36,7 @@ inline TensorBatch read_tensor_batch(const std::string& path, const std::string&
     throw Error(path + ": " + dataset + " holds samples of " + b.shape.str() +
                 ", the network takes " + expected.str());
   b.n = a.dims[0];
+  if (b.n == 0) throw Error(path + ": " + dataset + " holds no samples");
   for (std::size_t i = 0; i < a.data.size(); ++i)
     if (!std::isfinite(a.data[i]))
       throw Error(path + ": " + dataset + " sample " + std::to_string(i / expected.size()) +

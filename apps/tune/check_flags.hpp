@@ -1,0 +1,57 @@
+#pragma once
+// The search space's run-time flags checked before anything compiles: every value of every
+// flagged parameter, with --trial-args, goes once through the fixed trainer's own validators
+// (cacc-train --check-flags, the same train_main every trial trainer runs). A bad flag in the
+// space used to fail every trial, each after a candidate's compile (39 s).
+#include "cacc/core/error.hpp"
+#include "cacc/tune/space.hpp"
+#include "process.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace cacc::tune {
+
+/// Throws one line naming the space file, the parameter and its value (or --trial-args) and
+/// the trainer's own error when cacc-train refuses them. `fixed` are the arguments every trial
+/// gets besides the space's (e.g. --kfold K).
+inline void check_trial_flags(const std::filesystem::path& trainer, const Space& space,
+                              const std::string& space_path, const std::string& dataset,
+                              const std::string& trial_args,
+                              const std::vector<std::string>& fixed) {
+  namespace fs = std::filesystem;
+  const fs::path log =
+      fs::temp_directory_path() / ("cacc-tune-check-" + std::to_string(::getpid()) + ".txt");
+  std::vector<std::string> base = {trainer.string(), "--net", "thesis",
+                                   "--dataset",      dataset, "--check-flags"};
+  base.insert(base.end(), fixed.begin(), fixed.end());
+  std::istringstream extra(trial_args);
+  for (std::string w; extra >> w;) base.push_back(w);
+  auto refused = [&](const std::vector<std::string>& argv) -> std::string {
+    const int status = run_and_wait(argv, log);
+    const std::string why = tail_of(log, 1);
+    std::error_code ec;
+    fs::remove(log, ec);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {};
+    return why.empty() ? describe_status(status) : why;
+  };
+  if (const auto why = refused(base); !why.empty())
+    throw Error("--trial-args '" + trial_args + "': " + why);
+  for (const auto& p : space.params) {
+    if (p.shape || p.flag.empty()) continue;
+    for (const auto& v : p.values) {
+      auto argv = base;
+      const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
+      argv.insert(argv.end(), {p.flag, text});
+      if (const auto why = refused(argv); !why.empty())
+        throw Error(space_path + ": parameter " + p.name + " = " + text + " (" + p.flag +
+                    "): " + why);
+    }
+  }
+}
+
+} // namespace cacc::tune
