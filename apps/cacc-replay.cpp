@@ -13,6 +13,7 @@
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
+#include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
@@ -175,21 +176,30 @@ int main(int argc, char** argv) {
   std::optional<std::int64_t> start_ms, end_ms;
   app.add_option("--start", start_ms, "replay from this time_ms on (default: the start)");
   app.add_option("--end", end_ms, "replay up to this time_ms, exclusive (default: the end)");
-  app.add_option("--confirm-contact", cfg.confirm[1],
-                 "consecutive windows of one joint that confirm a contact")
-      ->check(apps::integer_range(1, 100000))
-      ->capture_default_str();
-  app.add_option("--confirm-collision", cfg.confirm[2],
-                 "consecutive windows of one joint that confirm a collision")
-      ->check(apps::integer_range(1, 100000))
-      ->capture_default_str();
-  app.add_option("--collision-probability", cfg.collision_probability,
-                 "call a window Collision only from this probability on (0: argmax)")
-      ->check(apps::real_range(0, 1))
-      ->capture_default_str();
-  app.add_option("--hold-ms", cfg.hold_ticks, "how long a confirmed state is held")
-      ->check(apps::integer_range(0, 100000000))
-      ->capture_default_str();
+  // The four operating-point flags override what the model records (operating_point), and
+  // the model what the loop does by default.
+  auto* confirm_contact =
+      app.add_option(
+             "--confirm-contact", cfg.confirm[1],
+             "consecutive windows of one joint that confirm a contact (default: the model's)")
+          ->check(apps::integer_range(1, 100000))
+          ->capture_default_str();
+  auto* confirm_collision =
+      app.add_option("--confirm-collision", cfg.confirm[2],
+                     "consecutive windows of one joint that confirm a collision (default: the "
+                     "model's)")
+          ->check(apps::integer_range(1, 100000))
+          ->capture_default_str();
+  auto* collision_probability =
+      app.add_option("--collision-probability", cfg.collision_probability,
+                     "call a window Collision only from this probability on (0: argmax; default: "
+                     "the model's)")
+          ->check(apps::real_range(0, 1))
+          ->capture_default_str();
+  auto* hold = app.add_option("--hold-ms", cfg.hold_ticks,
+                              "how long a confirmed state is held (default: the model's)")
+                   ->check(apps::integer_range(0, 100000000))
+                   ->capture_default_str();
   std::vector<std::string> baseline_logs;
   app.add_option("--baseline-train-logs", baseline_logs,
                  "fit the observer threshold baseline on these labelled logs and report its "
@@ -217,6 +227,18 @@ int main(int argc, char** argv) {
     const auto& md = m.info.metadata;
     const std::string rep = dsp::representation_of(md);
     cfg.preprocess = dsp::preprocess_of(md, model);
+    const auto recorded = rt::operating_point_of(md, model);
+    if (recorded) {
+      if (!confirm_contact->count()) cfg.confirm[1] = recorded->confirm_contact;
+      if (!confirm_collision->count()) cfg.confirm[2] = recorded->confirm_collision;
+      if (!collision_probability->count())
+        cfg.collision_probability = recorded->collision_probability;
+      if (!hold->count()) cfg.hold_ticks = recorded->hold_ms;
+    }
+    const rt::OperatingPoint used{cfg.collision_probability, cfg.confirm[1], cfg.confirm[2],
+                                  cfg.hold_ticks};
+    const bool flagged = confirm_contact->count() || confirm_collision->count() ||
+                         collision_probability->count() || hold->count();
     const data::WindowSpec spec = data::window_spec_of(md);
     io::TorqueLog log = log_flags.read(log_path);
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
@@ -283,6 +305,10 @@ int main(int argc, char** argv) {
                 "schedule=%s\n",
                 log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
                 paced ? "realtime" : "fast", schedule.c_str());
+    std::printf("operating_point=%s source=%s\n", rt::to_string(used).c_str(),
+                recorded  ? (flagged ? "model+flags" : "model")
+                : flagged ? "flags"
+                          : "default");
     std::printf("tick_latency_us p50=%.1f p99=%.1f p99.9=%.1f max=%.1f\n", lat(0.5), lat(0.99),
                 lat(0.999), lat(1.0));
     std::printf("deadline_misses=%ld\n", r.deadline_misses);

@@ -9,6 +9,11 @@ using namespace cacc;
 
 static_assert(std::is_same_v<fixture_model::Net, models::ThesisNet>);
 static_assert(fixture_model::window_lead == 50);
+// The fixture records no operating point: the loop's defaults (DebounceConfig, argmax).
+static_assert(!fixture_model::has_operating_point);
+static_assert(fixture_model::collision_probability == 0.0f);
+static_assert(fixture_model::confirm_contact == 3 && fixture_model::confirm_collision == 2 &&
+              fixture_model::hold_ms == 100);
 
 BOOST_AUTO_TEST_CASE(exported_header_equals_the_model_file) {
   const auto ref = test::load_reference("thesis_net");

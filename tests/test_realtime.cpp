@@ -6,6 +6,7 @@
 #include "cacc/realtime/counting_allocator.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "common.hpp"
+#include "error_of.hpp"
 
 #include <tuple>
 
@@ -273,6 +274,43 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(arm_nets_classify_the_whole_arm_every_tick, C, Arm
   });
   BOOST_TEST(checked == 201);
   BOOST_TEST(allocations == 0);
+}
+
+// The operating point as a model file records it: written and read back, refused when it
+// cannot run, and applied to a StreamConfig with the model's preprocessing.
+BOOST_AUTO_TEST_CASE(operating_point_round_trip_and_refusals) {
+  const rt::OperatingPoint p{0.9f, 3, 5, 250};
+  const std::string text = rt::to_string(p);
+  BOOST_TEST(text == "collision_probability=0.9;confirm_contact=3;confirm_collision=5;hold_ms=250");
+  BOOST_TEST((rt::parse_operating_point(text, "m.h5") == p));
+  // Keys in any order; absent keys keep the loop's defaults (those of DebounceConfig).
+  const auto q = rt::parse_operating_point("hold_ms=7;collision_probability=0.25", "m.h5");
+  BOOST_TEST(q.hold_ms == 7);
+  BOOST_TEST(q.collision_probability == 0.25f);
+  BOOST_TEST(q.confirm_contact == rt::DebounceConfig{}.confirm[1]);
+  BOOST_TEST(q.confirm_collision == rt::DebounceConfig{}.confirm[2]);
+  for (const auto& [bad, why] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"collision_probability=1.5", "collision_probability 1.5"},
+           {"collision_probability=nan", "is not a finite number"},
+           {"confirm_contact=0", "confirm_contact 0 is not in 1..100000"},
+           {"hold_ms=-1", "hold_ms -1 is not in"},
+           {"confirm_collision=5x", "'5x' is not an integer"},
+           {"hold_ms=1;hold_ms=2", "hold_ms is given twice"},
+           {"threshold=0.9", "unknown key 'threshold'"},
+           {"0.9", "expected key=value pairs"}}) {
+    const std::string e = test::error_of([&] { rt::parse_operating_point(bad, "m.h5"); });
+    BOOST_TEST((e.rfind("m.h5: ", 0) == 0 && e.find(why) != std::string::npos), bad << ": " << e);
+  }
+  const rt::StreamConfig c = rt::stream_config_of(
+      {{"operating_point", text}, {"preprocess", "size=16;clahe=0;clip_limit=40;tiles=8"}});
+  BOOST_TEST(c.collision_probability == 0.9f);
+  BOOST_TEST(c.confirm[1] == 3);
+  BOOST_TEST(c.confirm[2] == 5);
+  BOOST_TEST(c.hold_ticks == 250);
+  BOOST_TEST(c.preprocess.size == 16);
+  const rt::StreamConfig none = rt::stream_config_of({});
+  BOOST_TEST(none.confirm == rt::DebounceConfig{}.confirm);
+  BOOST_TEST(none.collision_probability == 0.0f);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -78,7 +78,8 @@ namespace {
 
 /// A copy of the ProfileNet fixture that calls every window `cls` with certainty: its last dense
 /// layer's kernel is zero and its bias puts 30 on the class.
-std::string constant_model(const TempDir& d, const std::string& name, int cls) {
+std::string constant_model(const TempDir& d, const std::string& name, int cls,
+                           const std::string& operating_point = "") {
   auto m = io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
   // The last layer with weights (kernel, bias): the output layer.
   auto& last = *std::find_if(m.weights.layers.rbegin(), m.weights.layers.rend(),
@@ -89,6 +90,7 @@ std::string constant_model(const TempDir& d, const std::string& name, int cls) {
   last.arrays[1][std::size_t(cls)] = 30;
   auto md = m.info.metadata;
   md["representation"] = "profile";
+  if (!operating_point.empty()) md["operating_point"] = operating_point;
   io::save_model(d / name, models::ProfileNet::topology(), m.weights, m.info.classes, md);
   return d / name;
 }
@@ -151,6 +153,54 @@ BOOST_AUTO_TEST_CASE(constant_models_give_the_answers_worked_out_by_hand) {
   BOOST_TEST(states[99] == "0");
   BOOST_TEST(states[100] == "2");
   BOOST_TEST(std::count(states.begin(), states.end(), "2") == 2900);
+}
+
+// The operating point travels with the model: the always-Collision model, confirming a Collision
+// only after 50 windows, is in Collision from tick 148 (the first full window at tick 99, the
+// 50th at 148), 2852 ticks; a flag overrides the model (2 windows: 2900 ticks, as above).
+BOOST_AUTO_TEST_CASE(the_model_s_operating_point_is_used_unless_a_flag_overrides_it) {
+  TempDir d;
+  const std::string log = one_collision_log(d);
+  const std::string point = "collision_probability=0.5;confirm_contact=3;confirm_collision=50;"
+                            "hold_ms=100";
+  const std::string model = constant_model(d, "op.h5", 2, point);
+  auto collision_ticks = [&](const std::string& flags, const std::string& want) {
+    const auto r =
+        run("cacc-replay --log " + log + " --model " + model + flags + " --trace " + d / "t.csv");
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(r.output.find(want) != std::string::npos, want << " not in\n" << r.output);
+    std::ifstream tr(d / "t.csv");
+    std::string line;
+    std::getline(tr, line);
+    long n = 0, first = -1, i = 0;
+    for (; std::getline(tr, line); ++i) {
+      const bool c = line.substr(line.find(';', line.find(';') + 1) + 1, 2) == "2;";
+      n += c;
+      if (c && first < 0) first = i;
+    }
+    return std::pair{first, n};
+  };
+  BOOST_TEST((collision_ticks("", "\noperating_point=" + point + " source=model\n") ==
+              std::pair{148L, 2852L}));
+  BOOST_TEST((collision_ticks(" --confirm-collision 2",
+                              "\noperating_point=collision_probability=0.5;confirm_contact=3;"
+                              "confirm_collision=2;hold_ms=100 source=model+flags\n") ==
+              std::pair{100L, 2900L}));
+  // cacc-export writes it as constants for a control loop built without file I/O.
+  BOOST_TEST_REQUIRE(run("cacc-export --model " + model + " --out " + d / "op.hpp").status == 0);
+  std::ifstream h(d / "op.hpp");
+  const std::string header((std::istreambuf_iterator<char>(h)), {});
+  for (const char* want : {"has_operating_point = true;", "collision_probability = 0.500000000f;",
+                           "confirm_contact = 3, confirm_collision = 50, hold_ms = 100;"})
+    BOOST_TEST(header.find(want) != std::string::npos, want);
+  // A model whose operating point cannot run is refused when it is loaded.
+  const auto bad = run("cacc-replay --log " + log + " --model " +
+                       constant_model(d, "bad.h5", 2, "confirm_collision=0"));
+  BOOST_TEST(bad.status != 0);
+  BOOST_TEST(lines(bad.output) == 1u, bad.output);
+  BOOST_TEST(bad.output.find("bad.h5: confirm_collision 0 is not in 1..100000") !=
+                 std::string::npos,
+             bad.output);
 }
 
 BOOST_AUTO_TEST_CASE(outputs_and_baseline_logs_are_checked_before_the_replay) {

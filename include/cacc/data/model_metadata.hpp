@@ -6,17 +6,20 @@
 /// was read as 0.)
 #include "cacc/data/windows.hpp"
 #include "cacc/dsp/preprocess.hpp"
+#include "cacc/realtime/operating_point.hpp"
 
 #include <map>
 #include <string>
 
 namespace cacc::data {
 
-/// Throws one line naming `path` when the preprocess or window_lead attribute is malformed.
+/// Throws one line naming `path` when the preprocess, window_lead or operating_point attribute is
+/// malformed.
 inline void check_model_metadata(const std::map<std::string, std::string>& metadata,
                                  const std::string& path) {
   dsp::preprocess_of(metadata, path);
   window_spec_of(metadata, path);
+  rt::operating_point_of(metadata, path);
 }
 
 } // namespace cacc::data

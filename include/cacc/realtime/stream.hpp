@@ -26,15 +26,19 @@
 ///
 /// Debouncing: rt::Debouncer (debounce.hpp), fed with each classification.
 #include "cacc/core/network.hpp"
+#include "cacc/dsp/preprocess.hpp"
 #include "cacc/dsp/representation.hpp"
 #include "cacc/realtime/debounce.hpp"
+#include "cacc/realtime/operating_point.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
+#include <string>
 #include <type_traits>
 
 namespace cacc::rt {
@@ -47,6 +51,19 @@ struct StreamConfig : DebounceConfig {
   /// robot does, and this undoes that prior. 0: plain argmax.
   float collision_probability = 0;
 };
+
+/// The loop's configuration from a model file's metadata: its preprocessing and the operating
+/// point it records (the defaults where it records none). Errors begin with `where`.
+inline StreamConfig stream_config_of(const std::map<std::string, std::string>& metadata,
+                                     const std::string& where = "metadata") {
+  StreamConfig c;
+  c.preprocess = dsp::preprocess_of(metadata, where);
+  if (const auto p = operating_point_of(metadata, where)) {
+    static_cast<DebounceConfig&>(c) = debounce_config(*p);
+    c.collision_probability = p->collision_probability;
+  }
+  return c;
+}
 
 template <class Seq, class Repr = dsp::repr::Thesis, int J = 7, int PerTick = 1,
           class Backend = DefaultBackend>

@@ -1,0 +1,103 @@
+#pragma once
+/// \file
+/// The operating point of the real-time loop - the Collision probability a window needs, the
+/// confirmations of Contact and Collision, the hold time - as a model file records it
+/// (`operating_point`, docs/model-format.md), so that it travels with the model it was chosen
+/// for: `cacc-replay` and a `StreamConfig` made from the model use it unless told otherwise.
+#include "cacc/core/error.hpp"
+#include "cacc/core/parse.hpp"
+#include "cacc/realtime/debounce.hpp"
+
+#include <cmath>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+
+namespace cacc::rt {
+
+struct OperatingPoint {
+  float collision_probability = 0; ///< 0: argmax
+  // DebounceConfig's defaults; one tick is one ms (the loop runs at 1 kHz).
+  int confirm_contact = DebounceConfig{}.confirm[1],
+      confirm_collision = DebounceConfig{}.confirm[2];
+  int hold_ms = DebounceConfig{}.hold_ticks;
+  bool operator==(const OperatingPoint&) const = default;
+};
+
+/// "collision_probability=0.9;confirm_contact=3;confirm_collision=5;hold_ms=100".
+inline std::string to_string(const OperatingPoint& p) {
+  std::ostringstream os;
+  os << "collision_probability=" << p.collision_probability
+     << ";confirm_contact=" << p.confirm_contact << ";confirm_collision=" << p.confirm_collision
+     << ";hold_ms=" << p.hold_ms;
+  return os.str();
+}
+
+/// Throws unless `p` can run: a probability in [0, 1], 1..100000 confirmations, a hold of
+/// 0..10^8 ms (the flags of cacc-replay take the same ranges).
+inline void check_operating_point(const OperatingPoint& p, const std::string& where) {
+  if (!(p.collision_probability >= 0 && p.collision_probability <= 1))
+    throw Error(where + ": collision_probability " + std::to_string(p.collision_probability) +
+                " is not in [0, 1]");
+  for (const auto& [name, v] : {std::pair{"confirm_contact", p.confirm_contact},
+                                {"confirm_collision", p.confirm_collision}})
+    if (v < 1 || v > 100000)
+      throw Error(where + ": " + name + " " + std::to_string(v) + " is not in 1..100000");
+  if (p.hold_ms < 0 || p.hold_ms > 100000000)
+    throw Error(where + ": hold_ms " + std::to_string(p.hold_ms) + " is not in 0..100000000");
+}
+
+/// Parses and checks a to_string() text (every key once, none unknown); errors begin with
+/// `where`, the file that said it.
+inline OperatingPoint parse_operating_point(const std::string& s, const std::string& where) {
+  OperatingPoint p;
+  const std::string what = where + ": operating_point '" + s + "'";
+  std::map<std::string, std::string> seen;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ';');) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw Error(what + ": expected key=value pairs");
+    if (!seen.emplace(item.substr(0, eq), item.substr(eq + 1)).second)
+      throw Error(what + ": " + item.substr(0, eq) + " is given twice");
+  }
+  const auto integer = [&](const std::string& k, int& out) {
+    const long long x = parse_integer(seen.at(k), what + ": " + k);
+    if (x < -1000000000LL || x > 1000000000LL) throw Error(what + ": " + k + " is out of range");
+    out = int(x);
+  };
+  for (const auto& [k, v] : seen) {
+    if (k == "collision_probability")
+      p.collision_probability = float(parse_real(v, what + ": " + k));
+    else if (k == "confirm_contact")
+      integer(k, p.confirm_contact);
+    else if (k == "confirm_collision")
+      integer(k, p.confirm_collision);
+    else if (k == "hold_ms")
+      integer(k, p.hold_ms);
+    else
+      throw Error(what + ": unknown key '" + k + "'");
+  }
+  check_operating_point(p, where);
+  return p;
+}
+
+/// The operating point a model file's metadata records, if it records one.
+inline std::optional<OperatingPoint>
+operating_point_of(const std::map<std::string, std::string>& metadata,
+                   const std::string& where = "metadata") {
+  const auto it = metadata.find("operating_point");
+  if (it == metadata.end()) return std::nullopt;
+  return parse_operating_point(it->second, where);
+}
+
+/// The debouncer's part of an operating point (the Collision probability is the classifier's:
+/// StreamConfig::collision_probability).
+inline DebounceConfig debounce_config(const OperatingPoint& p) {
+  DebounceConfig c;
+  c.confirm[1] = p.confirm_contact, c.confirm[2] = p.confirm_collision;
+  c.hold_ticks = p.hold_ms;
+  return c;
+}
+
+} // namespace cacc::rt
