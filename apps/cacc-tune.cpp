@@ -188,7 +188,7 @@ struct Trial {
 std::string config_str(const tune::Config& c) {
   std::string s;
   for (const auto& [k, v] : c.items())
-    s += (s.empty() ? "" : " ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
+    s += (s.empty() ? "" : " ") + k + "=" + tune::flag_text(v);
   return s;
 }
 
@@ -594,7 +594,7 @@ private:
       if (p.shape) continue;
       const auto& v = t.config.at(p.name);
       a.push_back(p.flag);
-      a.push_back(v.is_string() ? v.get<std::string>() : v.dump());
+      a.push_back(tune::flag_text(v));
     }
     std::istringstream extra(o_.trial_args);
     for (std::string w; extra >> w;) a.push_back(w);

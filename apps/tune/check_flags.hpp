@@ -45,7 +45,7 @@ inline void check_trial_flags(const std::filesystem::path& trainer, const Space&
     if (p.shape || p.flag.empty()) continue;
     for (const auto& v : p.values) {
       auto argv = base;
-      const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
+      const std::string text = flag_text(v);
       argv.insert(argv.end(), {p.flag, text});
       if (const auto why = refused(argv); !why.empty())
         throw Error(space_path + ": parameter " + p.name + " = " + text + " (" + p.flag +

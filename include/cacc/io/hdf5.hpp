@@ -146,6 +146,17 @@ inline hssize_t attr_points(hid_t attr) {
   Handle space(H5Aget_space(attr), H5Sclose);
   return H5Sget_simple_extent_npoints(space.get());
 }
+/// Refuses an attribute whose dataspace claims more values (`stored_each` bytes apiece in the
+/// file) than the attribute stores: a crafted count is refused before anything is allocated for
+/// it. Returns the count.
+inline hssize_t checked_attr_points(hid_t attr, long double stored_each, const std::string& what) {
+  const hssize_t n = attr_points(attr);
+  if (static_cast<long double>(n) * stored_each >
+      static_cast<long double>(H5Aget_storage_size(attr)))
+    throw Error(what + " claims " + std::to_string(n) +
+                " values, more than it stores (corrupt file?)");
+  return n;
+}
 } // namespace detail
 
 /// Strings, fixed- or variable-length (h5py writes str as variable-length UTF-8).
@@ -155,17 +166,13 @@ inline std::vector<std::string> read_string_attrs(hid_t obj, const std::string& 
   Handle type(H5Aget_type(a.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING)
     throw Error(where + ": attribute '" + name + "' is not a string");
-  const hssize_t n = detail::attr_points(a.get());
+  // A variable-length string is stored as 16 bytes (its length and a global heap id).
+  const bool variable = H5Tis_variable_str(type.get()) > 0;
+  const hssize_t n = detail::checked_attr_points(
+      a.get(), variable ? 16.0L : static_cast<long double>(H5Tget_size(type.get())),
+      where + ": attribute '" + name + "'");
   std::vector<std::string> out;
   if (n <= 0) return out;
-  // An attribute's values are stored with it (at most 64 KiB in HDF5's object header): a
-  // crafted count beyond that is refused before anything is allocated for it.
-  const bool variable = H5Tis_variable_str(type.get()) > 0;
-  const long double want = static_cast<long double>(n) *
-                           (variable ? 16.0L : static_cast<long double>(H5Tget_size(type.get())));
-  if (want > static_cast<long double>(H5Aget_storage_size(a.get())) + 16)
-    throw Error(where + ": attribute '" + name + "' claims " + std::to_string(n) +
-                " strings, more than it stores (corrupt file?)");
   if (variable) {
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
@@ -223,11 +230,9 @@ std::vector<T> read_numeric_attrs(hid_t obj, const std::string& name, const std:
   const auto cls = H5Tget_class(type.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT)
     throw Error(where + ": attribute '" + name + "' is not numeric");
-  const hssize_t n = detail::attr_points(a.get());
-  if (static_cast<long double>(n) * static_cast<long double>(H5Tget_size(type.get())) >
-      static_cast<long double>(H5Aget_storage_size(a.get())))
-    throw Error(where + ": attribute '" + name + "' claims " + std::to_string(n) +
-                " values, more than it stores (corrupt file?)");
+  const hssize_t n =
+      detail::checked_attr_points(a.get(), static_cast<long double>(H5Tget_size(type.get())),
+                                  where + ": attribute '" + name + "'");
   std::vector<T> v(std::size_t(std::max<hssize_t>(n, 0)));
   if (!v.empty())
     detail::check(H5Aread(a.get(), native_type<T>(), v.data()),

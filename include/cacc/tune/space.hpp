@@ -19,6 +19,12 @@ namespace cacc::tune {
 
 using Config = nlohmann::json; // an object: parameter name -> value
 
+/// A parameter value as a trial trainer's flag takes it: strings as they are, numbers as JSON
+/// writes them.
+inline std::string flag_text(const nlohmann::json& v) {
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
 struct Param {
   std::string name;
   std::vector<nlohmann::json> values;
