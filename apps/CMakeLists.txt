@@ -15,12 +15,20 @@ set(CACC_MODEL_DEFINES
 target_compile_definitions(cacc-predict PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-predict)
 
-# The real-time loop on a log (ThesisNet instantiated here for its streaming classifier).
+# The real-time loop on a log: every compiled streaming classifier instantiated once, for
+# cacc-replay and cacc-calibrate (it also replaces their operator new, to count allocations).
+add_library(cacc_replay_loop STATIC common/replay_loop.cpp)
+target_include_directories(cacc_replay_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cacc_replay_loop PUBLIC cacc::cacc cacc_build_flags)
+
 add_executable(cacc-replay cacc-replay.cpp)
-target_link_libraries(cacc-replay PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)
-target_include_directories(cacc-replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cacc-replay PRIVATE cacc_replay_loop CLI11::CLI11)
 target_compile_definitions(cacc-replay PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-replay)
+
+add_executable(cacc-calibrate cacc-calibrate.cpp)
+target_link_libraries(cacc-calibrate PRIVATE cacc_replay_loop CLI11::CLI11)
+install(TARGETS cacc-calibrate)
 
 add_executable(cacc-spectrogram cacc-spectrogram.cpp)
 target_link_libraries(cacc-spectrogram PRIVATE cacc::cacc cacc_build_flags CLI11::CLI11)

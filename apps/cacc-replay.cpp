@@ -1,8 +1,6 @@
 // cacc-replay: feed a torque log through the streaming classifier tick by tick, as fast as
 // possible or paced at 1 kHz, and report latency, allocations and detection as key=value lines.
 //   cacc-replay --log LOG.h5 [--model M.h5] [--realtime]
-#include "cacc/realtime/counting_allocator.hpp" // this program's operator new counts
-
 #include "cacc/baseline/observer_threshold.hpp"
 #include "cacc/data/model_metadata.hpp"
 #include "cacc/data/windows.hpp"
@@ -10,24 +8,21 @@
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/model_file.hpp"
-#include "cacc/layers/layers.hpp"
-#include "cacc/models/profile.hpp"
-#include "cacc/models/thesis.hpp"
 #include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
+#include "common/replay_loop.hpp"
 
 #include <CLI/CLI.hpp>
-
-#include <time.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <span>
 #include <type_traits>
 #include <vector>
 
@@ -35,92 +30,12 @@ using namespace cacc;
 
 namespace {
 
-constexpr int J = 7;
-
-struct Run {
-  std::vector<float> latency_us;   ///< per tick
-  std::vector<std::uint8_t> state; ///< debounced arm state per tick
-  std::vector<std::int8_t> cls;    ///< per tick and joint: the class of its window, -1: none
-  std::vector<float> p_collision;  ///< per tick and joint: its Collision probability
-  long allocations = 0, deadline_misses = 0;
-};
-
-std::int64_t ns(const timespec& t) { return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec; }
-
-template <class Net, class Repr, int PerTick>
-Run replay(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& cfg, bool paced) {
-  using Clf = rt::StreamingClassifier<Net, Repr, J, PerTick>;
-  auto clf = std::make_unique<Clf>(w, cfg);
-  const std::size_t n = log.samples();
-  Run r;
-  r.latency_us.assign(n, 0.0f);
-  r.state.assign(n, 0);
-  r.cls.assign(n * J, -1);
-  r.p_collision.assign(n * J, 0.0f);
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  long misses = 0;
-  rt::start_counting_allocations();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (paced) {
-      next.tv_nsec += 1'000'000;
-      if (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-    }
-    timespec a{}, b{};
-    clock_gettime(CLOCK_MONOTONIC, &a);
-    const auto t = clf->push(std::span<const double, J>(log.tau.data() + i * J, J));
-    clock_gettime(CLOCK_MONOTONIC, &b);
-    const std::int64_t took = ns(b) - ns(a);
-    r.latency_us[i] = float(double(took) / 1e3);
-    // Paced: the tick must end before the next one starts; unpaced: within the 1 ms budget.
-    misses += paced ? ns(b) > ns(next) + 1'000'000 : took > 1'000'000;
-    r.state[i] = std::uint8_t(t.state);
-    for (int c = 0, j = t.classified_joint; c < t.classified; ++c, j = (j + 1) % J) {
-      r.cls[i * J + std::size_t(j)] = std::int8_t(clf->joint_class(j));
-      const auto p = clf->probabilities(j);
-      for (std::size_t k = 2; k < p.size(); ++k) r.p_collision[i * J + std::size_t(j)] += p[k];
-    }
-  }
-  r.allocations = rt::stop_counting_allocations();
-  r.deadline_misses = misses;
-  return r;
-}
-
-using ReplayFn = Run (*)(const io::TorqueLog&, const Weights&, const rt::StreamConfig&, bool);
-
-/// A (network, representation) pair compiled into this program, and its loop per schedule
-/// (nullptr: not on offer).
-struct Compiled {
-  const char* net;
-  Topology (*topology)();
-  const char* representation;
-  ReplayFn round_robin, all_joints, whole_arm;
-};
-
-const Compiled compiled[] = {
-    {"ThesisNet", &models::ThesisNet::topology, "thesis",
-     &replay<models::ThesisNet, dsp::repr::Thesis, 1>, nullptr, nullptr},
-    {"ThesisNet", &models::ThesisNet::topology, "fixed_db",
-     &replay<models::ThesisNet, dsp::repr::FixedDb, 1>, nullptr, nullptr},
-    {"ProfileNet", &models::ProfileNet::topology, "profile",
-     &replay<models::ProfileNet, dsp::repr::Profile, 1>,
-     &replay<models::ProfileNet, dsp::repr::Profile, J>, nullptr},
-    {"ProfileAbsNet", &models::ProfileAbsNet::topology, "profile_abs",
-     &replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, 1>,
-     &replay<models::ProfileAbsNet, dsp::repr::ProfileAbs, J>, nullptr},
-    {"ProfileArmNet", &models::ProfileArmNet::topology, "profile_arm", nullptr, nullptr,
-     &replay<models::ProfileArmNet, dsp::repr::ProfileArm<J>, 1>},
-    {"ProfileArmDetrendNet", &models::ProfileArmDetrendNet::topology, "profile_arm_detrend",
-     nullptr, nullptr, &replay<models::ProfileArmDetrendNet, dsp::repr::ProfileArmDetrend<J>, 1>},
-};
-
-std::string compiled_list() {
-  std::string s;
-  for (const auto& c : compiled)
-    s += std::string(s.empty() ? "" : ", ") + c.net + " with " + c.representation;
-  return s;
-}
+constexpr int J = apps::loop_joints;
+using Run = apps::LoopRun;
+using ReplayFn = apps::LoopFn;
+using Compiled = apps::CompiledLoop;
+const std::span<const Compiled> compiled = apps::compiled_loops();
+std::string compiled_list() { return apps::compiled_loops_list(); }
 
 /// The observer threshold baseline in the same loop shape: it is cheap enough to judge every
 /// joint on every tick, each on its window [t - 99, t], debounced the same way.

@@ -56,7 +56,8 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:test_cli> "-DENTRIES=${CACC_CLI_TESTS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_entries.cmake)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
-                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-export cacc-tune)
+                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-calibrate cacc-export
+                   cacc-tune)
   # The shipped model's accuracy on fresh simulated logs must stay at least this
   # (docs/default-model.md gives the measured figure).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.75)

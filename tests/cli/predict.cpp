@@ -206,7 +206,7 @@ BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
 BOOST_AUTO_TEST_CASE(every_program_prints_its_version_and_help) {
   for (const char* p : {"cacc-predict", "cacc-spectrogram", "cacc-simulate", "cacc-dataset",
                         "cacc-train", "cacc-evaluate", "cacc-threshold", "cacc-baseline",
-                        "cacc-replay", "cacc-export", "cacc-tune"}) {
+                        "cacc-replay", "cacc-calibrate", "cacc-export", "cacc-tune"}) {
     const auto v = run(std::string(p) + " --version");
     BOOST_TEST(v.status == 0, p);
     BOOST_TEST(v.output == "cacc " + std::string(cacc::version) + "\n", p << ": " << v.output);

@@ -4,6 +4,8 @@
 #include "cacc/models/profile.hpp"
 #include "cli_common.hpp"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -201,6 +203,53 @@ BOOST_AUTO_TEST_CASE(the_model_s_operating_point_is_used_unless_a_flag_overrides
   BOOST_TEST(bad.output.find("bad.h5: confirm_collision 0 is not in 1..100000") !=
                  std::string::npos,
              bad.output);
+}
+
+// cacc-calibrate on the always-Collision model: every candidate finds the collision at delay 0
+// and raises one alarm (its first Collision state, ticks before the collision) in 0.05 minutes:
+// 20 a minute. Under a limit of 0.5 none qualifies; under 25 all tie, and the rule picks the
+// highest threshold with the fewest confirmations. cacc-replay then reports, with the model's new
+// operating point, exactly what cacc-calibrate reported for it.
+BOOST_AUTO_TEST_CASE(cacc_calibrate_chooses_by_the_stated_rule_and_replay_agrees) {
+  TempDir d;
+  const std::string log = one_collision_log(d), model = constant_model(d, "always.h5", 2);
+  auto r = run("cacc-calibrate --model " + model + " --logs " + log + " --out " + d / "m2.h5");
+  BOOST_TEST(r.status == 1, r.output);
+  BOOST_TEST(r.output.find("0.90;5;1.0000;20.000;0.0;0.0\n") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("no operating point meets --max-false-alarms-per-min 0.5 and "
+                           "--max-delay-ms 20") != std::string::npos,
+             r.output);
+  BOOST_TEST(!fs::exists(d / "m2.h5"));
+  r = run("cacc-calibrate --model " + model + " --logs " + log + " " + log + " --out " +
+          d / "m2.h5" + " --max-false-alarms-per-min 25");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const std::string point =
+      "collision_probability=0.99;confirm_contact=3;confirm_collision=1;hold_ms=100";
+  BOOST_TEST(r.output.find("\noperating_point=" + point + "\n") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("\ncollision_recall=1.0000 false_alarms_per_min=20.000 "
+                           "delay_median_ms=0.0 collisions=2 found=2 false_alarms=2 "
+                           "minutes=0.100\n") != std::string::npos,
+             r.output);
+  const cv::Mat png = cv::imread(d / "m2.png");
+  BOOST_TEST(png.cols == 900);
+  const auto replay = run("cacc-replay --log " + log + " --model " + d / "m2.h5");
+  BOOST_TEST_REQUIRE(replay.status == 0, replay.output);
+  for (const std::string& want :
+       {"\noperating_point=" + point + " source=model\n",
+        std::string("\ncollision_recall=1.0000\n"), std::string("\nfalse_alarms_per_min=20.000\n")})
+    BOOST_TEST(replay.output.find(want) != std::string::npos, want << " not in\n" << replay.output);
+  // Bad requests: one line each, nothing written.
+  for (const auto& [args, want] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"--model " + model + " --logs " + d / "none.h5" + " --out " + d / "m3.h5", "none.h5"},
+           {"--model " + model + " --logs " + log + " --out " + d / "no/dir/m3.h5", "cannot write"},
+           {"--model " + model + " --logs " + log + " --out " + d / "m3.h5" + " --max-delay-ms nan",
+            "--max-delay-ms: 'nan' is not a finite number"}}) {
+    const auto b = run("cacc-calibrate " + args);
+    BOOST_TEST(b.status != 0, args);
+    BOOST_TEST(lines(b.output) == 1u, args << ":\n" << b.output);
+    BOOST_TEST(b.output.find(want) != std::string::npos, args << ":\n" << b.output);
+    BOOST_TEST(!fs::exists(d / "m3.h5"));
+  }
 }
 
 BOOST_AUTO_TEST_CASE(outputs_and_baseline_logs_are_checked_before_the_replay) {

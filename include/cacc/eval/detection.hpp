@@ -55,6 +55,12 @@ struct Detection {
   }
   double delay_median() const { return quantile(delays, 0.5); }
   double delay_p95() const { return quantile(delays, 0.95); }
+  /// Pools another trace's detection into this one (several logs as one).
+  Detection& operator+=(const Detection& o) {
+    delays.insert(delays.end(), o.delays.begin(), o.delays.end());
+    collisions += o.collisions, alarms += o.alarms, minutes += o.minutes;
+    return *this;
+  }
 };
 
 struct DetectionRules {

@@ -1,0 +1,200 @@
+// cacc-calibrate: choose the real-time loop's operating point for a model on labelled logs it was
+// not trained on, and write it into the model (docs/realtime.md). Each log runs once through the
+// loop cacc-replay runs; every candidate (Collision probability x confirmations) is replayed from
+// that record and scored with the detection rules cacc-replay reports; the candidate with the
+// highest recall that meets the limits wins.
+//   cacc-calibrate --model M.h5 --logs val-*.h5 --out M2.h5 [--max-false-alarms-per-min 0.5]
+//                  [--max-delay-ms 20] [--plot M2.calibration.png]
+#include "cacc/data/model_metadata.hpp"
+#include "cacc/image/io.hpp"
+#include "cacc/io/atomic.hpp"
+#include "cacc/io/model_file.hpp"
+#include "cacc/realtime/calibrate.hpp"
+#include "common/flags.hpp"
+#include "common/log_options.hpp"
+#include "common/replay_loop.hpp"
+
+#include <CLI/CLI.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <vector>
+
+using namespace cacc;
+
+namespace {
+
+constexpr float thresholds[] = {0.0f, 0.5f, 0.6f, 0.7f, 0.8f, 0.9f, 0.95f, 0.98f, 0.99f};
+constexpr int confirmations[] = {1, 2, 3, 5, 8, 12, 16, 24};
+
+/// Recall against false alarms a minute, one curve per confirmation count through the
+/// thresholds, the limit and the chosen point marked.
+cv::Mat plot_sweep(const std::vector<rt::SweepRow>& rows, double max_fa,
+                   std::optional<std::size_t> chosen, const std::string& title) {
+  const int W = 900, H = 560, left = 80, top = 50, pw = 640, ph = 420;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double hi = max_fa * 2;
+  for (const auto& r : rows) hi = std::max(hi, r.detection.false_alarms_per_min());
+  // false alarms on a square-root axis: the interesting part is near 0
+  auto pt = [&](double fa, double recall) {
+    return cv::Point(left + int(std::sqrt(fa / hi) * pw), top + ph - int(recall * ph));
+  };
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(img, title, {left, 28}, font, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::rectangle(img, {left, top}, {left + pw, top + ph}, {150, 150, 150}, 1);
+  char b[96];
+  for (double fa : {0.0, max_fa, hi / 4, hi}) {
+    std::snprintf(b, sizeof b, "%.2g", fa);
+    cv::putText(img, b, pt(fa, 0) + cv::Point(-10, 18), font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  cv::putText(img, "false alarms a minute (square-root scale)", {left + pw / 2 - 150, H - 20}, font,
+              0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  for (double r : {0.0, 0.5, 0.9, 1.0}) {
+    std::snprintf(b, sizeof b, "%.1f", r);
+    cv::putText(img, b, pt(0, r) + cv::Point(-40, 5), font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  cv::putText(img, "recall", {10, top + ph / 2}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::line(img, pt(max_fa, 0), pt(max_fa, 1), {0, 0, 200}, 1, cv::LINE_AA);
+  const int nc = int(std::size(confirmations));
+  for (int c = 0; c < nc; ++c) {
+    std::vector<cv::Point> pts;
+    for (const auto& r : rows)
+      if (r.point.confirm_collision == confirmations[c])
+        pts.push_back(pt(r.detection.false_alarms_per_min(), r.detection.recall()));
+    const double h = double(c) / double(nc);
+    const cv::Scalar colour(255 * h, 60 + 120 * (1 - h), 255 * (1 - h));
+    cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
+    std::snprintf(b, sizeof b, "confirm %d", confirmations[c]);
+    cv::putText(img, b, {left + pw + 20, top + 20 + 22 * c}, font, 0.45, colour, 1, cv::LINE_AA);
+  }
+  if (chosen) {
+    const auto& r = rows[*chosen];
+    cv::circle(img, pt(r.detection.false_alarms_per_min(), r.detection.recall()), 7, {0, 0, 0}, 2,
+               cv::LINE_AA);
+  }
+  return img;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cacc-calibrate: choose the real-time loop's operating point (Collision "
+               "probability, confirmations) for a model on labelled logs it was not trained on, "
+               "and write it into a copy of the model"};
+  std::string model, out, plot;
+  std::vector<std::string> logs;
+  double max_fa = 0.5, max_delay = 20;
+  int hold_ms = -1;
+  apps::LogFlags log_flags;
+  app.add_option("--model", model, "model file (HDF5)")->required();
+  app.add_option("--logs", logs, "labelled validation logs (docs/log-format.md)")->required();
+  app.add_option("--out", out, "the model with its operating point")->required();
+  app.add_option("--max-false-alarms-per-min", max_fa,
+                 "false Collision alarms a minute at most (pooled over the logs)")
+      ->check(apps::real_range(0, 1e6))
+      ->capture_default_str();
+  app.add_option("--max-delay-ms", max_delay,
+                 "median delay from a collision's onset to the Collision state, at most")
+      ->check(apps::real_range(0, 1e6))
+      ->capture_default_str();
+  app.add_option("--hold-ms", hold_ms,
+                 "how long a confirmed state is held (default: the model's, else 100)")
+      ->check(apps::integer_range(0, 100000000));
+  app.add_option("--plot", plot, "recall against false alarms a minute (default: OUT.png)");
+  log_flags.add(app);
+  cacc::apps::standard_flags(app, argv[0]);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (plot.empty()) plot = std::filesystem::path(out).replace_extension(".png").string();
+    io::check_writable(out);
+    io::check_writable(plot);
+    const std::string topo = io::read_model_info(model).topology;
+    const auto loops = apps::compiled_loops();
+    const auto entry = std::find_if(loops.begin(), loops.end(), [&](const apps::CompiledLoop& c) {
+      return c.topology().str() == topo;
+    });
+    if (entry == loops.end())
+      throw Error(model + ": its topology matches no network compiled into cacc-calibrate (" +
+                  apps::compiled_loops_list() + ")");
+    const io::Model m = io::load_model(model, entry->topology());
+    data::check_model_metadata(m.info.metadata, model);
+    const std::string rep = dsp::representation_of(m.info.metadata);
+    const auto it = std::find_if(loops.begin(), loops.end(), [&](const apps::CompiledLoop& c) {
+      return std::string(c.net) == entry->net && c.representation == rep;
+    });
+    if (it == loops.end())
+      throw Error(model + ": representation '" + rep + "' of " + entry->net +
+                  " is not compiled in (" + apps::compiled_loops_list() + ")");
+    // The schedule cacc-replay chooses by default: the most each tick the network allows.
+    const apps::LoopFn run = it->whole_arm    ? it->whole_arm
+                             : it->all_joints ? it->all_joints
+                                              : it->round_robin;
+    // Plain argmax and the model's preprocessing: the candidates are replayed from the record.
+    rt::StreamConfig cfg = rt::stream_config_of(m.info.metadata, model);
+    const rt::OperatingPoint recorded =
+        rt::operating_point_of(m.info.metadata, model).value_or(rt::OperatingPoint{});
+    rt::OperatingPoint base = recorded;
+    if (hold_ms >= 0) base.hold_ms = hold_ms;
+    cfg.collision_probability = 0;
+    std::vector<io::TorqueLog> read;
+    for (const auto& p : logs) {
+      read.push_back(log_flags.read(p));
+      const auto& l = read.back();
+      if (l.label.empty()) throw Error(p + ": no /label: calibration needs labelled logs");
+      if (l.joints() != std::size_t(apps::loop_joints))
+        throw Error(p + ": " + std::to_string(l.joints()) + " joints; the loop is compiled for " +
+                    std::to_string(apps::loop_joints));
+      if (l.samples() < 100) throw Error(p + ": shorter than one window of 100 samples");
+    }
+    std::vector<apps::LoopRun> runs;
+    std::vector<rt::LoopTrace> traces;
+    for (std::size_t i = 0; i < read.size(); ++i) {
+      std::fprintf(stderr, "\r  replaying %zu/%zu logs", i + 1, read.size());
+      runs.push_back(run(read[i], m.weights, cfg, false));
+    }
+    std::fprintf(stderr, "\n");
+    for (std::size_t i = 0; i < read.size(); ++i)
+      traces.push_back({read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision});
+    const auto rows = rt::sweep<apps::loop_joints>(traces, thresholds, confirmations, base);
+    if (rows.front().detection.collisions == 0)
+      throw Error("the logs hold no labelled collision: nothing to calibrate on");
+    const auto chosen = rt::choose(rows, max_fa, max_delay);
+    std::printf("collision_probability;confirm_collision;recall;false_alarms_per_min;"
+                "delay_median_ms;delay_p95_ms\n");
+    for (const auto& r : rows)
+      std::printf("%.2f;%d;%.4f;%.3f;%.1f;%.1f\n", double(r.point.collision_probability),
+                  r.point.confirm_collision, r.detection.recall(),
+                  r.detection.false_alarms_per_min(), r.detection.delay_median(),
+                  r.detection.delay_p95());
+    const auto& pooled = rows.front().detection;
+    char title[160];
+    std::snprintf(title, sizeof title, "%s: %zu logs, %zu collisions, %.1f minutes",
+                  std::filesystem::path(model).filename().c_str(), logs.size(), pooled.collisions,
+                  pooled.minutes);
+    image::write_png(plot, plot_sweep(rows, max_fa, chosen, title));
+    if (!chosen)
+      throw Error("no operating point meets --max-false-alarms-per-min " +
+                  apps::detail::number_text(max_fa) + " and --max-delay-ms " +
+                  apps::detail::number_text(max_delay) + " on these logs (table above, " + plot +
+                  ")");
+    const auto& best = rows[*chosen];
+    auto md = m.info.metadata;
+    md["operating_point"] = rt::to_string(best.point);
+    io::save_model(out, entry->topology(), m.weights, m.info.classes, md);
+    std::printf("operating_point=%s\n", rt::to_string(best.point).c_str());
+    std::printf("collision_recall=%.4f false_alarms_per_min=%.3f delay_median_ms=%.1f "
+                "collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n",
+                best.detection.recall(), best.detection.false_alarms_per_min(),
+                best.detection.delay_median(), best.detection.collisions, best.detection.found(),
+                best.detection.alarms, best.detection.minutes);
+    std::printf("wrote %s and %s\n", out.c_str(), plot.c_str());
+  } catch (const std::exception& e) {
+    std::cerr << "cacc-calibrate: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

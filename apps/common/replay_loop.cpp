@@ -1,0 +1,91 @@
+// The compiled loops of replay_loop.hpp. The counting allocator replaces this program's
+// operator new and malloc: every program that runs the loop links this file, and only once.
+#include "cacc/realtime/counting_allocator.hpp"
+
+#include "cacc/layers/layers.hpp"
+#include "cacc/models/profile.hpp"
+#include "cacc/models/thesis.hpp"
+#include "common/replay_loop.hpp"
+
+#include <time.h>
+
+#include <memory>
+
+namespace cacc::apps {
+
+namespace {
+
+constexpr int J = loop_joints;
+
+std::int64_t ns(const timespec& t) { return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec; }
+
+template <class Net, class Repr, int PerTick>
+LoopRun run_loop(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& cfg,
+                 bool paced) {
+  using Clf = rt::StreamingClassifier<Net, Repr, J, PerTick>;
+  auto clf = std::make_unique<Clf>(w, cfg);
+  const std::size_t n = log.samples();
+  LoopRun r;
+  r.latency_us.assign(n, 0.0f);
+  r.state.assign(n, 0);
+  r.cls.assign(n * J, -1);
+  r.p_collision.assign(n * J, 0.0f);
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  long misses = 0;
+  rt::start_counting_allocations();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (paced) {
+      next.tv_nsec += 1'000'000;
+      if (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    }
+    timespec a{}, b{};
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    const auto t = clf->push(std::span<const double, J>(log.tau.data() + i * J, J));
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    const std::int64_t took = ns(b) - ns(a);
+    r.latency_us[i] = float(double(took) / 1e3);
+    // Paced: the tick must end before the next one starts; unpaced: within the 1 ms budget.
+    misses += paced ? ns(b) > ns(next) + 1'000'000 : took > 1'000'000;
+    r.state[i] = std::uint8_t(t.state);
+    for (int c = 0, j = t.classified_joint; c < t.classified; ++c, j = (j + 1) % J) {
+      r.cls[i * J + std::size_t(j)] = std::int8_t(clf->joint_class(j));
+      const auto p = clf->probabilities(j);
+      for (std::size_t k = 2; k < p.size(); ++k) r.p_collision[i * J + std::size_t(j)] += p[k];
+    }
+  }
+  r.allocations = rt::stop_counting_allocations();
+  r.deadline_misses = misses;
+  return r;
+}
+
+const CompiledLoop loops[] = {
+    {"ThesisNet", &models::ThesisNet::topology, "thesis",
+     &run_loop<models::ThesisNet, dsp::repr::Thesis, 1>, nullptr, nullptr},
+    {"ThesisNet", &models::ThesisNet::topology, "fixed_db",
+     &run_loop<models::ThesisNet, dsp::repr::FixedDb, 1>, nullptr, nullptr},
+    {"ProfileNet", &models::ProfileNet::topology, "profile",
+     &run_loop<models::ProfileNet, dsp::repr::Profile, 1>,
+     &run_loop<models::ProfileNet, dsp::repr::Profile, J>, nullptr},
+    {"ProfileAbsNet", &models::ProfileAbsNet::topology, "profile_abs",
+     &run_loop<models::ProfileAbsNet, dsp::repr::ProfileAbs, 1>,
+     &run_loop<models::ProfileAbsNet, dsp::repr::ProfileAbs, J>, nullptr},
+    {"ProfileArmNet", &models::ProfileArmNet::topology, "profile_arm", nullptr, nullptr,
+     &run_loop<models::ProfileArmNet, dsp::repr::ProfileArm<J>, 1>},
+    {"ProfileArmDetrendNet", &models::ProfileArmDetrendNet::topology, "profile_arm_detrend",
+     nullptr, nullptr, &run_loop<models::ProfileArmDetrendNet, dsp::repr::ProfileArmDetrend<J>, 1>},
+};
+
+} // namespace
+
+std::span<const CompiledLoop> compiled_loops() { return loops; }
+
+std::string compiled_loops_list() {
+  std::string s;
+  for (const auto& c : loops)
+    s += std::string(s.empty() ? "" : ", ") + c.net + " with " + c.representation;
+  return s;
+}
+
+} // namespace cacc::apps

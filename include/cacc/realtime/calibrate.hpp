@@ -1,0 +1,105 @@
+#pragma once
+/// \file
+/// Choosing the loop's operating point on labelled logs (`cacc-calibrate`): the loop runs each
+/// log once with plain argmax and records, per tick and joint, the class of each window and its
+/// Collision probability; every candidate operating point is then replayed from that record
+/// through the same rt::Debouncer and scored with eval::detect, the rules cacc-replay reports.
+/// Only the Collision state is replayed (the confirmation of Contact cannot change it).
+#include "cacc/eval/detection.hpp"
+#include "cacc/realtime/debounce.hpp"
+#include "cacc/realtime/operating_point.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <vector>
+
+namespace cacc::rt {
+
+/// What the loop recorded over one labelled log, tick by tick.
+struct LoopTrace {
+  std::span<const std::int64_t> time_ms;
+  std::span<const std::uint8_t> label;
+  std::span<const std::int8_t> cls;   ///< [tick * J + joint]: argmax class (2 and up: 2), -1: none
+  std::span<const float> p_collision; ///< [tick * J + joint]: its Collision probability
+};
+
+/// The arm's Collision state per tick (2 or 0) the loop would have had at `p`: a window is a
+/// Collision when its argmax is and its Collision probability reaches p.collision_probability
+/// (StreamingClassifier's rule), debounced with p's confirmations and hold.
+template <int J>
+std::vector<std::uint8_t> collision_states(const LoopTrace& t, const OperatingPoint& p) {
+  const std::size_t n = t.time_ms.size();
+  if (t.cls.size() != n * J || t.p_collision.size() != n * J)
+    throw std::invalid_argument("cacc::rt::collision_states: the trace's arrays differ in length");
+  Debouncer<J> d(debounce_config(p));
+  std::vector<std::uint8_t> state(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int j = 0; j < J; ++j) {
+      const std::size_t at = i * J + std::size_t(j);
+      if (t.cls[at] < 0) continue;
+      const bool collision = t.cls[at] >= 2 && (p.collision_probability <= 0 ||
+                                                t.p_collision[at] >= p.collision_probability);
+      d.classified(j, collision ? 2 : 0, std::int64_t(i));
+    }
+    state[i] = d.update(std::int64_t(i)) == 2 ? 2 : 0;
+  }
+  return state;
+}
+
+struct SweepRow {
+  OperatingPoint point;
+  eval::Detection detection; ///< pooled over the logs
+};
+
+/// Every pair of `thresholds` (0: argmax) and Collision `confirmations`, the rest of `base`
+/// kept, scored over all traces pooled.
+template <int J>
+std::vector<SweepRow> sweep(std::span<const LoopTrace> traces, std::span<const float> thresholds,
+                            std::span<const int> confirmations, const OperatingPoint& base) {
+  std::vector<SweepRow> rows;
+  for (const float thr : thresholds)
+    for (const int confirm : confirmations) {
+      SweepRow r;
+      r.point = base;
+      r.point.collision_probability = thr, r.point.confirm_collision = confirm;
+      check_operating_point(r.point, "sweep");
+      for (const auto& t : traces)
+        r.detection += eval::detect(t.time_ms, t.label, collision_states<J>(t, r.point),
+                                    {200, std::size_t(r.point.hold_ms)});
+      rows.push_back(std::move(r));
+    }
+  return rows;
+}
+
+/// The row of the highest recall among those with at most `max_alarms_per_min` false alarms a
+/// minute and a median delay of at most `max_delay_ms` (a row that finds nothing has no delay and
+/// does not qualify). Ties go to fewer false alarms, then the shorter median delay, then the
+/// higher threshold, then fewer confirmations. Nothing when no row qualifies.
+inline std::optional<std::size_t> choose(const std::vector<SweepRow>& rows,
+                                         double max_alarms_per_min, double max_delay_ms) {
+  std::optional<std::size_t> best;
+  auto better = [&](const SweepRow& a, const SweepRow& b) {
+    const auto& x = a.detection;
+    const auto& y = b.detection;
+    if (x.recall() != y.recall()) return x.recall() > y.recall();
+    if (x.false_alarms_per_min() != y.false_alarms_per_min())
+      return x.false_alarms_per_min() < y.false_alarms_per_min();
+    if (x.delay_median() != y.delay_median()) return x.delay_median() < y.delay_median();
+    if (a.point.collision_probability != b.point.collision_probability)
+      return a.point.collision_probability > b.point.collision_probability;
+    return a.point.confirm_collision < b.point.confirm_collision;
+  };
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& d = rows[i].detection;
+    if (d.found() == 0 || !(d.false_alarms_per_min() <= max_alarms_per_min) ||
+        !(d.delay_median() <= max_delay_ms))
+      continue;
+    if (!best || better(rows[i], rows[*best])) best = i;
+  }
+  return best;
+}
+
+} // namespace cacc::rt
