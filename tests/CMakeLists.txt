@@ -62,16 +62,20 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   # (docs/default-model.md gives the measured figure).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.75)
   target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
-  cacc_test(test_tune_cli test_tune_cli.cpp)
-  add_dependencies(test_tune_cli cacc-tune cacc-train cacc-simulate cacc-dataset)
-  # cacc-tune --backend mpi under mpirun (when MPI is there; cacc-tune is built with it then)
-  find_package(MPI COMPONENTS C QUIET)
-  if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
-    cacc_test(test_tune_mpi test_tune_mpi.cpp)
-    add_dependencies(test_tune_mpi cacc-tune cacc-train cacc-simulate cacc-dataset)
-    target_compile_definitions(test_tune_mpi PRIVATE CACC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-    # Open MPI's own allocations live until exit: leak reports there are not ours
-    set_tests_properties(test_tune_mpi PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  # cacc-tune end to end (local and MPI) runs in the Release build only: under the sanitizers
+  # its time goes to compiling candidates with the sanitizer flags (174 s and 177 s of the CI's
+  # sanitizer stage), not to running cacc's code; the tuning library's own tests (test_tune)
+  # run under them.
+  if(NOT CACC_SANITIZE)
+    cacc_test(test_tune_cli test_tune_cli.cpp)
+    add_dependencies(test_tune_cli cacc-tune cacc-train cacc-simulate cacc-dataset)
+    # cacc-tune --backend mpi under mpirun (when MPI is there; cacc-tune is built with it then)
+    find_package(MPI COMPONENTS C QUIET)
+    if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+      cacc_test(test_tune_mpi test_tune_mpi.cpp)
+      add_dependencies(test_tune_mpi cacc-tune cacc-train cacc-simulate cacc-dataset)
+      target_compile_definitions(test_tune_mpi PRIVATE CACC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    endif()
   endif()
 endif()
 
@@ -128,10 +132,12 @@ endif()
 # tests by COST; later runs use the times they measured).
 set(_cacc_long test_train test_realtime test_sim)
 if(TARGET test_cli)
-  list(APPEND _cacc_long test_tune_cli cli.shipped_model cli.cacc_baseline cli.cacc_replay
+  list(APPEND _cacc_long cli.shipped_model cli.cacc_baseline cli.cacc_replay
        cli.train_and_evaluate cli.simulate_and_dataset)
 endif()
-if(TARGET test_tune_mpi)
-  list(APPEND _cacc_long test_tune_mpi)
-endif()
+foreach(_t test_tune_cli test_tune_mpi)
+  if(TARGET ${_t})
+    list(APPEND _cacc_long ${_t})
+  endif()
+endforeach()
 set_tests_properties(${_cacc_long} PROPERTIES COST 100)

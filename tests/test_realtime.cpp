@@ -110,9 +110,9 @@ BOOST_AUTO_TEST_CASE(push_allocates_nothing_even_for_a_long_log) {
       io::load_model(test::fixture("thesis_net.model.h5"), models::ThesisNet::topology());
   auto s = std::make_unique<Stream>(m.weights);
   auto tau = signal(3000);
-  tau[200 * 7 + 2] = NAN; // a fault on the way
+  tau[120 * 7 + 2] = NAN; // a fault on the way
 #ifdef CACC_SANITIZED
-  const std::size_t base = 300; // the sanitizer build's network is much slower
+  const std::size_t base = 150; // the sanitizer build's network is 40 times slower (23 ms)
 #else
   const std::size_t base = 3000;
 #endif
@@ -138,7 +138,11 @@ BOOST_AUTO_TEST_CASE(each_tick_classifies_the_next_joint_on_its_last_100_samples
   auto s = std::make_unique<Stream>(m.weights);
   auto net = make_network<models::ThesisNet>(m.weights);
   dsp::WindowTensor<dsp::repr::Thesis> tensor;
+#ifdef CACC_SANITIZED
+  const std::size_t ticks = 250; // two forward passes a tick at 23 ms each
+#else
   const std::size_t ticks = 400;
+#endif
   const io::TorqueLog log = log_of(ticks);
   std::vector<double> w(100);
   std::vector<float> x(3072);
@@ -159,7 +163,7 @@ BOOST_AUTO_TEST_CASE(each_tick_classifies_the_next_joint_on_its_last_100_samples
     for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
     ++checked;
   }
-  BOOST_TEST(checked == 301);
+  BOOST_TEST(checked == int(ticks) - 99);
 }
 
 BOOST_AUTO_TEST_CASE(non_finite_samples_are_held_and_flagged) {

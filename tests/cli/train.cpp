@@ -47,17 +47,20 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
              none.output);
   BOOST_TEST(!fs::exists(d / "pred"));
   // A full disk (a 64 kB file-size limit) when the 2.2 MB model is written: one line naming it,
-  // no model and no temporary left.
-  const auto full = run("sh -c \"trap '' XFSZ; ulimit -f 64; exec " + std::string(CACC_BIN_DIR) +
-                        "/cacc-train --dataset " + d / "ds.h5" + " --model " + d / "full.h5" +
-                        " --epochs 1 --patience 0\"");
-  BOOST_TEST(full.status == 1, full.output);
-  const std::string said = full.output.substr(full.output.rfind("error: "));
-  BOOST_TEST(lines(said) == 1u, full.output);
-  BOOST_TEST(said.find(d / "full.h5: ") != std::string::npos, full.output);
-  BOOST_TEST(!fs::exists(d / "full.h5"));
-  for (const auto& e : fs::directory_iterator(d.path))
-    BOOST_TEST(e.path().string().find(".tmp-") == std::string::npos, e.path());
+  // no model and no temporary left (in the Release build: a sanitized epoch is slow, and the
+  // mechanism is the one cli.simulate_and_dataset checks there too).
+  if (!sanitized) {
+    const auto full = run("sh -c \"trap '' XFSZ; ulimit -f 64; exec " + std::string(CACC_BIN_DIR) +
+                          "/cacc-train --dataset " + d / "ds.h5" + " --model " + d / "full.h5" +
+                          " --epochs 1 --patience 0\"");
+    BOOST_TEST(full.status == 1, full.output);
+    const std::string said = full.output.substr(full.output.rfind("error: "));
+    BOOST_TEST(lines(said) == 1u, full.output);
+    BOOST_TEST(said.find(d / "full.h5: ") != std::string::npos, full.output);
+    BOOST_TEST(!fs::exists(d / "full.h5"));
+    for (const auto& e : fs::directory_iterator(d.path))
+      BOOST_TEST(e.path().string().find(".tmp-") == std::string::npos, e.path());
+  }
   // Windows cut with another lead than the model's were evaluated as if they fitted.
   const auto ds90 = run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
                         " --joints 2 --stride 20 --max-per-class 10 --test-fraction 0.5 " +
