@@ -32,10 +32,6 @@ namespace {
 
 constexpr int J = apps::loop_joints;
 using Run = apps::LoopRun;
-using ReplayFn = apps::LoopFn;
-using Compiled = apps::CompiledLoop;
-const std::span<const Compiled> compiled = apps::compiled_loops();
-std::string compiled_list() { return apps::compiled_loops_list(); }
 
 /// The observer threshold baseline in the same loop shape: it is cheap enough to judge every
 /// joint on every tick, each on its window [t - 99, t], debounced the same way.
@@ -56,16 +52,9 @@ std::vector<std::uint8_t> observer_states(const io::TorqueLog& log,
   return state;
 }
 
-/// Scores a state trace of the log with the library's detection rules; prints its lines.
+/// Scores a state trace of the log with the library's detection rules.
 eval::Detection detect(const io::TorqueLog& log, const std::vector<std::uint8_t>& state, int hold) {
   return eval::detect(log.time_ms, log.label, state, {200, std::size_t(hold)});
-}
-
-void print_detection(const eval::Detection& d, const char* prefix, const char* suffix) {
-  std::printf("%sdetection_delay_ms median=%.1f p95=%.1f%s\n", prefix, d.delay_median(),
-              d.delay_p95(), suffix);
-  std::printf("%scollision_recall=%.4f%s\n", prefix, d.recall(), suffix);
-  std::printf("%sfalse_alarms_per_min=%.3f%s\n", prefix, d.false_alarms_per_min(), suffix);
 }
 
 } // namespace
@@ -128,19 +117,11 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (model.empty()) model = apps::default_model();
-    // The compiled (network, representation) pairs: the model's topology picks the network.
-    const std::string topo = io::read_model_info(model).topology;
-    const auto by_topology =
-        std::find_if(std::begin(compiled), std::end(compiled),
-                     [&](const Compiled& c) { return c.topology().str() == topo; });
-    if (by_topology == std::end(compiled))
-      throw Error(model + ": its topology matches no network compiled into cacc-replay (" +
-                  compiled_list() + ")");
-    const std::string net = by_topology->net;
-    const io::Model m = io::load_model(model, by_topology->topology());
-    data::check_model_metadata(m.info.metadata, model);
+    const apps::ModelLoop loop = apps::loop_for(model, schedule);
+    const io::Model& m = loop.model;
+    const std::string& net = loop.net;
     const auto& md = m.info.metadata;
-    const std::string rep = dsp::representation_of(md);
+    const std::string& rep = loop.representation;
     cfg.preprocess = dsp::preprocess_of(md, model);
     const auto recorded = rt::operating_point_of(md, model);
     if (recorded) {
@@ -178,23 +159,6 @@ int main(int argc, char** argv) {
     if (log.joints() != J)
       throw Error(log_path + ": " + std::to_string(log.joints()) +
                   " joints; the streaming classifier is compiled for " + std::to_string(J));
-    const auto it = std::find_if(std::begin(compiled), std::end(compiled), [&](const Compiled& c) {
-      return c.net == net && c.representation == rep;
-    });
-    if (it == std::end(compiled))
-      throw Error(model + ": representation '" + rep + "' of " + net +
-                  " is not compiled into cacc-replay (" + compiled_list() + ")");
-    // The default schedule: the most each tick the network allows.
-    if (schedule.empty())
-      schedule = it->whole_arm ? "whole-arm" : it->all_joints ? "all-joints" : "round-robin";
-    const ReplayFn run = schedule == "whole-arm"    ? it->whole_arm
-                         : schedule == "all-joints" ? it->all_joints
-                                                    : it->round_robin;
-    if (!run)
-      throw Error("--schedule " + schedule + " does not suit " + net +
-                  (net == "ThesisNet" ? " (0.4 ms a joint: one joint a tick, round-robin)"
-                   : it->whole_arm    ? " (one window of the whole arm: whole-arm)"
-                                      : " (round-robin or all-joints)"));
     if (!trace.empty()) io::check_writable(trace);
     // The baseline is fitted before the replay, so that a bad training log fails at once.
     struct Baseline {
@@ -210,7 +174,7 @@ int main(int argc, char** argv) {
                       !log.qd.empty();
       baseline = Baseline{baseline::ObserverThreshold::fit(train, tv, spec), tv};
     }
-    const Run r = run(log, m.weights, cfg, paced);
+    const Run r = loop.run(log, m.weights, cfg, paced);
 
     const std::size_t n = log.samples();
     const auto lat = [&](double q) {
@@ -219,7 +183,7 @@ int main(int argc, char** argv) {
     std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d mode=%s "
                 "schedule=%s\n",
                 log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
-                paced ? "realtime" : "fast", schedule.c_str());
+                paced ? "realtime" : "fast", loop.schedule.c_str());
     std::printf("operating_point=%s source=%s\n", rt::to_string(used).c_str(),
                 recorded  ? (flagged ? "model+flags" : "model")
                 : flagged ? "flags"
@@ -243,16 +207,17 @@ int main(int argc, char** argv) {
     std::vector<std::uint8_t> base_state;
     if (labelled) {
       const eval::Detection det = detect(log, r.state, cfg.hold_ticks);
-      print_detection(det, "", "");
-      // What the rates are of, for pooling several logs.
-      std::printf("collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n", det.collisions,
-                  det.found(), det.alarms, det.minutes);
+      // The rates, and what they are of (for pooling several logs).
+      std::fputs(apps::detection_lines(det).c_str(), stdout);
       std::printf("window_accuracy=%.4f\n", windows ? double(ok) / double(windows) : 0.0);
       if (baseline) {
         const std::string method = std::string(" method=observer_") +
                                    (baseline->time_varying ? "time_varying" : "constant");
         base_state = observer_states(log, baseline->fit, spec, cfg);
-        print_detection(detect(log, base_state, cfg.hold_ticks), "baseline_", method.c_str());
+        std::fputs(apps::detection_lines(detect(log, base_state, cfg.hold_ticks), "baseline_",
+                                         method, false)
+                       .c_str(),
+                   stdout);
       }
     } else {
       std::printf("labels=none\n");

@@ -76,6 +76,15 @@ BOOST_AUTO_TEST_CASE(delay_recall_and_alarms_by_hand) {
   BOOST_TEST(std::abs(d.false_alarms_per_min() - 180.0) < 1e-9);
   BOOST_TEST(d.delay_median() == 12.0); // nearest rank below: index 1 of {0, 12}
   BOOST_TEST(d.delay_p95() == 12.0);
+  // The same, event by event: where each collision was found, where each alarm began.
+  const auto ev = eval::detection_events(t.label, t.state);
+  BOOST_TEST_REQUIRE(ev.collisions.size() == 3u);
+  BOOST_TEST(ev.collisions[1].begin == 500u);
+  BOOST_TEST(ev.collisions[1].end == 520u);
+  BOOST_TEST(ev.detected_at == (std::vector<std::ptrdiff_t>{112, -1, 800}),
+             boost::test_tools::per_element());
+  BOOST_TEST(ev.alarms == (std::vector<std::size_t>{400, 730, 795}),
+             boost::test_tools::per_element());
 
   // Held states: with a hold of 15 ticks, B's tail reaches 735, so the rise at 730 is explained.
   const auto held = eval::detect(t.time_ms, t.label, t.state, {200, 15});

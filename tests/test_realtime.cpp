@@ -3,6 +3,7 @@
 #define BOOST_TEST_MODULE realtime
 #include "cacc/core/random.hpp"
 #include "cacc/data/windows.hpp"
+#include "cacc/realtime/calibrate.hpp"
 #include "cacc/realtime/counting_allocator.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "common.hpp"
@@ -315,6 +316,75 @@ BOOST_AUTO_TEST_CASE(operating_point_round_trip_and_refusals) {
   const rt::StreamConfig none = rt::stream_config_of({});
   BOOST_TEST(none.confirm == rt::DebounceConfig{}.confirm);
   BOOST_TEST(none.collision_probability == 0.0f);
+}
+
+// The loop's rule for a window's class: argmax, a Collision below the threshold falls to the
+// likelier of the other two, a fourth class counts as Collision.
+BOOST_AUTO_TEST_CASE(window_class_applies_the_collision_probability) {
+  const float a[] = {0.1f, 0.3f, 0.6f}, b[] = {0.3f, 0.1f, 0.6f}, c[] = {0.1f, 0.2f, 0.3f, 0.4f};
+  BOOST_TEST(rt::window_class(a, 0.0f) == 2);
+  BOOST_TEST(rt::window_class(a, 0.6f) == 2); // reaches it
+  BOOST_TEST(rt::window_class(a, 0.7f) == 1);
+  BOOST_TEST(rt::window_class(b, 0.7f) == 0);
+  BOOST_TEST(rt::window_class(c, 0.0f) == 2);
+  BOOST_TEST(rt::window_class(c, 0.7f) == 2); // 0.3 + 0.4
+  BOOST_TEST(rt::window_class(c, 0.8f) == 1);
+}
+
+// Calibration on a hand-built record of one joint over one minute (so false alarms a minute =
+// alarms), held for 1 tick (the state is 2 exactly on the ticks a Collision is confirmed).
+// Collisions A [10000, 10020) seen from 10004 for 27 windows at p = 0.97, B [30000, 30020) from
+// 30002 for 6 at 0.92, C [50000, 50030) from 50010 for 2 at 0.99 then 9 at 0.85; false bursts
+// F1 at 20000 (2 windows, 0.99), F2 at 40000 (4, 0.96), F3 at 45000 (10, 0.82). Worked out by
+// hand: threshold 0 or 0.8 with 5 confirmations finds all three (delays 8, 6, 14) with 1 alarm
+// (F3); 0.9 with 5 finds A and B with none; 0.9 with 3 finds A and B at delays 6 and 4 with 1.
+BOOST_AUTO_TEST_CASE(calibration_finds_the_point_worked_out_by_hand) {
+  const std::size_t n = 60000;
+  std::vector<std::int64_t> time(n);
+  std::vector<std::uint8_t> label(n, 0);
+  std::vector<std::int8_t> cls(n, 0);
+  std::vector<float> p(n, 0.01f);
+  for (std::size_t i = 0; i < n; ++i) time[i] = std::int64_t(i);
+  for (std::size_t i = 0; i < 99; ++i) cls[i] = -1; // before the first window
+  auto label_run = [&](std::size_t b, std::size_t e) {
+    std::fill(label.begin() + std::ptrdiff_t(b), label.begin() + std::ptrdiff_t(e), 2);
+  };
+  auto windows = [&](std::size_t from, std::size_t count, float prob) {
+    for (std::size_t i = from; i < from + count; ++i) cls[i] = 2, p[i] = prob;
+  };
+  label_run(10000, 10020), windows(10004, 27, 0.97f);
+  label_run(30000, 30020), windows(30002, 6, 0.92f);
+  label_run(50000, 50030), windows(50010, 2, 0.99f), windows(50012, 9, 0.85f);
+  windows(20000, 2, 0.99f), windows(40000, 4, 0.96f), windows(45000, 10, 0.82f);
+  const rt::LoopTrace t{time, label, cls, p};
+  const float thresholds[] = {0.0f, 0.8f, 0.9f, 0.95f};
+  const int confirmations[] = {1, 3, 5, 8};
+  rt::OperatingPoint base;
+  base.hold_ms = 1;
+  const auto rows = rt::sweep<1>(std::span(&t, 1), thresholds, confirmations, base);
+  BOOST_TEST_REQUIRE(rows.size() == 16u);
+  // Found, alarms and median delay of every row, in the order of the sweep.
+  const std::size_t found[] = {3, 3, 3, 2, 3, 3, 3, 2, 3, 2, 2, 1, 2, 1, 1, 1};
+  const std::size_t alarms[] = {3, 2, 1, 1, 3, 2, 1, 1, 2, 1, 0, 0, 2, 1, 0, 0};
+  const double median[] = {4, 6, 8, 17, 4, 6, 8, 17, 4, 6, 8, 11, 10, 6, 8, 11};
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto& d = rows[r].detection;
+    BOOST_TEST(d.collisions == 3u);
+    BOOST_TEST(d.found() == found[r], "row " << r);
+    BOOST_TEST(d.alarms == alarms[r], "row " << r);
+    BOOST_TEST(d.delay_median() == median[r], "row " << r);
+    BOOST_TEST(d.minutes == 1.0);
+  }
+  auto chosen = [&](double fa, double delay) -> std::pair<float, int> {
+    const auto c = rt::choose(rows, fa, delay);
+    if (!c) return {-1.0f, -1};
+    return {rows[*c].point.collision_probability, rows[*c].point.confirm_collision};
+  };
+  // Recall first; of 0 and 0.8 with 5 (equal in everything else) the higher threshold.
+  BOOST_TEST((chosen(1.0, 20) == std::pair{0.8f, 5}));
+  BOOST_TEST((chosen(0.5, 20) == std::pair{0.9f, 5}));  // no alarm: A and B only
+  BOOST_TEST((chosen(1.0, 7) == std::pair{0.9f, 3}));   // a 6 ms median, one alarm
+  BOOST_TEST((chosen(0.0, 5) == std::pair{-1.0f, -1})); // nothing qualifies
 }
 
 BOOST_AUTO_TEST_SUITE_END()

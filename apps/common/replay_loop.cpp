@@ -2,6 +2,7 @@
 // operator new and malloc: every program that runs the loop links this file, and only once.
 #include "cacc/realtime/counting_allocator.hpp"
 
+#include "cacc/data/model_metadata.hpp"
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
@@ -9,6 +10,8 @@
 
 #include <time.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <memory>
 
 namespace cacc::apps {
@@ -86,6 +89,59 @@ std::string compiled_loops_list() {
   for (const auto& c : loops)
     s += std::string(s.empty() ? "" : ", ") + c.net + " with " + c.representation;
   return s;
+}
+
+std::string detection_lines(const eval::Detection& d, const std::string& prefix,
+                            const std::string& suffix, bool counts) {
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "%sdetection_delay_ms median=%.1f p95=%.1f%s\n%scollision_recall=%.4f%s\n"
+                "%sfalse_alarms_per_min=%.3f%s\n",
+                prefix.c_str(), d.delay_median(), d.delay_p95(), suffix.c_str(), prefix.c_str(),
+                d.recall(), suffix.c_str(), prefix.c_str(), d.false_alarms_per_min(),
+                suffix.c_str());
+  std::string s = b;
+  if (counts) {
+    std::snprintf(b, sizeof b, "collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n",
+                  d.collisions, d.found(), d.alarms, d.minutes);
+    s += b;
+  }
+  return s;
+}
+
+ModelLoop loop_for(const std::string& path, const std::string& schedule) {
+  const std::string topo = io::read_model_info(path).topology;
+  const auto by_topology = std::find_if(std::begin(loops), std::end(loops),
+                                        [&](const auto& c) { return c.topology().str() == topo; });
+  if (by_topology == std::end(loops))
+    throw Error(path + ": its topology matches no network compiled into the loop (" +
+                compiled_loops_list() + ")");
+  ModelLoop out;
+  out.topology = by_topology->topology();
+  out.model = io::load_model(path, out.topology);
+  data::check_model_metadata(out.model.info.metadata, path);
+  out.net = by_topology->net;
+  out.representation = dsp::representation_of(out.model.info.metadata);
+  const auto it = std::find_if(std::begin(loops), std::end(loops), [&](const auto& c) {
+    return c.net == out.net && c.representation == out.representation;
+  });
+  if (it == std::end(loops))
+    throw Error(path + ": representation '" + out.representation + "' of " + out.net +
+                " is not compiled into the loop (" + compiled_loops_list() + ")");
+  out.schedule = !schedule.empty() ? schedule
+                 : it->whole_arm   ? "whole-arm"
+                 : it->all_joints  ? "all-joints"
+                                   : "round-robin";
+  out.run = out.schedule == "whole-arm"     ? it->whole_arm
+            : out.schedule == "all-joints"  ? it->all_joints
+            : out.schedule == "round-robin" ? it->round_robin
+                                            : nullptr;
+  if (!out.run)
+    throw Error("--schedule " + out.schedule + " does not suit " + out.net +
+                (out.net == "ThesisNet" ? " (0.4 ms a joint: one joint a tick, round-robin)"
+                 : it->whole_arm        ? " (one window of the whole arm: whole-arm)"
+                                        : " (round-robin or all-joints)"));
+  return out;
 }
 
 } // namespace cacc::apps

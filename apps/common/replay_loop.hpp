@@ -1,10 +1,12 @@
 #pragma once
-// The real-time loop over a whole log, as cacc-replay and cacc-calibrate run it: the streaming
-// classifier of every (network, representation) pair compiled into cacc, one tick per sample,
-// each instantiated once (replay_loop.cpp, which also counts the loop's heap allocations).
+// The real-time loop over a whole log, as cacc-replay, cacc-calibrate and cacc-predict run it: the
+// streaming classifier of every (network, representation) pair compiled into cacc, one tick per
+// sample, each instantiated once (replay_loop.cpp, which also counts the loop's heap allocations).
 #include "cacc/core/topology.hpp"
 #include "cacc/core/weights.hpp"
+#include "cacc/eval/detection.hpp"
 #include "cacc/io/log_file.hpp"
+#include "cacc/io/model_file.hpp"
 #include "cacc/realtime/stream.hpp"
 
 #include <cstdint>
@@ -40,5 +42,26 @@ struct CompiledLoop {
 std::span<const CompiledLoop> compiled_loops();
 /// "ThesisNet with thesis, ..." for messages.
 std::string compiled_loops_list();
+
+/// A model file with the loop that runs it.
+struct ModelLoop {
+  io::Model model;
+  Topology topology; ///< the compiled network's
+  std::string net, representation;
+  std::string schedule; ///< round-robin | all-joints | whole-arm
+  LoopFn run = nullptr;
+};
+
+/// Loads the model at `path` (its metadata checked) and finds its loop: the network by its
+/// topology, the representation its metadata names, and `schedule`, or where that is empty the
+/// most each tick the network allows. Errors name the file, or the schedule, and what is
+/// compiled in.
+ModelLoop loop_for(const std::string& path, const std::string& schedule = {});
+
+/// The detection lines the loop's programs print (cacc-replay, cacc-predict): "detection_delay_ms
+/// median=M p95=P", "collision_recall=R", "false_alarms_per_min=F", each as
+/// prefix + line + suffix; with `counts`, then "collisions=C found=N false_alarms=A minutes=M".
+std::string detection_lines(const eval::Detection& d, const std::string& prefix = {},
+                            const std::string& suffix = {}, bool counts = true);
 
 } // namespace cacc::apps

@@ -71,31 +71,57 @@ struct DetectionRules {
   std::size_t hold_ticks = 0;
 };
 
-/// Scores a per-tick state trace (state[i] == 2: the arm is in Collision at tick i) against the
-/// labels of the same ticks. A collision [b, e) is found at the first tick k in [b, e +
-/// explain_ticks) with state 2, its delay time_ms[k] - time_ms[b]. An alarm is a tick where the
-/// state becomes 2 outside every [b, e + explain_ticks + hold_ticks). Minutes: the trace's time
-/// span (first to last tick, one tick included).
+/// What happened to each labelled collision of one trace, and where the false alarms were.
+struct DetectionEvents {
+  std::vector<Episode> collisions;
+  /// Per collision: the tick of its first Collision state, or -1 when it was missed.
+  std::vector<std::ptrdiff_t> detected_at;
+  std::vector<std::size_t> alarms; ///< ticks where a false alarm began
+};
+
+/// The events of a per-tick state trace (state[i] == 2: the arm is in Collision at tick i)
+/// against the labels of the same ticks. A collision [b, e) is found at the first tick k in [b,
+/// e + explain_ticks) with state 2. An alarm is a tick where the state becomes 2 outside every
+/// [b, e + explain_ticks + hold_ticks).
+inline DetectionEvents detection_events(std::span<const std::uint8_t> label,
+                                        std::span<const std::uint8_t> state,
+                                        const DetectionRules& rules = {}) {
+  const std::size_t n = label.size();
+  if (state.size() != n)
+    throw std::invalid_argument("cacc::eval::detection_events: label and state differ in length");
+  DetectionEvents ev;
+  ev.collisions = collision_episodes(label);
+  std::vector<std::uint8_t> explained(n, 0);
+  for (const Episode& ep : ev.collisions) {
+    const std::size_t until = std::min(n, ep.end + rules.explain_ticks);
+    std::ptrdiff_t at = -1;
+    for (std::size_t k = ep.begin; k < until && at < 0; ++k)
+      if (state[k] == 2) at = std::ptrdiff_t(k);
+    ev.detected_at.push_back(at);
+    std::fill(explained.begin() + std::ptrdiff_t(ep.begin),
+              explained.begin() + std::ptrdiff_t(std::min(n, until + rules.hold_ticks)), 1);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (state[i] == 2 && (i == 0 || state[i - 1] != 2) && !explained[i]) ev.alarms.push_back(i);
+  return ev;
+}
+
+/// Scores a per-tick state trace by detection_events: recall, each found collision's delay
+/// time_ms[k] - time_ms[b], false alarms; minutes: the trace's time span (first to last tick, one
+/// tick included).
 inline Detection detect(std::span<const std::int64_t> time_ms, std::span<const std::uint8_t> label,
                         std::span<const std::uint8_t> state, const DetectionRules& rules = {}) {
   const std::size_t n = time_ms.size();
   if (label.size() != n || state.size() != n)
     throw std::invalid_argument("cacc::eval::detect: time, label and state differ in length");
+  const DetectionEvents ev = detection_events(label, state, rules);
   Detection d;
-  std::vector<std::uint8_t> explained(n, 0);
-  for (const Episode& ep : collision_episodes(label)) {
-    ++d.collisions;
-    const std::size_t until = std::min(n, ep.end + rules.explain_ticks);
-    for (std::size_t k = ep.begin; k < until; ++k)
-      if (state[k] == 2) {
-        d.delays.push_back(float(time_ms[k] - time_ms[ep.begin]));
-        break;
-      }
-    std::fill(explained.begin() + std::ptrdiff_t(ep.begin),
-              explained.begin() + std::ptrdiff_t(std::min(n, until + rules.hold_ticks)), 1);
-  }
-  for (std::size_t i = 0; i < n; ++i)
-    d.alarms += state[i] == 2 && (i == 0 || state[i - 1] != 2) && !explained[i];
+  d.collisions = ev.collisions.size();
+  for (std::size_t c = 0; c < ev.collisions.size(); ++c)
+    if (ev.detected_at[c] >= 0)
+      d.delays.push_back(
+          float(time_ms[std::size_t(ev.detected_at[c])] - time_ms[ev.collisions[c].begin]));
+  d.alarms = ev.alarms.size();
   if (n > 0) d.minutes = double(time_ms.back() - time_ms.front() + 1) / 60000.0;
   return d;
 }

@@ -8,9 +8,11 @@
 #include "cacc/core/parse.hpp"
 #include "cacc/realtime/debounce.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 
@@ -97,6 +99,21 @@ inline DebounceConfig debounce_config(const OperatingPoint& p) {
   DebounceConfig c;
   c.confirm[1] = p.confirm_contact, c.confirm[2] = p.confirm_collision;
   c.hold_ticks = p.hold_ms;
+  return c;
+}
+
+/// The class the loop calls a window with probabilities `p` (No Contact, Contact, Collision,
+/// and any later class counted as Collision): its likeliest class, except that a Collision whose
+/// probability stays below `collision_probability` (0: plain argmax) becomes the likelier of the
+/// other two. The rule of StreamingClassifier and of cacc-predict on logs.
+inline int window_class(std::span<const float> p, float collision_probability) noexcept {
+  int c = int(std::max_element(p.begin(), p.end()) - p.begin());
+  if (c > 2) c = 2;
+  if (c == 2 && collision_probability > 0) {
+    float coll = 0;
+    for (std::size_t k = 2; k < p.size(); ++k) coll += p[k];
+    if (coll < collision_probability) c = p[1] > p[0] ? 1 : 0;
+  }
   return c;
 }
 

@@ -159,13 +159,7 @@ private:
     tensor_->compute(win_, x_.data());
     net_->forward(std::span<const float, Seq::input_shape::size>(x_), probs_[std::size_t(j)]);
     const auto& p = probs_[std::size_t(j)];
-    int c = int(std::max_element(p.begin(), p.end()) - p.begin());
-    if (c > 2) c = 2; // Contact+Collision counts as a collision for the arm
-    if (c == 2 && cfg_.collision_probability > 0) {
-      float coll = 0;
-      for (std::size_t k = 2; k < classes; ++k) coll += p[k];
-      if (coll < cfg_.collision_probability) c = p[1] > p[0] ? 1 : 0;
-    }
+    const int c = window_class(p, cfg_.collision_probability);
     cls_[std::size_t(j)] = c;
     if constexpr (whole_arm)
       for (int o = 1; o < J; ++o) probs_[std::size_t(o)] = p, cls_[std::size_t(o)] = c;
