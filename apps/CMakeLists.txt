@@ -7,7 +7,7 @@ target_include_directories(cacc_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::CLI11)
 
 add_executable(cacc-predict cacc-predict.cpp)
-target_link_libraries(cacc-predict PRIVATE cacc_app_common)
+target_link_libraries(cacc-predict PRIVATE cacc_app_common cacc_replay_loop)
 # The shipped default models: read from the source tree in a build, from share/cacc when installed.
 set(CACC_MODEL_DEFINES
   CACC_SOURCE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models"
@@ -16,7 +16,8 @@ target_compile_definitions(cacc-predict PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-predict)
 
 # The real-time loop on a log: every compiled streaming classifier instantiated once, for
-# cacc-replay and cacc-calibrate (it also replaces their operator new, to count allocations).
+# cacc-replay, cacc-calibrate and cacc-predict (it also replaces their operator new, to count
+# allocations).
 add_library(cacc_replay_loop STATIC common/replay_loop.cpp)
 target_include_directories(cacc_replay_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_replay_loop PUBLIC cacc::cacc cacc_build_flags)

@@ -28,7 +28,9 @@ using namespace cacc;
 
 namespace {
 
-constexpr float thresholds[] = {0.0f, 0.5f, 0.6f, 0.7f, 0.8f, 0.9f, 0.95f, 0.98f, 0.99f};
+// Thresholds close to 1 matter: a well-trained softmax puts most collisions above 0.99.
+constexpr float thresholds[] = {0.0f,  0.5f,  0.6f,  0.7f,   0.8f,   0.9f,
+                                0.95f, 0.98f, 0.99f, 0.995f, 0.998f, 0.999f};
 constexpr int confirmations[] = {1, 2, 3, 5, 8, 12, 16, 24};
 
 /// Recall against false alarms a minute, one curve per confirmation count through the
@@ -112,27 +114,10 @@ int main(int argc, char** argv) {
     if (plot.empty()) plot = std::filesystem::path(out).replace_extension(".png").string();
     io::check_writable(out);
     io::check_writable(plot);
-    const std::string topo = io::read_model_info(model).topology;
-    const auto loops = apps::compiled_loops();
-    const auto entry = std::find_if(loops.begin(), loops.end(), [&](const apps::CompiledLoop& c) {
-      return c.topology().str() == topo;
-    });
-    if (entry == loops.end())
-      throw Error(model + ": its topology matches no network compiled into cacc-calibrate (" +
-                  apps::compiled_loops_list() + ")");
-    const io::Model m = io::load_model(model, entry->topology());
-    data::check_model_metadata(m.info.metadata, model);
-    const std::string rep = dsp::representation_of(m.info.metadata);
-    const auto it = std::find_if(loops.begin(), loops.end(), [&](const apps::CompiledLoop& c) {
-      return std::string(c.net) == entry->net && c.representation == rep;
-    });
-    if (it == loops.end())
-      throw Error(model + ": representation '" + rep + "' of " + entry->net +
-                  " is not compiled in (" + apps::compiled_loops_list() + ")");
-    // The schedule cacc-replay chooses by default: the most each tick the network allows.
-    const apps::LoopFn run = it->whole_arm    ? it->whole_arm
-                             : it->all_joints ? it->all_joints
-                                              : it->round_robin;
+    // The loop and schedule cacc-replay runs by default.
+    const apps::ModelLoop loop = apps::loop_for(model);
+    const io::Model& m = loop.model;
+    const apps::LoopFn run = loop.run;
     // Plain argmax and the model's preprocessing: the candidates are replayed from the record.
     rt::StreamConfig cfg = rt::stream_config_of(m.info.metadata, model);
     const rt::OperatingPoint recorded =
@@ -166,7 +151,7 @@ int main(int argc, char** argv) {
     std::printf("collision_probability;confirm_collision;recall;false_alarms_per_min;"
                 "delay_median_ms;delay_p95_ms\n");
     for (const auto& r : rows)
-      std::printf("%.2f;%d;%.4f;%.3f;%.1f;%.1f\n", double(r.point.collision_probability),
+      std::printf("%.3f;%d;%.4f;%.3f;%.1f;%.1f\n", double(r.point.collision_probability),
                   r.point.confirm_collision, r.detection.recall(),
                   r.detection.false_alarms_per_min(), r.detection.delay_median(),
                   r.detection.delay_p95());
@@ -184,7 +169,7 @@ int main(int argc, char** argv) {
     const auto& best = rows[*chosen];
     auto md = m.info.metadata;
     md["operating_point"] = rt::to_string(best.point);
-    io::save_model(out, entry->topology(), m.weights, m.info.classes, md);
+    io::save_model(out, loop.topology, m.weights, m.info.classes, md);
     std::printf("operating_point=%s\n", rt::to_string(best.point).c_str());
     std::printf("collision_recall=%.4f false_alarms_per_min=%.3f delay_median_ms=%.1f "
                 "collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n",

@@ -1,7 +1,11 @@
 // cacc-predict: classify contact states with a model file, from spectrogram images, from a torque
-// log (windows made on the fly) or from preprocessed tensors.
-//   cacc-predict                                   the shipped model on the built-in sample log
+// log (windows made on the fly, or the whole log through the real-time loop) or from
+// preprocessed tensors.
+//   cacc-predict                                   the main job: the shipped model in the
+//                                                  real-time loop over the built-in 5-minute log
 //   cacc-predict --input DIR [--split Test]        every PNG in DIR, or a thesis dataset's split
+//   cacc-predict --input LOG.h5 [--loop]           a log through the loop (a whole-arm model's
+//                                                  default), detection scored where labelled
 //   cacc-predict --input LOG.h5 --joint J --start MS --end MS
 //   cacc-predict --raw --input X.h5 --csv OUT.csv  probabilities of an [N, H, W, C] batch
 #include "cacc/data/thesis_dataset.hpp"
@@ -15,11 +19,14 @@
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/tensor_file.hpp"
 #include "cacc/plot/log.hpp"
+#include "cacc/realtime/operating_point.hpp"
+#include "cacc/realtime/stream.hpp"
 #include "cacc/sim/simulator.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
 #include "common/registry.hpp"
+#include "common/replay_loop.hpp"
 #include "common/staging.hpp"
 
 #include <CLI/CLI.hpp>
@@ -53,7 +60,12 @@ struct Row {
   std::string name;
   std::vector<float> p;
   int truth = -1; ///< -1: unknown
-  int predicted() const { return int(std::max_element(p.begin(), p.end()) - p.begin()); }
+  /// A log's windows: the class the loop would call (the model's Collision probability); -1:
+  /// the argmax.
+  int called = -1;
+  int predicted() const {
+    return called >= 0 ? called : int(std::max_element(p.begin(), p.end()) - p.begin());
+  }
 };
 
 /// Per-prediction wall time (input to probabilities), first and following apart.
@@ -159,6 +171,9 @@ int predict_images(Common& c, const std::string& input, const std::string& split
   // Images are the thesis's representation; a profile model reads each image's spectrum profile.
   const std::string rep = dsp::representation_of(c.net.info.metadata);
   const auto profile = dsp::profile_params_of(rep);
+  if (dsp::whole_arm_representation(rep))
+    throw Error(c.model_path + ": a whole-arm model ('" + rep +
+                "'); an image shows one joint's window (predict a log instead)");
   if (rep != "thesis" && !profile)
     throw Error(c.model_path + ": a model of '" + rep +
                 "' tensors; images are the thesis's representation (predict a log instead)");
@@ -274,6 +289,10 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
                 in.str());
   const std::size_t k = c.net.net->output_size();
   const bool labelled = !log.label.empty();
+  // A window is Collision only from the Collision probability the model's operating point
+  // records (as in the loop); plain argmax where it records none.
+  const auto point = rt::operating_point_of(c.net.info.metadata, c.model_path);
+  const float threshold = point ? point->collision_probability : 0.0f;
 
   std::vector<Row> rows;
   std::vector<std::int64_t> ms;
@@ -289,7 +308,9 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
     tensor->compute(buf, x.data());
     c.net.net->forward_batch(x, r.p);
     lat.us.push_back(clk.us());
-    if (labelled) r.truth = log.label[log.index_at(t)];
+    if (threshold > 0 && k == 3) r.called = rt::window_class(r.p, threshold);
+    // With three classes, Contact+Collision (3) is a Collision.
+    if (labelled) r.truth = std::min<int>(log.label[log.index_at(t)], int(k) - 1);
     ms.push_back(t);
     pred.push_back(std::uint8_t(r.predicted()));
     rows.push_back(std::move(r));
@@ -324,11 +345,13 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   }
 
   apps::Staging st(c.out_dir);
-  const std::string sum = "log: " + source + ", joint " + std::to_string(*q.joint) + " (" +
-                          log.joint_names[col] + "), " + std::to_string(*q.start) + ".." +
-                          std::to_string(*q.end) + " ms every " + std::to_string(q.stride) +
-                          " ms\n" + summary(rows, cls) + delays.str() + "latency: " + lat.str() +
-                          " per window (spectrogram and network)\n";
+  const std::string sum =
+      "log: " + source + ", joint " + std::to_string(*q.joint) + " (" + log.joint_names[col] +
+      "), " + std::to_string(*q.start) + ".." + std::to_string(*q.end) + " ms every " +
+      std::to_string(q.stride) + " ms\n" +
+      (point ? "operating_point=" + rt::to_string(*point) + " source=model\n" : std::string()) +
+      summary(rows, cls) + delays.str() + "latency: " + lat.str() +
+      " per window (spectrogram and network)\n";
   const bool csv_inside = c.csv.empty();
   write_csv(csv_inside ? st.path("predictions.csv") : c.csv, rows, cls);
   image::write_png(st.path("timeline.png"),
@@ -341,6 +364,102 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n" << sum;
   std::cout << "wrote " << (csv_inside ? st.final_path("predictions.csv") : c.csv) << ", "
             << st.final_path("timeline.png") << ", " << st.final_path("summary.txt") << "\n";
+  return 0;
+}
+
+// --- a torque log through the real-time loop --------------------------------------------------
+
+/// The whole log through the real-time loop cacc-replay runs, at the operating point the model
+/// records: the arm's state per tick, detection against the labels, the tick latency, a
+/// whole-arm timeline.
+int predict_loop(const std::string& model_path, const io::TorqueLog& log, const std::string& source,
+                 const std::string& out_dir) {
+  const apps::ModelLoop loop = apps::loop_for(model_path);
+  const auto& md = loop.model.info.metadata;
+  const rt::StreamConfig cfg = rt::stream_config_of(md, model_path);
+  const auto point = rt::operating_point_of(md, model_path);
+  const data::WindowSpec spec = data::window_spec_of(md);
+  if (log.joints() != std::size_t(apps::loop_joints))
+    throw Error(source + ": " + std::to_string(log.joints()) +
+                " joints; the real-time loop is compiled for " + std::to_string(apps::loop_joints));
+  if (log.samples() < std::size_t(spec.length))
+    throw Error(source + ": " + std::to_string(log.samples()) +
+                " samples, fewer than one window of " + std::to_string(spec.length) +
+                ": nothing would be classified");
+  apps::Staging st(out_dir);
+  if (::isatty(2)) std::cerr << "  " << log.samples() << " ticks through the loop...\n";
+  const apps::LoopRun r = loop.run(log, loop.model.weights, cfg, false);
+
+  const std::size_t n = log.samples();
+  const bool labelled = !log.label.empty();
+  std::ostringstream out;
+  char b[256];
+  std::snprintf(b, sizeof b, "network=%s representation=%s schedule=%s ticks=%zu\n",
+                loop.net.c_str(), loop.representation.c_str(), loop.schedule.c_str(), n);
+  out << b << "operating_point=" << rt::to_string(point.value_or(rt::OperatingPoint{}))
+      << " source=" << (point ? "model" : "default") << "\n";
+  // What the arm was called, tick by tick (the loop's debounced state), and how often rightly.
+  std::size_t count[3] = {0, 0, 0}, right = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ++count[std::min<int>(r.state[i], 2)];
+    if (labelled) right += std::min<int>(log.label[i], 2) == r.state[i];
+  }
+  out << "predictions: " << n << " ticks of arm state\n";
+  const char* names[3] = {"No Contact", "Contact", "Collision"};
+  for (int c = 0; c < 3; ++c) out << "  " << names[c] << ": " << count[c] << "\n";
+  eval::DetectionEvents ev;
+  if (labelled) {
+    std::snprintf(b, sizeof b, "accuracy: %.4f (the arm state against the label, per tick)\n",
+                  double(right) / double(n));
+    out << b;
+    const eval::DetectionRules rules{200, std::size_t(cfg.hold_ticks)};
+    const eval::Detection d = eval::detect(log.time_ms, log.label, r.state, rules);
+    ev = eval::detection_events(log.label, r.state, rules);
+    out << apps::detection_lines(d);
+    for (std::size_t c = 0; c < ev.collisions.size(); ++c) {
+      const auto& ep = ev.collisions[c];
+      out << "collision " << c + 1 << " at " << log.time_ms[ep.begin] << " ms ("
+          << log.time_ms[ep.end - 1] - log.time_ms[ep.begin] + 1 << " ms long): ";
+      if (ev.detected_at[c] >= 0)
+        out << "detected, delay "
+            << log.time_ms[std::size_t(ev.detected_at[c])] - log.time_ms[ep.begin] << " ms\n";
+      else
+        out << "missed\n";
+    }
+  } else {
+    out << "labels=none\n";
+  }
+  std::snprintf(b, sizeof b, "tick_latency_us p50=%.1f p99.9=%.1f max=%.1f\n",
+                eval::quantile(r.latency_us, 0.5), eval::quantile(r.latency_us, 0.999),
+                eval::quantile(r.latency_us, 1.0));
+  out << b << "heap_allocations_in_loop=" << r.allocations << "\n";
+  const std::string sum = out.str();
+
+  image::write_png(st.path("timeline.png"),
+                   plot::plot_arm_timeline(log, r.state, ev,
+                                           "cacc-predict: " + fs::path(source).filename().string() +
+                                               ", " + fs::path(model_path).filename().string() +
+                                               " in the real-time loop"));
+  io::write_text_atomically(st.path("events.csv"), [&](std::ostream& os) {
+    os << "event;time_ms;duration_ms;found;delay_ms\n";
+    for (std::size_t c = 0; c < ev.collisions.size(); ++c) {
+      const auto& ep = ev.collisions[c];
+      os << "collision;" << log.time_ms[ep.begin] << ';'
+         << log.time_ms[ep.end - 1] - log.time_ms[ep.begin] + 1 << ';'
+         << (ev.detected_at[c] >= 0 ? "1;" : "0;");
+      if (ev.detected_at[c] >= 0)
+        os << log.time_ms[std::size_t(ev.detected_at[c])] - log.time_ms[ep.begin];
+      os << '\n';
+    }
+    for (std::size_t a : ev.alarms) os << "false_alarm;" << log.time_ms[a] << ";;;\n";
+  });
+  io::write_text_atomically(st.path("summary.txt"), [&](std::ostream& os) {
+    os << "log: " << source << "\nmodel: " << model_path << "\n" << sum;
+  });
+  st.commit();
+  std::cout << "model: " << model_path << " (" << loop.net << ")\n" << sum;
+  std::cout << "wrote " << st.final_path("timeline.png") << ", " << st.final_path("events.csv")
+            << ", " << st.final_path("summary.txt") << "\n";
   return 0;
 }
 
@@ -364,11 +483,14 @@ int predict_raw(Common& c, const std::string& input, const std::string& dataset)
   return 0;
 }
 
-/// The built-in sample: a simulated log (seed 1) and the joint that feels its collision most.
-/// It uses the legacy sensing model, the one models/default.h5 was trained on (the calibrated
-/// simulator's default model is issue 21's work; docs/simulator.md).
-io::TorqueLog sample_log(int& joint) {
-  io::TorqueLog log = sim::simulate({.seed = 1, .sensor = sim::SensorModel::legacy()});
+/// The built-in sample: a simulated 5-minute log (seed 1, the calibrated sensing model; the
+/// default model was trained and calibrated on other seeds, docs/default-model.md).
+io::TorqueLog sample_log(double seconds) {
+  return sim::simulate({.seed = 1, .duration_s = seconds});
+}
+
+/// The joint of `log` that feels its collisions most.
+int loudest_joint(const io::TorqueLog& log) {
   std::size_t best = 0;
   double best_e = -1;
   for (std::size_t j = 0; j < log.joints(); ++j) {
@@ -377,8 +499,7 @@ io::TorqueLog sample_log(int& joint) {
       if (eval::is_collision(log.label[i])) e += log.at(i, j) * log.at(i, j);
     if (e > best_e) best_e = e, best = j;
   }
-  joint = log.joint_ids[best];
-  return log;
+  return log.joint_ids[best];
 }
 
 } // namespace
@@ -386,9 +507,11 @@ io::TorqueLog sample_log(int& joint) {
 int main(int argc, char** argv) {
   CLI::App app{"cacc-predict: classify contact states (No Contact, Contact, Collision) with a cacc "
                "model, from spectrogram images, a torque log or preprocessed tensors. Without "
-               "arguments: the shipped model on the built-in sample log, into ./predictions/"};
+               "arguments: the shipped model in the real-time loop over the built-in 5-minute "
+               "log, into ./predictions/"};
   std::string model, input, csv, dataset = "/x", out_dir = "predictions", split = "Test";
-  bool raw = false;
+  bool raw = false, loop = false;
+  double sample_seconds = 300;
   LogRequest q;
   apps::LogFlags log_flags;
   app.add_option("--model", model,
@@ -406,6 +529,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--output,--predictions", out_dir, "output directory")->capture_default_str();
   app.add_option("--csv", csv, "CSV path;class_id;label;p0;... (default: OUTPUT/predictions.csv)");
+  app.add_flag("--loop", loop,
+               "log input: the whole log through the real-time loop at the model's operating "
+               "point (the default for a whole-arm model, and for the built-in log unless --joint "
+               "is given)");
+  app.add_option("--sample-duration", sample_seconds,
+                 "without --input: the built-in log's length, s (one simulated task at least)")
+      ->check(apps::real_range(1, 3600))
+      ->capture_default_str();
   app.add_flag("--raw", raw, "input is an HDF5 tensor batch, already preprocessed ([N, H, W, C])");
   app.add_option("--raw-dataset", dataset, "dataset inside the --raw input file")
       ->capture_default_str();
@@ -427,13 +558,21 @@ int main(int argc, char** argv) {
       if (csv.empty()) c.csv = out_dir + "/predictions.csv", fs::create_directories(out_dir);
       return predict_raw(c, input, dataset);
     }
+    // The loop for the built-in log unless a joint's windows are asked for, for a log with
+    // --loop or a whole-arm model (one window of every joint: nothing per joint to predict).
+    const bool windowed = q.joint || q.start || q.end;
+    const bool arm_model =
+        dsp::whole_arm_representation(dsp::representation_of(c.net.info.metadata));
+    if (loop && windowed)
+      throw Error(
+          "--loop runs the whole log; --joint, --start and --end pick windows of one joint");
     if (input.empty()) {
-      int joint = 0;
-      const io::TorqueLog log = sample_log(joint);
-      std::cout << "no --input: predicting the built-in sample log (simulated, seed 1, "
+      const io::TorqueLog log = sample_log(sample_seconds);
+      std::cout << "no --input: the built-in sample log (simulated, seed 1, "
                 << log.samples() / 1000.0 << " s)\n";
+      if (!windowed) return predict_loop(c.model_path, log, "the built-in sample log", out_dir);
       const auto [first, last] = data::window_range(log, data::window_spec_of(c.net.info.metadata));
-      if (!q.joint) q.joint = joint;
+      if (!q.joint) q.joint = loudest_joint(log);
       if (!q.start) q.start = first;
       if (!q.end) q.end = last + 1;
       return predict_log(c, log, "the built-in sample log", q);
@@ -441,6 +580,8 @@ int main(int argc, char** argv) {
     if (fs::is_directory(input) || fs::path(input).extension() == ".png")
       return predict_images(c, input, split);
     if (!fs::exists(input)) throw Error(input + ": no such file or directory");
+    if (loop || (arm_model && !windowed))
+      return predict_loop(c.model_path, log_flags.read(input), input, out_dir);
     return predict_log(c, log_flags.read(input), input, q);
   } catch (const std::exception& e) {
     std::cerr << "cacc-predict: error: " << e.what() << "\n";

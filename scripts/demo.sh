@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# The README's main job: build, then run cacc-predict on its built-in defaults (the shipped model,
-# models/default.h5, on a simulated sample log), writing ./predictions/.
+# The README's main job: build what it needs (cacc-predict, not the tests), then run cacc-predict
+# on its built-in defaults: the shipped model (models/default.h5) in the real-time loop over a
+# built-in 5-minute simulated log, writing ./predictions/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ "${SKIP_DEPS:-0}" = 1 ] || bash scripts/install-deps.sh
-bash scripts/build.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)" --target cacc-predict
 build/bin/cacc-predict

@@ -1,24 +1,89 @@
 #!/usr/bin/env bash
-# Reproduces models/default.h5 (docs/default-model.md): simulated logs -> fixed-dB spectrogram
-# tensors -> ThesisNet trained by cacc-train -> scored on freshly simulated logs.
-#   scripts/make-default-model.sh [BUILD_DIR]      (default: build)
+# Reproduces models/default.h5 (docs/default-model.md): the whole-arm real-time detector with its
+# operating point.
+#   1. simulated 5-minute logs of the calibrated sensing model: training (--seed 5001..),
+#      validation (--seed 8001..8012) and test (--seed 7001..7030);
+#   2. whole-arm detrended profile windows of the training logs (causal: decision point 10 ms
+#      before the window's end) -> ProfileArmDetrendNet trained by cacc-train;
+#   3. cacc-calibrate on the validation logs: the operating point with the highest recall at no
+#      more than 0.5 false alarms a minute and a median delay of 10 ms, written into the model;
+#   4. every test log through the real-time loop at the operating point the model carries
+#      (cacc-predict --loop; cacc-replay --log LOG --model OUT gives the same lines), pooled over
+#      the logs, and the observer threshold baseline beside it (cacc-replay).
+#   scripts/make-default-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, models/default.h5)
+# Environment: SEED (3, the training seed of the shipped model), TRAIN_LOGS (192), TEST_LOGS (30), EPOCHS (30),
+# THREADS (2), SENSOR (calibrated | legacy), MAX_FA (0.5), MAX_DELAY (10), BASELINE (1), WORK (a directory
+# that keeps the logs between runs, so that several seeds simulate them once; default: a
+# temporary one; a trained model found there is not trained again). About 50 minutes on 2 cores
+# with the defaults.
 set -euo pipefail
-# The shipped models and the figures in the docs were made with the legacy sensing model
-# (docs/simulator.md); SENSOR=calibrated retrains on the calibrated simulator.
-sensor=${SENSOR:-legacy}
 cd "$(dirname "$0")/.."
 bin=${1:-build}/bin
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-for s in $(seq 1001 1012); do "$bin/cacc-simulate" --sensor "$sensor" --seed "$s" --out "$work/log-train-$s.h5" > /dev/null; done
-for s in $(seq 2001 2004); do "$bin/cacc-simulate" --sensor "$sensor" --seed "$s" --out "$work/log-test-$s.h5" > /dev/null; done
-"$bin/cacc-dataset" --logs "$work"/log-train-*.h5 --out "$work/train.h5" --representation fixed_db \
-  --split-by log --test-fraction 0 --max-per-class 3000 --seed 1
-"$bin/cacc-dataset" --logs "$work"/log-test-*.h5 --out "$work/test.h5" --representation fixed_db \
-  --split-by log --test-fraction 0 --max-per-class 4000 --seed 2
-"$bin/cacc-train" --dataset "$work/train.h5" --model models/default.h5 --epochs 12 --seed 1 \
-  --threads "${THREADS:-2}" --log-dir "$work/history"
-"$bin/cacc-evaluate" --model models/default.h5 --dataset "$work/test.h5" --split Train \
-  --out "$work/evaluation"
-"$bin/cacc-baseline" --train-logs "$work"/log-train-*.h5 --test-logs "$work"/log-test-*.h5 \
-  --model models/default.h5 --out "$work/baseline"
+out=${2:-models/default.h5}
+n=${TRAIN_LOGS:-192}
+tests=${TEST_LOGS:-30}
+sensor=${SENSOR:-calibrated}
+if [ -n "${WORK:-}" ]; then
+  work=$WORK
+  mkdir -p "$work"
+else
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+fi
+stamp() { echo "== $(date +%H:%M:%S) $*" >&2; }
+simulate() { # seed file
+  [ -f "$2" ] || "$bin/cacc-simulate" --sensor "$sensor" --seed "$1" --duration 300 --out "$2" > /dev/null
+}
+stamp "simulating $n training, 12 validation and $tests test logs ($sensor sensing)"
+for s in $(seq 5001 $((5000 + n))); do simulate "$s" "$work/train-$s.h5"; done
+for s in $(seq 8001 8012); do simulate "$s" "$work/val-$s.h5"; done
+for s in $(seq 7001 $((7000 + tests))); do simulate "$s" "$work/test-$s.h5"; done
+train=()
+for s in $(seq 5001 $((5000 + n))); do train+=("$work/train-$s.h5"); done
+if [ ! -f "$work/train-$n.tensors.h5" ]; then
+  stamp "whole-arm windows"
+  "$bin/cacc-dataset" --logs "${train[@]}" --out "$work/train-$n.tensors.h5" \
+    --representation profile_arm_detrend --split-by log --test-fraction 0 \
+    --max-per-class $((625 * n)) --lead 90 --seed 1
+fi
+seed=${SEED:-3}
+if [ ! -f "$work/trained-$seed.h5" ]; then
+  stamp "training, seed $seed"
+  "$bin/cacc-train" --dataset "$work/train-$n.tensors.h5" --net profile_arm_detrend \
+    --model "$work/trained-$seed.h5" --epochs "${EPOCHS:-30}" --seed "$seed" \
+    --threads "${THREADS:-2}"
+fi
+stamp "calibrating on the validation logs"
+"$bin/cacc-calibrate" --model "$work/trained-$seed.h5" --logs "$work"/val-*.h5 --out "$out" \
+  --max-false-alarms-per-min "${MAX_FA:-0.5}" --max-delay-ms "${MAX_DELAY:-10}" \
+  --plot "$work/calibration-$seed.png" | tee "$work/calibration-$seed.txt"
+stamp "scoring on the test logs"
+mkdir -p "$work/score-$seed"
+# The network: cacc-predict's loop at the model's operating point (its printed lines are
+# cacc-replay's; events.csv gives every collision's delay, for pooling).
+for s in $(seq 7001 $((7000 + tests))); do
+  "$bin/cacc-predict" --model "$out" --input "$work/test-$s.h5" --loop \
+    --output "$work/score-$seed/$s" > "$work/score-$seed/$s.txt"
+done
+# Pooled over the logs: recall and false alarms a minute from the counts, the delays' median and
+# p95 over every found collision of every log.
+cat "$work/score-$seed"/*.txt | awk -F'[= ]' '/^collisions=/ {c += $2; f += $4; a += $6; m += $8}
+  END {printf "pooled collisions=%d found=%d recall=%.4f false_alarms=%d false_alarms_per_min=%.3f minutes=%.1f\n", c, f, f / c, a, a / m, m}' \
+  | tee "$work/pooled-$seed.txt"
+cat "$work/score-$seed"/*/events.csv | awk -F';' '$1 == "collision" && $4 == 1 {print $5}' | sort -n \
+  | awk '{d[NR] = $1} END {printf "pooled delay_ms median=%s p95=%s (%d found)\n", d[int(NR * 0.5) + 1], d[int(NR * 0.95) + 1], NR}' \
+  | tee -a "$work/pooled-$seed.txt"
+# The observer threshold baseline in the same loop, fitted on 8 training logs (BASELINE=0: not).
+if [ "${BASELINE:-1}" = 1 ]; then
+  baseline=()
+  for s in $(seq 5001 $((5000 + (n < 8 ? n : 8)))); do baseline+=("$work/train-$s.h5"); done
+  for s in $(seq 7001 $((7000 + tests))); do
+    "$bin/cacc-replay" --log "$work/test-$s.h5" --model "$out" --baseline-train-logs "${baseline[@]}"
+  done > "$work/replay-$seed.txt"
+  awk -F'[= ]' '/^collisions=/ {lc = $2; lm = $8; c += $2; m += $8}
+    /^baseline_collision_recall=/ {bf += $2 * lc}
+    /^baseline_false_alarms_per_min=/ {ba += $2 * lm}
+    END {printf "pooled baseline recall=%.3f false_alarms_per_min=%.2f\n", bf / c, ba / m}' \
+    "$work/replay-$seed.txt" | tee -a "$work/pooled-$seed.txt"
+fi
+stamp "wrote $out"

@@ -58,9 +58,10 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
                    cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-calibrate cacc-export
                    cacc-tune)
-  # The shipped model's accuracy on fresh simulated logs must stay at least this
-  # (docs/default-model.md gives the measured figure).
-  target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_ACCURACY=0.75)
+  # The shipped model on fresh simulated logs must find at least this share of the collisions
+  # with at most this many false alarms a minute (docs/default-model.md gives the measured figures).
+  target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_RECALL=0.9
+                                           CACC_DEFAULT_MODEL_MAX_FALSE_ALARMS_PER_MIN=1.5)
   target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
   # cacc-tune end to end (local and MPI) runs in the Release build only: under the sanitizers
   # its time goes to compiling candidates with the sanitizer flags (174 s and 177 s of the CI's
@@ -90,6 +91,10 @@ if(CACC_BUILD_APPS)
   cacc_test(test_export test_export.cpp ${generated}/thesis_net_model.hpp)
   target_include_directories(test_export PRIVATE ${generated})
 endif()
+
+# What follows checks the build, the sources and the installed package, not running code: it is
+# the same under the sanitizers, so it runs in the Release build only (the CI runs both).
+if(NOT CACC_SANITIZE)
 
 # Layers that do not fit must stop the build with the layer's own message.
 function(cacc_compile_fail name message)
@@ -127,6 +132,8 @@ if(CACC_BUILD_APPS)
             ${CACC_EXAMPLE_MAX_TICK_US})
   set_tests_properties(control_loop_example PROPERTIES RESOURCE_LOCK build_tree)
 endif()
+
+endif() # NOT CACC_SANITIZE
 
 # The longest tests start first, so that two cores finish together (ctest orders a fresh build's
 # tests by COST; later runs use the times they measured).

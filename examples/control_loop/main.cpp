@@ -24,6 +24,11 @@ int main(int argc, char** argv) {
   using Classifier = cacc::rt::StreamingClassifier<model::Net, model::Representation, 7>;
   cacc::rt::StreamConfig cfg;
   cfg.preprocess = cacc::dsp::parse_preprocess(model::preprocess);
+  if constexpr (model::has_operating_point) { // the point the model was calibrated at
+    cfg.collision_probability = model::collision_probability;
+    cfg.confirm[1] = model::confirm_contact, cfg.confirm[2] = model::confirm_collision;
+    cfg.hold_ticks = model::hold_ms;
+  }
   auto clf = std::make_unique<Classifier>(model::weights(), cfg); // all allocation happens here
 
   std::array<double, 7> tau{};

@@ -123,10 +123,14 @@ BOOST_AUTO_TEST_CASE(dataset_formats_agree_and_splits_do_not_leak) {
   }
   BOOST_TEST(checked > 3u);
   // No sample on both sides: Train and Test windows of one log are at least a window apart.
+  // (Counted, then asserted once: an assertion per pair took minutes under the sanitizers.)
+  std::size_t pairs = 0, closer = 0;
   for (std::size_t i = 0; i < h5.size(); ++i)
     for (std::size_t j = 0; j < h5.size(); ++j)
       if (h5.split[i] == 0 && h5.split[j] == 1 && h5.log[i] == h5.log[j])
-        BOOST_TEST_REQUIRE(std::abs(h5.ms[i] - h5.ms[j]) >= 100);
+        ++pairs, closer += std::abs(h5.ms[i] - h5.ms[j]) < 100;
+  BOOST_TEST(pairs > 0u);
+  BOOST_TEST(closer == 0u);
 }
 
 BOOST_AUTO_TEST_CASE(dataset_refuses_clearly) {

@@ -10,8 +10,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -187,10 +189,11 @@ BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
       {"--input " + log + " --joint 9 --start 1100 --end 1101", "no joint 9"},
       {"--input " + log + " --joint 14 --start 900 --end 1101", "outside"},
       {"--input " + log + " --joint 14 --end 1101", "--start is missing"},
+      {"--input " + log + " --loop --joint 14", "--loop runs the whole log; --joint, --start"},
       {"--model " + test::fixture("odd_net.model.h5") + " --input " + d / "bad",
        "matches no network"},
       {"--model " + std::string(CACC_SOURCE_DIR) + "/models/default.h5 --input " + d / "bad",
-       "images are the thesis's representation"},
+       "a whole-arm model ('profile_arm_detrend'); an image shows one joint's window"},
   };
   for (const auto& c : cases) {
     const std::string args =
@@ -227,39 +230,110 @@ BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(shipped_model)
 
-BOOST_AUTO_TEST_CASE(classifies_freshly_simulated_logs_it_never_saw) {
-  // docs/default-model.md: trained on simulated seeds 1001-1012 of the legacy sensing model
-  // (docs/simulator.md); these seeds are new to it.
+namespace {
+/// The line "collisions=C found=F false_alarms=A minutes=M" of cacc-replay or cacc-predict.
+struct Counts {
+  double collisions = 0, found = 0, alarms = 0, minutes = 0;
+};
+Counts counts_of(const std::string& out) {
+  Counts c;
+  const auto at = out.find("\ncollisions=");
+  BOOST_TEST_REQUIRE(at != std::string::npos, out);
+  BOOST_TEST_REQUIRE(std::sscanf(out.c_str() + at + 1,
+                                 "collisions=%lf found=%lf false_alarms=%lf minutes=%lf",
+                                 &c.collisions, &c.found, &c.alarms, &c.minutes) == 4,
+                     out);
+  return c;
+}
+} // namespace
+
+BOOST_AUTO_TEST_CASE(detects_collisions_in_logs_it_never_saw_at_its_own_operating_point) {
+  // docs/default-model.md: trained on simulated seeds 5001-5192 and calibrated on 8001-8012; these
+  // seeds are new to it. Plain cacc-replay, no flag: the operating point is the model's. The
+  // sanitizer build replays one task of each log (about 30 s) instead of 5 minutes, too few
+  // collisions to hold the model to its figures: that is the Release build's check.
   TempDir d;
-  for (int s : {3001, 3002}) simulate(d, s, "legacy");
   const std::string model = std::string(CACC_SOURCE_DIR) + "/models/default.h5";
-  // The sanitizer build takes the same path through 60 windows instead of 6 000, too few to
-  // hold the model to its accuracy: that is the Release build's check.
-  const std::string windows =
-      sanitized ? "--max-per-class 20 --stride 50" : "--max-per-class 2000 --stride 2";
-  auto r = run("cacc-dataset --logs " + d / "s3001.h5" + " " + d / "s3002.h5" + " --out " +
-               d / "fresh.h5" + " --representation fixed_db --split-by log --test-fraction 0 " +
-               windows);
-  BOOST_TEST_REQUIRE(r.status == 0, r.output);
-  r = run("cacc-evaluate --model " + model + " --dataset " + d / "fresh.h5" +
-          " --split Train --out " + d / "eval");
-  BOOST_TEST_REQUIRE(r.status == 0, r.output);
-  const auto at = r.output.rfind("accuracy: ");
-  BOOST_TEST_REQUIRE(at != std::string::npos);
-  const double acc = std::stod(r.output.substr(at + 10));
-  BOOST_TEST((acc >= 0 && acc <= 1), "accuracy " << acc);
-  if (!sanitized) BOOST_TEST(acc >= CACC_DEFAULT_MODEL_MIN_ACCURACY, "accuracy " << acc);
+  Counts all;
+  for (int s : {3001, 3002}) {
+    const std::string log = d / ("s" + std::to_string(s) + ".h5");
+    auto r = run("cacc-simulate --seed " + std::to_string(s) +
+                 (sanitized ? "" : " --duration 300") + " --out " + log);
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    r = run("cacc-replay --log " + log + " --model " + model);
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(r.output.find(" source=model\n") != std::string::npos, r.output);
+    BOOST_TEST(r.output.find("schedule=whole-arm") != std::string::npos, r.output);
+    const Counts c = counts_of(r.output);
+    all.collisions += c.collisions, all.found += c.found, all.alarms += c.alarms,
+        all.minutes += c.minutes;
+  }
+  BOOST_TEST_REQUIRE(all.collisions > 0);
+  const double recall = all.found / all.collisions, rate = all.alarms / all.minutes;
+  BOOST_TEST_MESSAGE("default model, seeds 3001-3002: recall "
+                     << recall << " (" << all.found << " of " << all.collisions << "), " << rate
+                     << " false alarms a minute");
+  if (!sanitized) {
+    BOOST_TEST(recall >= CACC_DEFAULT_MODEL_MIN_RECALL, "recall " << recall);
+    BOOST_TEST(rate <= CACC_DEFAULT_MODEL_MAX_FALSE_ALARMS_PER_MIN, "false alarms " << rate);
+  }
 }
 
+// The main job: the default model in the loop over the built-in log (under the sanitizers one
+// task of it). Its lines, files and counts agree with each other, and on another log the same
+// loop gives what cacc-replay gives.
 BOOST_AUTO_TEST_CASE(predict_without_arguments_runs_the_main_job) {
   TempDir d;
-  const auto r =
-      run("sh -c 'cd " + d.path.string() + " && " + CACC_BIN_DIR + "/cacc-predict --stride 20'");
+  const auto r = run("sh -c 'cd " + d.path.string() + " && " + CACC_BIN_DIR + "/cacc-predict" +
+                     (sanitized ? " --sample-duration 30" : "") + "'");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
-  BOOST_TEST(r.output.find("built-in sample log") != std::string::npos, r.output);
-  for (const char* f :
-       {"predictions/predictions.csv", "predictions/timeline.png", "predictions/summary.txt"})
-    BOOST_TEST(fs::exists(d.path / f), f);
+  for (const char* want :
+       {"no --input: the built-in sample log (simulated, seed 1, ",
+        "\nmodel: ", " (ProfileArmDetrendNet)\n",
+        "\nnetwork=ProfileArmDetrendNet representation=profile_arm_detrend "
+        "schedule=whole-arm ticks=",
+        "\noperating_point=collision_probability=", " source=model\n",
+        "\npredictions: ", "\naccuracy: ", "\ncollision_recall=", "\ndetection_delay_ms median=",
+        "\nfalse_alarms_per_min=", "\ntick_latency_us p50=", "\nheap_allocations_in_loop=0\n",
+        "\nwrote predictions/timeline.png, predictions/events.csv, predictions/summary.txt\n"})
+    BOOST_TEST(r.output.find(want) != std::string::npos, want << " not in\n" << r.output);
+  const Counts c = counts_of(r.output);
+  BOOST_TEST(c.collisions >= 1);
+  // events.csv: a row per collision, found as often as the counts say, and the alarms.
+  std::ifstream ev(d.path / "predictions/events.csv");
+  std::string line;
+  std::getline(ev, line);
+  BOOST_TEST(line == "event;time_ms;duration_ms;found;delay_ms");
+  double rows = 0, found = 0, alarms = 0;
+  while (std::getline(ev, line)) {
+    if (line.rfind("collision;", 0) == 0) ++rows, found += line.find(";1;") != std::string::npos;
+    alarms += line.rfind("false_alarm;", 0) == 0;
+  }
+  BOOST_TEST(rows == c.collisions);
+  BOOST_TEST(found == c.found);
+  BOOST_TEST(alarms == c.alarms);
+  const cv::Mat timeline = cv::imread(d.path / "predictions/timeline.png");
+  BOOST_TEST(timeline.cols == 1600);
+  BOOST_TEST(timeline.rows > 700); // 7 joint panels and two state strips
+  std::ifstream sum(d.path / "predictions/summary.txt");
+  const std::string summary((std::istreambuf_iterator<char>(sum)), {});
+  BOOST_TEST(summary.find("\ncollision_recall=") != std::string::npos, summary);
+
+  // The same loop on a log file, against cacc-replay.
+  simulate(d, 3003);
+  const auto p = run("cacc-predict --input " + d / "s3003.h5" + " --output " + d / "p");
+  const auto q = run("cacc-replay --log " + d / "s3003.h5");
+  BOOST_TEST_REQUIRE(p.status == 0, p.output);
+  BOOST_TEST_REQUIRE(q.status == 0, q.output);
+  for (const char* key : {"\ncollisions=", "\ncollision_recall=", "\ndetection_delay_ms ",
+                          "\nfalse_alarms_per_min="}) {
+    const auto a = p.output.find(key), b = q.output.find(key);
+    BOOST_TEST_REQUIRE(a != std::string::npos, key << " not in\n" << p.output);
+    BOOST_TEST_REQUIRE(b != std::string::npos, key << " not in\n" << q.output);
+    BOOST_TEST(p.output.substr(a, p.output.find('\n', a + 1) - a) ==
+                   q.output.substr(b, q.output.find('\n', b + 1) - b),
+               key);
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()
@@ -287,9 +361,9 @@ BOOST_AUTO_TEST_CASE(is_the_default_for_images_and_thesis_directories) {
   r = run("cacc-predict --input " + png + " --output " + d / "pred");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   BOOST_TEST(r.output.find("models/default-image.h5") != std::string::npos, r.output);
-  // A log still gets the log model, and a tensor dataset needs --model.
-  r = run("cacc-predict --input " + d / "s4.h5" + " --joint 2 --start 1000 --end 1100 --output " +
-          d / "pred-log");
+  // A log still gets the log model (in the loop: it is a whole-arm model), and a tensor dataset
+  // needs --model.
+  r = run("cacc-predict --input " + d / "s4.h5" + " --output " + d / "pred-log");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   BOOST_TEST(r.output.find("models/default.h5") != std::string::npos, r.output);
   r = run("cacc-dataset --logs " + d / "s4.h5" +

@@ -23,8 +23,8 @@ BOOST_AUTO_TEST_SUITE(cacc_replay)
 BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
   TempDir d;
   BOOST_TEST_REQUIRE(run("cacc-simulate --seed 9 --out " + d / "s.h5").status == 0);
-  // A few seconds around the log's collision (the shipped ThesisNet classifies one joint a tick;
-  // the whole log is slow in the sanitizer build).
+  // A few seconds around the log's collision (the whole log is slow in the sanitizer build), with
+  // the shipped model: the whole arm every tick, at the operating point it records.
   std::int64_t onset = 0;
   for (const auto& e : io::read_log(d / "s.h5").events)
     if (e.cls == 2) onset = e.start_ms;
@@ -35,12 +35,12 @@ BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
                      std::to_string(onset - before) + " --end " + std::to_string(onset + after) +
                      " --baseline-train-logs " + d / "fit.h5" + " --trace " + d / "trace.csv");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
-  for (const char* k :
-       {"tick_latency_us p50=", "deadline_misses=", "heap_allocations_in_loop=0\n",
-        "\ndetection_delay_ms median=", "\ncollision_recall=", "\nfalse_alarms_per_min=",
-        "\ncollisions=1 found=", "window_accuracy=", "baseline_detection_delay_ms median=",
-        "baseline_collision_recall=", "baseline_false_alarms_per_min=",
-        "method=observer_time_varying", "network=ThesisNet", "schedule=round-robin"})
+  for (const char* k : {"tick_latency_us p50=", "deadline_misses=", "heap_allocations_in_loop=0\n",
+                        "\ndetection_delay_ms median=", "\ncollision_recall=",
+                        "\nfalse_alarms_per_min=", "\ncollisions=1 found=", "window_accuracy=",
+                        "baseline_detection_delay_ms median=", "baseline_collision_recall=",
+                        "baseline_false_alarms_per_min=", "method=observer_time_varying",
+                        "network=ProfileArmDetrendNet", "schedule=whole-arm", " source=model\n"})
     BOOST_TEST(r.output.find(k) != std::string::npos, k << " not in\n" << r.output);
   const std::size_t ticks = std::size_t(before + after);
   BOOST_TEST(r.output.find(" ticks=" + std::to_string(ticks) + " ") != std::string::npos,
@@ -215,7 +215,7 @@ BOOST_AUTO_TEST_CASE(cacc_calibrate_chooses_by_the_stated_rule_and_replay_agrees
   const std::string log = one_collision_log(d), model = constant_model(d, "always.h5", 2);
   auto r = run("cacc-calibrate --model " + model + " --logs " + log + " --out " + d / "m2.h5");
   BOOST_TEST(r.status == 1, r.output);
-  BOOST_TEST(r.output.find("0.90;5;1.0000;20.000;0.0;0.0\n") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("0.900;5;1.0000;20.000;0.0;0.0\n") != std::string::npos, r.output);
   BOOST_TEST(r.output.find("no operating point meets --max-false-alarms-per-min 0.5 and "
                            "--max-delay-ms 20") != std::string::npos,
              r.output);
@@ -224,7 +224,7 @@ BOOST_AUTO_TEST_CASE(cacc_calibrate_chooses_by_the_stated_rule_and_replay_agrees
           d / "m2.h5" + " --max-false-alarms-per-min 25");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   const std::string point =
-      "collision_probability=0.99;confirm_contact=3;confirm_collision=1;hold_ms=100";
+      "collision_probability=0.999;confirm_contact=3;confirm_collision=1;hold_ms=100";
   BOOST_TEST(r.output.find("\noperating_point=" + point + "\n") != std::string::npos, r.output);
   BOOST_TEST(r.output.find("\ncollision_recall=1.0000 false_alarms_per_min=20.000 "
                            "delay_median_ms=0.0 collisions=2 found=2 false_alarms=2 "

@@ -21,9 +21,11 @@ BOOST_AUTO_TEST_SUITE(train_and_evaluate)
 BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   TempDir d;
   for (int s : {1, 2}) simulate(d, s);
+  // 180 windows (under the sanitizers 72: a sanitized ThesisNet epoch is slow, and the 10
+  // epochs below check what training writes, not how well it learns).
   BOOST_TEST_REQUIRE(run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
-                         " --joints 2 --stride 20 --max-per-class 60 --test-fraction 0.3 --out " +
-                         d / "ds.h5")
+                         " --joints 2 --stride 20 --max-per-class " + (sanitized ? "24" : "60") +
+                         " --test-fraction 0.3 --out " + d / "ds.h5")
                          .status == 0);
   // The thesis framework's spelling of the optimiser flag works.
   const auto r = run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "m.h5" +

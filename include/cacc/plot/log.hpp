@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -166,6 +167,71 @@ inline cv::Mat plot_timeline(const io::TorqueLog& log, std::size_t col,
               cv::LINE_AA);
   detail::time_axis(img, t0, t1, xpix, axis);
   detail::legend(img, width - 640, 15, 0, 3);
+  return img;
+}
+
+/// The whole arm in the real-time loop: one panel per joint (torque, true labels shaded), then
+/// two strips, the true arm state and the loop's debounced state per tick (`state`, as long as
+/// the log), each labelled collision marked at its onset with its detection delay or "missed",
+/// and each false alarm with a triangle under the state strip. Returns an RGB image.
+inline cv::Mat plot_arm_timeline(const io::TorqueLog& log, std::span<const std::uint8_t> state,
+                                 const eval::DetectionEvents& ev, const std::string& title,
+                                 int width = 1600, int panel_height = 90) {
+  const cv::Mat panels = plot_log(log, title, width, panel_height);
+  const int left = 90, right = 20, top = 50, strip = 26, gap = 10;
+  // plot_log's panels without its time axis (its last panel ends 12 pixels above the axis).
+  const int panels_end = top + int(log.joints()) * panel_height - 10;
+  const int y_true = panels_end + 6, y_state = y_true + strip + gap, axis = y_state + strip + 16;
+  cv::Mat img(axis + 40, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  panels(cv::Rect(0, 0, width, panels_end)).copyTo(img(cv::Rect(0, 0, width, panels_end)));
+  const std::size_t n = log.samples();
+  if (n == 0 || state.size() != n) return img;
+  const double t0 = double(log.time_ms.front()) / 1000, t1 = double(log.time_ms.back()) / 1000;
+  const int pw = width - left - right;
+  auto xpix = [&](double t) { return left + int((t - t0) / std::max(t1 - t0, 1e-9) * pw); };
+  auto at = [&](std::size_t i) { return xpix(double(log.time_ms[i]) / 1000); };
+  // Runs of one state; a collision is drawn darker and at least 3 pixels wide, so that a 20 ms
+  // collision in a 5-minute log shows.
+  auto bands = [&](auto&& cls, int y0) {
+    for (int pass = 0; pass < 2; ++pass) // collisions last, over their neighbours
+      for (std::size_t i = 0; i < n;) {
+        std::size_t k = i;
+        while (k < n && cls(k) == cls(i)) ++k;
+        const bool collision = eval::is_collision(cls(i));
+        if (cls(i) > 0 && collision == (pass == 1))
+          cv::rectangle(img, {at(i), y0},
+                        {std::max(at(k - 1), at(i) + (collision ? 2 : 1)), y0 + strip},
+                        collision ? cv::Scalar(220, 60, 60) : class_shade[cls(i) & 3], cv::FILLED);
+        i = k;
+      }
+    cv::rectangle(img, {left, y0}, {left + pw, y0 + strip}, {160, 160, 160}, 1);
+  };
+  if (!log.label.empty()) bands([&](std::size_t i) { return int(log.label[i]); }, y_true);
+  bands([&](std::size_t i) { return int(state[i]); }, y_state);
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(img, "true", {5, y_true + 18}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "detected", {5, y_state + 18}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  for (std::size_t c = 0; c < ev.collisions.size(); ++c) {
+    const std::size_t b = ev.collisions[c].begin;
+    const int x = at(b);
+    for (int y = top; y < y_state + strip; y += 8)
+      cv::line(img, {x, y}, {x, y + 4}, {200, 0, 0}, 1);
+    const bool found = c < ev.detected_at.size() && ev.detected_at[c] >= 0;
+    const std::string text =
+        found ? std::to_string(log.time_ms[std::size_t(ev.detected_at[c])] - log.time_ms[b]) + " ms"
+              : "missed";
+    // Staggered in height, so that neighbouring collisions' labels do not overlap.
+    cv::putText(img, text, {x + 3, top + 12 + int(c % 3) * 14}, font, 0.4,
+                found ? cv::Scalar(160, 0, 0) : cv::Scalar(220, 0, 0), found ? 1 : 2, cv::LINE_AA);
+  }
+  for (std::size_t a : ev.alarms) {
+    const int x = at(a), y = y_state + strip + 2;
+    const std::vector<cv::Point> tri{{x, y}, {x - 5, y + 10}, {x + 5, y + 10}};
+    cv::fillConvexPoly(img, tri, {200, 120, 0}, cv::LINE_AA);
+  }
+  cv::putText(img, "triangles: false alarms", {width - 220, axis + 34}, font, 0.4, {200, 120, 0}, 1,
+              cv::LINE_AA);
+  detail::time_axis(img, t0, t1, xpix, axis);
   return img;
 }
 
