@@ -113,6 +113,22 @@ cacc_compile_fail(conv1d_on_image "Conv1D needs a 1 x W x C input")
 # Every include of include/cacc/ follows the rooms table of docs/architecture.md.
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh ${PROJECT_SOURCE_DIR})
 
+# The Python package (python/cacc) against the apps: its readers and writers on files the apps
+# wrote and read; the PyTorch round trip where python3-torch is installed (skipped, saying so,
+# where not, as both are without numpy and h5py).
+# Debian's interpreter first, whose python3-* packages install-deps.sh installs.
+find_program(CACC_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(CACC_PYTHON3 NAMES python3)
+if(CACC_PYTHON3 AND CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
+  foreach(_py formats torch)
+    add_test(NAME python.${_py}
+      COMMAND ${CMAKE_COMMAND} -E env CACC_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+              CACC_SOURCE=${PROJECT_SOURCE_DIR}
+              ${CACC_PYTHON3} ${PROJECT_SOURCE_DIR}/python/tests/test_${_py}.py)
+    set_tests_properties(python.${_py} PROPERTIES SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
 # The installed package works with find_package(cacc).
 add_test(NAME install_and_find_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.sh ${PROJECT_BINARY_DIR}

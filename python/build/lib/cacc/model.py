@@ -1,0 +1,280 @@
+"""cacc model files (docs/model-format.md) as numpy arrays: read, check, write.
+
+A model is its input shape (H, W, C, channels-last), its layers in order (each a kind, the
+topology piece's arguments and the arrays in Keras layout), its class names and the free metadata
+(`operating_point`, `representation`, `preprocess`, `window_lead`, ...). The topology string is
+derived from the layers, so a model this module writes always agrees with itself; the C++ loader
+still checks it against the compiled network.
+"""
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+
+import h5py
+import numpy as np
+
+FORMAT = "cacc-model"
+VERSION = 1
+
+# kind -> names of the piece's arguments, in order (docs/model-format.md, "Topology string").
+ARGS = {
+    "conv2d": ("filters", "kernel", "activation"),
+    "conv1d": ("filters", "kernel", "activation"),
+    "dense": ("units", "activation"),
+    "batchnorm": (),
+    "relu": (),
+    "maxpool2d": ("window",),
+    "maxpool1d": ("window",),
+    "global_avg_pool": (),
+    "global_max_pool": (),
+    "global_avg_max_pool": (),
+    "dropout": ("rate",),
+    "flatten": (),
+    "softmax": (),
+}
+ACTIVATIONS = ("relu", "linear")
+BN_ARRAYS = ("gamma", "beta", "moving_mean", "moving_variance")
+
+
+class ModelError(ValueError):
+    """A model file or description that cacc would refuse; the message names the file."""
+
+
+def rate_string(rate: float) -> str:
+    """A dropout rate as the topology writes it: the shortest decimal of the float32 value."""
+    return np.format_float_positional(np.float32(rate), trim="-")
+
+
+@dataclass
+class Layer:
+    kind: str
+    args: tuple = ()
+    arrays: dict = field(default_factory=dict)  # name -> float32 array, Keras layout
+    epsilon: float | None = None  # batchnorm only
+
+    @property
+    def activation(self) -> str | None:
+        return self.args[-1] if self.kind in ("conv2d", "conv1d", "dense") else None
+
+    def piece(self) -> str:
+        if not self.args:
+            return self.kind
+        if self.kind == "dropout":
+            return f"dropout({rate_string(self.args[0])})"
+        return f"{self.kind}({','.join(str(a) for a in self.args)})"
+
+
+@dataclass
+class Model:
+    input_shape: tuple  # (H, W, C)
+    layers: list
+    classes: list
+    metadata: dict = field(default_factory=dict)  # every other root attribute, as strings
+
+    @property
+    def topology(self) -> str:
+        h, w, c = self.input_shape
+        return ";".join([f"input({h},{w},{c})"] + [l.piece() for l in self.layers])
+
+    @property
+    def operating_point(self) -> dict | None:
+        """The real-time loop's operating point stored with the model, parsed, or None."""
+        text = self.metadata.get("operating_point")
+        return None if text is None else parse_operating_point(text)
+
+    def output_shape(self) -> tuple:
+        return shapes(self.input_shape, self.layers)[-1]
+
+
+def parse_operating_point(text: str) -> dict:
+    keys = {"collision_probability": float, "confirm_contact": int, "confirm_collision": int,
+            "hold_ms": int}
+    out = {}
+    for part in text.split(";"):
+        k, sep, v = part.partition("=")
+        if not sep or k not in keys or k in out:
+            raise ModelError(f"operating_point {text!r}: bad or repeated entry {part!r}")
+        out[k] = keys[k](v)
+    return out
+
+
+def parse_topology(text: str) -> tuple[tuple, list]:
+    """'input(H,W,C);piece;...' -> ((H, W, C), [(kind, args), ...]); refuses unknown pieces."""
+    pieces = text.split(";")
+    m = re.fullmatch(r"input\((\d+),(\d+),(\d+)\)", pieces[0])
+    if not m:
+        raise ModelError(f"topology {text!r}: does not start with input(H,W,C)")
+    input_shape = tuple(int(g) for g in m.groups())
+    out = []
+    for p in pieces[1:]:
+        m = re.fullmatch(r"([a-z_0-9]+)(?:\(([^)]*)\))?", p)
+        if not m or m.group(1) not in ARGS:
+            raise ModelError(f"topology: unknown layer {p!r}")
+        kind, names = m.group(1), ARGS[m.group(1)]
+        raw = m.group(2).split(",") if m.group(2) else []
+        if len(raw) != len(names):
+            raise ModelError(f"topology: {p!r} needs {len(names)} arguments")
+        args = []
+        for n, v in zip(names, raw):
+            if n == "activation":
+                if v not in ACTIVATIONS:
+                    raise ModelError(f"topology: {p!r}: activation {v!r}")
+                args.append(v)
+            elif n == "rate":
+                args.append(float(v))
+            else:
+                args.append(int(v))
+        out.append((kind, tuple(args)))
+    return input_shape, out
+
+
+def shapes(input_shape, layers) -> list:
+    """Each layer's output shape (H, W, C), as the C++ side derives them; refuses what it would."""
+    h, w, c = input_shape
+    out = []
+    for l in layers:
+        k = l.kind
+        if k == "conv2d":
+            c = l.args[0]
+        elif k == "conv1d":
+            if h != 1:
+                raise ModelError(f"conv1d needs a 1 x W x C input, not {h} x {w} x {c}")
+            c = l.args[0]
+        elif k == "dense":
+            c, h, w = l.args[0], 1, 1
+        elif k == "maxpool2d":
+            h, w = h // l.args[0], w // l.args[0]
+        elif k == "maxpool1d":
+            w = w // l.args[0]
+        elif k in ("global_avg_pool", "global_max_pool"):
+            h = w = 1
+        elif k == "global_avg_max_pool":
+            h, w, c = 1, 1, 2 * c
+        elif k == "flatten":
+            h, w, c = 1, 1, h * w * c
+        out.append((h, w, c))
+    return out
+
+
+def expected_arrays(layer, in_shape) -> dict:
+    """name -> shape of the arrays a layer's group holds."""
+    h, w, c = in_shape
+    if layer.kind == "conv2d":
+        return {"kernel": (layer.args[1], layer.args[1], c, layer.args[0]), "bias": (layer.args[0],)}
+    if layer.kind == "conv1d":
+        return {"kernel": (layer.args[1], c, layer.args[0]), "bias": (layer.args[0],)}
+    if layer.kind == "dense":
+        return {"kernel": (h * w * c, layer.args[0]), "bias": (layer.args[0],)}
+    if layer.kind == "batchnorm":
+        return {n: (c,) for n in BN_ARRAYS}
+    return {}
+
+
+def check(model: Model, where: str = "model") -> None:
+    """Refuses a model the C++ loader would refuse for its own reasons (shapes, NaN, classes)."""
+    ins = [tuple(model.input_shape)] + shapes(model.input_shape, model.layers)[:-1]
+    for i, (l, s) in enumerate(zip(model.layers, ins)):
+        want = expected_arrays(l, s)
+        if set(l.arrays) != set(want):
+            raise ModelError(f"{where}: layer {i} ({l.kind}) has arrays {sorted(l.arrays)}, "
+                             f"expected {sorted(want)}")
+        for n, shape in want.items():
+            a = np.asarray(l.arrays[n])
+            if a.shape != shape:
+                raise ModelError(f"{where}: layer {i} ({l.kind}) {n} has shape {a.shape}, "
+                                 f"expected {shape}")
+            if not np.all(np.isfinite(a)):
+                raise ModelError(f"{where}: layer {i} ({l.kind}) {n} holds NaN or infinity")
+        if l.kind == "batchnorm" and l.epsilon is None:
+            raise ModelError(f"{where}: layer {i} (batchnorm) has no epsilon")
+    h, w, c = model.output_shape()
+    if len(model.classes) != h * w * c:
+        raise ModelError(f"{where}: {len(model.classes)} classes for {h * w * c} outputs")
+
+
+def _text(v) -> str:
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def load_model(path) -> Model:
+    """Reads a cacc model file, refusing (ModelError naming the file) what cacc would refuse."""
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise ModelError(f"{path}: no such model file")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        raise ModelError(f"{path}: not a readable HDF5 file ({e})") from None
+    with f:
+        a = f.attrs
+        if _text(a.get("format", "")) != FORMAT:
+            raise ModelError(f"{path}: not a cacc model (format {a.get('format')!r})")
+        if int(a.get("version", -1)) != VERSION:
+            raise ModelError(f"{path}: model format version {a.get('version')}, expected {VERSION}")
+        for k in ("topology", "classes", "input_shape"):
+            if k not in a:
+                raise ModelError(f"{path}: attribute {k!r} is missing")
+        input_shape, pieces = parse_topology(_text(a["topology"]))
+        if tuple(int(v) for v in a["input_shape"]) != input_shape:
+            raise ModelError(f"{path}: input_shape {list(a['input_shape'])} does not match the "
+                             f"topology's {input_shape}")
+        layers = []
+        for i, (kind, args) in enumerate(pieces):
+            name = f"layers/{i:02d}_{kind}"
+            if name not in f:
+                raise ModelError(f"{path}: group /{name} is missing")
+            g = f[name]
+            layer = Layer(kind, args)
+            for n, d in g.items():
+                layer.arrays[n] = np.asarray(d[()], dtype=np.float32)
+            if layer.activation is not None and _text(g.attrs.get("activation", "")) != args[-1]:
+                raise ModelError(f"{path}: /{name} activation {g.attrs.get('activation')!r}, "
+                                 f"topology says {args[-1]!r}")
+            if kind == "batchnorm" and "epsilon" in g.attrs:
+                layer.epsilon = float(g.attrs["epsilon"])
+            layers.append(layer)
+        meta = {k: _text(v) for k, v in a.items()
+                if k not in ("format", "version", "topology", "classes", "input_shape")}
+        model = Model(input_shape, layers, [_text(c) for c in a["classes"]], meta)
+    check(model, path)
+    return model
+
+
+def save_model(model: Model, path) -> None:
+    """Writes a model file the C++ loader reads; the file appears whole or not at all (written
+    next to the target and renamed)."""
+    path = os.fspath(path)
+    check(model)
+    if "operating_point" in model.metadata:
+        parse_operating_point(model.metadata["operating_point"])
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ModelError(f"{path}: the folder {folder} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=".cacc-", suffix=".h5", dir=folder)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = FORMAT
+            f.attrs["version"] = np.int64(VERSION)
+            f.attrs["topology"] = model.topology
+            f.attrs["classes"] = list(model.classes)
+            f.attrs["input_shape"] = np.array(model.input_shape, dtype=np.int64)
+            for k, v in model.metadata.items():
+                f.attrs[k] = str(v)
+            f.create_group("layers")
+            for i, l in enumerate(model.layers):
+                g = f.create_group(f"layers/{i:02d}_{l.kind}")
+                for n, v in l.arrays.items():
+                    g.create_dataset(n, data=np.asarray(v, dtype=np.float32))
+                if l.activation is not None:
+                    g.attrs["activation"] = l.activation
+                if l.kind == "batchnorm":
+                    g.attrs["epsilon"] = np.float32(l.epsilon)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
