@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian packages the build and the tests need: python3-numpy and python3-h5py for
-# the Python package's tests (python/), not PyTorch, matplotlib or scikit-learn (the reference
+# Installs the Debian packages the build and the tests need: python3-numpy, python3-h5py (and pip
+# and setuptools, to install it) for the Python package's tests (python/), not PyTorch, matplotlib or scikit-learn (the reference
 # implementations regenerate fixtures, see tests/reference/make_fixtures.py; the Python package's
 # PyTorch round trip runs where python3-torch is installed and is skipped where not).
 set -euo pipefail
@@ -12,4 +12,4 @@ $SUDO apt-get install -y --no-install-recommends \
   g++ cmake make \
   libxsimd-dev libhdf5-dev libfftw3-dev libopencv-dev libpng-dev liborocos-kdl-dev libeigen3-dev \
   libboost-test-dev libcli11-dev libbenchmark-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin \
-  clang libclang-rt-dev python3-numpy python3-h5py
+  clang libclang-rt-dev python3-numpy python3-h5py python3-pip python3-setuptools

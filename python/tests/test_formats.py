@@ -159,5 +159,32 @@ class TensorFiles(TempDirCase):
             cacc.write_batch(self.path("nan.h5"), np.full((1, 3), np.nan))
 
 
+class Package(TempDirCase):
+    def test_the_package_installs_with_pip(self):
+        import shutil
+        import subprocess
+        import sys
+
+        from importlib.util import find_spec
+
+        if find_spec("pip") is None or find_spec("setuptools") is None:
+            self.skipTest("pip or setuptools is not installed")
+        # a copy: building writes build/ and *.egg-info/ beside the sources
+        src = self.path("src")
+        shutil.copytree(os.path.join(SOURCE, "python"), src,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        p = subprocess.run([sys.executable, "-m", "pip", "install", "--no-build-isolation",
+                            "--no-deps", "--no-index", "--target", self.path("site"), src],
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        p = subprocess.run([sys.executable, "-c", "import cacc; print(cacc.__file__, "
+                            "cacc.load_model(%r).topology)" % DEFAULT],
+                           capture_output=True, text=True, cwd=self.dir,
+                           env=dict(os.environ, PYTHONPATH=self.path("site")))
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertIn(self.path("site"), p.stdout)
+        self.assertIn("input(1,129,15)", p.stdout)
+
+
 if __name__ == "__main__":
     unittest.main()
