@@ -94,14 +94,28 @@ add_library(cacc::tune ALIAS cacc_tune)
 set_target_properties(cacc_tune PROPERTIES EXPORT_NAME tune)
 target_link_libraries(cacc_tune INTERFACE cacc_core Eigen3::Eigen nlohmann_json::nlohmann_json)
 
+# cacc::convert - foreign logs (CSV, MATLAB .mat through matio) to torque logs, resampled with
+# libsoxr. Not part of cacc::cacc: only programs that read foreign logs need matio and soxr.
+find_path(CACC_MATIO_INCLUDE_DIR matio.h REQUIRED)
+find_library(CACC_MATIO_LIBRARY matio REQUIRED)
+find_path(CACC_SOXR_INCLUDE_DIR soxr.h REQUIRED)
+find_library(CACC_SOXR_LIBRARY soxr REQUIRED)
+add_library(cacc_convert INTERFACE)
+add_library(cacc::convert ALIAS cacc_convert)
+set_target_properties(cacc_convert PROPERTIES EXPORT_NAME convert)
+target_link_libraries(cacc_convert INTERFACE cacc_io
+  $<BUILD_INTERFACE:${CACC_MATIO_LIBRARY}> $<BUILD_INTERFACE:${CACC_SOXR_LIBRARY}>)
+target_include_directories(cacc_convert SYSTEM INTERFACE
+  $<BUILD_INTERFACE:${CACC_MATIO_INCLUDE_DIR}> $<BUILD_INTERFACE:${CACC_SOXR_INCLUDE_DIR}>)
+
 add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
 target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train
                                      cacc_tune)
 
-install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc_tune cacc
-        EXPORT caccTargets)
+install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc_tune cacc_convert
+        cacc EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in

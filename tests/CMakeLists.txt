@@ -36,17 +36,19 @@ cacc_test(test_baseline test_baseline.cpp)
 cacc_test(test_tune test_tune.cpp)
 cacc_test(test_tensorboard test_tensorboard.cpp)
 cacc_test(test_eval test_eval.cpp)
+cacc_test(test_convert test_convert.cpp)
+target_link_libraries(test_convert PRIVATE cacc::convert)
 if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   # The apps end to end: one module, a file per program, and a CTest entry per suite (or per
   # case where a suite holds more than one long case) so that the cores share them.
   cacc_test_module(test_cli cli/main.cpp cli/predict.cpp cli/spectrogram.cpp cli/dataset.cpp cli/train.cpp
-            cli/profile.cpp cli/baselines.cpp cli/replay.cpp)
+            cli/profile.cpp cli/baselines.cpp cli/replay.cpp cli/convert.cpp)
   set(CACC_CLI_TESTS
     cacc_predict shipped_model shipped_image_model cacc_spectrogram simulate_and_dataset
     train_and_evaluate
     profile_net/profile_net_trains_on_images_and_runs_on_logs
     profile_net/profile_arm_net_sees_the_whole_arm cacc_threshold cacc_baseline cacc_replay
-    cacc_replay_detection)
+    cacc_replay_detection cacc_convert)
   foreach(t IN LISTS CACC_CLI_TESTS)
     string(REPLACE "/" "." name "cli.${t}")
     add_test(NAME ${name} COMMAND test_cli --run_test=${t} --log_level=test_suite)
@@ -57,12 +59,12 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_entries.cmake)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
                    cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-calibrate cacc-export
-                   cacc-tune)
+                   cacc-tune cacc-convert)
   # The shipped model on fresh simulated logs must find at least this share of the collisions
   # with at most this many false alarms a minute (docs/default-model.md gives the measured figures).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_RECALL=0.9
                                            CACC_DEFAULT_MODEL_MAX_FALSE_ALARMS_PER_MIN=1.5)
-  target_link_libraries(test_cli PRIVATE opencv_imgcodecs)
+  target_link_libraries(test_cli PRIVATE opencv_imgcodecs cacc::convert)
   # cacc-tune end to end (local and MPI) runs in the Release build only: under the sanitizers
   # its time goes to compiling candidates with the sanitizer flags (174 s and 177 s of the CI's
   # sanitizer stage), not to running cacc's code; the tuning library's own tests (test_tune)

@@ -1,5 +1,7 @@
 #pragma once
-// Flags every app that reads a torque log shares: --signal, --columns, --hold-nan.
+// Flags every app that reads a torque log shares: --signal, --columns, --hold-nan; and the check
+// that the log is at the windows' rate.
+#include "cacc/data/windows.hpp"
 #include "cacc/io/log_file.hpp"
 
 #include <CLI/CLI.hpp>
@@ -17,7 +19,9 @@ struct LogFlags {
   }
   io::TorqueLog read(const std::string& path) {
     if (hold_nan) options.non_finite = io::NonFinite::hold;
-    return io::read_log(path, options);
+    io::TorqueLog log = io::read_log(path, options);
+    data::check_rate(log, path);
+    return log;
   }
 };
 

@@ -8,6 +8,8 @@
 #include "cacc/core/parse.hpp"
 #include "cacc/io/log_file.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <span>
@@ -34,6 +36,21 @@ inline void window_at(const io::TorqueLog& log, std::size_t col, std::int64_t ms
                 std::to_string(log.time_ms.front()) + " to " + std::to_string(log.time_ms.back()) +
                 " ms without gaps there");
   for (int k = 0; k < spec.length; ++k) out[std::size_t(k)] = log.at(first + std::size_t(k), col);
+}
+
+/// The rate every window, representation and model of cacc is made for: 100 samples are 100 ms.
+inline constexpr double window_rate_hz = 1000;
+
+/// Refuses a log sampled at another rate than the windows', naming both rates and the remedy
+/// (windows of 100 samples of a 500 Hz log would be 200 ms, and every spectrum bin would move).
+inline void check_rate(const io::TorqueLog& log, const std::string& where) {
+  if (std::abs(log.sample_rate_hz - window_rate_hz) <= 1e-6 * window_rate_hz) return;
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%g", log.sample_rate_hz);
+  throw Error(where + ": sampled at " + rate +
+              " Hz, but cacc's windows and models are 100 "
+              "samples at 1000 Hz (100 ms); resample it: cacc-convert --input " +
+              where + " --resample-hz 1000 --out LOG.h5");
 }
 
 /// The window of a model: its `window_lead` metadata (absent: the thesis's centred windows).

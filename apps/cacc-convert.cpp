@@ -1,0 +1,138 @@
+// cacc-convert: a lab's own log (CSV, MATLAB .mat; or a cacc log at another rate) into cacc's
+// torque log (docs/log-format.md),
+// its timing repaired and, with --resample-hz, resampled (libsoxr).
+//   cacc-convert --input X.csv --out LOG.h5 [--time-column NAME] [--columns NAME ...]
+//                [--label-column NAME | --events EVENTS.csv] [--resample-hz HZ]
+#include "cacc/convert/to_log.hpp"
+#include "cacc/io/atomic.hpp"
+#include "common/flags.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+using namespace cacc;
+
+namespace {
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string hz(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g Hz", v);
+  return buf;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cacc-convert: a lab's own torque log (CSV with a header row, or a MATLAB .mat "
+               "file) into cacc's log format, stamps on a regular grid, optionally resampled"};
+  app.footer("Example:\n  cacc-convert --input franka.csv --time-column time --columns "
+             "tau_ext_hat_filtered --events events.csv --resample-hz 1000 --out franka.h5");
+  std::string input, out, events, unit = "auto", format = "auto";
+  convert::ConvertOptions o;
+  app.add_option("--input", input,
+                 "the log: .csv (`,` `;` or tab), .mat (v5, v7.3) or a cacc log (.h5) to resample")
+      ->required();
+  app.add_option("--out", out, "the torque log to write (HDF5)")->required();
+  app.add_option("--format", format, "input format (default: from the file name)")
+      ->check(CLI::IsMember({"auto", "csv", "mat", "h5"}))
+      ->capture_default_str();
+  app.add_option("--time-column", o.time_column,
+                 "time column (default: one called time, t, timestamp, time_s or time_ms)");
+  app.add_option("--time-unit", unit,
+                 "unit of the time column (auto: a name ending in ms or _s, "
+                 "else seconds when the median step is below 0.5)")
+      ->check(CLI::IsMember({"auto", "s", "ms"}))
+      ->capture_default_str();
+  app.add_option("--columns", o.columns,
+                 "torque columns by name (a MATLAB matrix's name: all its columns; default: all "
+                 "but time and label)");
+  auto* label = app.add_option("--label-column", o.label_column, "per-row class: 0-3");
+  app.add_option("--events", events, "events CSV: start_ms,end_ms,class (or start_s,end_s)")
+      ->excludes(label);
+  app.add_option("--rate-hz", o.rate_hz,
+                 "the sample rate (needed without a time column; default: from the median step)")
+      ->check(apps::positive_real());
+  app.add_option("--resample-hz", o.resample_hz, "resample to this rate (at most 1000)")
+      ->check(apps::real_range(1, 1000));
+  app.add_option("--fill-gaps-ms", o.fill_gaps_ms,
+                 "interpolate gaps up to this long; longer ones stay gaps")
+      ->check(apps::real_range(0, 1e6))
+      ->capture_default_str();
+  app.add_option("--joint-ids", o.joint_ids, "the robot's ids of the torque columns (default 0..)");
+  apps::standard_flags(app, argv[0]);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    io::check_writable(out);
+    if (!std::filesystem::is_regular_file(input)) throw Error(input + ": no such file");
+    o.time_unit = unit == "s"    ? convert::TimeUnit::seconds
+                  : unit == "ms" ? convert::TimeUnit::milliseconds
+                                 : convert::TimeUnit::automatic;
+    if (format == "auto") {
+      const auto ext = std::filesystem::path(input).extension().string();
+      if (ext == ".mat" || ext == ".MAT")
+        format = "mat";
+      else if (ext == ".csv" || ext == ".CSV" || ext == ".txt" || ext == ".tsv")
+        format = "csv";
+      else if (ext == ".h5" || ext == ".hdf5")
+        format = "h5";
+      else
+        throw Error(input + ": not .csv, .mat or .h5; say which with --format csv|mat|h5");
+    }
+    if (!events.empty()) o.events = convert::read_events(events);
+    convert::Table table;
+    io::TorqueLog own; // a cacc log: its ids, labels and events go along
+    if (format == "h5") {
+      own = io::read_log(input);
+      table = convert::table_of(own);
+      if (o.joint_ids.empty() && o.columns.empty()) o.joint_ids = own.joint_ids;
+      if (o.label_column.empty() && o.events.empty() && !own.label.empty())
+        o.label_column = "label";
+    } else {
+      table = format == "mat" ? convert::read_mat(input) : convert::read_csv(input);
+    }
+    convert::ConvertReport r;
+    io::TorqueLog log = convert::to_log(table, o, input, &r);
+    if (format == "h5" && events.empty()) log.events = own.events;
+
+    std::cout << "read " << input << ": " << r.rows << " rows; time " << r.time_column
+              << (r.time_unit.empty() ? "" : " (" + r.time_unit + ")") << "; "
+              << r.torque_columns.size() << " torque columns (" << r.torque_columns.front()
+              << (r.torque_columns.size() > 1 ? " .. " + r.torque_columns.back() : "") << ")\n";
+    std::cout << "timing: " << hz(r.rate_hz) << ", jitter up to " << fixed(r.max_jitter_ms, 3)
+              << " ms put on the grid, " << r.duplicates << " duplicated stamps dropped, "
+              << r.gaps_filled << " gaps filled (" << r.samples_filled << " samples), "
+              << r.gaps_kept << " gaps kept";
+    if (r.gaps_kept) std::cout << " (longest " << fixed(r.longest_gap_kept_ms, 1) << " ms)";
+    std::cout << "\n";
+    if (r.out_rate_hz != r.rate_hz)
+      std::cout << "resampled " << hz(r.rate_hz) << " -> " << hz(r.out_rate_hz)
+                << " (libsoxr, very high quality)\n";
+    if (r.non_finite)
+      std::cout << "warning: " << r.non_finite
+                << " NaN or infinite torques kept (the apps refuse them unless --hold-nan)\n";
+    io::write_log(out, log);
+    std::cout << "wrote " << out << ": " << log.samples() << " samples, " << log.joints()
+              << " joints, " << hz(log.sample_rate_hz) << ", " << log.time_ms.front() << " to "
+              << log.time_ms.back() << " ms";
+    if (!log.label.empty()) {
+      std::size_t c[4] = {};
+      for (auto l : log.label) ++c[l & 3];
+      std::cout << "; labels No Contact " << c[0] << ", Contact " << c[1] << ", Collision "
+                << c[2] + c[3];
+    }
+    std::cout << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "cacc-convert: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

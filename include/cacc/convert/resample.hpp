@@ -1,0 +1,40 @@
+#pragma once
+/// \file
+/// Band-limited resampling of uniformly sampled channels (libsoxr, its very-high-quality
+/// polyphase filter: the anti-aliasing a change of rate needs; linear interpolation would fold
+/// everything above the new Nyquist frequency back into the band).
+#include "cacc/core/error.hpp"
+
+#include <soxr.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace cacc::convert {
+
+/// Resamples `n` frames of `channels` interleaved values from `in_hz` to `out_hz`. Returns
+/// round(n * out_hz / in_hz) frames, the first at the same instant as the input's first.
+inline std::vector<double> resample(const std::vector<double>& interleaved, std::size_t channels,
+                                    double in_hz, double out_hz) {
+  if (channels == 0 || interleaved.size() % channels != 0)
+    throw Error("resample: the samples are not whole frames of " + std::to_string(channels));
+  if (!(in_hz > 0) || !(out_hz > 0) || !std::isfinite(in_hz) || !std::isfinite(out_hz))
+    throw Error("resample: rates must be positive");
+  const std::size_t n = interleaved.size() / channels;
+  const auto m = std::size_t(std::llround(double(n) * out_hz / in_hz));
+  std::vector<double> out(m * channels);
+  if (n == 0 || m == 0) return out;
+  const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT64_I, SOXR_FLOAT64_I);
+  const soxr_quality_spec_t q = soxr_quality_spec(SOXR_VHQ, 0);
+  std::size_t used = 0, made = 0;
+  if (soxr_error_t e = soxr_oneshot(in_hz, out_hz, unsigned(channels), interleaved.data(), n, &used,
+                                    out.data(), m, &made, &io, &q, nullptr))
+    throw Error(std::string("resample: soxr: ") + e);
+  if (made != m)
+    throw Error("resample: soxr made " + std::to_string(made) + " of " + std::to_string(m) +
+                " frames");
+  return out;
+}
+
+} // namespace cacc::convert
