@@ -87,7 +87,10 @@ BOOST_AUTO_TEST_CASE(dataset_formats_agree_and_splits_do_not_leak) {
   TempDir d;
   for (int s : {1, 2, 3}) simulate(d, s);
   const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5" + " " + d / "s3.h5";
-  const std::string opts = " --joints 2 4 --stride 25 --block-ms 1000 --test-fraction 0.3 --seed 4";
+  // (every window becomes a PNG in the thesis format, most of this suite's 173 s in the CI's
+  // sanitizer stage: there one window in 100 ms, in the Release build one in 25)
+  const std::string opts = std::string(" --joints 2 4 --stride ") + (sanitized ? "100" : "25") +
+                           " --block-ms 1000 --test-fraction 0.3 --seed 4";
   // What a killed earlier run left (its process is gone): cleaned by the next run.
   const pid_t dead = fork();
   if (dead == 0) _exit(0);
