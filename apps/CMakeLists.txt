@@ -43,7 +43,7 @@ install(TARGETS cacc-spectrogram)
 
 # Training: each network's trainer instantiated once.
 # cacc-train's command line and data loading (no network in it), shared with the trial trainers.
-add_library(cacc_train_main STATIC common/train_main.cpp)
+add_library(cacc_train_main STATIC common/train_main.cpp common/train_run.cpp)
 target_include_directories(cacc_train_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohmann_json::nlohmann_json
                                       PRIVATE CLI11::CLI11)

@@ -7,7 +7,7 @@
 #include CACC_CANDIDATE_HEADER
 
 #include "common/train_main.hpp"
-#include "common/training_impl.hpp"
+#include "common/net_ops.hpp"
 
 int main(int argc, char** argv) {
   using cacc::tune::Candidate;

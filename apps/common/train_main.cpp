@@ -1,6 +1,7 @@
 // cacc-train's command line and data loading, shared by cacc-train and the trial trainers that
 // cacc-tune compiles (one per candidate network).
 #include "train_main.hpp"
+#include "training.hpp"
 
 #include "export_header.hpp"
 #include "flags.hpp"

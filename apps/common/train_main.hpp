@@ -2,7 +2,7 @@
 // cacc-train's whole command line over a set of compiled networks: cacc-train passes ThesisNet
 // and TunedNet, a cacc-tune trial trainer its one candidate.
 #include "cacc/core/topology.hpp"
-#include "training.hpp"
+#include "net_ops.hpp"
 
 #include <span>
 #include <string>

@@ -1,6 +1,6 @@
 // run_training for ProfileArmNet, instantiated once.
 #include "cacc/models/profile.hpp"
-#include "training_impl.hpp"
+#include "net_ops.hpp"
 
 namespace cacc::apps {
 template int run_training<models::ProfileArmNet>(const TrainArgs&, const TrainData&);

@@ -1,6 +1,6 @@
 // run_training for TunedNet, instantiated once.
 #include "cacc/models/thesis.hpp"
-#include "training_impl.hpp"
+#include "net_ops.hpp"
 
 namespace cacc::apps {
 template int run_training<models::TunedNet>(const TrainArgs&, const TrainData&);

@@ -1,5 +1,6 @@
 #pragma once
-// cacc-train's work, independent of the network: data in memory, flags, and the run.
+// cacc-train's work, independent of the network: data in memory and flags (net_ops.hpp: the
+// network-dependent part of a run).
 #include "cacc/core/shape.hpp"
 #include "cacc/core/weights.hpp"
 #include "cacc/dsp/preprocess.hpp"
@@ -38,20 +39,5 @@ struct TrainArgs {
   image::Augment augmentation;              ///< for images
   dsp::ProfileAugment profile_augmentation; ///< for spectrum profiles
 };
-
-/// Trains (and cross-validates with --kfold) one network type; instantiated per network.
-template <class Seq>
-int run_training(const TrainArgs& a, const TrainData& d);
-
-/// The class probabilities of n samples (n x classes) under a model of the network type.
-template <class Seq>
-std::vector<float> predict_probabilities(const Weights& w, const std::vector<float>& x);
-
-struct Latency {
-  double median_us = 0, p99_us = 0;
-};
-/// Batch-1 inference latency of the network type (inference Network, this thread).
-template <class Seq>
-Latency inference_latency(int threads);
 
 } // namespace cacc::apps

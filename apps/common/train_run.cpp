@@ -1,20 +1,20 @@
-#pragma once
-// The body of run_training<Seq>: included by one translation unit per network.
-#include "cacc/core/network.hpp"
+// The network-independent part of a cacc-train run (net_ops.hpp has the rest): splits,
+// cross-validation, progress, TensorBoard runs, the model, its history and the result file.
+// Compiled once, into cacc_train_main, for every network and every cacc-tune candidate.
+#include "net_ops.hpp"
+#include "training.hpp"
+
 #include "cacc/data/split.hpp"
-#include "cacc/plot/history.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/io/tensorboard.hpp"
-#include "cacc/train.hpp"
-#include "training.hpp"
+#include "cacc/plot/history.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <chrono>
-
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -89,48 +89,15 @@ inline nlohmann::json epochs_json(const train::History& h) {
 
 } // namespace detail
 
-template <class Seq>
-std::vector<float> predict_probabilities(const Weights& w, const std::vector<float>& x) {
-  constexpr std::size_t in = Seq::input_shape::size, out = Seq::output_shape::size;
-  if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
-  auto net = make_network<Seq>(w);
-  std::vector<float> p(x.size() / in * out);
-  for (std::size_t i = 0; i < x.size() / in; ++i)
-    net->forward(std::span<const float, in>(x.data() + i * in, in),
-                 std::span<float, out>(p.data() + i * out, out));
-  return p;
-}
-
-template <class Seq>
-Latency inference_latency(int) {
-  train::Trainer<Seq, float> t(1, 1); // he_uniform weights: the time does not depend on them
-  auto net = make_network<Seq>(t.weights());
-  std::vector<float> x(Seq::input_shape::size), y(Seq::output_shape::size);
-  Rng r(3);
-  for (auto& v : x) v = float(r.uniform());
-  using clock = std::chrono::steady_clock;
-  std::vector<double> us;
-  for (int i = 0; i < 230; ++i) {
-    const auto t0 = clock::now();
-    net->forward(std::span<const float, Seq::input_shape::size>(x.data(), x.size()),
-                 std::span<float, Seq::output_shape::size>(y.data(), y.size()));
-    const double dt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
-    if (i >= 30) us.push_back(dt); // warm-up
-  }
-  std::sort(us.begin(), us.end());
-  return {us[us.size() / 2], us[std::min(us.size() - 1, us.size() * 99 / 100)]};
-}
-
-template <class Seq>
-int run_training(const TrainArgs& a, const TrainData& d) {
+int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   const auto started = std::chrono::steady_clock::now();
-  nlohmann::json result = {{"status", "completed"}, {"parameters", Seq::topology().parameters()}};
-  if (d.shape != Seq::topology().input)
+  nlohmann::json result = {{"status", "completed"}, {"parameters", net.topology.parameters()}};
+  if (d.shape != net.topology.input)
     throw Error("the dataset's samples are " + d.shape.str() + ", the network takes " +
-                Seq::topology().input.str());
-  if (d.classes.size() != Seq::output_shape::size)
+                net.topology.input.str());
+  if (d.classes.size() != net.outputs)
     throw Error("the dataset has " + std::to_string(d.classes.size()) + " classes, the network " +
-                std::to_string(Seq::output_shape::size));
+                std::to_string(net.outputs));
   const std::size_t classes = d.classes.size();
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
@@ -149,8 +116,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   }
   // TensorBoard runs (docs/logging.md): LOG_DIR/[fold_K/]train and .../validation, Keras' tags.
   auto fit_one = [&](const detail::Split& tr, const detail::Split* va, std::uint64_t seed,
-                     train::Trainer<Seq, float>& t, const std::string& title,
-                     const std::string& run = "") {
+                     TrainerOps& t, const std::string& title, const std::string& run = "") {
     std::unique_ptr<io::EventWriter> tb_train, tb_val;
     if (!a.log_dir.empty()) {
       const std::string base = a.log_dir + (run.empty() ? "" : "/" + run);
@@ -184,7 +150,7 @@ int run_training(const TrainArgs& a, const TrainData& d) {
     std::printf("%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
                 va ? va->y.size() : 0);
     auto vb = va ? va->batch() : train::Batch{};
-    return train::fit(t, opt, tr.batch(), va ? &vb : nullptr, fo);
+    return t.fit(opt, tr.batch(), va ? &vb : nullptr, fo);
   };
 
   // Cross-validation over whole groups (or, to show the leak, random folds), and over joints.
@@ -198,13 +164,14 @@ int run_training(const TrainArgs& a, const TrainData& d) {
       detail::Split tr, va;
       detail::take(d, folds, f, false, tr);
       detail::take(d, folds, f, true, va);
-      train::Trainer<Seq, float> t(a.threads, a.seed + std::uint64_t(f));
+      const auto trainer = net.make(a.threads, a.seed + std::uint64_t(f));
+      TrainerOps& t = *trainer;
       const auto h = fit_one(tr, &va, a.seed + std::uint64_t(f), t,
                              "fold " + std::to_string(f + 1) + "/" + std::to_string(k) + names[f],
                              what + "_" + std::to_string(f + 1));
       std::vector<std::uint8_t> pred;
       const auto vb = va.batch();
-      train::evaluate(t, vb, pred);
+      t.evaluate(vb, pred);
       const train::Confusion cm(classes, va.y.data(), pred.data(), va.y.size());
       acc.push_back(cm.accuracy());
       for (std::size_t i = 0; i < va.y.size(); ++i) right += pred[i] == va.y[i];
@@ -273,7 +240,8 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   detail::Split tr, va;
   detail::take(d, vfold, 0, false, tr);
   detail::take(d, vfold, 0, true, va);
-  train::Trainer<Seq, float> t(a.threads, a.seed);
+  const auto trainer = net.make(a.threads, a.seed);
+  TrainerOps& t = *trainer;
   fo.checkpoint = a.checkpoint, fo.resume = a.resume;
   fo.run = "seed=" + std::to_string(a.seed) +
            " optimiser=" + std::to_string(int(a.optimiser.kind)) +
@@ -284,13 +252,13 @@ int run_training(const TrainArgs& a, const TrainData& d) {
   double val_acc = NAN;
   if (!va.y.empty()) {
     const auto vb = va.batch();
-    train::evaluate(t, vb, pred);
+    t.evaluate(vb, pred);
     val_acc = train::Confusion(classes, va.y.data(), pred.data(), va.y.size()).accuracy();
   }
   char when[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  io::save_model(a.model, Seq::topology(), t.weights(), d.classes,
+  io::save_model(a.model, net.topology, t.weights(), d.classes,
                  {{"preprocess", d.preprocess},
                   {"representation", d.representation},
                   {"window_lead", std::to_string(d.window_lead)},
