@@ -124,7 +124,7 @@ find_program(CACC_PYTHON3 NAMES python3)
 if(CACC_PYTHON3 AND CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   foreach(_py formats torch)
     add_test(NAME python.${_py}
-      COMMAND ${CMAKE_COMMAND} -E env CACC_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+      COMMAND ${CMAKE_COMMAND} -E env PYTHONDONTWRITEBYTECODE=1 CACC_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
               CACC_SOURCE=${PROJECT_SOURCE_DIR}
               ${CACC_PYTHON3} ${PROJECT_SOURCE_DIR}/python/tests/test_${_py}.py)
     set_tests_properties(python.${_py} PROPERTIES SKIP_RETURN_CODE 77)
