@@ -80,7 +80,13 @@ foreach(_space thesis-space.json families-space.json)
   install(FILES tune/${_space} DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc/tune)
 endforeach()
 
-add_executable(cacc-tune cacc-tune.cpp)
+# (Not built by default under the sanitizers: its end-to-end tests run in the Release build,
+# tests/CMakeLists.txt.)
+if(CACC_SANITIZE)
+  add_executable(cacc-tune EXCLUDE_FROM_ALL cacc-tune.cpp)
+else()
+  add_executable(cacc-tune cacc-tune.cpp)
+endif()
 target_link_libraries(cacc-tune PRIVATE cacc::io cacc::image cacc::tune cacc_build_flags
                                         CLI11::CLI11)
 add_dependencies(cacc-tune cacc_train_main cacc-train)

@@ -75,7 +75,10 @@ BOOST_AUTO_TEST_SUITE(cacc_convert)
 
 BOOST_AUTO_TEST_CASE(a_500_hz_csv_and_a_mat_file_go_through_dataset_train_and_replay) {
   TempDir d;
-  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 21 --duration 30 --out " + d / "s.h5").status == 0);
+  // Two task cycles (one under the sanitizers, where every step is slower).
+  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 21 --duration " +
+                         std::string(sanitized ? "8" : "30") + " --out " + d / "s.h5")
+                         .status == 0);
   const auto orig = io::read_log(d / "s.h5");
   write_csv_500hz(orig, d / "franka.csv", d / "events.csv");
   write_mat(orig, d / "kuka.mat");
@@ -166,6 +169,7 @@ BOOST_AUTO_TEST_CASE(a_500_hz_csv_and_a_mat_file_go_through_dataset_train_and_re
           d / "model.h5");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   for (const char* log : {"c.h5", "m.h5"}) {
+    if (sanitized && log[0] == 'm') break; // the same samples as c.h5's source
     r = run("cacc-replay --log " + d / log + " --model " + d / "model.h5");
     BOOST_TEST(r.status == 0, r.output);
     BOOST_TEST(has(r.output, "\ncollisions=" + std::to_string(collisions) + " found="), r.output);
