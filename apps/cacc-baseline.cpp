@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 99));
   app.add_option("--out", out, "directory for report.txt")->capture_default_str();
   log_flags.add(app);
+  app.footer("Example:\n  cacc-baseline --train-logs a.h5 b.h5 --test-logs c.h5 --model M.h5");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -108,6 +108,8 @@ int main(int argc, char** argv) {
       ->check(apps::integer_range(0, 100000000));
   app.add_option("--plot", plot, "recall against false alarms a minute (default: OUT.png)");
   log_flags.add(app);
+  app.footer("Example:\n  cacc-calibrate --model M.h5 --logs val-1.h5 val-2.h5 --out M2.h5 "
+             "--max-false-alarms-per-min 0.5");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"Test", "Predict", "Train"}))
       ->capture_default_str();
   app.add_option("--out", out, "directory for report.txt and confusion.png")->capture_default_str();
+  app.footer("Example:\n  cacc-evaluate --dataset ../shared/thesis-data --split Train");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

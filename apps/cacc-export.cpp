@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   app.add_option("--model", model, "model file (HDF5)")->required();
   app.add_option("--out", out, "header to write")->required();
   app.add_option("--namespace", ns, "C++ namespace of the generated names")->capture_default_str();
+  app.footer("Example:\n  cacc-export --model M.h5 --out model.hpp --namespace my_model");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

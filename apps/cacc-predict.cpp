@@ -413,8 +413,8 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
                   double(right) / double(n));
     out << b;
     const eval::DetectionRules rules{200, std::size_t(cfg.hold_ticks)};
-    const eval::Detection d = eval::detect(log.time_ms, log.label, r.state, rules);
     ev = eval::detection_events(log.label, r.state, rules);
+    const eval::Detection d = eval::detect(log.time_ms, ev);
     out << apps::detection_lines(d);
     for (std::size_t c = 0; c < ev.collisions.size(); ++c) {
       const auto& ep = ev.collisions[c];
@@ -541,6 +541,7 @@ int main(int argc, char** argv) {
   app.add_option("--raw-dataset", dataset, "dataset inside the --raw input file")
       ->capture_default_str();
   log_flags.add(app);
+  app.footer("Examples:\n  cacc-predict --input LOG.h5\n  cacc-predict --model M.h5 --input spec/");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
@@ -551,7 +552,13 @@ int main(int argc, char** argv) {
     c.model_path = !model.empty() ? model
                    : images       ? apps::default_image_model()
                                   : apps::default_model();
-    c.net = apps::load_network(c.model_path);
+    // What the file says about itself decides the mode; the network is loaded once, by the loop
+    // (apps::loop_for) or here for everything else.
+    const io::ModelInfo info = io::read_model_info(c.model_path);
+    const bool windowed = q.joint || q.start || q.end;
+    const bool arm_model = dsp::whole_arm_representation(dsp::representation_of(info.metadata));
+    const bool to_loop = !raw && !images && (loop || (!windowed && (input.empty() || arm_model)));
+    if (!to_loop) c.net = apps::load_network(c.model_path);
     c.out_dir = out_dir, c.csv = csv;
     if (raw) {
       if (input.empty()) throw Error("--raw needs --input X.h5");
@@ -560,9 +567,6 @@ int main(int argc, char** argv) {
     }
     // The loop for the built-in log unless a joint's windows are asked for, for a log with
     // --loop or a whole-arm model (one window of every joint: nothing per joint to predict).
-    const bool windowed = q.joint || q.start || q.end;
-    const bool arm_model =
-        dsp::whole_arm_representation(dsp::representation_of(c.net.info.metadata));
     if (loop && windowed)
       throw Error(
           "--loop runs the whole log; --joint, --start and --end pick windows of one joint");
@@ -571,7 +575,7 @@ int main(int argc, char** argv) {
       std::cout << "no --input: the built-in sample log (simulated, seed 1, "
                 << log.samples() / 1000.0 << " s)\n";
       if (!windowed) return predict_loop(c.model_path, log, "the built-in sample log", out_dir);
-      const auto [first, last] = data::window_range(log, data::window_spec_of(c.net.info.metadata));
+      const auto [first, last] = data::window_range(log, data::window_spec_of(info.metadata));
       if (!q.joint) q.joint = loudest_joint(log);
       if (!q.start) q.start = first;
       if (!q.end) q.end = last + 1;
@@ -580,8 +584,7 @@ int main(int argc, char** argv) {
     if (fs::is_directory(input) || fs::path(input).extension() == ".png")
       return predict_images(c, input, split);
     if (!fs::exists(input)) throw Error(input + ": no such file or directory");
-    if (loop || (arm_model && !windowed))
-      return predict_loop(c.model_path, log_flags.read(input), input, out_dir);
+    if (to_loop) return predict_loop(c.model_path, log_flags.read(input), input, out_dir);
     return predict_log(c, log_flags.read(input), input, q);
   } catch (const std::exception& e) {
     std::cerr << "cacc-predict: error: " << e.what() << "\n";

@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
       "--trace", trace,
       "write every tick as CSV: time_ms;label;state;joint;class;p_collision[;baseline_state]");
   log_flags.add(app);
+  app.footer("Example:\n  cacc-replay --log LOG.h5 --baseline-train-logs a.h5 b.h5");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

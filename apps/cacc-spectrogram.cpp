@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   app.add_option("--end", end, "end (exclusive), ms")->required();
   app.add_option("--out", out, "output directory")->required();
   log_flags.add(app);
+  app.footer(
+      "Example:\n  cacc-spectrogram --log sim3.h5 --joint 2 --start 17900 --end 18000 --out spec/");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

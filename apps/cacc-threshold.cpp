@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("--split", split, "Train | Test | Predict")
       ->check(CLI::IsMember({"Train", "Test", "Predict"}))
       ->capture_default_str();
+  app.footer("Example:\n  cacc-threshold --dataset ../shared/thesis-data --split Train");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -187,8 +187,7 @@ struct Trial {
 
 std::string config_str(const tune::Config& c) {
   std::string s;
-  for (const auto& [k, v] : c.items())
-    s += (s.empty() ? "" : " ") + k + "=" + tune::flag_text(v);
+  for (const auto& [k, v] : c.items()) s += (s.empty() ? "" : " ") + k + "=" + tune::flag_text(v);
   return s;
 }
 
@@ -1221,6 +1220,8 @@ int main(int argc, char** argv) {
                  "lost; heartbeats every sixth of it")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.footer(
+      "Example:\n  cacc-tune --dataset ds.h5 --optimiser bayesian --max-trials 10 --work-dir bo");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   if (o.backend == "mpi") {

@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -167,7 +168,7 @@ int main(int argc, char** argv) {
   data::LogDatasetOptions o;
   dsp::PreprocessParams pp;
   bool no_clahe = false, force = false;
-  int threads = 2;
+  int threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
   std::string split_by = "block", representation = "thesis";
   apps::LogFlags log_flags;
   app.add_option("--logs,--log", logs_in, "labelled torque logs (docs/log-format.md)")->required();
@@ -222,9 +223,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"thesis", "fixed_db", "time_frequency", "multi_joint", "profile",
                              "profile_abs", "profile_arm", "profile_arm_detrend"}))
       ->capture_default_str();
-  app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
+  app.add_option("--threads", threads, "threads (default: the cores)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
   log_flags.add(app);
+  app.footer("Example:\n  cacc-dataset --logs sim1.h5 sim2.h5 --out ds.h5 --representation "
+             "profile_arm_detrend --lead 90");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
                  "(scripts/fit-simulator.py writes one)")
       ->check(CLI::ExistingFile);
   app.add_option("--plot", plot, "also draw the log as a PNG (joints over time, labels shaded)");
+  app.footer("Example:\n  cacc-simulate --seed 3 --duration 300 --out sim3.h5 --plot sim3.png");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -29,7 +29,7 @@ cacc_test(test_dsp test_dsp.cpp)
 cacc_test(test_log_file test_log_file.cpp)
 cacc_test(test_data test_data.cpp)
 cacc_test(test_sim test_sim.cpp)
-cacc_test(test_train test_train.cpp)
+cacc_test(test_train test_train.cpp test_train_fit.cpp)
 target_link_libraries(test_train PRIVATE cacc::train)
 cacc_test(test_realtime test_realtime.cpp)
 cacc_test(test_baseline test_baseline.cpp)
@@ -59,7 +59,10 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_entries.cmake)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
                    cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-calibrate cacc-export
-                   cacc-tune cacc-convert)
+                   cacc-convert)
+  if(NOT CACC_SANITIZE)
+    add_dependencies(test_cli cacc-tune)
+  endif()
   # The shipped model on fresh simulated logs must find at least this share of the collisions
   # with at most this many false alarms a minute (docs/default-model.md gives the measured figures).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_RECALL=0.9

@@ -85,6 +85,14 @@ BOOST_AUTO_TEST_CASE(delay_recall_and_alarms_by_hand) {
              boost::test_tools::per_element());
   BOOST_TEST(ev.alarms == (std::vector<std::size_t>{400, 730, 795}),
              boost::test_tools::per_element());
+  // Scoring the events themselves gives the same figures (cacc-predict prints both).
+  const auto from_events = eval::detect(t.time_ms, ev);
+  BOOST_TEST(from_events.delays == d.delays, boost::test_tools::per_element());
+  BOOST_TEST(from_events.alarms == d.alarms);
+  BOOST_TEST(from_events.collisions == d.collisions);
+  BOOST_TEST(from_events.minutes == d.minutes);
+  const std::vector<std::int64_t> shorter(t.time_ms.begin(), t.time_ms.begin() + 600);
+  BOOST_CHECK_THROW((void)eval::detect(shorter, ev), std::invalid_argument); // C ends at 810
 
   // Held states: with a hold of 15 ticks, B's tail reaches 735, so the rise at 730 is explained.
   const auto held = eval::detect(t.time_ms, t.label, t.state, {200, 15});

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 namespace cacc::apps {
 
@@ -208,7 +209,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       ->capture_default_str();
   app.add_flag("--no-clahe", no_clahe, "resize only");
   app.add_option("--seed", a.seed, "random seed")->check(integer_range(0))->capture_default_str();
-  app.add_option("--threads", a.threads, "threads")
+  a.threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+  app.add_option("--threads", a.threads, "threads (default: the cores)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--log-dir", a.log_dir, "directory for the history (CSV and PNG)");
@@ -232,6 +234,11 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                "only check the flags (what cacc-tune does before it compiles a candidate)");
   app.add_flag("--measure-latency", measure_latency,
                "only measure the network's batch-1 inference latency and print it");
+  {
+    std::string name = argv[0] ? argv[0] : "cacc-train";
+    name = name.substr(name.rfind('/') + 1);
+    app.footer("Example:\n  " + name + " --dataset ../shared/thesis-data --epochs 40 --model m.h5");
+  }
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   const TrainNet& chosen =

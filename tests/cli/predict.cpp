@@ -10,12 +10,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <sstream>
+#include <thread>
 
 using namespace cacc;
 using namespace cacc::test;
@@ -207,15 +209,33 @@ BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
 }
 
 BOOST_AUTO_TEST_CASE(every_program_prints_its_version_and_help) {
-  for (const char* p : {"cacc-predict", "cacc-spectrogram", "cacc-simulate", "cacc-dataset",
-                        "cacc-train", "cacc-evaluate", "cacc-threshold", "cacc-baseline",
-                        "cacc-replay", "cacc-calibrate", "cacc-export", "cacc-tune"}) {
-    const auto v = run(std::string(p) + " --version");
+  // (cacc-tune is not built under the sanitizers: its end-to-end tests are the Release build's)
+  std::vector<std::string> programs{"cacc-predict",   "cacc-spectrogram", "cacc-simulate",
+                                    "cacc-dataset",   "cacc-train",       "cacc-evaluate",
+                                    "cacc-threshold", "cacc-baseline",    "cacc-replay",
+                                    "cacc-calibrate", "cacc-export",      "cacc-convert"};
+  if (!sanitized) programs.push_back("cacc-tune");
+  for (const std::string& p : programs) {
+    const auto v = run(p + " --version");
     BOOST_TEST(v.status == 0, p);
     BOOST_TEST(v.output == "cacc " + std::string(cacc::version) + "\n", p << ": " << v.output);
-    const auto h = run(std::string(p) + " --help");
+    const auto h = run(p + " --help");
     BOOST_TEST(h.status == 0, p);
     BOOST_TEST(h.output.find("--version") != std::string::npos, p);
+    // --help ends with an example of the program itself
+    const auto at = h.output.rfind("\nExample");
+    BOOST_TEST_REQUIRE(at != std::string::npos, p << ": " << h.output);
+    BOOST_TEST(h.output.find("\n  " + p + " --", at) != std::string::npos, p << ": " << h.output);
+  }
+  // --threads defaults to the machine's cores
+  const std::string cores =
+      "=" + std::to_string(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+  for (const char* p : {"cacc-train", "cacc-dataset"}) {
+    const auto h = run(std::string(p) + " --help");
+    const auto at = h.output.find("--threads");
+    BOOST_TEST_REQUIRE(at != std::string::npos, h.output);
+    const auto line = h.output.substr(at, h.output.find('\n', at) - at);
+    BOOST_TEST(line.find(cores) != std::string::npos, p << ": " << line);
   }
 }
 
@@ -250,12 +270,13 @@ Counts counts_of(const std::string& out) {
 BOOST_AUTO_TEST_CASE(detects_collisions_in_logs_it_never_saw_at_its_own_operating_point) {
   // docs/default-model.md: trained on simulated seeds 5001-5192 and calibrated on 8001-8012; these
   // seeds are new to it. Plain cacc-replay, no flag: the operating point is the model's. The
-  // sanitizer build replays one task of each log (about 30 s) instead of 5 minutes, too few
-  // collisions to hold the model to its figures: that is the Release build's check.
+  // sanitizer build replays one task of the first log (about 30 s) instead of two 5-minute logs,
+  // too few collisions to hold the model to its figures: that is the Release build's check.
   TempDir d;
   const std::string model = std::string(CACC_SOURCE_DIR) + "/models/default.h5";
   Counts all;
   for (int s : {3001, 3002}) {
+    if (sanitized && s > 3001) break; // the figures are the Release build's check
     const std::string log = d / ("s" + std::to_string(s) + ".h5");
     auto r = run("cacc-simulate --seed " + std::to_string(s) +
                  (sanitized ? "" : " --duration 300") + " --out " + log);

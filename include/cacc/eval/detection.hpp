@@ -106,15 +106,13 @@ inline DetectionEvents detection_events(std::span<const std::uint8_t> label,
   return ev;
 }
 
-/// Scores a per-tick state trace by detection_events: recall, each found collision's delay
-/// time_ms[k] - time_ms[b], false alarms; minutes: the trace's time span (first to last tick, one
-/// tick included).
-inline Detection detect(std::span<const std::int64_t> time_ms, std::span<const std::uint8_t> label,
-                        std::span<const std::uint8_t> state, const DetectionRules& rules = {}) {
+/// Scores the events of a trace (detection_events of its labels and states at these ticks):
+/// recall, each found collision's delay time_ms[k] - time_ms[b], false alarms; minutes: the
+/// trace's time span (first to last tick, one tick included).
+inline Detection detect(std::span<const std::int64_t> time_ms, const DetectionEvents& ev) {
   const std::size_t n = time_ms.size();
-  if (label.size() != n || state.size() != n)
-    throw std::invalid_argument("cacc::eval::detect: time, label and state differ in length");
-  const DetectionEvents ev = detection_events(label, state, rules);
+  for (const Episode& ep : ev.collisions)
+    if (ep.end > n) throw std::invalid_argument("cacc::eval::detect: events past the trace");
   Detection d;
   d.collisions = ev.collisions.size();
   for (std::size_t c = 0; c < ev.collisions.size(); ++c)
@@ -124,6 +122,14 @@ inline Detection detect(std::span<const std::int64_t> time_ms, std::span<const s
   d.alarms = ev.alarms.size();
   if (n > 0) d.minutes = double(time_ms.back() - time_ms.front() + 1) / 60000.0;
   return d;
+}
+
+/// Scores a per-tick state trace: detect(time_ms, detection_events(label, state, rules)).
+inline Detection detect(std::span<const std::int64_t> time_ms, std::span<const std::uint8_t> label,
+                        std::span<const std::uint8_t> state, const DetectionRules& rules = {}) {
+  if (label.size() != time_ms.size() || state.size() != time_ms.size())
+    throw std::invalid_argument("cacc::eval::detect: time, label and state differ in length");
+  return detect(time_ms, detection_events(label, state, rules));
 }
 
 } // namespace cacc::eval
