@@ -3,11 +3,12 @@ app reads with --log."""
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass, field
 
 import h5py
 import numpy as np
+
+from ._files import open_h5, staged_h5
 
 EVENT_DTYPE = np.dtype([("start_ms", "<i8"), ("end_ms", "<i8"), ("class", "u1"), ("link", "<i4"),
                         ("peak_force_n", "<f8"), ("description", h5py.string_dtype())])
@@ -72,13 +73,7 @@ def read_log(path, signal: str = "tau_ext") -> Log:
     """Reads a log; `signal` is the [samples, joints] dataset to read as the torques (a lab's own
     layout, as the apps' --signal). NaN is kept (the apps refuse or hold it: --hold-nan)."""
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise LogError(f"{path}: no such log file")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise LogError(f"{path}: not a readable HDF5 file ({e})") from None
-    with f:
+    with open_h5(path, LogError, "log file") as f:
         if signal not in f:
             raise LogError(f"{path}: dataset /{signal} is missing")
         d = f[signal]
@@ -117,29 +112,18 @@ def write_log(path, tau_ext, time_ms=None, sample_rate_hz: float = 1000.0, joint
               arr(label, np.uint8), arr(joint_label, np.uint8), arr(q, np.float64),
               arr(qd, np.float64), ev)
     _check(log, path)
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise LogError(f"{path}: the folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=".cacc-", suffix=".h5", dir=folder)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            d = f.create_dataset("tau_ext", data=log.tau_ext)
-            d.attrs["sample_rate_hz"] = log.sample_rate_hz
-            ids = log.joint_ids if log.joint_ids is not None else np.arange(log.joints)
-            d.attrs["joint_ids"] = np.asarray(ids, dtype=np.int64)
-            d.attrs["joint_names"] = (log.joint_names if log.joint_names is not None
-                                      else [f"joint_{i}" for i in ids])
-            d.attrs["unit"] = "Nm"
-            f["time_ms"] = log.time_ms
-            for k in ("label", "joint_label", "q", "qd"):
-                if getattr(log, k) is not None:
-                    f[k] = getattr(log, k)
-            if log.events is not None:
-                f["events"] = log.events
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with staged_h5(path, LogError) as f:
+        d = f.create_dataset("tau_ext", data=log.tau_ext)
+        d.attrs["sample_rate_hz"] = log.sample_rate_hz
+        ids = log.joint_ids if log.joint_ids is not None else np.arange(log.joints)
+        d.attrs["joint_ids"] = np.asarray(ids, dtype=np.int64)
+        d.attrs["joint_names"] = (log.joint_names if log.joint_names is not None
+                                  else [f"joint_{i}" for i in ids])
+        d.attrs["unit"] = "Nm"
+        f["time_ms"] = log.time_ms
+        for k in ("label", "joint_label", "q", "qd"):
+            if getattr(log, k) is not None:
+                f[k] = getattr(log, k)
+        if log.events is not None:
+            f["events"] = log.events
     return log

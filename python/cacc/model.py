@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 
-import h5py
 import numpy as np
+
+from ._files import open_h5, staged_h5
 
 FORMAT = "cacc-model"
 VERSION = 1
@@ -202,13 +202,7 @@ def _text(v) -> str:
 def load_model(path) -> Model:
     """Reads a cacc model file, refusing (ModelError naming the file) what cacc would refuse."""
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise ModelError(f"{path}: no such model file")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise ModelError(f"{path}: not a readable HDF5 file ({e})") from None
-    with f:
+    with open_h5(path, ModelError, "model file") as f:
         a = f.attrs
         if _text(a.get("format", "")) != FORMAT:
             raise ModelError(f"{path}: not a cacc model (format {a.get('format')!r})")
@@ -250,31 +244,20 @@ def save_model(model: Model, path) -> None:
     check(model)
     if "operating_point" in model.metadata:
         parse_operating_point(model.metadata["operating_point"])
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise ModelError(f"{path}: the folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=".cacc-", suffix=".h5", dir=folder)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["format"] = FORMAT
-            f.attrs["version"] = np.int64(VERSION)
-            f.attrs["topology"] = model.topology
-            f.attrs["classes"] = list(model.classes)
-            f.attrs["input_shape"] = np.array(model.input_shape, dtype=np.int64)
-            for k, v in model.metadata.items():
-                f.attrs[k] = str(v)
-            f.create_group("layers")
-            for i, l in enumerate(model.layers):
-                g = f.create_group(f"layers/{i:02d}_{l.kind}")
-                for n, v in l.arrays.items():
-                    g.create_dataset(n, data=np.asarray(v, dtype=np.float32))
-                if l.activation is not None:
-                    g.attrs["activation"] = l.activation
-                if l.kind == "batchnorm":
-                    g.attrs["epsilon"] = np.float32(l.epsilon)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with staged_h5(path, ModelError) as f:
+        f.attrs["format"] = FORMAT
+        f.attrs["version"] = np.int64(VERSION)
+        f.attrs["topology"] = model.topology
+        f.attrs["classes"] = list(model.classes)
+        f.attrs["input_shape"] = np.array(model.input_shape, dtype=np.int64)
+        for k, v in model.metadata.items():
+            f.attrs[k] = str(v)
+        f.create_group("layers")
+        for i, l in enumerate(model.layers):
+            g = f.create_group(f"layers/{i:02d}_{l.kind}")
+            for n, v in l.arrays.items():
+                g.create_dataset(n, data=np.asarray(v, dtype=np.float32))
+            if l.activation is not None:
+                g.attrs["activation"] = l.activation
+            if l.kind == "batchnorm":
+                g.attrs["epsilon"] = np.float32(l.epsilon)

@@ -3,11 +3,11 @@ tensor batches cacc-predict --raw reads (docs/model-format.md)."""
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass, field
 
-import h5py
 import numpy as np
+
+from ._files import open_h5, staged_h5
 
 SPLITS = {"Train": 0, "Test": 1, "Predict": 2}
 
@@ -38,12 +38,7 @@ class TensorDataset:
 
 def _open(path):
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise TensorError(f"{path}: no such file")
-    try:
-        return path, h5py.File(path, "r")
-    except OSError as e:
-        raise TensorError(f"{path}: not a readable HDF5 file ({e})") from None
+    return path, open_h5(path, TensorError)
 
 
 def read_dataset(path) -> TensorDataset:
@@ -87,18 +82,7 @@ def write_batch(path, x, dataset: str = "x", **others) -> None:
         raise TensorError(f"{path}: a batch is [N, H, W, C] or [N, K], not {x.shape}")
     if not np.all(np.isfinite(x)):
         raise TensorError(f"{path}: the batch holds NaN or infinity")
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise TensorError(f"{path}: the folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=".cacc-", suffix=".h5", dir=folder)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            f[dataset] = x
-            for k, v in others.items():
-                f[k] = np.asarray(v)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with staged_h5(path, TensorError) as f:
+        f[dataset] = x
+        for k, v in others.items():
+            f[k] = np.asarray(v)
