@@ -66,6 +66,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"Test", "Predict", "Train"}))
       ->capture_default_str();
   app.add_option("--out", out, "directory for report.txt and confusion.png")->capture_default_str();
+  bool no_cache = false;
+  app.add_flag("--no-cache", no_cache,
+               "decode a thesis-format dataset's images again, without reading or writing the "
+               "decoded-input cache ($CACC_CACHE_DIR, else ~/.cache/cacc)");
   app.footer("Example:\n  cacc-evaluate --dataset ../shared/thesis-data --split Train");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
@@ -101,14 +105,15 @@ int main(int argc, char** argv) {
     } else {
       const auto ds = data::read_thesis_dataset(dataset, split, false);
       const auto pp = dsp::preprocess_of(meta);
+      const auto cache = data::InputCache::standard(!no_cache);
       if (const auto profile = dsp::profile_params_of(dsp::representation_of(meta))) {
         if (DynShape{1, dsp::profile_bins, profile->channels()} != net.input_shape())
           throw Error(model + ": its representation does not fit its input");
-        x = data::load_profiles(ds, *profile); // each image's spectrum profile
+        x = data::load_profiles(ds, *profile, cache); // each image's spectrum profile
       } else {
         if (pp.size != net.input_shape().h)
           throw Error(model + ": its preprocessing does not fit its input");
-        x = data::load_tensors(ds, pp);
+        x = data::load_tensors(ds, pp, cache);
       }
       for (const auto& s : ds.samples) y.push_back(std::uint8_t(s.class_id));
       names = ds.class_names;

@@ -4,6 +4,7 @@
 // and cached by hash; run-time hyper-parameters are flags of the trial; trials are processes.
 //   cacc-tune --dataset DIR --optimiser random|bayesian|hyperband --max-trials N --max-epochs E
 // docs/tuning.md describes the work directory, trials.jsonl and the report.
+#include "cacc/core/fingerprint.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/hdf5.hpp"
@@ -55,20 +56,6 @@ double now_s() {
 
 std::string read_file(const fs::path& p) { return tune::read_text(p); }
 
-/// FNV-1a, 64 bits: stable across runs and machines (std::hash is neither).
-struct Fnv {
-  std::uint64_t h = 1469598103934665603ull;
-  void add(const std::string& s) {
-    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-    h = (h ^ 0xff) * 1099511628211ull; // separator
-  }
-  std::string hex() const {
-    char b[17];
-    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-    return b;
-  }
-};
-
 // ---------------------------------------------------------------------------------------------
 // The trial trainer's compile and link line, as CMake wrote it (apps/CMakeLists.txt).
 struct Toolchain {
@@ -98,7 +85,7 @@ struct Toolchain {
       throw Error(path.string() + ": not a cacc-tune toolchain file (rebuild cacc)");
     // The binary depends on the trial source, the static library and every header under the
     // source tree's include/ and apps/common/: all of them go into the hash.
-    Fnv f;
+    Fnv1a f;
     f.add(t.text);
     f.add(read_file(t.source));
     for (const auto& l : t.link)
@@ -384,7 +371,7 @@ private:
         ";\ninline constexpr const char* candidate_name = \"" + config_str(shape) +
         "\";\ninline constexpr const char* candidate_type = \"" + type +
         "\";\n} // namespace cacc::tune\n";
-    Fnv f;
+    Fnv1a f;
     f.add(header), f.add(tc_.fingerprint);
     const std::string h = f.hex();
     auto& k = cands_[h];

@@ -169,3 +169,9 @@ foreach(_t test_tune_cli test_tune_mpi)
   endif()
 endforeach()
 set_tests_properties(${_cacc_long} PROPERTIES COST 100)
+
+# No test writes into the user's own decoded-input cache (~/.cache/cacc, data/input_cache.hpp):
+# they share one in the build tree, which a fresh build starts empty.
+get_property(_cacc_tests DIRECTORY PROPERTY TESTS)
+set_property(TEST ${_cacc_tests} APPEND PROPERTY ENVIRONMENT
+             "CACC_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/input-cache")

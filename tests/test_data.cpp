@@ -10,6 +10,7 @@
 
 #include <boost/test/unit_test.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -84,6 +85,77 @@ BOOST_AUTO_TEST_CASE(reads_a_tiny_dataset_and_its_images) {
   const auto x = data::load_tensors(ds, dsp::PreprocessParams{4, false, 40, 2});
   BOOST_TEST(x.size() == 4u * 4 * 4 * 3);
   BOOST_TEST(std::abs(x[1] - 200.0f / 255) < 1e-6f); // RGB order kept
+}
+
+// The input cache gives back exactly what decoding gives, decodes again when an image, the set
+// of images or the recipe changes, keeps `keep` entries, and is never a reason to fail.
+BOOST_AUTO_TEST_CASE(decoded_inputs_are_cached_until_an_image_or_the_recipe_changes) {
+  TempDir d, c;
+  make_tiny(d);
+  const dsp::PreprocessParams pp{4, false, 40, 2};
+  data::InputCache cache{c / "cache", 2, false};
+  int decoded = 0;
+  auto load = [&](const data::Dataset& ds, const std::string& recipe) {
+    return data::cached_inputs(ds, recipe, 48, cache, [&] {
+      ++decoded;
+      return data::load_tensors(ds, pp);
+    });
+  };
+  auto entries = [&] {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(cache.dir)) n += e.path().extension() == ".h5";
+    return n;
+  };
+  auto ds = data::read_thesis_dataset(d.str());
+  const auto reference = data::load_tensors(ds, pp);
+  BOOST_TEST(load(ds, "a") == reference); // decoded, then written
+  BOOST_TEST(decoded == 1);
+  BOOST_TEST(load(ds, "a") == reference); // read back
+  BOOST_TEST(decoded == 1);
+  load(ds, "c"); // another recipe, another entry
+  BOOST_TEST(decoded == 2);
+  BOOST_TEST(entries() == 2u);
+  BOOST_TEST(load(ds, "a") == reference); // "a" used last, "c" least recently
+  load(ds, "b");                          // a third entry: the least recently used goes
+  BOOST_TEST(decoded == 3);
+  BOOST_TEST(entries() == 2u);
+  BOOST_TEST(load(ds, "a") == reference); // "a" stayed
+  BOOST_TEST(decoded == 3);
+  load(ds, "c"); // "c" did not
+  BOOST_TEST(decoded == 4);
+  BOOST_TEST(data::load_tensors(ds, pp, cache) == reference); // the programs' entry point
+  BOOST_TEST(data::load_tensors(ds, pp, cache) == reference);
+  // An image rewritten in place: another size and time, so decoded again, with its new pixels.
+  const std::string first = ds.samples[0].path;
+  image::write_png(first, cv::Mat(6, 8, CV_8UC3, cv::Scalar(1, 2, 3)));
+  fs::last_write_time(first, fs::last_write_time(first) + std::chrono::seconds(5));
+  const auto changed = load(ds, "a");
+  BOOST_TEST(decoded == 5);
+  BOOST_TEST(std::abs(changed[1] - 2.0f / 255) < 1e-6f);
+  // One image fewer: another entry.
+  ds.samples.pop_back();
+  BOOST_TEST(load(ds, "a").size() == 3u * 48);
+  BOOST_TEST(decoded == 6);
+
+  // A corrupt entry is a warning and a decode, not an error; so is a cache that cannot be written.
+  ds = data::read_thesis_dataset(d.str());
+  for (const auto& e : fs::directory_iterator(cache.dir)) std::ofstream(e.path()) << "garbage";
+  BOOST_TEST(load(ds, "a") == data::load_tensors(ds, pp));
+  BOOST_TEST(decoded == 7);
+  BOOST_TEST(load(ds, "a") == data::load_tensors(ds, pp)); // and it was written again
+  BOOST_TEST(decoded == 7);
+  d.write("not-a-dir", "x");
+  cache.dir = d / "not-a-dir";
+  BOOST_TEST(load(ds, "a") == data::load_tensors(ds, pp));
+  BOOST_TEST(load(ds, "a") == data::load_tensors(ds, pp));
+  BOOST_TEST(decoded == 9);
+  cache.dir.clear(); // no cache: decoded every time
+  load(ds, "a");
+  BOOST_TEST(decoded == 10);
+  // A bad image is still an error, cache or not.
+  cache.dir = c / "cache";
+  d.write("Train/0/" + data::window_file_name(11, 100), "not a png");
+  BOOST_TEST(has(error_of([&] { data::load_tensors(ds, pp, cache); }), "not a readable image"));
 }
 
 BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {

@@ -15,6 +15,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
@@ -24,12 +26,21 @@ namespace cacc::apps {
 
 namespace {
 
+/// Says what is being decoded when it starts, and how far it got on a terminal.
+data::Progress decoding(const std::string& what) {
+  return [what, tty = ::isatty(2) != 0](std::size_t done, std::size_t total) {
+    if (done == 1) std::printf("loading %s\n", what.c_str()), std::fflush(stdout);
+    if (tty) std::fprintf(stderr, "\r  %zu/%zu images%s", done, total, done == total ? "\n" : "");
+  };
+}
+
 /// One split of a dataset in memory: a thesis-format directory (its images preprocessed with pp)
 /// or an HDF5 tensor file.
 /// A thesis-format directory gives the network what it takes: the preprocessed image, or for a
 /// profile network (input 1 x 129 x C) each image's spectrum profile (docs/dataset-format.md).
 TrainData load_split(const std::string& dataset, const std::string& format,
-                     const std::string& split, const dsp::PreprocessParams& pp, DynShape input) {
+                     const std::string& split, const dsp::PreprocessParams& pp, DynShape input,
+                     const data::InputCache& cache) {
   TrainData d;
   d.source = dataset;
   if (format == "thesis") {
@@ -43,13 +54,14 @@ TrainData load_split(const std::string& dataset, const std::string& format,
       if (input != DynShape{1, dsp::profile_bins, p->channels()})
         throw Error(dataset + ": thesis images give profiles of 1x129x" +
                     std::to_string(p->channels()) + ", the network takes " + input.str());
-      std::printf("loading the spectrum profiles of %zu images of %s\n", ds.samples.size(),
-                  dataset.c_str());
-      d.x = data::load_profiles(ds, *p);
+      d.x = data::load_profiles(ds, *p, cache,
+                                decoding("the spectrum profiles of " +
+                                         std::to_string(ds.samples.size()) + " images of " +
+                                         dataset));
       d.shape = input, d.representation = "profile";
     } else {
-      std::printf("loading %zu images of %s\n", ds.samples.size(), dataset.c_str());
-      d.x = data::load_tensors(ds, pp);
+      d.x = data::load_tensors(
+          ds, pp, cache, decoding(std::to_string(ds.samples.size()) + " images of " + dataset));
       d.shape = DynShape{pp.size, pp.size, 3};
       d.preprocess = dsp::to_string(pp);
     }
@@ -208,6 +220,10 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       ->check(integer_range(1, 1024))
       ->capture_default_str();
   app.add_flag("--no-clahe", no_clahe, "resize only");
+  bool no_cache = false;
+  app.add_flag("--no-cache", no_cache,
+               "decode a thesis-format dataset's images again, without reading or writing the "
+               "decoded-input cache ($CACC_CACHE_DIR, else ~/.cache/cacc)");
   app.add_option("--seed", a.seed, "random seed")->check(integer_range(0))->capture_default_str();
   a.threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
   app.add_option("--threads", a.threads, "threads (default: the cores)")
@@ -279,13 +295,15 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       return 0;
     }
     if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
+    const auto cache = data::InputCache::standard(!no_cache);
     if (!predict_split.empty()) {
       if (a.model.empty()) throw Error("--predict-split needs --model M.h5");
       const io::Model m = io::load_model(a.model, chosen.topology());
       data::check_model_metadata(m.info.metadata, a.model);
       // the model's own preprocessing for images
-      const TrainData d = load_split(dataset, format, predict_split,
-                                     dsp::preprocess_of(m.info.metadata), chosen.topology().input);
+      const TrainData d =
+          load_split(dataset, format, predict_split, dsp::preprocess_of(m.info.metadata),
+                     chosen.topology().input, cache);
       if (d.y.empty()) throw Error(dataset + ": split " + predict_split + " has no samples");
       if (d.shape != chosen.topology().input)
         throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
@@ -296,7 +314,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     // Every output can be written, checked before any data is read or any epoch runs.
     for (const std::string* p : {&a.model, &a.result, &a.checkpoint})
       if (!p->empty() && !(p == &a.checkpoint && a.resume)) io::check_writable(*p);
-    apps::TrainData d = load_split(dataset, format, "Train", pp, chosen.topology().input);
+    apps::TrainData d = load_split(dataset, format, "Train", pp, chosen.topology().input, cache);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
     return chosen.run(a, d);
   } catch (const std::exception& e) {

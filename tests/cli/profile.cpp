@@ -45,6 +45,21 @@ BOOST_AUTO_TEST_CASE(profile_net_trains_on_images_and_runs_on_logs) {
           " --epochs 3 --patience 0 --augment --seed 2");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   BOOST_TEST(r.output.find("spectrum profiles of") != std::string::npos, r.output);
+  // The decoded profiles were cached (data/input_cache.hpp): classifying Train again reads them,
+  // and gives what decoding the images again (--no-cache) gives.
+  setenv("CACC_CACHE_DIR", (d / "cache").c_str(), 1);
+  std::string predicted[2];
+  for (int k = 0; k < 3; ++k) {
+    const auto p =
+        run("cacc-train --dataset " + d / "img" + " --net profile --model " + d / "pm.h5" +
+            " --predict-split Train --predictions " + d / "tp" + (k == 2 ? " --no-cache" : ""));
+    BOOST_TEST_REQUIRE(p.status == 0, p.output);
+    const char* says[] = {"cached the inputs of", "read the inputs of", "loading the spectrum"};
+    BOOST_TEST(p.output.find(says[k]) != std::string::npos, p.output);
+    if (k == 2) BOOST_TEST(p.output.find("inputs of") == std::string::npos, p.output);
+    if (k > 0) predicted[k - 1] = read_text(d / "tp/predictions.csv");
+  }
+  BOOST_TEST(predicted[0] == predicted[1]);
   const auto m = io::load_model(d / "pm.h5", models::ProfileNet::topology());
   BOOST_TEST(m.info.metadata.at("representation") == "profile");
   const auto on_h5 = run("cacc-evaluate --model " + d / "pm.h5" + " --dataset " + d / "p.h5" +

@@ -1,11 +1,12 @@
 #pragma once
-// The two file helpers every test module uses: committed fixtures (tests/reference, written by
+// The file helpers every test module uses: committed fixtures (tests/reference, written by
 // make_fixtures.py) and a scratch directory of the test's own.
 #include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 namespace cacc::test {
@@ -13,6 +14,12 @@ namespace cacc::test {
 /// tests/reference/<name>.
 inline std::string fixture(const std::string& name) {
   return std::string(CACC_REFERENCE_DIR) + "/" + name;
+}
+
+/// The whole content of a file ("" when it cannot be read).
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 /// A fresh directory under the system's temporary directory, removed with everything in it when

@@ -1,7 +1,9 @@
 #pragma once
 /// \file
 /// Decodes and preprocesses every image of a thesis-format dataset into network inputs (tensors
-/// or spectrum profiles), checking each image against its CSV row.
+/// or spectrum profiles), checking each image against its CSV row; with an InputCache, once
+/// (data/input_cache.hpp).
+#include "cacc/data/input_cache.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/image/preprocess.hpp"
@@ -50,6 +52,27 @@ load_profiles(const Dataset& d, const dsp::ProfileParams& p,
     if (progress && (i % 256 == 0 || i + 1 == d.samples.size())) progress(i + 1, d.samples.size());
   }
   return out;
+}
+
+using Progress = std::function<void(std::size_t, std::size_t)>;
+
+/// load_tensors through `cache`: decoded (and `progress` called) only when the cache has no entry
+/// for these images and this preprocessing.
+inline std::vector<float> load_tensors(const Dataset& d, const dsp::PreprocessParams& p,
+                                       const InputCache& cache, const Progress& progress = {}) {
+  return cached_inputs(d, "tensor " + dsp::to_string(p), std::size_t(p.size) * p.size * 3, cache,
+                       [&] { return load_tensors(d, p, progress); });
+}
+
+/// load_profiles through `cache`.
+inline std::vector<float> load_profiles(const Dataset& d, const dsp::ProfileParams& p,
+                                        const InputCache& cache, const Progress& progress = {}) {
+  const std::string recipe =
+      "profile content=" + std::to_string(p.content) + " absolute=" + std::to_string(p.absolute) +
+      " position=" + std::to_string(p.position) + " joints=" + std::to_string(p.joints) +
+      " detrended=" + std::to_string(p.detrended);
+  return cached_inputs(d, recipe, std::size_t(dsp::profile_bins) * p.channels(), cache,
+                       [&] { return load_profiles(d, p, progress); });
 }
 
 } // namespace cacc::data

@@ -4,6 +4,7 @@
 /// stopping on loss / val_loss / val_accuracy with the best weights restored, a checkpoint after
 /// every epoch (written atomically) and resuming from one.
 #include "cacc/core/error.hpp"
+#include "cacc/core/fingerprint.hpp"
 #include "cacc/io/hdf5.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/train/metrics.hpp"
@@ -101,20 +102,15 @@ namespace detail {
 /// training and validation data (FNV-1a over the samples' bytes and labels).
 inline std::string run_identity(const FitOptions& o, std::size_t sample_size, const Batch& train,
                                 const Batch* val) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  };
+  Fnv1a h;
+  auto mix = [&](const void* p, std::size_t n) { h.add_bytes(p, n); };
   for (const Batch* d : {&train, val}) {
     if (!d) continue;
     mix(&d->n, sizeof d->n);
     mix(d->x, d->n * sample_size * sizeof(float));
     mix(d->y, d->n);
   }
-  char fp[17];
-  std::snprintf(fp, sizeof fp, "%016llx", static_cast<unsigned long long>(h));
-  std::string s = "data=" + std::string(fp) + " samples=" + std::to_string(train.n) +
+  std::string s = "data=" + h.hex() + " samples=" + std::to_string(train.n) +
                   " batch_size=" + std::to_string(o.batch_size) + " monitor=" + o.monitor +
                   " ema=" + std::to_string(o.ema);
   if (!o.run.empty()) s += " " + o.run;
@@ -236,7 +232,8 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
   // Validation and the kept weights see the average when there is one.
   auto model_weights = [&] { return o.ema > 0 ? ema : t.weights(); };
 
-  const std::string run = detail::run_identity(o, in, train, val);
+  // Only a checkpoint needs it (a pass over all the data).
+  const std::string run = o.checkpoint.empty() ? "" : detail::run_identity(o, in, train, val);
   if (o.resume) {
     h5::File f = h5::File::open(o.checkpoint);
     if (!h5::has_attr(f.id(), "format") ||
