@@ -1,6 +1,6 @@
 // cacc-replay: feed a torque log through the streaming classifier tick by tick, as fast as
 // possible or paced at 1 kHz, and report latency, allocations and detection as key=value lines.
-//   cacc-replay --log LOG.h5 [--model M.h5] [--realtime]
+//   cacc-replay --log LOG.h5 [--model M.h5] [--realtime [--rt-priority N] [--cpu K]]
 #include "cacc/baseline/observer_threshold.hpp"
 #include "cacc/data/model_metadata.hpp"
 #include "cacc/data/windows.hpp"
@@ -10,6 +10,7 @@
 #include "cacc/io/model_file.hpp"
 #include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/stream.hpp"
+#include "cacc/realtime/thread.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
@@ -70,7 +71,17 @@ int main(int argc, char** argv) {
   apps::LogFlags log_flags;
   app.add_option("--log", log_path, "torque log (docs/log-format.md)")->required();
   app.add_option("--model", model, "model file (default: the shipped model)");
-  app.add_flag("--realtime", paced, "pace the ticks at 1 kHz (absolute deadlines)");
+  auto* realtime =
+      app.add_flag("--realtime", paced, "pace the ticks at 1 kHz (absolute deadlines)");
+  rt::RealtimeSetup rts;
+  app.add_option("--rt-priority", rts.priority,
+                 "with --realtime: lock memory and run the loop at this SCHED_FIFO priority "
+                 "(1-99; needs root, CAP_SYS_NICE or an rtprio limit; docs/realtime.md)")
+      ->check(apps::integer_range(1, 99))
+      ->needs(realtime);
+  app.add_option("--cpu", rts.cpu, "with --realtime: pin the loop to this CPU")
+      ->check(apps::integer_range(0, CPU_SETSIZE - 1))
+      ->needs(realtime);
   std::string schedule;
   app.add_option("--schedule", schedule,
                  "round-robin (one joint per tick; ThesisNet) | all-joints (every joint every "
@@ -175,7 +186,16 @@ int main(int argc, char** argv) {
                       !log.qd.empty();
       baseline = Baseline{baseline::ObserverThreshold::fit(train, tv, spec), tv};
     }
+    // The loop's thread made real-time last, when everything is loaded and checked.
+    if (rts.priority || rts.cpu >= 0) {
+      if (rts.priority == 0) rts.lock_memory = false; // --cpu alone: pinned, nothing else
+      if (const auto applied = rt::apply_realtime(rts); !applied)
+        throw Error((rts.priority ? "--rt-priority " + std::to_string(rts.priority)
+                                  : "--cpu " + std::to_string(rts.cpu)) +
+                    ": " + applied.message());
+    }
     const Run r = loop.run(log, m.weights, cfg, paced);
+    if (rts.priority) rt::leave_realtime(); // what follows is no control loop
 
     const std::size_t n = log.samples();
     const auto lat = [&](double q) {
@@ -185,6 +205,10 @@ int main(int argc, char** argv) {
                 "schedule=%s\n",
                 log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
                 paced ? "realtime" : "fast", loop.schedule.c_str());
+    if (rts.priority || rts.cpu >= 0)
+      std::printf("realtime policy=%s priority=%d cpu=%d memory_locked=%d\n",
+                  rts.priority ? "SCHED_FIFO" : "unchanged", rts.priority, rts.cpu,
+                  int(rts.priority != 0));
     std::printf("operating_point=%s source=%s\n", rt::to_string(used).c_str(),
                 recorded  ? (flagged ? "model+flags" : "model")
                 : flagged ? "flags"

@@ -6,9 +6,15 @@
 #include "cacc/realtime/calibrate.hpp"
 #include "cacc/realtime/counting_allocator.hpp"
 #include "cacc/realtime/stream.hpp"
+#include "cacc/realtime/thread.hpp"
 #include "common.hpp"
 #include "error_of.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <functional>
 #include <tuple>
 
 using namespace cacc;
@@ -385,6 +391,103 @@ BOOST_AUTO_TEST_CASE(calibration_finds_the_point_worked_out_by_hand) {
   BOOST_TEST((chosen(0.5, 20) == std::pair{0.9f, 5}));  // no alarm: A and B only
   BOOST_TEST((chosen(1.0, 7) == std::pair{0.9f, 3}));   // a 6 ms median, one alarm
   BOOST_TEST((chosen(0.0, 5) == std::pair{-1.0f, -1})); // nothing qualifies
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+// The real-time setup of a loop's thread (realtime/thread.hpp), each case in a child process so
+// that the test's own scheduling and rights stay as they were.
+BOOST_AUTO_TEST_SUITE(thread_setup)
+
+namespace {
+#ifdef CACC_SANITIZED
+constexpr bool sanitized_build = true;
+#else
+constexpr bool sanitized_build = false;
+#endif
+/// Runs `f` in a child process; its return value (0: every check held) is the exit code.
+int in_child(const std::function<int()>& f) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) _exit(f());
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 100;
+}
+bool has(const std::string& s, const char* p) { return s.find(p) != std::string::npos; }
+long locked_kib() { // VmLck of /proc/self/status
+  std::ifstream in("/proc/self/status");
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("VmLck:", 0) == 0) return std::stol(l.substr(6));
+  return -1;
+}
+} // namespace
+
+// Without the rights (a user without capabilities, rtprio and memlock limits 0) each step is
+// refused, naming the step, the right it needs and the limit in force.
+BOOST_AUTO_TEST_CASE(refusals_name_the_missing_right) {
+  const int bad = in_child([] {
+    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) return 1;
+    const rlimit zero{0, 0};
+    if (setrlimit(RLIMIT_RTPRIO, &zero) != 0 || setrlimit(RLIMIT_MEMLOCK, &zero) != 0) return 2;
+    int fails = 0;
+    auto r = rt::apply_realtime({10, -1, false, 4096});
+    fails |= (r || std::string(r.failed) != "sched_setscheduler" || r.error != EPERM) << 2;
+    fails |= !has(r.message(), "SCHED_FIFO priority 10 needs root, CAP_SYS_NICE") << 3;
+    fails |= !has(r.message(), "ulimit -r is 0") << 4;
+#ifndef CACC_SANITIZED // the sanitizers' shadow memory is no memory to lock
+    r = rt::apply_realtime({10, -1, true, 4096});
+    fails |= (r || std::string(r.failed) != "mlockall") << 5;
+    fails |= !has(r.message(), "needs CAP_IPC_LOCK") << 6;
+    fails |= !has(r.message(), "ulimit -l is 0 KiB") << 6;
+#endif
+    fails |= sched_getscheduler(0) != SCHED_OTHER; // nothing was half applied
+    return fails;
+  });
+  BOOST_TEST(bad == 0, "failed checks, bit mask: " << bad);
+}
+
+BOOST_AUTO_TEST_CASE(absurd_requests_are_refused) {
+  auto r = rt::apply_realtime({100, -1, false, 0});
+  BOOST_TEST(!r);
+  BOOST_TEST(std::string(r.failed) == "sched_setscheduler");
+  BOOST_TEST(r.error == EINVAL);
+  const int cpus = int(sysconf(_SC_NPROCESSORS_CONF));
+  BOOST_TEST(in_child([cpus] {
+               const auto c = rt::apply_realtime({0, cpus + 3, false, 0});
+               return c || std::string(c.failed) != "sched_setaffinity" ||
+                      !has(c.message(), "is not one this process may run on");
+             }) == 0);
+  BOOST_TEST(sched_getscheduler(0) == SCHED_OTHER);
+}
+
+// With the rights (root here; skipped, saying so, where the machine does not give them), the
+// thread runs SCHED_FIFO at the priority asked, on the CPU asked, its memory locked; and
+// leave_realtime gives all of it back.
+BOOST_AUTO_TEST_CASE(with_the_rights_the_thread_is_fifo_pinned_and_locked) {
+  const int rc = in_child([] {
+    const auto r = rt::apply_realtime({10, 0, !sanitized_build, 64 * 1024});
+    if (!r) return r.error == EPERM || r.error == ENOMEM ? 77 : 1;
+    int fails = 0;
+    sched_param p{};
+    fails |= (sched_getscheduler(0) != SCHED_FIFO) << 1;
+    fails |= (sched_getparam(0, &p) != 0 || p.sched_priority != 10) << 2;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    fails |=
+        (sched_getaffinity(0, sizeof set, &set) != 0 || CPU_COUNT(&set) != 1 || !CPU_ISSET(0, &set))
+        << 3;
+    if (!sanitized_build) fails |= (locked_kib() <= 0) << 4;
+    rt::leave_realtime();
+    fails |= (sched_getscheduler(0) != SCHED_OTHER) << 5;
+    fails |= (locked_kib() != 0) << 6;
+    return fails;
+  });
+  if (rc == 77) {
+    BOOST_TEST_MESSAGE("skipped: this machine gives no SCHED_FIFO or memory-locking right");
+    return;
+  }
+  BOOST_TEST(rc == 0, "failed checks, bit mask: " << rc);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,12 +1,15 @@
 // A minimal control loop: every 1 ms (absolute deadlines), read 7 joint torques, push them into
 // the streaming classifier, react to its debounced state. The torques here are synthetic (motion
 // noise, a wiping contact from 1.0 s, an impact at 2.0 s); a robot reads its observer instead.
-//   control_loop [ticks [max_tick_us]]
+//   control_loop [ticks [max_tick_us [rt_priority [cpu]]]]
+// With rt_priority (1-99) the loop's thread locks memory and runs at that SCHED_FIFO priority,
+// pinned to `cpu` when given (docs/realtime.md); without the rights it says which and exits 1.
 // It fails (exit 1) when the impact is not reported as a Collision within 100 ms, or when a tick
 // took longer than max_tick_us (default: the 1 ms period).
 #include CACC_MODEL_HEADER
 
 #include "cacc/realtime/stream.hpp"
+#include "cacc/realtime/thread.hpp"
 
 #include <time.h>
 
@@ -30,6 +33,16 @@ int main(int argc, char** argv) {
     cfg.hold_ticks = model::hold_ms;
   }
   auto clf = std::make_unique<Classifier>(model::weights(), cfg); // all allocation happens here
+  if (argc > 3) { // after the allocations: from here on nothing pages in or waits on others
+    cacc::rt::RealtimeSetup rts;
+    rts.priority = std::atoi(argv[3]);
+    rts.cpu = argc > 4 ? std::atoi(argv[4]) : -1;
+    if (const auto r = cacc::rt::apply_realtime(rts); !r) {
+      std::printf("error: %s\n", r.message().c_str());
+      return 1;
+    }
+    std::printf("realtime: SCHED_FIFO priority %d, cpu %d, memory locked\n", rts.priority, rts.cpu);
+  }
 
   std::array<double, 7> tau{};
   timespec next{};

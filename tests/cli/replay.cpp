@@ -6,9 +6,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -70,6 +73,44 @@ BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
   const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
   BOOST_TEST(bad.status != 0);
   BOOST_TEST(bad.output.find("compiled for 7") != std::string::npos, bad.output);
+
+  // --rt-priority: the paced loop at SCHED_FIFO with its memory locked where the machine gives
+  // the rights (chrt says), and refused before the first tick, naming the missing right, where it
+  // does not (here: as nobody with a locked-memory limit of 0).
+  const std::string paced = "cacc-replay --log " + d / "s.h5" + " --start " +
+                            std::to_string(onset - 300) + " --end " + std::to_string(onset) +
+                            " --realtime --rt-priority 10 --cpu 0";
+  const auto unpaced = run("cacc-replay --log " + d / "s.h5" + " --rt-priority 10");
+  BOOST_TEST(unpaced.status != 0);
+  BOOST_TEST(unpaced.output.find("--rt-priority requires --realtime") != std::string::npos,
+             unpaced.output);
+  const bool may_fifo = std::system("chrt -f 10 true > /dev/null 2>&1") == 0;
+  if (may_fifo && !sanitized) { // the sanitizers' shadow memory is no memory to lock
+    const auto rt = run(paced);
+    BOOST_TEST_REQUIRE(rt.status == 0, rt.output);
+    for (const char* k : {"mode=realtime",
+                          "\nrealtime policy=SCHED_FIFO priority=10 cpu=0 "
+                          "memory_locked=1\n",
+                          "heap_allocations_in_loop=0\n"})
+      BOOST_TEST(rt.output.find(k) != std::string::npos, k << " not in\n" << rt.output);
+  }
+  const bool root = ::geteuid() == 0 && std::system("setpriv --version > /dev/null 2>&1") == 0;
+  if (root || !may_fifo) {
+    const auto refused =
+        run(root ? "sh -c \"ulimit -l 0 && exec setpriv --reuid=65534 --regid=65534 "
+                   "--clear-groups " +
+                       std::string(CACC_BIN_DIR) + "/" + paced + "\""
+                 : paced);
+    BOOST_TEST(refused.status == 1, refused.output);
+    BOOST_TEST(refused.output.find("cacc-replay: error: --rt-priority 10: ") != std::string::npos,
+               refused.output);
+    if (root)
+      BOOST_TEST(refused.output.find("locking the process's memory needs CAP_IPC_LOCK or a "
+                                     "locked-memory limit above its size (ulimit -l is 0 KiB") !=
+                     std::string::npos,
+                 refused.output);
+    BOOST_TEST(refused.output.find("tick_latency_us") == std::string::npos, refused.output);
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -7,6 +7,9 @@
 /// relaxed atomic load per allocation when off.
 // Our operator new is malloc underneath, so our operator delete rightly calls free.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// <malloc.h> (realtime/thread.hpp includes it) must declare malloc before it is replaced here.
+#include <malloc.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
