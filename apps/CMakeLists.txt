@@ -6,8 +6,14 @@ add_library(cacc_app_common STATIC common/registry.cpp common/net_thesis.cpp com
 target_include_directories(cacc_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::CLI11)
 
+# The --json output of cacc-predict, cacc-replay and cacc-evaluate: nlohmann-json compiled once.
+add_library(cacc_json_report STATIC common/json_report.cpp)
+target_include_directories(cacc_json_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cacc_json_report PUBLIC cacc::cacc cacc_build_flags
+                                       PRIVATE nlohmann_json::nlohmann_json)
+
 add_executable(cacc-predict cacc-predict.cpp)
-target_link_libraries(cacc-predict PRIVATE cacc_app_common cacc_replay_loop)
+target_link_libraries(cacc-predict PRIVATE cacc_app_common cacc_replay_loop cacc_json_report)
 # The shipped default models: read from the source tree in a build, from share/cacc when installed.
 set(CACC_MODEL_DEFINES
   CACC_SOURCE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models"
@@ -23,7 +29,7 @@ target_include_directories(cacc_replay_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_replay_loop PUBLIC cacc::cacc cacc_build_flags)
 
 add_executable(cacc-replay cacc-replay.cpp)
-target_link_libraries(cacc-replay PRIVATE cacc_replay_loop CLI11::CLI11)
+target_link_libraries(cacc-replay PRIVATE cacc_replay_loop cacc_json_report CLI11::CLI11)
 target_compile_definitions(cacc-replay PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-replay)
 
@@ -127,7 +133,7 @@ ${CACC_FFTW_LIBRARY}
 ")
 
 add_executable(cacc-evaluate cacc-evaluate.cpp)
-target_link_libraries(cacc-evaluate PRIVATE cacc_app_common cacc::cacc CLI11::CLI11)
+target_link_libraries(cacc-evaluate PRIVATE cacc_app_common cacc_json_report cacc::cacc CLI11::CLI11)
 target_compile_definitions(cacc-evaluate PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-evaluate)
 

@@ -9,6 +9,7 @@
 #include "cacc/train/metrics.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
+#include "common/json_report.hpp"
 #include "common/registry.hpp"
 #include "common/staging.hpp"
 
@@ -66,6 +67,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"Test", "Predict", "Train"}))
       ->capture_default_str();
   app.add_option("--out", out, "directory for report.txt and confusion.png")->capture_default_str();
+  bool json = false;
+  app.add_flag("--json", json,
+               "print the results as one JSON object (accuracy, per-class precision, recall, "
+               "f1 and support, the confusion matrix) instead of the report");
   bool no_cache = false;
   app.add_flag("--no-cache", no_cache,
                "decode a thesis-format dataset's images again, without reading or writing the "
@@ -105,7 +110,8 @@ int main(int argc, char** argv) {
     } else {
       const auto ds = data::read_thesis_dataset(dataset, split, false);
       const auto pp = dsp::preprocess_of(meta);
-      const auto cache = data::InputCache::standard(!no_cache);
+      auto cache = data::InputCache::standard(!no_cache);
+      cache.verbose = !json; // stdout is the JSON object alone
       if (const auto profile = dsp::profile_params_of(dsp::representation_of(meta))) {
         if (DynShape{1, dsp::profile_bins, profile->channels()} != net.input_shape())
           throw Error(model + ": its representation does not fit its input");
@@ -143,9 +149,37 @@ int main(int argc, char** argv) {
     });
     image::write_png(st.path("confusion.png"), confusion_png(cm, names));
     st.commit();
-    std::cout << report << "\n"
-              << conf << "\nwrote " << out << "/report.txt and " << out << "/confusion.png\n";
-    std::printf("accuracy: %.4f\n", cm.accuracy());
+    if (json) {
+      apps::JsonReport jr;
+      jr.put("/model", model), jr.put("/network", loaded.name);
+      jr.put("/dataset", dataset), jr.put("/split", split);
+      jr.put("/samples", y.size()), jr.put("/accuracy", cm.accuracy());
+      jr.put("/classes", names);
+      double macro[3] = {0, 0, 0}, weighted[3] = {0, 0, 0};
+      for (std::size_t c = 0; c < k; ++c) {
+        const std::string at = "/per_class/" + std::to_string(c);
+        const double v[3] = {cm.precision(c), cm.recall(c), cm.f1(c)};
+        jr.put(at + "/class", names[c]);
+        jr.put(at + "/precision", v[0]), jr.put(at + "/recall", v[1]), jr.put(at + "/f1", v[2]);
+        jr.put(at + "/support", cm.support(c));
+        for (int m = 0; m < 3; ++m)
+          macro[m] += v[m] / double(k),
+              weighted[m] += v[m] * double(cm.support(c)) / double(y.size());
+        for (std::size_t p = 0; p < k; ++p)
+          jr.put("/confusion/" + std::to_string(c) + "/" + std::to_string(p), cm.at(c, p));
+      }
+      const char* what[3] = {"precision", "recall", "f1"};
+      for (int m = 0; m < 3; ++m)
+        jr.put(std::string("/macro_avg/") + what[m], macro[m]),
+            jr.put(std::string("/weighted_avg/") + what[m], weighted[m]);
+      jr.put("/outputs/report", out + "/report.txt");
+      jr.put("/outputs/confusion_png", out + "/confusion.png");
+      std::fputs(jr.dump().c_str(), stdout);
+    } else {
+      std::cout << report << "\n"
+                << conf << "\nwrote " << out << "/report.txt and " << out << "/confusion.png\n";
+      std::printf("accuracy: %.4f\n", cm.accuracy());
+    }
   } catch (const std::exception& e) {
     std::cerr << "cacc-evaluate: error: " << e.what() << "\n";
     return 1;

@@ -24,6 +24,7 @@
 #include "cacc/sim/simulator.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
+#include "common/json_report.hpp"
 #include "common/log_options.hpp"
 #include "common/registry.hpp"
 #include "common/replay_loop.hpp"
@@ -59,7 +60,9 @@ std::string shortest(float v) {
 struct Row {
   std::string name;
   std::vector<float> p;
-  int truth = -1; ///< -1: unknown
+  int truth = -1;            ///< -1: unknown
+  std::int64_t time_ms = -1; ///< a log's window: its decision point (-1: an image or a tensor)
+  int joint = -1;            ///< a log's window: its joint id
   /// A log's windows: the class the loop would call (the model's Collision probability); -1:
   /// the argmax.
   int called = -1;
@@ -84,6 +87,14 @@ struct Latency {
     }
     return buf;
   }
+  void put(apps::JsonReport& j, const std::string& at) const {
+    if (us.empty()) return;
+    std::vector<double> rest(us.begin() + 1, us.end());
+    std::sort(rest.begin(), rest.end());
+    j.put(at + "/first", us[0] / 1e3);
+    j.put(at + "/following_median", rest.empty() ? NAN : rest[rest.size() / 2] / 1e3);
+    j.put(at + "/following_max", rest.empty() ? NAN : rest.back() / 1e3);
+  }
 };
 
 class Clock {
@@ -101,13 +112,17 @@ private:
 void write_csv(const std::string& path, const std::vector<Row>& rows,
                const std::vector<std::string>& classes) {
   io::write_text_atomically(path, [&](std::ostream& os) {
+    // A log's windows also say where they are: time_ms (the decision point), joint, and the
+    // label there when the log has labels (-1: none).
+    const bool timed = !rows.empty() && rows.front().time_ms >= 0;
     os << "path;class_id;label";
     for (std::size_t c = 0; c < classes.size(); ++c) os << ";p" << c;
-    os << "\n";
+    os << (timed ? ";time_ms;joint;true_class_id\n" : "\n");
     for (const auto& r : rows) {
       const int b = r.predicted();
       os << r.name << ";" << b << ";" << classes[std::size_t(b)];
       for (float v : r.p) os << ";" << shortest(v);
+      if (timed) os << ";" << r.time_ms << ";" << r.joint << ";" << r.truth;
       os << "\n";
     }
   });
@@ -133,9 +148,30 @@ std::string summary(const std::vector<Row>& rows, const std::vector<std::string>
   return os.str();
 }
 
+/// summary()'s figures under the report's root: predictions, counts per class, and with true
+/// classes the accuracy and how many were labelled.
+void put_summary(apps::JsonReport& j, const std::vector<Row>& rows,
+                 const std::vector<std::string>& classes) {
+  std::vector<std::size_t> count(classes.size(), 0);
+  std::size_t known = 0, right = 0;
+  for (const auto& r : rows) {
+    ++count[std::size_t(r.predicted())];
+    if (r.truth >= 0) ++known, right += r.truth == r.predicted();
+  }
+  j.put("/predictions", rows.size());
+  for (std::size_t c = 0; c < classes.size(); ++c)
+    j.put("/counts/" + apps::json_key(classes[c]), count[c]);
+  j.put("/labelled", known);
+  if (known)
+    j.put("/accuracy", double(right) / double(known));
+  else
+    j.put_null("/accuracy");
+}
+
 struct Common {
   apps::LoadedNetwork net;
   std::string model_path, out_dir, csv;
+  bool json = false; ///< stdout: one JSON object of the results, nothing else
 };
 
 // --- images -----------------------------------------------------------------------------------
@@ -226,6 +262,18 @@ int predict_images(Common& c, const std::string& input, const std::string& split
   write_csv(csv_inside ? st.path("predictions.csv") : c.csv, rows, c.net.info.classes);
   io::write_text_atomically(st.path("summary.txt"), [&](std::ostream& os) { os << sum; });
   st.commit();
+  if (c.json) {
+    apps::JsonReport j;
+    j.put("/model", c.model_path), j.put("/network", c.net.name), j.put("/input", input);
+    if (fs::is_regular_file(fs::path(input) / "labels.csv")) j.put("/split", split);
+    put_summary(j, rows, c.net.info.classes);
+    lat.put(j, "/latency_ms");
+    j.put("/outputs/images", st.final_path("images/"));
+    j.put("/outputs/predictions_csv", csv_inside ? st.final_path("predictions.csv") : c.csv);
+    j.put("/outputs/summary", st.final_path("summary.txt"));
+    std::fputs(j.dump().c_str(), stdout);
+    return 0;
+  }
   std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n" << sum;
   std::cout << "wrote " << st.final_path("images/") << " (" << rows.size() << " labelled images), "
             << (csv_inside ? st.final_path("predictions.csv") : c.csv) << ", "
@@ -302,7 +350,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   Latency lat;
   Clock clk;
   for (std::int64_t t = *q.start; t < *q.end; t += q.stride) {
-    Row r{data::window_file_name(*q.joint, t), std::vector<float>(k), -1};
+    Row r{data::window_file_name(*q.joint, t), std::vector<float>(k), -1, t, *q.joint};
     clk.start();
     data::window_at(log, col, t, spec, buf);
     tensor->compute(buf, x.data());
@@ -319,6 +367,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   // Detection delay of every labelled collision that starts in the range: when the first window
   // classified Collision was complete (its decision point + tail), after the onset.
   std::ostringstream delays;
+  apps::JsonReport j;
   const auto& cls = c.net.info.classes;
   const int coll = int(std::find(cls.begin(), cls.end(), "Collision") - cls.begin());
   if (labelled && coll < int(cls.size())) {
@@ -334,6 +383,10 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
           hit = ms[w];
           break;
         }
+      const std::string at = "/collisions/" + std::to_string(n);
+      j.put(at + "/time_ms", on), j.put(at + "/duration_ms", off - on);
+      j.put(at + "/detected", hit.has_value());
+      if (hit) j.put(at + "/window_ms", *hit), j.put(at + "/delay_ms", *hit + tail - on);
       delays << "collision " << ++n << " at " << on << " ms (" << off - on << " ms long): ";
       if (hit)
         delays << "detected by the window of " << *hit << " ms, delay " << *hit + tail - on
@@ -361,6 +414,19 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
                                            fs::path(c.model_path).filename().string()));
   io::write_text_atomically(st.path("summary.txt"), [&](std::ostream& os) { os << sum; });
   st.commit();
+  if (c.json) {
+    j.put("/model", c.model_path), j.put("/network", c.net.name), j.put("/log", source);
+    j.put("/joint", *q.joint), j.put("/joint_name", log.joint_names[col]);
+    j.put("/start_ms", *q.start), j.put("/end_ms", *q.end), j.put("/stride_ms", q.stride);
+    if (point) apps::put_operating_point(j, "/operating_point", *point);
+    put_summary(j, rows, cls);
+    lat.put(j, "/latency_ms");
+    j.put("/outputs/predictions_csv", csv_inside ? st.final_path("predictions.csv") : c.csv);
+    j.put("/outputs/timeline_png", st.final_path("timeline.png"));
+    j.put("/outputs/summary", st.final_path("summary.txt"));
+    std::fputs(j.dump().c_str(), stdout);
+    return 0;
+  }
   std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n" << sum;
   std::cout << "wrote " << (csv_inside ? st.final_path("predictions.csv") : c.csv) << ", "
             << st.final_path("timeline.png") << ", " << st.final_path("summary.txt") << "\n";
@@ -373,7 +439,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
 /// records: the arm's state per tick, detection against the labels, the tick latency, a
 /// whole-arm timeline.
 int predict_loop(const std::string& model_path, const io::TorqueLog& log, const std::string& source,
-                 const std::string& out_dir) {
+                 const std::string& out_dir, bool json) {
   const apps::ModelLoop loop = apps::loop_for(model_path);
   const auto& md = loop.model.info.metadata;
   const rt::StreamConfig cfg = rt::stream_config_of(md, model_path);
@@ -393,6 +459,12 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
   const std::size_t n = log.samples();
   const bool labelled = !log.label.empty();
   std::ostringstream out;
+  apps::JsonReport j;
+  j.put("/log", source), j.put("/model", model_path), j.put("/network", loop.net);
+  j.put("/representation", loop.representation), j.put("/schedule", loop.schedule);
+  j.put("/ticks", log.samples());
+  apps::put_operating_point(j, "/operating_point", point.value_or(rt::OperatingPoint{}));
+  j.put("/operating_point_source", point ? "model" : "default");
   char b[256];
   std::snprintf(b, sizeof b, "network=%s representation=%s schedule=%s ticks=%zu\n",
                 loop.net.c_str(), loop.representation.c_str(), loop.schedule.c_str(), n);
@@ -407,6 +479,8 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
   out << "predictions: " << n << " ticks of arm state\n";
   const char* names[3] = {"No Contact", "Contact", "Collision"};
   for (int c = 0; c < 3; ++c) out << "  " << names[c] << ": " << count[c] << "\n";
+  for (int c = 0; c < 3; ++c) j.put(std::string("/counts/") + names[c], count[c]);
+  j.put("/labels", labelled);
   eval::DetectionEvents ev;
   if (labelled) {
     std::snprintf(b, sizeof b, "accuracy: %.4f (the arm state against the label, per tick)\n",
@@ -416,8 +490,17 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
     ev = eval::detection_events(log.label, r.state, rules);
     const eval::Detection d = eval::detect(log.time_ms, ev);
     out << apps::detection_lines(d);
+    j.put("/accuracy", double(right) / double(n));
+    apps::put_detection(j, "/detection", d);
     for (std::size_t c = 0; c < ev.collisions.size(); ++c) {
       const auto& ep = ev.collisions[c];
+      const std::string at = "/collisions/" + std::to_string(c);
+      j.put(at + "/time_ms", log.time_ms[ep.begin]);
+      j.put(at + "/duration_ms", log.time_ms[ep.end - 1] - log.time_ms[ep.begin] + 1);
+      j.put(at + "/detected", ev.detected_at[c] >= 0);
+      if (ev.detected_at[c] >= 0)
+        j.put(at + "/delay_ms",
+              log.time_ms[std::size_t(ev.detected_at[c])] - log.time_ms[ep.begin]);
       out << "collision " << c + 1 << " at " << log.time_ms[ep.begin] << " ms ("
           << log.time_ms[ep.end - 1] - log.time_ms[ep.begin] + 1 << " ms long): ";
       if (ev.detected_at[c] >= 0)
@@ -434,6 +517,10 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
                 eval::quantile(r.latency_us, 1.0));
   out << b << "heap_allocations_in_loop=" << r.allocations << "\n";
   const std::string sum = out.str();
+  for (std::size_t a = 0; a < ev.alarms.size(); ++a)
+    j.put("/false_alarms_ms/" + std::to_string(a), log.time_ms[ev.alarms[a]]);
+  apps::put_latency(j, "/tick_latency_us", r.latency_us);
+  j.put("/heap_allocations_in_loop", r.allocations);
 
   image::write_png(st.path("timeline.png"),
                    plot::plot_arm_timeline(log, r.state, ev,
@@ -457,6 +544,13 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
     os << "log: " << source << "\nmodel: " << model_path << "\n" << sum;
   });
   st.commit();
+  if (json) {
+    j.put("/outputs/timeline_png", st.final_path("timeline.png"));
+    j.put("/outputs/events_csv", st.final_path("events.csv"));
+    j.put("/outputs/summary", st.final_path("summary.txt"));
+    std::fputs(j.dump().c_str(), stdout);
+    return 0;
+  }
   std::cout << "model: " << model_path << " (" << loop.net << ")\n" << sum;
   std::cout << "wrote " << st.final_path("timeline.png") << ", " << st.final_path("events.csv")
             << ", " << st.final_path("summary.txt") << "\n";
@@ -478,6 +572,14 @@ int predict_raw(Common& c, const std::string& input, const std::string& dataset)
                                        probs.begin() + std::ptrdiff_t((i + 1) * k)),
                     -1});
   write_csv(c.csv, rows, c.net.info.classes);
+  if (c.json) {
+    apps::JsonReport j;
+    j.put("/model", c.model_path), j.put("/network", c.net.name), j.put("/input", input);
+    put_summary(j, rows, c.net.info.classes);
+    j.put("/outputs/predictions_csv", c.csv);
+    std::fputs(j.dump().c_str(), stdout);
+    return 0;
+  }
   std::cout << "model: " << c.model_path << " (" << c.net.name << ")\n"
             << summary(rows, c.net.info.classes) << "wrote " << c.csv << "\n";
   return 0;
@@ -538,6 +640,10 @@ int main(int argc, char** argv) {
       ->check(apps::real_range(1, 3600))
       ->capture_default_str();
   app.add_flag("--raw", raw, "input is an HDF5 tensor batch, already preprocessed ([N, H, W, C])");
+  bool json = false;
+  app.add_flag("--json", json,
+               "print the results as one JSON object instead of text (the outputs are written "
+               "as without it)");
   app.add_option("--raw-dataset", dataset, "dataset inside the --raw input file")
       ->capture_default_str();
   log_flags.add(app);
@@ -559,7 +665,7 @@ int main(int argc, char** argv) {
     const bool arm_model = dsp::whole_arm_representation(dsp::representation_of(info.metadata));
     const bool to_loop = !raw && !images && (loop || (!windowed && (input.empty() || arm_model)));
     if (!to_loop) c.net = apps::load_network(c.model_path);
-    c.out_dir = out_dir, c.csv = csv;
+    c.out_dir = out_dir, c.csv = csv, c.json = json;
     if (raw) {
       if (input.empty()) throw Error("--raw needs --input X.h5");
       if (csv.empty()) c.csv = out_dir + "/predictions.csv", fs::create_directories(out_dir);
@@ -572,9 +678,11 @@ int main(int argc, char** argv) {
           "--loop runs the whole log; --joint, --start and --end pick windows of one joint");
     if (input.empty()) {
       const io::TorqueLog log = sample_log(sample_seconds);
-      std::cout << "no --input: the built-in sample log (simulated, seed 1, "
-                << log.samples() / 1000.0 << " s)\n";
-      if (!windowed) return predict_loop(c.model_path, log, "the built-in sample log", out_dir);
+      if (!json)
+        std::cout << "no --input: the built-in sample log (simulated, seed 1, "
+                  << log.samples() / 1000.0 << " s)\n";
+      if (!windowed)
+        return predict_loop(c.model_path, log, "the built-in sample log", out_dir, json);
       const auto [first, last] = data::window_range(log, data::window_spec_of(info.metadata));
       if (!q.joint) q.joint = loudest_joint(log);
       if (!q.start) q.start = first;
@@ -584,7 +692,7 @@ int main(int argc, char** argv) {
     if (fs::is_directory(input) || fs::path(input).extension() == ".png")
       return predict_images(c, input, split);
     if (!fs::exists(input)) throw Error(input + ": no such file or directory");
-    if (to_loop) return predict_loop(c.model_path, log_flags.read(input), input, out_dir);
+    if (to_loop) return predict_loop(c.model_path, log_flags.read(input), input, out_dir, json);
     return predict_log(c, log_flags.read(input), input, q);
   } catch (const std::exception& e) {
     std::cerr << "cacc-predict: error: " << e.what() << "\n";

@@ -13,6 +13,7 @@
 #include "cacc/realtime/thread.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
+#include "common/json_report.hpp"
 #include "common/log_options.hpp"
 #include "common/replay_loop.hpp"
 
@@ -123,6 +124,10 @@ int main(int argc, char** argv) {
   app.add_option(
       "--trace", trace,
       "write every tick as CSV: time_ms;label;state;joint;class;p_collision[;baseline_state]");
+  bool json = false;
+  app.add_flag(
+      "--json", json,
+      "print the results as one JSON object instead of key=value lines (docs/realtime.md)");
   log_flags.add(app);
   app.footer("Example:\n  cacc-replay --log LOG.h5 --baseline-train-logs a.h5 b.h5");
   cacc::apps::standard_flags(app, argv[0]);
@@ -145,8 +150,6 @@ int main(int argc, char** argv) {
     }
     const rt::OperatingPoint used{cfg.collision_probability, cfg.confirm[1], cfg.confirm[2],
                                   cfg.hold_ticks};
-    const bool flagged = confirm_contact->count() || confirm_collision->count() ||
-                         collision_probability->count() || hold->count();
     const data::WindowSpec spec = data::window_spec_of(md);
     io::TorqueLog log = log_flags.read(log_path);
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
@@ -201,23 +204,11 @@ int main(int argc, char** argv) {
     const auto lat = [&](double q) {
       return r.latency_us.empty() ? 0.0 : eval::quantile(r.latency_us, q);
     };
-    std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d mode=%s "
-                "schedule=%s\n",
-                log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
-                paced ? "realtime" : "fast", loop.schedule.c_str());
-    if (rts.priority || rts.cpu >= 0)
-      std::printf("realtime policy=%s priority=%d cpu=%d memory_locked=%d\n",
-                  rts.priority ? "SCHED_FIFO" : "unchanged", rts.priority, rts.cpu,
-                  int(rts.priority != 0));
-    std::printf("operating_point=%s source=%s\n", rt::to_string(used).c_str(),
-                recorded  ? (flagged ? "model+flags" : "model")
-                : flagged ? "flags"
-                          : "default");
-    std::printf("tick_latency_us p50=%.1f p99=%.1f p99.9=%.1f max=%.1f\n", lat(0.5), lat(0.99),
-                lat(0.999), lat(1.0));
-    std::printf("deadline_misses=%ld\n", r.deadline_misses);
-    std::printf("heap_allocations_in_loop=%ld\n", r.allocations);
-
+    const bool flagged = confirm_contact->count() || confirm_collision->count() ||
+                         collision_probability->count() || hold->count();
+    const char* source = recorded  ? (flagged ? "model+flags" : "model")
+                         : flagged ? "flags"
+                                   : "default";
     // Window accuracy: each classification against the label of its window's decision point.
     std::size_t ok = 0, windows = 0;
     const bool labelled = !log.label.empty();
@@ -229,23 +220,69 @@ int main(int argc, char** argv) {
         const int y = log.label[point] > 2 ? 2 : log.label[point];
         ok += c == y, ++windows;
       }
+    const double window_accuracy = windows ? double(ok) / double(windows) : 0.0;
+    std::optional<eval::Detection> det, base_det;
+    std::string method;
     std::vector<std::uint8_t> base_state;
     if (labelled) {
-      const eval::Detection det = detect(log, r.state, cfg.hold_ticks);
-      // The rates, and what they are of (for pooling several logs).
-      std::fputs(apps::detection_lines(det).c_str(), stdout);
-      std::printf("window_accuracy=%.4f\n", windows ? double(ok) / double(windows) : 0.0);
+      det = detect(log, r.state, cfg.hold_ticks);
       if (baseline) {
-        const std::string method = std::string(" method=observer_") +
-                                   (baseline->time_varying ? "time_varying" : "constant");
+        method = std::string("observer_") + (baseline->time_varying ? "time_varying" : "constant");
         base_state = observer_states(log, baseline->fit, spec, cfg);
-        std::fputs(apps::detection_lines(detect(log, base_state, cfg.hold_ticks), "baseline_",
-                                         method, false)
-                       .c_str(),
-                   stdout);
+        base_det = detect(log, base_state, cfg.hold_ticks);
       }
+    }
+    const bool rt_used = rts.priority || rts.cpu >= 0;
+    if (json) {
+      apps::JsonReport jr;
+      jr.put("/log", log_path), jr.put("/model", model), jr.put("/network", net);
+      jr.put("/ticks", n), jr.put("/representation", rep), jr.put("/window_lead", spec.lead);
+      jr.put("/mode", paced ? "realtime" : "fast"), jr.put("/schedule", loop.schedule);
+      if (rt_used) {
+        jr.put("/realtime/policy", rts.priority ? "SCHED_FIFO" : "unchanged");
+        jr.put("/realtime/priority", rts.priority), jr.put("/realtime/cpu", rts.cpu);
+        jr.put("/realtime/memory_locked", rts.priority != 0);
+      }
+      apps::put_operating_point(jr, "/operating_point", used);
+      jr.put("/operating_point_source", source);
+      apps::put_latency(jr, "/tick_latency_us", r.latency_us);
+      jr.put("/deadline_misses", r.deadline_misses);
+      jr.put("/heap_allocations_in_loop", r.allocations);
+      jr.put("/labels", labelled);
+      if (det) {
+        apps::put_detection(jr, "/detection", *det);
+        jr.put("/window_accuracy", window_accuracy);
+      }
+      if (base_det) {
+        apps::put_detection(jr, "/baseline", *base_det);
+        jr.put("/baseline/method", method);
+      }
+      std::fputs(jr.dump().c_str(), stdout);
     } else {
-      std::printf("labels=none\n");
+      std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d "
+                  "mode=%s schedule=%s\n",
+                  log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
+                  paced ? "realtime" : "fast", loop.schedule.c_str());
+      if (rt_used)
+        std::printf("realtime policy=%s priority=%d cpu=%d memory_locked=%d\n",
+                    rts.priority ? "SCHED_FIFO" : "unchanged", rts.priority, rts.cpu,
+                    int(rts.priority != 0));
+      std::printf("operating_point=%s source=%s\n", rt::to_string(used).c_str(), source);
+      std::printf("tick_latency_us p50=%.1f p99=%.1f p99.9=%.1f max=%.1f\n", lat(0.5), lat(0.99),
+                  lat(0.999), lat(1.0));
+      std::printf("deadline_misses=%ld\n", r.deadline_misses);
+      std::printf("heap_allocations_in_loop=%ld\n", r.allocations);
+      if (det) {
+        // The rates, and what they are of (for pooling several logs).
+        std::fputs(apps::detection_lines(*det).c_str(), stdout);
+        std::printf("window_accuracy=%.4f\n", window_accuracy);
+        if (base_det)
+          std::fputs(
+              apps::detection_lines(*base_det, "baseline_", " method=" + method, false).c_str(),
+              stdout);
+      } else {
+        std::printf("labels=none\n");
+      }
     }
     if (!trace.empty())
       io::write_text_atomically(trace, [&](std::ostream& os) {

@@ -42,13 +42,13 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   # The apps end to end: one module, a file per program, and a CTest entry per suite (or per
   # case where a suite holds more than one long case) so that the cores share them.
   cacc_test_module(test_cli cli/main.cpp cli/predict.cpp cli/spectrogram.cpp cli/dataset.cpp cli/train.cpp
-            cli/profile.cpp cli/baselines.cpp cli/replay.cpp cli/convert.cpp)
+            cli/profile.cpp cli/baselines.cpp cli/replay.cpp cli/convert.cpp cli/json.cpp)
   set(CACC_CLI_TESTS
     cacc_predict shipped_model shipped_image_model cacc_spectrogram simulate_and_dataset
     train_and_evaluate
     profile_net/profile_net_trains_on_images_and_runs_on_logs
     profile_net/profile_arm_net_sees_the_whole_arm cacc_threshold cacc_baseline cacc_replay
-    cacc_replay_detection cacc_convert)
+    cacc_replay_detection cacc_convert json_outputs)
   foreach(t IN LISTS CACC_CLI_TESTS)
     string(REPLACE "/" "." name "cli.${t}")
     add_test(NAME ${name} COMMAND test_cli --run_test=${t} --log_level=test_suite)
@@ -67,7 +67,7 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   # with at most this many false alarms a minute (docs/default-model.md gives the measured figures).
   target_compile_definitions(test_cli PRIVATE CACC_DEFAULT_MODEL_MIN_RECALL=0.9
                                            CACC_DEFAULT_MODEL_MAX_FALSE_ALARMS_PER_MIN=1.5)
-  target_link_libraries(test_cli PRIVATE opencv_imgcodecs cacc::convert)
+  target_link_libraries(test_cli PRIVATE opencv_imgcodecs cacc::convert nlohmann_json::nlohmann_json)
   # cacc-tune end to end (local and MPI) runs in the Release build only: under the sanitizers
   # its time goes to compiling candidates with the sanitizer flags (174 s and 177 s of the CI's
   # sanitizer stage), not to running cacc's code; the tuning library's own tests (test_tune)

@@ -104,7 +104,10 @@ std::map<std::string, std::vector<float>> read_predictions(const std::string& cs
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  BOOST_TEST(line == "path;class_id;label;p0;p1;p2");
+  // A log's windows also say where they are (cli.json_outputs checks those columns).
+  BOOST_TEST((line == "path;class_id;label;p0;p1;p2" ||
+              line == "path;class_id;label;p0;p1;p2;time_ms;joint;true_class_id"),
+             line);
   std::map<std::string, std::vector<float>> out;
   while (std::getline(in, line)) {
     std::stringstream ss(line);
