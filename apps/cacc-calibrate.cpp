@@ -9,6 +9,7 @@
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/plot/axis.hpp"
 #include "cacc/realtime/calibrate.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
@@ -47,18 +48,19 @@ cv::Mat plot_sweep(const std::vector<rt::SweepRow>& rows, double max_fa,
   };
   const auto font = cv::FONT_HERSHEY_SIMPLEX;
   cv::putText(img, title, {left, 28}, font, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::rectangle(img, {left, top}, {left + pw, top + ph}, {150, 150, 150}, 1);
+  // Recall on round-number ticks with gridlines; false alarms at round numbers on their
+  // square-root scale.
+  plot::y_axis(img, left, top, left + pw, top + ph, 0, 1, 5);
   char b[96];
-  for (double fa : {0.0, max_fa, hi / 4, hi}) {
-    std::snprintf(b, sizeof b, "%.2g", fa);
-    cv::putText(img, b, pt(fa, 0) + cv::Point(-10, 18), font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+  for (double fa : plot::nice_ticks(0, hi, 8)) {
+    const int x = pt(fa, 0).x;
+    cv::line(img, {x, top + 1}, {x, top + ph - 1}, plot::grid_ink, 1);
+    std::snprintf(b, sizeof b, "%g", fa);
+    cv::putText(img, b, pt(fa, 0) + cv::Point(-8, 18), font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   }
+  cv::rectangle(img, {left, top}, {left + pw, top + ph}, {150, 150, 150}, 1);
   cv::putText(img, "false alarms a minute (square-root scale)", {left + pw / 2 - 150, H - 20}, font,
               0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  for (double r : {0.0, 0.5, 0.9, 1.0}) {
-    std::snprintf(b, sizeof b, "%.1f", r);
-    cv::putText(img, b, pt(0, r) + cv::Point(-40, 5), font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
-  }
   cv::putText(img, "recall", {10, top + ph / 2}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   cv::line(img, pt(max_fa, 0), pt(max_fa, 1), {0, 0, 200}, 1, cv::LINE_AA);
   const int nc = int(std::size(confirmations));

@@ -1,12 +1,18 @@
 // Detection metrics (cacc/eval) on hand-made label and state traces with answers worked out by
-// hand from the rules in detection.hpp.
+// hand from the rules in detection.hpp; the plots' tick positions against matplotlib's.
 #define BOOST_TEST_MODULE eval
 #include "cacc/eval/detection.hpp"
+#include "cacc/plot/axis.hpp"
+
+#include "common/files.hpp"
 
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
 using namespace cacc;
@@ -133,6 +139,46 @@ BOOST_AUTO_TEST_CASE(no_collision_to_find_and_gaps_in_time) {
   const auto empty = eval::detect({}, {}, {});
   BOOST_TEST(empty.minutes == 0.0);
   BOOST_TEST(empty.false_alarms_per_min() == 0.0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+// Ticks at the positions matplotlib's MaxNLocator puts them (tests/reference/nice_ticks.csv,
+// written by make_tick_fixtures.py), and labels with the decimals their step needs.
+BOOST_AUTO_TEST_SUITE(plot_axes)
+
+BOOST_AUTO_TEST_CASE(ticks_sit_where_matplotlib_puts_them) {
+  std::ifstream in(test::fixture("nice_ticks.csv"));
+  BOOST_TEST_REQUIRE(in.good());
+  int cases = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ';');) f.push_back(x);
+    BOOST_TEST_REQUIRE(f.size() == 5u, line);
+    std::vector<double> want;
+    std::stringstream ts(f[4]);
+    for (double v; ts >> v;) want.push_back(v);
+    const double lo = std::stod(f[0]), hi = std::stod(f[1]);
+    const auto got = plot::nice_ticks(lo, hi, std::stoi(f[2]), f[3] == "1");
+    BOOST_TEST_REQUIRE(got.size() == want.size(), line);
+    for (std::size_t i = 0; i < got.size(); ++i)
+      BOOST_TEST(std::abs(got[i] - want[i]) <= 1e-9 * std::abs(hi - lo), line);
+    ++cases;
+  }
+  BOOST_TEST(cases >= 20);
+  BOOST_TEST(plot::nice_ticks(3, 3).size() == 1u); // an empty range: its one value
+  BOOST_TEST(plot::nice_ticks(0, NAN).empty());
+}
+
+BOOST_AUTO_TEST_CASE(labels_carry_the_decimals_of_the_step) {
+  BOOST_TEST(plot::tick_label(0.6000000000000001, 0.2) == "0.6");
+  BOOST_TEST(plot::tick_label(0.25, 0.25) == "0.25");
+  BOOST_TEST(plot::tick_label(1000.2, 0.2) == "1000.2");
+  BOOST_TEST(plot::tick_label(-1e-17, 0.5) == "0.0");
+  BOOST_TEST(plot::tick_label(20, 20) == "20");
+  BOOST_TEST(plot::tick_label(2.5e-6, 5e-7) == "2.5e-06");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

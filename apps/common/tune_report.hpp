@@ -3,6 +3,7 @@
 // (the objective per trial and the best so far).
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
+#include "cacc/plot/axis.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -78,6 +79,8 @@ inline cv::Mat plot_tuning(const TuneSummary& s) {
     return cv::Point(left + int(double(id) / double(last) * pw),
                      top + ph - int((v - lo) / (hi - lo) * ph));
   };
+  plot::y_axis(img, left, top, left + pw, top + ph, lo, hi, 5);
+  if (last > 0) plot::x_axis(img, left, top, left + pw, top + ph, 0, double(last), 10, "", true);
   cv::rectangle(img, {left, top}, {left + pw, top + ph}, {150, 150, 150}, 1);
   const std::string title = "cacc-tune (" + s.optimiser + "): " + s.objective + " per trial";
   cv::putText(img, title, {left, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
@@ -90,13 +93,7 @@ inline cv::Mat plot_tuning(const TuneSummary& s) {
     best_line.push_back(P(id, best));
   }
   if (best_line.size() > 1) cv::polylines(img, best_line, false, {30, 80, 200}, 2, cv::LINE_AA);
-  char b[64];
-  std::snprintf(b, sizeof b, "%.3f", hi);
-  cv::putText(img, b, {10, top + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  std::snprintf(b, sizeof b, "%.3f", lo);
-  cv::putText(img, b, {10, top + ph}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  std::snprintf(b, sizeof b, "trial 0 .. %d", last);
-  cv::putText(img, b, {left + pw / 2 - 40, top + ph + 25}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+  cv::putText(img, "trial", {left + pw / 2 - 20, top + ph + 42}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               {0, 0, 0}, 1, cv::LINE_AA);
   cv::putText(img, "trial", {W - 230, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {220, 120, 30}, 2,
               cv::LINE_AA);

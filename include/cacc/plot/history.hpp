@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Training curves (loss and accuracy, training and validation) as a picture.
+#include "cacc/plot/axis.hpp"
 #include "cacc/train/fit.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -23,6 +24,9 @@ inline cv::Mat plot_history(const train::History& h, const std::string& title) {
       for (double v : {train_of(e), val_of(e)})
         if (!unit && std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
     if (hi <= lo) hi = lo + 1;
+    // Gridlines and round-number ticks: values on the left, epochs below.
+    y_axis(img, x0, top, x0 + pw, top + ph, lo, hi, 5);
+    if (n > 1) x_axis(img, x0, top, x0 + pw, top + ph, 1, double(n), 8, "", true);
     cv::rectangle(img, {x0, top}, {x0 + pw, top + ph}, {150, 150, 150}, 1);
     cv::putText(img, name, {x0, top - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
     auto pt = [&](std::size_t i, double v) {
@@ -38,16 +42,8 @@ inline cv::Mat plot_history(const train::History& h, const std::string& title) {
       cv::polylines(img, pts, false, s == 0 ? cv::Scalar(30, 80, 200) : cv::Scalar(220, 120, 30), 2,
                     cv::LINE_AA);
     }
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.3g", hi);
-    cv::putText(img, buf, {x0 - 60, top + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1,
-                cv::LINE_AA);
-    std::snprintf(buf, sizeof buf, "%.3g", lo);
-    cv::putText(img, buf, {x0 - 60, top + ph}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1,
-                cv::LINE_AA);
-    std::snprintf(buf, sizeof buf, "epoch 1 .. %zu", n);
-    cv::putText(img, buf, {x0 + pw / 2 - 50, top + ph + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, n > 1 ? "epoch" : "epoch 1", {x0 + pw / 2 - 25, top + ph + 40},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   };
   panel(
       left, "loss", [](const train::EpochLog& e) { return e.loss; },

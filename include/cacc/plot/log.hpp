@@ -5,6 +5,7 @@
 #include "cacc/eval/detection.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/log_file.hpp"
+#include "cacc/plot/axis.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -23,14 +24,25 @@ inline const char* const class_label[4] = {"No Contact", "Contact", "Collision",
                                            "Contact+Collision"};
 
 namespace detail {
-/// Ticks in seconds along y = `at`, about 15 of them.
+/// Labelled ticks in seconds along y = `at`, at round numbers (about 12 of them).
 template <class X>
 void time_axis(cv::Mat& img, double t0, double t1, X&& xpix, int at) {
-  for (int s = int(std::ceil(t0)); s <= int(t1); s += std::max(1, int((t1 - t0) / 15))) {
-    cv::line(img, {xpix(s), at}, {xpix(s), at + 6}, {0, 0, 0}, 1);
-    cv::putText(img, std::to_string(s) + " s", {xpix(s) - 12, at + 22}, cv::FONT_HERSHEY_SIMPLEX,
-                0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  const auto t = nice_ticks(t0, t1, 12);
+  const double step = t.size() > 1 ? t[1] - t[0] : 1;
+  for (double s : t) {
+    const std::string text = tick_label(s, step) + " s";
+    int base = 0;
+    const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base);
+    cv::line(img, {xpix(s), at}, {xpix(s), at + 6}, axis_ink, 1);
+    cv::putText(img, text, {xpix(s) - sz.width / 2, at + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                axis_ink, 1, cv::LINE_AA);
   }
+}
+/// Vertical gridlines over [y0, y1] at time_axis's ticks.
+template <class X>
+void time_grid(cv::Mat& img, double t0, double t1, X&& xpix, int y0, int y1) {
+  for (double s : nice_ticks(t0, t1, 12))
+    cv::line(img, {xpix(s), y0 + 1}, {xpix(s), y1 - 1}, grid_ink, 1);
 }
 /// The shades of the classes with their names, from (x, y).
 inline void legend(cv::Mat& img, int x, int y, int first = 1, int last = 3) {
@@ -73,21 +85,18 @@ inline cv::Mat plot_log(const io::TorqueLog& log, const std::string& title, int 
     for (std::size_t i = 0; i < n; ++i)
       lo = std::min(lo, log.at(i, std::size_t(j))), hi = std::max(hi, log.at(i, std::size_t(j)));
     if (hi - lo < 1e-6) hi = lo + 1;
+    // The curve spans [y0 + 2, y1 - 2]; the axis maps the same values there.
     auto ypix = [&](double v) { return y1 - int((v - lo) / (hi - lo) * (y1 - y0 - 4)) - 2; };
+    detail::time_grid(img, t0, t1, xpix, y0, y1);
+    y_axis(img, left, y0 + 2, left + pw, y1 - 2, lo, hi, panel_height >= 120 ? 4 : 2);
     std::vector<cv::Point> pts;
     const std::size_t step = std::max<std::size_t>(1, n / std::size_t(pw * 2));
     for (std::size_t i = 0; i < n; i += step)
       pts.emplace_back(xpix(double(log.time_ms[i]) / 1000), ypix(log.at(i, std::size_t(j))));
     cv::rectangle(img, {left, y0}, {left + pw, y1}, {160, 160, 160}, 1);
     cv::polylines(img, pts, false, {30, 60, 160}, 1, cv::LINE_AA);
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%s", log.joint_names[std::size_t(j)].c_str());
-    cv::putText(img, buf, {5, y0 + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-    std::snprintf(buf, sizeof buf, "%.1f Nm", hi);
-    cv::putText(img, buf, {5, y0 + 40}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1,
-                cv::LINE_AA);
-    std::snprintf(buf, sizeof buf, "%.1f Nm", lo);
-    cv::putText(img, buf, {5, y1 - 2}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1, cv::LINE_AA);
+    cv::putText(img, log.joint_names[std::size_t(j)] + " (Nm)", {left + 6, y0 + 16},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, axis_ink, 1, cv::LINE_AA);
   }
   detail::time_axis(img, t0, t1, xpix, h - bottom);
   detail::legend(img, width - 520, 15);
@@ -131,20 +140,16 @@ inline cv::Mat plot_timeline(const io::TorqueLog& log, std::size_t col,
     lo = std::min(lo, log.at(i, col)), hi = std::max(hi, log.at(i, col));
   if (hi - lo < 1e-6) hi = lo + 1;
   auto ypix = [&](double v) { return top + panel - 2 - int((v - lo) / (hi - lo) * (panel - 4)); };
+  detail::time_grid(img, t0, t1, xpix, top, top + panel);
+  y_axis(img, left, top + 2, left + pw, top + panel - 2, lo, hi, 5);
   std::vector<cv::Point> pts;
   const std::size_t step = std::max<std::size_t>(1, (i1 - i0) / std::size_t(pw * 2));
   for (std::size_t i = i0; i < i1; i += step)
     pts.emplace_back(xpix(double(log.time_ms[i]) / 1000), ypix(log.at(i, col)));
   cv::polylines(img, pts, false, {30, 60, 160}, 1, cv::LINE_AA);
   cv::rectangle(img, {left, top}, {left + pw, top + panel}, {160, 160, 160}, 1);
-  char buf[64];
-  cv::putText(img, log.joint_names[col], {5, top + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
-              cv::LINE_AA);
-  std::snprintf(buf, sizeof buf, "%.1f Nm", hi);
-  cv::putText(img, buf, {5, top + 42}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1, cv::LINE_AA);
-  std::snprintf(buf, sizeof buf, "%.1f Nm", lo);
-  cv::putText(img, buf, {5, top + panel - 2}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1,
-              cv::LINE_AA);
+  cv::putText(img, log.joint_names[col] + " (Nm)", {left + 6, top + 18}, cv::FONT_HERSHEY_SIMPLEX,
+              0.5, axis_ink, 1, cv::LINE_AA);
   auto point_time = [&](std::size_t i) { return double(ms[i]) / 1000; };
   if (labelled) {
     auto point_label = [&](std::size_t i) { return int(log.label[log.index_at(ms[i])]); };
