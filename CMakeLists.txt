@@ -28,7 +28,7 @@ include(CMakePackageConfigHelpers)
 #   cacc::core  - tensors, layers, kernels, networks, models (std, xsimd)
 #   cacc::io    - model and tensor files, robot logs (HDF5)
 #   cacc::dsp   - spectrograms and the window -> tensor path (FFTW)
-#   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV, libpng)
+#   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV, libpng, libdeflate)
 #   cacc::sim   - the robot-log simulator (orocos-kdl)
 #   cacc::train - training (Eigen; checkpoints in HDF5)
 #   cacc::tune  - search spaces, Hyperband, Gaussian processes (nlohmann-json, Eigen)
@@ -62,15 +62,19 @@ set_target_properties(cacc_dsp PROPERTIES EXPORT_NAME dsp)
 target_link_libraries(cacc_dsp INTERFACE cacc_core $<BUILD_INTERFACE:${CACC_FFTW_LIBRARY}>)
 target_include_directories(cacc_dsp SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_FFTW_INCLUDE_DIR}>)
 
-# cacc::image - PNG in/out (libpng reads PNGs: its errors come back as text), OpenCV
+# cacc::image - PNG in/out (libdeflate or libpng reads PNGs: errors come back as text), OpenCV
 # preprocessing, drawing
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PNG REQUIRED)
+# libdeflate inflates the plain RGB(A) PNGs cacc reads most (image/png_fast.hpp)
+find_path(CACC_DEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
+find_library(CACC_DEFLATE_LIBRARY deflate REQUIRED)
 add_library(cacc_image INTERFACE)
 add_library(cacc::image ALIAS cacc_image)
 set_target_properties(cacc_image PROPERTIES EXPORT_NAME image)
 target_link_libraries(cacc_image INTERFACE cacc_dsp opencv_core opencv_imgproc opencv_imgcodecs
-                                            PNG::PNG)
+                                            PNG::PNG $<BUILD_INTERFACE:${CACC_DEFLATE_LIBRARY}>)
+target_include_directories(cacc_image SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_DEFLATE_INCLUDE_DIR}>)
 
 # cacc::sim - the robot-log simulator (orocos-kdl, Eigen)
 find_package(orocos_kdl REQUIRED)

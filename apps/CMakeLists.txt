@@ -129,6 +129,7 @@ $<TARGET_FILE:opencv_imgproc>
 $<TARGET_FILE:opencv_core>
 $<JOIN:${PNG_LIBRARIES},\n>
 ${CACC_FFTW_LIBRARY}
+${CACC_DEFLATE_LIBRARY}
 -pthread
 ")
 

@@ -5,11 +5,15 @@
 #include "cacc/image.hpp"
 #include "cacc/io/hdf5.hpp"
 
+#include "common/files.hpp"
+#include "error_of.hpp"
 #include "thesis_data.hpp"
 
 #include <boost/test/unit_test.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 using namespace cacc;
@@ -519,6 +523,79 @@ BOOST_AUTO_TEST_CASE(augmentation_moves_peaks_within_its_limits) {
   BOOST_TEST(stretch.first >= 72.0 - 1e-4); // 80 x 0.9
   BOOST_TEST(stretch.second <= 88.0 + 1e-4);
   BOOST_TEST(stretch.second - stretch.first > 14.0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+// PNG reading: the fast path (image/png_fast.hpp) against pixels written by an independent
+// encoder (tests/reference/make_png_fixtures.py, every row filter) and against libpng's path, on
+// the fixtures and the thesis's images; what it does not take goes to libpng.
+BOOST_AUTO_TEST_SUITE(png_reading)
+
+namespace {
+std::vector<unsigned char> bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+bool same(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+} // namespace
+
+BOOST_AUTO_TEST_CASE(every_row_filter_gives_the_encoder_s_pixels) {
+  for (const auto& [name, w, h] :
+       {std::tuple{"png_rgb_filters", 37, 23}, std::tuple{"png_rgba_filters", 41, 19},
+        std::tuple{"png_rgba_gamma", 41, 19}}) {
+    const std::string png = test::fixture(std::string(name) + ".png");
+    auto raw = bytes_of(test::fixture(std::string(name) + ".rgb"));
+    BOOST_TEST_REQUIRE(raw.size() == std::size_t(w) * h * 3);
+    const cv::Mat want(h, w, CV_8UC3, raw.data());
+    const cv::Mat got = image::load_rgb(png);
+    BOOST_TEST(same(got, want), name);
+    BOOST_TEST(same(image::detail::load_png_rgb(png, bytes_of(png)), want), name);
+    cv::Mat fast;
+    const bool taken = image::detail::decode_png_fast(png, bytes_of(png), fast);
+    BOOST_TEST(taken == (std::string(name) != "png_rgba_gamma"), name); // gAMA: libpng's
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_damaged_file_is_refused_naming_it) {
+  const std::string png = test::fixture("png_rgb_filters.png");
+  const auto good = bytes_of(png);
+  auto refuse = [&](std::vector<unsigned char> b) {
+    cv::Mat m;
+    return test::error_of([&] { image::detail::decode_png_fast("x.png", b, m); });
+  };
+  auto b = good;
+  b[good.size() - 30] ^= 0x40; // inside the last IDAT: its CRC no longer matches
+  BOOST_TEST(refuse(b) == "x.png: not a readable image (chunk CRC mismatch)");
+  b = good;
+  b.resize(good.size() - 20);
+  BOOST_TEST(refuse(b) == "x.png: not a readable image (truncated chunk)");
+  // A broken deflate stream under a correct CRC: the first IDAT's bytes, CRC recomputed.
+  b = good;
+  std::size_t at = 8;
+  while (std::string(reinterpret_cast<const char*>(&b[at + 4]), 4) != "IDAT")
+    at += 12 + image::detail::be32(&b[at]);
+  const std::uint32_t len = image::detail::be32(&b[at]);
+  for (std::size_t i = 2; i < len; i += 3) b[at + 8 + i] ^= 0x5a;
+  const std::uint32_t crc = std::uint32_t(libdeflate_crc32(0, &b[at + 4], len + 4));
+  for (int k = 0; k < 4; ++k) b[at + 8 + len + std::size_t(k)] = std::uint8_t(crc >> (24 - 8 * k));
+  BOOST_TEST(refuse(b) == "x.png: not a readable image (corrupt image data)");
+}
+
+BOOST_AUTO_TEST_CASE(thesis_images_read_as_libpng_reads_them, *test::needs_thesis_data()) {
+  namespace fs = std::filesystem;
+  int checked = 0, fast = 0;
+  for (const auto& e : fs::recursive_directory_iterator(std::string(CACC_THESIS_DATA) + "/Train")) {
+    if (e.path().extension() != ".png" || checked++ % 10) continue;
+    const auto b = bytes_of(e.path().string());
+    cv::Mat m;
+    fast += image::detail::decode_png_fast(e.path().string(), b, m);
+    BOOST_TEST(same(m, image::detail::load_png_rgb(e.path().string(), b)), e.path());
+  }
+  BOOST_TEST(fast == (checked + 9) / 10);
+  BOOST_TEST(checked > 3000);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,8 +1,9 @@
 #pragma once
 /// \file
-/// PNG in and out (libpng reads, OpenCV writes), failing with one clear line (the file's name and
-/// what is wrong).
+/// PNG in and out (libdeflate or libpng reads, OpenCV writes), failing with one clear line (the
+/// file's name and what is wrong).
 #include "cacc/core/error.hpp"
+#include "cacc/image/png_fast.hpp"
 #include "cacc/io/atomic.hpp"
 
 #include <opencv2/core.hpp>
@@ -48,7 +49,9 @@ inline cv::Mat load_png_rgb(const std::string& path, const std::vector<unsigned 
 }
 } // namespace detail
 
-/// Reads an 8-bit PNG (RGBA, RGB, grey or palette) as RGB. Throws cacc::Error naming the file.
+/// Reads an 8-bit PNG (RGBA, RGB, grey or palette) as RGB: plain 8-bit RGB and RGBA files
+/// through the fast path (png_fast.hpp), every other one through libpng. Throws cacc::Error
+/// naming the file.
 inline cv::Mat load_rgb(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": no such file");
@@ -61,6 +64,7 @@ inline cv::Mat load_rgb(const std::string& path) {
   static constexpr unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() < 8 || !std::equal(signature, signature + 8, bytes.begin()))
     throw Error(path + ": not a readable image (not a PNG file)");
+  if (cv::Mat rgb; detail::decode_png_fast(path, bytes, rgb)) return rgb;
   return detail::load_png_rgb(path, bytes);
 }
 
