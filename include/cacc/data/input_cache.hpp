@@ -9,9 +9,10 @@
 /// [N, per-sample]. The key is cacc's version, the recipe (what the images became: the
 /// preprocessing or the profile) and, per sample in order, its file's path (its directory made
 /// canonical), size and modification time, so an edited, added, removed or reordered image, or
-/// another preprocessing, is another entry; the whole key is compared on reading, not only its fingerprint. Entries are
-/// written staged and renamed (io::write_atomically), so two processes filling the same entry (a
-/// parallel search) cannot leave half a file; the least recently used beyond `keep` are removed.
+/// another preprocessing, is another entry; the whole key is compared on reading, not only its
+/// fingerprint. Entries are written staged and renamed (io::write_atomically), so two processes
+/// filling the same entry (a parallel search) cannot leave half a file; the least recently used
+/// beyond `keep` are removed.
 ///
 /// The cache only saves time: an entry that cannot be read (corrupt, truncated, another
 /// version) or written (a read-only or full disk) is a one-line warning on stderr and the images
