@@ -46,10 +46,11 @@ BOOST_AUTO_TEST_CASE(profile_net_trains_on_images_and_runs_on_logs) {
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   BOOST_TEST(r.output.find("spectrum profiles of") != std::string::npos, r.output);
   // The decoded profiles were cached (data/input_cache.hpp): classifying Train again reads them,
-  // and gives what decoding the images again (--no-cache) gives.
+  // and gives what decoding the images again (--no-cache) gives. (Release build: test_data checks
+  // the cache itself under the sanitizers.)
   setenv("CACC_CACHE_DIR", (d / "cache").c_str(), 1);
   std::string predicted[2];
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 3 && !sanitized; ++k) {
     const auto p =
         run("cacc-train --dataset " + d / "img" + " --net profile --model " + d / "pm.h5" +
             " --predict-split Train --predictions " + d / "tp" + (k == 2 ? " --no-cache" : ""));

@@ -104,9 +104,12 @@ BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
     BOOST_TEST(refused.status == 1, refused.output);
     BOOST_TEST(refused.output.find("cacc-replay: error: --rt-priority 10: ") != std::string::npos,
                refused.output);
+    // ASan makes mlockall a no-op, so there the priority is what is refused.
     if (root)
-      BOOST_TEST(refused.output.find("locking the process's memory needs CAP_IPC_LOCK or a "
-                                     "locked-memory limit above its size (ulimit -l is 0 KiB") !=
+      BOOST_TEST(refused.output.find(
+                     sanitized ? "SCHED_FIFO priority 10 needs root, CAP_SYS_NICE"
+                               : "locking the process's memory needs CAP_IPC_LOCK or a "
+                                 "locked-memory limit above its size (ulimit -l is 0 KiB") !=
                      std::string::npos,
                  refused.output);
     BOOST_TEST(refused.output.find("tick_latency_us") == std::string::npos, refused.output);
