@@ -8,7 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${FUZZ_BUILD_DIR:-build-fuzz}
-cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+generator=()
+if [ ! -f "$dir/CMakeCache.txt" ] && command -v ninja > /dev/null; then generator=(-G Ninja); fi
+cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DCACC_BUILD_APPS=OFF -DCACC_BUILD_GENERATORS=OFF -DCACC_BUILD_TESTS=OFF \
   -DCACC_BUILD_BENCH=OFF -DCACC_BUILD_FUZZ=ON "$@"
 cmake --build "$dir" -j"$(nproc)"
