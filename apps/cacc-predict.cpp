@@ -74,26 +74,38 @@ struct Row {
 /// Per-prediction wall time (input to probabilities), first and following apart.
 struct Latency {
   std::vector<double> us;
-  std::string str() const {
-    if (us.empty()) return "no predictions";
-    char buf[160];
+  /// The figures both outputs show, in ms: the first prediction, the median and maximum of the
+  /// following ones (NaN when there are none).
+  struct Figures {
+    double first = NAN, following_median = NAN, following_max = NAN;
+  };
+  Figures figures() const {
+    Figures f;
+    if (us.empty()) return f;
     std::vector<double> rest(us.begin() + 1, us.end());
     std::sort(rest.begin(), rest.end());
-    if (rest.empty()) {
-      std::snprintf(buf, sizeof buf, "first %.3f ms", us[0] / 1e3);
-    } else {
+    f.first = us[0] / 1e3;
+    if (!rest.empty())
+      f.following_median = rest[rest.size() / 2] / 1e3, f.following_max = rest.back() / 1e3;
+    return f;
+  }
+  std::string str() const {
+    if (us.empty()) return "no predictions";
+    const Figures f = figures();
+    char buf[160];
+    if (us.size() == 1)
+      std::snprintf(buf, sizeof buf, "first %.3f ms", f.first);
+    else
       std::snprintf(buf, sizeof buf, "first %.3f ms, following median %.3f ms, max %.3f ms",
-                    us[0] / 1e3, rest[rest.size() / 2] / 1e3, rest.back() / 1e3);
-    }
+                    f.first, f.following_median, f.following_max);
     return buf;
   }
   void put(apps::JsonReport& j, const std::string& at) const {
     if (us.empty()) return;
-    std::vector<double> rest(us.begin() + 1, us.end());
-    std::sort(rest.begin(), rest.end());
-    j.put(at + "/first", us[0] / 1e3);
-    j.put(at + "/following_median", rest.empty() ? NAN : rest[rest.size() / 2] / 1e3);
-    j.put(at + "/following_max", rest.empty() ? NAN : rest.back() / 1e3);
+    const Figures f = figures();
+    j.put(at + "/first", f.first);
+    j.put(at + "/following_median", f.following_median);
+    j.put(at + "/following_max", f.following_max);
   }
 };
 
@@ -128,22 +140,31 @@ void write_csv(const std::string& path, const std::vector<Row>& rows,
   });
 }
 
-/// Count per class, and the accuracy when the true classes are known.
-std::string summary(const std::vector<Row>& rows, const std::vector<std::string>& classes) {
-  std::ostringstream os;
-  std::vector<std::size_t> count(classes.size(), 0);
-  std::size_t known = 0, right = 0;
-  for (const auto& r : rows) {
-    ++count[std::size_t(r.predicted())];
-    if (r.truth >= 0) ++known, right += r.truth == r.predicted();
+/// Count per class, and the accuracy when the true classes are known: computed once for both the
+/// text summary and the JSON report.
+struct Summary {
+  std::size_t predictions = 0, known = 0, right = 0;
+  std::vector<std::size_t> count; ///< per class
+  Summary(const std::vector<Row>& rows, std::size_t classes)
+      : predictions(rows.size()), count(classes, 0) {
+    for (const auto& r : rows) {
+      ++count[std::size_t(r.predicted())];
+      if (r.truth >= 0) ++known, right += r.truth == r.predicted();
+    }
   }
-  os << "predictions: " << rows.size() << "\n";
+  double accuracy() const { return double(right) / double(known); }
+};
+
+std::string summary(const std::vector<Row>& rows, const std::vector<std::string>& classes) {
+  const Summary s(rows, classes.size());
+  std::ostringstream os;
+  os << "predictions: " << s.predictions << "\n";
   for (std::size_t c = 0; c < classes.size(); ++c)
-    os << "  " << classes[c] << ": " << count[c] << "\n";
-  if (known) {
+    os << "  " << classes[c] << ": " << s.count[c] << "\n";
+  if (s.known) {
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%.4f", double(right) / double(known));
-    os << "accuracy: " << buf << " (" << right << " of " << known << " labelled)\n";
+    std::snprintf(buf, sizeof buf, "%.4f", s.accuracy());
+    os << "accuracy: " << buf << " (" << s.right << " of " << s.known << " labelled)\n";
   }
   return os.str();
 }
@@ -152,18 +173,13 @@ std::string summary(const std::vector<Row>& rows, const std::vector<std::string>
 /// classes the accuracy and how many were labelled.
 void put_summary(apps::JsonReport& j, const std::vector<Row>& rows,
                  const std::vector<std::string>& classes) {
-  std::vector<std::size_t> count(classes.size(), 0);
-  std::size_t known = 0, right = 0;
-  for (const auto& r : rows) {
-    ++count[std::size_t(r.predicted())];
-    if (r.truth >= 0) ++known, right += r.truth == r.predicted();
-  }
-  j.put("/predictions", rows.size());
+  const Summary s(rows, classes.size());
+  j.put("/predictions", s.predictions);
   for (std::size_t c = 0; c < classes.size(); ++c)
-    j.put("/counts/" + apps::json_key(classes[c]), count[c]);
-  j.put("/labelled", known);
-  if (known)
-    j.put("/accuracy", double(right) / double(known));
+    j.put("/counts/" + apps::json_key(classes[c]), s.count[c]);
+  j.put("/labelled", s.known);
+  if (s.known)
+    j.put("/accuracy", s.accuracy());
   else
     j.put_null("/accuracy");
 }

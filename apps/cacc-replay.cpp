@@ -190,7 +190,8 @@ int main(int argc, char** argv) {
       baseline = Baseline{baseline::ObserverThreshold::fit(train, tv, spec), tv};
     }
     // The loop's thread made real-time last, when everything is loaded and checked.
-    if (rts.priority || rts.cpu >= 0) {
+    const bool rt_used = rts.priority || rts.cpu >= 0;
+    if (rt_used) {
       if (rts.priority == 0) rts.lock_memory = false; // --cpu alone: pinned, nothing else
       if (const auto applied = rt::apply_realtime(rts); !applied)
         throw Error((rts.priority ? "--rt-priority " + std::to_string(rts.priority)
@@ -232,7 +233,6 @@ int main(int argc, char** argv) {
         base_det = detect(log, base_state, cfg.hold_ticks);
       }
     }
-    const bool rt_used = rts.priority || rts.cpu >= 0;
     if (json) {
       apps::JsonReport jr;
       jr.put("/log", log_path), jr.put("/model", model), jr.put("/network", net);

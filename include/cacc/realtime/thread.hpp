@@ -42,23 +42,23 @@ struct RealtimeResult {
   std::string message() const {
     if (!failed) return "ok";
     std::string m = std::string(failed) + " failed (" + std::strerror(error) + ")";
-    if (std::strcmp(failed, "sched_setscheduler") == 0 && error == EPERM) {
+    // The soft limit of a resource, `unit` of it per count, as ulimit shows it.
+    const auto limit = [](int resource, rlim_t unit, const char* suffix) {
       rlimit r{};
-      getrlimit(RLIMIT_RTPRIO, &r);
+      getrlimit(resource, &r);
+      return r.rlim_cur == RLIM_INFINITY ? std::string("unlimited")
+                                         : std::to_string(r.rlim_cur / unit) + suffix;
+    };
+    if (std::strcmp(failed, "sched_setscheduler") == 0 && error == EPERM) {
       m += ": SCHED_FIFO priority " + std::to_string(priority) +
            " needs root, CAP_SYS_NICE (setcap cap_sys_nice+ep BINARY) or an rtprio limit of at "
            "least " +
-           std::to_string(priority) + " (ulimit -r is " +
-           (r.rlim_cur == RLIM_INFINITY ? "unlimited" : std::to_string(r.rlim_cur)) +
+           std::to_string(priority) + " (ulimit -r is " + limit(RLIMIT_RTPRIO, 1, "") +
            "; /etc/security/limits.conf)";
     } else if (std::strcmp(failed, "mlockall") == 0 && (error == ENOMEM || error == EPERM)) {
-      rlimit r{};
-      getrlimit(RLIMIT_MEMLOCK, &r);
-      m +=
-          ": locking the process's memory needs CAP_IPC_LOCK or a locked-memory limit above "
-          "its size (ulimit -l is " +
-          (r.rlim_cur == RLIM_INFINITY ? "unlimited" : std::to_string(r.rlim_cur / 1024) + " KiB") +
-          "; /etc/security/limits.conf)";
+      m += ": locking the process's memory needs CAP_IPC_LOCK or a locked-memory limit above "
+           "its size (ulimit -l is " +
+           limit(RLIMIT_MEMLOCK, 1024, " KiB") + "; /etc/security/limits.conf)";
     } else if (std::strcmp(failed, "sched_setaffinity") == 0) {
       m += ": CPU " + std::to_string(cpu) +
            " is not one this process may run on (the machine has " +
