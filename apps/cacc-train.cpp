@@ -1,8 +1,7 @@
 // cacc-train: train a compiled network on a dataset (thesis format or HDF5 tensors).
 //   cacc-train --dataset DIR --model OUT.h5 [--inner-optimiser adam|sgd|rms] [--kfold 5] ...
-#include "cacc/models/profile.hpp"
-#include "cacc/models/thesis.hpp"
 #include "common/train_main.hpp"
+#include "common/train_nets.hpp"
 
 using namespace cacc;
 

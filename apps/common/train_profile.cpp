@@ -1,6 +1,5 @@
 // run_training for ProfileNet, instantiated once.
-#include "cacc/models/profile.hpp"
-#include "net_ops.hpp"
+#include "train_nets.hpp"
 
 namespace cacc::apps {
 template int run_training<models::ProfileNet>(const TrainArgs&, const TrainData&);

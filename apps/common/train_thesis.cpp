@@ -1,6 +1,5 @@
 // run_training for ThesisNet, instantiated once.
-#include "cacc/models/thesis.hpp"
-#include "net_ops.hpp"
+#include "train_nets.hpp"
 
 namespace cacc::apps {
 template int run_training<models::ThesisNet>(const TrainArgs&, const TrainData&);

@@ -1,6 +1,5 @@
 // run_training for TunedNet, instantiated once.
-#include "cacc/models/thesis.hpp"
-#include "net_ops.hpp"
+#include "train_nets.hpp"
 
 namespace cacc::apps {
 template int run_training<models::TunedNet>(const TrainArgs&, const TrainData&);
