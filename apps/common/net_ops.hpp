@@ -8,7 +8,7 @@
 #include "cacc/core/network.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/core/topology.hpp"
-#include "cacc/train/fit.hpp"
+#include "cacc/train/fit_model.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -33,9 +33,8 @@ public:
   virtual void set_batchnorm_momentum(double m) = 0;
   virtual void set_label_smoothing(double s) = 0;
   virtual void set_dropout(double rate) = 0;
-  virtual train::History fit(train::Optimiser<float>& opt, const train::Batch& data,
-                             const train::Batch* val, const train::FitOptions& o) = 0;
-  virtual void evaluate(const train::Batch& data, std::vector<std::uint8_t>& pred) = 0;
+  /// The trainer as train::fit and train::evaluate take it (compiled once, in train_run.cpp).
+  virtual train::FitModel& model() = 0;
   virtual Weights weights() = 0;
 };
 
@@ -52,22 +51,17 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net);
 template <class Seq>
 class TrainerOf final : public TrainerOps {
 public:
-  TrainerOf(int threads, std::uint64_t seed) : t_(threads, seed) {}
+  TrainerOf(int threads, std::uint64_t seed) : t_(threads, seed), m_(t_) {}
   void init(train::Init how, std::uint64_t seed) override { t_.init(how, seed); }
   void set_batchnorm_momentum(double m) override { t_.set_batchnorm_momentum(m); }
   void set_label_smoothing(double s) override { t_.set_label_smoothing(s); }
   void set_dropout(double rate) override { t_.set_dropout(rate); }
-  train::History fit(train::Optimiser<float>& opt, const train::Batch& data,
-                     const train::Batch* val, const train::FitOptions& o) override {
-    return train::fit(t_, opt, data, val, o);
-  }
-  void evaluate(const train::Batch& data, std::vector<std::uint8_t>& pred) override {
-    train::evaluate(t_, data, pred);
-  }
+  train::FitModel& model() override { return m_; }
   Weights weights() override { return t_.weights(); }
 
 private:
   train::Trainer<Seq, float> t_;
+  train::FitModelOf<Seq> m_;
 };
 
 template <class Seq>

@@ -10,6 +10,7 @@
 #include "cacc/io/model_file.hpp"
 #include "cacc/io/tensorboard.hpp"
 #include "cacc/plot/history.hpp"
+#include "cacc/train/fit.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -150,7 +151,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     std::printf("%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
                 va ? va->y.size() : 0);
     auto vb = va ? va->batch() : train::Batch{};
-    return t.fit(opt, tr.batch(), va ? &vb : nullptr, fo);
+    return train::fit(t.model(), opt, tr.batch(), va ? &vb : nullptr, fo);
   };
 
   // Cross-validation over whole groups (or, to show the leak, random folds), and over joints.
@@ -171,7 +172,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                              what + "_" + std::to_string(f + 1));
       std::vector<std::uint8_t> pred;
       const auto vb = va.batch();
-      t.evaluate(vb, pred);
+      train::evaluate(t.model(), vb, pred);
       const train::Confusion cm(classes, va.y.data(), pred.data(), va.y.size());
       acc.push_back(cm.accuracy());
       for (std::size_t i = 0; i < va.y.size(); ++i) right += pred[i] == va.y[i];
@@ -252,7 +253,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   double val_acc = NAN;
   if (!va.y.empty()) {
     const auto vb = va.batch();
-    t.evaluate(vb, pred);
+    train::evaluate(t.model(), vb, pred);
     val_acc = train::Confusion(classes, va.y.data(), pred.data(), va.y.size()).accuracy();
   }
   char when[32];

@@ -2,11 +2,13 @@
 /// \file
 /// The training loop: shuffled mini-batches, class weights, validation after every epoch, early
 /// stopping on loss / val_loss / val_accuracy with the best weights restored, a checkpoint after
-/// every epoch (written atomically) and resuming from one.
+/// every epoch (written atomically) and resuming from one. The loop runs on a FitModel
+/// (fit_model.hpp): compiled once for every network; fit(Trainer&, ...) wraps it.
 #include "cacc/core/error.hpp"
 #include "cacc/core/fingerprint.hpp"
 #include "cacc/io/hdf5.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/train/fit_model.hpp"
 #include "cacc/train/metrics.hpp"
 #include "cacc/train/optimiser.hpp"
 #include "cacc/train/trainer.hpp"
@@ -23,13 +25,6 @@
 #include <vector>
 
 namespace cacc::train {
-
-/// Samples in memory: n x (H x W x C) inputs and their labels.
-struct Batch {
-  const float* x = nullptr;
-  const std::uint8_t* y = nullptr;
-  std::size_t n = 0;
-};
 
 struct EpochLog {
   int epoch = 0; ///< 1-based
@@ -79,10 +74,9 @@ inline std::vector<float> balanced_class_weights(const std::uint8_t* y, std::siz
 
 /// Loss (class-weighted as in training, or unweighted) and predictions on a dataset, in
 /// evaluation mode (moving statistics, no dropout).
-template <class Seq>
-double evaluate(Trainer<Seq, float>& t, const Batch& data, std::vector<std::uint8_t>& pred,
-                int batch_size = 256, const std::vector<float>& class_weight = {}) {
-  constexpr std::size_t in = Seq::input_shape::size, k = Seq::output_shape::size;
+inline double evaluate(FitModel& t, const Batch& data, std::vector<std::uint8_t>& pred,
+                       int batch_size = 256, const std::vector<float>& class_weight = {}) {
+  const std::size_t in = t.input_size(), k = t.classes();
   pred.resize(data.n);
   double loss = 0;
   for (std::size_t s = 0; s < data.n; s += std::size_t(batch_size)) {
@@ -194,17 +188,16 @@ inline Weights read_layers(const h5::File& f, const std::string& group, const To
 }
 } // namespace detail
 
-template <class Seq>
-History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, const Batch* val,
-            const FitOptions& o) {
-  constexpr std::size_t in = Seq::input_shape::size;
+inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const Batch* val,
+                   const FitOptions& o) {
+  const std::size_t in = t.input_size(), classes = t.classes();
   if (train.n == 0) throw Error("no training samples");
   if (o.monitor != "loss" && o.monitor != "val_loss" && o.monitor != "val_accuracy")
     throw Error("unknown monitor '" + o.monitor + "' (loss, val_loss, val_accuracy)");
   if (o.monitor != "loss" && (!val || val->n == 0))
     throw Error("monitoring " + o.monitor + " needs a validation set");
   const bool maximise = o.monitor == "val_accuracy";
-  const auto topo = Seq::topology();
+  const auto topo = t.topology();
   History h;
   int wait = 0;
   double best =
@@ -302,11 +295,10 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
       if (o.augment) o.augment(bx.data(), std::size_t(n), rng);
       const float* p = t.forward(bx.data(), n, true);
       for (int i = 0; i < n; ++i) {
-        const float* q = p + std::size_t(i) * Seq::output_shape::size;
-        correct +=
-            std::size_t(std::max_element(q, q + Seq::output_shape::size) - q) == by[std::size_t(i)];
+        const float* q = p + std::size_t(i) * classes;
+        correct += std::size_t(std::max_element(q, q + classes) - q) == by[std::size_t(i)];
       }
-      const double l = t.backward(by.data(), o.class_weight);
+      const double l = t.backward(by.data(), o.class_weight, false);
       if (!std::isfinite(l))
         throw Error("training diverged (loss is " + std::to_string(l) + " at epoch " +
                     std::to_string(epoch) + "): lower the learning rate");
@@ -355,6 +347,20 @@ History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, c
   else if (o.ema > 0)
     t.set_weights(ema);
   return h;
+}
+
+/// evaluate() and fit() on a trainer of a compiled network.
+template <class Seq>
+double evaluate(Trainer<Seq, float>& t, const Batch& data, std::vector<std::uint8_t>& pred,
+                int batch_size = 256, const std::vector<float>& class_weight = {}) {
+  FitModelOf<Seq> m(t);
+  return evaluate(m, data, pred, batch_size, class_weight);
+}
+template <class Seq>
+History fit(Trainer<Seq, float>& t, Optimiser<float>& opt, const Batch& train, const Batch* val,
+            const FitOptions& o) {
+  FitModelOf<Seq> m(t);
+  return fit(m, opt, train, val, o);
 }
 
 } // namespace cacc::train

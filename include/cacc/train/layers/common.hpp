@@ -7,13 +7,13 @@
 ///   void forward(const T* x, T* y, const Pass&)       batch-major H x W x C samples
 ///   void backward(const T* x, const T* y, const T* dy, T* dx, const Pass&)
 ///        accumulates parameter gradients (the trainer zeroes them); dx may be null.
+#include "cacc/core/activation.hpp"
 #include "cacc/core/aligned.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/core/shape.hpp"
 #include "cacc/train/thread_pool.hpp"
 
-#include <Eigen/Core>
-
+#include <cstddef>
 #include <vector>
 
 namespace cacc::train {
@@ -26,12 +26,30 @@ struct Pass {
   bool dropout = true;  ///< false: no dropout even in training (gradient checks)
 };
 
+/// y (rows x cols, row-major) += the bias of each column, then the activation.
+template <Act A, class T>
+void add_bias_act(T* y, const T* bias, std::size_t rows, std::size_t cols) {
+  for (std::size_t r = 0; r < rows; ++r) {
+    T* row = y + r * cols;
+    for (std::size_t j = 0; j < cols; ++j) {
+      const T v = row[j] + bias[j];
+      row[j] = A == Act::relu && v < T(0) ? T(0) : v;
+    }
+  }
+}
+
+/// g = dy through the activation whose output was y (n values).
+template <Act A, class T>
+void act_grad(const T* dy, const T* y, T* g, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) g[i] = A == Act::relu && !(y[i] > T(0)) ? T(0) : dy[i];
+}
+
+/// sums[j] += the sum of column j of g (rows x cols, row-major).
 template <class T>
-using RowMatrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-template <class T>
-using MapR = Eigen::Map<RowMatrix<T>>;
-template <class T>
-using CMapR = Eigen::Map<const RowMatrix<T>>;
+void add_column_sums(const T* g, T* sums, std::size_t rows, std::size_t cols) {
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t j = 0; j < cols; ++j) sums[j] += g[r * cols + j];
+}
 
 /// The primary template: a layer with no trainable counterpart fails to compile here.
 template <class Layer, class T>

@@ -1,8 +1,10 @@
 #pragma once
 /// \file
-/// Conv2D and Conv1D for training: im2col per sample, one GEMM (Eigen) per sample forward and two
-/// backward, samples split over the pool's threads; weight gradients reduced in chunk order.
+/// Conv2D and Conv1D for training: im2col per sample, one GEMM (train/gemm.hpp) per sample forward
+/// and two backward, samples split over the pool's threads; weight gradients reduced in chunk
+/// order.
 #include "cacc/layers/conv2d.hpp"
+#include "cacc/train/gemm.hpp"
 #include "cacc/train/layers/common.hpp"
 
 #include <algorithm>
@@ -17,7 +19,7 @@ struct TrainableConv {
   std::size_t kkc, hw;
   Buffer<T> w, b, gw, gb;
   Buffer<T> cols; // [n][hw][kkc], kept from forward for backward
-  std::vector<Buffer<T>> part_w, part_b, dcols;
+  std::vector<Buffer<T>> part_w, part_b, dcols, grad; // per chunk of the batch
 
   TrainableConv(DynShape i, DynShape o)
       : in(i), out(o), kkc(std::size_t(KH) * KW * i.c), hw(std::size_t(i.h) * i.w), w(kkc * F),
@@ -65,15 +67,12 @@ struct TrainableConv {
   void forward(const T* x, T* y, const Pass& p) {
     cols.resize(std::size_t(p.n) * hw * kkc);
     p.pool->for_ranges(std::size_t(p.n), [&](int, std::size_t lo, std::size_t hi) {
-      const CMapR<T> W(w.data(), Eigen::Index(kkc), F);
-      const Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>> B(b.data(), F);
       for (std::size_t s = lo; s < hi; ++s) {
         T* c = cols.data() + s * hw * kkc;
         im2col(x + s * in.size(), c);
-        MapR<T> Y(y + s * out.size(), Eigen::Index(hw), F);
-        Y.noalias() = CMapR<T>(c, Eigen::Index(hw), Eigen::Index(kkc)) * W;
-        Y.rowwise() += B;
-        if constexpr (A == Act::relu) Y = Y.cwiseMax(T(0));
+        T* ys = y + s * out.size();
+        gemm_nn(c, w.data(), ys, hw, kkc, std::size_t(F));
+        add_bias_act<A>(ys, b.data(), hw, std::size_t(F));
       }
     });
   }
@@ -81,29 +80,21 @@ struct TrainableConv {
   void backward(const T*, const T* y, const T* dy, T* dx, const Pass& p) {
     const int chunks = std::min(p.pool->threads(), std::max(p.n, 1));
     part_w.resize(std::size_t(chunks)), part_b.resize(std::size_t(chunks)),
-        dcols.resize(std::size_t(chunks));
+        dcols.resize(std::size_t(chunks)), grad.resize(std::size_t(chunks));
     p.pool->for_ranges(std::size_t(p.n), [&](int c, std::size_t lo, std::size_t hi) {
       auto& pw = part_w[std::size_t(c)];
       auto& pb = part_b[std::size_t(c)];
+      auto& g = grad[std::size_t(c)];
       pw.assign(w.size(), T(0)), pb.assign(F, T(0));
       dcols[std::size_t(c)].resize(hw * kkc);
-      MapR<T> GW(pw.data(), Eigen::Index(kkc), F);
-      Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>> GB(pb.data(), F);
-      const CMapR<T> W(w.data(), Eigen::Index(kkc), F);
-      RowMatrix<T> g(Eigen::Index(hw), F);
+      g.resize(hw * std::size_t(F));
       for (std::size_t s = lo; s < hi; ++s) {
-        g = CMapR<T>(dy + s * out.size(), Eigen::Index(hw), F);
-        if constexpr (A == Act::relu)
-          g = g.cwiseProduct((CMapR<T>(y + s * out.size(), Eigen::Index(hw), F).array() > T(0))
-                                 .template cast<T>()
-                                 .matrix());
-        const CMapR<T> C(cols.data() + s * hw * kkc, Eigen::Index(hw), Eigen::Index(kkc));
-        GW.noalias() += C.transpose() * g;
-        GB += g.colwise().sum();
+        act_grad<A>(dy + s * out.size(), y + s * out.size(), g.data(), hw * std::size_t(F));
+        gemm_tn_add(cols.data() + s * hw * kkc, g.data(), pw.data(), kkc, hw, std::size_t(F));
+        add_column_sums(g.data(), pb.data(), hw, std::size_t(F));
         if (dx) {
-          MapR<T> D(dcols[std::size_t(c)].data(), Eigen::Index(hw), Eigen::Index(kkc));
-          D.noalias() = g * W.transpose();
-          col2im(D.data(), dx + s * in.size());
+          gemm_nt(g.data(), w.data(), dcols[std::size_t(c)].data(), hw, std::size_t(F), kkc);
+          col2im(dcols[std::size_t(c)].data(), dx + s * in.size());
         }
       }
     });

@@ -2,6 +2,7 @@
 /// \file
 /// Dense for training: one GEMM over the batch.
 #include "cacc/layers/dense.hpp"
+#include "cacc/train/gemm.hpp"
 #include "cacc/train/layers/common.hpp"
 
 namespace cacc::train {
@@ -11,6 +12,7 @@ struct Trainable<Dense<U, A>, T> {
   DynShape in, out;
   std::size_t n_in;
   Buffer<T> w, b, gw, gb;
+  Buffer<T> g; ///< the gradient at the pre-activation, n x U
 
   Trainable(DynShape i, DynShape o)
       : in(i), out(o), n_in(i.size()), w(n_in * U), b(U), gw(w.size()), gb(U) {}
@@ -18,21 +20,16 @@ struct Trainable<Dense<U, A>, T> {
   std::vector<Buffer<T>*> grads() { return {&gw, &gb}; }
 
   void forward(const T* x, T* y, const Pass& p) {
-    MapR<T> Y(y, p.n, U);
-    Y.noalias() = CMapR<T>(x, p.n, Eigen::Index(n_in)) * CMapR<T>(w.data(), Eigen::Index(n_in), U);
-    Y.rowwise() += Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>(b.data(), U);
-    if constexpr (A == Act::relu) Y = Y.cwiseMax(T(0));
+    gemm_nn(x, w.data(), y, std::size_t(p.n), n_in, std::size_t(U));
+    add_bias_act<A>(y, b.data(), std::size_t(p.n), std::size_t(U));
   }
   void backward(const T* x, const T* y, const T* dy, T* dx, const Pass& p) {
-    RowMatrix<T> g = CMapR<T>(dy, p.n, U);
-    if constexpr (A == Act::relu)
-      g = g.cwiseProduct((CMapR<T>(y, p.n, U).array() > T(0)).template cast<T>().matrix());
-    MapR<T>(gw.data(), Eigen::Index(n_in), U).noalias() +=
-        CMapR<T>(x, p.n, Eigen::Index(n_in)).transpose() * g;
-    Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>(gb.data(), U) += g.colwise().sum();
-    if (dx)
-      MapR<T>(dx, p.n, Eigen::Index(n_in)).noalias() =
-          g * CMapR<T>(w.data(), Eigen::Index(n_in), U).transpose();
+    const std::size_t n = std::size_t(p.n);
+    g.resize(n * U);
+    act_grad<A>(dy, y, g.data(), n * U);
+    gemm_tn_add(x, g.data(), gw.data(), n_in, n, std::size_t(U));
+    add_column_sums(g.data(), gb.data(), n, std::size_t(U));
+    if (dx) gemm_nt(g.data(), w.data(), dx, n, std::size_t(U), n_in);
   }
 };
 
