@@ -119,11 +119,12 @@ BOOST_AUTO_TEST_CASE(push_allocates_nothing_even_for_a_long_log) {
   auto tau = signal(3000);
   tau[120 * 7 + 2] = NAN; // a fault on the way
 #ifdef CACC_SANITIZED
-  const std::size_t base = 150; // the sanitizer build's network is 40 times slower (23 ms)
+  // The sanitizer build's network is 40 times slower (23 ms): there three times as long.
+  const std::size_t base = 150, longer = 3;
 #else
-  const std::size_t base = 3000;
+  const std::size_t base = 3000, longer = 10;
 #endif
-  for (const std::size_t ticks : {base, 10 * base}) { // and ten times as long
+  for (const std::size_t ticks : {base, longer * base}) { // and several times as long
     long classified = 0;
     const long n = allocations_during([&] {
       for (std::size_t i = 0; i < ticks; ++i) {

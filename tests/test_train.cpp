@@ -264,11 +264,14 @@ BOOST_AUTO_TEST_CASE(the_same_wherever_its_buffers_are) {
     return losses;
   };
   const auto ref = train_steps(0);
-  for (std::size_t shift : {1, 3}) BOOST_TEST(train_steps(shift) == ref, shift);
+  BOOST_TEST(train_steps(3) == ref);
+#ifndef CACC_SANITIZED // (under ASan the allocator is ASan's: no glibc arenas to vary)
+  BOOST_TEST(train_steps(1) == ref);
   // the trainer's threads allocating from the main arena, not their own (as MALLOC_ARENA_MAX=1)
   mallopt(M_ARENA_MAX, 1);
   for (std::size_t shift : {0, 3}) BOOST_TEST(train_steps(shift) == ref, shift);
   mallopt(M_ARENA_MAX, 8 * int(std::thread::hardware_concurrency()));
+#endif
 }
 
 BOOST_AUTO_TEST_SUITE_END()
