@@ -83,6 +83,26 @@ set(_opts $<TARGET_PROPERTY:${_trial},COMPILE_OPTIONS>)
 set(_lopts $<TARGET_PROPERTY:${_trial},LINK_OPTIONS>)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 separate_arguments(_cflags UNIX_COMMAND "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
+set(_includes
+    $<REMOVE_DUPLICATES:$<FILTER:$<TARGET_PROPERTY:${_trial},INCLUDE_DIRECTORIES>,EXCLUDE,^/usr/include/?$>>)
+# The headers every candidate includes, precompiled with the candidates' own flags (GCC's .gch
+# beside a copy of apps/tune/trial_pch.hpp, which the compile line names first with -include):
+# a candidate then parses only its own header. Built with cacc-tune; a compiler that cannot use
+# it (or a missing .gch) reads the header as text, the same code.
+set(_pch_include "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(_pch_dir ${PROJECT_BINARY_DIR}/share/cacc/tune/pch)
+  configure_file(tune/trial_pch.hpp ${_pch_dir}/trial_pch.hpp COPYONLY)
+  add_custom_command(OUTPUT ${_pch_dir}/trial_pch.hpp.gch
+    COMMAND ${CMAKE_CXX_COMPILER} ${_cflags} ${CMAKE_CXX20_STANDARD_COMPILE_OPTION} ${_opts}
+            "$<$<BOOL:${_defs}>:-D$<JOIN:${_defs},;-D>>" "-I$<JOIN:${_includes},;-I>"
+            -MD -MF ${_pch_dir}/trial_pch.d -x c++-header ${_pch_dir}/trial_pch.hpp
+            -o ${_pch_dir}/trial_pch.hpp.gch
+    DEPENDS ${_pch_dir}/trial_pch.hpp DEPFILE ${_pch_dir}/trial_pch.d
+    COMMENT "Precompiling cacc-tune's candidate headers" COMMAND_EXPAND_LISTS VERBATIM)
+  add_custom_target(cacc_trial_pch DEPENDS ${_pch_dir}/trial_pch.hpp.gch)
+  set(_pch_include "-include\n${_pch_dir}/trial_pch.hpp")
+endif()
 list(JOIN _cflags "\n" _cflags)
 foreach(_space thesis-space.json families-space.json)
   configure_file(tune/${_space} ${PROJECT_BINARY_DIR}/share/cacc/tune/${_space} COPYONLY)
@@ -99,6 +119,9 @@ endif()
 target_link_libraries(cacc-tune PRIVATE cacc::io cacc::image cacc::tune cacc_build_flags
                                         CLI11::CLI11)
 add_dependencies(cacc-tune cacc_train_main cacc-train)
+if(TARGET cacc_trial_pch)
+  add_dependencies(cacc-tune cacc_trial_pch)
+endif()
 # --backend mpi when MPI is there (libopenmpi-dev); without it cacc-tune says so and runs locally.
 find_package(MPI COMPONENTS C QUIET)
 if(MPI_C_FOUND)
@@ -122,7 +145,8 @@ ${_cflags}
 ${CMAKE_CXX20_STANDARD_COMPILE_OPTION}
 $<JOIN:${_opts},\n>
 $<$<BOOL:${_defs}>:-D$<JOIN:${_defs},\n-D>>
--I$<JOIN:$<REMOVE_DUPLICATES:$<FILTER:$<TARGET_PROPERTY:${_trial},INCLUDE_DIRECTORIES>,EXCLUDE,^/usr/include/?$>>,\n-I>
+-I$<JOIN:${_includes},\n-I>
+${_pch_include}
 [link]
 $<JOIN:${_lopts},\n>
 $<TARGET_FILE:cacc_train_main>
