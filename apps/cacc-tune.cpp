@@ -100,7 +100,32 @@ struct Toolchain {
     std::sort(files.begin(), files.end());
     for (const auto& p : files) f.add(p.string()), f.add(read_file(p));
     t.fingerprint = f.hex();
+    t.drop_stale_pch(files);
     return t;
+  }
+
+  /// GCC uses a precompiled header (`-include X` with X.gch beside it) without checking that the
+  /// headers it was made from are unchanged: one older than a source is left out, so that a
+  /// candidate never mixes old declarations with a freshly built library.
+  void drop_stale_pch(const std::vector<fs::path>& sources) {
+    for (std::size_t i = 0; i + 1 < compile.size(); ++i) {
+      if (compile[i] != "-include") continue;
+      const fs::path gch = compile[i + 1] + ".gch";
+      std::error_code ec;
+      const auto made = fs::last_write_time(gch, ec);
+      if (ec) return; // none: the compiler reads the header as text
+      for (const auto& p : sources)
+        if (fs::last_write_time(p, ec) > made && !ec) {
+          std::fprintf(stderr,
+                       "cacc-tune: %s is older than %s: candidates compile without it (rebuild "
+                       "cacc to precompile it again)\n",
+                       gch.c_str(), p.c_str());
+          compile.erase(compile.begin() + std::ptrdiff_t(i),
+                        compile.begin() + std::ptrdiff_t(i) + 2);
+          return;
+        }
+      return;
+    }
   }
 };
 

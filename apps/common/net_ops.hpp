@@ -35,7 +35,6 @@ public:
   virtual void set_dropout(double rate) = 0;
   /// The trainer as train::fit and train::evaluate take it (compiled once, in train_run.cpp).
   virtual train::FitModel& model() = 0;
-  virtual Weights weights() = 0;
 };
 
 /// A network type as run_training sees it.
@@ -57,7 +56,6 @@ public:
   void set_label_smoothing(double s) override { t_.set_label_smoothing(s); }
   void set_dropout(double rate) override { t_.set_dropout(rate); }
   train::FitModel& model() override { return m_; }
-  Weights weights() override { return t_.weights(); }
 
 private:
   train::Trainer<Seq, float> t_;

@@ -259,7 +259,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   char when[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  io::save_model(a.model, net.topology, t.weights(), d.classes,
+  io::save_model(a.model, net.topology, t.model().weights(), d.classes,
                  {{"preprocess", d.preprocess},
                   {"representation", d.representation},
                   {"window_lead", std::to_string(d.window_lead)},
