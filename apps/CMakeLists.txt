@@ -49,7 +49,7 @@ install(TARGETS cacc-spectrogram)
 
 # Training: each network's trainer instantiated once.
 # cacc-train's command line and data loading (no network in it), shared with the trial trainers.
-add_library(cacc_train_main STATIC common/train_main.cpp common/train_run.cpp common/train_gemm.cpp)
+add_library(cacc_train_main STATIC common/train_main.cpp common/train_run.cpp common/train_kernels.cpp)
 target_include_directories(cacc_train_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohmann_json::nlohmann_json
                                       PRIVATE CLI11::CLI11)
@@ -59,8 +59,8 @@ add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.
                                      common/train_profile_arm.cpp
                                      common/train_profile_arm_detrend.cpp)
 target_link_libraries(cacc_app_training PUBLIC cacc_train_main)
-# The networks' training translation units leave the GEMMs to cacc_train_main (train_gemm.cpp).
-target_compile_definitions(cacc_app_training PRIVATE CACC_TRAIN_GEMM_EXTERN)
+# The networks' training translation units leave the GEMMs to cacc_train_main (train_kernels.cpp).
+target_compile_definitions(cacc_app_training PRIVATE CACC_TRAIN_EXTERN)
 
 add_executable(cacc-train cacc-train.cpp)
 target_link_libraries(cacc-train PRIVATE cacc_app_training)
@@ -71,7 +71,7 @@ install(TARGETS cacc-train)
 # itself (the example candidate) is built only on request (`--target cacc-trial`).
 add_executable(cacc-trial EXCLUDE_FROM_ALL cacc-trial.cpp)
 target_link_libraries(cacc-trial PRIVATE cacc_train_main)
-target_compile_definitions(cacc-trial PRIVATE CACC_TRAIN_GEMM_EXTERN)
+target_compile_definitions(cacc-trial PRIVATE CACC_TRAIN_EXTERN)
 find_program(CACC_CCACHE ccache)
 set(_launcher "")
 if(CACC_CCACHE)

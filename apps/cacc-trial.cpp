@@ -6,15 +6,12 @@
 #endif
 #include CACC_CANDIDATE_HEADER
 
-#include "common/train_main.hpp"
 #include "common/net_ops.hpp"
+#include "common/train_main.hpp"
 
 int main(int argc, char** argv) {
-  using cacc::tune::Candidate;
-  const cacc::apps::TrainNet nets[] = {{"candidate", cacc::tune::candidate_type,
-                                        &Candidate::topology, &cacc::apps::run_training<Candidate>,
-                                        &cacc::apps::inference_latency<Candidate>,
-                                        &cacc::apps::predict_probabilities<Candidate>}};
+  const cacc::apps::TrainNet nets[] = {
+      cacc::apps::train_net<cacc::tune::Candidate>("candidate", cacc::tune::candidate_type)};
   return cacc::apps::train_main(argc, argv, nets,
                                 std::string("cacc-trial: train the candidate network ") +
                                     cacc::tune::candidate_name + " (cacc-train's flags)");

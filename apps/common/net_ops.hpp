@@ -1,17 +1,15 @@
 #pragma once
 // What of training depends on the network type, behind one small interface: the trainer of a
-// compiled network (train::Trainer<Seq>), inference latency and probabilities. Everything else of
+// compiled network (train::Trainer<Seq>) and its inference Network. Everything else of
 // a run (data splits, cross-validation, logging, history CSV and PNG, the model and result files)
-// is compiled once, in run_training(TrainArgs, TrainData, NetOps) of cacc_train_main. This header
+// (latency and probabilities included) is compiled once, in run_training(TrainArgs, TrainData,
+// NetOps) and its neighbours of cacc_train_main. This header
 // is all a translation unit that instantiates a network's training needs: no OpenCV, no JSON, no
 // CLI, so that a cacc-tune candidate compiles only its network (docs/tuning.md).
 #include "cacc/core/network.hpp"
-#include "cacc/core/random.hpp"
 #include "cacc/core/topology.hpp"
 #include "cacc/train/fit_model.hpp"
 
-#include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -37,15 +35,50 @@ public:
   virtual train::FitModel& model() = 0;
 };
 
-/// A network type as run_training sees it.
+/// The inference Network of a compiled network type, its type erased (forward is noexcept and
+/// allocation-free, as in a control loop).
+class Predictor {
+public:
+  virtual ~Predictor() = default;
+  virtual std::size_t inputs() const noexcept = 0;
+  virtual std::size_t outputs() const noexcept = 0;
+  virtual void forward(const float* x, float* y) noexcept = 0;
+};
+
+template <class Seq>
+class PredictorOf final : public Predictor {
+public:
+  static constexpr std::size_t in = Seq::input_shape::size, out = Seq::output_shape::size;
+  explicit PredictorOf(const Weights& w) : net_(make_network<Seq>(w)) {}
+  std::size_t inputs() const noexcept override { return in; }
+  std::size_t outputs() const noexcept override { return out; }
+  void forward(const float* x, float* y) noexcept override {
+    net_->forward(std::span<const float, in>(x, in), std::span<float, out>(y, out));
+  }
+
+private:
+  std::unique_ptr<Network<Seq>> net_;
+};
+
+/// A network type as run_training sees it: everything of it that depends on the type.
 struct NetOps {
   Topology topology;
   std::size_t outputs = 0;
   std::unique_ptr<TrainerOps> (*make)(int threads, std::uint64_t seed) = nullptr;
+  std::unique_ptr<Predictor> (*predictor)(const Weights&) = nullptr;
 };
 
 /// Trains (and cross-validates) the network `net` describes: compiled once (train_run.cpp).
 int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net);
+
+/// The class probabilities of n samples (n x classes) under weights of the network type
+/// (train_run.cpp).
+std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
+                                         const std::vector<float>& x);
+
+/// Batch-1 inference latency of the network type (its inference Network on this thread: median
+/// and p99 of 200 forward passes after 30 warm-up ones; train_run.cpp).
+Latency inference_latency(const NetOps& net);
 
 template <class Seq>
 class TrainerOf final : public TrainerOps {
@@ -62,52 +95,17 @@ private:
   train::FitModelOf<Seq> m_;
 };
 
+/// The operations of network type Seq: the one function a network's translation unit
+/// instantiates (train_*.cpp, a cacc-tune candidate).
 template <class Seq>
 NetOps net_ops() {
   return {Seq::topology(), Seq::output_shape::size,
           [](int threads, std::uint64_t seed) -> std::unique_ptr<TrainerOps> {
             return std::make_unique<TrainerOf<Seq>>(threads, seed);
+          },
+          [](const Weights& w) -> std::unique_ptr<Predictor> {
+            return std::make_unique<PredictorOf<Seq>>(w);
           }};
-}
-
-/// Trains (and cross-validates with --kfold) one network type; instantiated per network.
-template <class Seq>
-int run_training(const TrainArgs& a, const TrainData& d) {
-  return run_training(a, d, net_ops<Seq>());
-}
-
-/// The class probabilities of n samples (n x classes) under a model of the network type.
-template <class Seq>
-std::vector<float> predict_probabilities(const Weights& w, const std::vector<float>& x) {
-  constexpr std::size_t in = Seq::input_shape::size, out = Seq::output_shape::size;
-  if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
-  auto net = make_network<Seq>(w);
-  std::vector<float> p(x.size() / in * out);
-  for (std::size_t i = 0; i < x.size() / in; ++i)
-    net->forward(std::span<const float, in>(x.data() + i * in, in),
-                 std::span<float, out>(p.data() + i * out, out));
-  return p;
-}
-
-/// Batch-1 inference latency of the network type (inference Network, this thread).
-template <class Seq>
-Latency inference_latency(int) {
-  train::Trainer<Seq, float> t(1, 1); // he_uniform weights: the time does not depend on them
-  auto net = make_network<Seq>(t.weights());
-  std::vector<float> x(Seq::input_shape::size), y(Seq::output_shape::size);
-  Rng r(3);
-  for (auto& v : x) v = float(r.uniform());
-  using clock = std::chrono::steady_clock;
-  std::vector<double> us;
-  for (int i = 0; i < 230; ++i) {
-    const auto t0 = clock::now();
-    net->forward(std::span<const float, Seq::input_shape::size>(x.data(), x.size()),
-                 std::span<float, Seq::output_shape::size>(y.data(), y.size()));
-    const double dt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
-    if (i >= 30) us.push_back(dt); // warm-up
-  }
-  std::sort(us.begin(), us.end());
-  return {us[us.size() / 2], us[std::min(us.size() - 1, us.size() * 99 / 100)]};
 }
 
 } // namespace cacc::apps

@@ -260,16 +260,16 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   const TrainNet& chosen =
       *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });
   try {
+    const NetOps ops = chosen.ops();
     if (measure_latency) {
-      const auto l = chosen.latency(a.threads);
+      const auto l = inference_latency(ops);
       std::printf("latency_us median=%.2f p99=%.2f\n", l.median_us, l.p99_us);
       return 0;
     }
     if (!export_header.empty()) {
       if (a.model.empty()) throw Error("--export-header needs --model M.h5");
-      const Topology topo = chosen.topology();
-      const io::Model m = io::load_model(a.model, topo);
-      write_model_header(a.model, m, topo, chosen.type, chosen.name, ns, export_header);
+      const io::Model m = io::load_model(a.model, ops.topology);
+      write_model_header(a.model, m, ops.topology, chosen.type, chosen.name, ns, export_header);
       std::printf("wrote %s (%s)\n", export_header.c_str(), chosen.type.c_str());
       return 0;
     }
@@ -298,25 +298,25 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     const auto cache = data::InputCache::standard(!no_cache);
     if (!predict_split.empty()) {
       if (a.model.empty()) throw Error("--predict-split needs --model M.h5");
-      const io::Model m = io::load_model(a.model, chosen.topology());
+      const io::Model m = io::load_model(a.model, ops.topology);
       data::check_model_metadata(m.info.metadata, a.model);
       // the model's own preprocessing for images
       const TrainData d =
           load_split(dataset, format, predict_split, dsp::preprocess_of(m.info.metadata),
-                     chosen.topology().input, cache);
+                     ops.topology.input, cache);
       if (d.y.empty()) throw Error(dataset + ": split " + predict_split + " has no samples");
-      if (d.shape != chosen.topology().input)
+      if (d.shape != ops.topology.input)
         throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
-                    chosen.topology().input.str());
-      write_predictions(predictions, m, d, chosen.predict(m.weights, d.x));
+                    ops.topology.input.str());
+      write_predictions(predictions, m, d, predict_probabilities(ops, m.weights, d.x));
       return 0;
     }
     // Every output can be written, checked before any data is read or any epoch runs.
     for (const std::string* p : {&a.model, &a.result, &a.checkpoint})
       if (!p->empty() && !(p == &a.checkpoint && a.resume)) io::check_writable(*p);
-    apps::TrainData d = load_split(dataset, format, "Train", pp, chosen.topology().input, cache);
+    apps::TrainData d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
-    return chosen.run(a, d);
+    return run_training(a, d, ops);
   } catch (const std::exception& e) {
     std::cerr << std::filesystem::path(argv[0]).filename().string() << ": error: " << e.what()
               << "\n";

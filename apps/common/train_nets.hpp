@@ -6,11 +6,7 @@
 #include "cacc/models/thesis.hpp"
 #include "net_ops.hpp"
 
-#define CACC_APPS_TRAINED_NET(Net)                                                                 \
-  extern template int run_training<Net>(const TrainArgs&, const TrainData&);                       \
-  extern template Latency inference_latency<Net>(int);                                             \
-  extern template std::vector<float> predict_probabilities<Net>(const Weights&,                    \
-                                                                const std::vector<float>&);
+#define CACC_APPS_TRAINED_NET(Net) extern template NetOps net_ops<Net>();
 
 namespace cacc::apps {
 CACC_APPS_TRAINED_NET(models::ThesisNet)

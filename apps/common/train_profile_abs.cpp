@@ -1,9 +1,6 @@
-// run_training for ProfileAbsNet, instantiated once.
+// The operations (training, inference) of ProfileAbsNet, instantiated once.
 #include "train_nets.hpp"
 
 namespace cacc::apps {
-template int run_training<models::ProfileAbsNet>(const TrainArgs&, const TrainData&);
-template Latency inference_latency<models::ProfileAbsNet>(int);
-template std::vector<float> predict_probabilities<models::ProfileAbsNet>(const Weights&,
-                                                                         const std::vector<float>&);
+template NetOps net_ops<models::ProfileAbsNet>();
 } // namespace cacc::apps

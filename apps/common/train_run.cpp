@@ -4,6 +4,7 @@
 #include "net_ops.hpp"
 #include "training.hpp"
 
+#include "cacc/core/random.hpp"
 #include "cacc/data/split.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -294,6 +296,34 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   }
   std::printf("saved %s; history %s.csv, %s.png\n", a.model.c_str(), stem.c_str(), stem.c_str());
   return 0;
+}
+
+std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
+                                         const std::vector<float>& x) {
+  const auto p = net.predictor(w);
+  const std::size_t in = p->inputs(), out = p->outputs();
+  if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
+  std::vector<float> y(x.size() / in * out);
+  for (std::size_t i = 0; i < x.size() / in; ++i) p->forward(x.data() + i * in, y.data() + i * out);
+  return y;
+}
+
+Latency inference_latency(const NetOps& net) {
+  // he_uniform weights of a new trainer: the time does not depend on their values
+  const auto p = net.predictor(net.make(1, 1)->model().weights());
+  std::vector<float> x(p->inputs()), y(p->outputs());
+  Rng r(3);
+  for (auto& v : x) v = float(r.uniform());
+  using clock = std::chrono::steady_clock;
+  std::vector<double> us;
+  for (int i = 0; i < 230; ++i) {
+    const auto t0 = clock::now();
+    p->forward(x.data(), y.data());
+    const double dt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
+    if (i >= 30) us.push_back(dt); // warm-up
+  }
+  std::sort(us.begin(), us.end());
+  return {us[us.size() / 2], us[std::min(us.size() - 1, us.size() * 99 / 100)]};
 }
 
 } // namespace cacc::apps

@@ -1,9 +1,6 @@
-// run_training for TunedNet, instantiated once.
+// The operations (training, inference) of TunedNet, instantiated once.
 #include "train_nets.hpp"
 
 namespace cacc::apps {
-template int run_training<models::TunedNet>(const TrainArgs&, const TrainData&);
-template Latency inference_latency<models::TunedNet>(int);
-template std::vector<float> predict_probabilities<models::TunedNet>(const Weights&,
-                                                                    const std::vector<float>&);
+template NetOps net_ops<models::TunedNet>();
 } // namespace cacc::apps

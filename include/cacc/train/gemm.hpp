@@ -5,10 +5,8 @@
 ///
 /// They are function templates behind plain pointers so that a program can compile them once:
 /// Eigen's GEMM kernels take several seconds to compile, and every translation unit that trains
-/// a network would compile them again (a cacc-tune candidate does nothing else so slowly). A
-/// translation unit that defines CACC_TRAIN_GEMM_EXTERN before including cacc sees declarations
-/// only, and no Eigen; exactly one translation unit of the program includes this header without
-/// it and writes CACC_TRAIN_GEMM_INSTANTIATE(float) (apps/common/train_gemm.cpp does).
+/// a network would compile them again. Under CACC_TRAIN_EXTERN a translation unit sees
+/// declarations only, and no Eigen (train/instantiate.hpp).
 #include <cstddef>
 
 namespace cacc::train {
@@ -33,7 +31,7 @@ void gemm_nt(const T* a, const T* b, T* c, std::size_t m, std::size_t k, std::si
   template void cacc::train::gemm_nt<T>(const T*, const T*, T*, std::size_t, std::size_t,          \
                                         std::size_t);
 
-#ifndef CACC_TRAIN_GEMM_EXTERN
+#ifndef CACC_TRAIN_EXTERN
 #include <Eigen/Core>
 
 namespace cacc::train {

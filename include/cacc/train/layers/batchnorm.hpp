@@ -53,54 +53,61 @@ struct Trainable<BatchNorm, T> {
     });
   }
 
-  void forward(const T* x, T* y, const Pass& p) {
-    const std::size_t m = std::size_t(p.n) * in.size() / std::size_t(c);
-    if (!p.training) {
-      Buffer<T> scale(static_cast<std::size_t>(c)), shift(static_cast<std::size_t>(c));
-      for (int k = 0; k < c; ++k) {
-        scale[std::size_t(k)] = gamma[std::size_t(k)] / std::sqrt(var[std::size_t(k)] + epsilon);
-        shift[std::size_t(k)] = beta[std::size_t(k)] - mean[std::size_t(k)] * scale[std::size_t(k)];
-      }
-      each_element(p, [&](std::size_t j, std::size_t k) { y[j] = x[j] * scale[k] + shift[k]; });
-      return;
-    }
-    std::vector<double> mu = channel_sums(p, [&](std::size_t j, int) { return double(x[j]); });
-    for (auto& v : mu) v /= double(m);
-    const std::vector<double> ss = channel_sums(p, [&](std::size_t j, int k) {
-      const double d = double(x[j]) - mu[std::size_t(k)];
-      return d * d;
-    });
-    xhat.resize(m * std::size_t(c));
-    for (int k = 0; k < c; ++k) {
-      const double v = ss[std::size_t(k)] / double(m);
-      inv_std[std::size_t(k)] = T(1.0 / std::sqrt(v + double(epsilon)));
-      mean[std::size_t(k)] = T(double(momentum) * double(mean[std::size_t(k)]) +
-                               (1 - double(momentum)) * mu[std::size_t(k)]);
-      const double unbiased = m > 1 ? ss[std::size_t(k)] / double(m - 1) : v;
-      var[std::size_t(k)] =
-          T(double(momentum) * double(var[std::size_t(k)]) + (1 - double(momentum)) * unbiased);
-    }
-    each_element(p, [&](std::size_t j, std::size_t k) {
-      xhat[j] = T((double(x[j]) - mu[k]) * double(inv_std[k]));
-      y[j] = gamma[k] * xhat[j] + beta[k];
-    });
-  }
-
-  void backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
-    const std::size_t m = std::size_t(p.n) * in.size() / std::size_t(c);
-    const std::vector<double> sg =
-        channel_sums(p, [&](std::size_t j, int) { return double(dy[j]) * double(xhat[j]); });
-    const std::vector<double> sb =
-        channel_sums(p, [&](std::size_t j, int) { return double(dy[j]); });
-    for (int k = 0; k < c; ++k)
-      ggamma[std::size_t(k)] += T(sg[std::size_t(k)]),
-          gbeta[std::size_t(k)] += T(sb[std::size_t(k)]);
-    if (!dx) return;
-    each_element(p, [&](std::size_t j, std::size_t k) {
-      const double g = double(gamma[k]) * double(inv_std[k]) / double(m);
-      dx[j] = T(g * (double(m) * double(dy[j]) - sb[k] - double(xhat[j]) * sg[k]));
-    });
-  }
+  void forward(const T* x, T* y, const Pass& p);
+  void backward(const T* x, const T* y, const T* dy, T* dx, const Pass& p);
 };
 
+template <class T>
+void Trainable<BatchNorm, T>::forward(const T* x, T* y, const Pass& p) {
+  const std::size_t m = std::size_t(p.n) * in.size() / std::size_t(c);
+  if (!p.training) {
+    Buffer<T> scale(static_cast<std::size_t>(c)), shift(static_cast<std::size_t>(c));
+    for (int k = 0; k < c; ++k) {
+      scale[std::size_t(k)] = gamma[std::size_t(k)] / std::sqrt(var[std::size_t(k)] + epsilon);
+      shift[std::size_t(k)] = beta[std::size_t(k)] - mean[std::size_t(k)] * scale[std::size_t(k)];
+    }
+    each_element(p, [&](std::size_t j, std::size_t k) { y[j] = x[j] * scale[k] + shift[k]; });
+    return;
+  }
+  std::vector<double> mu = channel_sums(p, [&](std::size_t j, int) { return double(x[j]); });
+  for (auto& v : mu) v /= double(m);
+  const std::vector<double> ss = channel_sums(p, [&](std::size_t j, int k) {
+    const double d = double(x[j]) - mu[std::size_t(k)];
+    return d * d;
+  });
+  xhat.resize(m * std::size_t(c));
+  for (int k = 0; k < c; ++k) {
+    const double v = ss[std::size_t(k)] / double(m);
+    inv_std[std::size_t(k)] = T(1.0 / std::sqrt(v + double(epsilon)));
+    mean[std::size_t(k)] = T(double(momentum) * double(mean[std::size_t(k)]) +
+                             (1 - double(momentum)) * mu[std::size_t(k)]);
+    const double unbiased = m > 1 ? ss[std::size_t(k)] / double(m - 1) : v;
+    var[std::size_t(k)] =
+        T(double(momentum) * double(var[std::size_t(k)]) + (1 - double(momentum)) * unbiased);
+  }
+  each_element(p, [&](std::size_t j, std::size_t k) {
+    xhat[j] = T((double(x[j]) - mu[k]) * double(inv_std[k]));
+    y[j] = gamma[k] * xhat[j] + beta[k];
+  });
+}
+
+template <class T>
+void Trainable<BatchNorm, T>::backward(const T*, const T*, const T* dy, T* dx, const Pass& p) {
+  const std::size_t m = std::size_t(p.n) * in.size() / std::size_t(c);
+  const std::vector<double> sg =
+      channel_sums(p, [&](std::size_t j, int) { return double(dy[j]) * double(xhat[j]); });
+  const std::vector<double> sb = channel_sums(p, [&](std::size_t j, int) { return double(dy[j]); });
+  for (int k = 0; k < c; ++k)
+    ggamma[std::size_t(k)] += T(sg[std::size_t(k)]), gbeta[std::size_t(k)] += T(sb[std::size_t(k)]);
+  if (!dx) return;
+  each_element(p, [&](std::size_t j, std::size_t k) {
+    const double g = double(gamma[k]) * double(inv_std[k]) / double(m);
+    dx[j] = T(g * (double(m) * double(dy[j]) - sb[k] - double(xhat[j]) * sg[k]));
+  });
+}
+
 } // namespace cacc::train
+
+#ifdef CACC_TRAIN_EXTERN
+extern template struct cacc::train::Trainable<cacc::BatchNorm, float>;
+#endif

@@ -51,6 +51,22 @@ void add_column_sums(const T* g, T* sums, std::size_t rows, std::size_t cols) {
     for (std::size_t j = 0; j < cols; ++j) sums[j] += g[r * cols + j];
 }
 
+/// The same with the activation a run-time value (one instantiation serves every layer).
+template <class T>
+void add_bias_act(Act a, T* y, const T* bias, std::size_t rows, std::size_t cols) {
+  if (a == Act::relu)
+    add_bias_act<Act::relu>(y, bias, rows, cols);
+  else
+    add_bias_act<Act::linear>(y, bias, rows, cols);
+}
+template <class T>
+void act_grad(Act a, const T* dy, const T* y, T* g, std::size_t n) {
+  if (a == Act::relu)
+    act_grad<Act::relu>(dy, y, g, n);
+  else
+    act_grad<Act::linear>(dy, y, g, n);
+}
+
 /// The primary template: a layer with no trainable counterpart fails to compile here.
 template <class Layer, class T>
 struct Trainable {
