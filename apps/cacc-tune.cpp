@@ -13,6 +13,8 @@
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
 #include "cacc/tune/space.hpp"
+#include "cacc/tune/toolchain.hpp"
+#include "cacc/tune/trial.hpp"
 #include "common/flags.hpp"
 #include "common/tune_report.hpp"
 #include "tune/check_flags.hpp"
@@ -57,81 +59,10 @@ double now_s() {
 
 std::string read_file(const fs::path& p) { return tune::read_text(p); }
 
-// ---------------------------------------------------------------------------------------------
-// The trial trainer's compile and link line, as CMake wrote it (apps/CMakeLists.txt).
-struct Toolchain {
-  std::string text, compiler, version, launcher, source;
-  std::vector<std::string> compile, link;
-  std::string fingerprint; ///< of everything a trial binary is built from besides its header
-
-  static Toolchain load(const fs::path& path) {
-    Toolchain t;
-    t.text = read_file(path);
-    std::istringstream is(t.text);
-    std::string line, section;
-    for (std::string l; std::getline(is, l);) {
-      if (l.empty() || l[0] == '#') continue;
-      if (l.front() == '[' && l.back() == ']') {
-        section = l.substr(1, l.size() - 2);
-        continue;
-      }
-      if (section == "compiler") t.compiler = l;
-      if (section == "version") t.version = l;
-      if (section == "launcher") t.launcher = l;
-      if (section == "source") t.source = l;
-      if (section == "compile") t.compile.push_back(l);
-      if (section == "link") t.link.push_back(l);
-    }
-    if (t.compiler.empty() || t.source.empty() || t.link.empty())
-      throw Error(path.string() + ": not a cacc-tune toolchain file (rebuild cacc)");
-    // The binary depends on the trial source, the static library and every header under the
-    // source tree's include/ and apps/common/: all of them go into the hash.
-    Fnv1a f;
-    f.add(t.text);
-    f.add(read_file(t.source));
-    for (const auto& l : t.link)
-      if (l.size() > 2 && l.substr(l.size() - 2) == ".a" && fs::exists(l)) f.add(read_file(l));
-    const fs::path src = fs::path(t.source).parent_path().parent_path();
-    std::vector<fs::path> files;
-    for (const auto* dir : {"include", "apps/common", "apps/tune"})
-      if (fs::exists(src / dir))
-        for (const auto& e : fs::recursive_directory_iterator(src / dir))
-          if (e.is_regular_file()) files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    for (const auto& p : files) f.add(p.string()), f.add(read_file(p));
-    t.fingerprint = f.hex();
-    t.drop_stale_pch(files);
-    return t;
-  }
-
-  /// GCC uses a precompiled header (`-include X` with X.gch beside it) without checking that the
-  /// headers it was made from are unchanged: one older than a source is left out, so that a
-  /// candidate never mixes old declarations with a freshly built library.
-  void drop_stale_pch(const std::vector<fs::path>& sources) {
-    for (std::size_t i = 0; i + 1 < compile.size(); ++i) {
-      if (compile[i] != "-include") continue;
-      const fs::path gch = compile[i + 1] + ".gch";
-      std::error_code ec;
-      const auto made = fs::last_write_time(gch, ec);
-      if (ec) return; // none: the compiler reads the header as text
-      for (const auto& p : sources)
-        if (fs::last_write_time(p, ec) > made && !ec) {
-          std::fprintf(stderr,
-                       "cacc-tune: %s is older than %s: candidates compile without it (rebuild "
-                       "cacc to precompile it again)\n",
-                       gch.c_str(), p.c_str());
-          compile.erase(compile.begin() + std::ptrdiff_t(i),
-                        compile.begin() + std::ptrdiff_t(i) + 2);
-          return;
-        }
-      return;
-    }
-  }
-};
-
 using tune::describe_status;
 using tune::spawn;
 using tune::tail_of;
+using tune::TrialState;
 
 // ---------------------------------------------------------------------------------------------
 struct Options {
@@ -178,24 +109,12 @@ struct Candidate {
   int builder = -1; ///< MPI: the rank compiling it
 };
 
-struct Trial {
-  int id = -1;
-  tune::Config config;
-  std::string cand; ///< candidate hash
-  int epochs = 0, bracket = -1, round = -1, parent = -1;
-  std::string status = "pending"; // pending, running, completed, failed, rejected
-  double objective = NAN, train_seconds = 0, started = 0;
-  json result;
-  std::string error;
+/// A trial as the search runs it: its record, and where and since when it runs.
+struct Trial : tune::TrialRecord {
+  double started = 0;
   pid_t pid = -1;
   int attempts = 0, worker = -1; ///< worker: the MPI rank running it
   bool timed_out = false;
-  std::string key() const {
-    return json{{"c", config}, {"e", epochs}, {"b", bracket}, {"r", round}}.dump();
-  }
-  bool finished() const {
-    return status == "completed" || status == "failed" || status == "rejected";
-  }
 };
 
 std::string config_str(const tune::Config& c) {
@@ -207,13 +126,14 @@ std::string config_str(const tune::Config& c) {
 // ---------------------------------------------------------------------------------------------
 class Tuner {
 public:
-  Tuner(Options o, tune::Space space, std::string space_text, Toolchain tc, fs::path bin_dir,
+  Tuner(Options o, tune::Space space, std::string space_text, tune::Toolchain tc, fs::path bin_dir,
         int classes)
       : o_(std::move(o)), space_(std::move(space)), space_text_(std::move(space_text)),
         tc_(std::move(tc)), bin_dir_(std::move(bin_dir)), classes_(classes), rng_(o_.seed) {
     // absolute: the compiler looks for the candidate header from the trial source's directory
     work_ = fs::absolute(o_.work_dir).lexically_normal();
     cache_ = o_.cache_dir.empty() ? work_ / "cache" : fs::absolute(o_.cache_dir).lexically_normal();
+    log_ = tune::TrialLog(work_ / "trials.jsonl");
   }
 
   int run() {
@@ -288,76 +208,29 @@ private:
   }
 
   void load_log() {
-    std::ifstream is(work_ / "trials.jsonl");
-    std::vector<std::string> lines;
-    for (std::string l; std::getline(is, l);) lines.push_back(l);
-    std::size_t last = lines.size();
-    while (last > 0 && lines[last - 1].empty()) --last;
-    int line_no = 0;
-    std::map<std::string, double> compiled_before; // hash -> seconds of its one real compile
-    for (const std::string& l : lines) {
-      ++line_no;
-      if (l.empty()) continue;
-      json j;
-      try {
-        j = json::parse(l);
-      } catch (const json::exception&) {
-        // Only the last line can be cut off by a kill; a bad line before others is corruption.
-        if (std::size_t(line_no) != last)
-          throw Error((work_ / "trials.jsonl").string() + ": line " + std::to_string(line_no) +
-                      " is corrupt (not JSON) and more trials follow it");
-        std::fprintf(stderr, "cacc-tune: trials.jsonl line %d is cut off (ignored)\n", line_no);
-        continue;
-      }
+    const auto r = log_.load();
+    if (r.cut_off_line)
+      std::fprintf(stderr, "cacc-tune: trials.jsonl line %d is cut off (ignored)\n",
+                   r.cut_off_line);
+    // What the earlier runs spent, so that a resumed search reports the whole search's time.
+    train_total_ += r.train_seconds, compile_total_ += r.compile_seconds;
+    earlier_wall_ = std::max(earlier_wall_, r.elapsed_seconds);
+    next_id_ = std::max(next_id_, r.next_id);
+    for (const auto& [key, rec] : r.finished) {
       Trial t;
-      t.id = j.at("trial_id");
-      t.config = j.at("config");
-      t.epochs = j.value("epochs", 0);
-      t.bracket = j.value("bracket", -1);
-      t.round = j.value("round", -1);
-      t.parent = j.value("parent", -1);
-      t.status = j.at("status");
-      t.objective = j.contains("objective") && j["objective"].is_number()
-                        ? j["objective"].get<double>()
-                        : NAN;
-      t.train_seconds = j.value("train_seconds", 0.0);
-      // What the earlier runs spent, so that a resumed search reports the whole search's time.
-      train_total_ += t.train_seconds;
-      earlier_wall_ = std::max(earlier_wall_, j.value("elapsed_seconds", 0.0));
-      if (j.contains("compile_seconds") && j["compile_seconds"].is_number() &&
-          !j.value("compile_cached", true))
-        compiled_before[j.value("hash", "")] = j["compile_seconds"].get<double>();
-      if (j.contains("metrics")) t.result = j["metrics"];
-      t.error = j.value("error", "");
-      next_id_ = std::max(next_id_, t.id + 1);
-      if (t.finished()) done_[t.key()] = t;
+      static_cast<tune::TrialRecord&>(t) = rec;
+      done_[key] = t;
     }
-    for (const auto& [hash, seconds] : compiled_before) compile_total_ += seconds;
     std::printf("resuming: %zu finished trials on record\n", done_.size());
   }
 
   void log_state(const Trial& t, const Candidate* c) {
-    json j = {{"trial_id", t.id},
-              {"config", t.config},
-              {"hash", t.cand},
-              {"status", t.status},
-              {"epochs", t.epochs},
-              {"time", std::time(nullptr)},
-              {"elapsed_seconds", now_s() - started_}};
-    if (t.bracket >= 0) j["bracket"] = t.bracket, j["round"] = t.round, j["parent"] = t.parent;
-    if (std::isfinite(t.objective)) j["objective"] = t.objective;
-    if (!t.result.is_null()) j["metrics"] = t.result;
-    if (t.status == "completed" || t.status == "failed") j["train_seconds"] = t.train_seconds;
-    if (c) {
-      j["compile_seconds"] = c->compile_seconds;
-      j["compile_cached"] = c->cached;
-      if (c->latency_us) j["latency_us"] = *c->latency_us;
-    }
-    if (!t.error.empty()) j["error"] = t.error;
-    std::ofstream os(work_ / "trials.jsonl", std::ios::app);
-    os << j.dump() << "\n";
-    os.flush();
-    if (!os) throw Error((work_ / "trials.jsonl").string() + ": cannot write");
+    tune::LineContext x;
+    x.elapsed_seconds = now_s() - started_, x.time = std::time(nullptr);
+    if (c)
+      x.compile_seconds = c->compile_seconds, x.compile_cached = c->cached,
+      x.latency_us = c->latency_us;
+    log_.append(tune::log_line(t, x));
   }
 
   // -- candidates -----------------------------------------------------------------------------
@@ -421,8 +294,8 @@ private:
   void start_compile() {
     if (compiling_) return;
     for (auto& t : trials_) {
-      if (t.status != "pending") continue;
-      Candidate& c = cands_.at(t.cand);
+      if (t.state != TrialState::pending) continue;
+      Candidate& c = cands_.at(t.hash);
       if (c.state != Candidate::absent) continue;
       CompileJob j = compile_job(c);
       compile_ = {c.hash, std::move(j.ld), now_s()};
@@ -498,7 +371,7 @@ private:
     return o_.latency_budget_us > 0 && c.latency_us && *c.latency_us > o_.latency_budget_us;
   }
   void reject(Trial& t, const Candidate& c) {
-    t.status = "rejected";
+    t.state = TrialState::rejected;
     t.error = "latency " + std::to_string(*c.latency_us) + " us over the budget of " +
               std::to_string(o_.latency_budget_us) + " us";
     log_state(t, &c);
@@ -510,12 +383,12 @@ private:
   // -- trials ---------------------------------------------------------------------------------
   int running() const {
     int n = 0;
-    for (const auto& t : trials_) n += t.status == "running";
+    for (const auto& t : trials_) n += t.state == TrialState::running;
     return n;
   }
   bool pending_work() const {
     for (const auto& t : trials_)
-      if (t.status == "pending") return true;
+      if (t.state == TrialState::pending) return true;
     return false;
   }
 
@@ -524,30 +397,30 @@ private:
     Trial t;
     t.config = std::move(c), t.epochs = epochs, t.bracket = bracket, t.round = round,
     t.parent = parent;
-    t.cand = candidate_for(t.config).hash;
+    t.hash = candidate_for(t.config).hash;
     if (auto it = done_.find(t.key()); it != done_.end()) {
       t = it->second;
-      t.cand = candidate_for(t.config).hash;
+      t.hash = candidate_for(t.config).hash;
       std::printf("[trial %d] %s: %s on record (objective %.4f)\n", t.id,
-                  config_str(t.config).c_str(), t.status.c_str(), t.objective);
+                  config_str(t.config).c_str(), tune::name(t.state).c_str(), t.objective);
     } else {
       t.id = next_id_++;
     }
-    if (t.status == "rejected") rejected_shapes_.insert(space_.shape_of(t.config).dump());
+    if (t.state == TrialState::rejected) rejected_shapes_.insert(space_.shape_of(t.config).dump());
     trials_.push_back(std::move(t));
     return trials_.back();
   }
 
   void fail(Trial& t, const Candidate* c, std::string error) {
-    t.status = "failed", t.error = std::move(error);
+    t.state = TrialState::failed, t.error = std::move(error);
     log_state(t, c);
     std::printf("[trial %d] failed: %s\n", t.id, t.error.c_str());
   }
 
   void start_trials() {
     for (auto& t : trials_) {
-      if (t.status != "pending") continue;
-      Candidate& c = cands_.at(t.cand);
+      if (t.state != TrialState::pending) continue;
+      Candidate& c = cands_.at(t.hash);
       if (c.state == Candidate::failed) {
         fail(t, &c, c.error);
         continue;
@@ -607,7 +480,7 @@ private:
   }
 
   void started(Trial& t, const Candidate& c) {
-    t.status = "running", t.started = now_s(), t.timed_out = false, ++t.attempts;
+    t.state = TrialState::running, t.started = now_s(), t.timed_out = false, ++t.attempts;
     log_state(t, &c);
     std::printf(
         "[trial %d] %s: %s %d epochs%s (candidate %s)%s\n", t.id, config_str(t.config).c_str(),
@@ -620,11 +493,11 @@ private:
   /// A trial that timed out or lost its worker: pending again while --retries allows.
   bool retry(Trial& t, const std::string& why) {
     if (t.attempts > o_.retries) return false;
-    t.status = "retrying", t.error = why, t.pid = -1, t.worker = -1;
-    log_state(t, &cands_.at(t.cand));
+    t.state = TrialState::retrying, t.error = why, t.pid = -1, t.worker = -1;
+    log_state(t, &cands_.at(t.hash));
     std::printf("[trial %d] %s; run again (attempt %d of %d)\n", t.id, why.c_str(), t.attempts + 1,
                 o_.retries + 1);
-    t.status = "pending", t.error.clear();
+    t.state = TrialState::pending, t.error.clear();
     return true;
   }
 
@@ -643,30 +516,31 @@ private:
       try {
         r = json::parse(read_file(dir / "result.json"));
       } catch (const std::exception& e) {
-        t.status = "failed", t.error = std::string("no result: ") + e.what();
+        t.state = TrialState::failed, t.error = std::string("no result: ") + e.what();
       }
     } else if (t.timed_out) {
-      t.status = "failed",
+      t.state = TrialState::failed,
       t.error = "timed out after " + std::to_string(int(o_.trial_timeout)) + " s (--trial-timeout)";
     } else {
-      t.status = "failed", t.error = describe_status(status) + ": " + tail_of(dir / "log.txt");
+      t.state = TrialState::failed,
+      t.error = describe_status(status) + ": " + tail_of(dir / "log.txt");
     }
-    if (t.status != "failed") {
-      t.result = r;
+    if (t.state != TrialState::failed) {
+      t.metrics = r;
       const json* v = nullptr;
       if (o_.objective == "kfold" && r.contains("kfold")) v = &r["kfold"]["mean"];
       if (o_.objective == "val_accuracy" && r.contains("val_accuracy")) v = &r["val_accuracy"];
       if (o_.objective == "val_loss" && r.contains("val_loss")) v = &r["val_loss"];
       if (v && v->is_number()) {
         t.objective = o_.objective == "val_loss" ? -v->get<double>() : v->get<double>();
-        t.status = "completed";
+        t.state = TrialState::completed;
       } else {
-        t.status = "failed", t.error = "the result has no " + o_.objective;
+        t.state = TrialState::failed, t.error = "the result has no " + o_.objective;
       }
     }
-    log_state(t, &cands_.at(t.cand));
-    if (t.status == "completed") log_tensorboard(t);
-    if (t.status == "completed")
+    log_state(t, &cands_.at(t.hash));
+    if (t.state == TrialState::completed) log_tensorboard(t);
+    if (t.state == TrialState::completed)
       std::printf("[trial %d] completed: %s %.4f in %.0f s\n", t.id, o_.objective.c_str(),
                   o_.objective == "val_loss" ? -t.objective : t.objective, t.train_seconds);
     else
@@ -697,7 +571,7 @@ private:
   void enforce_timeouts() {
     if (o_.trial_timeout <= 0) return;
     for (auto& t : trials_)
-      if (t.status == "running" && t.pid > 0 && !t.timed_out &&
+      if (t.state == TrialState::running && t.pid > 0 && !t.timed_out &&
           now_s() - t.started > o_.trial_timeout)
         t.timed_out = true, kill(t.pid, SIGKILL);
   }
@@ -710,13 +584,13 @@ private:
     reaped_ = true;
     if (compiling_ && pid == compile_pid_) return compile_step_done(status);
     for (auto& t : trials_)
-      if (t.status == "running" && t.pid == pid) return trial_done(t, status);
+      if (t.state == TrialState::running && t.pid == pid) return trial_done(t, status);
   }
 
   int stop_children() {
     stop_workers();
     for (auto& t : trials_)
-      if (t.status == "running" && t.pid > 0) kill(t.pid, SIGTERM);
+      if (t.state == TrialState::running && t.pid > 0) kill(t.pid, SIGTERM);
     if (compiling_) kill(compile_pid_, SIGTERM);
     while (wait(nullptr) > 0) {
     }
@@ -748,8 +622,8 @@ private:
   /// and its latency if nobody has measured it (the worker rejects it against the budget).
   void start_trials_mpi() {
     for (auto& t : trials_) {
-      if (t.status != "pending") continue;
-      Candidate& c = cands_.at(t.cand);
+      if (t.state != TrialState::pending) continue;
+      Candidate& c = cands_.at(t.hash);
       if (c.state == Candidate::failed) {
         fail(t, &c, c.error);
         continue;
@@ -810,8 +684,8 @@ private:
   void on_result(Worker& w, const json& r) {
     Trial* t = find(r.at("trial_id").get<int>());
     w.trial = -1, ++w.trials;
-    if (!t || t->status != "running") return;
-    Candidate& c = cands_.at(t->cand);
+    if (!t || t->state != TrialState::running) return;
+    Candidate& c = cands_.at(t->hash);
     if (r.contains("compile")) {
       const int st = r["compile"].at("status");
       const double sec = r["compile"].at("seconds");
@@ -846,7 +720,7 @@ private:
     Trial* t = find(w.trial);
     w.trial = -1;
     if (!t) return;
-    Candidate& c = cands_.at(t->cand);
+    Candidate& c = cands_.at(t->hash);
     if (c.state == Candidate::compiling && c.builder == w.rank) c.state = Candidate::absent;
     t->timed_out = false;
     if (retry(*t, why)) return;
@@ -907,15 +781,15 @@ private:
   int wanted() const {
     int open = 0, waiting = 0, free = 0;
     for (const auto& t : trials_) {
-      open += t.status == "pending" || t.status == "running";
-      waiting += t.status == "pending" && cands_.at(t.cand).state == Candidate::compiling;
+      open += t.state == TrialState::pending || t.state == TrialState::running;
+      waiting += t.state == TrialState::pending && cands_.at(t.hash).state == Candidate::compiling;
     }
     for (const auto& w : workers_) free += w.alive && w.trial < 0;
     return o_.jobs + 1 - open + std::min(free, waiting);
   }
   int counted() const { // trials that count towards --max-trials
     int n = 0;
-    for (const auto& t : trials_) n += t.status != "rejected";
+    for (const auto& t : trials_) n += t.state != TrialState::rejected;
     return n;
   }
   /// Tried already (Hyperband: in this bracket; its brackets draw afresh), or over the budget.
@@ -973,12 +847,12 @@ private:
     std::vector<double> ys;
     double worst = INFINITY, best = -INFINITY;
     for (const auto& t : trials_)
-      if (t.status == "completed")
+      if (t.state == TrialState::completed)
         xs.push_back(space_.encode(t.config)), ys.push_back(t.objective),
             worst = std::min(worst, t.objective), best = std::max(best, t.objective);
     if (xs.size() < 2) return std::nullopt;
     for (const auto& t : trials_)
-      if (t.status == "pending" || t.status == "running")
+      if (t.state == TrialState::pending || t.state == TrialState::running)
         xs.push_back(space_.encode(t.config)), ys.push_back(worst);
     const tune::FittedGp gp(xs, ys, o_.seed + xs.size());
     std::optional<tune::Config> arg;
@@ -1010,7 +884,8 @@ private:
           // the best configs of the previous round go on from where they stopped
           std::vector<const Trial*> prev;
           for (int id : hb_prev_ids_)
-            if (const Trial* t = find(id); t && t->status == "completed") prev.push_back(t);
+            if (const Trial* t = find(id); t && t->state == TrialState::completed)
+              prev.push_back(t);
           std::sort(prev.begin(), prev.end(),
                     [](const Trial* a, const Trial* b) { return a->objective > b->objective; });
           std::vector<std::pair<tune::Config, int>> keep;
@@ -1040,8 +915,9 @@ private:
     const double wall = now_s() - started_;
     const Trial* best = nullptr;
     for (const auto& t : trials_)
-      if (t.status == "completed" && (!best || t.objective > best->objective ||
-                                      (t.objective == best->objective && t.epochs > best->epochs)))
+      if (t.state == TrialState::completed &&
+          (!best || t.objective > best->objective ||
+           (t.objective == best->objective && t.epochs > best->epochs)))
         best = &t;
     apps::TuneSummary s;
     s.objective = o_.objective, s.optimiser = o_.optimiser;
@@ -1049,12 +925,17 @@ private:
     s.compiled = compiled_;
     s.notes = worker_report(wall);
     for (const auto& t : trials_) {
-      apps::TuneRow row{t.id,        config_str(t.config),
-                        t.status,    t.epochs,
-                        t.objective, t.train_seconds,
-                        NAN,         NAN,
-                        t.bracket,   t.round};
-      const Candidate& c = cands_.at(t.cand);
+      apps::TuneRow row{t.id,
+                        config_str(t.config),
+                        tune::name(t.state),
+                        t.epochs,
+                        t.objective,
+                        t.train_seconds,
+                        NAN,
+                        NAN,
+                        t.bracket,
+                        t.round};
+      const Candidate& c = cands_.at(t.hash);
       row.compile_seconds = c.compile_seconds;
       if (c.latency_us) row.latency_us = *c.latency_us;
       s.rows.push_back(row);
@@ -1068,7 +949,7 @@ private:
         fs::copy_file(from, tmp, fs::copy_options::overwrite_existing);
       });
       s.best_model = model.string();
-      Candidate& c = cands_.at(best->cand);
+      Candidate& c = cands_.at(best->hash);
       std::vector<std::string> a = {c.binary};
       a.insert(a.end(), c.extra.begin(), c.extra.end());
       const fs::path hpp = fs::path(model).replace_extension(".hpp");
@@ -1098,13 +979,14 @@ private:
   Options o_;
   tune::Space space_;
   std::string space_text_;
-  Toolchain tc_;
+  tune::Toolchain tc_;
   fs::path bin_dir_, work_, cache_;
   int classes_;
   Rng rng_;
   std::map<std::string, Candidate> cands_;
   std::vector<Trial> trials_;
   std::map<std::string, Trial> done_;
+  tune::TrialLog log_{fs::path()};
   std::set<std::string> rejected_shapes_;
   int next_id_ = 0, compiled_ = 0;
   struct {
@@ -1299,7 +1181,7 @@ int tune_main(Options& o, int workers) {
     if (!fs::exists(tc_path))
       throw Error(tc_path.string() + " is missing: cacc-tune runs from the build tree it was "
                                      "built in (it compiles candidates with that tree's flags)");
-    Toolchain tc = Toolchain::load(tc_path);
+    tune::Toolchain tc = tune::Toolchain::load(tc_path);
     const int classes = classes_of(o.dataset);
     std::vector<std::string> fixed;
     if (o.objective == "kfold") fixed = {"--kfold", std::to_string(o.kfold)};

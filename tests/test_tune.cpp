@@ -1,15 +1,22 @@
 // The tuning library: Hyperband's schedule against the paper's table, the search space file, the
-// Gaussian process against scikit-learn, the acquisitions against hand-computed values.
+// Gaussian process against scikit-learn, the acquisitions against hand-computed values, the trial
+// log's lines and resume rules against hand-written logs, the toolchain file and its precompiled
+// header's staleness against files with set times.
 #define BOOST_TEST_MODULE tune
 #include "cacc/tune/candidate.hpp"
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
 #include "cacc/tune/space.hpp"
+#include "cacc/tune/toolchain.hpp"
+#include "cacc/tune/trial.hpp"
 
+#include "common/files.hpp"
 #include "error_of.hpp"
 
 #include <boost/test/unit_test.hpp>
 
+#include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <set>
 
@@ -222,6 +229,186 @@ BOOST_AUTO_TEST_CASE(acquisitions_by_hand) {
   BOOST_TEST(std::abs(expected_improvement(0.3, 0.2, 0.5) - 0.2 * (0.2419707245 - 0.1586552539)) <
              1e-9);
   BOOST_TEST(std::abs(upper_confidence_bound(0.5, 0.1, 2.0) - 0.7) < 1e-15);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(trial_log)
+
+BOOST_AUTO_TEST_CASE(states_have_their_log_names_and_unknown_ones_are_refused) {
+  for (const auto& [state, text] : trial_state_names) {
+    BOOST_TEST(name(state) == std::string(text));
+    BOOST_TEST((trial_state(text) == state));
+  }
+  BOOST_TEST(name(TrialState::completed) == "completed");
+  BOOST_TEST(error_of([] { trial_state("done"); }) == "unknown trial status 'done'");
+}
+
+// A Hyperband trial's line, field by field as docs/tuning.md lists them, and back.
+BOOST_AUTO_TEST_CASE(a_line_holds_the_record_and_reads_back_as_it) {
+  TrialRecord t;
+  t.id = 7, t.config = {{"filters", 32}, {"optimiser", "adam"}}, t.hash = "ab12";
+  t.epochs = 9, t.bracket = 1, t.round = 2, t.parent = 4;
+  t.state = TrialState::completed, t.objective = 0.75, t.train_seconds = 12.5;
+  t.metrics = {{"val_accuracy", 0.75}};
+  LineContext c;
+  c.elapsed_seconds = 100, c.time = 1700000000, c.compile_seconds = 8.5, c.latency_us = 190;
+  const nlohmann::json j = log_line(t, c);
+  BOOST_TEST(j.dump() == "{\"bracket\":1,\"compile_cached\":false,\"compile_seconds\":8.5,"
+                         "\"config\":{\"filters\":32,\"optimiser\":\"adam\"},"
+                         "\"elapsed_seconds\":100.0,\"epochs\":9,\"hash\":\"ab12\","
+                         "\"latency_us\":190.0,\"metrics\":{\"val_accuracy\":0.75},"
+                         "\"objective\":0.75,\"parent\":4,\"round\":2,\"status\":\"completed\","
+                         "\"time\":1700000000,\"train_seconds\":12.5,\"trial_id\":7}");
+  const TrialRecord r = record_of(j);
+  BOOST_TEST(r.key() == t.key());
+  BOOST_TEST(r.id == 7);
+  BOOST_TEST(r.hash == "ab12");
+  BOOST_TEST(r.parent == 4);
+  BOOST_TEST((r.state == TrialState::completed));
+  BOOST_TEST(r.objective == 0.75);
+  BOOST_TEST(r.train_seconds == 12.5);
+  BOOST_TEST(r.metrics == t.metrics);
+  BOOST_TEST(r.finished());
+
+  // a running trial outside Hyperband: no bracket fields, no objective, no training time
+  TrialRecord p;
+  p.id = 0, p.config = {{"filters", 64}}, p.epochs = 3, p.state = TrialState::running;
+  const nlohmann::json q = log_line(p, {});
+  for (const char* absent : {"bracket", "objective", "train_seconds", "metrics", "compile_seconds",
+                             "latency_us", "error"})
+    BOOST_TEST(!q.contains(absent), absent);
+  BOOST_TEST(!record_of(q).finished());
+  BOOST_TEST(std::isnan(record_of(q).objective));
+}
+
+// A log as a killed search leaves it, written by hand: what a resume takes from it.
+BOOST_AUTO_TEST_CASE(resume_takes_finished_trials_and_totals_and_tolerates_a_cut_off_end) {
+  test::TempDir dir;
+  const auto path = dir.path / "trials.jsonl";
+  {
+    std::ofstream os(path);
+    os << R"({"trial_id":0,"config":{"f":1},"hash":"a","status":"running","epochs":2,"elapsed_seconds":10,"compile_seconds":8,"compile_cached":false})"
+          "\n"
+       << R"({"trial_id":0,"config":{"f":1},"hash":"a","status":"completed","epochs":2,"elapsed_seconds":40,"objective":0.5,"train_seconds":30,"compile_seconds":8,"compile_cached":false})"
+          "\n"
+       << R"({"trial_id":1,"config":{"f":2},"hash":"b","status":"running","epochs":2,"elapsed_seconds":45,"compile_seconds":6,"compile_cached":true})"
+          "\n"
+       << R"({"trial_id":1,"config":{"f":2},"hash":"b","status":"failed","epochs":2,"elapsed_seconds":50,"train_seconds":5,"error":"killed by signal Killed"})"
+          "\n"
+       << R"({"trial_id":2,"config":{"f":3},"hash":"a","status":"rejected","epochs":2,"elapsed_seconds":55})"
+          "\n"
+       << R"({"trial_id":3,"config":{"f":4},"hash":"c","status":"running","epochs":2,"elapsed_seconds":60,"compile_seconds":7,"compile_cached":false})"
+          "\n"
+       << R"({"trial_id":3,"config":{"f":4},"hash":"c","sta)";
+  }
+  const auto r = TrialLog(path).load();
+  BOOST_TEST(r.cut_off_line == 7);
+  BOOST_TEST(r.next_id == 4);
+  BOOST_TEST(r.elapsed_seconds == 60.0);
+  BOOST_TEST(r.train_seconds == 35.0);
+  BOOST_TEST(r.compile_seconds == 15.0); // a once and c once; b came from the cache
+  BOOST_TEST(r.finished.size() == 3u);   // trial 3 was running: it runs again
+  TrialRecord want;
+  want.config = {{"f", 2}}, want.epochs = 2;
+  BOOST_TEST_REQUIRE(r.finished.count(want.key()) == 1u);
+  const TrialRecord& failed = r.finished.at(want.key());
+  BOOST_TEST((failed.state == TrialState::failed));
+  BOOST_TEST(failed.error == "killed by signal Killed");
+
+  // appended lines follow; an absent log is an empty one
+  TrialLog(path).append(log_line(
+      record_of(nlohmann::json::parse(R"({"trial_id":9,"config":{},"status":"pending"})")), {}));
+  BOOST_TEST(TrialLog(dir.path / "none.jsonl").load().next_id == 0);
+}
+
+BOOST_AUTO_TEST_CASE(a_bad_line_before_others_is_an_error_naming_the_file_and_line) {
+  test::TempDir dir;
+  const auto path = dir.path / "trials.jsonl";
+  const auto write = [&](const std::string& second) {
+    std::ofstream os(path);
+    os << R"({"trial_id":0,"config":{},"status":"completed","epochs":1})"
+          "\n"
+       << second << "\n"
+       << R"({"trial_id":1,"config":{},"status":"completed","epochs":2})"
+          "\n";
+  };
+  write("{\"trial_id\":");
+  BOOST_TEST(error_of([&] { TrialLog(path).load(); }) ==
+             path.string() + ": line 2 is corrupt (not JSON) and more trials follow it");
+  write(R"({"trial_id":5,"config":{},"status":"finished"})");
+  BOOST_TEST(error_of([&] { TrialLog(path).load(); }) ==
+             path.string() + ": line 2 is not a trial record (unknown trial status 'finished')");
+  write(R"({"config":{},"status":"completed"})");
+  BOOST_TEST(error_of([&] { TrialLog(path).load(); }).find(": line 2 is not a trial record (") !=
+             std::string::npos);
+  // writing into a directory that is not there fails loudly, naming the file
+  BOOST_TEST(error_of([&] { TrialLog(dir.path / "no" / "t.jsonl").append({}); }) ==
+             (dir.path / "no" / "t.jsonl").string() + ": cannot write");
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(toolchain)
+
+namespace fs = std::filesystem;
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+void set_age(const fs::path& p, int seconds_before, fs::file_time_type now) {
+  fs::last_write_time(p, now - std::chrono::seconds(seconds_before));
+}
+
+BOOST_AUTO_TEST_CASE(a_precompiled_header_is_stale_when_one_of_its_own_headers_is_newer) {
+  test::TempDir dir;
+  const auto gch = dir.path / "pch.hpp.gch", depfile = dir.path / "pch.d";
+  const auto a = dir.path / "a.hpp", b = dir.path / "b.hpp", other = dir.path / "other.hpp";
+  for (const auto& p : {gch, a, b, other}) write(p, "x");
+  write(depfile, gch.string() + ": " + a.string() + " \\\n " + b.string() + "\n");
+  const auto now = fs::file_time_type::clock::now();
+  set_age(gch, 100, now), set_age(a, 200, now), set_age(b, 150, now), set_age(other, 10, now);
+  // other.hpp is newer, but the header was not made from it
+  BOOST_TEST(!newer_dependency(gch, depfile, {a, b, other}));
+  // without the dependency file every source counts
+  BOOST_TEST(newer_dependency(gch, dir.path / "none.d", {a, b, other}).value() == other);
+  set_age(b, 50, now);
+  BOOST_TEST(newer_dependency(gch, depfile, {}).value() == b);
+  set_age(b, 150, now);
+  fs::remove(a); // a dependency gone: stale too
+  BOOST_TEST(newer_dependency(gch, depfile, {}).value() == a);
+  BOOST_TEST(!newer_dependency(dir.path / "no.gch", depfile, {a})); // none made: nothing stale
+}
+
+BOOST_AUTO_TEST_CASE(loads_the_file_cmake_writes_and_leaves_out_a_stale_pch) {
+  test::TempDir dir;
+  fs::create_directories(dir.path / "apps");
+  fs::create_directories(dir.path / "include");
+  const auto source = dir.path / "apps" / "trial.cpp", header = dir.path / "include" / "h.hpp";
+  const auto pch = dir.path / "pch.hpp";
+  write(source, "int main() {}\n"), write(header, "#pragma once\n"),
+      write(pch.string() + ".gch", "");
+  const auto file = dir.path / "toolchain.txt";
+  write(file, "# comment\n[compiler]\n/usr/bin/c++\n[version]\nGNU 12\n[source]\n" +
+                  source.string() + "\n[compile]\n-O3\n-include\n" + pch.string() +
+                  "\n[link]\n\n-pthread\n");
+  const auto now = fs::file_time_type::clock::now();
+  set_age(header, 100, now), set_age(source, 100, now), set_age(pch.string() + ".gch", 50, now);
+  const Toolchain t = Toolchain::load(file);
+  BOOST_TEST(t.compiler == "/usr/bin/c++");
+  BOOST_TEST(t.version == "GNU 12");
+  BOOST_TEST(t.launcher.empty());
+  BOOST_TEST(t.source == source.string());
+  BOOST_TEST((t.compile == std::vector<std::string>{"-O3", "-include", pch.string()}));
+  BOOST_TEST((t.link == std::vector<std::string>{"-pthread"}));
+  // a header of the tree changes: a new fingerprint, and the pch (made before it) is left out
+  write(header, "#pragma once\nint f();\n");
+  const Toolchain u = Toolchain::load(file);
+  BOOST_TEST(u.fingerprint != t.fingerprint);
+  BOOST_TEST((u.compile == std::vector<std::string>{"-O3"}));
+  write(file, "[compiler]\n/usr/bin/c++\n");
+  BOOST_TEST(error_of([&] { Toolchain::load(file); }) ==
+             file.string() + ": not a cacc-tune toolchain file (rebuild cacc)");
+  BOOST_TEST(error_of([&] { Toolchain::load(dir.path / "none.txt"); }) ==
+             (dir.path / "none.txt").string() + ": cannot read");
 }
 
 BOOST_AUTO_TEST_SUITE_END()
