@@ -12,6 +12,7 @@
 #include "cacc/tune/candidate.hpp"
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
+#include "cacc/tune/proposer.hpp"
 #include "cacc/tune/space.hpp"
 #include "cacc/tune/toolchain.hpp"
 #include "cacc/tune/trial.hpp"
@@ -129,11 +130,26 @@ public:
   Tuner(Options o, tune::Space space, std::string space_text, tune::Toolchain tc, fs::path bin_dir,
         int classes)
       : o_(std::move(o)), space_(std::move(space)), space_text_(std::move(space_text)),
-        tc_(std::move(tc)), bin_dir_(std::move(bin_dir)), classes_(classes), rng_(o_.seed) {
+        tc_(std::move(tc)), bin_dir_(std::move(bin_dir)), classes_(classes) {
     // absolute: the compiler looks for the candidate header from the trial source's directory
     work_ = fs::absolute(o_.work_dir).lexically_normal();
     cache_ = o_.cache_dir.empty() ? work_ / "cache" : fs::absolute(o_.cache_dir).lexically_normal();
     log_ = tune::TrialLog(work_ / "trials.jsonl");
+    using B = tune::BayesianProposer;
+    if (o_.optimiser == "hyperband")
+      proposer_ =
+          std::make_unique<tune::HyperbandProposer>(space_, o_.max_epochs, o_.factor, o_.seed);
+    else if (o_.train == "none")
+      proposer_ = std::make_unique<tune::FixedProposer>(space_, o_.max_epochs);
+    else if (o_.optimiser == "bayesian")
+      proposer_ =
+          std::make_unique<B>(space_, o_.max_trials, o_.max_epochs, o_.initial_points,
+                              o_.acquisition == "ucb" ? B::Acquisition::upper_confidence_bound
+                                                      : B::Acquisition::expected_improvement,
+                              o_.seed);
+    else
+      proposer_ =
+          std::make_unique<tune::RandomProposer>(space_, o_.max_trials, o_.max_epochs, o_.seed);
   }
 
   int run() {
@@ -377,7 +393,6 @@ private:
     log_state(t, &c);
     std::printf("[trial %d] %s: rejected (%s)\n", t.id, config_str(t.config).c_str(),
                 t.error.c_str());
-    rejected_shapes_.insert(space_.shape_of(t.config).dump());
   }
 
   // -- trials ---------------------------------------------------------------------------------
@@ -406,7 +421,6 @@ private:
     } else {
       t.id = next_id_++;
     }
-    if (t.state == TrialState::rejected) rejected_shapes_.insert(space_.shape_of(t.config).dump());
     trials_.push_back(std::move(t));
     return trials_.back();
   }
@@ -787,121 +801,13 @@ private:
     for (const auto& w : workers_) free += w.alive && w.trial < 0;
     return o_.jobs + 1 - open + std::min(free, waiting);
   }
-  int counted() const { // trials that count towards --max-trials
-    int n = 0;
-    for (const auto& t : trials_) n += t.state != TrialState::rejected;
-    return n;
-  }
-  /// Tried already (Hyperband: in this bracket; its brackets draw afresh), or over the budget.
-  bool tried(const tune::Config& c, int bracket = -1) const {
-    for (const auto& t : trials_)
-      if (t.config == c && t.bracket == bracket) return true;
-    return over_budget(space_.shape_of(c));
-  }
-  /// A shape at least as big in every shape parameter as one over the latency budget is over it
-  /// too (more filters or units never run faster): not drawn, not compiled.
-  bool over_budget(const tune::Config& shape) const {
-    for (const auto& r : rejected_shapes_) {
-      const auto j = json::parse(r);
-      bool bigger = true;
-      for (const auto& [k, v] : j.items())
-        bigger = bigger && shape.at(k).get<int>() >= v.get<int>();
-      if (bigger) return true;
-    }
-    return false;
-  }
-  std::optional<tune::Config> draw_new(int bracket = -1) {
-    for (int k = 0; k < 2000; ++k) {
-      const tune::Config c = space_.at(std::size_t(rng_.uniform() * double(space_.size())));
-      if (!tried(c, bracket)) return c;
-    }
-    for (std::size_t k = 0; k < space_.size(); ++k) // nearly exhausted: the first left
-      if (!tried(space_.at(k), bracket)) return space_.at(k);
-    return std::nullopt;
-  }
-
+  /// The proposer's trials to add (docs/tuning.md, "Trials"; cacc/tune/proposer.hpp).
   void propose() {
-    if (o_.optimiser == "hyperband") return propose_hyperband();
-    if (o_.train == "none") {
-      if (trials_.empty()) add_trial(space_.defaults(), o_.max_epochs);
-      return;
-    }
-    while (wanted() > 0 && counted() < o_.max_trials) {
-      std::optional<tune::Config> c;
-      if (o_.optimiser == "bayesian" && counted() >= o_.initial_points) {
-        c = propose_bayesian();
-        // too few results for a GP yet: wait for them, unless nothing else would run
-        if (!c && wanted() <= o_.jobs) return;
-      }
-      if (!c) c = draw_new();
-      if (!c) return; // the space is exhausted
-      add_trial(*c, o_.max_epochs);
-    }
-  }
-
-  /// The configuration that maximises the acquisition under a GP of the finished trials, pending
-  /// ones standing in with the worst objective seen (the "constant liar" that lets the next
-  /// candidate compile while the current one trains).
-  std::optional<tune::Config> propose_bayesian() {
-    std::vector<std::vector<double>> xs;
-    std::vector<double> ys;
-    double worst = INFINITY, best = -INFINITY;
-    for (const auto& t : trials_)
-      if (t.state == TrialState::completed)
-        xs.push_back(space_.encode(t.config)), ys.push_back(t.objective),
-            worst = std::min(worst, t.objective), best = std::max(best, t.objective);
-    if (xs.size() < 2) return std::nullopt;
-    for (const auto& t : trials_)
-      if (t.state == TrialState::pending || t.state == TrialState::running)
-        xs.push_back(space_.encode(t.config)), ys.push_back(worst);
-    const tune::FittedGp gp(xs, ys, o_.seed + xs.size());
-    std::optional<tune::Config> arg;
-    double top = -INFINITY;
-    for (std::size_t k = 0; k < space_.size(); ++k) {
-      const tune::Config c = space_.at(k);
-      if (tried(c)) continue;
-      const auto [mu, sd] = gp.predict(space_.encode(c));
-      const double a = o_.acquisition == "ucb" ? tune::upper_confidence_bound(mu, sd, 2.0)
-                                               : tune::expected_improvement(mu, sd, best, 0.01);
-      if (a > top) top = a, arg = c;
-    }
-    return arg;
-  }
-
-  void propose_hyperband() {
-    if (hb_.empty()) hb_ = tune::hyperband_schedule(o_.max_epochs, o_.factor);
-    while (hb_at_ < hb_.size()) {
-      const auto& r = hb_[hb_at_];
-      if (!hb_round_started_) {
-        hb_round_ids_.clear();
-        if (r.round == 0) {
-          for (int k = 0; k < r.configs; ++k) {
-            auto c = draw_new(r.bracket);
-            if (!c) break; // fewer configurations than the bracket wants
-            hb_round_ids_.push_back(add_trial(*c, r.epochs, r.bracket, 0).id);
-          }
-        } else {
-          // the best configs of the previous round go on from where they stopped
-          std::vector<const Trial*> prev;
-          for (int id : hb_prev_ids_)
-            if (const Trial* t = find(id); t && t->state == TrialState::completed)
-              prev.push_back(t);
-          std::sort(prev.begin(), prev.end(),
-                    [](const Trial* a, const Trial* b) { return a->objective > b->objective; });
-          std::vector<std::pair<tune::Config, int>> keep;
-          for (std::size_t k = 0; k < prev.size() && int(k) < r.configs; ++k)
-            keep.push_back({prev[k]->config, prev[k]->id});
-          for (auto& [c, parent] : keep)
-            hb_round_ids_.push_back(add_trial(c, r.epochs, r.bracket, r.round, parent).id);
-        }
-        hb_round_started_ = true;
-      }
-      for (int id : hb_round_ids_)
-        if (!find(id)->finished()) return; // the round is still running
-      hb_prev_ids_ = hb_round_ids_;
-      ++hb_at_, hb_round_started_ = false;
-      if (hb_at_ < hb_.size() && hb_[hb_at_].round == 0) hb_prev_ids_.clear();
-    }
+    tune::Trials view;
+    for (const auto& t : trials_) view.push_back(&t);
+    const int room = wanted();
+    for (auto& p : proposer_->propose(view, {room, room - o_.jobs}))
+      add_trial(std::move(p.config), p.epochs, p.bracket, p.round, p.parent);
   }
 
   Trial* find(int id) {
@@ -982,12 +888,10 @@ private:
   tune::Toolchain tc_;
   fs::path bin_dir_, work_, cache_;
   int classes_;
-  Rng rng_;
   std::map<std::string, Candidate> cands_;
   std::vector<Trial> trials_;
   std::map<std::string, Trial> done_;
   tune::TrialLog log_{fs::path()};
-  std::set<std::string> rejected_shapes_;
   int next_id_ = 0, compiled_ = 0;
   struct {
     std::string hash;
@@ -997,10 +901,7 @@ private:
   pid_t compile_pid_ = -1;
   bool compiling_ = false, linking_ = false, reaped_ = false;
   double started_ = 0, compile_total_ = 0, train_total_ = 0, earlier_wall_ = 0;
-  std::vector<tune::HyperbandRound> hb_;
-  std::size_t hb_at_ = 0;
-  bool hb_round_started_ = false;
-  std::vector<int> hb_round_ids_, hb_prev_ids_;
+  std::unique_ptr<tune::Proposer> proposer_;
   std::unique_ptr<io::EventWriter> search_tb_;
   double best_seen_ = -INFINITY;
   std::vector<Worker> workers_;

@@ -1,11 +1,12 @@
 // The tuning library: Hyperband's schedule against the paper's table, the search space file, the
 // Gaussian process against scikit-learn, the acquisitions against hand-computed values, the trial
 // log's lines and resume rules against hand-written logs, the toolchain file and its precompiled
-// header's staleness against files with set times.
+// header's staleness against files with set times, the proposers against hand-made trial lists.
 #define BOOST_TEST_MODULE tune
 #include "cacc/tune/candidate.hpp"
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
+#include "cacc/tune/proposer.hpp"
 #include "cacc/tune/space.hpp"
 #include "cacc/tune/toolchain.hpp"
 #include "cacc/tune/trial.hpp"
@@ -409,6 +410,181 @@ BOOST_AUTO_TEST_CASE(loads_the_file_cmake_writes_and_leaves_out_a_stale_pch) {
              file.string() + ": not a cacc-tune toolchain file (rebuild cacc)");
   BOOST_TEST(error_of([&] { Toolchain::load(dir.path / "none.txt"); }) ==
              (dir.path / "none.txt").string() + ": cannot read");
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(proposers)
+
+Space space_of(const std::string& params) {
+  return Space::parse(nlohmann::json::parse("{\"parameters\": [" + params + "]}"), "space.json");
+}
+const std::string filters_1_to(int n) {
+  std::string v;
+  for (int k = 1; k <= n; ++k) v += (k > 1 ? ", " : "") + std::to_string(k);
+  return R"({"name": "filters", "role": "shape", "values": [)" + v + R"(], "default": 1})";
+}
+const char* lr =
+    R"({"name": "lr", "flag": "--learning-rate", "values": [0.1, 0.01], "default": 0.1})";
+
+/// The records a scheduler would keep of proposals: ids in order, in the given state.
+struct Log {
+  std::vector<TrialRecord> records;
+  void add(const std::vector<Proposal>& ps, TrialState s = TrialState::running) {
+    for (const auto& p : ps) {
+      TrialRecord t;
+      t.id = int(records.size()), t.config = p.config, t.epochs = p.epochs;
+      t.bracket = p.bracket, t.round = p.round, t.parent = p.parent, t.state = s;
+      records.push_back(t);
+    }
+  }
+  Trials view() const {
+    Trials v;
+    for (const auto& t : records) v.push_back(&t);
+    return v;
+  }
+};
+
+BOOST_AUTO_TEST_CASE(random_draws_distinct_configurations_up_to_the_budget_and_the_room) {
+  const Space s = space_of(filters_1_to(3) + ", " + lr); // 6 configurations
+  RandomProposer r(s, 4, 5, 1);
+  Log log;
+  const auto first = r.propose(log.view(), {2, 2});
+  BOOST_TEST(first.size() == 2u); // the room
+  log.add(first);
+  log.add(r.propose(log.view(), {10, 10}));
+  BOOST_TEST(log.records.size() == 4u); // --max-trials
+  BOOST_TEST(r.propose(log.view(), {10, 10}).empty());
+  std::set<std::string> seen;
+  for (const auto& t : log.records) {
+    seen.insert(t.config.dump());
+    BOOST_TEST(t.epochs == 5);
+    BOOST_TEST(t.bracket == -1);
+  }
+  BOOST_TEST(seen.size() == 4u);
+}
+
+BOOST_AUTO_TEST_CASE(a_rejected_shape_rules_out_every_shape_at_least_as_large) {
+  const Space s = space_of(filters_1_to(3) + ", " + lr);
+  Log log;
+  log.add({{{{"filters", 2}, {"lr", 0.1}}, 5}}, TrialState::rejected);
+  RandomProposer r(s, 6, 5, 7);
+  const auto p = r.propose(log.view(), {10, 10});
+  // filters 1 with either rate is all that is left: 2 (the other rate) and 3 are over the budget
+  BOOST_TEST_REQUIRE(p.size() == 2u);
+  for (const auto& q : p) BOOST_TEST(q.config["filters"] == 1);
+  // a family is not a size: a rejected thesis shape says nothing of a profile one
+  const Space f = space_of(R"({"name": "family", "role": "shape", "values": ["thesis", "profile"],
+                            "default": "thesis"}, )" +
+                           filters_1_to(3));
+  Drawer d(f, 1);
+  Log rej;
+  rej.add({{{{"family", "thesis"}, {"filters", 2}}, 1}}, TrialState::rejected);
+  BOOST_TEST(d.over_budget({{"family", "thesis"}, {"filters", 3}}, rej.view()));
+  BOOST_TEST(!d.over_budget({{"family", "thesis"}, {"filters", 1}}, rej.view()));
+  BOOST_TEST(!d.over_budget({{"family", "profile"}, {"filters", 3}}, rej.view()));
+}
+
+BOOST_AUTO_TEST_CASE(hyperband_runs_its_schedule_round_by_round_keeping_the_best) {
+  const Space s = space_of(filters_1_to(12));
+  HyperbandProposer h(s, 9, 3, 1);
+  const auto& plan = h.schedule();
+  BOOST_TEST_REQUIRE(plan.size() >= 3u);
+  BOOST_TEST_REQUIRE(plan[1].round == 1);
+  Log log;
+  const auto r0 = h.propose(log.view(), {1, 1}); // a round comes whole, whatever the room
+  BOOST_TEST_REQUIRE(int(r0.size()) == plan[0].configs);
+  log.add(r0);
+  BOOST_TEST(h.propose(log.view(), {1, 1}).empty()); // the round runs
+  for (auto& t : log.records) {
+    BOOST_TEST(t.bracket == plan[0].bracket);
+    BOOST_TEST(t.round == 0);
+    BOOST_TEST(t.epochs == plan[0].epochs);
+    t.state = TrialState::completed, t.objective = t.config["filters"].get<double>() / 100;
+  }
+  // the next round: the plan[1].configs largest filters (the best objectives), each from its trial
+  std::vector<int> best;
+  for (const auto& t : log.records) best.push_back(t.config["filters"].get<int>());
+  std::sort(best.rbegin(), best.rend());
+  const auto r1 = h.propose(log.view(), {1, 1});
+  BOOST_TEST_REQUIRE(int(r1.size()) == plan[1].configs);
+  for (std::size_t k = 0; k < r1.size(); ++k) {
+    BOOST_TEST(r1[k].config["filters"] == best[k]);
+    BOOST_TEST(r1[k].round == 1);
+    BOOST_TEST(r1[k].epochs == plan[1].epochs);
+    BOOST_TEST(log.records[std::size_t(r1[k].parent)].config == r1[k].config);
+  }
+  // a failed trial does not go on; the rest of the bracket and the next ones follow
+  log.add(r1, TrialState::completed);
+  log.records.back().state = TrialState::failed;
+  std::size_t at = 2;
+  for (; at < plan.size(); ++at) {
+    auto next = h.propose(log.view(), {1, 1});
+    if (plan[at].round > 0) {
+      BOOST_TEST(int(next.size()) <= plan[at].configs);
+      for (const auto& p : next)
+        BOOST_TEST(log.records[std::size_t(p.parent)].state == TrialState::completed);
+    } else {
+      BOOST_TEST(int(next.size()) == plan[at].configs);
+    }
+    for (const auto& p : next) BOOST_TEST(p.bracket == plan[at].bracket);
+    const std::size_t from = log.records.size();
+    log.add(next, TrialState::completed);
+    for (std::size_t k = from; k < log.records.size(); ++k)
+      log.records[k].objective = log.records[k].config["filters"].get<double>() / 100;
+  }
+  BOOST_TEST(h.propose(log.view(), {1, 1}).empty()); // the schedule is done
+}
+
+BOOST_AUTO_TEST_CASE(bayesian_waits_for_results_unless_nothing_would_run) {
+  const Space s = space_of(filters_1_to(7));
+  using B = BayesianProposer;
+  B b(s, 7, 3, 2, B::Acquisition::expected_improvement, 1);
+  Log log;
+  const auto init = b.propose(log.view(), {2, 2}); // the initial points: random
+  BOOST_TEST(init.size() == 2u);
+  log.add(init);
+  log.records[0].state = TrialState::completed, log.records[0].objective = 0.5;
+  // one result: no GP yet; one trial runs, so wait ...
+  BOOST_TEST(b.propose(log.view(), {1, 0}).empty());
+  // ... unless nothing else would run
+  BOOST_TEST(b.propose(log.view(), {1, 1}).size() == 1u);
+}
+
+// The GP's choice where the answer is plain: the results rise to a peak at 6 of 1..7; of the
+// untried 3, 4, 5 expected improvement picks the one beside the peak.
+BOOST_AUTO_TEST_CASE(bayesian_proposes_next_to_the_best_and_never_what_is_open) {
+  const Space s = space_of(filters_1_to(7));
+  using B = BayesianProposer;
+  B b(s, 10, 3, 2, B::Acquisition::expected_improvement, 1);
+  Log log;
+  for (const auto& [f, y] :
+       std::vector<std::pair<int, double>>{{1, 0.10}, {2, 0.15}, {6, 0.90}, {7, 0.85}}) {
+    log.add({{{{"filters", f}}, 3}}, TrialState::completed);
+    log.records.back().objective = y;
+  }
+  const auto p = b.propose(log.view(), {1, 1});
+  BOOST_TEST_REQUIRE(p.size() == 1u);
+  BOOST_TEST(p[0].config["filters"] == 5);
+  log.add(p); // running: it stands in with the worst result and is not proposed again
+  const auto q = b.propose(log.view(), {2, 2});
+  BOOST_TEST_REQUIRE(q.size() == 2u);
+  std::set<int> got{q[0].config["filters"].get<int>(), q[1].config["filters"].get<int>()};
+  BOOST_TEST((got == std::set<int>{3, 4}));
+  log.add(q);
+  BOOST_TEST(b.propose(log.view(), {5, 5}).empty()); // every configuration tried (budget: 10)
+}
+
+BOOST_AUTO_TEST_CASE(fixed_proposes_the_defaults_once) {
+  const Space s = space_of(filters_1_to(3) + ", " + lr);
+  FixedProposer f(s, 40);
+  Log log;
+  const auto p = f.propose(log.view(), {3, 3});
+  BOOST_TEST_REQUIRE(p.size() == 1u);
+  BOOST_TEST(p[0].config == s.defaults());
+  BOOST_TEST(p[0].epochs == 40);
+  log.add(p, TrialState::completed);
+  BOOST_TEST(f.propose(log.view(), {3, 3}).empty());
 }
 
 BOOST_AUTO_TEST_SUITE_END()

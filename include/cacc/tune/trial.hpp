@@ -18,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <ostream>
 #include <set>
 #include <string>
 #include <string_view>
@@ -45,6 +46,8 @@ inline std::string name(TrialState s) {
     if (state == s) return std::string(text);
   return "unknown";
 }
+
+inline std::ostream& operator<<(std::ostream& os, TrialState s) { return os << name(s); }
 
 /// The state of a "status" name; an unknown name throws (a log of another program or version).
 inline TrialState trial_state(std::string_view text) {
