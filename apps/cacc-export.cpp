@@ -2,7 +2,7 @@
 // HDF5: the network type, the weights as constexpr arrays (BatchNorm folded into a per-channel
 // scale and shift), the representation and preprocessing the model was trained with.
 //   cacc-export --model M.h5 --out model.hpp [--namespace my_model]
-#include "common/export_header.hpp"
+#include "cacc/codegen/model_header.hpp"
 #include "common/flags.hpp"
 #include "common/registry.hpp"
 
@@ -23,13 +23,13 @@ int main(int argc, char** argv) {
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
-    apps::export_detail::check_namespace(ns); // before the model is read
+    codegen::check_namespace(ns); // before the model is read
     const auto loaded = apps::load_network(model);
     const apps::NetworkEntry* entry = nullptr;
     for (const auto& e : apps::compiled_networks())
       if (e.name == loaded.name) entry = &e;
     const io::Model m = io::load_model(model, entry->topology);
-    apps::write_model_header(model, m, entry->topology, entry->type, loaded.name, ns, out);
+    codegen::write_model_header(model, m, entry->topology, entry->type, loaded.name, ns, out);
     const std::string rep = dsp::representation_of(m.info.metadata);
     std::cout << "wrote " << out << " (" << loaded.name << ", " << rep << ")\n";
   } catch (const std::exception& e) {

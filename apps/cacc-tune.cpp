@@ -4,6 +4,7 @@
 // and cached by hash; run-time hyper-parameters are flags of the trial; trials are processes.
 //   cacc-tune --dataset DIR --optimiser random|bayesian|hyperband --max-trials N --max-epochs E
 // docs/tuning.md describes the work directory, trials.jsonl and the report.
+#include "cacc/codegen/candidate_header.hpp"
 #include "cacc/core/fingerprint.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/io/atomic.hpp"
@@ -264,7 +265,8 @@ private:
     }
     const tune::Config shape = space_.shape_of(c);
     const auto net = tune::CandidateShape::of(shape, classes_);
-    const std::string type = net.type(), header = net.header(config_str(shape), shape.dump());
+    const std::string type = net.type(),
+                      header = codegen::candidate_header(net, config_str(shape), shape.dump());
     Fnv1a f;
     f.add(header), f.add(tc_.fingerprint);
     const std::string h = f.hex();

@@ -3,7 +3,7 @@
 #include "train_main.hpp"
 #include "training.hpp"
 
-#include "export_header.hpp"
+#include "cacc/codegen/model_header.hpp"
 #include "flags.hpp"
 
 #include "cacc/data/model_metadata.hpp"
@@ -269,7 +269,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (!export_header.empty()) {
       if (a.model.empty()) throw Error("--export-header needs --model M.h5");
       const io::Model m = io::load_model(a.model, ops.topology);
-      write_model_header(a.model, m, ops.topology, chosen.type, chosen.name, ns, export_header);
+      codegen::write_model_header(a.model, m, ops.topology, chosen.type, chosen.name, ns,
+                                  export_header);
       std::printf("wrote %s (%s)\n", export_header.c_str(), chosen.type.c_str());
       return 0;
     }

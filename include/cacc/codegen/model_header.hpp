@@ -1,7 +1,10 @@
 #pragma once
-// A model file as one C++ header (cacc-export, and a trial trainer's --export-header): the network
-// type, the weights as constexpr arrays with BatchNorm folded into a per-channel scale and shift,
-// the representation and preprocessing the model was trained with.
+/// \file
+/// A model file as one C++ header (cacc-export, and a trial trainer's --export-header): the
+/// network type, the weights as constexpr arrays with BatchNorm folded into a per-channel scale
+/// and shift, the representation and preprocessing the model was trained with, and its operating
+/// point.
+#include "cacc/codegen/cpp.hpp"
 #include "cacc/core/topology.hpp"
 #include "cacc/dsp/preprocess.hpp"
 #include "cacc/dsp/profile.hpp"
@@ -10,25 +13,11 @@
 #include "cacc/layers/detail/fold.hpp"
 #include "cacc/realtime/operating_point.hpp"
 
-#include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <filesystem>
-#include <regex>
-#include <set>
 #include <string>
 
-namespace cacc::apps {
-
-namespace export_detail {
-inline std::string quoted(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
+namespace cacc::codegen {
 
 /// The representation's C++ type (the arm's: for a network taking `channels`).
 inline std::string repr_type(const std::string& r, int channels) {
@@ -47,68 +36,11 @@ inline std::string repr_type(const std::string& r, int channels) {
   throw Error("representation '" + r + "' cannot be exported for the streaming classifier");
 }
 
-/// C++20's keywords and alternative tokens: a namespace named `int` passes the identifier
-/// pattern and gives a header that does not compile.
-inline bool is_keyword(const std::string& w) {
-  static const std::set<std::string> words = {"alignas",       "alignof",     "and",
-                                              "and_eq",        "asm",         "auto",
-                                              "bitand",        "bitor",       "bool",
-                                              "break",         "case",        "catch",
-                                              "char",          "char8_t",     "char16_t",
-                                              "char32_t",      "class",       "compl",
-                                              "concept",       "const",       "consteval",
-                                              "constexpr",     "constinit",   "const_cast",
-                                              "continue",      "co_await",    "co_return",
-                                              "co_yield",      "decltype",    "default",
-                                              "delete",        "do",          "double",
-                                              "dynamic_cast",  "else",        "enum",
-                                              "explicit",      "export",      "extern",
-                                              "false",         "float",       "for",
-                                              "friend",        "goto",        "if",
-                                              "inline",        "int",         "long",
-                                              "mutable",       "namespace",   "new",
-                                              "noexcept",      "not",         "not_eq",
-                                              "nullptr",       "operator",    "or",
-                                              "or_eq",         "private",     "protected",
-                                              "public",        "register",    "reinterpret_cast",
-                                              "requires",      "return",      "short",
-                                              "signed",        "sizeof",      "static",
-                                              "static_assert", "static_cast", "struct",
-                                              "switch",        "template",    "this",
-                                              "thread_local",  "throw",       "true",
-                                              "try",           "typedef",     "typeid",
-                                              "typename",      "union",       "unsigned",
-                                              "using",         "virtual",     "void",
-                                              "volatile",      "wchar_t",     "while",
-                                              "xor",           "xor_eq"};
-  return words.count(w) > 0;
-}
-
-/// A namespace name a header can open: identifiers joined by `::`, none a keyword or reserved
-/// (a double underscore, or an underscore and a capital letter at the start).
-inline void check_namespace(const std::string& ns) {
-  if (!std::regex_match(ns, std::regex("[A-Za-z_][A-Za-z0-9_]*(::[A-Za-z_][A-Za-z0-9_]*)*")))
-    throw Error("--namespace '" + ns + "' is not a C++ namespace name");
-  std::size_t at = 0;
-  while (at <= ns.size()) {
-    const std::size_t end = std::min(ns.find("::", at), ns.size());
-    const std::string part = ns.substr(at, end - at);
-    if (is_keyword(part)) throw Error("--namespace '" + ns + "': '" + part + "' is a C++ keyword");
-    if (part.find("__") != std::string::npos ||
-        (part.size() > 1 && part[0] == '_' && std::isupper(static_cast<unsigned char>(part[1]))))
-      throw Error("--namespace '" + ns + "': '" + part + "' is reserved for the implementation");
-    at = end + 2;
-  }
-}
-
-} // namespace export_detail
-
 /// Writes `out` atomically; m must have been loaded with topo, `type` names the C++ network type
 /// (`name` is what the comment calls it).
 inline void write_model_header(const std::string& model, const io::Model& m, const Topology& topo,
                                const std::string& type, const std::string& name,
                                const std::string& ns, const std::string& out) {
-  using namespace export_detail;
   check_namespace(ns);
   const auto& md = m.info.metadata;
   const std::string rep = dsp::representation_of(md);
@@ -180,4 +112,4 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
   });
 }
 
-} // namespace cacc::apps
+} // namespace cacc::codegen
