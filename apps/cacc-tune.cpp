@@ -155,6 +155,7 @@ public:
 
   int run() {
     prepare_work_dir();
+    log_experiment();
     started_ = now_s() - earlier_wall_; // a resumed search's clock goes on from its last record
     std::printf("cacc-tune: %s search over %zu configurations (%s), %s; work dir %s\n",
                 o_.optimiser.c_str(), space_.size(), o_.train.c_str(), o_.objective.c_str(),
@@ -556,12 +557,44 @@ private:
     }
     log_state(t, &cands_.at(t.hash));
     if (t.state == TrialState::completed) log_tensorboard(t);
+    log_session(t, t.state == TrialState::completed);
     if (t.state == TrialState::completed)
       std::printf("[trial %d] completed: %s %.4f in %.0f s\n", t.id, o_.objective.c_str(),
                   o_.objective == "val_loss" ? -t.objective : t.objective, t.train_seconds);
     else
       std::printf("[trial %d] failed: %s\n", t.id, t.error.c_str());
     std::fflush(stdout);
+  }
+
+  /// TensorBoard's HParams tab: the experiment (the space's parameters and values; the objective
+  /// and the trial trainer's validation curves as metrics) once, at the top of the work dir.
+  void log_experiment() {
+    for (const auto& e : fs::directory_iterator(work_))
+      if (e.path().filename().string().rfind("events.out.tfevents.", 0) == 0)
+        return; // a resumed search wrote it before
+    std::vector<io::tb::HParamInfo> hp;
+    for (const auto& p : space_.params) {
+      io::tb::HParamInfo h{p.name, {}};
+      for (const auto& v : p.values) h.values.push_back(hvalue(v));
+      hp.push_back(std::move(h));
+    }
+    io::write_hparams_experiment(work_.string(), hp,
+                                 {{"hparams", "objective/" + o_.objective, true},
+                                  {"validation", "epoch_accuracy", true},
+                                  {"validation", "epoch_loss", true}});
+  }
+  static io::tb::HValue hvalue(const json& v) {
+    if (v.is_boolean()) return v.get<bool>();
+    if (v.is_number()) return v.get<double>();
+    return v.is_string() ? v.get<std::string>() : v.dump();
+  }
+  /// A finished trial as an HParams session (run trials/ID).
+  void log_session(const Trial& t, bool success) {
+    std::vector<std::pair<std::string, io::tb::HValue>> hp;
+    for (const auto& [k, v] : t.config.items()) hp.emplace_back(k, hvalue(v));
+    const double end = io::tb::now();
+    io::write_hparams_session((work_ / "trials" / std::to_string(t.id)).string(), hp,
+                              end - t.train_seconds, end, success);
   }
 
   /// TensorBoard: the trial's own runs (trials/ID/train, .../validation) come from the trial

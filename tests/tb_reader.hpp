@@ -68,18 +68,27 @@ inline std::multimap<int, std::string> fields(const std::string& m) {
   }
   return out;
 }
-inline std::vector<Event> read_events(const std::string& path) {
+/// The serialized events of a file, every record's CRCs checked.
+inline std::vector<std::string> read_records(const std::string& path) {
   std::ifstream is(path, std::ios::binary);
   const std::string b((std::istreambuf_iterator<char>(is)), {});
   const auto* u = reinterpret_cast<const unsigned char*>(b.data());
-  std::vector<Event> out;
+  std::vector<std::string> out;
   for (std::size_t i = 0; i < b.size();) {
     BOOST_TEST_REQUIRE(i + 12 <= b.size());
     const auto n = le<std::uint64_t>(u + i);
     BOOST_TEST_REQUIRE(unmask(le<std::uint32_t>(u + i + 8)) == crc32c_bitwise(u + i, 8));
     BOOST_TEST_REQUIRE(i + 16 + n <= b.size());
-    const std::string data = b.substr(i + 12, n);
+    out.push_back(b.substr(i + 12, n));
     BOOST_TEST_REQUIRE(unmask(le<std::uint32_t>(u + i + 12 + n)) == crc32c_bitwise(u + i + 12, n));
+    i += 16 + n;
+  }
+  return out;
+}
+
+inline std::vector<Event> read_events(const std::string& path) {
+  std::vector<Event> out;
+  for (const std::string& data : read_records(path)) {
     Event e;
     for (const auto& [f, v] : fields(data)) {
       const auto* q = reinterpret_cast<const unsigned char*>(v.data());
@@ -99,19 +108,48 @@ inline std::vector<Event> read_events(const std::string& path) {
         }
     }
     out.push_back(e);
-    i += 16 + n;
   }
   return out;
 }
 
-/// The events of the one event file in a run directory.
-inline std::vector<Event> read_run(const std::filesystem::path& dir) {
+/// The one event file of a run directory.
+inline std::string event_file(const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir))
     if (e.path().filename().string().rfind("events.out.tfevents.", 0) == 0) files.push_back(e);
   BOOST_TEST_REQUIRE(files.size() == 1u, dir.string()
                                              << " holds " << files.size() << " event files");
-  return read_events(files.front().string());
+  return files.front().string();
+}
+
+/// Of every plugin summary in a file: tag -> (plugin name, content).
+inline std::map<std::string, std::pair<std::string, std::string>>
+plugin_summaries(const std::string& path) {
+  std::map<std::string, std::pair<std::string, std::string>> out;
+  for (const std::string& data : read_records(path))
+    for (const auto& [f, summary] : fields(data)) {
+      if (f != 5) continue;
+      for (const auto& [vf, value] : fields(summary)) {
+        std::string tag, plugin, content;
+        for (const auto& [tf, t] : fields(value)) {
+          if (tf == 1) tag = t;
+          if (tf == 9)
+            for (const auto& [mf, m] : fields(t))
+              if (mf == 1)
+                for (const auto& [pf, p] : fields(m)) {
+                  if (pf == 1) plugin = p;
+                  if (pf == 2) content = p;
+                }
+        }
+        if (!plugin.empty()) out[tag] = {plugin, content};
+      }
+    }
+  return out;
+}
+
+/// The events of the one event file in a run directory.
+inline std::vector<Event> read_run(const std::filesystem::path& dir) {
+  return read_events(event_file(dir));
 }
 
 } // namespace cacc::test

@@ -79,3 +79,83 @@ BOOST_AUTO_TEST_CASE(written_file_reads_back) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+// The HParams tab's summaries, decoded by the test's own protobuf reader with the field numbers of
+// tensorboard/plugins/hparams/plugin_data.proto and api.proto and google/protobuf/struct.proto.
+BOOST_AUTO_TEST_SUITE(hparams)
+
+namespace {
+using Fields = std::multimap<int, std::string>;
+std::string one(const Fields& f, int field) {
+  BOOST_TEST_REQUIRE(f.count(field) == 1u, "field " << field);
+  return f.find(field)->second;
+}
+std::vector<std::string> all(const Fields& f, int field) {
+  std::vector<std::string> out;
+  for (auto [a, b] = f.equal_range(field); a != b; ++a) out.push_back(a->second);
+  return out;
+}
+double number(const std::string& s) {
+  return le<double>(reinterpret_cast<const unsigned char*>(s.data()));
+}
+std::uint64_t integer(const std::string& s) {
+  std::size_t i = 0;
+  return varint(s, i);
+}
+} // namespace
+
+BOOST_AUTO_TEST_CASE(experiment_and_sessions_follow_the_plugins_protos) {
+  TempDir dir;
+  io::write_hparams_experiment(
+      dir.path.string(), {{"filters", {32.0, 64.0}}, {"optimiser", {std::string("adam")}}},
+      {{"validation", "epoch_accuracy", true}, {"hparams", "objective/x", false}});
+  const auto top = plugin_summaries(event_file(dir.path));
+  BOOST_TEST_REQUIRE(top.size() == 1u);
+  const auto& [plugin, content] = top.at("_hparams_/experiment");
+  BOOST_TEST(plugin == "hparams");
+  const Fields data = fields(content);
+  BOOST_TEST(data.count(1) == 0u); // version 0
+  const Fields x = fields(one(data, 2));
+  BOOST_TEST(number(one(x, 3)) > 1.7e9); // time_created_secs
+  const auto infos = all(x, 4);
+  BOOST_TEST_REQUIRE(infos.size() == 2u);
+  const Fields filters = fields(infos[0]), optimiser = fields(infos[1]);
+  BOOST_TEST(one(filters, 1) == "filters");
+  BOOST_TEST(integer(one(filters, 4)) == 3u); // DATA_TYPE_FLOAT64
+  const auto domain = all(fields(one(filters, 5)), 1);
+  BOOST_TEST_REQUIRE(domain.size() == 2u);
+  BOOST_TEST(number(one(fields(domain[1]), 2)) == 64.0); // number_value
+  BOOST_TEST(one(optimiser, 1) == "optimiser");
+  BOOST_TEST(integer(one(optimiser, 4)) == 1u);                            // DATA_TYPE_STRING
+  BOOST_TEST(one(fields(one(fields(one(optimiser, 5)), 1)), 3) == "adam"); // string_value
+  const auto metrics = all(x, 5);
+  BOOST_TEST_REQUIRE(metrics.size() == 2u);
+  const Fields m0 = fields(metrics[0]), name0 = fields(one(m0, 1));
+  BOOST_TEST(one(name0, 1) == "validation");
+  BOOST_TEST(one(name0, 2) == "epoch_accuracy");
+  BOOST_TEST(integer(one(m0, 5)) == 2u); // DATASET_VALIDATION
+  BOOST_TEST(integer(one(fields(metrics[1]), 5)) == 1u);
+
+  const fs::path run = dir.path / "trials" / "3";
+  io::write_hparams_session(
+      run.string(), {{"filters", 64.0}, {"optimiser", std::string("sgd")}, {"augment", true}},
+      100.5, 200.25, false);
+  const auto s = plugin_summaries(event_file(run));
+  BOOST_TEST_REQUIRE(s.size() == 2u);
+  const Fields start = fields(one(fields(s.at("_hparams_/session_start_info").second), 3));
+  std::map<std::string, Fields> hp;
+  for (const auto& entry : all(start, 1)) {
+    const Fields e = fields(entry);
+    hp[one(e, 1)] = fields(one(e, 2));
+  }
+  BOOST_TEST_REQUIRE(hp.size() == 3u);
+  BOOST_TEST(number(one(hp.at("filters"), 2)) == 64.0);
+  BOOST_TEST(one(hp.at("optimiser"), 3) == "sgd");
+  BOOST_TEST(integer(one(hp.at("augment"), 4)) == 1u); // bool_value
+  BOOST_TEST(number(one(start, 5)) == 100.5);          // start_time_secs
+  const Fields end = fields(one(fields(s.at("_hparams_/session_end_info").second), 4));
+  BOOST_TEST(integer(one(end, 1)) == 2u); // STATUS_FAILURE
+  BOOST_TEST(number(one(end, 2)) == 200.25);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

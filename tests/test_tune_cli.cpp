@@ -94,7 +94,19 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
     for (const auto& e : read_run(t / "hparams")) hp[e.tag] = e.value;
     BOOST_TEST(hp.at("hp/learning_rate") == float(j["config"]["learning_rate"].get<double>()));
     BOOST_TEST(hp.at("objective/val_accuracy") == float(j["objective"].get<double>()));
+    // the HParams tab's session of the trial: its start and its successful end
+    const auto session = plugin_summaries(event_file(t));
+    BOOST_TEST(session.size() == 2u);
+    for (const char* tag : {"_hparams_/session_start_info", "_hparams_/session_end_info"})
+      BOOST_TEST((session.count(tag) && session.at(tag).first == "hparams"), tag);
+    const auto end =
+        fields(fields(session.at("_hparams_/session_end_info").second).find(4)->second);
+    BOOST_TEST(end.find(1)->second == std::string(1, '\x01')); // STATUS_SUCCESS
   }
+  // ... and its experiment, once, at the top of the work dir (docs/logging.md)
+  const auto experiment = plugin_summaries(event_file(w));
+  BOOST_TEST(experiment.size() == 1u);
+  BOOST_TEST(experiment.count("_hparams_/experiment") == 1u);
   std::size_t search_objectives = 0;
   for (const auto& e : read_run(fs::path(w) / "search"))
     search_objectives += e.tag == "objective/val_accuracy";
@@ -106,6 +118,7 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(count(r.output, "on record (") == 2u, r.output);
   BOOST_TEST(count(r.output, "[compile]") == 0u, r.output);
   BOOST_TEST(trial_log(w + "/trials.jsonl").size() == 4u);
+  BOOST_TEST(plugin_summaries(event_file(w)).size() == 1u); // the experiment is not written twice
   { // the resumed run's report counts the whole search's time (it counted only its own)
     std::ifstream rep(w + "/report.txt");
     const std::string text((std::istreambuf_iterator<char>(rep)), {});

@@ -7,6 +7,23 @@
 ///   Event   { double wall_time = 1; int64 step = 2; string file_version = 3; Summary summary = 5;
 ///   } Summary { repeated Value value = 1; }   Value { string tag = 1; float simple_value = 2; }
 /// Every event is flushed, so a run killed mid-way leaves a readable file.
+///
+/// TensorBoard's HParams tab reads plugin summaries (a Value with `SummaryMetadata metadata = 9`,
+/// whose `PluginData plugin_data = 1` holds `plugin_name = 1` "hparams" and `content = 2`, a
+/// serialized `HParamsPluginData`; tensorboard/plugins/hparams/{plugin_data,api}.proto):
+///   HParamsPluginData { Experiment experiment = 2; SessionStartInfo session_start_info = 3;
+///                       SessionEndInfo session_end_info = 4; }   (version 1 left 0)
+///   Experiment { double time_created_secs = 3; repeated HParamInfo hparam_infos = 4;
+///                repeated MetricInfo metric_infos = 5; }
+///   HParamInfo { string name = 1; DataType type = 4; ListValue domain_discrete = 5; }
+///   MetricInfo { MetricName name = 1 { string group = 1; string tag = 2; };
+///                DatasetType dataset_type = 5; }
+///   SessionStartInfo { map<string, Value> hparams = 1; double start_time_secs = 5; }
+///   SessionEndInfo { Status status = 1; double end_time_secs = 2; }
+///   google.protobuf.Value { double number_value = 2; string string_value = 3;
+///                           bool bool_value = 4; }   ListValue { repeated Value values = 1; }
+/// The experiment goes into the top of the log directory, each session into its own run; a
+/// metric (group, tag) of a session is the scalar `tag` of the run SESSION/group.
 #include "cacc/core/error.hpp"
 
 #include <unistd.h>
@@ -20,6 +37,9 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <variant>
+#include <vector>
 
 namespace cacc::io {
 
@@ -83,6 +103,112 @@ inline std::string scalar_event(const std::string& tag, float value, std::int64_
   return e;
 }
 
+inline void put_double(std::string& s, int field, double v) {
+  put_varint(s, std::uint64_t(field) << 3 | 1);
+  put_le(s, v);
+}
+inline void put_uint(std::string& s, int field, std::uint64_t v) {
+  put_varint(s, std::uint64_t(field) << 3 | 0);
+  put_varint(s, v);
+}
+
+/// The serialized Event of a plugin summary (no tensor: TensorBoard supplies its null tensor).
+inline std::string plugin_event(const std::string& tag, const std::string& plugin,
+                                const std::string& content, double wall_time) {
+  std::string data; // PluginData
+  put_bytes(data, 1, plugin);
+  put_bytes(data, 2, content);
+  std::string meta; // SummaryMetadata
+  put_bytes(meta, 1, data);
+  std::string v; // Value
+  put_bytes(v, 1, tag);
+  put_bytes(v, 9, meta);
+  std::string summary;
+  put_bytes(summary, 1, v);
+  std::string e;
+  put_double(e, 1, wall_time);
+  put_uint(e, 2, 0);
+  put_bytes(e, 5, summary);
+  return e;
+}
+
+/// A hyper-parameter's value as TensorBoard shows it: a number, a string or a flag.
+using HValue = std::variant<double, std::string, bool>;
+
+/// google.protobuf.Value of v.
+inline std::string proto_value(const HValue& v) {
+  std::string s;
+  if (const auto* d = std::get_if<double>(&v))
+    put_double(s, 2, *d);
+  else if (const auto* t = std::get_if<std::string>(&v))
+    put_bytes(s, 3, *t);
+  else
+    put_uint(s, 4, std::get<bool>(v) ? 1 : 0);
+  return s;
+}
+
+struct HParamInfo {
+  std::string name;
+  std::vector<HValue> values; ///< its domain; the type is the values' (all of one type)
+};
+struct MetricInfo {
+  std::string group, tag; ///< the scalar `tag` of the run SESSION/group
+  bool validation = true; ///< DATASET_VALIDATION, else DATASET_TRAINING
+};
+
+/// HParamsPluginData of an experiment.
+inline std::string hparams_experiment(const std::vector<HParamInfo>& hparams,
+                                      const std::vector<MetricInfo>& metrics, double created) {
+  std::string x;
+  put_double(x, 3, created);
+  for (const auto& h : hparams) {
+    std::string info, list;
+    put_bytes(info, 1, h.name);
+    const std::size_t kind = h.values.empty() ? 0 : h.values.front().index();
+    put_uint(info, 4, kind == 0 ? 3 : kind == 1 ? 1 : 2); // DATA_TYPE_FLOAT64, _STRING, _BOOL
+    for (const auto& v : h.values) put_bytes(list, 1, proto_value(v));
+    put_bytes(info, 5, list);
+    put_bytes(x, 4, info);
+  }
+  for (const auto& m : metrics) {
+    std::string name, info;
+    put_bytes(name, 1, m.group);
+    put_bytes(name, 2, m.tag);
+    put_bytes(info, 1, name);
+    put_uint(info, 5, m.validation ? 2 : 1);
+    put_bytes(x, 5, info);
+  }
+  std::string data;
+  put_bytes(data, 2, x);
+  return data;
+}
+
+/// HParamsPluginData of a session's start: its hyper-parameters.
+inline std::string hparams_session_start(const std::vector<std::pair<std::string, HValue>>& hp,
+                                         double start) {
+  std::string x;
+  for (const auto& [k, v] : hp) {
+    std::string entry;
+    put_bytes(entry, 1, k);
+    put_bytes(entry, 2, proto_value(v));
+    put_bytes(x, 1, entry);
+  }
+  put_double(x, 5, start);
+  std::string data;
+  put_bytes(data, 3, x);
+  return data;
+}
+
+/// HParamsPluginData of a session's end: STATUS_SUCCESS or STATUS_FAILURE.
+inline std::string hparams_session_end(bool success, double end) {
+  std::string x;
+  put_uint(x, 1, success ? 1 : 2);
+  put_double(x, 2, end);
+  std::string data;
+  put_bytes(data, 4, x);
+  return data;
+}
+
 inline std::string file_version_event(double wall_time) {
   std::string e;
   put_varint(e, 1u << 3 | 1);
@@ -131,6 +257,10 @@ public:
   void scalar(const std::string& tag, double value, std::int64_t step) {
     write(tb::scalar_event(tag, float(value), step, tb::now()));
   }
+  /// A plugin summary (step 0): `content` is the plugin's serialized data.
+  void plugin(const std::string& tag, const std::string& plugin_name, const std::string& content) {
+    write(tb::plugin_event(tag, plugin_name, content, tb::now()));
+  }
   const std::string& path() const noexcept { return path_; }
 
 private:
@@ -142,5 +272,23 @@ private:
   std::string path_;
   std::FILE* f_ = nullptr;
 };
+
+/// The HParams tab's experiment, in the top run of a log directory `dir`.
+inline void write_hparams_experiment(const std::string& dir,
+                                     const std::vector<tb::HParamInfo>& hparams,
+                                     const std::vector<tb::MetricInfo>& metrics) {
+  EventWriter w(dir);
+  w.plugin("_hparams_/experiment", "hparams", tb::hparams_experiment(hparams, metrics, tb::now()));
+}
+
+/// One session of the HParams tab (a trial) in its run `dir`: its hyper-parameters, when it
+/// started and ended, and whether it succeeded.
+inline void write_hparams_session(const std::string& dir,
+                                  const std::vector<std::pair<std::string, tb::HValue>>& hparams,
+                                  double start, double end, bool success) {
+  EventWriter w(dir);
+  w.plugin("_hparams_/session_start_info", "hparams", tb::hparams_session_start(hparams, start));
+  w.plugin("_hparams_/session_end_info", "hparams", tb::hparams_session_end(success, end));
+}
 
 } // namespace cacc::io
