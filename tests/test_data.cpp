@@ -76,6 +76,23 @@ BOOST_AUTO_TEST_CASE(runs_and_grouped_folds_never_split_a_run) {
   BOOST_TEST(jf.back() == 1);
 }
 
+// Leave-pair-out and leave-one-run-out folds of a hand-made set: joints 12 and 11 with classes
+// 0, 2 and 1 in the order below; the folds are the sorted (joint, class) pairs and run ids.
+BOOST_AUTO_TEST_CASE(pair_and_run_folds_hold_out_one_pair_or_run_each) {
+  const std::vector<int> joint = {12, 12, 11, 11, 12, 11, 12};
+  const std::vector<std::uint8_t> y = {0, 0, 2, 1, 2, 2, 0};
+  std::vector<std::pair<int, int>> pairs;
+  const auto f = cacc::data::pair_folds(joint, y, &pairs);
+  // pairs sorted: (11,1) (11,2) (12,0) (12,2)
+  BOOST_TEST((pairs == std::vector<std::pair<int, int>>{{11, 1}, {11, 2}, {12, 0}, {12, 2}}));
+  BOOST_TEST((f == std::vector<int>{2, 2, 1, 0, 3, 1, 2}));
+  BOOST_CHECK_THROW(cacc::data::pair_folds({1, 2}, {0}, nullptr), cacc::Error);
+  std::vector<std::int64_t> groups;
+  const auto g = cacc::data::group_folds({40, 7, 40, 9, 7}, &groups);
+  BOOST_TEST((groups == std::vector<std::int64_t>{7, 9, 40}));
+  BOOST_TEST((g == std::vector<int>{2, 0, 2, 1, 0}));
+}
+
 BOOST_AUTO_TEST_CASE(reads_a_tiny_dataset_and_its_images) {
   TempDir d;
   make_tiny(d);

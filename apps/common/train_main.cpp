@@ -180,8 +180,14 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       ->capture_default_str();
   app.add_flag("--leave-one-joint-out", a.leave_one_joint_out,
                "also cross-validate with one fold per joint (a fold holds one joint's windows)");
-  app.add_flag("--cv-only", a.cv_only,
-               "only cross-validate (--kfold, --leave-one-joint-out): train no model");
+  std::vector<std::string> cv;
+  app.add_option(
+         "--cv", cv,
+         "also cross-validate: leave-pair-out (one fold per (joint, class) pair: a class on "
+         "a joint never seen in training), leave-one-run-out (one fold per run), "
+         "leave-one-joint-out; more than one may be given")
+      ->check(CLI::IsMember({"leave-pair-out", "leave-one-run-out", "leave-one-joint-out"}));
+  app.add_flag("--cv-only", a.cv_only, "only cross-validate (--kfold, --cv): train no model");
   app.add_flag("--random-folds", a.random_folds,
                "k-fold over random windows, as the thesis did (leaks)");
   app.add_flag("--augment", a.augment,
@@ -285,8 +291,14 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     }();
     a.class_weights = !no_class_weights;
     if (a.kfold == 1) throw Error("--kfold 1: cross-validation needs k >= 2 folds (0: none)");
-    if (a.cv_only && a.kfold < 2 && !a.leave_one_joint_out)
-      throw Error("--cv-only needs --kfold K (K >= 2) or --leave-one-joint-out");
+    for (const auto& c : cv) {
+      a.leave_pair_out |= c == "leave-pair-out";
+      a.leave_one_run_out |= c == "leave-one-run-out";
+      a.leave_one_joint_out |= c == "leave-one-joint-out";
+    }
+    if (a.cv_only && a.kfold < 2 && !a.leave_one_joint_out && !a.leave_pair_out &&
+        !a.leave_one_run_out)
+      throw Error("--cv-only needs --kfold K (K >= 2) or --cv");
     if (!a.cv_only && model_opt->count() == 0 && !check_flags) throw Error("--model is required");
     if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
     pp.clahe = !no_clahe;

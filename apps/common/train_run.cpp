@@ -156,20 +156,34 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     return train::fit(t.model(), opt, tr.batch(), va ? &vb : nullptr, fo);
   };
 
-  // Cross-validation over whole groups (or, to show the leak, random folds), and over joints.
-  // One fold's model is trained on the rest; `names[f]` says what fold f holds.
+  // The validation part of the final model (below): groups, as many folds as 1 / fraction.
+  const int vk = std::max(2, int(std::lround(1.0 / std::max(a.validation_fraction, 1e-3))));
+  const auto stop_fold = data::folds_of_groups(d.group, d.y, classes, vk, unsigned(a.seed) + 17);
+
+  // Cross-validation over whole groups (or, to show the leak, random folds), joints, (joint,
+  // class) pairs or runs. One fold's model is trained on the rest; `names[f]` says what fold f
+  // holds.
   auto cross_validate = [&](const std::vector<int>& folds, const std::vector<std::string>& names,
                             const std::string& what) {
     const int k = int(names.size());
     std::vector<double> acc;
     std::size_t right = 0, total = 0; // over all folds' windows
     for (int f = 0; f < k; ++f) {
-      detail::Split tr, va;
-      detail::take(d, folds, f, false, tr);
+      // The fold's model early-stops on a grouped part of its own training windows (the same
+      // groups the final model holds out), never on the windows it is scored on: selecting the
+      // epoch on them would score the best of many models (a fold of one class scores 1.0 as soon
+      // as one epoch calls everything that class).
+      std::vector<int> part(d.y.size());
+      for (std::size_t i = 0; i < d.y.size(); ++i)
+        part[i] = folds[i] == f ? -1 : a.validation_fraction > 0 && stop_fold[i] == 0 ? 1 : 0;
+      detail::Split tr, stop, va;
+      detail::take(d, part, 0, true, tr);
+      detail::take(d, part, 1, true, stop);
       detail::take(d, folds, f, true, va);
+      if (tr.y.empty()) tr = std::move(stop), stop = {}; // no groups left to spare
       const auto trainer = net.make(a.threads, a.seed + std::uint64_t(f));
       TrainerOps& t = *trainer;
-      const auto h = fit_one(tr, &va, a.seed + std::uint64_t(f), t,
+      const auto h = fit_one(tr, stop.y.empty() ? nullptr : &stop, a.seed + std::uint64_t(f), t,
                              "fold " + std::to_string(f + 1) + "/" + std::to_string(k) + names[f],
                              what + "_" + std::to_string(f + 1));
       std::vector<std::uint8_t> pred;
@@ -229,6 +243,40 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                                      {"pooled", cv.pooled},
                                      {"folds", cv.folds}};
   }
+  if (a.leave_pair_out) {
+    std::vector<std::pair<int, int>> pairs;
+    const auto folds = data::pair_folds(d.joint, d.y, &pairs);
+    if (pairs.size() < 2 || pairs.front().first < 0)
+      throw Error(d.source + ": leave-pair-out needs every sample's joint and at least two "
+                             "(joint, class) pairs");
+    std::vector<std::string> names;
+    nlohmann::json per_pair = nlohmann::json::array();
+    for (const auto& [j, c] : pairs)
+      names.push_back(" (joint " + std::to_string(j) + ", " + d.classes.at(std::size_t(c)) + ")");
+    const auto cv = cross_validate(folds, names, "pair");
+    for (std::size_t f = 0; f < pairs.size(); ++f)
+      per_pair.push_back({{"joint", pairs[f].first},
+                          {"class", d.classes.at(std::size_t(pairs[f].second))},
+                          {"windows", std::count(folds.begin(), folds.end(), int(f))},
+                          {"accuracy", cv.folds[f]}});
+    std::printf("leave-pair-out (%zu pairs): val_accuracy %.4f +- %.4f (pooled %.4f)\n",
+                pairs.size(), cv.mean, cv.sd, cv.pooled);
+    result["leave_pair_out"] = {
+        {"mean", cv.mean}, {"std", cv.sd}, {"pooled", cv.pooled}, {"pairs", per_pair}};
+  }
+  if (a.leave_one_run_out) {
+    std::vector<std::int64_t> groups;
+    const auto folds = data::group_folds(d.group, &groups);
+    if (groups.size() < 2) throw Error(d.source + ": leave-one-run-out needs at least two runs");
+    const auto cv = cross_validate(folds, std::vector<std::string>(groups.size()), "run");
+    std::printf("leave-one-run-out (%zu runs): val_accuracy %.4f +- %.4f (pooled %.4f)\n",
+                groups.size(), cv.mean, cv.sd, cv.pooled);
+    result["leave_one_run_out"] = {{"runs", groups.size()},
+                                   {"mean", cv.mean},
+                                   {"std", cv.sd},
+                                   {"pooled", cv.pooled},
+                                   {"folds", cv.folds}};
+  }
   if (a.cv_only) { // train_main made sure some cross-validation ran
     result["train_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -238,11 +286,9 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   }
 
   // The model: trained on the training part, early-stopped on a grouped validation part.
-  const int vk = std::max(2, int(std::lround(1.0 / std::max(a.validation_fraction, 1e-3))));
-  const auto vfold = data::folds_of_groups(d.group, d.y, classes, vk, unsigned(a.seed) + 17);
   detail::Split tr, va;
-  detail::take(d, vfold, 0, false, tr);
-  detail::take(d, vfold, 0, true, va);
+  detail::take(d, stop_fold, 0, false, tr);
+  detail::take(d, stop_fold, 0, true, va);
   const auto trainer = net.make(a.threads, a.seed);
   TrainerOps& t = *trainer;
   fo.checkpoint = a.checkpoint, fo.resume = a.resume;

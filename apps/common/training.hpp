@@ -36,6 +36,8 @@ struct TrainArgs {
   std::uint64_t seed = 1;
   bool class_weights = true, random_folds = false, augment = false, cv_only = false;
   bool leave_one_joint_out = false;         ///< also cross-validate with one fold per joint
+  bool leave_pair_out = false;              ///< ... per (joint, class) pair
+  bool leave_one_run_out = false;           ///< ... per group (run or log block)
   image::Augment augmentation;              ///< for images
   dsp::ProfileAugment profile_augmentation; ///< for spectrum profiles
 };

@@ -7,9 +7,12 @@
 #include "cli_common.hpp"
 #include "tb_reader.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace cacc;
@@ -150,6 +153,33 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   BOOST_TEST(
       run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "x.h5" + " --resume").status !=
       0);
+  // Leave-pair-out: one fold per (joint, class) pair of the Train split, each scored by a model
+  // that never saw that class on that joint; pooled = the windows' accuracy over all folds.
+  const auto lpo = run("cacc-train --dataset " + d / "ds.h5" +
+                       " --cv-only --cv leave-pair-out --epochs 1 --patience 0 --seed 5 --result " +
+                       d / "lpo.json");
+  BOOST_TEST_REQUIRE(lpo.status == 0, lpo.output);
+  {
+    std::ifstream is(d / "lpo.json");
+    const auto j = nlohmann::json::parse(is).at("leave_pair_out");
+    const auto tensors = data::read_tensor_dataset(d / "ds.h5");
+    std::map<std::pair<int, std::string>, std::size_t> want;
+    for (std::size_t i = 0; i < tensors.size(); ++i)
+      if (tensors.split[i] == 0) ++want[{tensors.joint[i], tensors.class_names[tensors.y[i]]}];
+    std::map<std::pair<int, std::string>, std::size_t> got;
+    double right = 0, total = 0;
+    for (const auto& p : j.at("pairs")) {
+      got[{p.at("joint").get<int>(), p.at("class").get<std::string>()}] = p.at("windows");
+      right += p.at("accuracy").get<double>() * p.at("windows").get<double>();
+      total += p.at("windows").get<double>();
+    }
+    BOOST_TEST(want.size() >= 2u);
+    BOOST_TEST((got == want));
+    BOOST_TEST(std::abs(j.at("pooled").get<double>() - right / total) < 1e-9);
+    BOOST_TEST(lpo.output.find("leave-pair-out (" + std::to_string(want.size()) + " pairs)") !=
+                   std::string::npos,
+               lpo.output);
+  }
   // More folds than the data has groups: refused, not scored as empty folds of accuracy 0.
   const auto many = run("cacc-train --dataset " + d / "ds.h5" + " --cv-only --kfold 100");
   BOOST_TEST(many.status != 0);

@@ -8,10 +8,12 @@
 #include "cacc/data/thesis_dataset.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <numeric>
 #include <random>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace cacc::data {
@@ -121,17 +123,47 @@ inline std::vector<int> random_folds(std::size_t n, int k, unsigned seed = 1) {
   return fold;
 }
 
+/// One fold per distinct key: fold[i] = index of key[i] in the sorted distinct keys (which go to
+/// `keys` if given).
+template <class K>
+std::vector<int> folds_by_key(const std::vector<K>& key, std::vector<K>* keys = nullptr) {
+  std::vector<K> ks = key;
+  std::sort(ks.begin(), ks.end());
+  ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
+  std::vector<int> fold;
+  fold.reserve(key.size());
+  for (const K& k : key)
+    fold.push_back(int(std::lower_bound(ks.begin(), ks.end(), k) - ks.begin()));
+  if (keys) *keys = std::move(ks);
+  return fold;
+}
+
+/// Leave-pair-out: one fold per (joint, class) pair present (sorted by joint, then class). A fold's
+/// model never sees that class on that joint, though it sees the class on other joints and the
+/// joint in other classes: the shift between the thesis's Train set and its withheld recordings,
+/// where most windows show a class on a joint Train never has it on.
+inline std::vector<int> pair_folds(const std::vector<int>& joint,
+                                   const std::vector<std::uint8_t>& y,
+                                   std::vector<std::pair<int, int>>* pairs = nullptr) {
+  if (joint.size() != y.size()) throw Error("pair_folds: joints and labels differ in number");
+  std::vector<std::pair<int, int>> key;
+  key.reserve(y.size());
+  for (std::size_t i = 0; i < y.size(); ++i) key.emplace_back(joint[i], int(y[i]));
+  return folds_by_key(key, pairs);
+}
+
+/// Leave-one-run-out: one fold per group (a run of a joint's consecutive windows, or a log's
+/// time block), sorted by group id.
+inline std::vector<int> group_folds(const std::vector<std::int64_t>& group,
+                                    std::vector<std::int64_t>* groups = nullptr) {
+  return folds_by_key(group, groups);
+}
+
 /// fold[i] = index of joint[i] in the sorted list of joints (one fold per joint), which goes to
 /// `joints` if given.
 inline std::vector<int> joint_folds(const std::vector<int>& joint,
                                     std::vector<int>* joints = nullptr) {
-  std::vector<int> js = joint;
-  std::sort(js.begin(), js.end());
-  js.erase(std::unique(js.begin(), js.end()), js.end());
-  std::vector<int> fold;
-  for (int j : joint) fold.push_back(int(std::lower_bound(js.begin(), js.end(), j) - js.begin()));
-  if (joints) *joints = js;
-  return fold;
+  return folds_by_key(joint, joints);
 }
 inline std::vector<int> joint_folds(const Dataset& d, std::vector<int>* joints = nullptr) {
   std::vector<int> joint;
