@@ -471,6 +471,7 @@ private:
       a.push_back("--resume");
     }
     if (o_.objective == "kfold") a.insert(a.end(), {"--kfold", std::to_string(o_.kfold)});
+    if (o_.objective == "leave_pair_out") a.insert(a.end(), {"--cv", "leave-pair-out"});
     for (const auto& p : space_.params) {
       if (p.shape) continue;
       const auto& v = t.config.at(p.name);
@@ -546,6 +547,8 @@ private:
       t.metrics = r;
       const json* v = nullptr;
       if (o_.objective == "kfold" && r.contains("kfold")) v = &r["kfold"]["mean"];
+      if (o_.objective == "leave_pair_out" && r.contains("leave_pair_out"))
+        v = &r["leave_pair_out"]["pooled"];
       if (o_.objective == "val_accuracy" && r.contains("val_accuracy")) v = &r["val_accuracy"];
       if (o_.objective == "val_loss" && r.contains("val_loss")) v = &r["val_loss"];
       if (v && v->is_number()) {
@@ -989,8 +992,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"ei", "ucb"}))
       ->capture_default_str();
   app.add_option("--objective", o.objective,
-                 "val_accuracy | val_loss | kfold (grouped k-fold mean, --kfold)")
-      ->check(CLI::IsMember({"val_accuracy", "val_loss", "kfold"}))
+                 "val_accuracy | val_loss | kfold (grouped k-fold mean, --kfold) | leave_pair_out "
+                 "(pooled accuracy with one fold per (joint, class) pair: a class on a joint "
+                 "never seen in training)")
+      ->check(CLI::IsMember({"val_accuracy", "val_loss", "kfold", "leave_pair_out"}))
       ->capture_default_str();
   app.add_option("--kfold", o.kfold, "folds of --objective kfold")
       ->check(CLI::Range(2, 20))
@@ -1121,6 +1126,7 @@ int tune_main(Options& o, int workers) {
     const int classes = classes_of(o.dataset);
     std::vector<std::string> fixed;
     if (o.objective == "kfold") fixed = {"--kfold", std::to_string(o.kfold)};
+    if (o.objective == "leave_pair_out") fixed = {"--cv", "leave-pair-out"};
     tune::check_trial_flags(bin_dir / "cacc-train", space, o.space_path, o.dataset, o.trial_args,
                             fixed);
     std::signal(SIGINT, on_signal);

@@ -219,6 +219,16 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(failed[1]["error"].get<std::string>().find("--kfold 100") != std::string::npos,
              failed[1].dump());
 
+  // --objective leave_pair_out: a trial's objective is its leave-pair-out pooled accuracy.
+  r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 1 --objective leave_pair_out " +
+          "--cache-dir " + w + "/cache --work-dir " + s.d / "w5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto lpo = trial_log(s.d / "w5/trials.jsonl");
+  BOOST_TEST_REQUIRE(lpo.size() == 2u);
+  BOOST_TEST(lpo[1]["status"] == "completed");
+  BOOST_TEST(lpo[1]["objective"] == lpo[1]["metrics"]["leave_pair_out"]["pooled"]);
+  BOOST_TEST(lpo[1]["metrics"]["leave_pair_out"]["pairs"].size() >= 2u);
+
   // --trial-timeout: a trial that trains too long is killed and failed; with --retries, run
   // again first (a `retrying` line, not a finished trial).
   r = run(s.tune + "--max-epochs 100000 --optimiser random --max-trials 1 --trial-timeout 2 " +
