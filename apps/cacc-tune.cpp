@@ -234,11 +234,7 @@ private:
     train_total_ += r.train_seconds, compile_total_ += r.compile_seconds;
     earlier_wall_ = std::max(earlier_wall_, r.elapsed_seconds);
     next_id_ = std::max(next_id_, r.next_id);
-    for (const auto& [key, rec] : r.finished) {
-      Trial t;
-      static_cast<tune::TrialRecord&>(t) = rec;
-      done_[key] = t;
-    }
+    done_ = r.finished;
     std::printf("resuming: %zu finished trials on record\n", done_.size());
   }
 
@@ -417,7 +413,7 @@ private:
     t.parent = parent;
     t.hash = candidate_for(t.config).hash;
     if (auto it = done_.find(t.key()); it != done_.end()) {
-      t = it->second;
+      static_cast<tune::TrialRecord&>(t) = it->second;
       t.hash = candidate_for(t.config).hash;
       std::printf("[trial %d] %s: %s on record (objective %.4f)\n", t.id,
                   config_str(t.config).c_str(), tune::name(t.state).c_str(), t.objective);
@@ -928,7 +924,7 @@ private:
   int classes_;
   std::map<std::string, Candidate> cands_;
   std::vector<Trial> trials_;
-  std::map<std::string, Trial> done_;
+  std::map<std::string, tune::TrialRecord> done_; ///< finished trials on record, by key()
   tune::TrialLog log_{fs::path()};
   int next_id_ = 0, compiled_ = 0;
   struct {

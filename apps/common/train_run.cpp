@@ -203,6 +203,12 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     struct Cv {
       std::vector<double> folds;
       double mean, sd, pooled;
+      /// "SCHEME: val_accuracy M +- SD (pooled P)", and the same in the result file.
+      nlohmann::json report(const std::string& scheme) const {
+        std::printf("%s: val_accuracy %.4f +- %.4f (pooled %.4f)\n", scheme.c_str(), mean, sd,
+                    pooled);
+        return {{"mean", mean}, {"std", sd}, {"pooled", pooled}, {"folds", folds}};
+      }
     };
     return Cv{acc, mean, std::sqrt(var), total ? double(right) / double(total) : NAN};
   };
@@ -218,13 +224,9 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
         a.random_folds ? data::random_folds(d.y.size(), a.kfold, unsigned(a.seed))
                        : data::folds_of_groups(d.group, d.y, classes, a.kfold, unsigned(a.seed));
     const auto cv = cross_validate(folds, std::vector<std::string>(std::size_t(a.kfold)), "fold");
-    std::printf("kfold %d (%s folds): val_accuracy %.4f +- %.4f (pooled %.4f)\n", a.kfold,
-                a.random_folds ? "random" : "grouped", cv.mean, cv.sd, cv.pooled);
-    result["kfold"] = {{"k", a.kfold},
-                       {"mean", cv.mean},
-                       {"std", cv.sd},
-                       {"pooled", cv.pooled},
-                       {"folds", cv.folds}};
+    result["kfold"] = cv.report("kfold " + std::to_string(a.kfold) + " (" +
+                                (a.random_folds ? "random" : "grouped") + " folds)");
+    result["kfold"]["k"] = a.kfold;
   }
   if (a.leave_one_joint_out) {
     std::vector<int> joints;
@@ -235,13 +237,9 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     std::vector<std::string> names;
     for (int j : joints) names.push_back(" (joint " + std::to_string(j) + ")");
     const auto cv = cross_validate(folds, names, "joint");
-    std::printf("leave-one-joint-out (%zu joints): val_accuracy %.4f +- %.4f (pooled %.4f)\n",
-                joints.size(), cv.mean, cv.sd, cv.pooled);
-    result["leave_one_joint_out"] = {{"joints", joints},
-                                     {"mean", cv.mean},
-                                     {"std", cv.sd},
-                                     {"pooled", cv.pooled},
-                                     {"folds", cv.folds}};
+    result["leave_one_joint_out"] =
+        cv.report("leave-one-joint-out (" + std::to_string(joints.size()) + " joints)");
+    result["leave_one_joint_out"]["joints"] = joints;
   }
   if (a.leave_pair_out) {
     std::vector<std::pair<int, int>> pairs;
@@ -259,23 +257,18 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                           {"class", d.classes.at(std::size_t(pairs[f].second))},
                           {"windows", std::count(folds.begin(), folds.end(), int(f))},
                           {"accuracy", cv.folds[f]}});
-    std::printf("leave-pair-out (%zu pairs): val_accuracy %.4f +- %.4f (pooled %.4f)\n",
-                pairs.size(), cv.mean, cv.sd, cv.pooled);
-    result["leave_pair_out"] = {
-        {"mean", cv.mean}, {"std", cv.sd}, {"pooled", cv.pooled}, {"pairs", per_pair}};
+    result["leave_pair_out"] =
+        cv.report("leave-pair-out (" + std::to_string(pairs.size()) + " pairs)");
+    result["leave_pair_out"]["pairs"] = per_pair;
   }
   if (a.leave_one_run_out) {
     std::vector<std::int64_t> groups;
     const auto folds = data::group_folds(d.group, &groups);
     if (groups.size() < 2) throw Error(d.source + ": leave-one-run-out needs at least two runs");
     const auto cv = cross_validate(folds, std::vector<std::string>(groups.size()), "run");
-    std::printf("leave-one-run-out (%zu runs): val_accuracy %.4f +- %.4f (pooled %.4f)\n",
-                groups.size(), cv.mean, cv.sd, cv.pooled);
-    result["leave_one_run_out"] = {{"runs", groups.size()},
-                                   {"mean", cv.mean},
-                                   {"std", cv.sd},
-                                   {"pooled", cv.pooled},
-                                   {"folds", cv.folds}};
+    result["leave_one_run_out"] =
+        cv.report("leave-one-run-out (" + std::to_string(groups.size()) + " runs)");
+    result["leave_one_run_out"]["runs"] = groups.size();
   }
   if (a.cv_only) { // train_main made sure some cross-validation ran
     result["train_seconds"] =

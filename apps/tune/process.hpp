@@ -3,6 +3,7 @@
 // in a log file, dying with the process that started them (a killed tuner or MPI worker leaves no
 // trainer behind), and reported in words.
 #include "cacc/core/error.hpp"
+#include "cacc/tune/toolchain.hpp" // read_text
 
 #include <fcntl.h>
 #include <signal.h>
@@ -72,12 +73,6 @@ inline std::string describe_status(int status) {
   if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
   return "ended abnormally";
-}
-
-inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream is(p, std::ios::binary);
-  if (!is) throw Error(p.string() + ": cannot read");
-  return {std::istreambuf_iterator<char>(is), {}};
 }
 
 /// The last n lines of a log (what a failure report shows).

@@ -13,6 +13,7 @@
 ///   fixed      one trial of the space's defaults (the thesis's `--train none`)
 /// A configuration at least as large in every shape parameter as one rejected for its latency is
 /// never proposed (more filters or units never run faster).
+/// A proposer holds its Space by reference: the space must outlive it.
 #include "cacc/core/random.hpp"
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"

@@ -19,13 +19,12 @@
 
 namespace cacc::tune {
 
-namespace detail {
-inline std::string file_text(const std::filesystem::path& p) {
+/// A whole file as text; one that cannot be read throws, naming it.
+inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream is(p, std::ios::binary);
   if (!is) throw Error(p.string() + ": cannot read");
   return {std::istreambuf_iterator<char>(is), {}};
 }
-} // namespace detail
 
 /// The first of a precompiled header's dependencies that is newer than it (or gone), if any.
 /// `depfile` is the header build's dependency file (make syntax, `gch: dep dep \`); without one
@@ -59,7 +58,7 @@ struct Toolchain {
   static Toolchain load(const std::filesystem::path& path) {
     namespace fs = std::filesystem;
     Toolchain t;
-    t.text = detail::file_text(path);
+    t.text = read_text(path);
     std::istringstream is(t.text);
     std::string section;
     for (std::string l; std::getline(is, l);) {
@@ -81,10 +80,9 @@ struct Toolchain {
     // source tree's include/ and apps/common/: all of them go into the hash.
     Fnv1a f;
     f.add(t.text);
-    f.add(detail::file_text(t.source));
+    f.add(read_text(t.source));
     for (const auto& l : t.link)
-      if (l.size() > 2 && l.substr(l.size() - 2) == ".a" && fs::exists(l))
-        f.add(detail::file_text(l));
+      if (l.size() > 2 && l.substr(l.size() - 2) == ".a" && fs::exists(l)) f.add(read_text(l));
     const fs::path src = fs::path(t.source).parent_path().parent_path();
     std::vector<fs::path> files;
     for (const auto* dir : {"include", "apps/common", "apps/tune"})
@@ -92,7 +90,7 @@ struct Toolchain {
         for (const auto& e : fs::recursive_directory_iterator(src / dir))
           if (e.is_regular_file()) files.push_back(e.path());
     std::sort(files.begin(), files.end());
-    for (const auto& p : files) f.add(p.string()), f.add(detail::file_text(p));
+    for (const auto& p : files) f.add(p.string()), f.add(read_text(p));
     t.fingerprint = f.hex();
     t.drop_stale_pch(files);
     return t;
