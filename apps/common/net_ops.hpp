@@ -6,7 +6,7 @@
 // NetOps) and its neighbours of cacc_train_main. This header
 // is all a translation unit that instantiates a network's training needs: no OpenCV, no JSON, no
 // CLI, so that a cacc-tune candidate compiles only its network (docs/tuning.md).
-#include "cacc/core/network.hpp"
+#include "cacc/core/any_network.hpp"
 #include "cacc/core/topology.hpp"
 #include "cacc/train/fit_model.hpp"
 
@@ -35,37 +35,12 @@ public:
   virtual train::FitModel& model() = 0;
 };
 
-/// The inference Network of a compiled network type, its type erased (forward is noexcept and
-/// allocation-free, as in a control loop).
-class Predictor {
-public:
-  virtual ~Predictor() = default;
-  virtual std::size_t inputs() const noexcept = 0;
-  virtual std::size_t outputs() const noexcept = 0;
-  virtual void forward(const float* x, float* y) noexcept = 0;
-};
-
-template <class Seq>
-class PredictorOf final : public Predictor {
-public:
-  static constexpr std::size_t in = Seq::input_shape::size, out = Seq::output_shape::size;
-  explicit PredictorOf(const Weights& w) : net_(make_network<Seq>(w)) {}
-  std::size_t inputs() const noexcept override { return in; }
-  std::size_t outputs() const noexcept override { return out; }
-  void forward(const float* x, float* y) noexcept override {
-    net_->forward(std::span<const float, in>(x, in), std::span<float, out>(y, out));
-  }
-
-private:
-  std::unique_ptr<Network<Seq>> net_;
-};
-
 /// A network type as run_training sees it: everything of it that depends on the type.
 struct NetOps {
   Topology topology;
   std::size_t outputs = 0;
   std::unique_ptr<TrainerOps> (*make)(int threads, std::uint64_t seed) = nullptr;
-  std::unique_ptr<Predictor> (*predictor)(const Weights&) = nullptr;
+  std::unique_ptr<AnyNetwork> (*predictor)(const Weights&) = nullptr; ///< its inference Network
 };
 
 /// Trains (and cross-validates) the network `net` describes: compiled once (train_run.cpp).
@@ -103,8 +78,8 @@ NetOps net_ops() {
           [](int threads, std::uint64_t seed) -> std::unique_ptr<TrainerOps> {
             return std::make_unique<TrainerOf<Seq>>(threads, seed);
           },
-          [](const Weights& w) -> std::unique_ptr<Predictor> {
-            return std::make_unique<PredictorOf<Seq>>(w);
+          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
+            return std::make_unique<NetworkModel<Seq>>(w);
           }};
 }
 

@@ -340,24 +340,24 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
 std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
                                          const std::vector<float>& x) {
   const auto p = net.predictor(w);
-  const std::size_t in = p->inputs(), out = p->outputs();
+  const std::size_t in = p->input_shape().size(), out = p->output_size();
   if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
   std::vector<float> y(x.size() / in * out);
-  for (std::size_t i = 0; i < x.size() / in; ++i) p->forward(x.data() + i * in, y.data() + i * out);
+  p->forward_batch(x, y);
   return y;
 }
 
 Latency inference_latency(const NetOps& net) {
   // he_uniform weights of a new trainer: the time does not depend on their values
   const auto p = net.predictor(net.make(1, 1)->model().weights());
-  std::vector<float> x(p->inputs()), y(p->outputs());
+  std::vector<float> x(p->input_shape().size()), y(p->output_size());
   Rng r(3);
   for (auto& v : x) v = float(r.uniform());
   using clock = std::chrono::steady_clock;
   std::vector<double> us;
   for (int i = 0; i < 230; ++i) {
     const auto t0 = clock::now();
-    p->forward(x.data(), y.data());
+    p->forward_batch(x, y); // one sample
     const double dt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
     if (i >= 30) us.push_back(dt); // warm-up
   }
