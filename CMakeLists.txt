@@ -31,7 +31,7 @@ include(CMakePackageConfigHelpers)
 #   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV, libpng, libdeflate)
 #   cacc::sim   - the robot-log simulator (orocos-kdl)
 #   cacc::train - training (Eigen; checkpoints in HDF5)
-#   cacc::tune  - search spaces, Hyperband, Gaussian processes (nlohmann-json, Eigen)
+#   cacc::tune  - search spaces, Hyperband, Gaussian processes, the search (nlohmann-json, Eigen)
 #   cacc::cacc  - everything
 # ---------------------------------------------------------------------------
 # xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
@@ -91,12 +91,13 @@ add_library(cacc::train ALIAS cacc_train)
 set_target_properties(cacc_train PROPERTIES EXPORT_NAME train)
 target_link_libraries(cacc_train INTERFACE cacc_core cacc_io Eigen3::Eigen Threads::Threads)
 
-# cacc::tune - search spaces, Hyperband's schedule, the Gaussian process (nlohmann-json, Eigen)
+# cacc::tune - search spaces, Hyperband's schedule, the Gaussian process, the search and its
+# executor interface (nlohmann-json, Eigen; io for trials.jsonl's atomic writes and TensorBoard)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(cacc_tune INTERFACE)
 add_library(cacc::tune ALIAS cacc_tune)
 set_target_properties(cacc_tune PROPERTIES EXPORT_NAME tune)
-target_link_libraries(cacc_tune INTERFACE cacc_core Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(cacc_tune INTERFACE cacc_core cacc_io Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 # cacc::convert - foreign logs (CSV, MATLAB .mat through matio) to torque logs, resampled with
 # libsoxr. Not part of cacc::cacc: only programs that read foreign logs need matio and soxr.

@@ -8,6 +8,7 @@
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
 #include "cacc/tune/proposer.hpp"
+#include "cacc/tune/search.hpp"
 #include "cacc/tune/space.hpp"
 #include "cacc/tune/toolchain.hpp"
 #include "cacc/tune/trial.hpp"
@@ -20,6 +21,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <set>
 
 using namespace cacc;
@@ -586,6 +589,231 @@ BOOST_AUTO_TEST_CASE(fixed_proposes_the_defaults_once) {
   BOOST_TEST(p[0].epochs == 40);
   log.add(p, TrialState::completed);
   BOOST_TEST(f.propose(log.view(), {3, 3}).empty());
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+// The search itself (cacc/tune/search.hpp), driven by a scripted executor: no process, no
+// compiler. Shapes are `filters` 1..n; the script says what each job's steps report.
+BOOST_AUTO_TEST_SUITE(search)
+
+namespace fs = std::filesystem;
+
+Space space_of(const std::string& params) {
+  return Space::parse(nlohmann::json::parse("{\"parameters\": [" + params + "]}"), "space.json");
+}
+const std::string space_text =
+    R"({"parameters": [{"name": "filters", "role": "shape", "values": [1, 2, 3], "default": 1},)"
+    R"( {"name": "lr", "flag": "--learning-rate", "values": [0.1, 0.01], "default": 0.1}]})";
+
+/// One candidate per `filters`, its build log saying which.
+struct Shapes : Candidates {
+  fs::path dir;
+  std::map<int, Candidate> all;
+  std::vector<int> built; ///< the shapes build() was asked for, in order
+  Candidate& of(const Config& c) override {
+    const int f = c.at("filters").get<int>();
+    Candidate& k = all[f];
+    if (k.hash.empty())
+      k.hash = "f" + std::to_string(f), k.type = "Net<" + std::to_string(f) + ">",
+      k.binary = "trainer-" + std::to_string(f);
+    return k;
+  }
+  Build build(Candidate& k) override {
+    built.push_back(std::stoi(k.hash.substr(1)));
+    k.build_log = (dir / (k.hash + ".log")).string();
+    std::ofstream(k.build_log) << "candidate.hpp:1: error: " << k.type << " does not fit\n";
+    Build b;
+    b.compile.argv = {"c++", k.hash}, b.binary = k.binary;
+    return b;
+  }
+  void keep_latency(Candidate& k, double us) override { k.latency_us = us; }
+};
+
+/// Runs one job per poll, in the order started; `steps` gives what it reports.
+struct Script : Executor {
+  int slots_ = 1;
+  std::vector<Job> started;
+  std::vector<Job> active;
+  std::function<std::vector<Event>(const Job&, int attempt)> steps;
+  std::map<int, int> attempts;
+  int slots() const override { return slots_; }
+  int idle() const override { return 0; }
+  bool can_start(bool) const override { return int(active.size()) < slots_; }
+  void start(Job j) override {
+    started.push_back(j);
+    active.push_back(std::move(j));
+  }
+  std::vector<Event> poll() override {
+    if (active.empty()) return {};
+    const Job j = active.front();
+    active.erase(active.begin());
+    return steps(j, attempts[j.trial]++);
+  }
+  void interrupt() override {}
+  std::vector<std::string> report(double) const override { return {"script"}; }
+};
+
+/// The trial's config from its command line: `trainer-F ... --learning-rate LR`.
+std::pair<int, double> shape_and_rate(const Job& j) {
+  const auto& a = j.train.argv;
+  const auto at = std::find(a.begin(), a.end(), "--learning-rate");
+  return {std::stoi(a.front().substr(8)), std::stod(*(at + 1))};
+}
+
+/// What a trial trainer leaves: result.json (val_accuracy) and model.h5, in its folder.
+Event trained(const Job& j, double val_accuracy) {
+  const fs::path dir = fs::path(j.train.log).parent_path();
+  std::ofstream(dir / "result.json") << nlohmann::json{{"val_accuracy", val_accuracy}}.dump();
+  std::ofstream(dir / "model.h5") << "model of trial " << j.trial;
+  return {Event::trained, j.trial, 0, 1.5};
+}
+
+/// The usual steps of a job: built, measured at 100 us per filter, trained to 0.5 + filters/10
+/// + the learning rate.
+std::vector<Event> success(const Job& j) {
+  const auto [f, lr] = shape_and_rate(j);
+  std::vector<Event> e;
+  if (j.build) e.push_back({Event::built, j.trial, 0, 4.0});
+  if (j.latency) e.push_back({Event::measured, j.trial, 0, 0.1, 100.0 * f});
+  e.push_back(trained(j, 0.5 + f / 10.0 + lr));
+  return e;
+}
+
+std::vector<nlohmann::json> lines_of(const fs::path& p) {
+  std::vector<nlohmann::json> out;
+  std::ifstream is(p);
+  for (std::string l; std::getline(is, l);) out.push_back(nlohmann::json::parse(l));
+  return out;
+}
+
+struct Fixture {
+  test::TempDir dir;
+  SearchOptions o;
+  Space space = Space::parse(nlohmann::json::parse(space_text), "space.json");
+  Shapes shapes;
+  Script script;
+  Fixture() {
+    o.work_dir = (dir.path / "w").string(), o.dataset = (dir.path / "data").string();
+    o.max_trials = 6, o.max_epochs = 2, o.seed = 3;
+    shapes.dir = dir.path;
+  }
+  SearchResult run() {
+    Search s(o, space, space_text, shapes, script);
+    return s.run();
+  }
+};
+
+BOOST_AUTO_TEST_CASE(each_shape_is_built_and_measured_once_and_the_best_trial_wins) {
+  Fixture f;
+  f.script.steps = [](const Job& j, int) { return success(j); };
+  const SearchResult r = f.run();
+  BOOST_TEST_REQUIRE(r.best.has_value());
+  BOOST_TEST(r.summary.rows.size() == 6u); // every configuration
+  BOOST_TEST(f.shapes.built.size() == 3u); // three shapes, one build each
+  std::set<int> built_before;
+  for (const Job& j : f.script.started) {
+    const int shape = shape_and_rate(j).first;
+    // the first job of a shape builds and measures it; every later one finds it ready
+    BOOST_TEST(bool(j.build) == !built_before.count(shape));
+    BOOST_TEST(bool(j.latency) == !built_before.count(shape));
+    built_before.insert(shape);
+    BOOST_TEST(j.train.argv.front() == "trainer-" + std::to_string(shape));
+    BOOST_TEST((std::find(j.train.argv.begin(), j.train.argv.end(), "--epochs") + 1)->c_str() ==
+               std::string("2"));
+  }
+  BOOST_TEST(r.best->config["filters"] == 3);
+  BOOST_TEST(r.best->config["lr"] == 0.1);
+  BOOST_TEST(r.best->objective == 0.5 + 0.3 + 0.1, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(r.summary.compile_seconds == 12.0); // 3 builds of 4 s
+  BOOST_TEST(r.summary.compiled == 3);
+  BOOST_TEST(r.summary.notes == std::vector<std::string>{"script"});
+  // best.h5 is the best trial's model
+  BOOST_TEST(test::read_text(r.summary.best_model) ==
+             "model of trial " + std::to_string(r.best->id));
+  const auto log = lines_of(f.o.work_dir + "/trials.jsonl");
+  BOOST_TEST(log.size() == 12u); // running and completed, per trial
+  for (const auto& l : log)
+    if (l["status"] == "completed")
+      BOOST_TEST(l["latency_us"] == 100.0 * l["config"]["filters"].get<int>());
+}
+
+BOOST_AUTO_TEST_CASE(a_failed_build_fails_its_shapes_trials_and_the_search_goes_on) {
+  Fixture f;
+  f.script.steps = [](const Job& j, int) -> std::vector<Event> {
+    if (j.build && shape_and_rate(j).first == 2) return {{Event::built, j.trial, 1 << 8, 2.0}};
+    return success(j);
+  };
+  const SearchResult r = f.run();
+  BOOST_TEST_REQUIRE(r.best.has_value());
+  BOOST_TEST(std::count(f.shapes.built.begin(), f.shapes.built.end(), 2) == 1); // never again
+  int failed = 0;
+  for (const auto& row : r.summary.rows) {
+    const bool two = row.config.find("filters=2") != std::string::npos;
+    BOOST_TEST(row.status == (two ? "failed" : "completed"), row.config);
+    failed += row.status == "failed";
+  }
+  BOOST_TEST(failed == 2);
+  for (const auto& l : lines_of(f.o.work_dir + "/trials.jsonl"))
+    if (l["status"] == "failed") {
+      const std::string e = l["error"];
+      BOOST_TEST(e.find("compile of Net<2> failed (exit code 1)") != std::string::npos, e);
+      BOOST_TEST(e.find("error: Net<2> does not fit") != std::string::npos, e);
+    }
+}
+
+BOOST_AUTO_TEST_CASE(a_lost_job_runs_again_while_retries_allow_then_fails) {
+  for (const int retries : {1, 0}) {
+    Fixture f;
+    f.o.retries = retries, f.o.max_trials = 2;
+    // trial 0's first job is lost mid-build: its shape must be built again by the rerun
+    f.script.steps = [](const Job& j, int attempt) -> std::vector<Event> {
+      if (j.trial == 0 && attempt == 0) {
+        Event e{Event::lost, j.trial};
+        e.error = "worker rank 2 lost";
+        return {e};
+      }
+      return success(j);
+    };
+    const SearchResult r = f.run();
+    const auto log = lines_of(f.o.work_dir + "/trials.jsonl");
+    std::vector<std::string> trial0;
+    for (const auto& l : log)
+      if (l["trial_id"] == 0) trial0.push_back(l["status"]);
+    if (retries == 1) {
+      BOOST_TEST(trial0 ==
+                     (std::vector<std::string>{"running", "retrying", "running", "completed"}),
+                 nlohmann::json(trial0).dump());
+      BOOST_TEST(f.script.started.size() == 3u);
+      BOOST_TEST((f.script.started[1].build || f.script.started[2].build));
+    } else {
+      BOOST_TEST(trial0 == (std::vector<std::string>{"running", "failed"}),
+                 nlohmann::json(trial0).dump());
+      BOOST_TEST(r.summary.rows.at(0).status == "failed");
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_shape_over_the_latency_budget_is_rejected_and_never_run_again) {
+  Fixture f;
+  f.o.latency_budget_us = 250; // filters 3 measures 300 us
+  f.script.steps = [](const Job& j, int) -> std::vector<Event> {
+    const int shape = shape_and_rate(j).first;
+    if (shape == 3 && j.latency)
+      return {{Event::built, j.trial, 0, 1.0},
+              {Event::measured, j.trial, 0, 0.1, 300.0},
+              {Event::rejected, j.trial}};
+    BOOST_TEST(shape != 3); // no training of the rejected shape
+    return success(j);
+  };
+  BOOST_TEST(f.script.can_start(true));
+  const SearchResult r = f.run();
+  BOOST_TEST_REQUIRE(r.best.has_value());
+  BOOST_TEST(r.best->config["filters"] == 2);
+  int rejected = 0;
+  for (const auto& row : r.summary.rows) rejected += row.status == "rejected";
+  BOOST_TEST(rejected >= 1);
+  for (const Job& j : f.script.started) BOOST_TEST(j.budget_us == 250.0);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -59,9 +59,10 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   std::set<double> rates;
   for (const auto& j : log) {
     BOOST_TEST(j["hash"] == log[0]["hash"]);
-    for (const char* k : {"trial_id", "config", "hash", "status", "compile_seconds", "latency_us"})
+    for (const char* k : {"trial_id", "config", "hash", "status", "compile_seconds"})
       BOOST_TEST(j.contains(k), k << " not in " << j.dump());
     if (j["status"] == "completed") {
+      BOOST_TEST(j.contains("latency_us"), j.dump()); // measured before it trained
       BOOST_TEST(j["metrics"]["epochs"].size() == 1u);
       BOOST_TEST(j["objective"] == j["metrics"]["val_accuracy"]);
       BOOST_TEST(j.contains("train_seconds"));

@@ -4,6 +4,7 @@
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/plot/axis.hpp"
+#include "cacc/tune/search.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -15,21 +16,7 @@
 
 namespace cacc::apps {
 
-struct TuneRow {
-  int id = 0;
-  std::string config, status;
-  int epochs = 0;
-  double objective = NAN, train_seconds = 0, compile_seconds = NAN, latency_us = NAN;
-  int bracket = -1, round = -1;
-};
-
-struct TuneSummary {
-  std::string optimiser, objective, best_config, best_model, best_header;
-  std::vector<TuneRow> rows;
-  int best_id = -1, compiled = 0;
-  double best_objective = NAN, wall_seconds = 0, compile_seconds = 0, train_seconds = 0;
-  std::vector<std::string> notes; ///< more lines (MPI: where each worker's time went)
-};
+using TuneSummary = tune::SearchSummary;
 
 inline std::string tune_summary_text(const TuneSummary& s) {
   std::string o;

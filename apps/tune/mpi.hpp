@@ -9,11 +9,13 @@
 //                     latency_us?, rejected?, train?}
 // A worker that is silent for --worker-timeout seconds is lost: its trial fails or is retried.
 // docs/tuning.md, "Over MPI", has the protocol and the failure rules.
+#include "cacc/tune/executor.hpp"
 #include "process.hpp"
 
 #include <mpi.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -163,9 +165,11 @@ private:
           std::ofstream(c.at("log").get<std::string>(), std::ios::app) << read_text(log);
           std::filesystem::remove(log);
         }
-        if (ld.status == 0)
+        if (ld.status == 0) {
           std::filesystem::rename(c.at("tmp").get<std::string>(),
                                   c.at("binary").get<std::string>());
+          if (c.contains("object")) std::filesystem::remove(c["object"].get<std::string>());
+        }
         cc.status = ld.status, cc.seconds += ld.seconds;
       }
       r["compile"] = {{"status", cc.status}, {"seconds", cc.seconds}};
@@ -207,6 +211,155 @@ private:
   double heartbeat_s_, leader_timeout_s_, last_heard_ = 0;
   bool stopped_ = false, leader_lost_ = false;
   json stop_;
+};
+
+/// Rank 0's side: the search's executor over the worker ranks 1..n. A job goes whole to a free
+/// worker, which reports once at its end; a worker silent for --worker-timeout is lost, with its
+/// job, and never given another.
+class Leader : public Executor {
+public:
+  Leader(int workers, double worker_timeout_s) : timeout_s_(worker_timeout_s) {
+    for (int r = 1; r <= workers; ++r) workers_.push_back(Rank{r});
+    started_ = now_s();
+  }
+  ~Leader() override { interrupt(); }
+
+  int slots() const override {
+    return int(
+        std::count_if(workers_.begin(), workers_.end(), [](const Rank& w) { return w.alive; }));
+  }
+  int idle() const override {
+    return int(std::count_if(workers_.begin(), workers_.end(),
+                             [](const Rank& w) { return w.alive && w.trial < 0; }));
+  }
+  bool can_start(bool) const override { return idle() > 0; }
+
+  void start(Job j) override {
+    Rank& w = *std::find_if(workers_.begin(), workers_.end(),
+                            [](const Rank& x) { return x.alive && x.trial < 0; });
+    json job = {{"trial_id", j.trial},
+                {"budget_us", j.budget_us},
+                {"threads", j.threads},
+                {"timeout_s", j.timeout_s}};
+    job["train"] = {{"argv", j.train.argv}, {"log", j.train.log}};
+    if (j.build)
+      job["compile"] = {{"cc", j.build->compile.argv}, {"ld", j.build->link.argv},
+                        {"log", j.build->compile.log}, {"tmp", j.build->tmp},
+                        {"binary", j.build->binary},   {"object", j.build->object}};
+    if (j.latency) job["latency"] = {{"argv", j.latency->argv}, {"log", j.latency->log}};
+    w.trial = j.trial, w.last_heard = now_s();
+    send(w.rank, tune::mpi::job, job);
+    std::printf("[trial %d] on rank %d\n", j.trial, w.rank);
+  }
+
+  std::vector<Event> poll() override {
+    std::vector<Event> out;
+    bool heard = false;
+    const double now = now_s();
+    while (auto m = mpi::poll()) {
+      heard = true;
+      Rank& w = workers_.at(std::size_t(m->from - 1));
+      if (!w.alive) continue; // given up for lost: its trial is someone else's now
+      w.last_heard = now;
+      if (m->tag == result) on_result(w, m->body, out);
+    }
+    for (auto& w : workers_)
+      if (w.alive && w.trial >= 0 && now - w.last_heard > timeout_s_) lose(w, out);
+    if (now - last_ping_ > timeout_s_ / 6) {
+      for (const auto& w : workers_)
+        if (w.alive) send(w.rank, ping, json());
+      last_ping_ = now;
+    }
+    if (slots() == 0)
+      throw Error("every worker rank is lost; `--resume` continues the search from its "
+                  "trials.jsonl");
+    if (!heard) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return out;
+  }
+
+  /// Stops every worker still there (they finalise MPI only if no rank was lost).
+  void interrupt() override {
+    for (auto& w : workers_)
+      if (w.alive) send(w.rank, stop, {{"finalize", lost_.empty()}}), w.alive = false;
+  }
+
+  /// Where each worker's time went.
+  std::vector<std::string> report(double wall) const override {
+    std::vector<std::string> out;
+    double sc = 0, sl = 0, st = 0, sw = 0;
+    char b[256];
+    for (const auto& w : workers_) {
+      const double life = w.lost_at > 0 ? w.lost_at - started_ : wall;
+      const double wait = std::max(0.0, life - w.compile_s - w.latency_s - w.train_s);
+      std::snprintf(b, sizeof b,
+                    "worker rank=%d trials=%d compile_s=%.1f latency_s=%.1f train_s=%.1f "
+                    "wait_s=%.1f lost=%d",
+                    w.rank, w.trials, w.compile_s, w.latency_s, w.train_s, wait,
+                    w.lost_at > 0 ? 1 : 0);
+      out.emplace_back(b);
+      sc += w.compile_s, sl += w.latency_s, st += w.train_s, sw += wait;
+    }
+    const double all = std::max(1e-9, sc + sl + st + sw);
+    std::snprintf(b, sizeof b, "workers=%zu compile=%.1f%% latency=%.1f%% train=%.1f%% wait=%.1f%%",
+                  workers_.size(), 100 * sc / all, 100 * sl / all, 100 * st / all, 100 * sw / all);
+    if (!workers_.empty()) out.emplace_back(b);
+    return out;
+  }
+
+  /// Ranks given up for lost: MPI_Finalize would wait for them forever.
+  bool lost_any() const { return !lost_.empty(); }
+
+private:
+  struct Rank {
+    int rank = 0;
+    bool alive = true;
+    int trial = -1; ///< running, or -1: free
+    double last_heard = 0, compile_s = 0, latency_s = 0, train_s = 0, lost_at = 0;
+    int trials = 0;
+  };
+
+  /// A worker's result as the steps it reports.
+  void on_result(Rank& w, const json& r, std::vector<Event>& out) {
+    const int id = r.at("trial_id").get<int>();
+    w.trial = -1, ++w.trials;
+    if (r.contains("compile")) {
+      const int st = r["compile"].at("status");
+      const double sec = r["compile"].at("seconds");
+      w.compile_s += sec;
+      out.push_back({Event::built, id, st, sec});
+      if (st != 0) return;
+    }
+    const double lat_s = r.value("latency_seconds", 0.0);
+    w.latency_s += lat_s;
+    if (r.contains("latency_error")) {
+      Event e{Event::measured, id, 1, lat_s};
+      e.error = r["latency_error"].get<std::string>();
+      return out.push_back(e);
+    }
+    if (r.contains("latency_us"))
+      out.push_back({Event::measured, id, 0, lat_s, r["latency_us"].get<double>()});
+    if (r.value("rejected", false)) return out.push_back({Event::rejected, id});
+    const json& tr = r.at("train");
+    Event e{Event::trained, id, tr.at("status").get<int>(), tr.at("seconds").get<double>()};
+    e.timed_out = tr.value("timed_out", false);
+    w.train_s += e.seconds;
+    out.push_back(e);
+  }
+
+  void lose(Rank& w, std::vector<Event>& out) {
+    w.alive = false, w.lost_at = now_s();
+    lost_.push_back(w.rank);
+    std::printf("[rank %d] lost\n", w.rank);
+    Event e{Event::lost, w.trial};
+    e.error = "worker rank " + std::to_string(w.rank) + " lost (silent for " +
+              std::to_string(int(timeout_s_)) + " s, --worker-timeout)";
+    out.push_back(e);
+    w.trial = -1;
+  }
+
+  std::vector<Rank> workers_;
+  std::vector<int> lost_;
+  double timeout_s_, started_ = 0, last_ping_ = 0;
 };
 
 } // namespace cacc::tune::mpi

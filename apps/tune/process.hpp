@@ -3,6 +3,7 @@
 // in a log file, dying with the process that started them (a killed tuner or MPI worker leaves no
 // trainer behind), and reported in words.
 #include "cacc/core/error.hpp"
+#include "cacc/tune/executor.hpp"  // describe_status, tail_of
 #include "cacc/tune/toolchain.hpp" // read_text
 
 #include <fcntl.h>
@@ -67,25 +68,6 @@ inline int wait_for(pid_t pid) {
 inline int run_and_wait(const std::vector<std::string>& argv, const std::filesystem::path& log) {
   std::filesystem::remove(log);
   return wait_for(spawn(argv, log));
-}
-
-inline std::string describe_status(int status) {
-  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
-  return "ended abnormally";
-}
-
-/// The last n lines of a log (what a failure report shows).
-inline std::string tail_of(const std::filesystem::path& p, int n = 6) {
-  std::ifstream is(p);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(is, l);)
-    if (!l.empty()) lines.push_back(l.size() > 300 ? l.substr(0, 300) + "..." : l);
-  std::string out;
-  for (std::size_t i = lines.size() > std::size_t(n) ? lines.size() - std::size_t(n) : 0;
-       i < lines.size(); ++i)
-    out += (out.empty() ? "" : "\n") + lines[i];
-  return out;
 }
 
 /// The median a trial trainer's --measure-latency prints, or a negative value if it has none.
