@@ -394,3 +394,90 @@ BOOST_AUTO_TEST_CASE(augmentation) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+// Cross-validation's protocol (cacc/data/cross_validation.hpp) with a stand-in for training: the
+// "model" predicts the most frequent class of what it was trained on, so every fold's score is
+// worked out by hand.
+BOOST_AUTO_TEST_SUITE(cross_validation)
+
+struct Toy {
+  // joint 1: classes 0 0 0 1; joint 2: 1 1 1 1; joint 3: 2 2 0 0; one run per joint
+  std::vector<std::uint8_t> y{0, 0, 0, 1, 1, 1, 1, 1, 2, 2, 0, 0};
+  std::vector<std::int64_t> group{10, 10, 10, 10, 20, 20, 20, 20, 30, 30, 30, 30};
+  std::vector<int> joint{1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
+  std::vector<std::string> classes{"NoContact", "Contact", "Collision"};
+  data::CvSamples samples() const { return {y, group, joint, classes, "toy.h5"}; }
+  std::vector<std::vector<int>> parts; ///< every part the trainer was given
+  data::FoldTrainer majority() {
+    return [this](int, const std::vector<int>& part) {
+      parts.push_back(part);
+      std::vector<int> count(3, 0);
+      std::size_t held = 0;
+      for (std::size_t i = 0; i < y.size(); ++i) {
+        if (part[i] == 0) ++count[y[i]];
+        held += part[i] == -1;
+      }
+      const auto c = std::uint8_t(std::max_element(count.begin(), count.end()) - count.begin());
+      return std::vector<std::uint8_t>(held, c);
+    };
+  }
+};
+
+BOOST_AUTO_TEST_CASE(leave_one_joint_out_scores_each_fold_by_hand) {
+  Toy t;
+  std::vector<int> joints;
+  const auto scheme = data::joint_scheme(t.samples(), &joints);
+  BOOST_TEST(joints == (std::vector<int>{1, 2, 3}));
+  BOOST_TEST(scheme.title == "leave-one-joint-out (3 joints)");
+  BOOST_TEST(scheme.names[1] == " (joint 2)");
+  const auto r = data::cross_validate(scheme, t.y, {}, false, t.majority());
+  // joint 1 out: trained on 1 1 1 1 2 2 0 0 -> says 1 -> 1 of 4; joint 2 out: 0 0 0 1 2 2 0 0 ->
+  // 0 -> none; joint 3 out: 0 0 0 1 1 1 1 1 -> 1 -> none
+  BOOST_TEST(r.folds == (std::vector<double>{0.25, 0.0, 0.0}));
+  BOOST_TEST(r.sizes == (std::vector<std::size_t>{4, 4, 4}));
+  BOOST_TEST(r.mean == 0.25 / 3, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(r.sd == std::sqrt(1.0 / 48), boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(r.pooled == 1.0 / 12, boost::test_tools::tolerance(1e-12));
+  for (std::size_t f = 0; f < 3; ++f) // a fold trains on everything but itself
+    for (std::size_t i = 0; i < t.y.size(); ++i)
+      BOOST_TEST(t.parts[f][i] == (t.joint[i] == joints[f] ? -1 : 0));
+}
+
+BOOST_AUTO_TEST_CASE(a_fold_early_stops_on_its_own_training_windows_never_on_the_scored_ones) {
+  Toy t;
+  const auto scheme = data::pair_scheme(t.samples(), nullptr);
+  BOOST_TEST(scheme.names.size() == 5u); // (1,0) (1,1) (2,1) (3,0) (3,2)
+  BOOST_TEST(scheme.names[4] == " (joint 3, Collision)");
+  const std::vector<int> stop{0, 1, 1, 1, 0, 1, 1, 1, 0, 1, 1, 1}; // 0: the stopping part
+  data::cross_validate(scheme, t.y, stop, true, t.majority());
+  BOOST_TEST_REQUIRE(t.parts.size() == 5u);
+  for (std::size_t f = 0; f < 5; ++f)
+    for (std::size_t i = 0; i < t.y.size(); ++i) {
+      const int want = scheme.folds[i] == int(f) ? -1 : stop[i] == 0 ? 1 : 0;
+      BOOST_TEST(t.parts[f][i] == want, "fold " << f << " sample " << i);
+    }
+  // Nothing left to train on once the stopping part is taken: it is trained on instead.
+  Toy u;
+  data::cross_validate(data::run_scheme(u.samples()), u.y, std::vector<int>(12, 0), true,
+                       u.majority());
+  for (const auto& part : u.parts) BOOST_TEST(std::count(part.begin(), part.end(), 1) == 0);
+}
+
+BOOST_AUTO_TEST_CASE(schemes_refuse_what_they_cannot_cut_and_a_wrong_trainer_is_caught) {
+  Toy t;
+  BOOST_TEST(test::error_of([&] { data::kfold_scheme(t.samples(), 4, false, 1); }) ==
+             "--kfold 4: the data has only 3 groups (runs or log blocks)");
+  const auto k = data::kfold_scheme(t.samples(), 3, false, 1);
+  BOOST_TEST(k.title == "kfold 3 (grouped folds)");
+  for (std::size_t i = 0; i < 12; ++i) // whole runs per fold
+    BOOST_TEST(k.folds[i] == k.folds[i / 4 * 4]);
+  t.joint.assign(12, -1);
+  BOOST_TEST(test::error_of([&] { data::joint_scheme(t.samples()); }) ==
+             "toy.h5: leave-one-joint-out needs every sample's joint and at least two joints");
+  const auto one_short = [](int, const std::vector<int>&) { return std::vector<std::uint8_t>{}; };
+  BOOST_TEST(test::error_of([&] {
+               data::cross_validate(data::run_scheme(t.samples()), t.y, {}, false, one_short);
+             }) == "cross_validate: fewer predictions than held-out samples");
+}
+
+BOOST_AUTO_TEST_SUITE_END()

@@ -5,6 +5,7 @@
 #include "training.hpp"
 
 #include "cacc/core/random.hpp"
+#include "cacc/data/cross_validation.hpp"
 #include "cacc/data/split.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
@@ -161,114 +162,66 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   const auto stop_fold = data::folds_of_groups(d.group, d.y, classes, vk, unsigned(a.seed) + 17);
 
   // Cross-validation over whole groups (or, to show the leak, random folds), joints, (joint,
-  // class) pairs or runs. One fold's model is trained on the rest; `names[f]` says what fold f
-  // holds.
-  auto cross_validate = [&](const std::vector<int>& folds, const std::vector<std::string>& names,
-                            const std::string& what) {
-    const int k = int(names.size());
-    std::vector<double> acc;
-    std::size_t right = 0, total = 0; // over all folds' windows
-    for (int f = 0; f < k; ++f) {
-      // The fold's model early-stops on a grouped part of its own training windows (the same
-      // groups the final model holds out), never on the windows it is scored on: selecting the
-      // epoch on them would score the best of many models (a fold of one class scores 1.0 as soon
-      // as one epoch calls everything that class).
-      std::vector<int> part(d.y.size());
-      for (std::size_t i = 0; i < d.y.size(); ++i)
-        part[i] = folds[i] == f ? -1 : a.validation_fraction > 0 && stop_fold[i] == 0 ? 1 : 0;
-      detail::Split tr, stop, va;
-      detail::take(d, part, 0, true, tr);
-      detail::take(d, part, 1, true, stop);
-      detail::take(d, folds, f, true, va);
-      if (tr.y.empty()) tr = std::move(stop), stop = {}; // no groups left to spare
-      const auto trainer = net.make(a.threads, a.seed + std::uint64_t(f));
-      TrainerOps& t = *trainer;
-      const auto h = fit_one(tr, stop.y.empty() ? nullptr : &stop, a.seed + std::uint64_t(f), t,
-                             "fold " + std::to_string(f + 1) + "/" + std::to_string(k) + names[f],
-                             what + "_" + std::to_string(f + 1));
-      std::vector<std::uint8_t> pred;
-      const auto vb = va.batch();
-      train::evaluate(t.model(), vb, pred);
-      const train::Confusion cm(classes, va.y.data(), pred.data(), va.y.size());
-      acc.push_back(cm.accuracy());
-      for (std::size_t i = 0; i < va.y.size(); ++i) right += pred[i] == va.y[i];
-      total += va.y.size();
-      std::printf("fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k, names[f].c_str(),
-                  cm.accuracy(), h.best_epoch);
-    }
-    double mean = 0, var = 0;
-    for (double v : acc) mean += v / double(acc.size());
-    for (double v : acc)
-      var += (v - mean) * (v - mean) / double(acc.size() > 1 ? acc.size() - 1 : 1);
-    struct Cv {
-      std::vector<double> folds;
-      double mean, sd, pooled;
-      /// "SCHEME: val_accuracy M +- SD (pooled P)", and the same in the result file.
-      nlohmann::json report(const std::string& scheme) const {
-        std::printf("%s: val_accuracy %.4f +- %.4f (pooled %.4f)\n", scheme.c_str(), mean, sd,
-                    pooled);
-        return {{"mean", mean}, {"std", sd}, {"pooled", pooled}, {"folds", folds}};
-      }
-    };
-    return Cv{acc, mean, std::sqrt(var), total ? double(right) / double(total) : NAN};
+  // class) pairs or runs (cacc/data/cross_validation.hpp): one model per fold, trained on the
+  // rest and early-stopped on a grouped part of it.
+  const data::CvSamples samples{d.y, d.group, d.joint, d.classes, d.source};
+  auto run_scheme = [&](const data::CvScheme& scheme) {
+    const int k = int(scheme.names.size());
+    const auto r = data::cross_validate(
+        scheme, d.y, stop_fold, a.validation_fraction > 0,
+        [&](int f, const std::vector<int>& part) {
+          detail::Split tr, stop, va;
+          detail::take(d, part, 0, true, tr);
+          detail::take(d, part, 1, true, stop);
+          detail::take(d, part, -1, true, va);
+          const auto trainer = net.make(a.threads, a.seed + std::uint64_t(f));
+          TrainerOps& t = *trainer;
+          const auto h = fit_one(tr, stop.y.empty() ? nullptr : &stop, a.seed + std::uint64_t(f), t,
+                                 "fold " + std::to_string(f + 1) + "/" + std::to_string(k) +
+                                     scheme.names[std::size_t(f)],
+                                 scheme.unit + "_" + std::to_string(f + 1));
+          std::vector<std::uint8_t> pred;
+          const auto vb = va.batch();
+          train::evaluate(t.model(), vb, pred);
+          std::size_t ok = 0;
+          for (std::size_t i = 0; i < pred.size(); ++i) ok += pred[i] == va.y[i];
+          std::printf("fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k,
+                      scheme.names[std::size_t(f)].c_str(),
+                      pred.empty() ? NAN : double(ok) / double(pred.size()), h.best_epoch);
+          return pred;
+        });
+    // "SCHEME: val_accuracy M +- SD (pooled P)", and the same in the result file.
+    std::printf("%s: val_accuracy %.4f +- %.4f (pooled %.4f)\n", scheme.title.c_str(), r.mean, r.sd,
+                r.pooled);
+    result[scheme.key] = {
+        {"mean", r.mean}, {"std", r.sd}, {"pooled", r.pooled}, {"folds", r.folds}};
+    return r;
   };
   if (a.kfold > 1) {
-    // More folds than groups would leave folds empty, and an empty fold scores 0.
-    const std::size_t units =
-        a.random_folds ? d.y.size() : std::set<std::int64_t>(d.group.begin(), d.group.end()).size();
-    if (units < std::size_t(a.kfold))
-      throw Error("--kfold " + std::to_string(a.kfold) + ": the data has only " +
-                  std::to_string(units) +
-                  (a.random_folds ? " windows" : " groups (runs or log blocks)"));
-    const auto folds =
-        a.random_folds ? data::random_folds(d.y.size(), a.kfold, unsigned(a.seed))
-                       : data::folds_of_groups(d.group, d.y, classes, a.kfold, unsigned(a.seed));
-    const auto cv = cross_validate(folds, std::vector<std::string>(std::size_t(a.kfold)), "fold");
-    result["kfold"] = cv.report("kfold " + std::to_string(a.kfold) + " (" +
-                                (a.random_folds ? "random" : "grouped") + " folds)");
+    run_scheme(data::kfold_scheme(samples, a.kfold, a.random_folds, unsigned(a.seed)));
     result["kfold"]["k"] = a.kfold;
   }
   if (a.leave_one_joint_out) {
     std::vector<int> joints;
-    const auto folds = data::joint_folds(d.joint, &joints);
-    if (joints.size() < 2 || joints.front() < 0)
-      throw Error(d.source + ": leave-one-joint-out needs every sample's joint and at least two "
-                             "joints");
-    std::vector<std::string> names;
-    for (int j : joints) names.push_back(" (joint " + std::to_string(j) + ")");
-    const auto cv = cross_validate(folds, names, "joint");
-    result["leave_one_joint_out"] =
-        cv.report("leave-one-joint-out (" + std::to_string(joints.size()) + " joints)");
+    run_scheme(data::joint_scheme(samples, &joints));
     result["leave_one_joint_out"]["joints"] = joints;
   }
   if (a.leave_pair_out) {
     std::vector<std::pair<int, int>> pairs;
-    const auto folds = data::pair_folds(d.joint, d.y, &pairs);
-    if (pairs.size() < 2 || pairs.front().first < 0)
-      throw Error(d.source + ": leave-pair-out needs every sample's joint and at least two "
-                             "(joint, class) pairs");
-    std::vector<std::string> names;
+    const auto scheme = data::pair_scheme(samples, &pairs);
+    const auto r = run_scheme(scheme);
     nlohmann::json per_pair = nlohmann::json::array();
-    for (const auto& [j, c] : pairs)
-      names.push_back(" (joint " + std::to_string(j) + ", " + d.classes.at(std::size_t(c)) + ")");
-    const auto cv = cross_validate(folds, names, "pair");
     for (std::size_t f = 0; f < pairs.size(); ++f)
       per_pair.push_back({{"joint", pairs[f].first},
                           {"class", d.classes.at(std::size_t(pairs[f].second))},
-                          {"windows", std::count(folds.begin(), folds.end(), int(f))},
-                          {"accuracy", cv.folds[f]}});
-    result["leave_pair_out"] =
-        cv.report("leave-pair-out (" + std::to_string(pairs.size()) + " pairs)");
+                          {"windows", r.sizes[f]},
+                          {"accuracy", r.folds[f]}});
     result["leave_pair_out"]["pairs"] = per_pair;
   }
   if (a.leave_one_run_out) {
-    std::vector<std::int64_t> groups;
-    const auto folds = data::group_folds(d.group, &groups);
-    if (groups.size() < 2) throw Error(d.source + ": leave-one-run-out needs at least two runs");
-    const auto cv = cross_validate(folds, std::vector<std::string>(groups.size()), "run");
-    result["leave_one_run_out"] =
-        cv.report("leave-one-run-out (" + std::to_string(groups.size()) + " runs)");
-    result["leave_one_run_out"]["runs"] = groups.size();
+    const auto scheme = data::run_scheme(samples);
+    run_scheme(scheme);
+    result["leave_one_run_out"]["runs"] = scheme.names.size();
   }
   if (a.cv_only) { // train_main made sure some cross-validation ran
     result["train_seconds"] =

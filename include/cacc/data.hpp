@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Datasets: the thesis format, leak-free splits.
+#include "cacc/data/cross_validation.hpp"
 #include "cacc/data/log_dataset.hpp"
 #include "cacc/data/model_metadata.hpp"
 #include "cacc/data/split.hpp"
