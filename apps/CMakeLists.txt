@@ -1,8 +1,27 @@
 
 
+# The catalogue of compiled networks (common/catalogue.hpp): one inference and one training
+# translation unit per entry, generated here from its CACC_NETWORK lines, so that each network is
+# instantiated once and the two cores compile them in parallel.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS common/catalogue.hpp)
+file(STRINGS common/catalogue.hpp _cacc_entries REGEX "^  CACC_NETWORK\\(")
+list(LENGTH _cacc_entries _cacc_networks)
+if(_cacc_networks EQUAL 0)
+  message(FATAL_ERROR "apps/common/catalogue.hpp: no CACC_NETWORK entry found")
+endif()
+math(EXPR _cacc_last "${_cacc_networks} - 1")
+set(CACC_CATALOGUE_NET_SOURCES)
+set(CACC_CATALOGUE_TRAIN_SOURCES)
+foreach(I RANGE ${_cacc_last})
+  configure_file(common/catalogue_net.cpp.in catalogue/catalogue_net_${I}.cpp @ONLY)
+  configure_file(common/catalogue_train.cpp.in catalogue/catalogue_train_${I}.cpp @ONLY)
+  list(APPEND CACC_CATALOGUE_NET_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/catalogue/catalogue_net_${I}.cpp)
+  list(APPEND CACC_CATALOGUE_TRAIN_SOURCES
+       ${CMAKE_CURRENT_BINARY_DIR}/catalogue/catalogue_train_${I}.cpp)
+endforeach()
+
 # The compiled networks, each instantiated once, shared by every app.
-add_library(cacc_app_common STATIC common/registry.cpp common/net_thesis.cpp common/net_tuned.cpp
-                                   common/net_profile.cpp)
+add_library(cacc_app_common STATIC common/registry.cpp ${CACC_CATALOGUE_NET_SOURCES})
 target_include_directories(cacc_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::CLI11)
 
@@ -54,10 +73,8 @@ target_include_directories(cacc_train_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohmann_json::nlohmann_json
                                       PRIVATE CLI11::CLI11)
 
-add_library(cacc_app_training STATIC common/train_thesis.cpp common/train_tuned.cpp
-                                     common/train_profile.cpp common/train_profile_abs.cpp
-                                     common/train_profile_arm.cpp
-                                     common/train_profile_arm_detrend.cpp)
+add_library(cacc_app_training STATIC ${CACC_CATALOGUE_TRAIN_SOURCES})
+target_include_directories(cacc_app_training PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_app_training PUBLIC cacc_train_main)
 # The networks' training translation units leave the GEMMs to cacc_train_main (train_kernels.cpp).
 target_compile_definitions(cacc_app_training PRIVATE CACC_TRAIN_EXTERN)

@@ -1,25 +1,15 @@
 #include "registry.hpp"
 
+#include "catalogue.hpp"
+
 #include "cacc/data/model_metadata.hpp"
 
 namespace cacc::apps {
 
-NetworkEntry thesis_net_entry();
-NetworkEntry tuned_net_entry();
-NetworkEntry profile_net_entry();
-NetworkEntry profile_abs_net_entry();
-NetworkEntry profile_arm_net_entry();
-NetworkEntry profile_arm_detrend_net_entry();
-
 const std::vector<NetworkEntry>& compiled_networks() {
   static const std::vector<NetworkEntry> all = [] {
     std::vector<NetworkEntry> v;
-    v.push_back(thesis_net_entry());
-    v.push_back(tuned_net_entry());
-    v.push_back(profile_net_entry());
-    v.push_back(profile_abs_net_entry());
-    v.push_back(profile_arm_net_entry());
-    v.push_back(profile_arm_detrend_net_entry());
+    catalogue::for_each_index([&]<std::size_t I>() { v.push_back(catalogue_network<I>()); });
     return v;
   }();
   return all;

@@ -3,6 +3,7 @@
 #include "cacc/core/any_network.hpp"
 #include "cacc/io/model_file.hpp"
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,7 +17,7 @@ struct NetworkEntry {
   std::unique_ptr<AnyNetwork> (*make)(const Weights&);
 };
 
-/// The entry of network type Net (call it in Net's own net_*.cpp: it instantiates Net).
+/// The entry of network type Net (it instantiates Net: call it in Net's own translation unit).
 template <class Net>
 NetworkEntry network_entry(std::string name, std::string type) {
   return {std::move(name), std::move(type), Net::topology(),
@@ -25,7 +26,12 @@ NetworkEntry network_entry(std::string name, std::string type) {
           }};
 }
 
-/// Every network compiled into this program (each instantiated in its own net_*.cpp).
+/// The entry of catalogue network I (catalogue.hpp), defined in the translation unit CMake
+/// generates for it (catalogue_net_I.cpp: the one place that instantiates the network).
+template <std::size_t I>
+NetworkEntry catalogue_network();
+
+/// Every network of the catalogue, in its order.
 const std::vector<NetworkEntry>& compiled_networks();
 
 struct LoadedNetwork {

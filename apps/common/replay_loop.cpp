@@ -4,8 +4,6 @@
 
 #include "cacc/data/model_metadata.hpp"
 #include "cacc/layers/layers.hpp"
-#include "cacc/models/profile.hpp"
-#include "cacc/models/thesis.hpp"
 #include "common/replay_loop.hpp"
 
 #include <time.h>
@@ -63,22 +61,35 @@ LoopRun run_loop(const io::TorqueLog& log, const Weights& w, const rt::StreamCon
   return r;
 }
 
-const CompiledLoop loops[] = {
-    {"ThesisNet", &models::ThesisNet::topology, "thesis",
-     &run_loop<models::ThesisNet, dsp::repr::Thesis, 1>, nullptr, nullptr},
-    {"ThesisNet", &models::ThesisNet::topology, "fixed_db",
-     &run_loop<models::ThesisNet, dsp::repr::FixedDb, 1>, nullptr, nullptr},
-    {"ProfileNet", &models::ProfileNet::topology, "profile",
-     &run_loop<models::ProfileNet, dsp::repr::Profile, 1>,
-     &run_loop<models::ProfileNet, dsp::repr::Profile, J>, nullptr},
-    {"ProfileAbsNet", &models::ProfileAbsNet::topology, "profile_abs",
-     &run_loop<models::ProfileAbsNet, dsp::repr::ProfileAbs, 1>,
-     &run_loop<models::ProfileAbsNet, dsp::repr::ProfileAbs, J>, nullptr},
-    {"ProfileArmNet", &models::ProfileArmNet::topology, "profile_arm", nullptr, nullptr,
-     &run_loop<models::ProfileArmNet, dsp::repr::ProfileArm<J>, 1>},
-    {"ProfileArmDetrendNet", &models::ProfileArmDetrendNet::topology, "profile_arm_detrend",
-     nullptr, nullptr, &run_loop<models::ProfileArmDetrendNet, dsp::repr::ProfileArmDetrend<J>, 1>},
-};
+/// The loop of a schedule the catalogue offers, or none (and nothing instantiated).
+template <class Net, class Repr, int PerTick, bool Offered>
+LoopFn loop_if() {
+  if constexpr (Offered)
+    return &run_loop<Net, Repr, PerTick>;
+  else
+    return nullptr;
+}
+
+/// One entry per (network, representation) pair of the catalogue, with a loop per schedule it
+/// offers.
+const std::vector<CompiledLoop> loops = [] {
+  std::vector<CompiledLoop> v;
+  catalogue::for_each_index([&]<std::size_t I>() {
+    using E = catalogue::at<I>;
+    using Net = typename E::Net;
+    std::apply(
+        [&]<class... L>(L...) {
+          (v.push_back(
+               {std::string(E::name), &Net::topology, L::R::name,
+                loop_if<Net, typename L::R, 1, bool(L::schedules & catalogue::round_robin)>(),
+                loop_if<Net, typename L::R, J, bool(L::schedules & catalogue::all_joints)>(),
+                loop_if<Net, typename L::R, 1, bool(L::schedules & catalogue::whole_arm)>()}),
+           ...);
+        },
+        typename E::loops{});
+  });
+  return v;
+}();
 
 } // namespace
 

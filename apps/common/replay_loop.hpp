@@ -1,7 +1,10 @@
 #pragma once
 // The real-time loop over a whole log, as cacc-replay, cacc-calibrate and cacc-predict run it: the
 // streaming classifier of every (network, representation) pair compiled into cacc, one tick per
-// sample, each instantiated once (replay_loop.cpp, which also counts the loop's heap allocations).
+// sample, each instantiated once (replay_loop.cpp, which also counts the loop's heap allocations);
+// the pairs and their schedules are the catalogue's (catalogue.hpp).
+#include "catalogue.hpp"
+
 #include "cacc/core/topology.hpp"
 #include "cacc/core/weights.hpp"
 #include "cacc/eval/detection.hpp"
@@ -16,7 +19,7 @@
 
 namespace cacc::apps {
 
-inline constexpr int loop_joints = 7; ///< the streaming classifiers are compiled for 7 joints
+using catalogue::loop_joints; ///< the streaming classifiers are compiled for 7 joints
 
 /// What the loop did on each tick.
 struct LoopRun {
@@ -33,9 +36,9 @@ using LoopFn = LoopRun (*)(const io::TorqueLog&, const Weights&, const rt::Strea
 
 /// A (network, representation) pair compiled in, and its loop per schedule (nullptr: not on offer).
 struct CompiledLoop {
-  const char* net;
+  std::string net;
   Topology (*topology)();
-  const char* representation;
+  std::string representation;
   LoopFn round_robin, all_joints, whole_arm;
 };
 
