@@ -10,7 +10,7 @@ namespace {
 template <float Alpha>
 struct LeakyReLU : cacc::ShapePreserving { // no params, same shape
   static constexpr std::string_view kind = "leaky_relu";
-  static constexpr cacc::LayerInfo info{cacc::Op::other}; // runs as its own stage
+  static constexpr cacc::LayerInfo info{}; // nothing to fuse: runs as its own stage
   static std::string canonical() { return "leaky_relu"; }
 
   template <class Ctx>

@@ -23,13 +23,52 @@
 
 namespace cacc {
 
-/// Operations the planner knows how to fuse; anything else is `op::other` and runs on its own.
-enum class Op { conv2d, dense, batchnorm, relu, maxpool2d, dropout, flatten, softmax, other };
-
+/// What a layer tells the planner (core/plan.hpp) about itself, so that the planner fuses it with
+/// its neighbours without knowing it: a new layer declares its own, and the default (nothing)
+/// runs it as a stage of its own (docs/layer-interface.md).
 struct LayerInfo {
-  Op op = Op::other;
-  Act act = Act::linear; ///< activation fused into the layer itself (conv2d, dense)
-  int kernel = 0;        ///< conv kernel size (halo the layer needs on its input = kernel / 2)
+  /// What the planner can absorb into a neighbouring linear stage: a per-channel affine map
+  /// (BatchNorm), an elementwise ReLU, the identity (Dropout at inference), a reshape to one flat
+  /// vector (free when the channels carry no padding).
+  enum class Absorbed { no, batchnorm, relu, identity, flatten };
+
+  /// A linear map with a bias (convolution, dense): its stage's epilogue applies an activation
+  /// and a BatchNorm after it, and a BatchNorm right after it folds into its weights.
+  bool linear = false;
+  Act act = Act::linear; ///< the activation a linear layer applies itself
+  int kernel = 0;        ///< a convolution reads kernel / 2 around each output: its input's halo
+  /// A linear layer that also folds a BatchNorm right before it into its weights (dense, whose
+  /// input is one vector).
+  bool folds_batchnorm_before = false;
+  Absorbed absorbed = Absorbed::no;
+  /// Works channel by channel and keeps its input's channel stride (pooling, BatchNorm, ReLU).
+  bool keeps_channel_stride = false;
+  /// A softmax: the last layer training needs (categorical cross-entropy).
+  bool softmax = false;
+
+  /// A linear layer: its activation, its kernel (0: dense), whether it folds a BatchNorm before it.
+  static constexpr LayerInfo linear_map(Act a, int kernel = 0, bool folds_before = false) {
+    LayerInfo i;
+    i.linear = true, i.act = a, i.kernel = kernel, i.folds_batchnorm_before = folds_before;
+    return i;
+  }
+  /// A layer the planner may absorb into a linear neighbour.
+  static constexpr LayerInfo absorbable(Absorbed what, bool keeps_stride = false) {
+    LayerInfo i;
+    i.absorbed = what, i.keeps_channel_stride = keeps_stride;
+    return i;
+  }
+  /// A stage of its own that keeps its input's channel stride (pooling).
+  static constexpr LayerInfo channelwise() {
+    LayerInfo i;
+    i.keeps_channel_stride = true;
+    return i;
+  }
+  static constexpr LayerInfo softmax_output() {
+    LayerInfo i;
+    i.softmax = true;
+    return i;
+  }
 };
 
 template <class L>

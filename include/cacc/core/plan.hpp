@@ -25,7 +25,7 @@ struct Plan {
 
 namespace detail {
 
-constexpr bool linear_op(Op op) { return op == Op::conv2d || op == Op::dense; }
+using Absorbed = LayerInfo::Absorbed;
 
 template <std::size_t N>
 constexpr Plan<N> make_plan(const std::array<LayerInfo, N>& info,
@@ -38,43 +38,41 @@ constexpr Plan<N> make_plan(const std::array<LayerInfo, N>& info,
   int cur_cs = dims[0].c;
   for (std::size_t i = 0; i < N; ++i) {
     p.src[i] = producer;
-    const Op op = info[i].op;
-    const bool lin = producer >= 0 && linear_op(info[producer].op);
+    const Absorbed op = info[i].absorbed;
+    const bool lin = producer >= 0 && info[producer].linear;
     Fusion dummy{};
     Fusion& pf = producer >= 0 ? p.fusion[producer] : dummy;
     bool alias = false;
-    if (op == Op::dropout) {
+    if (op == Absorbed::identity) {
       alias = true;
-    } else if (op == Op::relu) {
+    } else if (op == Absorbed::relu) {
       if (lin && pf.act == Act::linear && pf.bn_epi < 0) {
         pf.act = Act::relu;
         alias = true;
       }
-    } else if (op == Op::batchnorm) {
+    } else if (op == Absorbed::batchnorm) {
       std::size_t next = i + 1;
-      while (next < N && info[next].op == Op::dropout) ++next;
+      while (next < N && info[next].absorbed == Absorbed::identity) ++next;
       if (lin && pf.act == Act::linear && pf.bn_epi < 0 && pf.bn_fold < 0) {
         pf.bn_fold = int(i);
         alias = true;
-      } else if (next < N && info[next].op == Op::dense && p.fusion[next].bn_in < 0) {
+      } else if (next < N && info[next].folds_batchnorm_before && p.fusion[next].bn_in < 0) {
         p.fusion[next].bn_in = int(i);
         alias = true;
       } else if (lin && pf.bn_epi < 0) {
         pf.bn_epi = int(i);
         alias = true;
       }
-    } else if (op == Op::flatten) {
+    } else if (op == Absorbed::flatten) {
       alias = (cur_cs == dims[i].c); // no channel padding: the bytes are already in Keras order
     }
     p.alias[i] = alias;
     if (!alias) {
       p.fusion[i].act = info[i].act;
       const int c = dims[i + 1].c;
-      if (linear_op(op))
+      if (info[i].linear)
         cur_cs = round_up(c, lanes);
-      else if (op == Op::maxpool2d || op == Op::batchnorm || op == Op::relu)
-        cur_cs = cur_cs;
-      else
+      else if (!info[i].keeps_channel_stride)
         cur_cs = c;
       p.out[i] = Layout{dims[i + 1].h, dims[i + 1].w, c, 0, cur_cs};
       producer = int(i);
@@ -83,7 +81,7 @@ constexpr Plan<N> make_plan(const std::array<LayerInfo, N>& info,
 
   // Pass 2: each buffer gets the halo its consumer needs (a conv reads kernel / 2 around).
   for (std::size_t j = 0; j < N; ++j) {
-    if (p.alias[j] || info[j].op != Op::conv2d) continue;
+    if (p.alias[j] || !info[j].linear || info[j].kernel == 0) continue;
     const int need = info[j].kernel / 2;
     Layout& l = p.src[j] < 0 ? p.input : p.out[p.src[j]];
     if (l.pad < need) l.pad = need;
@@ -94,7 +92,7 @@ constexpr Plan<N> make_plan(const std::array<LayerInfo, N>& info,
     p.in[i] = i == 0 ? p.input : p.out[i - 1];
     if (p.alias[i]) {
       p.out[i] = p.in[i];
-      if (info[i].op == Op::flatten) {
+      if (info[i].absorbed == Absorbed::flatten) {
         const int n = dims[i + 1].c;
         p.out[i] = Layout{1, 1, n, 0, n};
       }

@@ -65,7 +65,7 @@ public:
     t.input = dims[0];
     std::size_t i = 0;
     ((t.layers.push_back(LayerDesc{std::string(Ls::kind), Ls::canonical(),
-                                   (Ls::info.op == Op::conv2d || Ls::info.op == Op::dense)
+                                   Ls::info.linear
                                        ? std::string(act_name(Ls::info.act))
                                        : std::string(),
                                    dims[i], dims[i + 1], Ls::params(dims[i])}),

@@ -12,7 +12,7 @@ namespace cacc {
 
 struct BatchNorm {
   static constexpr std::string_view kind = "batchnorm";
-  static constexpr LayerInfo info{Op::batchnorm, Act::linear, 0};
+  static constexpr LayerInfo info = LayerInfo::absorbable(LayerInfo::Absorbed::batchnorm, true);
   static constexpr DynShape out(DynShape in) { return in; }
   static constexpr double flops(DynShape) { return 0; }
   template <int I, class In>

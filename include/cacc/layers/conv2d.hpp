@@ -21,7 +21,7 @@ namespace detail {
 /// What Conv2D and Conv1D share: a KH x KW kernel (odd sizes) over a channels-last input.
 template <int Filters, int KH, int KW, Act A>
 struct ConvCore {
-  static constexpr LayerInfo info{Op::conv2d, A, KH > KW ? KH : KW};
+  static constexpr LayerInfo info = LayerInfo::linear_map(A, KH > KW ? KH : KW);
   static constexpr DynShape out(DynShape in) { return {in.h, in.w, Filters}; }
   static constexpr double flops(DynShape in) {
     return 2.0 * in.h * in.w * Filters * KH * KW * in.c;

@@ -16,7 +16,7 @@ template <int Units, Act A = Act::linear>
 struct Dense {
   static_assert(Units > 0, "cacc: Dense needs at least one unit");
   static constexpr std::string_view kind = "dense";
-  static constexpr LayerInfo info{Op::dense, A, 0};
+  static constexpr LayerInfo info = LayerInfo::linear_map(A, 0, true);
   static constexpr DynShape out(DynShape) { return {1, 1, Units}; }
   static constexpr double flops(DynShape in) { return 2.0 * double(in.size()) * Units; }
   template <int I, class In>

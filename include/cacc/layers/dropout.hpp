@@ -13,7 +13,7 @@ struct Dropout : ShapePreserving {
   static_assert(Rate >= 0.0f && Rate < 1.0f, "cacc: Dropout rate must be in [0, 1)");
   static constexpr float rate = Rate;
   static constexpr std::string_view kind = "dropout";
-  static constexpr LayerInfo info{Op::dropout, Act::linear, 0};
+  static constexpr LayerInfo info = LayerInfo::absorbable(LayerInfo::Absorbed::identity);
   static std::string canonical() {
     char buf[32];
     auto r = std::to_chars(buf, buf + sizeof buf, Rate);

@@ -10,7 +10,7 @@ namespace cacc {
 
 struct Flatten : ParameterFree {
   static constexpr std::string_view kind = "flatten";
-  static constexpr LayerInfo info{Op::flatten, Act::linear, 0};
+  static constexpr LayerInfo info = LayerInfo::absorbable(LayerInfo::Absorbed::flatten);
   static constexpr DynShape out(DynShape in) { return {1, 1, int(in.size())}; }
   static std::string canonical() { return "flatten"; }
 

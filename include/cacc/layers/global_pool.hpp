@@ -16,7 +16,7 @@ namespace detail {
 template <bool Avg, bool Max>
 struct GlobalPoolCore : ParameterFree {
   static_assert(Avg || Max);
-  static constexpr LayerInfo info{Op::other, Act::linear, 0};
+  static constexpr LayerInfo info{}; ///< a stage of its own
   static constexpr DynShape out(DynShape in) { return {1, 1, in.c * (int(Avg) + int(Max))}; }
 
   template <class Ctx>

@@ -15,7 +15,7 @@ namespace detail {
 template <int PH, int PW>
 struct PoolCore : ParameterFree {
   static_assert(PH >= 1 && PW >= 1, "cacc: a pooling window must be positive");
-  static constexpr LayerInfo info{Op::maxpool2d, Act::linear, 0};
+  static constexpr LayerInfo info = LayerInfo::channelwise();
   static constexpr DynShape out(DynShape in) {
     return {in.h / PH > 0 ? in.h / PH : 1, in.w / PW > 0 ? in.w / PW : 1, in.c};
   }

@@ -10,7 +10,7 @@ namespace cacc {
 
 struct ReLU : ShapePreserving {
   static constexpr std::string_view kind = "relu";
-  static constexpr LayerInfo info{Op::relu, Act::linear, 0};
+  static constexpr LayerInfo info = LayerInfo::absorbable(LayerInfo::Absorbed::relu, true);
   static std::string canonical() { return "relu"; }
 
   template <class Ctx>

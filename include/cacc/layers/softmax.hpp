@@ -11,7 +11,7 @@ namespace cacc {
 
 struct Softmax : ShapePreserving {
   static constexpr std::string_view kind = "softmax";
-  static constexpr LayerInfo info{Op::softmax, Act::linear, 0};
+  static constexpr LayerInfo info = LayerInfo::softmax_output();
   template <int I, class In>
   static constexpr bool check() {
     static_assert(In::flat, "cacc: Softmax needs a flat input (H = W = 1): put Flatten and a "

@@ -38,7 +38,7 @@ template <class Seq, class T = float>
 class Trainer {
 public:
   static constexpr std::size_t depth = Seq::depth;
-  static_assert(Seq::template layer<depth - 1>::info.op == Op::softmax,
+  static_assert(Seq::template layer<depth - 1>::info.softmax,
                 "cacc: training needs a Softmax as the last layer (categorical cross-entropy)");
   static constexpr std::size_t in_size = Seq::input_shape::size, classes = Seq::output_shape::size;
 
