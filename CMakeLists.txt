@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21) # PROJECT_IS_TOP_LEVEL
 # The version is written once, in include/cacc/core/version.hpp.
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/cacc/core/version.hpp _cacc_version
      REGEX "inline constexpr const char\\* version = ")
@@ -8,16 +8,17 @@ project(cacc VERSION ${_cacc_version} LANGUAGES C CXX
 
 option(CACC_BUILD_APPS "Build the command-line apps" ON)
 option(CACC_BUILD_GENERATORS "Build the data and code generators" ON)
-option(CACC_BUILD_TESTS "Build the Boost.Test suites" ON)
-option(CACC_BUILD_BENCH "Build cacc-bench (Google Benchmark)" ON)
+# Tests and benchmarks only when cacc is the project being built, not when a user's project adds it
+# with add_subdirectory or FetchContent.
+option(CACC_BUILD_TESTS "Build the Boost.Test suites" ${PROJECT_IS_TOP_LEVEL})
+option(CACC_BUILD_BENCH "Build cacc-bench (Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(CACC_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
 option(CACC_BUILD_FUZZ "Build the libFuzzer targets (clang; docs/reliability.md)" OFF)
 set(CACC_ARCH_FLAGS "-march=native" CACHE STRING "Target flags for apps, tests and bench")
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O3" CACHE STRING "" FORCE)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 include(GNUInstallDirs)
@@ -53,14 +54,32 @@ add_library(cacc::io ALIAS cacc_io)
 set_target_properties(cacc_io PROPERTIES EXPORT_NAME io)
 target_link_libraries(cacc_io INTERFACE cacc_core hdf5::hdf5)
 
-# cacc::dsp - PSD, thesis images, window -> tensor (FFTW; no OpenCV, usable in a control loop)
-find_path(CACC_FFTW_INCLUDE_DIR fftw3.h REQUIRED)
-find_library(CACC_FFTW_LIBRARY fftw3 REQUIRED)
+# cacc::dsp - PSD, thesis images, window -> tensor (no OpenCV, usable in a control loop). Its FFT
+# (dsp/fft.hpp) is FFTW's (GPL-2+) or KissFFT's header-only C++ template (BSD-3-Clause):
+# -DCACC_FFT=kissfft gives a control loop without GPL code. KissFFT's header is used by the tests
+# beside FFTW wherever it is installed.
+set(CACC_FFT "fftw" CACHE STRING "FFT backend of cacc::dsp: fftw | kissfft")
+set_property(CACHE CACC_FFT PROPERTY STRINGS fftw kissfft)
 add_library(cacc_dsp INTERFACE)
 add_library(cacc::dsp ALIAS cacc_dsp)
 set_target_properties(cacc_dsp PROPERTIES EXPORT_NAME dsp)
-target_link_libraries(cacc_dsp INTERFACE cacc_core $<BUILD_INTERFACE:${CACC_FFTW_LIBRARY}>)
-target_include_directories(cacc_dsp SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_FFTW_INCLUDE_DIR}>)
+target_link_libraries(cacc_dsp INTERFACE cacc_core)
+find_path(CACC_KISSFFT_INCLUDE_DIR kissfft/kissfft.hh)
+if(CACC_FFT STREQUAL "kissfft")
+  if(NOT CACC_KISSFFT_INCLUDE_DIR)
+    message(FATAL_ERROR "CACC_FFT=kissfft: kissfft/kissfft.hh not found (Debian: libkissfft-dev)")
+  endif()
+  target_compile_definitions(cacc_dsp INTERFACE CACC_FFT_KISSFFT)
+  target_include_directories(cacc_dsp SYSTEM INTERFACE
+                             $<BUILD_INTERFACE:${CACC_KISSFFT_INCLUDE_DIR}>)
+elseif(CACC_FFT STREQUAL "fftw")
+  find_path(CACC_FFTW_INCLUDE_DIR fftw3.h REQUIRED)
+  find_library(CACC_FFTW_LIBRARY fftw3 REQUIRED)
+  target_link_libraries(cacc_dsp INTERFACE $<BUILD_INTERFACE:${CACC_FFTW_LIBRARY}>)
+  target_include_directories(cacc_dsp SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_FFTW_INCLUDE_DIR}>)
+else()
+  message(FATAL_ERROR "CACC_FFT=${CACC_FFT}: fftw or kissfft")
+endif()
 
 # cacc::image - PNG in/out (libdeflate or libpng reads PNGs: errors come back as text), OpenCV
 # preprocessing, drawing
@@ -113,6 +132,13 @@ target_link_libraries(cacc_convert INTERFACE cacc_io
 target_include_directories(cacc_convert SYSTEM INTERFACE
   $<BUILD_INTERFACE:${CACC_MATIO_INCLUDE_DIR}> $<BUILD_INTERFACE:${CACC_SOXR_INCLUDE_DIR}>)
 
+# cacc::native - opt-in: -march=native for a consumer's own code that includes cacc's kernels
+# (cacc's targets carry no target flags; its own programs take CACC_ARCH_FLAGS).
+add_library(cacc_native INTERFACE)
+add_library(cacc::native ALIAS cacc_native)
+set_target_properties(cacc_native PROPERTIES EXPORT_NAME native)
+target_compile_options(cacc_native INTERFACE -march=native)
+
 add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
@@ -120,7 +146,7 @@ target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_
                                      cacc_tune)
 
 install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc_tune cacc_convert
-        cacc EXPORT caccTargets)
+        cacc_native cacc EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in
@@ -136,7 +162,9 @@ install(FILES ${PROJECT_BINARY_DIR}/caccConfig.cmake ${PROJECT_BINARY_DIR}/caccC
 # ---------------------------------------------------------------------------
 add_library(cacc_build_flags INTERFACE)
 separate_arguments(_cacc_arch UNIX_COMMAND "${CACC_ARCH_FLAGS}")
-target_compile_options(cacc_build_flags INTERFACE ${_cacc_arch} -Wall -Wextra)
+# -UNDEBUG: the assertions of the libraries cacc uses (nlohmann-json's) stay on in its programs,
+# whatever the build type's flags say.
+target_compile_options(cacc_build_flags INTERFACE ${_cacc_arch} -Wall -Wextra -UNDEBUG)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 warns about the deliberate self-initialisation inside its own _mm512_undefined_ps
   # (GCC bug 105593) and about memcpy ranges in std::string at -O3 (bug 105329): noise only.

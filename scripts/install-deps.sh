@@ -10,6 +10,6 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update
 $SUDO apt-get install -y --no-install-recommends \
   g++ cmake make ninja-build \
-  libxsimd-dev libhdf5-dev libfftw3-dev libopencv-dev libpng-dev libdeflate-dev liborocos-kdl-dev libeigen3-dev \
+  libxsimd-dev libhdf5-dev libfftw3-dev libkissfft-dev libopencv-dev libpng-dev libdeflate-dev liborocos-kdl-dev libeigen3-dev \
   libboost-test-dev libcli11-dev libbenchmark-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin \
   libmatio-dev libsoxr-dev clang libclang-rt-dev python3-numpy python3-h5py python3-pip python3-setuptools

@@ -115,6 +115,13 @@ cacc_compile_fail(pool_too_large "MaxPool2D window is larger than its input")
 cacc_compile_fail(even_kernel "Conv2D kernel must be odd")
 cacc_compile_fail(conv1d_on_image "Conv1D needs a 1 x W x C input")
 
+# The inference engine's headers (core, kernels, layers) stay clean under -Wconversion -Wshadow:
+# a warning there stops the build (and so the CI).
+add_executable(strict_core_warnings strict/core_warnings.cpp)
+target_link_libraries(strict_core_warnings PRIVATE cacc::core cacc_build_flags)
+target_compile_options(strict_core_warnings PRIVATE -O0 -Wconversion -Wshadow -Werror)
+add_test(NAME strict_core_warnings COMMAND strict_core_warnings)
+
 # Every include of include/cacc/ follows the rooms table of docs/architecture.md.
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh ${PROJECT_SOURCE_DIR})
 

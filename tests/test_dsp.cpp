@@ -13,7 +13,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <complex>
 #include <iterator>
+#include <numbers>
+#include <tuple>
 #include <random>
 
 using namespace cacc;
@@ -66,10 +69,23 @@ std::vector<double> random_window(std::mt19937& g, int kind) {
 
 BOOST_AUTO_TEST_SUITE(psd)
 
-BOOST_AUTO_TEST_CASE(matches_matplotlib_specgram) {
+// Every FFT backend this build has (dsp/fft.hpp): FFTW and KissFFT give matplotlib's PSDs alike.
+using FftBackends = std::tuple<
+#ifdef CACC_HAVE_FFTW
+    dsp::FftwRealFft
+#endif
+#if defined(CACC_HAVE_FFTW) && defined(CACC_HAVE_KISSFFT)
+    ,
+#endif
+#ifdef CACC_HAVE_KISSFFT
+    dsp::KissRealFft
+#endif
+    >;
+
+BOOST_AUTO_TEST_CASE_TEMPLATE(matches_matplotlib_specgram, Fft, FftBackends) {
   h5::File f = h5::File::open(dsp_fixture("psd.h5"));
   const int n = int(h5::read_numeric_attrs<std::int64_t>(f.id(), "psds", f.path())[0]);
-  dsp::Specgram spec;
+  dsp::BasicSpecgram<Fft> spec;
   for (int j = 0; j < n; ++j) {
     const auto x = read_doubles(f, "x" + std::to_string(j));
     const auto want = h5::read_array<double>(f.id(), "pxx" + std::to_string(j), f.path());
@@ -83,6 +99,33 @@ BOOST_AUTO_TEST_CASE(matches_matplotlib_specgram) {
     BOOST_TEST(worst < 1e-6, "length " << x.size() << ": relative error " << worst);
   }
 }
+
+#if defined(CACC_HAVE_FFTW) && defined(CACC_HAVE_KISSFFT)
+BOOST_AUTO_TEST_CASE(kissfft_equals_fftw_and_a_direct_dft) {
+  std::mt19937 g(7);
+  std::normal_distribution<double> d(0.0, 3.0);
+  for (const int n : {2, 8, 256, 250, 14}) { // 250 and 14: KissFFT's radix-5 and generic (7) paths
+    dsp::FftwRealFft a(n);
+    dsp::KissRealFft b(n);
+    std::vector<double> x(static_cast<std::size_t>(n));
+    for (auto& v : x) v = d(g);
+    std::copy(x.begin(), x.end(), a.input());
+    std::copy(x.begin(), x.end(), b.input());
+    a.execute(), b.execute();
+    double scale = 0;
+    for (double v : x) scale += std::abs(v);
+    for (int k = 0; k <= n / 2; ++k) {
+      std::complex<double> direct = 0;
+      for (int i = 0; i < n; ++i)
+        direct += x[std::size_t(i)] * std::polar(1.0, -2.0 * std::numbers::pi * k * i / n);
+      BOOST_TEST(std::abs(b.output(k) - a.output(k)) <= 1e-12 * scale, "n " << n << " bin " << k);
+      BOOST_TEST(std::abs(b.output(k) - direct) <= 1e-11 * scale, "n " << n << " bin " << k);
+    }
+  }
+  BOOST_TEST(test::error_of([] { dsp::KissRealFft(255); }) ==
+             "KissFFT's real FFT needs an even size of at least 2, not 255");
+}
+#endif
 
 BOOST_AUTO_TEST_CASE(frequencies_and_padding) {
   dsp::Specgram spec;

@@ -22,9 +22,12 @@ struct SpecgramParams {
   double fs = 1000.0;
 };
 
-class Specgram {
+/// The specgram on FFT backend Fft (fft.hpp): `Specgram` is the build's.
+template <class Fft = RealFft>
+class BasicSpecgram {
 public:
-  explicit Specgram(SpecgramParams p = {}) : p_(p), fft_(p.nfft), window_(std::size_t(p.nfft)) {
+  explicit BasicSpecgram(SpecgramParams p = {})
+      : p_(p), fft_(p.nfft), window_(std::size_t(p.nfft)) {
     if (p.noverlap < 0 || p.noverlap >= p.nfft) throw Error("noverlap must be in [0, nfft)");
     if (!(p.fs > 0)) throw Error("sample rate must be positive");
     double s = 0;
@@ -78,11 +81,13 @@ private:
   }
 
   SpecgramParams p_;
-  RealFft fft_;
+  Fft fft_;
   std::vector<double> window_;
   double scale_ = 1;
   std::vector<double> power_ = std::vector<double>(std::size_t(p_.nfft / 2 + 1));
 };
+
+using Specgram = BasicSpecgram<>;
 
 /// 10 log10(p), with p floored at 1e-30 (-300 dB) so an all-zero window stays finite.
 inline double to_db(double p) noexcept { return 10.0 * std::log10(p > 1e-30 ? p : 1e-30); }
