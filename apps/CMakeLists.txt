@@ -177,6 +177,52 @@ ${CACC_DEFLATE_LIBRARY}
 -pthread
 ")
 
+# The installed toolchain: the same compile and link with cacc's own files where they are
+# installed, named relative to the toolchain file (@TOOLCHAIN_DIR@, cacc/tune/toolchain.hpp), so
+# that a prefix chosen at install time (cmake --install --prefix P) works too.
+file(RELATIVE_PATH _to_prefix /p/${CMAKE_INSTALL_DATADIR}/cacc/tune /p)
+set(_inst "@TOOLCHAIN_DIR@/${_to_prefix}")
+set(_inst_includes $<FILTER:${_includes},EXCLUDE,^${PROJECT_SOURCE_DIR}/>)
+set(_tune_src ${CMAKE_INSTALL_DATADIR}/cacc/tune/src)
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/install-tune/toolchain.txt CONTENT
+"# cacc-tune's compile and link of a trial trainer, installed (docs/tuning.md); one argument per
+# line.
+[compiler]
+${CMAKE_CXX_COMPILER}
+[version]
+${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}
+[launcher]
+${_launcher}
+[source]
+@TOOLCHAIN_DIR@/src/apps/cacc-trial.cpp
+[compile]
+${_cflags}
+${CMAKE_CXX20_STANDARD_COMPILE_OPTION}
+$<JOIN:${_opts},\n>
+$<$<BOOL:${_defs}>:-D$<JOIN:${_defs},\n-D>>
+-I@TOOLCHAIN_DIR@/src/apps
+-I${_inst}${CMAKE_INSTALL_INCLUDEDIR}
+-I$<JOIN:${_inst_includes},\n-I>
+[link]
+$<JOIN:${_lopts},\n>
+${_inst}${CMAKE_INSTALL_LIBDIR}/cacc/$<TARGET_FILE_NAME:cacc_train_main>
+$<JOIN:${HDF5_C_LIBRARIES},\n>
+$<TARGET_FILE:opencv_imgcodecs>
+$<TARGET_FILE:opencv_imgproc>
+$<TARGET_FILE:opencv_core>
+$<JOIN:${PNG_LIBRARIES},\n>
+${CACC_FFTW_LIBRARY}
+${CACC_DEFLATE_LIBRARY}
+-pthread
+")
+# What the installed toolchain names: cacc-tune runs a search from the install prefix.
+install(FILES ${PROJECT_BINARY_DIR}/install-tune/toolchain.txt
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc/tune)
+install(TARGETS cacc_train_main ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}/cacc)
+install(FILES cacc-trial.cpp DESTINATION ${_tune_src}/apps)
+install(FILES common/net_ops.hpp common/train_main.hpp DESTINATION ${_tune_src}/apps/common)
+install(FILES tune/example_candidate.hpp DESTINATION ${_tune_src}/apps/tune)
+
 add_executable(cacc-evaluate cacc-evaluate.cpp)
 target_link_libraries(cacc-evaluate PRIVATE cacc_app_common cacc_json_report cacc::cacc CLI11::CLI11)
 target_compile_definitions(cacc-evaluate PRIVATE ${CACC_MODEL_DEFINES})

@@ -148,6 +148,16 @@ add_test(NAME install_and_find_package
 set_tests_properties(install_and_find_package PROPERTIES PASS_REGULAR_EXPRESSION "0.3333 0.3333 0.3333"
                      RESOURCE_LOCK build_tree)
 
+# cacc-tune runs a search from an install prefix chosen at install time (its toolchain, trial
+# source, headers and library are installed).
+if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
+  add_test(NAME installed_tune
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/installed_tune.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_BINARY_DIR}/installed_tune ${PROJECT_SOURCE_DIR})
+  set_tests_properties(installed_tune PROPERTIES
+    PASS_REGULAR_EXPRESSION "installed cacc-tune: search completed" RESOURCE_LOCK build_tree)
+endif()
+
 # examples/control_loop built against the installed package with an exported default model: it
 # must report the impact as a Collision, and no tick may hang. The bound on the slowest tick is a
 # guard against a stall, not a speed target (cacc-bench measures those): ctest runs other tests

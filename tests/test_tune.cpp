@@ -416,6 +416,29 @@ BOOST_AUTO_TEST_CASE(loads_the_file_cmake_writes_and_leaves_out_a_stale_pch) {
              (dir.path / "none.txt").string() + ": cannot read");
 }
 
+BOOST_AUTO_TEST_CASE(an_installed_toolchain_names_its_files_relative_to_itself) {
+  test::TempDir dir; // a prefix chosen at install time: PREFIX/share/cacc/tune/toolchain.txt
+  const auto tune = dir.path / "share" / "cacc" / "tune";
+  fs::create_directories(tune / "src" / "apps");
+  fs::create_directories(dir.path / "lib" / "cacc");
+  write(tune / "src" / "apps" / "cacc-trial.cpp", "int main() {}\n");
+  write(dir.path / "lib" / "cacc" / "libt.a", "archive 1");
+  write(tune / "toolchain.txt",
+        "[compiler]\n/usr/bin/c++\n[source]\n@TOOLCHAIN_DIR@/src/apps/cacc-trial.cpp\n"
+        "[compile]\n-I@TOOLCHAIN_DIR@/src/apps\n-I@TOOLCHAIN_DIR@/../../../include\n[link]\n"
+        "@TOOLCHAIN_DIR@/../../../lib/cacc/libt.a\n");
+  const Toolchain t = Toolchain::load(tune / "toolchain.txt");
+  const std::string here = tune.lexically_normal().string();
+  BOOST_TEST(t.source == here + "/src/apps/cacc-trial.cpp");
+  BOOST_TEST((t.compile == std::vector<std::string>{"-I" + here + "/src/apps",
+                                                    "-I" + here + "/../../../include"}));
+  BOOST_TEST(t.link.at(0) == here + "/../../../lib/cacc/libt.a");
+  BOOST_TEST(fs::exists(t.source));
+  // the installed library counts in the fingerprint as the build tree's does
+  write(dir.path / "lib" / "cacc" / "libt.a", "archive 2");
+  BOOST_TEST(Toolchain::load(tune / "toolchain.txt").fingerprint != t.fingerprint);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(proposers)

@@ -2,14 +2,14 @@
 /// \file
 /// A real-to-complex FFT of fixed size: plan and buffers made once in the constructor, `execute`
 /// then runs on them without allocating (safe for a control loop). Two backends with the same
-/// interface: FFTW (`FftwRealFft`, GPL-2+) and KissFFT's header-only C++ template in double
-/// precision (`KissRealFft`, BSD-3-Clause, Debian's libkissfft-dev), each defined where its header
-/// is installed. `RealFft` is FFTW's unless the build chose KissFFT (CMake `-DCACC_FFT=kissfft`,
-/// which defines CACC_FFT_KISSFFT): a control loop that must not link GPL code takes that one.
-/// test_dsp runs matplotlib's PSDs through both.
+/// interface: FFTW (`FftwRealFft`, GPL-2+; not in a KissFFT build) and KissFFT's header-only C++
+/// template in double precision (`KissRealFft`, BSD-3-Clause, Debian's libkissfft-dev; wherever
+/// its header is installed). `RealFft` is FFTW's unless the build chose KissFFT (CMake
+/// `-DCACC_FFT=kissfft`, which defines CACC_FFT_KISSFFT): a control loop that must not link GPL
+/// code takes that one. test_dsp runs matplotlib's PSDs through both.
 #include "cacc/core/error.hpp"
 
-#if __has_include(<fftw3.h>)
+#ifndef CACC_FFT_KISSFFT // FFTW's header alone would not do: the build must link FFTW too
 #include <fftw3.h>
 #define CACC_HAVE_FFTW 1
 #endif
@@ -124,9 +124,6 @@ private:
 #endif
 using RealFft = KissRealFft;
 #else
-#ifndef CACC_HAVE_FFTW
-#error "cacc::dsp needs fftw3.h (Debian: libfftw3-dev), or CACC_FFT_KISSFFT with libkissfft-dev"
-#endif
 using RealFft = FftwRealFft;
 #endif
 

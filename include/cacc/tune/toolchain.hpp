@@ -61,7 +61,13 @@ struct Toolchain {
     t.text = read_text(path);
     std::istringstream is(t.text);
     std::string section;
+    // An installed toolchain names its files relative to itself (the install prefix is chosen at
+    // install time): @TOOLCHAIN_DIR@ is the directory the file is in.
+    const std::string here = fs::absolute(path).parent_path().lexically_normal().string();
     for (std::string l; std::getline(is, l);) {
+      for (auto at = l.find("@TOOLCHAIN_DIR@"); at != std::string::npos;
+           at = l.find("@TOOLCHAIN_DIR@", at + here.size()))
+        l.replace(at, 15, here);
       if (l.empty() || l[0] == '#') continue;
       if (l.front() == '[' && l.back() == ']') {
         section = l.substr(1, l.size() - 2);
