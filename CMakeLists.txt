@@ -33,6 +33,8 @@ include(CMakePackageConfigHelpers)
 #   cacc::sim   - the robot-log simulator (orocos-kdl)
 #   cacc::train - training (Eigen; checkpoints in HDF5)
 #   cacc::tune  - search spaces, Hyperband, Gaussian processes, the search (nlohmann-json, Eigen)
+#   cacc::eval, cacc::realtime, cacc::data, cacc::baseline, cacc::plot, cacc::codegen - the rooms
+#                 of the same names, on the targets above
 #   cacc::cacc  - everything
 # ---------------------------------------------------------------------------
 # xsimd is header-only; Debian's CMake target drags in an xtl target it does not ship, so only
@@ -132,6 +134,22 @@ target_link_libraries(cacc_convert INTERFACE cacc_io
 target_include_directories(cacc_convert SYSTEM INTERFACE
   $<BUILD_INTERFACE:${CACC_MATIO_INCLUDE_DIR}> $<BUILD_INTERFACE:${CACC_SOXR_INCLUDE_DIR}>)
 
+# The rooms above these have targets of their own too, each linking what its headers include
+# (docs/architecture.md's rooms table): eval (std only), realtime (dsp, eval), data (io, dsp,
+# image, eval, realtime), baseline (dsp, data, io), plot (image, io, train, eval), codegen (io,
+# dsp, realtime, tune).
+foreach(_room eval realtime data baseline plot codegen)
+  add_library(cacc_${_room} INTERFACE)
+  add_library(cacc::${_room} ALIAS cacc_${_room})
+  set_target_properties(cacc_${_room} PROPERTIES EXPORT_NAME ${_room})
+endforeach()
+target_link_libraries(cacc_eval INTERFACE cacc_core)
+target_link_libraries(cacc_realtime INTERFACE cacc_dsp cacc_eval)
+target_link_libraries(cacc_data INTERFACE cacc_io cacc_dsp cacc_image cacc_eval cacc_realtime)
+target_link_libraries(cacc_baseline INTERFACE cacc_dsp cacc_data cacc_io)
+target_link_libraries(cacc_plot INTERFACE cacc_image cacc_io cacc_train cacc_eval)
+target_link_libraries(cacc_codegen INTERFACE cacc_io cacc_dsp cacc_realtime cacc_tune)
+
 # cacc::native - opt-in: -march=native for a consumer's own code that includes cacc's kernels
 # (cacc's targets carry no target flags; its own programs take CACC_ARCH_FLAGS).
 add_library(cacc_native INTERFACE)
@@ -143,10 +161,12 @@ add_library(cacc INTERFACE)
 add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
 target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train
-                                     cacc_tune)
+                                     cacc_tune cacc_eval cacc_realtime cacc_data cacc_baseline
+                                     cacc_plot cacc_codegen)
 
 install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc_tune cacc_convert
-        cacc_native cacc EXPORT caccTargets)
+        cacc_eval cacc_realtime cacc_data cacc_baseline cacc_plot cacc_codegen cacc_native cacc
+        EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in

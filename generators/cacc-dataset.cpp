@@ -217,11 +217,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
   app.add_option(
          "--representation", representation,
-         "thesis | fixed_db | time_frequency | multi_joint | profile | profile_abs | profile_arm | "
-         "profile_arm_detrend (h5 format; multi_joint and the profile_arm ones: one window of "
-         "all the joints per decision point; docs/dataset-format.md)")
-      ->check(CLI::IsMember({"thesis", "fixed_db", "time_frequency", "multi_joint", "profile",
-                             "profile_abs", "profile_arm", "profile_arm_detrend"}))
+         dsp::representation_names() +
+             " (h5 format; multi_joint and the profile_arm ones: one window of all the joints "
+             "per decision point; docs/dataset-format.md)")
+      ->check(CLI::IsMember(dsp::representation_list()))
       ->capture_default_str();
   app.add_option("--threads", threads, "threads (default: the cores)")
       ->check(CLI::Range(1, 64))

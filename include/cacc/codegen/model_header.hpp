@@ -8,6 +8,7 @@
 #include "cacc/core/topology.hpp"
 #include "cacc/dsp/preprocess.hpp"
 #include "cacc/dsp/profile.hpp"
+#include "cacc/dsp/representation.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/layers/detail/fold.hpp"
@@ -28,11 +29,7 @@ inline std::string repr_type(const std::string& r, int channels) {
     return "cacc::dsp::repr::ProfileArm<" + std::to_string(p->joints) +
            (p->detrended ? ", true>" : ">");
   }
-  if (r == "thesis") return "cacc::dsp::repr::Thesis";
-  if (r == "fixed_db") return "cacc::dsp::repr::FixedDb";
-  if (r == "time_frequency") return "cacc::dsp::repr::TimeFrequency";
-  if (r == "profile") return "cacc::dsp::repr::Profile";
-  if (r == "profile_abs") return "cacc::dsp::repr::ProfileAbs";
+  if (const std::string t = dsp::representation_type(r); !t.empty()) return t;
   throw Error("representation '" + r + "' cannot be exported for the streaming classifier");
 }
 

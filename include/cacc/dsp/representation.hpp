@@ -23,6 +23,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace cacc::dsp {
@@ -34,14 +35,17 @@ namespace repr {
 struct Thesis {
   static constexpr int joints = 1, channels = 3;
   static constexpr const char* name = "thesis";
+  static constexpr const char* type = "cacc::dsp::repr::Thesis";
 };
 struct FixedDb {
   static constexpr int joints = 1, channels = 3;
   static constexpr const char* name = "fixed_db";
+  static constexpr const char* type = "cacc::dsp::repr::FixedDb";
 };
 struct TimeFrequency {
   static constexpr int joints = 1, channels = 3;
   static constexpr const char* name = "time_frequency";
+  static constexpr const char* type = "cacc::dsp::repr::TimeFrequency";
 };
 template <int J>
 struct MultiJoint {
@@ -53,11 +57,13 @@ struct MultiJoint {
 struct Profile {
   static constexpr int joints = 1, channels = 2;
   static constexpr const char* name = "profile";
+  static constexpr const char* type = "cacc::dsp::repr::Profile";
   static constexpr ProfileParams params{false, true};
 };
 struct ProfileAbs {
   static constexpr int joints = 1, channels = 3;
   static constexpr const char* name = "profile_abs";
+  static constexpr const char* type = "cacc::dsp::repr::ProfileAbs";
   static constexpr ProfileParams params{true, true};
 };
 /// The arm's J joints side by side: each joint's absolute level (fixed dB scale), then the bin
@@ -79,12 +85,43 @@ template <class R>
 concept ProfileRepr = requires {
   R::params;
 };
+
+/// Every representation, once: the list names and whole-arm lookups read (the arm's ones at 7
+/// joints; their names do not depend on it).
+using All = std::tuple<Thesis, FixedDb, TimeFrequency, MultiJoint<7>, Profile, ProfileAbs,
+                       ProfileArm<7>, ProfileArmDetrend<7>>;
 } // namespace repr
+
+/// Every representation's name, in repr::All's order.
+inline std::vector<std::string> representation_list() {
+  return std::apply([](auto... r) { return std::vector<std::string>{decltype(r)::name...}; },
+                    repr::All{});
+}
+
+/// "thesis, fixed_db, ...": every representation's name.
+inline std::string representation_names() {
+  std::string s;
+  for (const auto& n : representation_list()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+/// The C++ type of a one-joint representation (for generated code), or "" for another name.
+inline std::string representation_type(const std::string& name) {
+  std::string t;
+  const auto one = [&]<class R>(R) {
+    if constexpr (requires { R::type; })
+      if (name == R::name) t = R::type;
+  };
+  std::apply([&](auto... r) { (one(r), ...); }, repr::All{});
+  return t;
+}
 
 /// Whether the representation `name` holds the whole arm in one window (multi_joint,
 /// profile_arm, profile_arm_detrend) rather than one joint.
 inline bool whole_arm_representation(const std::string& name) {
-  return name == "multi_joint" || name == "profile_arm" || name == "profile_arm_detrend";
+  return std::apply(
+      [&](auto... r) { return ((name == decltype(r)::name && decltype(r)::joints > 1) || ...); },
+      repr::All{});
 }
 
 template <class R>
@@ -249,9 +286,7 @@ make_window_tensor(const std::string& name, const PreprocessParams& p, int joint
     if (joints == 7) return std::make_unique<WindowTensorModel<repr::MultiJoint<7>>>(p);
     throw Error("multi_joint takes 2, 3 or 7 joints, not " + std::to_string(joints));
   }
-  throw Error("unknown representation '" + name +
-              "' (thesis, fixed_db, time_frequency, multi_joint, profile, profile_abs, "
-              "profile_arm, profile_arm_detrend)");
+  throw Error("unknown representation '" + name + "' (" + representation_names() + ")");
 }
 
 } // namespace cacc::dsp
