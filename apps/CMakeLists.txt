@@ -147,39 +147,44 @@ if(MPI_C_FOUND)
 endif()
 install(TARGETS cacc-tune)
 
-file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/share/cacc/tune/toolchain.txt CONTENT
-"# cacc-tune's compile and link of a trial trainer (docs/tuning.md); one argument per line.
-[compiler]
+# The two toolchain files cacc-tune reads (the build tree's, and the installed one) share all but
+# where cacc's own files are: the compiler, the flags, the libraries.
+set(_tc_compiler "[compiler]
 ${CMAKE_CXX_COMPILER}
 [version]
 ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}
 [launcher]
-${_launcher}
-[source]
-${CMAKE_CURRENT_SOURCE_DIR}/cacc-trial.cpp
-[compile]
-${_cflags}
+${_launcher}")
+set(_tc_flags "${_cflags}
 ${CMAKE_CXX20_STANDARD_COMPILE_OPTION}
 $<JOIN:${_opts},\n>
-$<$<BOOL:${_defs}>:-D$<JOIN:${_defs},\n-D>>
--I$<JOIN:${_includes},\n-I>
-${_pch_include}
-[link]
-$<JOIN:${_lopts},\n>
-$<TARGET_FILE:cacc_train_main>
-$<JOIN:${HDF5_C_LIBRARIES},\n>
+$<$<BOOL:${_defs}>:-D$<JOIN:${_defs},\n-D>>")
+set(_tc_libraries "$<JOIN:${HDF5_C_LIBRARIES},\n>
 $<TARGET_FILE:opencv_imgcodecs>
 $<TARGET_FILE:opencv_imgproc>
 $<TARGET_FILE:opencv_core>
 $<JOIN:${PNG_LIBRARIES},\n>
 ${CACC_FFTW_LIBRARY}
 ${CACC_DEFLATE_LIBRARY}
--pthread
+-pthread")
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/share/cacc/tune/toolchain.txt CONTENT
+"# cacc-tune's compile and link of a trial trainer (docs/tuning.md); one argument per line.
+${_tc_compiler}
+[source]
+${CMAKE_CURRENT_SOURCE_DIR}/cacc-trial.cpp
+[compile]
+${_tc_flags}
+-I$<JOIN:${_includes},\n-I>
+${_pch_include}
+[link]
+$<JOIN:${_lopts},\n>
+$<TARGET_FILE:cacc_train_main>
+${_tc_libraries}
 ")
 
-# The installed toolchain: the same compile and link with cacc's own files where they are
-# installed, named relative to the toolchain file (@TOOLCHAIN_DIR@, cacc/tune/toolchain.hpp), so
-# that a prefix chosen at install time (cmake --install --prefix P) works too.
+# The installed toolchain: cacc's own files where they are installed, named relative to the
+# toolchain file (@TOOLCHAIN_DIR@, cacc/tune/toolchain.hpp), so that a prefix chosen at install
+# time (cmake --install --prefix P) works too; no precompiled header.
 file(RELATIVE_PATH _to_prefix /p/${CMAKE_INSTALL_DATADIR}/cacc/tune /p)
 set(_inst "@TOOLCHAIN_DIR@/${_to_prefix}")
 set(_inst_includes $<FILTER:${_includes},EXCLUDE,^${PROJECT_SOURCE_DIR}/>)
@@ -187,33 +192,18 @@ set(_tune_src ${CMAKE_INSTALL_DATADIR}/cacc/tune/src)
 file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/install-tune/toolchain.txt CONTENT
 "# cacc-tune's compile and link of a trial trainer, installed (docs/tuning.md); one argument per
 # line.
-[compiler]
-${CMAKE_CXX_COMPILER}
-[version]
-${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}
-[launcher]
-${_launcher}
+${_tc_compiler}
 [source]
 @TOOLCHAIN_DIR@/src/apps/cacc-trial.cpp
 [compile]
-${_cflags}
-${CMAKE_CXX20_STANDARD_COMPILE_OPTION}
-$<JOIN:${_opts},\n>
-$<$<BOOL:${_defs}>:-D$<JOIN:${_defs},\n-D>>
+${_tc_flags}
 -I@TOOLCHAIN_DIR@/src/apps
 -I${_inst}${CMAKE_INSTALL_INCLUDEDIR}
 -I$<JOIN:${_inst_includes},\n-I>
 [link]
 $<JOIN:${_lopts},\n>
 ${_inst}${CMAKE_INSTALL_LIBDIR}/cacc/$<TARGET_FILE_NAME:cacc_train_main>
-$<JOIN:${HDF5_C_LIBRARIES},\n>
-$<TARGET_FILE:opencv_imgcodecs>
-$<TARGET_FILE:opencv_imgproc>
-$<TARGET_FILE:opencv_core>
-$<JOIN:${PNG_LIBRARIES},\n>
-${CACC_FFTW_LIBRARY}
-${CACC_DEFLATE_LIBRARY}
--pthread
+${_tc_libraries}
 ")
 # What the installed toolchain names: cacc-tune runs a search from the install prefix.
 install(FILES ${PROJECT_BINARY_DIR}/install-tune/toolchain.txt
