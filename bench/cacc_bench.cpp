@@ -3,12 +3,15 @@
 // against the 1 ms control-loop deadline; BM_PeakFMA measures this core's FMA peak so that
 // %-of-peak reads off one run.
 #include "cacc/core.hpp"
+#include "cacc/core/version.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <random>
+#include <string_view>
 #include <vector>
 
 namespace {
@@ -88,6 +91,12 @@ BENCHMARK(BM_PeakFMA)->Unit(benchmark::kMicrosecond);
 // BENCHMARK_MAIN() exits 0 when --benchmark_filter is no regular expression or matches nothing
 // (a typo ran no benchmark and looked like success). The library prints the reason in one line.
 int main(int argc, char** argv) {
+  // --version as every cacc program has it (Google Benchmark's flags are --benchmark_*)
+  for (int i = 1; i < argc; ++i)
+    if (std::string_view(argv[i]) == "--version") {
+      std::printf("cacc %s\n", cacc::version);
+      return 0;
+    }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   const std::size_t ran = benchmark::RunSpecifiedBenchmarks();

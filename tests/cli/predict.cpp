@@ -230,6 +230,11 @@ BOOST_AUTO_TEST_CASE(every_program_prints_its_version_and_help) {
     BOOST_TEST_REQUIRE(at != std::string::npos, p << ": " << h.output);
     BOOST_TEST(h.output.find("\n  " + p + " --", at) != std::string::npos, p << ": " << h.output);
   }
+  if (!sanitized) { // cacc-bench (Release only): Google Benchmark's flags, and --version
+    const auto v = run("cacc-bench --version");
+    BOOST_TEST(v.status == 0);
+    BOOST_TEST(v.output == "cacc " + std::string(cacc::version) + "\n", v.output);
+  }
   // --threads defaults to the machine's cores
   const std::string cores =
       "=" + std::to_string(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
