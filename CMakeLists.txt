@@ -26,7 +26,7 @@ include(CMakePackageConfigHelpers)
 
 # ---------------------------------------------------------------------------
 # Header-only library, split so a control loop links only what it includes.
-#   cacc::core  - tensors, layers, kernels, networks, models (std, xsimd)
+#   cacc::core  - tensors, layers, kernels, networks, models (std, xsimd, pthreads)
 #   cacc::io    - model and tensor files, robot logs (HDF5)
 #   cacc::dsp   - spectrograms and the window -> tensor path (FFTW)
 #   cacc::image - PNG, OpenCV preprocessing and drawing (OpenCV, libpng, libdeflate)
@@ -41,6 +41,7 @@ include(CMakePackageConfigHelpers)
 # its include directory is used.
 find_path(CACC_XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED) # core's WorkerPool (batch inference), train's ThreadPool
 
 add_library(cacc_core INTERFACE)
 add_library(cacc::core ALIAS cacc_core)
@@ -50,6 +51,7 @@ target_include_directories(cacc_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(cacc_core SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_XSIMD_INCLUDE_DIR}>)
+target_link_libraries(cacc_core INTERFACE Threads::Threads)
 
 add_library(cacc_io INTERFACE)
 add_library(cacc::io ALIAS cacc_io)
@@ -100,7 +102,6 @@ target_include_directories(cacc_image SYSTEM INTERFACE $<BUILD_INTERFACE:${CACC_
 # cacc::sim - the robot-log simulator (orocos-kdl, Eigen)
 find_package(orocos_kdl REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(Threads REQUIRED)
 add_library(cacc_sim INTERFACE)
 add_library(cacc::sim ALIAS cacc_sim)
 set_target_properties(cacc_sim PROPERTIES EXPORT_NAME sim)
@@ -110,7 +111,7 @@ target_link_libraries(cacc_sim INTERFACE cacc_io Eigen3::Eigen ${orocos_kdl_LIBR
 add_library(cacc_train INTERFACE)
 add_library(cacc::train ALIAS cacc_train)
 set_target_properties(cacc_train PROPERTIES EXPORT_NAME train)
-target_link_libraries(cacc_train INTERFACE cacc_core cacc_io Eigen3::Eigen Threads::Threads)
+target_link_libraries(cacc_train INTERFACE cacc_core cacc_io Eigen3::Eigen)
 
 # cacc::tune - search spaces, Hyperband's schedule, the Gaussian process, the search and its
 # executor interface (nlohmann-json, Eigen; io for trials.jsonl's atomic writes and TensorBoard)

@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-cache", no_cache,
                "decode a thesis-format dataset's images again, without reading or writing the "
                "decoded-input cache ($CACC_CACHE_DIR, else ~/.cache/cacc)");
+  int threads = 1;
+  apps::threads_flag(app, threads, "threads the samples are split over");
   app.footer("Example:\n  cacc-evaluate --dataset ../shared/thesis-data --split Train");
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
@@ -85,7 +87,7 @@ int main(int argc, char** argv) {
                     "); the shipped image model is the default for thesis-format directories");
       model = apps::default_image_model();
     }
-    auto loaded = apps::load_network(model);
+    auto loaded = apps::load_network(model, threads);
     auto& net = *loaded.net;
     const auto& meta = loaded.info.metadata;
     std::vector<float> x;

@@ -662,6 +662,8 @@ int main(int argc, char** argv) {
                "as without it)");
   app.add_option("--raw-dataset", dataset, "dataset inside the --raw input file")
       ->capture_default_str();
+  int threads = 1;
+  apps::threads_flag(app, threads, "--raw input: threads the batch is split over");
   log_flags.add(app);
   app.footer("Examples:\n  cacc-predict --input LOG.h5\n  cacc-predict --model M.h5 --input spec/");
   cacc::apps::standard_flags(app, argv[0]);
@@ -680,7 +682,7 @@ int main(int argc, char** argv) {
     const bool windowed = q.joint || q.start || q.end;
     const bool arm_model = dsp::whole_arm_representation(dsp::representation_of(info.metadata));
     const bool to_loop = !raw && !images && (loop || (!windowed && (input.empty() || arm_model)));
-    if (!to_loop) c.net = apps::load_network(c.model_path);
+    if (!to_loop) c.net = apps::load_network(c.model_path, raw ? threads : 1);
     c.out_dir = out_dir, c.csv = csv, c.json = json;
     if (raw) {
       if (input.empty()) throw Error("--raw needs --input X.h5");

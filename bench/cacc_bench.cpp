@@ -1,8 +1,11 @@
-// cacc-bench: what a robotics engineer asks of the engine. Single thread. Each network benchmark
-// reports achieved GFLOP/s (FLOPs counted from the shapes) and, for batch 1, latency percentiles
-// against the 1 ms control-loop deadline; BM_PeakFMA measures this core's FMA peak so that
+// cacc-bench: what a robotics engineer asks of the engine. Single thread, except the _2Threads
+// batches (NetworkModel splitting a batch over two threads, timed in wall time). Each network
+// benchmark reports achieved GFLOP/s (FLOPs counted from the shapes) and, for batch 1, latency
+// percentiles against the 1 ms control-loop deadline; BM_PeakFMA measures this core's FMA peak so
+// that
 // %-of-peak reads off one run.
 #include "cacc/core.hpp"
+#include "cacc/core/any_network.hpp"
 #include "cacc/core/version.hpp"
 
 #include <benchmark/benchmark.h>
@@ -17,8 +20,9 @@
 namespace {
 
 template <class Seq>
-void BM_Network(benchmark::State& state, std::size_t batch) {
-  auto net = cacc::make_network<Seq>(cacc::Weights::random(Seq::topology(), 1));
+void BM_Network(benchmark::State& state, std::size_t batch, int threads = 1) {
+  auto net =
+      std::make_unique<cacc::NetworkModel<Seq>>(cacc::Weights::random(Seq::topology(), 1), threads);
   std::vector<float> x(batch * Seq::input_shape::size), y(batch * Seq::output_shape::size);
   std::mt19937 g(2);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
@@ -47,20 +51,28 @@ void BM_Network(benchmark::State& state, std::size_t batch) {
 
 void BM_ThesisNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ThesisNet>(s, 1); }
 void BM_ThesisNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::ThesisNet>(s, 32); }
+void BM_ThesisNet_Batch32_2Threads(benchmark::State& s) {
+  BM_Network<cacc::models::ThesisNet>(s, 32, 2);
+}
 void BM_TunedNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::TunedNet>(s, 1); }
 void BM_TunedNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::TunedNet>(s, 32); }
 void BM_ProfileNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ProfileNet>(s, 1); }
 void BM_ProfileNet_Batch32(benchmark::State& s) { BM_Network<cacc::models::ProfileNet>(s, 32); }
+void BM_ProfileNet_Batch32_2Threads(benchmark::State& s) {
+  BM_Network<cacc::models::ProfileNet>(s, 32, 2);
+}
 void BM_ProfileArmNet_Batch1(benchmark::State& s) { BM_Network<cacc::models::ProfileArmNet>(s, 1); }
 void BM_ProfileArmDetrendNet_Batch1(benchmark::State& s) {
   BM_Network<cacc::models::ProfileArmDetrendNet>(s, 1);
 }
 BENCHMARK(BM_ThesisNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ThesisNet_Batch32)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ThesisNet_Batch32_2Threads)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TunedNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TunedNet_Batch32)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProfileNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProfileNet_Batch32)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ProfileNet_Batch32_2Threads)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ProfileArmNet_Batch1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProfileArmDetrendNet_Batch1)->Unit(benchmark::kMicrosecond);
 

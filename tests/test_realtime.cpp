@@ -1,6 +1,7 @@
 // The real-time behaviour: inference and the streaming classifier allocate nothing (every global
 // allocation is counted), debouncing, schedules, and every tick against the batch path.
 #define BOOST_TEST_MODULE realtime
+#include "cacc/core/any_network.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/realtime/calibrate.hpp"
@@ -55,6 +56,53 @@ BOOST_AUTO_TEST_CASE(forward_allocates_nothing) {
   });
   BOOST_TEST(n == 0);
   BOOST_TEST(std::abs(one[0] - ref.y[0]) < 1e-4f); // and it computed something real
+}
+
+// A batch split over threads is the one-thread batch, bit for bit, for every split (fewer samples
+// than threads included), and a call allocates nothing on any thread.
+BOOST_AUTO_TEST_CASE(batch_over_threads_is_the_one_thread_batch_and_allocates_nothing) {
+  using Net = models::ThesisNet;
+  const auto m = io::load_model(test::fixture("thesis_net.model.h5"), Net::topology());
+  const auto ref = test::load_reference("thesis_net");
+  NetworkModel<Net> one(m.weights), two(m.weights, 2), three(m.weights, 3);
+  BOOST_TEST(two.threads() == 2);
+  std::vector<float> y1(ref.n * 3), y2(ref.n * 3, -1.0f), y3(ref.n * 3, -1.0f);
+  BOOST_TEST(one.forward_batch(ref.x, y1) == ref.n);
+  for (std::size_t i = 0; i < y1.size(); ++i) BOOST_TEST(std::abs(y1[i] - ref.y[i]) < 1e-4f);
+  for (std::size_t n : {std::size_t(1), std::size_t(2), ref.n - 1, ref.n}) {
+    std::fill(y2.begin(), y2.end(), -1.0f), std::fill(y3.begin(), y3.end(), -1.0f);
+    std::size_t done2 = 0, done3 = 0;
+    const std::span<const float> x(ref.x.data(), n * Net::input_shape::size);
+    const long allocations = allocations_during([&] {
+      for (int r = 0; r < 5; ++r)
+        done2 = two.forward_batch(x, y2), done3 = three.forward_batch(x, y3);
+    });
+    BOOST_TEST(allocations == 0);
+    BOOST_TEST(done2 == n);
+    BOOST_TEST(done3 == n);
+    for (std::size_t i = 0; i < n * 3; ++i) {
+      BOOST_TEST(y2[i] == y1[i]); // the same kernels on the same sample: the same bits
+      BOOST_TEST(y3[i] == y1[i]);
+    }
+    for (std::size_t i = n * 3; i < y2.size(); ++i) BOOST_TEST(y2[i] == -1.0f); // nothing past n
+  }
+}
+
+// Every thread's task runs exactly once per call, call after call.
+BOOST_AUTO_TEST_CASE(worker_pool_runs_each_thread_once_per_call) {
+  WorkerPool pool(3);
+  std::array<std::atomic<int>, 3> runs{};
+  for (int call = 1; call <= 2000; ++call) {
+    pool.run(
+        [](void* ctx, int t) noexcept {
+          static_cast<std::array<std::atomic<int>, 3>*>(ctx)->at(std::size_t(t)).fetch_add(1);
+        },
+        &runs);
+    bool all = true; // run() returned: every task of this call has finished
+    for (auto& r : runs) all = all && r.load() == call;
+    if (!all) BOOST_FAIL("call " << call << ": a task missing or run twice");
+  }
+  static_assert(noexcept(pool.run(nullptr, nullptr)));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

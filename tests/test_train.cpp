@@ -10,6 +10,7 @@
 #include "cacc/models/thesis.hpp"
 #include "cacc/sim/simulator.hpp"
 #include "cacc/train.hpp"
+#include "cacc/train/memory.hpp"
 #include "common/files.hpp"
 
 #include <boost/test/unit_test.hpp>
@@ -272,6 +273,78 @@ BOOST_AUTO_TEST_CASE(the_same_wherever_its_buffers_are) {
   for (std::size_t shift : {0, 3}) BOOST_TEST(train_steps(shift) == ref, shift);
   mallopt(M_ARENA_MAX, 8 * int(std::thread::hardware_concurrency()));
 #endif
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(memory)
+
+// An evaluation forward keeps no im2col columns; a backward after it builds them again: its
+// gradients are those of a training forward (no BatchNorm or Dropout here, so the modes agree).
+BOOST_AUTO_TEST_CASE(backward_after_an_evaluation_forward_is_the_training_one) {
+  using Net = Sequential<Input<6, 6, 2>, Conv2D<4, 3, Act::relu>, MaxPool2D<2>,
+                         Conv2D<3, 3, Act::relu>, Flatten, Dense<3>, Softmax>;
+  auto grads = [](bool training) {
+    train::Trainer<Net, double> t(2, 5);
+    Rng r(3);
+    std::vector<double> x(5 * 72);
+    for (auto& v : x) v = r.uniform(-1, 1);
+    const std::uint8_t y[5] = {0, 1, 2, 1, 0};
+    t.forward(x.data(), 5, training);
+    const double loss = t.backward(y);
+    std::vector<double> all{loss};
+    for (auto& p : t.parameters()) all.insert(all.end(), p.grad->begin(), p.grad->end());
+    all.insert(all.end(), t.input_grad().begin(), t.input_grad().end());
+    return all;
+  };
+  const auto train_mode = grads(true), eval_mode = grads(false);
+  BOOST_TEST_REQUIRE(train_mode.size() == eval_mode.size());
+  for (std::size_t i = 0; i < train_mode.size(); ++i)
+    BOOST_TEST(std::abs(train_mode[i] - eval_mode[i]) <= 1e-15 * (1 + std::abs(train_mode[i])));
+}
+
+#ifndef CACC_SANITIZED // ASan's allocator is not glibc's: mallinfo2 says nothing there
+/// Bytes glibc's allocator has handed out and not had back (every arena, mmapped blocks included).
+std::size_t allocated_bytes() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
+}
+
+// The estimate cacc-train and cacc-tune schedule by, against what the allocator hands out to a
+// ThesisNet trainer: per sample (the difference of two batch sizes), and in all after a training
+// step and an evaluation pass.
+BOOST_AUTO_TEST_CASE(the_estimate_is_what_the_trainer_allocates) {
+  using Net = models::ThesisNet;
+  const auto est = train::training_memory(Net::topology());
+  auto used = [](int batch) {
+    const std::size_t before = allocated_bytes();
+    train::Trainer<Net, float> t(2, 7);
+    Rng r(1);
+    std::vector<float> x(std::size_t(batch) * Net::input_shape::size);
+    for (auto& v : x) v = float(r.uniform());
+    std::vector<std::uint8_t> y(std::size_t(batch), 1);
+    const std::size_t input = allocated_bytes();
+    t.forward(x.data(), batch, true);
+    t.backward(y.data());
+    t.forward(x.data(), batch, false); // the evaluation forward's buffers come on top
+    return allocated_bytes() - input + (input - before - x.size() * sizeof(float));
+  };
+  const double b8 = double(used(8)), b24 = double(used(24));
+  const double per_sample = (b24 - b8) / 16;
+  BOOST_TEST_MESSAGE("per sample: measured " << per_sample << " B, estimated " << est.per_sample);
+  BOOST_TEST(std::abs(per_sample - double(est.per_sample)) <= 0.1 * double(est.per_sample));
+  // the trainer's part of the fixed state: weights and gradients (Adam's moments and the kept
+  // weights live in fit())
+  const double trainer8 = double(est.per_sample * 8 + est.per_thread * 2) +
+                          double(Net::topology().parameters() * 2 * sizeof(float));
+  BOOST_TEST_MESSAGE("batch 8: measured " << b8 << " B, estimated " << trainer8);
+  BOOST_TEST(std::abs(b8 - trainer8) <= 0.15 * trainer8);
+}
+#endif
+
+BOOST_AUTO_TEST_CASE(memory_in_words) {
+  BOOST_TEST(train::memory_text(1.62e9) == "1.6 GB");
+  BOOST_TEST(train::memory_text(4.2e8) == "420 MB");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -4,6 +4,7 @@
 // header's staleness against files with set times, the proposers against hand-made trial lists.
 #define BOOST_TEST_MODULE tune
 #include "cacc/codegen/candidate_header.hpp"
+#include "cacc/train/memory.hpp"
 #include "cacc/tune/candidate.hpp"
 #include "cacc/tune/gp.hpp"
 #include "cacc/tune/hyperband.hpp"
@@ -621,6 +622,25 @@ BOOST_AUTO_TEST_SUITE_END()
 BOOST_AUTO_TEST_SUITE(search)
 
 namespace fs = std::filesystem;
+
+// A trial's end in trials.jsonl: a SIGKILL while the kernel's OOM count rose is out of memory
+// (with the peak resident memory); the same signal without it, or an exit code, as before.
+BOOST_AUTO_TEST_CASE(an_out_of_memory_kill_is_named_as_such) {
+  const int killed = SIGKILL, exited = 1 << 8; // wait statuses: signal 9; exit code 1
+  BOOST_TEST(describe_training_end(killed, 3, 12200, 4) ==
+             "out of memory: killed by the kernel's OOM killer at 12200 MB resident (a smaller "
+             "--batch-size, fewer --jobs, or a smaller shape)");
+  BOOST_TEST(describe_training_end(killed, 3, 12200, 3) == "killed by signal Killed");
+  BOOST_TEST(describe_training_end(killed, -1, 12200, -1) == "killed by signal Killed");
+  BOOST_TEST(describe_training_end(exited, 3, 100, 4) == "exit code 1");
+  BOOST_TEST(describe_training_end(SIGTERM, 3, -1, 4) == "killed by signal Terminated");
+  // every trial's share of the node: 90 % of it over the trials training at once
+  const auto one = memory_share_flags(1), four = memory_share_flags(4);
+  BOOST_TEST_REQUIRE(one.size() == 2u);
+  BOOST_TEST(one[0] == "--max-memory-mb");
+  BOOST_TEST(std::abs(std::stod(one[1]) / std::stod(four[1]) - 4) < 0.01);
+  BOOST_TEST(std::abs(std::stod(one[1]) - 0.9 * double(train::machine_memory()) / 1e6) < 1);
+}
 
 Space space_of(const std::string& params) {
   return Space::parse(nlohmann::json::parse("{\"parameters\": [" + params + "]}"), "space.json");

@@ -66,6 +66,9 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
       BOOST_TEST(j["metrics"]["epochs"].size() == 1u);
       BOOST_TEST(j["objective"] == j["metrics"]["val_accuracy"]);
       BOOST_TEST(j.contains("train_seconds"));
+      // the trainer's peak resident memory (wait4), above its estimate of the buffers alone
+      BOOST_TEST(j.value("peak_rss_mb", 0.0) > j["metrics"].value("memory_estimate_mb", 1e9),
+                 j.dump());
       best = std::max(best, j["objective"].get<double>());
       rates.insert(j["config"]["learning_rate"].get<double>());
     }

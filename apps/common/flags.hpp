@@ -6,10 +6,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <thread>
 
 namespace cacc::apps {
 
@@ -66,6 +68,14 @@ inline void standard_flags(CLI::App& app, const char* argv0) {
   app.failure_message([name](const CLI::App*, const CLI::Error& e) {
     return name + ": error: " + e.what() + " (--help lists the flags)\n";
   });
+}
+
+/// `--threads N` (1 to 64), defaulting to this machine's cores; `what` says what they run.
+inline void threads_flag(CLI::App& app, int& threads, const std::string& what) {
+  threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+  app.add_option("--threads", threads, what + " (default: the cores)")
+      ->check(integer_range(1, 64))
+      ->capture_default_str();
 }
 
 inline CLI::Validator positive_real() {

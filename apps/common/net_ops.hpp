@@ -40,16 +40,17 @@ struct NetOps {
   Topology topology;
   std::size_t outputs = 0;
   std::unique_ptr<TrainerOps> (*make)(int threads, std::uint64_t seed) = nullptr;
-  std::unique_ptr<AnyNetwork> (*predictor)(const Weights&) = nullptr; ///< its inference Network
+  /// its inference Network, batches split over `threads` threads
+  std::unique_ptr<AnyNetwork> (*predictor)(const Weights&, int threads) = nullptr;
 };
 
 /// Trains (and cross-validates) the network `net` describes: compiled once (train_run.cpp).
 int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net);
 
 /// The class probabilities of n samples (n x classes) under weights of the network type
-/// (train_run.cpp).
+/// (train_run.cpp), the batch split over `threads` threads.
 std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
-                                         const std::vector<float>& x);
+                                         const std::vector<float>& x, int threads = 1);
 
 /// Batch-1 inference latency of the network type (its inference Network on this thread: median
 /// and p99 of 200 forward passes after 30 warm-up ones; train_run.cpp).
@@ -78,8 +79,8 @@ NetOps net_ops() {
           [](int threads, std::uint64_t seed) -> std::unique_ptr<TrainerOps> {
             return std::make_unique<TrainerOf<Seq>>(threads, seed);
           },
-          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
-            return std::make_unique<NetworkModel<Seq>>(w);
+          [](const Weights& w, int threads) -> std::unique_ptr<AnyNetwork> {
+            return std::make_unique<NetworkModel<Seq>>(w, threads);
           }};
 }
 

@@ -15,7 +15,7 @@ const std::vector<NetworkEntry>& compiled_networks() {
   return all;
 }
 
-LoadedNetwork load_network(const std::string& model_path) {
+LoadedNetwork load_network(const std::string& model_path, int threads) {
   LoadedNetwork out;
   out.info = io::read_model_info(model_path);
   for (const auto& e : compiled_networks()) {
@@ -24,7 +24,7 @@ LoadedNetwork load_network(const std::string& model_path) {
     data::check_model_metadata(m.info.metadata, model_path);
     out.name = e.name;
     out.info = m.info;
-    out.net = e.make(m.weights);
+    out.net = e.make(m.weights, threads);
     return out;
   }
   std::string names;

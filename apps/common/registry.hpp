@@ -14,15 +14,15 @@ struct NetworkEntry {
   std::string name;
   std::string type; ///< its C++ type, e.g. "cacc::models::ThesisNet" (for generated code)
   Topology topology;
-  std::unique_ptr<AnyNetwork> (*make)(const Weights&);
+  std::unique_ptr<AnyNetwork> (*make)(const Weights&, int threads);
 };
 
 /// The entry of network type Net (it instantiates Net: call it in Net's own translation unit).
 template <class Net>
 NetworkEntry network_entry(std::string name, std::string type) {
   return {std::move(name), std::move(type), Net::topology(),
-          [](const Weights& w) -> std::unique_ptr<AnyNetwork> {
-            return std::make_unique<NetworkModel<Net>>(w);
+          [](const Weights& w, int threads) -> std::unique_ptr<AnyNetwork> {
+            return std::make_unique<NetworkModel<Net>>(w, threads);
           }};
 }
 
@@ -41,7 +41,7 @@ struct LoadedNetwork {
 };
 
 /// Loads a model file into the compiled network whose topology it has; throws cacc::Error naming
-/// the file and the networks on offer when none fits.
-LoadedNetwork load_network(const std::string& model_path);
+/// the file and the networks on offer when none fits. Batches are split over `threads` threads.
+LoadedNetwork load_network(const std::string& model_path, int threads = 1);
 
 } // namespace cacc::apps

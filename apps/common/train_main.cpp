@@ -162,6 +162,12 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_option("--batch-size", a.batch_size, "mini-batch size")
       ->check(integer_range(1, 1 << 20))
       ->capture_default_str();
+  app.add_option("--max-memory-mb", a.max_memory_mb,
+                 "refuse to start when the run's estimated peak memory (network, batch, threads "
+                 "and data) is above this many MB (default 0: this machine's memory; cacc-tune "
+                 "gives each trial its share of the node)")
+      ->check(real_range(0, 1e9))
+      ->capture_default_str();
   app.add_option("--epochs", a.epochs, "at most this many epochs")
       ->check(integer_range(1, 1000000))
       ->capture_default_str();
@@ -231,10 +237,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                "decode a thesis-format dataset's images again, without reading or writing the "
                "decoded-input cache ($CACC_CACHE_DIR, else ~/.cache/cacc)");
   app.add_option("--seed", a.seed, "random seed")->check(integer_range(0))->capture_default_str();
-  a.threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
-  app.add_option("--threads", a.threads, "threads (default: the cores)")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
+  threads_flag(app, a.threads, "threads of training and prediction");
   app.add_option("--log-dir", a.log_dir, "directory for the history (CSV and PNG)");
   app.add_option("--checkpoint", a.checkpoint, "write the training state here after every epoch");
   app.add_flag("--resume", a.resume, "continue from --checkpoint (same data, network and seed)");
@@ -321,7 +324,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       if (d.shape != ops.topology.input)
         throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
                     ops.topology.input.str());
-      write_predictions(predictions, m, d, predict_probabilities(ops, m.weights, d.x));
+      write_predictions(predictions, m, d, predict_probabilities(ops, m.weights, d.x, a.threads));
       return 0;
     }
     // Every output can be written, checked before any data is read or any epoch runs.

@@ -13,6 +13,7 @@
 #include "cacc/io/tensorboard.hpp"
 #include "cacc/plot/history.hpp"
 #include "cacc/train/fit.hpp"
+#include "cacc/train/memory.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -103,6 +104,20 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     throw Error("the dataset has " + std::to_string(d.classes.size()) + " classes, the network " +
                 std::to_string(net.outputs));
   const std::size_t classes = d.classes.size();
+  { // the memory it will take, before any of it is taken
+    const std::size_t batch = std::min<std::size_t>(std::size_t(a.batch_size), d.y.size());
+    const double need =
+        double(train::training_memory(net.topology).bytes(int(batch), a.threads, d.y.size()));
+    const double limit =
+        a.max_memory_mb > 0 ? a.max_memory_mb * 1e6 : double(train::machine_memory());
+    result["memory_estimate_mb"] = std::round(need / 1e5) / 10;
+    if (limit > 0 && need > limit)
+      throw Error("training this network on " + std::to_string(d.y.size()) +
+                  " samples with --batch-size " + std::to_string(batch) + " needs about " +
+                  train::memory_text(need) + ", more than " +
+                  (a.max_memory_mb > 0 ? "--max-memory-mb's " : "this machine's ") +
+                  train::memory_text(limit) + " (a smaller --batch-size or network)");
+  }
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
   fo.monitor = a.monitor, fo.ema = a.ema;
@@ -182,7 +197,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                                  scheme.unit + "_" + std::to_string(f + 1));
           std::vector<std::uint8_t> pred;
           const auto vb = va.batch();
-          train::evaluate(t.model(), vb, pred);
+          train::evaluate(t.model(), vb, pred, a.batch_size);
           std::size_t ok = 0;
           for (std::size_t i = 0; i < pred.size(); ++i) ok += pred[i] == va.y[i];
           std::printf("fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k,
@@ -247,7 +262,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   double val_acc = NAN;
   if (!va.y.empty()) {
     const auto vb = va.batch();
-    train::evaluate(t.model(), vb, pred);
+    train::evaluate(t.model(), vb, pred, a.batch_size);
     val_acc = train::Confusion(classes, va.y.data(), pred.data(), va.y.size()).accuracy();
   }
   char when[32];
@@ -291,8 +306,8 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
 }
 
 std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
-                                         const std::vector<float>& x) {
-  const auto p = net.predictor(w);
+                                         const std::vector<float>& x, int threads) {
+  const auto p = net.predictor(w, threads);
   const std::size_t in = p->input_shape().size(), out = p->output_size();
   if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
   std::vector<float> y(x.size() / in * out);
@@ -302,7 +317,7 @@ std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
 
 Latency inference_latency(const NetOps& net) {
   // he_uniform weights of a new trainer: the time does not depend on their values
-  const auto p = net.predictor(net.make(1, 1)->model().weights());
+  const auto p = net.predictor(net.make(1, 1)->model().weights(), 1);
   std::vector<float> x(p->input_shape().size()), y(p->output_size());
   Rng r(3);
   for (auto& v : x) v = float(r.uniform());

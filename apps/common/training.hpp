@@ -34,6 +34,7 @@ struct TrainArgs {
   int batch_size = 32, epochs = 200, patience = 3, kfold = 0, threads = 2;
   double validation_fraction = 0.2, ema = 0.99, label_smoothing = 0, batchnorm_momentum = 0.99;
   std::uint64_t seed = 1;
+  double max_memory_mb = 0; ///< refuse a run estimated above it (0: the machine's memory)
   bool class_weights = true, random_folds = false, augment = false, cv_only = false;
   bool leave_one_joint_out = false;         ///< also cross-validate with one fold per joint
   bool leave_pair_out = false;              ///< ... per (joint, class) pair

@@ -8,6 +8,7 @@
 #include "process.hpp"
 
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -44,10 +45,12 @@ public:
     enforce_timeouts();
     bool reaped = false;
     int status = 0;
-    for (pid_t pid; (pid = waitpid(-1, &status, WNOHANG)) > 0;) {
+    struct rusage use {};
+    for (pid_t pid; (pid = wait4(-1, &status, WNOHANG, &use)) > 0;) {
       reaped = true;
       for (auto it = active_.begin(); it != active_.end(); ++it)
         if (it->pid == pid) {
+          it->peak_rss_mb = double(use.ru_maxrss) / 1024.0; // KiB -> MiB
           if (step_done(*it, status, out)) active_.erase(it);
           break;
         }
@@ -74,6 +77,8 @@ private:
     Phase phase;
     pid_t pid = -1;
     double step_started = 0, build_started = 0;
+    double peak_rss_mb = -1; ///< of the step that ended last
+    long oom_before = -1;    ///< the kernel's OOM kills when the training began
     bool timed_out = false;
   };
 
@@ -120,7 +125,10 @@ private:
     const int threads = r.job.threads > 0
                             ? r.job.threads
                             : std::max(1, int(std::thread::hardware_concurrency()) / jobs_);
-    run(r, training, r.job.train, {"--threads", std::to_string(threads)});
+    r.oom_before = oom_kills();
+    std::vector<std::string> more{"--threads", std::to_string(threads)};
+    for (auto& f : memory_share_flags(jobs_)) more.push_back(std::move(f));
+    run(r, training, r.job.train, std::move(more));
   }
 
   void enforce_timeouts() {
@@ -170,6 +178,9 @@ private:
     case training: {
       Event e{Event::trained, id, status, now_s() - r.step_started};
       e.timed_out = r.timed_out;
+      e.peak_rss_mb = r.peak_rss_mb;
+      if (status != 0 && !r.timed_out)
+        e.error = describe_training_end(status, r.oom_before, r.peak_rss_mb);
       out.push_back(e);
       return true;
     }

@@ -14,6 +14,7 @@
 
 #include <mpi.h>
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -85,7 +86,8 @@ public:
 private:
   struct Step {
     int status = -1;
-    double seconds = 0;
+    double seconds = 0, peak_rss_mb = -1;
+    long oom_before = -1;
     bool timed_out = false, ran = false;
   };
 
@@ -121,12 +123,14 @@ private:
       return s;
     }
     s.ran = true;
+    s.oom_before = oom_kills();
     double beat = t0;
     while (true) {
       int status = 0;
-      const pid_t r = waitpid(pid, &status, WNOHANG);
+      struct rusage use {};
+      const pid_t r = wait4(pid, &status, WNOHANG, &use);
       if (r == pid) {
-        s.status = status;
+        s.status = status, s.peak_rss_mb = double(use.ru_maxrss) / 1024.0; // KiB -> MiB
         break;
       }
       const double t = now_s();
@@ -198,8 +202,14 @@ private:
     if (threads <= 0)
       threads = std::max(1, int(std::thread::hardware_concurrency()) / local_workers_);
     argv.insert(argv.end(), {"--threads", std::to_string(threads)});
+    for (auto& f : memory_share_flags(local_workers_)) argv.push_back(std::move(f));
     const Step t = step(argv, j["train"].at("log"), id, j.value("timeout_s", 0.0));
-    r["train"] = {{"status", t.status}, {"seconds", t.seconds}, {"timed_out", t.timed_out}};
+    r["train"] = {{"status", t.status},
+                  {"seconds", t.seconds},
+                  {"timed_out", t.timed_out},
+                  {"peak_rss_mb", t.peak_rss_mb}};
+    if (t.status != 0 && !t.timed_out)
+      r["train"]["error"] = describe_training_end(t.status, t.oom_before, t.peak_rss_mb);
     reply(r);
   }
 
@@ -342,6 +352,8 @@ private:
     const json& tr = r.at("train");
     Event e{Event::trained, id, tr.at("status").get<int>(), tr.at("seconds").get<double>()};
     e.timed_out = tr.value("timed_out", false);
+    e.peak_rss_mb = tr.value("peak_rss_mb", -1.0);
+    e.error = tr.value("error", "");
     w.train_s += e.seconds;
     out.push_back(e);
   }

@@ -51,6 +51,16 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   BOOST_TEST(none.output.find("ds.h5: split Predict has no samples") != std::string::npos,
              none.output);
   BOOST_TEST(!fs::exists(d / "pred"));
+  // A run estimated above --max-memory-mb is refused before its first epoch (cacc-tune gives
+  // every trial its share of the node this way), naming the estimate and the limit; the
+  // estimate of a run that starts is in its result.
+  const auto big = run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "big.h5" +
+                       " --epochs 1 --max-memory-mb 50 --batch-size 64");
+  BOOST_TEST(big.status == 1, big.output);
+  BOOST_TEST(lines(big.output) == 1u, big.output);
+  BOOST_TEST(big.output.find("with --batch-size 64 needs about") != std::string::npos, big.output);
+  BOOST_TEST(big.output.find("more than --max-memory-mb's 50 MB") != std::string::npos, big.output);
+  BOOST_TEST(!fs::exists(d / "big.h5"));
   // A full disk (a 64 kB file-size limit) when the 2.2 MB model is written: one line naming it,
   // no model and no temporary left (in the Release build: a sanitized epoch is slow, and the
   // mechanism is the one cli.simulate_and_dataset checks there too).

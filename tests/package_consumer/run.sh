@@ -6,7 +6,8 @@ build=$1 src=$2 work=$3
 rm -rf "$work"
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 disabled=()
-for p in HDF5 OpenCV PNG orocos_kdl Eigen3 nlohmann_json Threads; do
+# (Threads is CMake's own module, the system's pthreads: core's batch inference needs it)
+for p in HDF5 OpenCV PNG orocos_kdl Eigen3 nlohmann_json; do
   disabled+=("-DCMAKE_DISABLE_FIND_PACKAGE_$p=ON")
 done
 cmake -S "$src" -B "$work/b" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release \

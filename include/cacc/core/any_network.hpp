@@ -4,10 +4,12 @@
 /// (picked by the model file) instantiate each one once, in its own translation unit.
 #include "cacc/core/network.hpp"
 #include "cacc/core/topology.hpp"
+#include "cacc/core/worker_pool.hpp"
 
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace cacc {
 
@@ -17,23 +19,51 @@ public:
   virtual const Topology& topology() const noexcept = 0;
   DynShape input_shape() const noexcept { return topology().input; }
   std::size_t output_size() const noexcept { return topology().output().size(); }
-  /// As Network::forward_batch.
+  /// As Network::forward_batch (the samples split over the model's threads).
   virtual std::size_t forward_batch(std::span<const float> x, std::span<float> y) noexcept = 0;
+  virtual int threads() const noexcept = 0;
 };
 
+/// Network<Seq> behind AnyNetwork. With threads > 1 it holds one Network per thread (each has its
+/// activations inline) and forward_batch gives each a contiguous share of the samples: the outputs
+/// are those of one thread, bit for bit, and a call allocates nothing and takes no lock.
 template <class Seq, class Backend = DefaultBackend>
 class NetworkModel final : public AnyNetwork {
 public:
-  explicit NetworkModel(const Weights& w)
-      : topology_(Seq::topology()), net_(make_network<Seq, Backend>(w)) {}
+  explicit NetworkModel(const Weights& w, int threads = 1) : topology_(Seq::topology()) {
+    const int n = threads < 1 ? 1 : threads;
+    for (int t = 0; t < n; ++t) nets_.push_back(make_network<Seq, Backend>(w));
+    if (n > 1) pool_ = std::make_unique<WorkerPool>(n);
+  }
   const Topology& topology() const noexcept override { return topology_; }
+  int threads() const noexcept override { return int(nets_.size()); }
   std::size_t forward_batch(std::span<const float> x, std::span<float> y) noexcept override {
-    return net_->forward_batch(x, y);
+    using N = Network<Seq, Backend>;
+    const std::size_t n = std::min(x.size() / N::input_size, y.size() / N::output_size);
+    if (!pool_ || n < 2) return nets_[0]->forward_batch(x.first(n * N::input_size), y);
+    struct Job {
+      NetworkModel* self;
+      const float* x;
+      float* y;
+      std::size_t n;
+    } job{this, x.data(), y.data(), n};
+    pool_->run(
+        [](void* ctx, int t) noexcept {
+          const auto& j = *static_cast<const Job*>(ctx);
+          const std::size_t k = j.self->nets_.size(), b = j.n * std::size_t(t) / k,
+                            e = j.n * std::size_t(t + 1) / k;
+          j.self->nets_[std::size_t(t)]->forward_batch(
+              std::span<const float>(j.x + b * N::input_size, (e - b) * N::input_size),
+              std::span<float>(j.y + b * N::output_size, (e - b) * N::output_size));
+        },
+        &job);
+    return n;
   }
 
 private:
   Topology topology_;
-  std::unique_ptr<Network<Seq, Backend>> net_;
+  std::vector<std::unique_ptr<Network<Seq, Backend>>> nets_;
+  std::unique_ptr<WorkerPool> pool_;
 };
 
 } // namespace cacc

@@ -73,9 +73,11 @@ inline std::vector<float> balanced_class_weights(const std::uint8_t* y, std::siz
 }
 
 /// Loss (class-weighted as in training, or unweighted) and predictions on a dataset, in
-/// evaluation mode (moving statistics, no dropout).
+/// evaluation mode (moving statistics, no dropout), batch_size samples at a time: the trainer's
+/// activations grow to that batch, so validation passes the training batch size and a trial's
+/// memory stays that of training (a 512-filter ThesisFamily net: about 16 MB per sample).
 inline double evaluate(FitModel& t, const Batch& data, std::vector<std::uint8_t>& pred,
-                       int batch_size = 256, const std::vector<float>& class_weight = {}) {
+                       int batch_size = 32, const std::vector<float>& class_weight = {}) {
   const std::size_t in = t.input_size(), k = t.classes();
   pred.resize(data.n);
   double loss = 0;
@@ -316,7 +318,7 @@ inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const
     if (val && val->n) {
       Weights live;
       if (o.ema > 0) live = t.weights(), t.set_weights(ema);
-      e.val_loss = evaluate(t, *val, pred, 256, o.class_weight);
+      e.val_loss = evaluate(t, *val, pred, o.batch_size, o.class_weight);
       if (o.ema > 0) t.set_weights(live);
       std::size_t ok = 0;
       for (std::size_t i = 0; i < val->n; ++i) ok += pred[i] == val->y[i];
@@ -352,7 +354,7 @@ inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const
 /// evaluate() and fit() on a trainer of a compiled network.
 template <class Seq>
 double evaluate(Trainer<Seq, float>& t, const Batch& data, std::vector<std::uint8_t>& pred,
-                int batch_size = 256, const std::vector<float>& class_weight = {}) {
+                int batch_size = 32, const std::vector<float>& class_weight = {}) {
   FitModelOf<Seq> m(t);
   return evaluate(m, data, pred, batch_size, class_weight);
 }

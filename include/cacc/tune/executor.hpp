@@ -7,8 +7,11 @@
 /// ready for the others as soon as it is. `cacc-tune`'s backends are in apps/tune/: child processes
 /// on this machine (local_executor.hpp) and MPI worker ranks (mpi.hpp); the tests drive a search
 /// with a scripted one, without processes.
+#include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -55,8 +58,9 @@ struct Event {
   int trial = -1;
   int status = 0;
   double seconds = 0, latency_us = -1;
+  double peak_rss_mb = -1; ///< trained: the trainer's peak resident memory (-1: not known)
   bool timed_out = false;
-  std::string error;
+  std::string error; ///< lost, failed measured; trained: what ended it, when more than its status
 
   Event() = default;
   Event(Kind k, int trial_id, int wait_status = 0, double s = 0, double us = -1)
@@ -89,6 +93,48 @@ inline std::string describe_status(int status) {
   if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
   return "ended abnormally";
+}
+
+/// The kernel's count of out-of-memory kills since boot (/proc/vmstat's oom_kill; -1: unknown).
+inline long oom_kills() {
+  std::ifstream is("/proc/vmstat");
+  std::string key;
+  for (long v; is >> key >> v;)
+    if (key == "oom_kill") return v;
+  return -1;
+}
+
+/// How a training process ended, in words: describe_status, or, for a SIGKILL while the kernel's
+/// out-of-memory count went from `oom_before` to `oom_after`, that the OOM killer ended it (with
+/// its peak resident memory when known).
+inline std::string describe_training_end(int status, long oom_before, double peak_rss_mb,
+                                         long oom_after = oom_kills()) {
+  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL && oom_before >= 0 &&
+      oom_after > oom_before) {
+    std::string s = "out of memory: killed by the kernel's OOM killer";
+    if (peak_rss_mb > 0) {
+      char b[64];
+      std::snprintf(b, sizeof b, " at %.0f MB resident", peak_rss_mb);
+      s += b;
+    }
+    return s + " (a smaller --batch-size, fewer --jobs, or a smaller shape)";
+  }
+  return describe_status(status);
+}
+
+/// `--max-memory-mb` for one of `sharing` trials training at once on this machine: 90 % of its
+/// memory split evenly (empty: unknown), so that a trial that would not fit beside the others
+/// refuses up front instead of being killed by the kernel halfway.
+inline std::vector<std::string> memory_share_flags(int sharing) {
+  std::ifstream is("/proc/meminfo");
+  std::string key, unit;
+  for (double kib; is >> key >> kib >> unit;)
+    if (key == "MemTotal:") {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.0f", 0.9 * kib * 1.024e-3 / double(std::max(sharing, 1)));
+      return {"--max-memory-mb", b};
+    }
+  return {};
 }
 
 /// The last n lines of a log (what a failure report shows).

@@ -490,6 +490,7 @@ private:
 
   void trained(Trial& t, const Event& e) {
     t.train_seconds = e.seconds;
+    t.peak_rss_mb = e.peak_rss_mb > 0 ? e.peak_rss_mb : NAN;
     const std::string timeout =
         "timed out after " + std::to_string(int(o_.trial_timeout)) + " s (--trial-timeout)";
     if (e.timed_out && retry(t, timeout)) return;
@@ -500,7 +501,8 @@ private:
       t.state = TrialState::failed, t.error = timeout;
     } else if (e.status != 0) {
       t.state = TrialState::failed,
-      t.error = describe_status(e.status) + ": " + tail_of(dir / "log.txt");
+      t.error =
+          (e.error.empty() ? describe_status(e.status) : e.error) + ": " + tail_of(dir / "log.txt");
     } else {
       try {
         r = Json::parse(read_text(dir / "result.json"));

@@ -68,7 +68,8 @@ struct TrialRecord {
   TrialState state = TrialState::pending;
   double objective = NAN; ///< larger is better (cacc-tune records val_loss negated)
   double train_seconds = 0;
-  nlohmann::json metrics; ///< the trial trainer's result (null: none yet)
+  double peak_rss_mb = NAN; ///< the trainer process's peak resident memory (NaN: not known)
+  nlohmann::json metrics;   ///< the trial trainer's result (null: none yet)
   std::string error;
 
   /// Identifies the trial across runs of a search: configuration, epochs and Hyperband place.
@@ -104,6 +105,7 @@ inline nlohmann::json log_line(const TrialRecord& t, const LineContext& c) {
   if (!t.metrics.is_null()) j["metrics"] = t.metrics;
   if (t.state == TrialState::completed || t.state == TrialState::failed)
     j["train_seconds"] = t.train_seconds;
+  if (std::isfinite(t.peak_rss_mb)) j["peak_rss_mb"] = std::round(t.peak_rss_mb * 10) / 10;
   if (c.compile_seconds) {
     j["compile_seconds"] = *c.compile_seconds;
     j["compile_cached"] = c.compile_cached;
@@ -128,6 +130,9 @@ inline TrialRecord record_of(const nlohmann::json& j) {
   t.objective =
       j.contains("objective") && j["objective"].is_number() ? j["objective"].get<double>() : NAN;
   t.train_seconds = j.value("train_seconds", 0.0);
+  t.peak_rss_mb = j.contains("peak_rss_mb") && j["peak_rss_mb"].is_number()
+                      ? j["peak_rss_mb"].get<double>()
+                      : NAN;
   if (j.contains("metrics")) t.metrics = j["metrics"];
   t.error = j.value("error", "");
   return t;

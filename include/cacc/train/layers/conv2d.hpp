@@ -2,7 +2,9 @@
 /// \file
 /// Conv2D and Conv1D for training: im2col per sample, one GEMM (train/gemm.hpp) per sample forward
 /// and two backward, samples split over the pool's threads; weight gradients reduced in chunk
-/// order.
+/// order. A training forward keeps every sample's im2col for the backward pass (n x hw x kkc, the
+/// largest buffer of a training run); an evaluation forward uses one per thread, and a backward
+/// after it builds them again, so evaluating a batch costs no more memory than its activations.
 #include "cacc/layers/conv2d.hpp"
 #include "cacc/train/gemm.hpp"
 #include "cacc/train/layers/common.hpp"
@@ -22,8 +24,9 @@ struct ConvTrain {
   Act act;
   std::size_t kkc, hw, f;
   Buffer<T> w, b, gw, gb;
-  Buffer<T> cols; // [n][hw][kkc], kept from forward for backward
-  std::vector<Buffer<T>> part_w, part_b, dcols, grad; // per chunk of the batch
+  Buffer<T> cols;       // [n][hw][kkc], kept from a training forward for backward
+  std::size_t kept = 0; // samples whose im2col cols holds
+  std::vector<Buffer<T>> part_w, part_b, dcols, grad, scratch; // per chunk of the batch
 
   ConvTrain(DynShape i, DynShape o, int kernel_h, int kernel_w, Act a)
       : in(i), out(o), kh(kernel_h), kw(kernel_w), act(a),
@@ -83,10 +86,16 @@ void ConvTrain<T>::col2im(const T* c, T* dx) const {
 
 template <class T>
 void ConvTrain<T>::forward(const T* x, T* y, const Pass& p) {
-  cols.resize(std::size_t(p.n) * hw * kkc);
-  p.pool->for_ranges(std::size_t(p.n), [&](int, std::size_t lo, std::size_t hi) {
+  const bool keep = p.training;
+  kept = keep ? std::size_t(p.n) : 0;
+  if (keep)
+    cols.resize(std::size_t(p.n) * hw * kkc);
+  else
+    scratch.resize(std::size_t(p.pool->threads()));
+  p.pool->for_ranges(std::size_t(p.n), [&](int chunk, std::size_t lo, std::size_t hi) {
+    if (!keep) scratch[std::size_t(chunk)].resize(hw * kkc);
     for (std::size_t s = lo; s < hi; ++s) {
-      T* c = cols.data() + s * hw * kkc;
+      T* c = keep ? cols.data() + s * hw * kkc : scratch[std::size_t(chunk)].data();
       im2col(x + s * in.size(), c);
       T* ys = y + s * out.size();
       gemm_nn(c, w.data(), ys, hw, kkc, f);
@@ -96,10 +105,12 @@ void ConvTrain<T>::forward(const T* x, T* y, const Pass& p) {
 }
 
 template <class T>
-void ConvTrain<T>::backward(const T*, const T* y, const T* dy, T* dx, const Pass& p) {
+void ConvTrain<T>::backward(const T* x, const T* y, const T* dy, T* dx, const Pass& p) {
   const int chunks = std::min(p.pool->threads(), std::max(p.n, 1));
+  const bool rebuild = kept != std::size_t(p.n); // after an evaluation forward
   part_w.resize(std::size_t(chunks)), part_b.resize(std::size_t(chunks)),
       dcols.resize(std::size_t(chunks)), grad.resize(std::size_t(chunks));
+  if (rebuild) scratch.resize(std::size_t(std::max(chunks, p.pool->threads())));
   p.pool->for_ranges(std::size_t(p.n), [&](int c, std::size_t lo, std::size_t hi) {
     auto& pw = part_w[std::size_t(c)];
     auto& pb = part_b[std::size_t(c)];
@@ -107,9 +118,17 @@ void ConvTrain<T>::backward(const T*, const T* y, const T* dy, T* dx, const Pass
     pw.assign(w.size(), T(0)), pb.assign(f, T(0));
     dcols[std::size_t(c)].resize(hw * kkc);
     g.resize(hw * f);
+    if (rebuild) scratch[std::size_t(c)].resize(hw * kkc);
     for (std::size_t s = lo; s < hi; ++s) {
       act_grad(act, dy + s * out.size(), y + s * out.size(), g.data(), hw * f);
-      gemm_tn_add(cols.data() + s * hw * kkc, g.data(), pw.data(), kkc, hw, f);
+      const T* cs = nullptr;
+      if (rebuild) {
+        im2col(x + s * in.size(), scratch[std::size_t(c)].data());
+        cs = scratch[std::size_t(c)].data();
+      } else {
+        cs = cols.data() + s * hw * kkc;
+      }
+      gemm_tn_add(cs, g.data(), pw.data(), kkc, hw, f);
       add_column_sums(g.data(), pb.data(), hw, f);
       if (dx) {
         gemm_nt(g.data(), w.data(), dcols[std::size_t(c)].data(), hw, f, kkc);

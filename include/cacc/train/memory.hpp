@@ -1,0 +1,88 @@
+#pragma once
+/// \file
+/// What a training run of a network holds at its peak, from its Topology alone (before it runs):
+/// the trainer's buffers (activations, the im2col columns a training forward keeps for backward,
+/// the masks and indices of BatchNorm, pooling and Dropout, two gradient buffers), the per-thread
+/// buffers of the convolutions' backward, the parameters with their gradients, Adam's moments
+/// (double) and the best and averaged weights, and the training data. The process's own libraries
+/// are not counted. tests/test_train.cpp checks it against what the allocator hands out.
+#include "cacc/core/topology.hpp"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+namespace cacc::train {
+
+struct MemoryEstimate {
+  std::size_t per_sample = 0; ///< bytes per sample of a batch (training forward and backward)
+  std::size_t per_thread = 0; ///< bytes per training thread
+  std::size_t fixed = 0;      ///< parameters, gradients, optimiser state, kept weights
+  std::size_t input = 0;      ///< bytes of one input sample
+
+  /// Bytes at the peak of training with this batch and thread count on `samples` samples (the
+  /// data counted twice: the dataset and its training/validation split).
+  std::size_t bytes(int batch, int threads, std::size_t samples) const {
+    return per_sample * std::size_t(std::max(batch, 1)) +
+           per_thread * std::size_t(std::max(threads, 1)) + fixed + 2 * samples * input;
+  }
+};
+
+/// The estimate of training `t` (float; Adam, the default optimiser, keeps the most state).
+inline MemoryEstimate training_memory(const Topology& t) {
+  constexpr std::size_t f = sizeof(float);
+  MemoryEstimate m;
+  m.input = t.input.size() * f;
+  std::size_t acts = t.input.size(), widest = t.input.size(), kept = 0, thread = 0;
+  for (const auto& l : t.layers) {
+    const std::size_t in = l.in.size(), out = l.out.size();
+    acts += out;
+    widest = std::max(widest, out);
+    if (l.kind == "conv2d" || l.kind == "conv1d") {
+      const std::size_t filters = std::size_t(l.out.c);
+      const std::size_t kkc = l.params.empty() ? 0 : l.params[0].count() / filters;
+      const std::size_t hw = std::size_t(l.in.h) * std::size_t(l.in.w);
+      kept += hw * kkc; // the im2col columns of a training forward
+      // backward: partial weight and bias gradients, one sample's columns and output gradient,
+      // and the evaluation forward's columns
+      thread += kkc * filters + filters + 2 * hw * kkc + hw * filters;
+    } else if (l.kind == "batchnorm" || l.kind == "dropout") {
+      kept += in; // x-hat, the dropout mask
+    } else if (l.kind == "maxpool2d" || l.kind == "maxpool1d") {
+      kept += out; // argmax indices
+    } else if (l.kind.rfind("global_", 0) == 0) {
+      kept += std::size_t(l.out.c) * 2;
+    } else if (l.kind == "dense") {
+      kept += out; // the pre-activation gradient
+    }
+  }
+  m.per_sample = (acts + 2 * widest + kept) * f;
+  m.per_thread = thread * f;
+  // weights and gradients (float), Adam's m and v (double), the best and the averaged weights
+  // and one copy in flight (Weights, float)
+  m.fixed = t.parameters() * (2 * f + 2 * sizeof(double) + 3 * f);
+  return m;
+}
+
+/// This machine's physical memory in bytes (/proc/meminfo's MemTotal; 0: unknown).
+inline std::size_t machine_memory() {
+  std::ifstream is("/proc/meminfo");
+  std::string key, unit;
+  for (std::size_t kib; is >> key >> kib >> unit;)
+    if (key == "MemTotal:") return kib * 1024;
+  return 0;
+}
+
+/// "1.6 GB", "420 MB": bytes as a person reads them.
+inline std::string memory_text(double bytes) {
+  char s[32];
+  if (bytes >= 1e9)
+    std::snprintf(s, sizeof s, "%.1f GB", bytes / 1e9);
+  else
+    std::snprintf(s, sizeof s, "%.0f MB", bytes / 1e6);
+  return s;
+}
+
+} // namespace cacc::train
