@@ -75,7 +75,7 @@ inline std::vector<float> balanced_class_weights(const std::uint8_t* y, std::siz
 /// Loss (class-weighted as in training, or unweighted) and predictions on a dataset, in
 /// evaluation mode (moving statistics, no dropout), batch_size samples at a time: the trainer's
 /// activations grow to that batch, so validation passes the training batch size and a trial's
-/// memory stays that of training (a 512-filter ThesisFamily net: about 16 MB per sample).
+/// memory stays that of training (docs/tuning.md, "Memory per shape").
 inline double evaluate(FitModel& t, const Batch& data, std::vector<std::uint8_t>& pred,
                        int batch_size = 32, const std::vector<float>& class_weight = {}) {
   const std::size_t in = t.input_size(), k = t.classes();

@@ -1,12 +1,14 @@
 #pragma once
 /// \file
 /// What a training run of a network holds at its peak, from its Topology alone (before it runs):
-/// the trainer's buffers (activations, the im2col columns a training forward keeps for backward,
-/// the masks and indices of BatchNorm, pooling and Dropout, two gradient buffers), the per-thread
-/// buffers of the convolutions' backward, the parameters with their gradients, Adam's moments
-/// (double) and the best and averaged weights, and the training data. The process's own libraries
-/// are not counted. tests/test_train.cpp checks it against what the allocator hands out.
+/// the trainer's buffers (activations, the masks and indices of BatchNorm, pooling and Dropout, two
+/// gradient buffers), the per-thread buffers of the convolutions' backward, the parameters with
+/// their gradients, Adam's moments (double) and the best and averaged weights, and the training
+/// data. The process's own libraries are not counted. tests/test_train.cpp checks it against what
+/// the allocator hands out.
 #include "cacc/core/topology.hpp"
+
+#include <xsimd/xsimd.hpp>
 
 #include <algorithm>
 #include <cstddef>
@@ -35,7 +37,7 @@ inline MemoryEstimate training_memory(const Topology& t) {
   constexpr std::size_t f = sizeof(float);
   MemoryEstimate m;
   m.input = t.input.size() * f;
-  std::size_t acts = t.input.size(), widest = t.input.size(), kept = 0, thread = 0;
+  std::size_t acts = t.input.size(), widest = t.input.size(), kept = 0, thread = 0, turned = 0;
   for (const auto& l : t.layers) {
     const std::size_t in = l.in.size(), out = l.out.size();
     acts += out;
@@ -44,10 +46,18 @@ inline MemoryEstimate training_memory(const Topology& t) {
       const std::size_t filters = std::size_t(l.out.c);
       const std::size_t kkc = l.params.empty() ? 0 : l.params[0].count() / filters;
       const std::size_t hw = std::size_t(l.in.h) * std::size_t(l.in.w);
-      kept += hw * kkc; // the im2col columns of a training forward
-      // backward: partial weight and bias gradients, one sample's columns and output gradient,
-      // and the evaluation forward's columns
-      thread += kkc * filters + filters + 2 * hw * kkc + hw * filters;
+      // per thread: partial weight and bias gradients, one sample's padded input and output
+      // gradient, and either its padded output gradient (the direct input gradient, where the
+      // input channels fill a vector) or its column gradient (GEMM and col2im)
+      const auto& k = l.params.empty() ? std::vector<std::size_t>{} : l.params[0].dims;
+      const std::size_t kh = k.size() == 4 ? k[0] : 1, kw = k.size() == 4 ? k[1]
+                                                            : k.empty()   ? 1
+                                                                          : k[0];
+      const std::size_t padded = (std::size_t(l.in.h) + kh - 1) * (std::size_t(l.in.w) + kw - 1);
+      const std::size_t cin = std::size_t(l.in.c);
+      thread += kkc * filters + filters + hw * filters + padded * cin +
+                (cin >= xsimd::batch<float>::size ? padded * filters : hw * kkc);
+      turned += kkc * filters; // the kernel turned for the input gradient
     } else if (l.kind == "batchnorm" || l.kind == "dropout") {
       kept += in; // x-hat, the dropout mask
     } else if (l.kind == "maxpool2d" || l.kind == "maxpool1d") {
@@ -62,7 +72,7 @@ inline MemoryEstimate training_memory(const Topology& t) {
   m.per_thread = thread * f;
   // weights and gradients (float), Adam's m and v (double), the best and the averaged weights
   // and one copy in flight (Weights, float)
-  m.fixed = t.parameters() * (2 * f + 2 * sizeof(double) + 3 * f);
+  m.fixed = t.parameters() * (2 * f + 2 * sizeof(double) + 3 * f) + turned * f;
   return m;
 }
 
