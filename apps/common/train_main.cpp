@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <thread>
 
 namespace cacc::apps {
@@ -239,6 +240,10 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_option("--seed", a.seed, "random seed")->check(integer_range(0))->capture_default_str();
   threads_flag(app, a.threads, "threads of training and prediction");
   app.add_option("--log-dir", a.log_dir, "directory for the history (CSV and PNG)");
+  app.add_option("--init", a.init,
+                 "start from this model's weights instead of a random initialisation (the same "
+                 "--net, representation and preprocessing; e.g. pre-trained on simulated logs, "
+                 "fine-tuned here); every cross-validation fold starts there too");
   app.add_option("--checkpoint", a.checkpoint, "write the training state here after every epoch");
   app.add_flag("--resume", a.resume, "continue from --checkpoint (same data, network and seed)");
   app.add_option("--result", a.result,
@@ -330,8 +335,26 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     // Every output can be written, checked before any data is read or any epoch runs.
     for (const std::string* p : {&a.model, &a.result, &a.checkpoint})
       if (!p->empty() && !(p == &a.checkpoint && a.resume)) io::check_writable(*p);
+    std::map<std::string, std::string> init_meta;
+    if (!a.init.empty()) {
+      io::Model m = io::load_model(a.init, ops.topology); // names the file on a mismatch
+      data::check_model_metadata(m.info.metadata, a.init);
+      init_meta = m.info.metadata;
+      a.init_weights = std::move(m.weights);
+    }
     apps::TrainData d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
+    if (a.init_weights) { // what the weights were trained on must be what they are tuned on
+      const std::string rep = dsp::representation_of(init_meta);
+      if (rep != d.representation)
+        throw Error("--init " + a.init + ": trained on '" + rep + "' inputs, the dataset's are '" +
+                    d.representation + "'");
+      if (format == "thesis" && rep == "thesis" &&
+          dsp::to_string(dsp::preprocess_of(init_meta)) != dsp::to_string(pp))
+        throw Error("--init " + a.init + ": its images were preprocessed with " +
+                    dsp::to_string(dsp::preprocess_of(init_meta)) + ", this run's with " +
+                    dsp::to_string(pp));
+    }
     return run_training(a, d, ops);
   } catch (const std::exception& e) {
     std::cerr << std::filesystem::path(argv[0]).filename().string() << ": error: " << e.what()

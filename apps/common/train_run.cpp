@@ -146,6 +146,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                           ? train::balanced_class_weights(tr.y.data(), tr.y.size(), classes)
                           : std::vector<float>{};
     t.init(train::Init::thesis, seed);
+    if (a.init_weights) t.model().set_weights(*a.init_weights); // --init: fine-tuning
     t.set_batchnorm_momentum(a.batchnorm_momentum);
     t.set_label_smoothing(a.label_smoothing);
     t.set_dropout(a.dropout);

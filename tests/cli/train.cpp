@@ -51,6 +51,26 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   BOOST_TEST(none.output.find("ds.h5: split Predict has no samples") != std::string::npos,
              none.output);
   BOOST_TEST(!fs::exists(d / "pred"));
+  // --init: training starts from a model's weights. With a learning rate of 1e-9 one epoch
+  // leaves its first kernel where it was; from the random start it is not.
+  auto kernel = [](const std::string& p) {
+    return io::load_model(p, models::ThesisNet::topology()).weights.layers[0].arrays[0];
+  };
+  for (const bool init : {true, false}) {
+    const auto ft = run("cacc-train --dataset " + d / "ds.h5" + " --model " + d / "ft.h5" +
+                        " --epochs 1 --patience 0 --learning-rate 1e-9 --seed 5" +
+                        (init ? " --init " + d / "m.h5" : std::string()));
+    BOOST_TEST_REQUIRE(ft.status == 0, ft.output);
+    const auto from = kernel(d / "m.h5"), to = kernel(d / "ft.h5");
+    BOOST_TEST_REQUIRE(from.size() == to.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < from.size(); ++i)
+      worst = std::max(worst, double(std::abs(from[i] - to[i])));
+    if (init)
+      BOOST_TEST(worst < 1e-5, worst);
+    else
+      BOOST_TEST(worst > 1e-3, worst);
+  }
   // A run estimated above --max-memory-mb is refused before its first epoch (cacc-tune gives
   // every trial its share of the node this way), naming the estimate and the limit; the
   // estimate of a run that starts is in its result.
@@ -222,6 +242,10 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_and_leave_nothing) {
       {"cacc-train --dataset x --model " + d / "m.h5" + " --clahe-tiles 64",
        "CLAHE tiles 64 is not in 1..32"},
       {"cacc-train --dataset x --model " + d / "m.h5" + " --kfold 1", "--kfold 1"},
+      // --init of a model of another network, refused before the data is read
+      {"cacc-train --dataset x --model " + d / "m.h5" + " --init " +
+           test::fixture("odd_net.model.h5"),
+       "odd_net.model.h5: model topology does not match"},
       {"cacc-train --dataset x --model " + d / "m.h5" + " --patience -2",
        "--patience: -2 is not >= 0"},
       {"cacc-train --dataset x --model " + d / "m.h5" + " --seed -1", "--seed: -1 is not >= 0"},
