@@ -26,6 +26,18 @@ namespace cacc::train {
 
 namespace detail {
 
+/// x (h x wd x c) into the zero-padded (h + kh - 1) x (wd + kw - 1) x c `pad`, its first pixel at
+/// (top, left); returns the padded width.
+template <class T, class Scratch>
+std::size_t pad_input(const T* x, std::size_t h, std::size_t wd, std::size_t c, int kh, int kw,
+                      std::size_t top, std::size_t left, Scratch& pad) {
+  const std::size_t hp = h + std::size_t(kh) - 1, wp = wd + std::size_t(kw) - 1;
+  pad.assign(hp * wp * c, T(0));
+  for (std::size_t r = 0; r < h; ++r)
+    std::copy_n(x + r * wd * c, wd * c, pad.data() + ((r + top) * wp + left) * c);
+  return wp;
+}
+
 /// P pixels x NF vectors of filters [f0, f0 + NF * lanes) of output row y from the padded input.
 template <class T, int P, int NF>
 [[gnu::always_inline]] inline void direct_tile(const T* __restrict xp, std::size_t wp_stride,
@@ -100,10 +112,7 @@ void direct_row(const T* xp, std::size_t wp_stride, std::size_t c, const T* w, i
 template <class T, class Scratch>
 void conv_direct(const T* x, std::size_t h, std::size_t wd, std::size_t c, const T* w, int kh,
                  int kw, std::size_t f, T* y, Scratch& pad, std::size_t top, std::size_t left) {
-  const std::size_t hp = h + std::size_t(kh) - 1, wp = wd + std::size_t(kw) - 1;
-  pad.assign(hp * wp * c, T(0));
-  for (std::size_t r = 0; r < h; ++r)
-    std::copy_n(x + r * wd * c, wd * c, pad.data() + ((r + top) * wp + left) * c);
+  const std::size_t wp = detail::pad_input(x, h, wd, c, kh, kw, top, left, pad);
   // Enough registers for 8 pixels x 2 vectors with 512-bit vectors (32 of them), 4 otherwise.
   constexpr int P = sizeof(xsimd::batch<T>) >= 64 ? 8 : 4;
   for (std::size_t r = 0; r < h; ++r)
@@ -157,11 +166,8 @@ template <class T, int CB, int NF>
 template <class T, class Scratch>
 void conv_direct_weight_grad_add(const T* x, std::size_t h, std::size_t wd, std::size_t c,
                                  const T* dy, int kh, int kw, std::size_t f, T* gw, Scratch& pad) {
-  const std::size_t top = std::size_t(kh / 2), left = std::size_t(kw / 2);
-  const std::size_t hp = h + std::size_t(kh) - 1, wp = wd + std::size_t(kw) - 1;
-  pad.assign(hp * wp * c, T(0));
-  for (std::size_t r = 0; r < h; ++r)
-    std::copy_n(x + r * wd * c, wd * c, pad.data() + ((r + top) * wp + left) * c);
+  const std::size_t wp =
+      detail::pad_input(x, h, wd, c, kh, kw, std::size_t(kh / 2), std::size_t(kw / 2), pad);
   constexpr std::size_t L = xsimd::batch<T>::size;
   constexpr int CB = sizeof(xsimd::batch<T>) >= 64 ? 8 : 4; // accumulators CB x 2 vectors
   for (int r = 0; r < kh; ++r)
