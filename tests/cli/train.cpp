@@ -78,7 +78,9 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
                        " --epochs 1 --max-memory-mb 50 --batch-size 64");
   BOOST_TEST(big.status == 1, big.output);
   BOOST_TEST(lines(big.output) == 1u, big.output);
-  BOOST_TEST(big.output.find("with --batch-size 64 needs about") != std::string::npos, big.output);
+  // (the batch it names is the one it would run: 64, or the training samples when fewer)
+  BOOST_TEST(big.output.find("samples with --batch-size ") != std::string::npos, big.output);
+  BOOST_TEST(big.output.find(" needs about ") != std::string::npos, big.output);
   BOOST_TEST(big.output.find("more than --max-memory-mb's 50 MB") != std::string::npos, big.output);
   BOOST_TEST(!fs::exists(d / "big.h5"));
   // A full disk (a 64 kB file-size limit) when the 2.2 MB model is written: one line naming it,
