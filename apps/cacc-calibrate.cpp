@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
     std::vector<rt::LoopTrace> traces;
     for (std::size_t i = 0; i < read.size(); ++i) {
       std::fprintf(stderr, "\r  replaying %zu/%zu logs", i + 1, read.size());
-      runs.push_back(run(read[i], m.weights, cfg, false));
+      runs.push_back(run(read[i], loop.members, cfg, false));
     }
     std::fprintf(stderr, "\n");
     for (std::size_t i = 0; i < read.size(); ++i)
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     const auto& best = rows[*chosen];
     auto md = m.info.metadata;
     md["operating_point"] = rt::to_string(best.point);
-    io::save_model(out, loop.topology, m.weights, m.info.classes, md);
+    io::save_model(out, loop.topology, m, md); // every member of an ensemble
     std::printf("operating_point=%s\n", rt::to_string(best.point).c_str());
     std::printf("collision_recall=%.4f false_alarms_per_min=%.3f delay_median_ms=%.1f "
                 "collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n",

@@ -470,7 +470,7 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
                 ": nothing would be classified");
   apps::Staging st(out_dir);
   if (::isatty(2)) std::cerr << "  " << log.samples() << " ticks through the loop...\n";
-  const apps::LoopRun r = loop.run(log, loop.model.weights, cfg, false);
+  const apps::LoopRun r = loop.run(log, loop.members, cfg, false);
 
   const std::size_t n = log.samples();
   const bool labelled = !log.label.empty();

@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
                                   : "--cpu " + std::to_string(rts.cpu)) +
                     ": " + applied.message());
     }
-    const Run r = loop.run(log, m.weights, cfg, paced);
+    const Run r = loop.run(log, loop.members, cfg, paced);
     if (rts.priority) rt::leave_realtime(); // what follows is no control loop
 
     const std::size_t n = log.samples();

@@ -47,7 +47,9 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
     cacc_predict shipped_model shipped_image_model cacc_spectrogram simulate_and_dataset
     train_and_evaluate
     profile_net/profile_net_trains_on_images_and_runs_on_logs
-    profile_net/profile_arm_net_sees_the_whole_arm cacc_threshold cacc_baseline cacc_replay
+    profile_net/profile_arm_net_sees_the_whole_arm
+    profile_net/an_ensemble_trains_as_one_model_and_predicts_its_members_mean cacc_threshold
+    cacc_baseline cacc_replay
     cacc_replay_detection cacc_convert json_outputs)
   foreach(t IN LISTS CACC_CLI_TESTS)
     string(REPLACE "/" "." name "cli.${t}")

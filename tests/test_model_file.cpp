@@ -59,6 +59,73 @@ BOOST_AUTO_TEST_CASE(round_trip_is_exact) {
   BOOST_TEST(!fs::exists(d / ("m.h5.tmp-" + std::to_string(::getpid()))));
 }
 
+// An ensemble: its members in /layers and /members/NN/layers, every one read back exactly.
+BOOST_AUTO_TEST_CASE(an_ensemble_round_trips_member_by_member) {
+  TempDir d;
+  const auto t = Net::topology();
+  const std::vector<Weights> w{Weights::random(t, 1), Weights::random(t, 2), Weights::random(t, 3)};
+  const std::vector<std::string> classes{"No Contact", "Contact", "Collision"};
+  io::save_model(d / "e.h5", t, std::span<const Weights>(w), classes);
+  BOOST_TEST(io::read_model_info(d / "e.h5").ensemble == 3);
+  const auto back = io::load_model(d / "e.h5", t);
+  BOOST_TEST(back.members() == 3);
+  const auto all = back.all();
+  for (std::size_t m = 0; m < w.size(); ++m)
+    for (std::size_t i = 0; i < t.layers.size(); ++i)
+      BOOST_TEST(all[m].layers[i].arrays == w[m].layers[i].arrays);
+  BOOST_TEST(all[1].layers[0].arrays != all[0].layers[0].arrays); // three different networks
+  // saved again as it was loaded: the same members
+  io::save_model(d / "f.h5", t, back, {});
+  BOOST_TEST(io::load_model(d / "f.h5", t).others.at(1).layers[0].arrays == w[2].layers[0].arrays);
+  // one network: no ensemble attribute, one member
+  io::save_model(d / "one.h5", t, w[0], classes);
+  BOOST_TEST(io::load_model(d / "one.h5", t).members() == 1);
+  BOOST_TEST(io::read_model_info(d / "one.h5").ensemble == 1);
+}
+
+BOOST_AUTO_TEST_CASE(a_broken_ensemble_is_refused_naming_the_member) {
+  TempDir d;
+  const auto t = Net::topology();
+  const std::vector<Weights> w{Weights::random(t, 1), Weights::random(t, 2)};
+  const std::string p = d / "e.h5";
+  io::save_model(p, t, std::span<const Weights>(w), {"No Contact", "Contact", "Collision"});
+  auto copy = [&](const std::string& name, auto&& edit) {
+    const std::string q = d / name;
+    fs::copy_file(p, q, fs::copy_options::overwrite_existing);
+    hid_t f = H5Fopen(q.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    BOOST_REQUIRE(f >= 0);
+    edit(f);
+    H5Fclose(f);
+    return q;
+  };
+  const auto missing =
+      copy("missing.h5", [](hid_t f) { H5Ldelete(f, "members/01/layers/02_conv2d", H5P_DEFAULT); });
+  BOOST_TEST(contains(load_error(missing), "members/01/layers"), load_error(missing));
+  BOOST_TEST(contains(load_error(missing), "missing group 02_conv2d"), load_error(missing));
+  auto set_count = [](std::int64_t k) {
+    return [k](hid_t f) {
+      hid_t a = H5Aopen(f, "ensemble", H5P_DEFAULT);
+      H5Awrite(a, H5T_NATIVE_INT64, &k);
+      H5Aclose(a);
+    };
+  };
+  const auto three = copy("three.h5", set_count(3)); // says 3, holds 2
+  BOOST_TEST(contains(load_error(three), "members/02/layers"), load_error(three));
+  for (const std::int64_t k : {0, -1, 65}) {
+    const auto bad = copy("bad.h5", set_count(k));
+    BOOST_TEST(contains(load_error(bad), "ensemble must be one integer in 1..64"), load_error(bad));
+    BOOST_TEST(load_error(bad).rfind(bad + ": ", 0) == 0u); // it names the file
+  }
+  const auto nan = copy("nan.h5", [](hid_t f) {
+    hid_t ds = H5Dopen2(f, "members/01/layers/00_conv2d/bias", H5P_DEFAULT);
+    std::vector<float> v(32, std::nanf(""));
+    H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+  });
+  BOOST_TEST(contains(load_error(nan), "members/01"), load_error(nan));
+  BOOST_TEST(contains(load_error(nan), "non-finite"), load_error(nan));
+}
+
 BOOST_AUTO_TEST_CASE(missing_file) {
   BOOST_TEST(contains(load_error("/nonexistent/m.h5"), "no such file"));
 }

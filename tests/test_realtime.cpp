@@ -88,6 +88,48 @@ BOOST_AUTO_TEST_CASE(batch_over_threads_is_the_one_thread_batch_and_allocates_no
   }
 }
 
+// An ensemble's output is the mean of its members' probabilities, each member run on its own
+// (one sample at a time, summed in double); batches longer than its scratch block included, and a
+// call allocates nothing.
+BOOST_AUTO_TEST_CASE(an_ensemble_averages_its_members_and_allocates_nothing) {
+  using Net = models::ProfileNet;
+  const auto t = Net::topology();
+  const std::vector<Weights> w{Weights::random(t, 11), Weights::random(t, 12),
+                               Weights::random(t, 13)};
+  std::vector<std::unique_ptr<AnyNetwork>> members;
+  for (const auto& m : w) members.push_back(std::make_unique<NetworkModel<Net>>(m, 2));
+  EnsembleNetwork ens(std::move(members));
+  BOOST_TEST(ens.members() == 3u);
+  const std::size_t n = EnsembleNetwork::chunk + 37, in = Net::input_shape::size;
+  std::vector<float> x(n * in), y(n * 3, -1.0f);
+  Rng r(4);
+  for (auto& v : x) v = float(r.uniform(-1, 1));
+  std::size_t done = 0;
+  const long allocations = allocations_during([&] { done = ens.forward_batch(x, y); });
+  BOOST_TEST(allocations == 0);
+  BOOST_TEST(done == n);
+  std::vector<std::unique_ptr<Network<Net>>> single;
+  for (const auto& m : w) single.push_back(make_network<Net>(m));
+  double spread = 0; // how far apart the members are: the mean must not be any one of them
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<double, 3> mean{};
+    std::array<std::array<float, 3>, 3> p{};
+    for (std::size_t m = 0; m < 3; ++m) {
+      single[m]->forward(std::span<const float, Net::input_shape::size>(x.data() + i * in, in),
+                         p[m]);
+      for (std::size_t c = 0; c < 3; ++c) mean[c] += p[m][c] / 3.0;
+    }
+    spread = std::max(spread, double(std::abs(p[0][0] - p[1][0])));
+    for (std::size_t c = 0; c < 3; ++c) BOOST_TEST(std::abs(y[i * 3 + c] - mean[c]) < 1e-6);
+  }
+  BOOST_TEST(spread > 0.01);
+  std::vector<std::unique_ptr<AnyNetwork>> mixed;
+  mixed.push_back(std::make_unique<NetworkModel<Net>>(w[0]));
+  mixed.push_back(std::make_unique<NetworkModel<models::ProfileAbsNet>>(
+      Weights::random(models::ProfileAbsNet::topology(), 1)));
+  BOOST_CHECK_THROW(EnsembleNetwork(std::move(mixed)), Error);
+}
+
 // Every thread's task runs exactly once per call, call after call.
 BOOST_AUTO_TEST_CASE(worker_pool_runs_each_thread_once_per_call) {
   WorkerPool pool(3);
@@ -288,6 +330,35 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
     }
   });
   BOOST_TEST(checked == 201 * 7);
+  BOOST_TEST(allocations == 0);
+}
+
+// An ensemble in the stream: each window's probabilities are the mean of what each member's own
+// stream gives on the same log, tick by tick, and still nothing is allocated.
+BOOST_AUTO_TEST_CASE(an_ensemble_stream_averages_its_members_every_tick) {
+  const auto t = models::ProfileNet::topology();
+  const std::vector<Weights> w{Weights::random(t, 21), Weights::random(t, 22)};
+  auto ens = std::make_unique<ProfileStream>(std::span<const Weights>(w), rt::StreamConfig{});
+  auto a = std::make_unique<ProfileStream>(w[0]), b = std::make_unique<ProfileStream>(w[1]);
+  const io::TorqueLog log = log_of(250);
+  int checked = 0, disagree = 0;
+  long allocations = 0;
+  for (std::size_t i = 0; i < log.samples(); ++i) {
+    const std::span<const double, 7> tau(log.tau.data() + i * 7, 7);
+    allocations += allocations_during([&] { ens->push(tau); });
+    a->push(tau), b->push(tau);
+    if (i < 99) continue;
+    for (int j = 0; j < 7; ++j) {
+      const auto pe = ens->probabilities(j), pa = a->probabilities(j), pb = b->probabilities(j);
+      for (std::size_t k = 0; k < 3; ++k) {
+        BOOST_TEST(std::abs(pe[k] - (pa[k] + pb[k]) / 2) < 1e-6f);
+        disagree += std::abs(pa[k] - pb[k]) > 1e-3f;
+      }
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked == 151 * 7);
+  BOOST_TEST(disagree > 0); // two different members
   BOOST_TEST(allocations == 0);
 }
 

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace cacc::apps {
@@ -47,9 +48,9 @@ struct NetOps {
 /// Trains (and cross-validates) the network `net` describes: compiled once (train_run.cpp).
 int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net);
 
-/// The class probabilities of n samples (n x classes) under weights of the network type
-/// (train_run.cpp), the batch split over `threads` threads.
-std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
+/// The class probabilities of n samples (n x classes) under weights of the network type (an
+/// ensemble's members: their mean; train_run.cpp), the batch split over `threads` threads.
+std::vector<float> predict_probabilities(const NetOps& net, std::span<const Weights> members,
                                          const std::vector<float>& x, int threads = 1);
 
 /// Batch-1 inference latency of the network type (its inference Network on this thread: median

@@ -25,6 +25,12 @@ LoadedNetwork load_network(const std::string& model_path, int threads) {
     out.name = e.name;
     out.info = m.info;
     out.net = e.make(m.weights, threads);
+    if (!m.others.empty()) { // an ensemble: its members' probabilities averaged
+      std::vector<std::unique_ptr<AnyNetwork>> members;
+      members.push_back(std::move(out.net));
+      for (const auto& w : m.others) members.push_back(e.make(w, threads));
+      out.net = std::make_unique<EnsembleNetwork>(std::move(members));
+    }
     return out;
   }
   std::string names;

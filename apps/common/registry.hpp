@@ -40,8 +40,9 @@ struct LoadedNetwork {
   std::unique_ptr<AnyNetwork> net;
 };
 
-/// Loads a model file into the compiled network whose topology it has; throws cacc::Error naming
-/// the file and the networks on offer when none fits. Batches are split over `threads` threads.
+/// Loads a model file into the compiled network whose topology it has (an ensemble's members into
+/// one EnsembleNetwork); throws cacc::Error naming the file and the networks on offer when none
+/// fits. Batches are split over `threads` threads.
 LoadedNetwork load_network(const std::string& model_path, int threads = 1);
 
 } // namespace cacc::apps

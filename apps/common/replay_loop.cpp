@@ -21,10 +21,10 @@ constexpr int J = loop_joints;
 std::int64_t ns(const timespec& t) { return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec; }
 
 template <class Net, class Repr, int PerTick>
-LoopRun run_loop(const io::TorqueLog& log, const Weights& w, const rt::StreamConfig& cfg,
-                 bool paced) {
+LoopRun run_loop(const io::TorqueLog& log, std::span<const Weights> members,
+                 const rt::StreamConfig& cfg, bool paced) {
   using Clf = rt::StreamingClassifier<Net, Repr, J, PerTick>;
-  auto clf = std::make_unique<Clf>(w, cfg);
+  auto clf = std::make_unique<Clf>(members, cfg);
   const std::size_t n = log.samples();
   LoopRun r;
   r.latency_us.assign(n, 0.0f);
@@ -131,6 +131,7 @@ ModelLoop loop_for(const std::string& path, const std::string& schedule) {
   out.topology = by_topology->topology();
   out.model = io::load_model(path, out.topology);
   data::check_model_metadata(out.model.info.metadata, path);
+  out.members = out.model.all();
   out.net = by_topology->net;
   out.representation = dsp::representation_of(out.model.info.metadata);
   const auto it = std::find_if(std::begin(loops), std::end(loops), [&](const auto& c) {

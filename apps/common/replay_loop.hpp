@@ -30,9 +30,10 @@ struct LoopRun {
   long allocations = 0, deadline_misses = 0;
 };
 
-/// Runs a log through the loop; `paced`: at 1 kHz with absolute deadlines, else as fast as it can.
-using LoopFn = LoopRun (*)(const io::TorqueLog&, const Weights&, const rt::StreamConfig&,
-                           bool paced);
+/// Runs a log through the loop of a network (one member) or an ensemble (its members' mean
+/// probabilities); `paced`: at 1 kHz with absolute deadlines, else as fast as it can.
+using LoopFn = LoopRun (*)(const io::TorqueLog&, std::span<const Weights> members,
+                           const rt::StreamConfig&, bool paced);
 
 /// A (network, representation) pair compiled in, and its loop per schedule (nullptr: not on offer).
 struct CompiledLoop {
@@ -49,7 +50,8 @@ std::string compiled_loops_list();
 /// A model file with the loop that runs it.
 struct ModelLoop {
   io::Model model;
-  Topology topology; ///< the compiled network's
+  std::vector<Weights> members; ///< model.all(): what `run` takes
+  Topology topology;            ///< the compiled network's
   std::string net, representation;
   std::string schedule; ///< round-robin | all-joints | whole-arm
   LoopFn run = nullptr;

@@ -244,6 +244,12 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                  "start from this model's weights instead of a random initialisation (the same "
                  "--net, representation and preprocessing; e.g. pre-trained on simulated logs, "
                  "fine-tuned here); every cross-validation fold starts there too");
+  app.add_option("--ensemble", a.ensemble,
+                 "train this many networks (seeds S, S+1000, ...) and save them as one model "
+                 "whose class probabilities are their mean; every cross-validation fold trains "
+                 "as many")
+      ->check(integer_range(1, io::max_ensemble))
+      ->capture_default_str();
   app.add_option("--checkpoint", a.checkpoint, "write the training state here after every epoch");
   app.add_flag("--resume", a.resume, "continue from --checkpoint (same data, network and seed)");
   app.add_option("--result", a.result,
@@ -309,6 +315,9 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       throw Error("--cv-only needs --kfold K (K >= 2) or --cv");
     if (!a.cv_only && model_opt->count() == 0 && !check_flags) throw Error("--model is required");
     if (a.resume && a.checkpoint.empty()) throw Error("--resume needs --checkpoint FILE");
+    if (a.ensemble > 1 && !a.checkpoint.empty())
+      throw Error("--checkpoint holds one network's training: it cannot be used with --ensemble " +
+                  std::to_string(a.ensemble));
     pp.clahe = !no_clahe;
     dsp::check_preprocess(pp, "--clahe-tiles/--clahe-clip");
     if (check_flags) {
@@ -329,7 +338,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       if (d.shape != ops.topology.input)
         throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
                     ops.topology.input.str());
-      write_predictions(predictions, m, d, predict_probabilities(ops, m.weights, d.x, a.threads));
+      const auto members = m.all();
+      write_predictions(predictions, m, d, predict_probabilities(ops, members, d.x, a.threads));
       return 0;
     }
     // Every output can be written, checked before any data is read or any epoch runs.
@@ -340,11 +350,12 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       io::Model m = io::load_model(a.init, ops.topology); // names the file on a mismatch
       data::check_model_metadata(m.info.metadata, a.init);
       init_meta = m.info.metadata;
-      a.init_weights = std::move(m.weights);
+      a.init_weights = m.all();
     }
     apps::TrainData d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
-    if (a.init_weights) { // what the weights were trained on must be what they are tuned on
+    if (!a.init_weights
+             .empty()) { // what the weights were trained on must be what they are tuned on
       const std::string rep = dsp::representation_of(init_meta);
       if (rep != d.representation)
         throw Error("--init " + a.init + ": trained on '" + rep + "' inputs, the dataset's are '" +

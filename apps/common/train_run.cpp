@@ -79,6 +79,16 @@ inline void write_history(const std::string& stem, const train::History& h,
   image::write_png(stem + ".png", plot::plot_history(h, title));
 }
 
+/// The class of each row of n x classes probabilities.
+inline std::vector<std::uint8_t> argmax_rows(const std::vector<float>& p, std::size_t classes) {
+  std::vector<std::uint8_t> out(classes ? p.size() / classes : 0);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const float* q = p.data() + i * classes;
+    out[i] = std::uint8_t(std::max_element(q, q + classes) - q);
+  }
+  return out;
+}
+
 inline nlohmann::json epochs_json(const train::History& h) {
   nlohmann::json v = nlohmann::json::array();
   auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
@@ -135,7 +145,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   }
   // TensorBoard runs (docs/logging.md): LOG_DIR/[fold_K/]train and .../validation, Keras' tags.
   auto fit_one = [&](const detail::Split& tr, const detail::Split* va, std::uint64_t seed,
-                     TrainerOps& t, const std::string& title, const std::string& run = "") {
+                     TrainerOps& t, const std::string& title, const std::string& run, int member) {
     std::unique_ptr<io::EventWriter> tb_train, tb_val;
     if (!a.log_dir.empty()) {
       const std::string base = a.log_dir + (run.empty() ? "" : "/" + run);
@@ -146,7 +156,8 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                           ? train::balanced_class_weights(tr.y.data(), tr.y.size(), classes)
                           : std::vector<float>{};
     t.init(train::Init::thesis, seed);
-    if (a.init_weights) t.model().set_weights(*a.init_weights); // --init: fine-tuning
+    if (!a.init_weights.empty()) // --init: fine-tuning
+      t.model().set_weights(a.init_weights[std::size_t(member) % a.init_weights.size()]);
     t.set_batchnorm_momentum(a.batchnorm_momentum);
     t.set_label_smoothing(a.label_smoothing);
     t.set_dropout(a.dropout);
@@ -173,6 +184,17 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     return train::fit(t.model(), opt, tr.batch(), va ? &vb : nullptr, fo);
   };
 
+  // Ensemble member m of a model (or fold) seeded s trains with seed s + 1000 m, so that member 0
+  // is the single network the same flags train without --ensemble.
+  auto member_seed = [](std::uint64_t s, int m) { return s + 1000 * std::uint64_t(m); };
+  auto member_title = [&](int m) {
+    return a.ensemble > 1 ? ", member " + std::to_string(m + 1) + "/" + std::to_string(a.ensemble)
+                          : std::string();
+  };
+  auto member_run = [&](int m) {
+    return a.ensemble > 1 && m > 0 ? "_member_" + std::to_string(m + 1) : std::string();
+  };
+
   // The validation part of the final model (below): groups, as many folds as 1 / fraction.
   const int vk = std::max(2, int(std::lround(1.0 / std::max(a.validation_fraction, 1e-3))));
   const auto stop_fold = data::folds_of_groups(d.group, d.y, classes, vk, unsigned(a.seed) + 17);
@@ -190,15 +212,28 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
           detail::take(d, part, 0, true, tr);
           detail::take(d, part, 1, true, stop);
           detail::take(d, part, -1, true, va);
-          const auto trainer = net.make(a.threads, a.seed + std::uint64_t(f));
-          TrainerOps& t = *trainer;
-          const auto h = fit_one(tr, stop.y.empty() ? nullptr : &stop, a.seed + std::uint64_t(f), t,
-                                 "fold " + std::to_string(f + 1) + "/" + std::to_string(k) +
-                                     scheme.names[std::size_t(f)],
-                                 scheme.unit + "_" + std::to_string(f + 1));
           std::vector<std::uint8_t> pred;
+          std::vector<float> sum; // an ensemble's summed probabilities
           const auto vb = va.batch();
-          train::evaluate(t.model(), vb, pred, a.batch_size);
+          train::History h;
+          for (int m = 0; m < a.ensemble; ++m) {
+            const std::uint64_t seed = member_seed(a.seed + std::uint64_t(f), m);
+            const auto trainer = net.make(a.threads, seed);
+            TrainerOps& t = *trainer;
+            const auto hm = fit_one(tr, stop.y.empty() ? nullptr : &stop, seed, t,
+                                    "fold " + std::to_string(f + 1) + "/" + std::to_string(k) +
+                                        scheme.names[std::size_t(f)] + member_title(m),
+                                    scheme.unit + "_" + std::to_string(f + 1) + member_run(m), m);
+            if (m == 0) h = hm;
+            if (a.ensemble == 1) {
+              train::evaluate(t.model(), vb, pred, a.batch_size);
+            } else {
+              const auto p = train::probabilities(t.model(), vb, a.batch_size);
+              if (sum.empty()) sum.assign(p.size(), 0.0f);
+              for (std::size_t i = 0; i < p.size(); ++i) sum[i] += p[i];
+            }
+          }
+          if (a.ensemble > 1) pred = detail::argmax_rows(sum, classes);
           std::size_t ok = 0;
           for (std::size_t i = 0; i < pred.size(); ++i) ok += pred[i] == va.y[i];
           std::printf("fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k,
@@ -251,25 +286,47 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   detail::Split tr, va;
   detail::take(d, stop_fold, 0, false, tr);
   detail::take(d, stop_fold, 0, true, va);
-  const auto trainer = net.make(a.threads, a.seed);
-  TrainerOps& t = *trainer;
   fo.checkpoint = a.checkpoint, fo.resume = a.resume;
-  fo.run = "seed=" + std::to_string(a.seed) +
-           " optimiser=" + std::to_string(int(a.optimiser.kind)) +
-           " learning_rate=" + std::to_string(a.optimiser.learning_rate) +
-           " augment=" + (a.augment ? "1" : "0");
-  const auto h = fit_one(tr, a.validation_fraction > 0 ? &va : nullptr, a.seed, t, "model");
+  std::vector<Weights> members;
+  std::vector<train::History> histories;
+  std::vector<double> member_acc;
+  std::vector<float> sum; // the members' summed validation probabilities
   std::vector<std::uint8_t> pred;
+  const auto vb = va.batch();
+  for (int m = 0; m < a.ensemble; ++m) {
+    const std::uint64_t seed = member_seed(a.seed, m);
+    const auto trainer = net.make(a.threads, seed);
+    TrainerOps& t = *trainer;
+    fo.run = "seed=" + std::to_string(seed) +
+             " optimiser=" + std::to_string(int(a.optimiser.kind)) +
+             " learning_rate=" + std::to_string(a.optimiser.learning_rate) +
+             " augment=" + (a.augment ? "1" : "0");
+    histories.push_back(fit_one(tr, a.validation_fraction > 0 ? &va : nullptr, seed, t,
+                                "model" + member_title(m),
+                                m > 0 ? "member_" + std::to_string(m + 1) : std::string(), m));
+    members.push_back(t.model().weights());
+    if (!va.y.empty()) {
+      const auto p = train::probabilities(t.model(), vb, a.batch_size);
+      if (sum.empty()) sum.assign(p.size(), 0.0f);
+      for (std::size_t i = 0; i < p.size(); ++i) sum[i] += p[i];
+      const auto own = detail::argmax_rows(p, classes);
+      member_acc.push_back(
+          train::Confusion(classes, va.y.data(), own.data(), va.y.size()).accuracy());
+      if (a.ensemble > 1)
+        std::printf("member %d/%d: validation accuracy %.4f\n", m + 1, a.ensemble,
+                    member_acc.back());
+    }
+  }
+  const train::History& h = histories.front();
   double val_acc = NAN;
   if (!va.y.empty()) {
-    const auto vb = va.batch();
-    train::evaluate(t.model(), vb, pred, a.batch_size);
+    pred = detail::argmax_rows(sum, classes);
     val_acc = train::Confusion(classes, va.y.data(), pred.data(), va.y.size()).accuracy();
   }
   char when[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  io::save_model(a.model, net.topology, t.model().weights(), d.classes,
+  io::save_model(a.model, net.topology, std::span<const Weights>(members), d.classes,
                  {{"preprocess", d.preprocess},
                   {"representation", d.representation},
                   {"window_lead", std::to_string(d.window_lead)},
@@ -289,11 +346,20 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     stem = stem.substr(0, stem.size() - 3) + ".history";
   }
   detail::write_history(stem, h, "cacc-train: " + a.model);
-  std::printf("best epoch %d of %zu; validation accuracy %.4f\n", h.best_epoch, h.epochs.size(),
-              val_acc);
+  for (int m = 1; m < a.ensemble; ++m)
+    detail::write_history(stem + ".member_" + std::to_string(m + 1), histories[std::size_t(m)],
+                          "cacc-train: " + a.model + member_title(m));
+  if (a.ensemble > 1)
+    std::printf("ensemble of %d; best epochs", a.ensemble);
+  else
+    std::printf("best epoch");
+  for (const auto& hm : histories) std::printf(" %d", hm.best_epoch);
+  std::printf(" of %zu; validation accuracy %.4f\n", h.epochs.size(), val_acc);
   if (!a.result.empty()) {
     result["epochs"] = detail::epochs_json(h);
     result["best_epoch"] = h.best_epoch;
+    result["ensemble"] = a.ensemble;
+    if (a.ensemble > 1) result["member_val_accuracy"] = member_acc;
     result["val_accuracy"] = std::isfinite(val_acc) ? nlohmann::json(val_acc) : nlohmann::json();
     const double vl = h.best_epoch >= 1 ? h.epochs[std::size_t(h.best_epoch - 1)].val_loss : NAN;
     result["val_loss"] = std::isfinite(vl) ? nlohmann::json(vl) : nlohmann::json();
@@ -306,9 +372,11 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   return 0;
 }
 
-std::vector<float> predict_probabilities(const NetOps& net, const Weights& w,
+std::vector<float> predict_probabilities(const NetOps& net, std::span<const Weights> members,
                                          const std::vector<float>& x, int threads) {
-  const auto p = net.predictor(w, threads);
+  std::vector<std::unique_ptr<AnyNetwork>> nets;
+  for (const auto& w : members) nets.push_back(net.predictor(w, threads));
+  const auto p = std::make_unique<EnsembleNetwork>(std::move(nets));
   const std::size_t in = p->input_shape().size(), out = p->output_size();
   if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
   std::vector<float> y(x.size() / in * out);

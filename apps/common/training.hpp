@@ -35,8 +35,11 @@ struct TrainArgs {
   int batch_size = 32, epochs = 200, patience = 3, kfold = 0, threads = 2;
   double validation_fraction = 0.2, ema = 0.99, label_smoothing = 0, batchnorm_momentum = 0.99;
   std::uint64_t seed = 1;
-  std::string init;                    ///< --init: the model whose weights training starts from
-  std::optional<Weights> init_weights; ///< its weights (every fold and the final model start there)
+  std::string init; ///< --init: the model whose weights training starts from
+  std::vector<Weights>
+      init_weights;         ///< its members' weights (every fold and the final model start
+                            ///< there; ensemble member m from init member m mod their count)
+  int ensemble = 1;         ///< networks trained per model (and per fold), probabilities averaged
   double max_memory_mb = 0; ///< refuse a run estimated above it (0: the machine's memory)
   bool class_weights = true, random_folds = false, augment = false, cv_only = false;
   bool leave_one_joint_out = false;         ///< also cross-validate with one fold per joint

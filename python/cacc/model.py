@@ -73,6 +73,9 @@ class Model:
     layers: list
     classes: list
     metadata: dict = field(default_factory=dict)  # every other root attribute, as strings
+    # An ensemble's other networks (lists of Layer of the same topology, members 2..K, in
+    # /members/NN/layers); cacc averages the members' probabilities. Empty: one network.
+    members: list = field(default_factory=list)
 
     @property
     def topology(self) -> str:
@@ -190,6 +193,12 @@ def check(model: Model, where: str = "model") -> None:
                 raise ModelError(f"{where}: layer {i} ({l.kind}) {n} holds NaN or infinity")
         if l.kind == "batchnorm" and l.epsilon is None:
             raise ModelError(f"{where}: layer {i} (batchnorm) has no epsilon")
+    if len(model.members) + 1 > MAX_ENSEMBLE:
+        raise ModelError(f"{where}: {len(model.members) + 1} networks, at most {MAX_ENSEMBLE}")
+    for m, layers in enumerate(model.members, start=2):
+        if [l.piece() for l in layers] != [l.piece() for l in model.layers]:
+            raise ModelError(f"{where}: ensemble member {m} has another topology")
+        check(Model(model.input_shape, layers, model.classes), f"{where}: member {m}")
     h, w, c = model.output_shape()
     if len(model.classes) != h * w * c:
         raise ModelError(f"{where}: {len(model.classes)} classes for {h * w * c} outputs")
@@ -197,6 +206,28 @@ def check(model: Model, where: str = "model") -> None:
 
 def _text(v) -> str:
     return v.decode() if isinstance(v, bytes) else str(v)
+
+
+MAX_ENSEMBLE = 64  # the most networks one model file holds (cacc::io::max_ensemble)
+
+
+def _read_layers(f, group, pieces, path) -> list:
+    layers = []
+    for i, (kind, args) in enumerate(pieces):
+        name = f"{group}/{i:02d}_{kind}"
+        if name not in f:
+            raise ModelError(f"{path}: group /{name} is missing")
+        g = f[name]
+        layer = Layer(kind, args)
+        for n, d in g.items():
+            layer.arrays[n] = np.asarray(d[()], dtype=np.float32)
+        if layer.activation is not None and _text(g.attrs.get("activation", "")) != args[-1]:
+            raise ModelError(f"{path}: /{name} activation {g.attrs.get('activation')!r}, "
+                             f"topology says {args[-1]!r}")
+        if kind == "batchnorm" and "epsilon" in g.attrs:
+            layer.epsilon = float(g.attrs["epsilon"])
+        layers.append(layer)
+    return layers
 
 
 def load_model(path) -> Model:
@@ -215,24 +246,14 @@ def load_model(path) -> Model:
         if tuple(int(v) for v in a["input_shape"]) != input_shape:
             raise ModelError(f"{path}: input_shape {list(a['input_shape'])} does not match the "
                              f"topology's {input_shape}")
-        layers = []
-        for i, (kind, args) in enumerate(pieces):
-            name = f"layers/{i:02d}_{kind}"
-            if name not in f:
-                raise ModelError(f"{path}: group /{name} is missing")
-            g = f[name]
-            layer = Layer(kind, args)
-            for n, d in g.items():
-                layer.arrays[n] = np.asarray(d[()], dtype=np.float32)
-            if layer.activation is not None and _text(g.attrs.get("activation", "")) != args[-1]:
-                raise ModelError(f"{path}: /{name} activation {g.attrs.get('activation')!r}, "
-                                 f"topology says {args[-1]!r}")
-            if kind == "batchnorm" and "epsilon" in g.attrs:
-                layer.epsilon = float(g.attrs["epsilon"])
-            layers.append(layer)
+        k = int(a.get("ensemble", 1))
+        if not 1 <= k <= MAX_ENSEMBLE:
+            raise ModelError(f"{path}: ensemble must be one integer in 1..{MAX_ENSEMBLE}")
+        layers = _read_layers(f, "layers", pieces, path)
+        members = [_read_layers(f, f"members/{m:02d}/layers", pieces, path) for m in range(1, k)]
         meta = {k: _text(v) for k, v in a.items()
-                if k not in ("format", "version", "topology", "classes", "input_shape")}
-        model = Model(input_shape, layers, [_text(c) for c in a["classes"]], meta)
+                if k not in ("format", "version", "topology", "classes", "input_shape", "ensemble")}
+        model = Model(input_shape, layers, [_text(c) for c in a["classes"]], meta, members)
     check(model, path)
     return model
 
@@ -252,12 +273,16 @@ def save_model(model: Model, path) -> None:
         f.attrs["input_shape"] = np.array(model.input_shape, dtype=np.int64)
         for k, v in model.metadata.items():
             f.attrs[k] = str(v)
-        f.create_group("layers")
-        for i, l in enumerate(model.layers):
-            g = f.create_group(f"layers/{i:02d}_{l.kind}")
-            for n, v in l.arrays.items():
-                g.create_dataset(n, data=np.asarray(v, dtype=np.float32))
-            if l.activation is not None:
-                g.attrs["activation"] = l.activation
-            if l.kind == "batchnorm":
-                g.attrs["epsilon"] = np.float32(l.epsilon)
+        if model.members:
+            f.attrs["ensemble"] = np.int64(1 + len(model.members))
+        groups = ["layers"] + [f"members/{m:02d}/layers" for m in range(1, 1 + len(model.members))]
+        for group, layers in zip(groups, [model.layers] + list(model.members)):
+            f.create_group(group)
+            for i, l in enumerate(layers):
+                g = f.create_group(f"{group}/{i:02d}_{l.kind}")
+                for n, v in l.arrays.items():
+                    g.create_dataset(n, data=np.asarray(v, dtype=np.float32))
+                if l.activation is not None:
+                    g.attrs["activation"] = l.activation
+                if l.kind == "batchnorm":
+                    g.attrs["epsilon"] = np.float32(l.epsilon)

@@ -40,6 +40,36 @@ class ModelFiles(TempDirCase):
         np.testing.assert_array_equal(p, q)
         np.testing.assert_allclose(p.sum(axis=1), 1, atol=1e-5)
 
+    def test_an_ensemble_written_here_predicts_its_members_mean_in_cpp(self):
+        import copy
+        m = cacc.load_model(DEFAULT)
+        other = copy.deepcopy(m.layers)
+        rng = np.random.default_rng(2)
+        for l in other:  # a second network: the same topology, other kernels
+            if "kernel" in l.arrays:
+                l.arrays["kernel"] = l.arrays["kernel"] * np.float32(0.5) + rng.normal(
+                    0, 0.05, l.arrays["kernel"].shape).astype(np.float32)
+        second = cacc.Model(m.input_shape, other, m.classes, dict(m.metadata))
+        ens = cacc.Model(m.input_shape, m.layers, m.classes, dict(m.metadata), [other])
+        cacc.save_model(second, self.path("second.h5"))
+        cacc.save_model(ens, self.path("ens.h5"))
+        back = cacc.load_model(self.path("ens.h5"))
+        self.assertEqual(len(back.members), 1)
+        self.assertNotIn("ensemble", back.metadata)
+        for a, b in zip(other, back.members[0]):
+            for k in a.arrays:
+                np.testing.assert_array_equal(a.arrays[k], b.arrays[k])
+        x = np.random.default_rng(3).random((5, 1, 129, 15), dtype=np.float32)
+        cacc.write_batch(self.path("x.h5"), x)
+        p = predict_raw(DEFAULT, self.path("x.h5"), self.dir)
+        q = predict_raw(self.path("second.h5"), self.path("x.h5"), self.dir)
+        e = predict_raw(self.path("ens.h5"), self.path("x.h5"), self.dir)
+        self.assertGreater(np.abs(p - q).max(), 1e-3)  # two different networks
+        np.testing.assert_allclose(e, (p + q) / 2, atol=2e-6)
+        wrong = cacc.Model(m.input_shape, m.layers, m.classes, {}, [other[:-1]])
+        with self.assertRaisesRegex(cacc.ModelError, "member 2 has another topology"):
+            cacc.save_model(wrong, self.path("wrong.h5"))
+
     def test_bad_models_are_refused_naming_the_file(self):
         with self.assertRaisesRegex(cacc.ModelError, "nothing.h5: no such model file"):
             cacc.load_model(self.path("nothing.h5"))

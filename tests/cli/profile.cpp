@@ -1,5 +1,6 @@
 // The profile networks end to end: dataset, train, evaluate, predict, replay and export.
 #include "cacc/models/profile.hpp"
+#include "cacc/core/network.hpp"
 #include "cacc/data.hpp"
 #include "cacc/image.hpp"
 #include "cacc/io/model_file.hpp"
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 
 using namespace cacc;
 using namespace cacc::test;
@@ -182,6 +184,97 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
   for (const char* k :
        {"cacc::models::ProfileArmDetrendNet", "cacc::dsp::repr::ProfileArm<7, true>"})
     BOOST_TEST(header.find(k) != std::string::npos, k);
+}
+
+// --ensemble K: K networks in one model file (member 0 is what the same flags train without
+// it), its probabilities the mean of theirs in every app: predictions against the members run
+// one by one here, the real-time loop, the exported header; every fold trains K too.
+BOOST_AUTO_TEST_CASE(an_ensemble_trains_as_one_model_and_predicts_its_members_mean) {
+  TempDir d;
+  for (int s : {1, 2}) simulate(d, s);
+  const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5";
+  auto r = run("cacc-dataset" + logs +
+               " --joints 2 4 --stride 20 --max-per-class 40 --test-fraction 0.3 --seed 4"
+               " --representation profile --out " +
+               d / "p.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const std::string base = "cacc-train --dataset " + d / "p.h5" +
+                           " --net profile --epochs 2 --patience 0 --seed 6 --threads 1";
+  r = run(base + " --model " + d / "one.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run(base + " --model " + d / "ens.h5" + " --ensemble 3 --kfold 2 --result " + d / "r.json");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  for (const char* k : {"fold 2/2, member 3/3", "model, member 2/3", "member 3/3: validation",
+                        "ensemble of 3; best epochs"})
+    BOOST_TEST(r.output.find(k) != std::string::npos, k << " not in\n" << r.output);
+  const auto t = models::ProfileNet::topology();
+  const auto one = io::load_model(d / "one.h5", t), ens = io::load_model(d / "ens.h5", t);
+  BOOST_TEST_REQUIRE(ens.members() == 3);
+  const auto members = ens.all();
+  for (std::size_t l = 0; l < t.layers.size(); ++l) // member 0: the single network, exactly
+    BOOST_TEST(members[0].layers[l].arrays == one.weights.layers[l].arrays);
+  BOOST_TEST(members[1].layers[0].arrays != members[0].layers[0].arrays);
+  BOOST_TEST(members[2].layers[0].arrays != members[1].layers[0].arrays);
+  BOOST_TEST(fs::exists(d / "ens.history.member_3.csv"));
+  {
+    std::ifstream is(d / "r.json");
+    const auto j = nlohmann::json::parse(is);
+    BOOST_TEST(j.at("ensemble").get<int>() == 3);
+    BOOST_TEST(j.at("member_val_accuracy").size() == 3u);
+  }
+  // Predictions: the mean of the three members' probabilities, each member run on its own.
+  r = run(base + " --model " + d / "ens.h5" + " --predict-split Test --predictions " + d / "pr");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto test_split = data::read_tensor_dataset(d / "p.h5").select(1);
+  std::vector<std::unique_ptr<Network<models::ProfileNet>>> nets;
+  for (const auto& w : members) nets.push_back(make_network<models::ProfileNet>(w));
+  std::ifstream csv(d / "pr/predictions.csv");
+  std::string line;
+  std::getline(csv, line); // index;class_id;label;p0;p1;p2;true_class_id
+  std::size_t rows = 0;
+  double spread = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    for (std::size_t a = 0, b; (b = line.find(';', a)), true; a = b + 1) {
+      f.push_back(line.substr(a, b == std::string::npos ? b : b - a));
+      if (b == std::string::npos) break;
+    }
+    const std::size_t i = std::stoul(f[0]);
+    std::array<double, 3> mean{};
+    std::array<float, 3> p{};
+    for (std::size_t m = 0; m < 3; ++m) {
+      nets[m]->forward(std::span<const float, 258>(test_split.x.data() + i * 258, 258), p);
+      for (std::size_t c = 0; c < 3; ++c) mean[c] += p[c] / 3.0;
+      if (m == 0) spread = std::max(spread, std::abs(double(p[0]) - std::stod(f[3])));
+    }
+    for (std::size_t c = 0; c < 3; ++c)
+      BOOST_TEST(std::abs(std::stod(f[3 + c]) - mean[c]) < 1e-5, line);
+    ++rows;
+  }
+  BOOST_TEST(rows == test_split.y.size());
+  BOOST_TEST(spread > 1e-4); // the mean is not member 0's
+  const auto ev = run("cacc-evaluate --model " + d / "ens.h5" + " --dataset " + d / "p.h5" +
+                      " --split Test --out " + d / "e");
+  BOOST_TEST(ev.status == 0, ev.output);
+  // In the loop and exported for one.
+  r = run("cacc-replay --log " + d / "s1.h5" + " --model " + d / "ens.h5" +
+          " --start 5000 --end 5400");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("heap_allocations_in_loop=0\n") != std::string::npos, r.output);
+  r = run("cacc-export --model " + d / "ens.h5" + " --out " + d / "ens.hpp");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const std::string header = read_text(d / "ens.hpp");
+  for (const char* k : {"inline constexpr int members = 3;", "inline constexpr float m2_l0_0[",
+                        "std::vector<cacc::Weights> ensemble()"})
+    BOOST_TEST(header.find(k) != std::string::npos, k);
+  // What an ensemble cannot do, said before any training.
+  for (const std::string& bad : std::vector<std::string>{
+           " --ensemble 0", " --ensemble 65", " --ensemble 2 --checkpoint " + d / "ck.h5"}) {
+    r = run(base + " --model " + d / "x.h5" + bad);
+    BOOST_TEST(r.status != 0, bad);
+    BOOST_TEST(r.output.find("--") != std::string::npos, r.output);
+    BOOST_TEST(!fs::exists(d / "x.h5"));
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -53,7 +53,7 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
           "1.\n#include \"cacc/core/weights.hpp\"\n#include \"cacc/dsp/representation.hpp\"\n"
           "#include \"cacc/layers/layers.hpp\"\n#include \"cacc/models/profile.hpp\"\n"
           "#include \"cacc/models/thesis.hpp\"\n\n#include "
-          "<iterator>\n\n"
+          "<iterator>\n#include <vector>\n\n"
        << "namespace " << ns << " {\n\n"
        << "using Net = " << type << ";\n"
        << "using Representation = " << repr_type(rep, topo.input.c) << ";\n"
@@ -74,38 +74,62 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
        << "inline constexpr const char* classes[] = {";
     for (std::size_t c = 0; c < m.info.classes.size(); ++c)
       os << (c ? ", " : "") << quoted(m.info.classes[c]);
-    os << "};\n\nnamespace data {\n";
+    const auto members = m.all();
+    const std::size_t k_members = members.size();
+    // Member 0's arrays are l<i>_<k> (as for one network), member M's m<M>_l<i>_<k>.
+    auto array_name = [](std::size_t member, std::size_t i, std::size_t k) {
+      return (member ? "m" + std::to_string(member) + "_" : std::string()) + "l" +
+             std::to_string(i) + "_" + std::to_string(k);
+    };
+    os << "};\n// How many networks the model holds (an ensemble's members: average their "
+          "probabilities, as a StreamingClassifier made from ensemble() does).\n"
+          "inline constexpr int members = "
+       << k_members << ";\n\nnamespace data {\n";
     char buf[32];
-    for (std::size_t i = 0; i < topo.layers.size(); ++i) {
-      auto arrays = m.weights.layers[i].arrays;
-      if (topo.layers[i].kind == "batchnorm") { // fold: s = g / sqrt(v + eps), t = b - m s
-        const auto a = cacc::detail::bn_affine(m.weights.layers[i]);
-        for (std::size_t c = 0; c < a.s.size(); ++c)
-          arrays[0][c] = float(a.s[c]), arrays[1][c] = float(a.t[c]), arrays[2][c] = 0.0f,
-          arrays[3][c] = 1.0f;
-      }
-      for (std::size_t k = 0; k < arrays.size(); ++k) {
-        os << "inline constexpr float l" << i << "_" << k << "[" << arrays[k].size() << "] = { // "
-           << topo.group_name(i) << "/" << topo.layers[i].params[k].name << "\n";
-        for (std::size_t j = 0; j < arrays[k].size(); ++j) {
-          std::snprintf(buf, sizeof buf, "%.8ef,", double(arrays[k][j])); // 9 digits: exact
-          os << buf << ((j + 1) % 8 ? "" : "\n");
+    for (std::size_t mi = 0; mi < k_members; ++mi) {
+      const Weights& w = members[mi];
+      for (std::size_t i = 0; i < topo.layers.size(); ++i) {
+        auto arrays = w.layers[i].arrays;
+        if (topo.layers[i].kind == "batchnorm") { // fold: s = g / sqrt(v + eps), t = b - m s
+          const auto a = cacc::detail::bn_affine(w.layers[i]);
+          for (std::size_t c = 0; c < a.s.size(); ++c)
+            arrays[0][c] = float(a.s[c]), arrays[1][c] = float(a.t[c]), arrays[2][c] = 0.0f,
+            arrays[3][c] = 1.0f;
         }
-        os << "};\n";
+        for (std::size_t k = 0; k < arrays.size(); ++k) {
+          os << "inline constexpr float " << array_name(mi, i, k) << "[" << arrays[k].size()
+             << "] = { // " << (mi ? "member " + std::to_string(mi) + " " : std::string())
+             << topo.group_name(i) << "/" << topo.layers[i].params[k].name << "\n";
+          for (std::size_t j = 0; j < arrays[k].size(); ++j) {
+            std::snprintf(buf, sizeof buf, "%.8ef,", double(arrays[k][j])); // 9 digits: exact
+            os << buf << ((j + 1) % 8 ? "" : "\n");
+          }
+          os << "};\n";
+        }
       }
     }
-    os << "} // namespace data\n\n/// The weights, for cacc::make_network<Net> or a streaming "
-          "classifier (allocates: call it before the loop).\ninline cacc::Weights weights() {\n"
+    os << "} // namespace data\n\n/// The weights of member `member` (0: the network), for "
+          "cacc::make_network<Net> or a streaming classifier (allocates: call it before the "
+          "loop).\ninline cacc::Weights weights(int member = 0) {\n"
           "  cacc::Weights w;\n  w.layers.resize("
        << topo.layers.size() << ");\n";
-    for (std::size_t i = 0; i < topo.layers.size(); ++i) {
-      for (std::size_t k = 0; k < m.weights.layers[i].arrays.size(); ++k)
-        os << "  w.layers[" << i << "].arrays.emplace_back(std::begin(data::l" << i << "_" << k
-           << "), std::end(data::l" << i << "_" << k << "));\n";
-      if (topo.layers[i].kind == "batchnorm") // folded: var + eps must stay exactly 1
-        os << "  w.layers[" << i << "].epsilon = 1e-300;\n";
+    for (std::size_t mi = 0; mi < k_members; ++mi) {
+      os << (mi ? "  else if (member == " : "  if (member == ") << mi << ") {\n";
+      for (std::size_t i = 0; i < topo.layers.size(); ++i) {
+        for (std::size_t k = 0; k < members[mi].layers[i].arrays.size(); ++k)
+          os << "    w.layers[" << i
+             << "].arrays.emplace_back(std::begin(data::" << array_name(mi, i, k)
+             << "), std::end(data::" << array_name(mi, i, k) << "));\n";
+        if (topo.layers[i].kind == "batchnorm") // folded: var + eps must stay exactly 1
+          os << "    w.layers[" << i << "].epsilon = 1e-300;\n";
+      }
+      os << "  }\n";
     }
-    os << "  return w;\n}\n\n} // namespace " << ns << "\n";
+    os << "  return w;\n}\n\n/// Every member's weights (one for a single network), for "
+          "StreamingClassifier(ensemble(), config).\ninline std::vector<cacc::Weights> "
+          "ensemble() {\n  std::vector<cacc::Weights> v;\n  for (int i = 0; i < members; ++i) "
+          "v.push_back(weights(i));\n  return v;\n}\n\n} // namespace "
+       << ns << "\n";
   });
 }
 

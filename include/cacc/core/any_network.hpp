@@ -2,10 +2,12 @@
 /// \file
 /// A compiled network behind a virtual interface, so programs that serve several topologies
 /// (picked by the model file) instantiate each one once, in its own translation unit.
+#include "cacc/core/error.hpp"
 #include "cacc/core/network.hpp"
 #include "cacc/core/topology.hpp"
 #include "cacc/core/worker_pool.hpp"
 
+#include <algorithm>
 #include <memory>
 #include <span>
 #include <string>
@@ -64,6 +66,45 @@ private:
   Topology topology_;
   std::vector<std::unique_ptr<Network<Seq, Backend>>> nets_;
   std::unique_ptr<WorkerPool> pool_;
+};
+
+/// Several networks of one topology behind AnyNetwork: an ensemble whose output is the mean of its
+/// members' outputs (their class probabilities). The first member writes y, the others go through
+/// a scratch block of `chunk` samples allocated at construction, so a call allocates nothing.
+class EnsembleNetwork final : public AnyNetwork {
+public:
+  static constexpr std::size_t chunk = 64;
+
+  explicit EnsembleNetwork(std::vector<std::unique_ptr<AnyNetwork>> members)
+      : members_(std::move(members)) {
+    if (members_.empty()) throw Error("an ensemble needs at least one network");
+    for (const auto& m : members_)
+      if (m->topology().str() != members_[0]->topology().str())
+        throw Error("an ensemble's networks must share one topology");
+    scratch_.resize(chunk * members_[0]->output_size());
+  }
+  const Topology& topology() const noexcept override { return members_[0]->topology(); }
+  int threads() const noexcept override { return members_[0]->threads(); }
+  std::size_t members() const noexcept { return members_.size(); }
+
+  std::size_t forward_batch(std::span<const float> x, std::span<float> y) noexcept override {
+    const std::size_t in = input_shape().size(), out = output_size();
+    const std::size_t n = members_[0]->forward_batch(x, y);
+    for (std::size_t m = 1; m < members_.size(); ++m)
+      for (std::size_t b = 0; b < n; b += chunk) {
+        const std::size_t k = std::min(chunk, n - b);
+        members_[m]->forward_batch(x.subspan(b * in, k * in), std::span<float>(scratch_));
+        for (std::size_t i = 0; i < k * out; ++i) y[b * out + i] += scratch_[i];
+      }
+    const float inv = 1.0f / float(members_.size());
+    if (members_.size() > 1)
+      for (std::size_t i = 0; i < n * out; ++i) y[i] *= inv;
+    return n;
+  }
+
+private:
+  std::vector<std::unique_ptr<AnyNetwork>> members_;
+  std::vector<float> scratch_;
 };
 
 } // namespace cacc

@@ -3,13 +3,15 @@
 /// The model file (docs/model-format.md): HDF5, Keras-layout float32 arrays, one group per layer,
 /// checked against the compiled topology at load so a mismatch fails loudly and names both sides.
 #include "cacc/core/error.hpp"
-#include "cacc/core/version.hpp"
 #include "cacc/core/topology.hpp"
+#include "cacc/core/version.hpp"
 #include "cacc/core/weights.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/hdf5.hpp"
 
+#include <cstdio>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,15 +26,48 @@ struct ModelInfo {
   std::vector<std::string> classes;
   DynShape input_shape;
   std::map<std::string, std::string> metadata; ///< every other string attribute of the root
+  int ensemble = 1; ///< how many networks the file holds (their probabilities are averaged)
 };
 
-/// A loaded model: what the file says about itself, and its weights.
+/// The most networks one model file holds (an ensemble, docs/model-format.md).
+inline constexpr int max_ensemble = 64;
+
+/// A loaded model: what the file says about itself, and its weights. An ensemble (several
+/// networks of one topology whose class probabilities are averaged) holds its first member in
+/// `weights` and the others in `others`.
 struct Model {
   ModelInfo info;
   Weights weights;
+  std::vector<Weights> others; ///< members 2.. of an ensemble; empty: one network
+
+  int members() const noexcept { return 1 + int(others.size()); }
+  /// Every member's weights, the first one first.
+  std::vector<Weights> all() const {
+    std::vector<Weights> v{weights};
+    v.insert(v.end(), others.begin(), others.end());
+    return v;
+  }
 };
 
+/// The group that holds ensemble member i's layers (0: the root's "layers").
+inline std::string member_group(int i) {
+  if (i == 0) return "layers";
+  char b[32];
+  std::snprintf(b, sizeof b, "members/%02d/layers", i);
+  return b;
+}
+
 namespace detail {
+
+/// The root's `ensemble` attribute: how many networks the file holds (1 when absent).
+inline int ensemble_size(hid_t root, const std::string& where) {
+  if (!h5::has_attr(root, "ensemble")) return 1;
+  const auto k = h5::read_numeric_attrs<std::int64_t>(root, "ensemble", where);
+  if (k.size() != 1 || k[0] < 1 || k[0] > max_ensemble)
+    throw Error(where + ": ensemble must be one integer in 1.." + std::to_string(max_ensemble) +
+                " (the number of networks in the file)");
+  return int(k[0]);
+}
 
 inline ModelInfo read_info(const h5::File& f) {
   const std::string& where = f.path();
@@ -53,6 +88,7 @@ inline ModelInfo read_info(const h5::File& f) {
   const auto shape = h5::read_numeric_attrs<std::int64_t>(root, "input_shape", where);
   if (shape.size() != 3) throw Error(where + ": input_shape must hold 3 values (H, W, C)");
   info.input_shape = DynShape{int(shape[0]), int(shape[1]), int(shape[2])};
+  info.ensemble = ensemble_size(root, where);
   H5Aiterate2(
       root, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
       [](hid_t loc, const char* name, const H5A_info_t*, void* data) -> herr_t {
@@ -97,6 +133,52 @@ inline std::string first_difference(const std::string& found, const std::string&
 } // namespace detail
 
 /// Reads only the root attributes (to pick a compiled network, or to report).
+namespace detail {
+
+/// One network's layers from `group` ("layers", or an ensemble member's), checked against the
+/// compiled topology.
+inline Weights read_layers(hid_t file, const std::string& group, const Topology& expected,
+                           const std::string& where) {
+  Weights w;
+  h5::Handle layers = h5::open_group(file, group, where);
+  w.layers.resize(expected.layers.size());
+  for (std::size_t i = 0; i < expected.layers.size(); ++i) {
+    const auto& desc = expected.layers[i];
+    const std::string gname = expected.group_name(i);
+    const std::string gwhere =
+        where + ": layer " + (group == "layers" ? gname : group + "/" + gname);
+    h5::Handle g = h5::open_group(layers.get(), gname, where + ": /" + group);
+    if (!desc.activation.empty()) {
+      const std::string act = h5::has_attr(g.get(), "activation")
+                                  ? h5::read_string_attr(g.get(), "activation", gwhere)
+                                  : std::string("linear");
+      if (act != desc.activation)
+        throw Error(gwhere + ": activation is '" + act + "', expected '" + desc.activation + "'");
+    }
+    auto& lw = w.layers[i];
+    for (const auto& spec : desc.params) {
+      auto a = h5::read_array<float>(g.get(), spec.name, gwhere);
+      if (a.dims != spec.dims)
+        throw Error(gwhere + ": " + spec.name + " has shape " + h5::dims_str(a.dims) +
+                    ", expected " + h5::dims_str(spec.dims));
+      lw.arrays.push_back(std::move(a.data));
+    }
+    if (desc.kind == "batchnorm") {
+      const auto eps = h5::read_numeric_attrs<double>(g.get(), "epsilon", gwhere);
+      if (eps.size() != 1) throw Error(gwhere + ": epsilon must be a single number");
+      lw.epsilon = eps[0];
+    }
+  }
+  try {
+    w.check(expected);
+  } catch (const Error& e) {
+    throw Error(where + (group == "layers" ? "" : " (" + group + ")") + ": " + e.what());
+  }
+  return w;
+}
+
+} // namespace detail
+
 inline ModelInfo read_model_info(const std::string& path) {
   return detail::read_info(h5::File::open(path));
 }
@@ -119,39 +201,9 @@ inline Model load_model(const std::string& path, const Topology& expected) {
   if (m.info.classes.size() != outputs)
     throw Error(where + ": " + std::to_string(m.info.classes.size()) +
                 " class names for a network with " + std::to_string(outputs) + " outputs");
-  h5::Handle layers = h5::open_group(f.id(), "layers", where);
-  m.weights.layers.resize(expected.layers.size());
-  for (std::size_t i = 0; i < expected.layers.size(); ++i) {
-    const auto& desc = expected.layers[i];
-    const std::string gname = expected.group_name(i);
-    const std::string gwhere = where + ": layer " + gname;
-    h5::Handle g = h5::open_group(layers.get(), gname, where + ": /layers");
-    if (!desc.activation.empty()) {
-      const std::string act = h5::has_attr(g.get(), "activation")
-                                  ? h5::read_string_attr(g.get(), "activation", gwhere)
-                                  : std::string("linear");
-      if (act != desc.activation)
-        throw Error(gwhere + ": activation is '" + act + "', expected '" + desc.activation + "'");
-    }
-    auto& lw = m.weights.layers[i];
-    for (const auto& spec : desc.params) {
-      auto a = h5::read_array<float>(g.get(), spec.name, gwhere);
-      if (a.dims != spec.dims)
-        throw Error(gwhere + ": " + spec.name + " has shape " + h5::dims_str(a.dims) +
-                    ", expected " + h5::dims_str(spec.dims));
-      lw.arrays.push_back(std::move(a.data));
-    }
-    if (desc.kind == "batchnorm") {
-      const auto eps = h5::read_numeric_attrs<double>(g.get(), "epsilon", gwhere);
-      if (eps.size() != 1) throw Error(gwhere + ": epsilon must be a single number");
-      lw.epsilon = eps[0];
-    }
-  }
-  try {
-    m.weights.check(expected);
-  } catch (const Error& e) {
-    throw Error(where + ": " + e.what());
-  }
+  m.weights = detail::read_layers(f.id(), "layers", expected, where);
+  for (int i = 1; i < m.info.ensemble; ++i)
+    m.others.push_back(detail::read_layers(f.id(), member_group(i), expected, where));
   return m;
 }
 
@@ -171,11 +223,15 @@ inline void write_layers(hid_t loc, const std::string& group, const Topology& t,
   }
 }
 
-/// Writes a model atomically (a temporary file renamed into place).
-inline void save_model(const std::string& path, const Topology& t, const Weights& w,
+/// Writes a model atomically (a temporary file renamed into place): one network, or an ensemble
+/// of `members` networks of topology t (their probabilities are averaged by whoever runs it).
+inline void save_model(const std::string& path, const Topology& t, std::span<const Weights> members,
                        const std::vector<std::string>& classes,
                        const std::map<std::string, std::string>& metadata = {}) {
-  w.check(t);
+  if (members.empty() || int(members.size()) > max_ensemble)
+    throw Error(path + ": a model holds 1 to " + std::to_string(max_ensemble) + " networks, not " +
+                std::to_string(members.size()));
+  for (const auto& w : members) w.check(t);
   if (classes.size() != t.output().size())
     throw Error(path + ": " + std::to_string(classes.size()) + " class names for " +
                 std::to_string(t.output().size()) + " outputs");
@@ -189,11 +245,29 @@ inline void save_model(const std::string& path, const Topology& t, const Weights
     h5::write_numeric_attrs<std::int64_t>(root, "input_shape", {t.input.h, t.input.w, t.input.c},
                                           false, path);
     h5::write_string_attr(root, "cacc_version", cacc::version, path);
+    if (members.size() > 1)
+      h5::write_numeric_attrs<std::int64_t>(root, "ensemble", {std::int64_t(members.size())}, true,
+                                            path);
     for (const auto& [k, v] : metadata)
       if (k != "cacc_version") h5::write_string_attr(root, k, v, path);
-    write_layers(root, "layers", t, w, path);
+    for (std::size_t i = 0; i < members.size(); ++i)
+      write_layers(root, member_group(int(i)), t, members[i], path);
     f.close();
   });
+}
+
+/// One network.
+inline void save_model(const std::string& path, const Topology& t, const Weights& w,
+                       const std::vector<std::string>& classes,
+                       const std::map<std::string, std::string>& metadata = {}) {
+  save_model(path, t, std::span<const Weights>(&w, 1), classes, metadata);
+}
+
+/// A loaded model as it was (every member), with other metadata.
+inline void save_model(const std::string& path, const Topology& t, const Model& m,
+                       const std::map<std::string, std::string>& metadata) {
+  const auto members = m.all();
+  save_model(path, t, std::span<const Weights>(members), m.info.classes, metadata);
 }
 
 } // namespace cacc::io

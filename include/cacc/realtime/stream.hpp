@@ -40,6 +40,7 @@
 #include <span>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace cacc::rt {
 
@@ -92,8 +93,14 @@ public:
   };
 
   StreamingClassifier(const Weights& w, StreamConfig c = {})
-      : cfg_(c), debounce_(c), net_(make_network<Seq, Backend>(w)),
-        tensor_(make_tensor(c.preprocess)) {
+      : StreamingClassifier(std::span<const Weights>(&w, 1), c) {}
+
+  /// An ensemble: each window goes through every member and the class probabilities are their
+  /// mean (a tick costs a forward pass per member).
+  StreamingClassifier(std::span<const Weights> members, StreamConfig c)
+      : cfg_(c), debounce_(c), tensor_(make_tensor(c.preprocess)) {
+    if (members.empty()) throw Error("a streaming classifier needs at least one network");
+    for (const auto& w : members) nets_.push_back(make_network<Seq, Backend>(w));
     for (auto& b : ring_) b.fill(0.0);
     for (auto& p : probs_) p.fill(0.0f);
     last_.fill(0.0);
@@ -157,8 +164,17 @@ private:
             b[(newest + buffer - std::size_t(window - 1 - k)) & (buffer - 1)];
     }
     tensor_->compute(win_, x_.data());
-    net_->forward(std::span<const float, Seq::input_shape::size>(x_), probs_[std::size_t(j)]);
-    const auto& p = probs_[std::size_t(j)];
+    auto& p = probs_[std::size_t(j)];
+    const std::span<const float, Seq::input_shape::size> x(x_);
+    nets_[0]->forward(x, p);
+    if (nets_.size() > 1) {
+      for (std::size_t m = 1; m < nets_.size(); ++m) {
+        nets_[m]->forward(x, member_);
+        for (std::size_t c = 0; c < classes; ++c) p[c] += member_[c];
+      }
+      const float inv = 1.0f / float(nets_.size());
+      for (auto& v : p) v *= inv;
+    }
     const int c = window_class(p, cfg_.collision_probability);
     cls_[std::size_t(j)] = c;
     if constexpr (whole_arm)
@@ -168,7 +184,7 @@ private:
 
   StreamConfig cfg_;
   Debouncer<J> debounce_;
-  std::unique_ptr<Network<Seq, Backend>> net_;
+  std::vector<std::unique_ptr<Network<Seq, Backend>>> nets_; ///< one, or an ensemble's members
   std::unique_ptr<Tensor> tensor_;
   std::array<std::array<double, buffer>, J> ring_{};
   std::array<double, J> last_{};
@@ -176,6 +192,7 @@ private:
   std::array<double, std::size_t(window) * Repr::joints> win_{};
   std::array<float, Seq::input_shape::size> x_{};
   std::array<std::array<float, classes>, J> probs_{};
+  std::array<float, classes> member_{}; ///< one ensemble member's probabilities
   std::array<int, J> cls_{};
   std::int64_t ticks_ = 0, faults_ = 0;
   int next_ = 0;

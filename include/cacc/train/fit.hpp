@@ -93,6 +93,19 @@ inline double evaluate(FitModel& t, const Batch& data, std::vector<std::uint8_t>
   return data.n ? loss / double(data.n) : 0.0;
 }
 
+/// Class probabilities (n x classes) on a dataset in evaluation mode, batch_size samples at a time
+/// (an ensemble averages its members' from here).
+inline std::vector<float> probabilities(FitModel& t, const Batch& data, int batch_size = 32) {
+  const std::size_t in = t.input_size(), k = t.classes();
+  std::vector<float> out(data.n * k);
+  for (std::size_t s = 0; s < data.n; s += std::size_t(batch_size)) {
+    const int n = int(std::min<std::size_t>(std::size_t(batch_size), data.n - s));
+    const float* p = t.forward(data.x + s * in, n, false);
+    std::copy(p, p + std::size_t(n) * k, out.begin() + std::ptrdiff_t(s * k));
+  }
+  return out;
+}
+
 namespace detail {
 /// What a checkpoint must match to be resumed: the run's description and a fingerprint of its
 /// training and validation data (FNV-1a over the samples' bytes and labels).
