@@ -81,6 +81,7 @@ target_compile_definitions(cacc_app_training PRIVATE CACC_TRAIN_EXTERN)
 
 add_executable(cacc-train cacc-train.cpp)
 target_link_libraries(cacc-train PRIVATE cacc_app_training)
+target_compile_definitions(cacc-train PRIVATE ${CACC_MODEL_DEFINES}) # its recipe's shipped model
 install(TARGETS cacc-train)
 
 # A trial trainer: cacc-train over one candidate network (a generated header). cacc-tune compiles

@@ -48,7 +48,8 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
     train_and_evaluate
     profile_net/profile_net_trains_on_images_and_runs_on_logs
     profile_net/profile_arm_net_sees_the_whole_arm
-    profile_net/an_ensemble_trains_as_one_model_and_predicts_its_members_mean cacc_threshold
+    profile_net/an_ensemble_trains_as_one_model_and_predicts_its_members_mean
+    profile_net/the_default_recipe_fine_tunes_the_shipped_model_on_a_thesis_directory cacc_threshold
     cacc_baseline cacc_replay
     cacc_replay_detection cacc_convert json_outputs)
   foreach(t IN LISTS CACC_CLI_TESTS)

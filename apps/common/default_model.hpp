@@ -27,7 +27,8 @@ inline std::string shipped(const char* env, const std::string& file) {
 inline std::string default_model() { return detail::shipped("CACC_DEFAULT_MODEL", "default.h5"); }
 
 /// The default model for thesis images and thesis-format datasets: models/default-image.h5,
-/// trained only on simulated logs (docs/default-model.md).
+/// trained only on simulated logs (docs/default-model.md); also where cacc-train's default recipe
+/// starts from on a thesis-format directory.
 inline std::string default_image_model() {
   return detail::shipped("CACC_DEFAULT_IMAGE_MODEL", "default-image.h5");
 }

@@ -110,7 +110,8 @@ void write_predictions(const std::string& dir, const io::Model& m, const TrainDa
 
 } // namespace
 
-int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about) {
+int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about,
+               const Recipe* thesis_recipe) {
   if (nets.empty()) throw Error("train_main: no network compiled in");
   CLI::App app{about};
   apps::TrainArgs a;
@@ -129,7 +130,15 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   std::string net_help = "network:";
   for (const auto& n : nets)
     names.push_back(n.name), net_help += " " + n.name + " (" + n.type + ")";
-  app.add_option("--net", net, net_help)->check(CLI::IsMember(names))->capture_default_str();
+  if (thesis_recipe)
+    net_help += "; default on a thesis-format directory: the default recipe (--net " +
+                thesis_recipe->net + " --epochs " + std::to_string(thesis_recipe->epochs) +
+                " --ensemble " + std::to_string(thesis_recipe->ensemble) +
+                (thesis_recipe->augment ? " --augment" : "") +
+                (thesis_recipe->init ? " --init, a shipped pre-trained model" : "") +
+                ", each where its flag is not given), else " + net;
+  auto* net_opt =
+      app.add_option("--net", net, net_help)->check(CLI::IsMember(names))->capture_default_str();
   app.add_option("--inner-optimiser,--inner_optimiser", optimiser, "adam | sgd | rms")
       ->check(CLI::IsMember({"adam", "sgd", "rms", "rmsprop"}))
       ->capture_default_str();
@@ -169,9 +178,9 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                  "gives each trial its share of the node)")
       ->check(real_range(0, 1e9))
       ->capture_default_str();
-  app.add_option("--epochs", a.epochs, "at most this many epochs")
-      ->check(integer_range(1, 1000000))
-      ->capture_default_str();
+  auto* epochs_opt = app.add_option("--epochs", a.epochs, "at most this many epochs")
+                         ->check(integer_range(1, 1000000))
+                         ->capture_default_str();
   app.add_option("--patience", a.patience, "early stopping patience (0: off)")
       ->check(integer_range(0, 1000000))
       ->capture_default_str();
@@ -197,9 +206,11 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_flag("--cv-only", a.cv_only, "only cross-validate (--kfold, --cv): train no model");
   app.add_flag("--random-folds", a.random_folds,
                "k-fold over random windows, as the thesis did (leaks)");
-  app.add_flag("--augment", a.augment,
-               "augment training batches: images as the thesis did (rotation, zoom, shift, "
-               "shear), spectrum profiles by stretch, bin shift and noise");
+  auto* augment_opt =
+      app.add_flag("--augment,!--no-augment", a.augment,
+                   "augment training batches: images as the thesis did (rotation, zoom, shift, "
+                   "shear), spectrum profiles by stretch, bin shift and noise (--no-augment: "
+                   "not, also where the default recipe would)");
   app.add_option("--rotation", a.augmentation.rotation_deg, "augmentation rotation, degrees")
       ->check(non_negative_real())
       ->capture_default_str();
@@ -240,16 +251,19 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_option("--seed", a.seed, "random seed")->check(integer_range(0))->capture_default_str();
   threads_flag(app, a.threads, "threads of training and prediction");
   app.add_option("--log-dir", a.log_dir, "directory for the history (CSV and PNG)");
-  app.add_option("--init", a.init,
-                 "start from this model's weights instead of a random initialisation (the same "
-                 "--net, representation and preprocessing; e.g. pre-trained on simulated logs, "
-                 "fine-tuned here); every cross-validation fold starts there too");
-  app.add_option("--ensemble", a.ensemble,
-                 "train this many networks (seeds S, S+1000, ...) and save them as one model "
-                 "whose class probabilities are their mean; every cross-validation fold trains "
-                 "as many")
-      ->check(integer_range(1, io::max_ensemble))
-      ->capture_default_str();
+  auto* init_opt = app.add_option(
+      "--init", a.init,
+      "start from this model's weights instead of a random initialisation (the same --net, "
+      "representation and preprocessing; e.g. pre-trained on simulated logs, fine-tuned here; "
+      "ensemble member m from its member m mod its size); every cross-validation fold starts "
+      "there too; none: a random initialisation");
+  auto* ensemble_opt =
+      app.add_option("--ensemble", a.ensemble,
+                     "train this many networks (seeds S, S+1000, ...) and save them as one model "
+                     "whose class probabilities are their mean; every cross-validation fold trains "
+                     "as many")
+          ->check(integer_range(1, io::max_ensemble))
+          ->capture_default_str();
   app.add_option("--checkpoint", a.checkpoint, "write the training state here after every epoch");
   app.add_flag("--resume", a.resume, "continue from --checkpoint (same data, network and seed)");
   app.add_option("--result", a.result,
@@ -277,9 +291,27 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   }
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
+  if (format.empty() && !dataset.empty())
+    format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
+  // The default recipe: a thesis-format directory, no --net, and training (not a lookup).
+  const bool recipe = thesis_recipe && net_opt->count() == 0 && format == "thesis" &&
+                      !measure_latency && export_header.empty() && predict_split.empty();
+  if (recipe) {
+    net = thesis_recipe->net;
+    if (!epochs_opt->count()) a.epochs = thesis_recipe->epochs;
+    if (!ensemble_opt->count()) a.ensemble = thesis_recipe->ensemble;
+    if (!augment_opt->count()) a.augment = thesis_recipe->augment;
+  }
   const TrainNet& chosen =
       *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });
   try {
+    if (recipe && thesis_recipe->init && !init_opt->count()) a.init = thesis_recipe->init();
+    if (a.init == "none") a.init.clear();
+    if (recipe)
+      std::printf("the default recipe for a thesis-format directory: --net %s --epochs %d "
+                  "--ensemble %d%s%s%s\n",
+                  net.c_str(), a.epochs, a.ensemble, a.augment ? " --augment" : "",
+                  a.init.empty() ? "" : " --init ", a.init.c_str());
     const NetOps ops = chosen.ops();
     if (measure_latency) {
       const auto l = inference_latency(ops);
@@ -324,7 +356,6 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       std::printf("flags ok\n");
       return 0;
     }
-    if (format.empty()) format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
     const auto cache = data::InputCache::standard(!no_cache);
     if (!predict_split.empty()) {
       if (a.model.empty()) throw Error("--predict-split needs --model M.h5");

@@ -19,7 +19,20 @@ TrainNet train_net(std::string name, std::string type) {
   return {std::move(name), std::move(type), &net_ops<Net>};
 }
 
-/// Parses the flags (--help lists them), loads the dataset and trains the chosen network.
-int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about);
+/// What cacc-train trains on a thesis-format directory when --net is not given: the recipe that
+/// validated best on the thesis data (docs/models.md, "The default recipe"). Each part applies
+/// only where its own flag is not given; `--init none` keeps the recipe without its start,
+/// `--no-augment` without augmentation.
+struct Recipe {
+  std::string net;                 ///< a TrainNet's name
+  int epochs = 0, ensemble = 1;    ///< --epochs, --ensemble
+  bool augment = false;            ///< --augment
+  std::string (*init)() = nullptr; ///< the shipped model it fine-tunes (--init), nullptr: none
+};
+
+/// Parses the flags (--help lists them), loads the dataset and trains the chosen network (on a
+/// thesis-format directory with no --net: `thesis_recipe`'s, when given).
+int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about,
+               const Recipe* thesis_recipe = nullptr);
 
 } // namespace cacc::apps

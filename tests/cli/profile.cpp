@@ -15,6 +15,17 @@ using namespace cacc;
 using namespace cacc::test;
 namespace fs = std::filesystem;
 
+namespace {
+/// d/s<seed>.h5, a simulated log of `seconds` (the ensemble and recipe cases need no more: their
+/// checks are of what is trained and written, not of how well).
+void simulate_for(const TempDir& d, int seed, int seconds) {
+  const auto r =
+      run("cacc-simulate --seed " + std::to_string(seed) + " --duration " +
+          std::to_string(seconds) + " --out " + d / ("s" + std::to_string(seed) + ".h5"));
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+}
+} // namespace
+
 BOOST_AUTO_TEST_SUITE(profile_net)
 
 // ProfileNet end to end: profiles from images equal profiles from logs, so a model trained on a
@@ -191,7 +202,7 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
 // one by one here, the real-time loop, the exported header; every fold trains K too.
 BOOST_AUTO_TEST_CASE(an_ensemble_trains_as_one_model_and_predicts_its_members_mean) {
   TempDir d;
-  for (int s : {1, 2}) simulate(d, s);
+  for (int s : {1, 2}) simulate_for(d, s, 120);
   const std::string logs = " --logs " + d / "s1.h5" + " " + d / "s2.h5";
   auto r = run("cacc-dataset" + logs +
                " --joints 2 4 --stride 20 --max-per-class 40 --test-fraction 0.3 --seed 4"
@@ -203,6 +214,7 @@ BOOST_AUTO_TEST_CASE(an_ensemble_trains_as_one_model_and_predicts_its_members_me
   r = run(base + " --model " + d / "one.h5");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   r = run(base + " --model " + d / "ens.h5" + " --ensemble 3 --kfold 2 --result " + d / "r.json");
+  // (3 members over 2 folds and the model: 9 trainings, about 2 s here)
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   for (const char* k : {"fold 2/2, member 3/3", "model, member 2/3", "member 3/3: validation",
                         "ensemble of 3; best epochs"})
@@ -274,6 +286,54 @@ BOOST_AUTO_TEST_CASE(an_ensemble_trains_as_one_model_and_predicts_its_members_me
     BOOST_TEST(r.status != 0, bad);
     BOOST_TEST(r.output.find("--") != std::string::npos, r.output);
     BOOST_TEST(!fs::exists(d / "x.h5"));
+  }
+}
+
+// cacc-train on a thesis-format directory with no --net: the default recipe (ProfileNet, an
+// ensemble, fine-tuned from the shipped pre-trained model), each part where its flag is absent.
+// With a learning rate of 1e-9 each member stays where the shipped model's member started it.
+BOOST_AUTO_TEST_CASE(the_default_recipe_fine_tunes_the_shipped_model_on_a_thesis_directory) {
+  TempDir d;
+  for (int s : {1, 2}) simulate_for(d, s, 120);
+  auto r = run("cacc-dataset --logs " + d / "s1.h5" + " " + d / "s2.h5" +
+               " --joints 2 4 --stride 20 --max-per-class 20 --test-fraction 0.3 --seed 4 --out " +
+               d / "img");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const std::string shipped = std::string(CACC_SOURCE_DIR) + "/models/default-image.h5";
+  const std::string base = "cacc-train --dataset " + d / "img" + " --seed 2 --learning-rate 1e-9";
+  r = run(base + " --epochs 1 --model " + d / "m.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("the default recipe for a thesis-format directory: --net profile "
+                           "--epochs 1 --ensemble 5 --augment --init " +
+                           shipped) != std::string::npos,
+             r.output);
+  const auto t = models::ProfileNet::topology();
+  const auto pre = io::load_model(shipped, t).all();
+  const auto tuned = io::load_model(d / "m.h5", t);
+  BOOST_TEST(tuned.info.metadata.at("representation") == "profile");
+  BOOST_TEST_REQUIRE(tuned.members() == 5);
+  const auto members = tuned.all();
+  auto distance = [](const std::vector<float>& a, const std::vector<float>& b) {
+    float m = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+    return m;
+  };
+  for (std::size_t m = 0; m < members.size(); ++m) // member m from shipped member m mod its size
+    BOOST_TEST(distance(members[m].layers[0].arrays[0], pre[m % pre.size()].layers[0].arrays[0]) <
+               1e-5f);
+  // --init none: the recipe from a random start; --ensemble 2: two members; --no-augment.
+  r = run(base + " --epochs 1 --init none --ensemble 2 --no-augment --model " + d / "n.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("--ensemble 2\n") != std::string::npos, r.output); // no --augment
+  const auto fresh = io::load_model(d / "n.h5", t);
+  BOOST_TEST(fresh.members() == 2);
+  BOOST_TEST(distance(fresh.weights.layers[0].arrays[0], pre[0].layers[0].arrays[0]) > 1e-2f);
+  // Another --net is the user's choice: no recipe.
+  if (!sanitized) {
+    r = run(base + " --epochs 1 --net thesis --model " + d / "t.h5");
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(r.output.find("default recipe") == std::string::npos, r.output);
+    BOOST_TEST(io::read_model_info(d / "t.h5").ensemble == 1);
   }
 }
 
