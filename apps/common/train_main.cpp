@@ -287,7 +287,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   {
     std::string name = argv[0] ? argv[0] : "cacc-train";
     name = name.substr(name.rfind('/') + 1);
-    app.footer("Example:\n  " + name + " --dataset ../shared/thesis-data --epochs 40 --model m.h5");
+    app.footer("Example:\n  " + name + " --dataset ../shared/thesis-data --model m.h5 --seed 1");
   }
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
@@ -301,6 +301,18 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (!epochs_opt->count()) a.epochs = thesis_recipe->epochs;
     if (!ensemble_opt->count()) a.ensemble = thesis_recipe->ensemble;
     if (!augment_opt->count()) a.augment = thesis_recipe->augment;
+  }
+  // A lookup of a model file (--predict-split, --export-header) with no --net: the compiled
+  // network it fits (a model of the default recipe is a ProfileNet). A file that fits none is
+  // refused by the loader below, naming it.
+  if (net_opt->count() == 0 && (!predict_split.empty() || !export_header.empty()) &&
+      std::filesystem::is_regular_file(a.model)) {
+    try {
+      const std::string topology = io::read_model_info(a.model).topology;
+      for (const auto& n : nets)
+        if (n.ops().topology.str() == topology) net = n.name;
+    } catch (const std::exception&) {
+    }
   }
   const TrainNet& chosen =
       *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });

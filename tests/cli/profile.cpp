@@ -321,6 +321,14 @@ BOOST_AUTO_TEST_CASE(the_default_recipe_fine_tunes_the_shipped_model_on_a_thesis
   for (std::size_t m = 0; m < members.size(); ++m) // member m from shipped member m mod its size
     BOOST_TEST(distance(members[m].layers[0].arrays[0], pre[m % pre.size()].layers[0].arrays[0]) <
                1e-5f);
+  // Its model classified and exported with no --net: the network is the one the file fits.
+  r = run("cacc-train --dataset " + d / "img" + " --model " + d / "m.h5" +
+          " --predict-split Test --predictions " + d / "pr");
+  BOOST_TEST(r.status == 0, r.output);
+  BOOST_TEST(fs::exists(d / "pr/predictions.csv"));
+  r = run("cacc-train --model " + d / "m.h5" + " --export-header " + d / "m.hpp");
+  BOOST_TEST(r.status == 0, r.output);
+  BOOST_TEST(read_text(d / "m.hpp").find("inline constexpr int members = 5;") != std::string::npos);
   // --init none: the recipe from a random start; --ensemble 2: two members; --no-augment.
   r = run(base + " --epochs 1 --init none --ensemble 2 --no-augment --model " + d / "n.h5");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
