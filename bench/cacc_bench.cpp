@@ -1,9 +1,10 @@
 // cacc-bench: what a robotics engineer asks of the engine. Single thread, except the _2Threads
 // batches (NetworkModel splitting a batch over two threads, timed in wall time). Each network
-// benchmark reports achieved GFLOP/s (FLOPs counted from the shapes) and, for batch 1, latency
-// percentiles against the 1 ms control-loop deadline; BM_PeakFMA measures this core's FMA peak so
-// that
-// %-of-peak reads off one run.
+// benchmark reports achieved GFLOP/s (FLOPs counted from the shapes, as a direct convolution does
+// them: the 3 x 3 layers that run as Winograd F(2 x 2, 3 x 3) do 2.25 x fewer multiply-adds, so a
+// network of them can exceed BM_PeakFMA) and, for batch 1, latency percentiles against the 1 ms
+// control-loop deadline; BM_PeakFMA measures this core's FMA peak so that %-of-peak reads off one
+// run.
 #include "cacc/core.hpp"
 #include "cacc/core/any_network.hpp"
 #include "cacc/core/version.hpp"

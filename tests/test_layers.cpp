@@ -1,6 +1,7 @@
 // One layer at a time against PyTorch, both backends; shape rules; topology strings.
 #define BOOST_TEST_MODULE layers
 #include "cacc/core/stage.hpp"
+#include "cacc/kernels/winograd_simd.hpp"
 #include "common.hpp"
 
 using namespace cacc;
@@ -50,6 +51,62 @@ BOOST_AUTO_TEST_CASE(custom_layer_leaky_relu) {
 
 BOOST_AUTO_TEST_CASE(conv3x3) {
   test::check_against_reference<Sequential<Input<7, 9, 5>, Conv2D<6, 3>>>("layer_conv3");
+}
+namespace {
+/// Whether layer L of S runs as Winograd F(2 x 2, 3 x 3) on backend B.
+template <class S, class B, int L>
+constexpr bool winograd_layer() {
+  using N = Network<S, B>;
+  return kernels::winograd::applies<N::plan.in[L], N::plan.out[L], 3, 3, B::lanes>();
+}
+template <class S, class... More>
+void check_winograd(const std::string& name) {
+#if XSIMD_WITH_AVX2
+  test::check_against_reference<S, test::Avx2Backend, test::Sse2Backend, More...>(name);
+#else
+  test::check_against_reference<S, test::Sse2Backend, More...>(name);
+#endif
+}
+} // namespace
+
+// Winograd F(2 x 2, 3 x 3) against PyTorch on every SIMD backend the build can run (the scalar
+// backend, always direct, is compared too): channels that are no SIMD multiple, a fused
+// BatchNorm after a ReLU, tiles 5 x 3.
+BOOST_AUTO_TEST_CASE(conv3x3_winograd) {
+  using S = Sequential<Input<6, 10, 20>, Conv2D<24, 3>, Conv2D<40, 3, Act::relu>, BatchNorm>;
+  // The network's input is compact (a stride of 20 floats, no multiple of 8 or 16): with 8 or 16
+  // lanes its first conv runs directly.
+  static_assert(DefaultBackend::lanes % 8 != 0 || !winograd_layer<S, DefaultBackend, 0>());
+  static_assert(winograd_layer<S, DefaultBackend, 1>() &&
+                winograd_layer<S, test::Sse2Backend, 1>());
+  check_winograd<S>("layer_conv3_winograd");
+}
+// A layer cut into several blocks of tile rows, with a folded BatchNorm.
+BOOST_AUTO_TEST_CASE(conv3x3_winograd_blocks) {
+  using S = Sequential<Input<12, 12, 128>, Conv2D<48, 3>, BatchNorm, Flatten, Dense<10>>;
+  using N = Network<S, DefaultBackend>;
+  static_assert(winograd_layer<S, DefaultBackend, 0>());
+  constexpr auto p =
+      kernels::winograd::plan<N::plan.in[0], N::plan.out[0], DefaultBackend::lanes>();
+  static_assert(p.rows == 2 && p.tiles == 12, "6 tile rows in blocks of 2");
+  check_winograd<S>("layer_conv3_winograd_blocks");
+}
+// The filter transform G g G^T of a kernel of small integers, computed here by hand.
+BOOST_AUTO_TEST_CASE(winograd_filter_transform_by_hand) {
+  // g = [[1, 2, 3], [4, 5, 6], [7, 8, 9]] for one input and one output channel.
+  const float g[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  float u[16];
+  kernels::winograd::transform_filter(g, 1, 1, u);
+  // G g G^T: row 1 of G g is (g0 + g1 + g2) / 2 = (6, 7.5, 9); its column transform gives
+  // (6, 11.25, 3.75, 9). Corners are g's corners.
+  BOOST_TEST(u[0] == 1.0f);
+  BOOST_TEST(u[3] == 3.0f);
+  BOOST_TEST(u[12] == 7.0f);
+  BOOST_TEST(u[15] == 9.0f);
+  BOOST_TEST(u[4] == 6.0f);
+  BOOST_TEST(u[5] == 11.25f);
+  BOOST_TEST(u[6] == 3.75f);
+  BOOST_TEST(u[7] == 9.0f);
 }
 BOOST_AUTO_TEST_CASE(conv5x5_relu) {
   test::check_against_reference<Sequential<Input<6, 5, 3>, Conv2D<20, 5, Act::relu>>>(

@@ -77,6 +77,14 @@ NETS = {
     "profile_abs_net": profile_family(129, 3, 16, 32, 32, 3) + (6,),
     "profile_arm_net": profile_family(129, 8, 32, 32, 32, 3) + (6,),
     "profile_arm_detrend_net": profile_family(129, 15, 32, 32, 32, 3) + (6,),
+    # 3 x 3 convolutions the SIMD backends run as Winograd F(2 x 2, 3 x 3): channel counts that
+    # are no multiple of the SIMD width (24 in, 40 out), tiles of 5 x 3, a fused BatchNorm; a
+    # layer cut into three blocks of tile rows (12 x 12 x 128 in, 48 out) with a folded BatchNorm,
+    # read through a dense layer (every output counts, the file stays small).
+    "layer_conv3_winograd": ((6, 10, 20), [
+        ("conv2d", 24, 3, "linear"), ("conv2d", 40, 3, "relu"), ("batchnorm",)], 4),
+    "layer_conv3_winograd_blocks": ((12, 12, 128), [
+        ("conv2d", 48, 3, "linear"), ("batchnorm",), ("flatten",), ("dense", 10, "linear")], 3),
 }
 
 

@@ -9,10 +9,12 @@
 #include "cacc/core/weights.hpp"
 #include "cacc/kernels/conv2d_scalar.hpp"
 #include "cacc/kernels/conv2d_simd.hpp"
+#include "cacc/kernels/winograd_simd.hpp"
 #include "cacc/layers/detail/fold.hpp"
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace cacc {
 
@@ -32,24 +34,40 @@ struct ConvCore {
     static constexpr Layout I = Ctx::in, O = Ctx::out;
     static constexpr Fusion F = Ctx::fusion;
     static constexpr bool epi = F.bn_epi >= 0;
+    using Bk = typename Ctx::backend;
+    /// 3 x 3 layers with whole 2 x 2 tiles and 16 or more input channels run as Winograd
+    /// F(2 x 2, 3 x 3) on SIMD backends (cacc/kernels/winograd_simd.hpp), the rest directly.
+    static constexpr bool wino = kernels::winograd::applies<I, O, KH, KW, Bk::lanes>();
+    static constexpr kernels::winograd::Plan wp = kernels::winograd::plan<I, O, Bk::lanes>();
+    static constexpr std::size_t wsize = std::size_t(KH) * KW * I.c * O.cs;
     alignas(64) float out[O.elems()]{};
-    alignas(64) float w[std::size_t(KH) * KW * I.c * O.cs]{};
+    alignas(64) float w[wino ? std::size_t(16) * I.c * O.cs : wsize]{}; ///< kernel or U = G g G^T
     alignas(64) float b[O.cs]{};
     alignas(64) float es[epi ? O.cs : 1]{};
     alignas(64) float et[epi ? O.cs : 1]{};
+    alignas(64) float wv[wino ? wp.vsize : 1]{}; ///< Winograd scratch: transformed inputs
+    alignas(64) float wm[wino ? wp.msize : 1]{}; ///< ... and their products with U
 
     void prepare(const Weights& wt) {
       const auto& own = wt.layers[Ctx::index];
       std::optional<detail::Affine> fold;
       if constexpr (F.bn_fold >= 0) fold = detail::bn_affine(wt.layers[F.bn_fold]);
-      detail::pack_linear(own.arrays[0], own.arrays[1], std::size_t(KH) * KW * I.c, Filters, O.cs,
-                          nullptr, fold ? &*fold : nullptr, w, b);
+      if constexpr (wino) {
+        std::vector<float> packed(wsize);
+        detail::pack_linear(own.arrays[0], own.arrays[1], std::size_t(KH) * KW * I.c, Filters, O.cs,
+                            nullptr, fold ? &*fold : nullptr, packed.data(), b);
+        kernels::winograd::transform_filter(packed.data(), I.c, O.cs, w);
+      } else {
+        detail::pack_linear(own.arrays[0], own.arrays[1], std::size_t(KH) * KW * I.c, Filters, O.cs,
+                            nullptr, fold ? &*fold : nullptr, w, b);
+      }
       if constexpr (epi) detail::pack_affine(detail::bn_affine(wt.layers[F.bn_epi]), es, et);
     }
     void run(const float* in) noexcept {
-      using Bk = typename Ctx::backend;
       if constexpr (Bk::lanes == 1)
         kernels::scalar::conv2d<I, O, KH, KW, F.act, epi>(in, w, b, es, et, out);
+      else if constexpr (wino)
+        kernels::winograd::conv3x3<Bk, I, O, F.act, epi>(in, w, b, es, et, wv, wm, out);
       else
         kernels::simd::conv2d<Bk, I, O, KH, KW, F.act, epi>(in, w, b, es, et, out);
     }
