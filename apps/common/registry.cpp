@@ -24,13 +24,8 @@ LoadedNetwork load_network(const std::string& model_path, int threads) {
     data::check_model_metadata(m.info.metadata, model_path);
     out.name = e.name;
     out.info = m.info;
-    out.net = e.make(m.weights, threads);
-    if (!m.others.empty()) { // an ensemble: its members' probabilities averaged
-      std::vector<std::unique_ptr<AnyNetwork>> members;
-      members.push_back(std::move(out.net));
-      for (const auto& w : m.others) members.push_back(e.make(w, threads));
-      out.net = std::make_unique<EnsembleNetwork>(std::move(members));
-    }
+    // An ensemble's members' probabilities are averaged.
+    out.net = make_ensemble(m.all(), [&](const Weights& w) { return e.make(w, threads); });
     return out;
   }
   std::string names;

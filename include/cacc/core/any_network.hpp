@@ -107,4 +107,14 @@ private:
   std::vector<float> scratch_;
 };
 
+/// The network of a model's members: `make(weights)` for one, their EnsembleNetwork for several.
+template <class Make>
+std::unique_ptr<AnyNetwork> make_ensemble(std::span<const Weights> members, Make&& make) {
+  if (members.empty()) throw Error("an ensemble needs at least one network");
+  if (members.size() == 1) return make(members[0]);
+  std::vector<std::unique_ptr<AnyNetwork>> nets;
+  for (const auto& w : members) nets.push_back(make(w));
+  return std::make_unique<EnsembleNetwork>(std::move(nets));
+}
+
 } // namespace cacc
