@@ -184,7 +184,12 @@ BOOST_AUTO_TEST_CASE(learns_contact_states_from_simulated_logs) {
   train::Trainer<Net, float> t(2, 5);
   train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
   train::FitOptions o;
+#ifdef CACC_SANITIZED
+  o.epochs = 1; // 40 s of the sanitizer stage for 8 epochs: there the path runs, the bar is the
+                // Release build's
+#else
   o.epochs = 8;
+#endif
   o.ema = 0.99;
   o.class_weight = train::balanced_class_weights(y.data(), y.size(), 3);
   const train::Batch tr{x.data(), y.data(), y.size()}, va{vx.data(), vy.data(), vy.size()};
@@ -192,7 +197,11 @@ BOOST_AUTO_TEST_CASE(learns_contact_states_from_simulated_logs) {
   train::evaluate(t, va, pred);
   const train::Confusion cm(3, vy.data(), pred.data(), vy.size());
   BOOST_TEST_MESSAGE("accuracy on the unseen log: " << cm.accuracy());
+#ifndef CACC_SANITIZED
   BOOST_TEST(cm.accuracy() >= 0.70, "accuracy on the unseen log " << cm.accuracy());
+#else
+  BOOST_TEST(pred.size() == vy.size());
+#endif
 }
 
 BOOST_AUTO_TEST_CASE(stops_after_patience_epochs_without_improvement) {
