@@ -47,7 +47,7 @@ std::vector<std::pair<std::int64_t, std::int64_t>> collisions(const io::TorqueLo
 
 Score score(const std::string& name, const Method& m, const std::vector<io::TorqueLog>& logs,
             int stride, const data::WindowSpec& spec) {
-  const int tail = spec.length - spec.lead;
+  const int tail = spec.tail_ms() + spec.period_ms; // ms from a decision point to its window's end
   Score s{name, {}, {}, {}, 0, 0, 0};
   for (const auto& l : logs) {
     const auto [lo, hi] = data::window_range(l, spec);
@@ -63,7 +63,8 @@ Score score(const std::string& name, const Method& m, const std::vector<io::Torq
     for (const auto& [on, off] : collisions(l)) {
       ++s.collisions;
       std::optional<std::int64_t> hit;
-      for (std::int64_t ms = std::max(on, lo); ms < std::min(off + tail, hi + 1) && !hit; ++ms)
+      for (std::int64_t ms = std::max(on, lo); ms < std::min(off + tail, hi + 1) && !hit;
+           ms += spec.period_ms)
         for (std::size_t col = 0; col < l.joints() && !hit; ++col)
           if (m(l, col, ms) == 2) hit = ms;
       if (hit) s.delays.push_back(double(*hit + tail - on));
@@ -114,20 +115,21 @@ int main(int argc, char** argv) {
   cacc::apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
+    // One window for every method: the model's (its rate and lead), or --lead at 1 kHz.
+    std::optional<apps::LoadedNetwork> net;
+    if (!model.empty()) net = apps::load_network(model);
+    data::WindowSpec spec = net ? data::window_spec_of(net->info.metadata) : data::WindowSpec{};
+    if (lead) spec = data::window_spec_at(spec.rate_hz(), *lead, "--lead");
+    const std::string whose = net ? "the model's" : "cacc's";
     std::vector<io::TorqueLog> train, test;
-    for (const auto& p : train_logs) train.push_back(log_flags.read(p));
-    for (const auto& p : test_logs) test.push_back(log_flags.read(p));
+    for (const auto& p : train_logs) train.push_back(log_flags.read(p, spec.rate_hz(), whose));
+    for (const auto& p : test_logs) test.push_back(log_flags.read(p, spec.rate_hz(), whose));
     for (const auto* set : {&train, &test})
       for (std::size_t k = 0; k < set->size(); ++k)
         if ((*set)[k].label.empty() || (*set)[k].joints() != train.front().joints())
           throw Error((set == &train ? train_logs : test_logs)[k] +
                       ": needs /label and the joints of the first training log");
 
-    // One window for every method: the model's, or --lead.
-    std::optional<apps::LoadedNetwork> net;
-    if (!model.empty()) net = apps::load_network(model);
-    data::WindowSpec spec = net ? data::window_spec_of(net->info.metadata) : data::WindowSpec{};
-    if (lead) spec.lead = *lead;
     std::vector<Score> scores;
     const auto constant = baseline::ObserverThreshold::fit(train, false, spec);
     scores.push_back(score(
@@ -170,7 +172,7 @@ int main(int argc, char** argv) {
     }
     std::ostringstream os;
     os << "cacc-baseline: fitted on " << train.size() << " logs, scored on " << test.size()
-       << " logs, every joint, a window every " << stride << " ms, " << spec.lead
+       << " logs, every joint, a window every " << stride << " ms, " << spec.lead_ms()
        << " ms of it before its decision point\n";
     char head[256];
     std::snprintf(head, sizeof head, "%-30s %8s %8s %13s %9s %9s %10s\n", "method", "accuracy",

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     const io::Model& m = loop.model;
     const apps::LoopFn run = loop.run;
     // Plain argmax and the model's preprocessing: the candidates are replayed from the record.
-    rt::StreamConfig cfg = rt::stream_config_of(m.info.metadata, model);
+    rt::StreamConfig cfg = loop.config(model);
     const rt::OperatingPoint recorded =
         rt::operating_point_of(m.info.metadata, model).value_or(rt::OperatingPoint{});
     rt::OperatingPoint base = recorded;
@@ -131,13 +131,15 @@ int main(int argc, char** argv) {
     cfg.collision_probability = 0;
     std::vector<io::TorqueLog> read;
     for (const auto& p : logs) {
-      read.push_back(log_flags.read(p));
+      read.push_back(log_flags.read(p, loop.spec.rate_hz(), "the model's"));
       const auto& l = read.back();
       if (l.label.empty()) throw Error(p + ": no /label: calibration needs labelled logs");
       if (l.joints() != std::size_t(apps::loop_joints))
         throw Error(p + ": " + std::to_string(l.joints()) + " joints; the loop is compiled for " +
                     std::to_string(apps::loop_joints));
-      if (l.samples() < 100) throw Error(p + ": shorter than one window of 100 samples");
+      if (l.samples() < std::size_t(loop.spec.length))
+        throw Error(p + ": shorter than one window of " + std::to_string(loop.spec.length) +
+                    " samples");
     }
     std::vector<apps::LoopRun> runs;
     std::vector<rt::LoopTrace> traces;
@@ -147,7 +149,8 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "\n");
     for (std::size_t i = 0; i < read.size(); ++i)
-      traces.push_back({read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision});
+      traces.push_back(
+          {read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision, loop.spec.period_ms});
     const auto rows = rt::sweep<apps::loop_joints>(traces, thresholds, confirmations, base);
     if (rows.front().detection.collisions == 0)
       throw Error("the logs hold no labelled collision: nothing to calibrate on");

@@ -15,6 +15,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+
 #include <filesystem>
 #include <iostream>
 
@@ -102,7 +104,11 @@ int main(int argc, char** argv) {
       if (meta.count("representation") && meta.at("representation") != t.representation)
         throw Error(dataset + ": representation '" + t.representation +
                     "', the model was trained on '" + meta.at("representation") + "'");
-      if (const int lead = data::window_spec_of(meta, model).lead; t.window_lead != lead)
+      const data::WindowSpec spec = data::window_spec_of(meta, model);
+      if (std::abs(t.sample_rate_hz - spec.rate_hz()) > 1e-6 * spec.rate_hz())
+        throw Error(dataset + ": its windows are of logs at " + data::rate_str(t.sample_rate_hz) +
+                    ", the model's at " + data::rate_str(spec.rate_hz()));
+      if (const int lead = spec.lead_ms(); t.window_lead != lead)
         throw Error(dataset + ": its windows lead their decision point by " +
                     std::to_string(t.window_lead) + " ms, the model's by " + std::to_string(lead) +
                     " ms (cacc-dataset --lead)");

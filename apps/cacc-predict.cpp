@@ -19,6 +19,7 @@
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/tensor_file.hpp"
 #include "cacc/plot/log.hpp"
+#include "cacc/realtime/calibrate.hpp"
 #include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "cacc/sim/simulator.hpp"
@@ -327,7 +328,9 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   }
   const std::size_t col = log.column(*q.joint);
   const data::WindowSpec spec = data::window_spec_of(c.net.info.metadata);
-  const int tail = spec.length - spec.lead; // ms of a window from its decision point on
+  data::check_rate(log, source, spec.rate_hz(), "the model's");
+  // ms of a window from its decision point to its end (one sample period after its last sample)
+  const int tail = spec.tail_ms() + spec.period_ms;
   const auto [first, last] = data::window_range(log, spec);
   if (!q.start)
     q.start = ask("--start", "start ms (windows exist for " + std::to_string(first) + ".." +
@@ -361,11 +364,15 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   std::vector<Row> rows;
   std::vector<std::int64_t> ms;
   std::vector<std::uint8_t> pred;
-  std::vector<double> buf(100);
+  std::vector<double> buf(std::size_t(spec.length));
   std::vector<float> x(in.size());
   Latency lat;
   Clock clk;
   for (std::int64_t t = *q.start; t < *q.end; t += q.stride) {
+    // A decision point is a sample: below 1 kHz, the milliseconds between samples are skipped.
+    if (const std::size_t i = log.index_at(t);
+        spec.period_ms > 1 && (i >= log.samples() || log.time_ms[i] != t))
+      continue;
     Row r{data::window_file_name(*q.joint, t), std::vector<float>(k), -1, t, *q.joint};
     clk.start();
     data::window_at(log, col, t, spec, buf);
@@ -458,9 +465,10 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
                  const std::string& out_dir, bool json) {
   const apps::ModelLoop loop = apps::loop_for(model_path);
   const auto& md = loop.model.info.metadata;
-  const rt::StreamConfig cfg = rt::stream_config_of(md, model_path);
+  const rt::StreamConfig cfg = loop.config(model_path);
   const auto point = rt::operating_point_of(md, model_path);
-  const data::WindowSpec spec = data::window_spec_of(md);
+  const data::WindowSpec& spec = loop.spec;
+  data::check_rate(log, source, spec.rate_hz(), "the model's");
   if (log.joints() != std::size_t(apps::loop_joints))
     throw Error(source + ": " + std::to_string(log.joints()) +
                 " joints; the real-time loop is compiled for " + std::to_string(apps::loop_joints));
@@ -502,7 +510,7 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
     std::snprintf(b, sizeof b, "accuracy: %.4f (the arm state against the label, per tick)\n",
                   double(right) / double(n));
     out << b;
-    const eval::DetectionRules rules{200, std::size_t(cfg.hold_ticks)};
+    const eval::DetectionRules rules = rt::detection_rules(spec.period_ms, cfg.hold_ticks);
     ev = eval::detection_events(log.label, r.state, rules);
     const eval::Detection d = eval::detect(log.time_ms, ev);
     out << apps::detection_lines(d);
@@ -710,8 +718,9 @@ int main(int argc, char** argv) {
     if (fs::is_directory(input) || fs::path(input).extension() == ".png")
       return predict_images(c, input, split);
     if (!fs::exists(input)) throw Error(input + ": no such file or directory");
-    if (to_loop) return predict_loop(c.model_path, log_flags.read(input), input, out_dir, json);
-    return predict_log(c, log_flags.read(input), input, q);
+    if (to_loop) // (at the model's rate, checked there)
+      return predict_loop(c.model_path, log_flags.read_any_rate(input), input, out_dir, json);
+    return predict_log(c, log_flags.read_any_rate(input), input, q); // the model's rate, checked
   } catch (const std::exception& e) {
     std::cerr << "cacc-predict: error: " << e.what() << "\n";
     return 1;

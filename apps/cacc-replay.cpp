@@ -1,5 +1,5 @@
 // cacc-replay: feed a torque log through the streaming classifier tick by tick, as fast as
-// possible or paced at 1 kHz, and report latency, allocations and detection as key=value lines.
+// possible or paced at its rate, and report latency, allocations and detection as key=value lines.
 //   cacc-replay --log LOG.h5 [--model M.h5] [--realtime [--rt-priority N] [--cpu K]]
 #include "cacc/baseline/observer_threshold.hpp"
 #include "cacc/data/model_metadata.hpp"
@@ -8,6 +8,7 @@
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/realtime/calibrate.hpp"
 #include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "cacc/realtime/thread.hpp"
@@ -46,7 +47,7 @@ std::vector<std::uint8_t> observer_states(const io::TorqueLog& log,
   const std::size_t len = std::size_t(spec.length);
   for (std::size_t i = 0; i < log.samples(); ++i) {
     if (i + 1 >= len) {
-      const std::int64_t ms = log.time_ms[i + 1 - len] + spec.lead;
+      const std::int64_t ms = log.time_ms[i + 1 - len] + spec.lead_ms();
       for (int j = 0; j < J; ++j) d.classified(j, ob.classify(log, std::size_t(j), ms, spec), i);
     }
     state[i] = std::uint8_t(d.update(std::int64_t(i)));
@@ -54,9 +55,10 @@ std::vector<std::uint8_t> observer_states(const io::TorqueLog& log,
   return state;
 }
 
-/// Scores a state trace of the log with the library's detection rules.
-eval::Detection detect(const io::TorqueLog& log, const std::vector<std::uint8_t>& state, int hold) {
-  return eval::detect(log.time_ms, log.label, state, {200, std::size_t(hold)});
+/// Scores a state trace of the log with the library's detection rules (ticks of `period_ms`).
+eval::Detection detect(const io::TorqueLog& log, const std::vector<std::uint8_t>& state, int hold,
+                       int period_ms) {
+  return eval::detect(log.time_ms, log.label, state, rt::detection_rules(period_ms, hold));
 }
 
 } // namespace
@@ -73,7 +75,8 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "torque log (docs/log-format.md)")->required();
   app.add_option("--model", model, "model file (default: the shipped model)");
   auto* realtime =
-      app.add_flag("--realtime", paced, "pace the ticks at 1 kHz (absolute deadlines)");
+      app.add_flag("--realtime", paced,
+                   "pace the ticks at the log's rate (1 kHz: every 1 ms; absolute deadlines)");
   rt::RealtimeSetup rts;
   app.add_option("--rt-priority", rts.priority,
                  "with --realtime: lock memory and run the loop at this SCHED_FIFO priority "
@@ -112,7 +115,8 @@ int main(int argc, char** argv) {
                      "the model's)")
           ->check(apps::real_range(0, 1))
           ->capture_default_str();
-  auto* hold = app.add_option("--hold-ms", cfg.hold_ticks,
+  int hold_ms = cfg.hold_ticks; // 100 ms (ticks of 1 ms)
+  auto* hold = app.add_option("--hold-ms", hold_ms,
                               "how long a confirmed state is held (default: the model's)")
                    ->check(apps::integer_range(0, 100000000))
                    ->capture_default_str();
@@ -146,12 +150,15 @@ int main(int argc, char** argv) {
       if (!confirm_collision->count()) cfg.confirm[2] = recorded->confirm_collision;
       if (!collision_probability->count())
         cfg.collision_probability = recorded->collision_probability;
-      if (!hold->count()) cfg.hold_ticks = recorded->hold_ms;
+      if (!hold->count()) hold_ms = recorded->hold_ms;
     }
+    // The loop ticks at the model's rate: a window of its samples, the hold in its ticks.
+    const data::WindowSpec& spec = loop.spec;
+    cfg.window = spec.length;
+    cfg.hold_ticks = rt::ticks_of_ms(hold_ms, spec.period_ms);
     const rt::OperatingPoint used{cfg.collision_probability, cfg.confirm[1], cfg.confirm[2],
-                                  cfg.hold_ticks};
-    const data::WindowSpec spec = data::window_spec_of(md);
-    io::TorqueLog log = log_flags.read(log_path);
+                                  hold_ms};
+    io::TorqueLog log = log_flags.read(log_path, spec.rate_hz(), "the model's");
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
       const std::size_t a = start_ms ? log.index_at(*start_ms) : 0,
                         b = end_ms ? log.index_at(*end_ms) : log.samples();
@@ -183,7 +190,8 @@ int main(int argc, char** argv) {
     std::optional<Baseline> baseline;
     if (!baseline_logs.empty()) {
       std::vector<io::TorqueLog> train;
-      for (const auto& p : baseline_logs) train.push_back(log_flags.read(p));
+      for (const auto& p : baseline_logs)
+        train.push_back(log_flags.read(p, spec.rate_hz(), "the model's"));
       const bool tv = std::all_of(train.begin(), train.end(),
                                   [](const io::TorqueLog& l) { return !l.qd.empty(); }) &&
                       !log.qd.empty();
@@ -226,17 +234,17 @@ int main(int argc, char** argv) {
     std::string method;
     std::vector<std::uint8_t> base_state;
     if (labelled) {
-      det = detect(log, r.state, cfg.hold_ticks);
+      det = detect(log, r.state, cfg.hold_ticks, spec.period_ms);
       if (baseline) {
         method = std::string("observer_") + (baseline->time_varying ? "time_varying" : "constant");
         base_state = observer_states(log, baseline->fit, spec, cfg);
-        base_det = detect(log, base_state, cfg.hold_ticks);
+        base_det = detect(log, base_state, cfg.hold_ticks, spec.period_ms);
       }
     }
     if (json) {
       apps::JsonReport jr;
       jr.put("/log", log_path), jr.put("/model", model), jr.put("/network", net);
-      jr.put("/ticks", n), jr.put("/representation", rep), jr.put("/window_lead", spec.lead);
+      jr.put("/ticks", n), jr.put("/representation", rep), jr.put("/window_lead", spec.lead_ms());
       jr.put("/mode", paced ? "realtime" : "fast"), jr.put("/schedule", loop.schedule);
       if (rt_used) {
         jr.put("/realtime/policy", rts.priority ? "SCHED_FIFO" : "unchanged");
@@ -261,7 +269,7 @@ int main(int argc, char** argv) {
     } else {
       std::printf("log=%s model=%s network=%s ticks=%zu representation=%s window_lead=%d "
                   "mode=%s schedule=%s\n",
-                  log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead,
+                  log_path.c_str(), model.c_str(), net.c_str(), n, rep.c_str(), spec.lead_ms(),
                   paced ? "realtime" : "fast", loop.schedule.c_str());
       if (rt_used)
         std::printf("realtime policy=%s priority=%d cpu=%d memory_locked=%d\n",

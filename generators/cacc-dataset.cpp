@@ -83,7 +83,7 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
   namespace ti = dsp::thesis_image;
   auto make = [] { return std::make_unique<dsp::ThesisTensor>(); };
   parallel(win.size(), threads, make, [&](std::size_t i, dsp::ThesisTensor& t) {
-    std::vector<double> buf(100);
+    std::vector<double> buf(std::size_t(spec.length));
     std::vector<float> scratch(t.size());
     data::window_at(logs[win[i].log], win[i].col, win[i].ms, spec, buf);
     t.compute(buf, scratch.data());
@@ -138,7 +138,8 @@ void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
               const std::string& representation, const std::vector<std::size_t>& arm,
               const data::WindowSpec& spec) {
   data::TensorDataset d;
-  d.window_lead = spec.lead;
+  d.window_lead = spec.lead_ms();
+  d.sample_rate_hz = spec.rate_hz();
   d.class_names.assign(class_names.begin(), class_names.begin() + std::ptrdiff_t(classes));
   d.preprocess = dsp::to_string(p);
   d.representation = representation;
@@ -161,7 +162,8 @@ void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "cacc-dataset: cut torque logs into labelled 100 ms windows (stride 1 ms, per joint) "
+      "cacc-dataset: cut torque logs into labelled 100 ms windows at their rate (stride 1 ms, "
+      "per joint) "
       "and write them as the thesis's spectrogram dataset or as one HDF5 tensor file"};
   std::vector<std::string> logs_in;
   std::string out, format;
@@ -179,9 +181,11 @@ int main(int argc, char** argv) {
   app.add_option("--stride", o.stride_ms, "ms between decision points")
       ->check(apps::integer_range(1, 3600000))
       ->capture_default_str();
-  app.add_option("--lead", o.spec.lead,
+  int lead_ms = 50;
+  app.add_option("--lead", lead_ms,
                  "ms of each 100 ms window before its decision point (50: centred, as the "
-                 "thesis; 90: a causal window for a control loop, labelled 10 ms before its end)")
+                 "thesis; 90: a causal window for a control loop, labelled 10 ms before its end; "
+                 "a whole number of samples at the logs' rate)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
   app.add_option("--split-by", split_by, "log | block: what goes whole into one split")
@@ -241,8 +245,16 @@ int main(int argc, char** argv) {
                   " needs the h5 format (the thesis format is its images)");
     o.whole_arm = dsp::whole_arm_representation(representation);
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
+    // Windows of 100 ms at the logs' own rate (all of them at the first one's).
     std::vector<io::TorqueLog> logs;
-    for (const auto& l : logs_in) logs.push_back(log_flags.read(l));
+    logs.push_back(log_flags.read_any_rate(logs_in.front()));
+    o.spec = data::window_spec_at(logs.front().sample_rate_hz, lead_ms, logs_in.front());
+    for (std::size_t i = 1; i < logs_in.size(); ++i)
+      logs.push_back(log_flags.read(logs_in[i], o.spec.rate_hz(), "the first log's"));
+    if (format == "thesis" && o.spec.period_ms != 1)
+      throw Error(logs_in.front() + ": sampled at " + data::rate_str(o.spec.rate_hz()) +
+                  "; the thesis format's images carry no rate and are 1 kHz windows (write the "
+                  "h5 format, or resample: cacc-convert --resample-hz 1000)");
     const auto win = data::enumerate_windows(logs, o);
     std::vector<std::size_t> arm; // a whole-arm window's columns
     if (o.whole_arm) {

@@ -1,6 +1,8 @@
 // cacc-simulate: a realistic torque log of the thesis's wiping task on a simulated LWR4.
 //   cacc-simulate --seed S --out LOG.h5 [--duration SECONDS] [--plot LOG.png] [--four-classes]
 //                 [--sensor calibrated|legacy] [--sensor-params P.json] [--feel-nm NM]
+//                 [--rate-hz HZ]
+#include "cacc/data/windows.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/plot/log.hpp"
@@ -97,6 +99,11 @@ int main(int argc, char** argv) {
   app.add_option("--duration", opt.duration_s,
                  "seconds; longer than one task (25-35 s) repeats it with new parameters")
       ->check(cacc::apps::real_range(0, 86400));
+  app.add_option("--rate-hz", opt.rate_hz,
+                 "sample rate: 1000, or a rate cacc cuts windows at (a whole number of ms a "
+                 "sample that divides 100 ms: 500, 250, 200, 100 Hz, ...)")
+      ->check(cacc::apps::real_range(10, 1000))
+      ->capture_default_str();
   app.add_flag("--four-classes", opt.four_classes,
                "label a collision during a contact 3 (Contact+Collision)");
   app.add_option("--feel-nm", opt.feel_nm,
@@ -127,15 +134,18 @@ int main(int argc, char** argv) {
       opt.sensor = cacc::sim::SensorModel::legacy();
     }
     if (!sensor_params.empty()) read_sensor_params(sensor_params, opt.sensor);
+    if (cacc::data::window_period_ms(opt.rate_hz) == 0)
+      throw cacc::Error("--rate-hz " + cacc::data::number_str(opt.rate_hz) +
+                        ": not a whole number of milliseconds a sample that divides 100 ms");
     cacc::io::check_writable(out);
     if (!plot.empty()) cacc::io::check_writable(plot);
     const auto log = cacc::sim::simulate(opt);
     cacc::io::write_log(out, log);
     std::size_t counts[4] = {};
     for (auto l : log.label) ++counts[l];
-    std::cout << "wrote " << out << ": " << log.samples() / 1000.0 << " s, " << log.events.size()
-              << " events; samples No Contact " << counts[0] << ", Contact " << counts[1]
-              << ", Collision " << counts[2]
+    std::cout << "wrote " << out << ": " << double(log.samples()) / opt.rate_hz << " s, "
+              << log.events.size() << " events; samples No Contact " << counts[0] << ", Contact "
+              << counts[1] << ", Collision " << counts[2]
               << (opt.four_classes ? ", Contact+Collision " + std::to_string(counts[3]) : "")
               << "\n";
     for (const auto& e : log.events)

@@ -56,6 +56,56 @@ BOOST_AUTO_TEST_CASE(window_names) {
   BOOST_TEST(cacc::data::window_file_name(14, 21230) == "window_tau_ext_14_spec_21230.png");
 }
 
+// Windows are 100 ms at any rate whose period is a whole number of ms dividing 100: at 500 Hz,
+// 50 samples 2 ms apart, the decision point a sample; a gap or a rate in between is refused.
+BOOST_AUTO_TEST_CASE(windows_at_500_hz) {
+  namespace d = cacc::data;
+  BOOST_TEST(d::window_period_ms(1000) == 1);
+  BOOST_TEST(d::window_period_ms(500) == 2);
+  BOOST_TEST(d::window_period_ms(250) == 4);
+  BOOST_TEST(d::window_period_ms(300) == 0); // 3.33 ms
+  BOOST_TEST(d::window_period_ms(125) == 0); // 8 ms does not divide 100
+  BOOST_TEST(d::window_period_ms(2000) == 0);
+  const auto s = d::window_spec_at(500, 90, "x");
+  BOOST_TEST(s.length == 50);
+  BOOST_TEST(s.lead == 45);
+  BOOST_TEST(s.tail_ms() == 8); // samples at +2, +4, +6, +8 ms after the decision point
+  BOOST_TEST(has(error_of([] { d::window_spec_at(500, 45, "x.h5"); }),
+                 "x.h5: a window lead of 45 ms is not a whole number of samples"));
+  BOOST_TEST(has(error_of([] { d::window_spec_at(300, 50, "x.h5"); }), "x.h5: 300 Hz is no rate"));
+  // The metadata of a model trained at 500 Hz, and of one from before rates were recorded.
+  const auto m = d::window_spec_of({{"sample_rate_hz", "500"}, {"window_lead", "50"}});
+  BOOST_TEST(m.period_ms == 2);
+  BOOST_TEST(m.lead == 25);
+  BOOST_TEST(d::window_spec_of({}).length == 100);
+  BOOST_TEST(has(error_of([] {
+                   d::window_spec_of({{"sample_rate_hz", "333"}}, "m.h5");
+                 }),
+                 "m.h5: sample_rate_hz 333 is no rate"));
+
+  io::TorqueLog log;
+  log.sample_rate_hz = 500;
+  log.joint_ids = {1};
+  log.joint_names = {"a"};
+  for (int i = 0; i < 200; ++i) log.time_ms.push_back(2 * i), log.tau.push_back(i);
+  const auto [first, last] = d::window_range(log, s);
+  BOOST_TEST(first == 90); // 45 samples before it: 0 .. 88
+  BOOST_TEST(last == 398 - 8);
+  std::vector<double> w(50);
+  d::window_at(log, 0, 100, s, w);
+  BOOST_TEST(w.front() == 5.0); // the sample at 10 ms
+  BOOST_TEST(w.back() == 54.0); // ... at 108 ms
+  // A gap inside the window (the samples at 120 and 122 ms missing).
+  log.time_ms.erase(log.time_ms.begin() + 60, log.time_ms.begin() + 62);
+  log.tau.erase(log.tau.begin() + 60, log.tau.begin() + 62);
+  BOOST_TEST(has(error_of([&] { d::window_at(log, 0, 190, s, w); }),
+                 "the window for 190 ms needs samples from 100 to 198 ms every 2 ms"));
+  BOOST_TEST(has(error_of([&] { d::check_rate(log, "a.h5", 1000); }),
+                 "a.h5: sampled at 500 Hz, but cacc's windows and models are 100 samples at 1000 "
+                 "Hz"));
+  BOOST_TEST(error_of([&] { d::check_rate(log, "a.h5", 500, "the model's"); }).empty());
+}
+
 BOOST_AUTO_TEST_CASE(runs_and_grouped_folds_never_split_a_run) {
   cacc::data::Dataset d;
   d.class_names = {"a", "b"};
@@ -242,6 +292,13 @@ BOOST_AUTO_TEST_CASE(bad_tensor_datasets_are_refused_naming_the_file) {
                  "t.h5: tensor dataset version 7, this cacc reads version 1"));
   BOOST_TEST(has(with([&](hid_t f) { set_attr(f, "window_lead", 100); }),
                  "t.h5: window_lead 100 is not in [0, 100)"));
+  BOOST_TEST(has(with([&](hid_t f) { set_attr(f, "sample_rate_hz", 300); }),
+                 "t.h5: sample_rate_hz 300 is no rate cacc cuts windows at"));
+  BOOST_TEST(has(with([&](hid_t f) {
+                   set_attr(f, "sample_rate_hz", 500);
+                   set_attr(f, "window_lead", 45);
+                 }),
+                 "t.h5: a window lead of 45 ms is not a whole number of samples"));
   BOOST_TEST(has(with([&](hid_t f) {
                    const std::vector<std::uint8_t> split = {0, 9, 1};
                    H5Ldelete(f, "split", H5P_DEFAULT);

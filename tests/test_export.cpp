@@ -9,6 +9,9 @@ using namespace cacc;
 
 static_assert(std::is_same_v<fixture_model::Net, models::ThesisNet>);
 static_assert(fixture_model::window_lead == 50);
+// A model from before rates were recorded: 1 kHz, windows of 100 samples, the hold in 1 ms ticks.
+static_assert(fixture_model::sample_rate_hz == 1000.0 && fixture_model::window_samples == 100);
+static_assert(fixture_model::hold_ticks == 100);
 // The fixture records no operating point: the loop's defaults (DebounceConfig, argmax).
 static_assert(!fixture_model::has_operating_point);
 static_assert(fixture_model::collision_probability == 0.0f);

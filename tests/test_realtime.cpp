@@ -333,6 +333,54 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   BOOST_TEST(allocations == 0);
 }
 
+// A model trained at 500 Hz streams windows of 50 samples (StreamConfig::window): every joint on
+// every tick against the batch path of a 500 Hz log (window_at with the 500 Hz window, the profile
+// of those 50 samples, a separate network), and no allocation.
+BOOST_AUTO_TEST_CASE(a_500_hz_stream_classifies_windows_of_50_samples) {
+  const auto m =
+      io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
+  rt::StreamConfig cfg;
+  cfg.window = 50;
+  auto s = std::make_unique<ProfileStream>(std::span<const Weights>(&m.weights, 1), cfg);
+  BOOST_TEST(s->window() == 50);
+  auto net = make_network<models::ProfileNet>(m.weights);
+  dsp::ProfileTensor tensor;
+  io::TorqueLog log = log_of(200);
+  log.sample_rate_hz = 500;
+  for (std::size_t i = 0; i < log.samples(); ++i) log.time_ms[i] = std::int64_t(2 * i);
+  // Decision point at the window's last sample: 49 samples (98 ms) after its first.
+  const auto spec = data::window_spec_at(500, 98, "test");
+  std::vector<double> w(50);
+  std::vector<float> x(tensor.size());
+  std::array<float, 3> want{};
+  long allocations = 0;
+  int checked = 0;
+  for (std::size_t i = 0; i < log.samples(); ++i) {
+    ProfileStream::Tick t;
+    allocations += allocations_during(
+        [&] { t = s->push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
+    if (i < 49) {
+      BOOST_TEST(t.classified == 0);
+      continue;
+    }
+    BOOST_TEST_REQUIRE(t.classified == 7);
+    for (int j = 0; j < 7; ++j) {
+      data::window_at(log, std::size_t(j), log.time_ms[i], spec, w);
+      tensor.compute(w, x.data());
+      net->forward(std::span<const float, 258>(x), want);
+      const auto got = s->probabilities(j);
+      for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked == 151 * 7);
+  BOOST_TEST(allocations == 0);
+  cfg.window = 129; // more than the ring buffer holds
+  BOOST_TEST(test::error_of([&] {
+               std::make_unique<ProfileStream>(std::span<const Weights>(&m.weights, 1), cfg);
+             }).find("window is 2 to 128 samples, not 129") != std::string::npos);
+}
+
 // An ensemble in the stream: each window's probabilities are the mean of what each member's own
 // stream gives on the same log, tick by tick, and still nothing is allocated.
 BOOST_AUTO_TEST_CASE(an_ensemble_stream_averages_its_members_every_tick) {

@@ -1,6 +1,6 @@
 #pragma once
 // Flags every app that reads a torque log shares: --signal, --columns, --hold-nan; and the check
-// that the log is at the windows' rate.
+// that the log is at the rate of the windows it is cut into (a model's, else cacc's 1 kHz).
 #include "cacc/data/windows.hpp"
 #include "cacc/io/log_file.hpp"
 
@@ -17,11 +17,17 @@ struct LogFlags {
     app.add_option("--columns", options.columns, "keep only these columns of the signal (indices)");
     app.add_flag("--hold-nan", hold_nan, "replace NaN/Inf torques by the last finite value");
   }
-  io::TorqueLog read(const std::string& path) {
-    if (hold_nan) options.non_finite = io::NonFinite::hold;
-    io::TorqueLog log = io::read_log(path, options);
-    data::check_rate(log, path);
+  /// The log, refused unless it is sampled at `rate_hz` (`whose` windows: "the model's").
+  io::TorqueLog read(const std::string& path, double rate_hz = data::window_rate_hz,
+                     const std::string& whose = "cacc's") {
+    io::TorqueLog log = read_any_rate(path);
+    data::check_rate(log, path, rate_hz, whose);
     return log;
+  }
+  /// The log at whatever rate it has (cacc-dataset cuts windows at the logs' own rate).
+  io::TorqueLog read_any_rate(const std::string& path) {
+    if (hold_nan) options.non_finite = io::NonFinite::hold;
+    return io::read_log(path, options);
   }
 };
 

@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -31,14 +32,16 @@ LoopRun run_loop(const io::TorqueLog& log, std::span<const Weights> members,
   r.state.assign(n, 0);
   r.cls.assign(n * J, -1);
   r.p_collision.assign(n * J, 0.0f);
+  // A tick every sample period of the log (1 ms at 1 kHz), which is the model's rate.
+  const long period_ns = std::lround(1e9 / log.sample_rate_hz);
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   long misses = 0;
   rt::start_counting_allocations();
   for (std::size_t i = 0; i < n; ++i) {
     if (paced) {
-      next.tv_nsec += 1'000'000;
-      if (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
+      next.tv_nsec += period_ns;
+      while (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     }
     timespec a{}, b{};
@@ -47,8 +50,8 @@ LoopRun run_loop(const io::TorqueLog& log, std::span<const Weights> members,
     clock_gettime(CLOCK_MONOTONIC, &b);
     const std::int64_t took = ns(b) - ns(a);
     r.latency_us[i] = float(double(took) / 1e3);
-    // Paced: the tick must end before the next one starts; unpaced: within the 1 ms budget.
-    misses += paced ? ns(b) > ns(next) + 1'000'000 : took > 1'000'000;
+    // Paced: the tick must end before the next one starts; unpaced: within one period.
+    misses += paced ? ns(b) > ns(next) + period_ns : took > period_ns;
     r.state[i] = std::uint8_t(t.state);
     for (int c = 0, j = t.classified_joint; c < t.classified; ++c, j = (j + 1) % J) {
       r.cls[i * J + std::size_t(j)] = std::int8_t(clf->joint_class(j));
@@ -131,6 +134,7 @@ ModelLoop loop_for(const std::string& path, const std::string& schedule) {
   out.topology = by_topology->topology();
   out.model = io::load_model(path, out.topology);
   data::check_model_metadata(out.model.info.metadata, path);
+  out.spec = data::window_spec_of(out.model.info.metadata, path);
   out.members = out.model.all();
   out.net = by_topology->net;
   out.representation = dsp::representation_of(out.model.info.metadata);

@@ -7,6 +7,7 @@
 
 #include "cacc/core/topology.hpp"
 #include "cacc/core/weights.hpp"
+#include "cacc/data/windows.hpp"
 #include "cacc/eval/detection.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/model_file.hpp"
@@ -31,7 +32,8 @@ struct LoopRun {
 };
 
 /// Runs a log through the loop of a network (one member) or an ensemble (its members' mean
-/// probabilities); `paced`: at 1 kHz with absolute deadlines, else as fast as it can.
+/// probabilities); `paced`: at the log's rate (1 kHz: a tick a millisecond) with absolute
+/// deadlines, else as fast as it can. The log is at the model's rate (ModelLoop::spec).
 using LoopFn = LoopRun (*)(const io::TorqueLog&, std::span<const Weights> members,
                            const rt::StreamConfig&, bool paced);
 
@@ -52,9 +54,15 @@ struct ModelLoop {
   io::Model model;
   std::vector<Weights> members; ///< model.all(): what `run` takes
   Topology topology;            ///< the compiled network's
+  data::WindowSpec spec;        ///< its windows: rate, length, lead (the model's metadata)
   std::string net, representation;
   std::string schedule; ///< round-robin | all-joints | whole-arm
   LoopFn run = nullptr;
+
+  /// The loop's configuration at the model's operating point and rate.
+  rt::StreamConfig config(const std::string& where) const {
+    return rt::stream_config_of(model.info.metadata, where, spec.length, spec.period_ms);
+  }
 };
 
 /// Loads the model at `path` (its metadata checked) and finds its loop: the network by its

@@ -74,6 +74,7 @@ TrainData load_split(const std::string& dataset, const std::string& format,
     d.joint.assign(part.joint.begin(), part.joint.end());
     d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
     d.representation = t.representation, d.window_lead = t.window_lead;
+    d.sample_rate_hz = t.sample_rate_hz;
   }
   return d;
 }

@@ -7,6 +7,7 @@
 #include "cacc/core/random.hpp"
 #include "cacc/data/cross_validation.hpp"
 #include "cacc/data/split.hpp"
+#include "cacc/data/windows.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
@@ -77,6 +78,12 @@ inline void write_history(const std::string& stem, const train::History& h,
          << e.val_accuracy << ";" << e.seconds << ";" << e.learning_rate << "\n";
   });
   image::write_png(stem + ".png", plot::plot_history(h, title));
+}
+
+/// Adds one member's probabilities to an ensemble's sum (the sum's argmax is the mean's).
+inline void accumulate(std::vector<float>& sum, const std::vector<float>& p) {
+  if (sum.empty()) sum.assign(p.size(), 0.0f);
+  for (std::size_t i = 0; i < p.size(); ++i) sum[i] += p[i];
 }
 
 /// The class of each row of n x classes probabilities.
@@ -212,8 +219,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
           detail::take(d, part, 0, true, tr);
           detail::take(d, part, 1, true, stop);
           detail::take(d, part, -1, true, va);
-          std::vector<std::uint8_t> pred;
-          std::vector<float> sum; // an ensemble's summed probabilities
+          std::vector<float> sum; // the members' summed probabilities
           const auto vb = va.batch();
           train::History h;
           for (int m = 0; m < a.ensemble; ++m) {
@@ -225,15 +231,9 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                                         scheme.names[std::size_t(f)] + member_title(m),
                                     scheme.unit + "_" + std::to_string(f + 1) + member_run(m), m);
             if (m == 0) h = hm;
-            if (a.ensemble == 1) {
-              train::evaluate(t.model(), vb, pred, a.batch_size);
-            } else {
-              const auto p = train::probabilities(t.model(), vb, a.batch_size);
-              if (sum.empty()) sum.assign(p.size(), 0.0f);
-              for (std::size_t i = 0; i < p.size(); ++i) sum[i] += p[i];
-            }
+            detail::accumulate(sum, train::probabilities(t.model(), vb, a.batch_size));
           }
-          if (a.ensemble > 1) pred = detail::argmax_rows(sum, classes);
+          const auto pred = detail::argmax_rows(sum, classes);
           std::size_t ok = 0;
           for (std::size_t i = 0; i < pred.size(); ++i) ok += pred[i] == va.y[i];
           std::printf("fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k,
@@ -307,8 +307,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     members.push_back(t.model().weights());
     if (!va.y.empty()) {
       const auto p = train::probabilities(t.model(), vb, a.batch_size);
-      if (sum.empty()) sum.assign(p.size(), 0.0f);
-      for (std::size_t i = 0; i < p.size(); ++i) sum[i] += p[i];
+      detail::accumulate(sum, p);
       const auto own = detail::argmax_rows(p, classes);
       member_acc.push_back(
           train::Confusion(classes, va.y.data(), own.data(), va.y.size()).accuracy());
@@ -330,6 +329,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
                  {{"preprocess", d.preprocess},
                   {"representation", d.representation},
                   {"window_lead", std::to_string(d.window_lead)},
+                  {"sample_rate_hz", data::number_str(d.sample_rate_hz)},
                   {"trained_with", a.command},
                   {"trained_on", d.source},
                   {"trained_at", when},
@@ -374,9 +374,8 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
 
 std::vector<float> predict_probabilities(const NetOps& net, std::span<const Weights> members,
                                          const std::vector<float>& x, int threads) {
-  std::vector<std::unique_ptr<AnyNetwork>> nets;
-  for (const auto& w : members) nets.push_back(net.predictor(w, threads));
-  const auto p = std::make_unique<EnsembleNetwork>(std::move(nets));
+  const auto p =
+      make_ensemble(members, [&](const Weights& w) { return net.predictor(w, threads); });
   const std::size_t in = p->input_shape().size(), out = p->output_size();
   if (x.size() % in) throw Error("predict: the samples are not of the network's input size");
   std::vector<float> y(x.size() / in * out);

@@ -24,6 +24,7 @@ struct TrainData {
   DynShape shape;
   std::string preprocess, representation = "thesis", source;
   int window_lead = 50;
+  double sample_rate_hz = 1000; ///< the rate of the logs the windows were cut from
 };
 
 struct TrainArgs {

@@ -27,10 +27,11 @@ int main(int argc, char** argv) {
   using Classifier = cacc::rt::StreamingClassifier<model::Net, model::Representation, 7>;
   cacc::rt::StreamConfig cfg;
   cfg.preprocess = cacc::dsp::parse_preprocess(model::preprocess);
+  cfg.window = model::window_samples;         // 100 ms at the model's rate (100 samples at 1 kHz)
   if constexpr (model::has_operating_point) { // the point the model was calibrated at
     cfg.collision_probability = model::collision_probability;
     cfg.confirm[1] = model::confirm_contact, cfg.confirm[2] = model::confirm_collision;
-    cfg.hold_ticks = model::hold_ms;
+    cfg.hold_ticks = model::hold_ticks; // hold_ms in ticks of the model's rate
   }
   auto clf = std::make_unique<Classifier>(model::weights(), cfg); // all allocation happens here
   if (argc > 3) { // after the allocations: from here on nothing pages in or waits on others

@@ -1,14 +1,20 @@
 // cacc-convert: a lab's own logs (a CSV at 500 Hz with jitter and a duplicated stamp, a MATLAB
-// file) through convert -> dataset -> train -> replay; what it refuses.
+// file) through convert -> dataset -> train -> replay; what it refuses; training at 500 Hz.
+#include "cacc/data/tensor_dataset.hpp"
+#include "cacc/dsp/representation.hpp"
+#include "cacc/eval/detection.hpp"
 #include "cacc/io/log_file.hpp"
+#include "cacc/io/model_file.hpp"
 #include "cli_common.hpp"
 
 #include <matio.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 using namespace cacc;
 using namespace cacc::test;
@@ -95,8 +101,9 @@ BOOST_AUTO_TEST_CASE(a_500_hz_csv_and_a_mat_file_go_through_dataset_train_and_re
              r.output);
   r = run("cacc-replay --log " + d / "at500.h5");
   BOOST_TEST(r.status != 0);
-  BOOST_TEST(has(r.output, "at500.h5: sampled at 500 Hz, but cacc's windows and models are 100 "
-                           "samples at 1000 Hz"),
+  // (the shipped model is a 1 kHz one: 100 samples)
+  BOOST_TEST(has(r.output, "at500.h5: sampled at 500 Hz, but the model's windows are 100 samples "
+                           "at 1000 Hz"),
              r.output);
   // ... and says how to resample it, which works: the same log as from the CSV below.
   const std::string told = r.output.substr(r.output.find("cacc-convert --input"));
@@ -196,6 +203,122 @@ BOOST_AUTO_TEST_CASE(refuses_bad_requests_before_the_work) {
   refused("--input " + d / "a.dat" + " --out " + d / "x.h5", "say which with --format csv|mat|h5");
   refused("--input " + d / "a.csv" + " --format mat --out " + d / "x.h5", "not a MATLAB .mat file");
   BOOST_TEST(!fs::exists(d / "x.h5"));
+}
+
+// Training at a log's own rate: 500 Hz logs are cut into windows of 50 samples (100 ms), the
+// tensors and the model record the rate, the real-time loop ticks once a sample on windows of 50,
+// the header export carries the rate, and a log at another rate is refused naming both.
+BOOST_AUTO_TEST_CASE(a_500_hz_log_trains_replays_and_exports_at_its_own_rate) {
+  TempDir d;
+  const std::string duration = sanitized ? "12" : "40";
+  for (const char* s : {"31", "32"})
+    BOOST_TEST_REQUIRE(run("cacc-simulate --seed " + std::string(s) + " --rate-hz 500 --duration " +
+                           duration + " --out " + d / "s" + s + ".h5")
+                           .status == 0);
+  const auto log = io::read_log(d / "s31.h5");
+  BOOST_TEST(log.sample_rate_hz == 500.0);
+  BOOST_TEST_REQUIRE(log.samples() > 1000u);
+  BOOST_TEST(log.time_ms[1] - log.time_ms[0] == 2);
+
+  auto r = run("cacc-dataset --logs " + d / "s31.h5" + " " + d / "s32.h5" +
+               " --representation profile --test-fraction 0.3 --max-per-class " +
+               (sanitized ? "60" : "400") + " --seed 1 --out " + d / "ds.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto t = data::read_tensor_dataset(d / "ds.h5");
+  BOOST_TEST(t.sample_rate_hz == 500.0);
+  BOOST_TEST(t.window_lead == 50);
+  // A window is the 50 samples from 50 ms before its decision point to 48 ms after: its profile,
+  // recomputed here from the log's samples, is the dataset's.
+  BOOST_TEST_REQUIRE(!t.ms.empty());
+  const auto& src = io::read_log(t.log[0] == 0 ? d / "s31.h5" : d / "s32.h5");
+  const std::size_t first = src.index_at(t.ms[0] - 50), col = src.column(t.joint[0]);
+  BOOST_TEST_REQUIRE(src.time_ms[first] == t.ms[0] - 50);
+  BOOST_TEST_REQUIRE(src.time_ms[first + 49] == t.ms[0] + 48);
+  std::vector<double> w(50);
+  for (std::size_t k = 0; k < 50; ++k) w[k] = src.at(first + k, col);
+  const auto tensor = dsp::make_window_tensor("profile", {});
+  std::vector<float> want(tensor->elems());
+  tensor->compute(w, want.data());
+  BOOST_TEST_REQUIRE(t.shape.size() == want.size());
+  double diff = 0;
+  for (std::size_t i = 0; i < want.size(); ++i)
+    diff = std::max(diff, double(std::abs(t.x[i] - want[i])));
+  BOOST_TEST(diff == 0.0);
+
+  r = run("cacc-train --dataset " + d / "ds.h5" +
+          " --net profile --epochs 2 --patience 0 --seed 1 --model " + d / "m.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(io::read_model_info(d / "m.h5").metadata.at("sample_rate_hz") == "500");
+  r = run("cacc-evaluate --model " + d / "m.h5" + " --dataset " + d / "ds.h5" + " --split Test");
+  BOOST_TEST(r.status == 0, r.output);
+  BOOST_TEST(has(r.output, "accuracy"), r.output);
+
+  // A log's windows at the model's rate: one a sample (every 2 ms), not one a millisecond.
+  r = run("cacc-predict --model " + d / "m.h5" + " --input " + d / "s32.h5" +
+          " --joint 2 --start 1000 --end 1100 --output " + d / "p");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream csv(d / "p/predictions.csv");
+  std::string line;
+  std::getline(csv, line);
+  BOOST_TEST(has(line, ";time_ms;joint;"), line);
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  BOOST_TEST(rows == 50u);
+
+  // The real-time loop at 500 Hz: a tick a sample, the first window full after 50 of them.
+  std::size_t collisions = 0;
+  {
+    const auto s32 = io::read_log(d / "s32.h5");
+    collisions = eval::collision_episodes(s32.label).size();
+    r = run("cacc-replay --log " + d / "s32.h5" + " --model " + d / "m.h5" + " --trace " +
+            d / "trace.csv");
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(has(r.output, " ticks=" + std::to_string(s32.samples()) + " "), r.output);
+    BOOST_TEST(has(r.output, "\ncollisions=" + std::to_string(collisions) + " found="), r.output);
+    std::ifstream tr(d / "trace.csv");
+    std::getline(tr, line);
+    std::size_t row = 0, first_classified = SIZE_MAX;
+    while (std::getline(tr, line)) {
+      BOOST_TEST_REQUIRE(std::stoll(line) == 2 * std::int64_t(row), line); // time_ms
+      // time_ms;label;state;joint;class;p_collision, the last three empty before a window is full
+      if (first_classified == SIZE_MAX && !line.ends_with(";;")) first_classified = row;
+      ++row;
+    }
+    BOOST_TEST(row == s32.samples());
+    BOOST_TEST(first_classified == 49u);
+  }
+  // Calibration replays the logs through the same loop (whether a point qualifies depends on this
+  // two-epoch model; the sweep's table comes first either way).
+  r = run("cacc-calibrate --model " + d / "m.h5" + " --logs " + d / "s31.h5" + " " + d / "s32.h5" +
+          " --out " + d / "cal.h5" + " --max-false-alarms-per-min 1000 --max-delay-ms 1000");
+  BOOST_TEST(has(r.output, "collision_probability;confirm_collision;recall;"), r.output);
+  r = run("cacc-export --model " + d / "m.h5" + " --out " + d / "m.hpp");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream hpp(d / "m.hpp");
+  const std::string header((std::istreambuf_iterator<char>(hpp)), {});
+  BOOST_TEST(has(header, "inline constexpr double sample_rate_hz = 500.000000;"), header);
+  BOOST_TEST(has(header, "inline constexpr int window_samples = 50;"));
+  BOOST_TEST(has(header, "hold_ms = 100, hold_ticks = 50;"));
+
+  // At another rate, the log is refused in one line that says why.
+  BOOST_TEST_REQUIRE(run("cacc-simulate --seed 33 --duration 2 --out " + d / "k.h5").status == 0);
+  const auto refused = [&](const std::string& args, const std::string& says) {
+    const auto q = run(args);
+    BOOST_TEST(q.status != 0, args);
+    BOOST_TEST(has(q.output, says), q.output);
+    BOOST_TEST(lines(q.output) == 1u, q.output);
+  };
+  refused("cacc-predict --model " + d / "m.h5" + " --input " + d / "k.h5" +
+              " --joint 2 --start 100 --end 200 --output " + d / "q",
+          "k.h5: sampled at 1000 Hz, but the model's windows are 50 samples at 500 Hz (100 ms); "
+          "resample it: cacc-convert --input ");
+  refused("cacc-replay --log " + d / "k.h5" + " --model " + d / "m.h5",
+          "k.h5: sampled at 1000 Hz, but the model's windows are 50 samples at 500 Hz");
+  refused("cacc-dataset --logs " + d / "s31.h5" + " " + d / "k.h5" + " --out " + d / "mixed.h5",
+          "k.h5: sampled at 1000 Hz, but the first log's windows are 50 samples at 500 Hz");
+  refused("cacc-dataset --logs " + d / "s31.h5" + " --lead 45 --out " + d / "odd.h5",
+          "a window lead of 45 ms is not a whole number of samples");
+  refused("cacc-simulate --seed 1 --rate-hz 300 --out " + d / "x.h5", "--rate-hz 300");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

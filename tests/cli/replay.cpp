@@ -236,8 +236,9 @@ BOOST_AUTO_TEST_CASE(the_model_s_operating_point_is_used_unless_a_flag_overrides
   BOOST_TEST_REQUIRE(run("cacc-export --model " + model + " --out " + d / "op.hpp").status == 0);
   std::ifstream h(d / "op.hpp");
   const std::string header((std::istreambuf_iterator<char>(h)), {});
-  for (const char* want : {"has_operating_point = true;", "collision_probability = 0.500000000f;",
-                           "confirm_contact = 3, confirm_collision = 50, hold_ms = 100;"})
+  for (const char* want :
+       {"has_operating_point = true;", "collision_probability = 0.500000000f;",
+        "confirm_contact = 3, confirm_collision = 50, hold_ms = 100, hold_ticks = 100;"})
     BOOST_TEST(header.find(want) != std::string::npos, want);
   // A model whose operating point cannot run is refused when it is loaded.
   const auto bad = run("cacc-replay --log " + log + " --model " +

@@ -54,7 +54,7 @@ struct ObserverThreshold {
   };
   Features features(const io::TorqueLog& log, std::size_t col, std::int64_t ms,
                     const data::WindowSpec& spec = {}) const {
-    const std::size_t first = log.index_at(ms - spec.lead);
+    const std::size_t first = log.index_at(ms - spec.lead_ms());
     const std::size_t last = std::min(first + std::size_t(spec.length), log.samples());
     Features f;
     for (std::size_t i = first; i < last; ++i) {
@@ -115,7 +115,7 @@ struct ObserverThreshold {
       for (const auto& l : logs) {
         const auto [lo, hi] = data::window_range(l, spec);
         for (std::int64_t ms = lo; ms <= hi; ms += stride) {
-          const std::size_t first = l.index_at(ms - spec.lead);
+          const std::size_t first = l.index_at(ms - spec.lead_ms());
           double e = -std::numeric_limits<double>::infinity();
           bool quiet = true;
           for (std::size_t i = first;

@@ -14,6 +14,7 @@
 #include "cacc/layers/detail/fold.hpp"
 #include "cacc/realtime/operating_point.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -43,6 +44,15 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
   const std::string rep = dsp::representation_of(md);
   const std::string pre = md.count("preprocess") ? md.at("preprocess") : "";
   const std::string lead = md.count("window_lead") ? md.at("window_lead") : "50";
+  // The rate the model's windows were cut at (validated when the model was loaded): a window is
+  // 100 ms of it, and the loop ticks once a sample.
+  const double rate = md.count("sample_rate_hz") ? std::stod(md.at("sample_rate_hz")) : 1000.0;
+  const int period_ms = int(std::lround(1000.0 / rate)), window = 100 / period_ms;
+  const std::string rate_literal = [&] {
+    char b[40]; // "%#.9g": always a decimal point, a double literal
+    std::snprintf(b, sizeof b, "%#.9g", rate);
+    return std::string(b);
+  }();
   const auto recorded = rt::operating_point_of(md, model);
   const rt::OperatingPoint op = recorded.value_or(rt::OperatingPoint{});
   io::write_text_atomically(out, [&](std::ostream& os) {
@@ -59,7 +69,11 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
        << "using Representation = " << repr_type(rep, topo.input.c) << ";\n"
        << "inline constexpr const char* topology = " << quoted(topo.str()) << ";\n"
        << "inline constexpr const char* preprocess = " << quoted(pre) << ";\n"
-       << "inline constexpr int window_lead = " << std::stoi(lead) << ";\n"
+       << "inline constexpr int window_lead = " << std::stoi(lead) << "; // ms\n"
+       << "// The rate the windows were cut at; a window is 100 ms of it (a StreamConfig's "
+          "window).\n"
+       << "inline constexpr double sample_rate_hz = " << rate_literal << ";\n"
+       << "inline constexpr int window_samples = " << window << ";\n"
        << "// The operating point " << (recorded ? "the model records" : "of the loop's defaults")
        << " (a StreamConfig's collision_probability, confirm[1], confirm[2], hold_ticks).\n"
        << "inline constexpr bool has_operating_point = " << (recorded ? "true" : "false")
@@ -70,7 +84,8 @@ inline void write_model_header(const std::string& model, const io::Model& m, con
           return std::string(b);
         }()
        << ";\ninline constexpr int confirm_contact = " << op.confirm_contact
-       << ", confirm_collision = " << op.confirm_collision << ", hold_ms = " << op.hold_ms << ";\n"
+       << ", confirm_collision = " << op.confirm_collision << ", hold_ms = " << op.hold_ms
+       << ", hold_ticks = " << rt::ticks_of_ms(op.hold_ms, period_ms) << ";\n"
        << "inline constexpr const char* classes[] = {";
     for (std::size_t c = 0; c < m.info.classes.size(); ++c)
       os << (c ? ", " : "") << quoted(m.info.classes[c]);

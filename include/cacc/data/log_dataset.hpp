@@ -73,7 +73,7 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
   if (o.stride_ms < 1) throw Error("stride must be at least 1 ms");
   if (o.test_fraction < 0 || o.predict_fraction < 0 || o.test_fraction + o.predict_fraction >= 1)
     throw Error("test and predict fractions must be >= 0 and leave something to train on");
-  if (!o.split_by_log && o.block_ms < 4 * o.spec.length)
+  if (!o.split_by_log && o.block_ms < 4 * o.spec.span_ms())
     throw Error("time blocks must be at least 4 windows long");
   if (o.whole_arm && (o.label_by_link || o.label_by_joint))
     throw Error(std::string(o.label_by_link ? "--label-by-link" : "--label-by-joint") +
@@ -97,6 +97,7 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     const auto& log = logs[l];
     if (log.label.empty())
       throw Error("log " + std::to_string(l + 1) + " has no /label: a dataset needs labels");
+    check_rate(log, "log " + std::to_string(l + 1), o.spec.rate_hz(), "the dataset's");
     if (o.label_by_joint && log.joint_label.empty())
       throw Error("log " + std::to_string(l + 1) +
                   " has no /joint_label: cannot label by joint (cacc-simulate writes it)");
@@ -144,7 +145,7 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
       if (i >= log.samples() || log.time_ms[i] != ms) continue;
       const std::size_t u = unit_of.at({l, block_of(ms)});
       // Drop windows whose samples reach into a block of another split.
-      const std::int64_t lo = ms - o.spec.lead, hi = ms - o.spec.lead + o.spec.length - 1;
+      const std::int64_t lo = ms - o.spec.lead_ms(), hi = ms + o.spec.tail_ms();
       const auto lo_unit = unit_of.find({l, block_of(lo)}),
                  hi_unit = unit_of.find({l, block_of(hi)});
       if ((lo_unit != unit_of.end() && units[lo_unit->second].split != units[u].split) ||

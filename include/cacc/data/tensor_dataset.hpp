@@ -21,6 +21,7 @@ struct TensorDataset {
   std::string representation = "thesis"; ///< how windows became tensors
   std::string preprocess;                ///< its parameters, as text
   int window_lead = 50; ///< ms of each window before its decision point (50: centred, the thesis)
+  double sample_rate_hz = 1000;     ///< the logs' rate: a window is 100 ms of it
   std::vector<std::string> sources; ///< the logs, in /log order
   DynShape shape;                   ///< per sample
   std::vector<float> x;
@@ -68,6 +69,7 @@ inline void write_tensor_dataset(const std::string& path, const TensorDataset& d
     h5::write_string_attr(r, "representation", d.representation, path);
     h5::write_string_attr(r, "preprocess", d.preprocess, path);
     h5::write_numeric_attrs<std::int64_t>(r, "window_lead", {d.window_lead}, true, path);
+    h5::write_numeric_attrs<double>(r, "sample_rate_hz", {d.sample_rate_hz}, true, path);
     if (!d.sources.empty()) h5::write_string_attrs(r, "sources", d.sources, false, path);
     h5::write_array<float>(
         r, "x", {n, std::size_t(d.shape.h), std::size_t(d.shape.w), std::size_t(d.shape.c)},
@@ -100,12 +102,19 @@ inline TensorDataset read_tensor_dataset(const std::string& path) {
   d.class_names = h5::read_string_attrs(r, "classes", path);
   d.representation = h5::read_string_attr(r, "representation", path);
   d.preprocess = h5::read_string_attr(r, "preprocess", path);
+  if (h5::has_attr(r, "sample_rate_hz")) {
+    const auto rate = h5::read_numeric_attrs<double>(r, "sample_rate_hz", path);
+    if (rate.size() != 1 || window_period_ms(rate[0]) == 0)
+      throw Error(path + ": sample_rate_hz " + (rate.size() == 1 ? number_str(rate[0]) : "?") +
+                  " is no rate cacc cuts windows at");
+    d.sample_rate_hz = rate[0];
+  }
   if (h5::has_attr(r, "window_lead")) {
     const auto lead = h5::read_numeric_attrs<std::int64_t>(r, "window_lead", path);
-    const int length = WindowSpec{}.length;
-    if (lead.size() != 1 || lead[0] < 0 || lead[0] >= length)
+    if (lead.size() != 1 || lead[0] < 0 || lead[0] >= window_ms)
       throw Error(path + ": window_lead " + (lead.empty() ? "?" : std::to_string(lead[0])) +
-                  " is not in [0, " + std::to_string(length) + ")");
+                  " is not in [0, " + std::to_string(window_ms) + ")");
+    window_spec_at(d.sample_rate_hz, lead[0], path); // a whole number of samples
     d.window_lead = int(lead[0]);
   }
   if (d.class_names.size() < 2) throw Error(path + ": a dataset needs at least two class names");

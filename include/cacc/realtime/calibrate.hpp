@@ -24,7 +24,14 @@ struct LoopTrace {
   std::span<const std::uint8_t> label;
   std::span<const std::int8_t> cls;   ///< [tick * J + joint]: argmax class (2 and up: 2), -1: none
   std::span<const float> p_collision; ///< [tick * J + joint]: its Collision probability
+  int period_ms = 1;                  ///< ms a tick (1: 1 kHz; the model's rate)
 };
+
+/// The detection rules of a loop ticking every `period_ms` with a hold of `hold_ticks`: a
+/// Collision state up to 200 ms after a collision still detects it (cacc-replay's rule).
+inline eval::DetectionRules detection_rules(int period_ms, int hold_ticks) {
+  return {std::size_t(ticks_of_ms(200, period_ms)), std::size_t(hold_ticks)};
+}
 
 /// The arm's Collision state per tick (2 or 0) the loop would have had at `p`: a window is a
 /// Collision when its argmax is and its Collision probability reaches p.collision_probability
@@ -34,7 +41,7 @@ std::vector<std::uint8_t> collision_states(const LoopTrace& t, const OperatingPo
   const std::size_t n = t.time_ms.size();
   if (t.cls.size() != n * J || t.p_collision.size() != n * J)
     throw std::invalid_argument("cacc::rt::collision_states: the trace's arrays differ in length");
-  Debouncer<J> d(debounce_config(p));
+  Debouncer<J> d(debounce_config(p, t.period_ms));
   std::vector<std::uint8_t> state(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     for (int j = 0; j < J; ++j) {
@@ -67,8 +74,9 @@ std::vector<SweepRow> sweep(std::span<const LoopTrace> traces, std::span<const f
       r.point.collision_probability = thr, r.point.confirm_collision = confirm;
       check_operating_point(r.point, "sweep");
       for (const auto& t : traces)
-        r.detection += eval::detect(t.time_ms, t.label, collision_states<J>(t, r.point),
-                                    {200, std::size_t(r.point.hold_ms)});
+        r.detection +=
+            eval::detect(t.time_ms, t.label, collision_states<J>(t, r.point),
+                         detection_rules(t.period_ms, ticks_of_ms(r.point.hold_ms, t.period_ms)));
       rows.push_back(std::move(r));
     }
   return rows;

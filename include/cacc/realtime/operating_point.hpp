@@ -93,12 +93,18 @@ operating_point_of(const std::map<std::string, std::string>& metadata,
   return parse_operating_point(it->second, where);
 }
 
+/// Ticks of `period_ms` that last `ms` (rounded up: a hold is never shorter than asked).
+constexpr int ticks_of_ms(int ms, int period_ms) noexcept {
+  return period_ms > 1 ? (ms + period_ms - 1) / period_ms : ms;
+}
+
 /// The debouncer's part of an operating point (the Collision probability is the classifier's:
-/// StreamConfig::collision_probability).
-inline DebounceConfig debounce_config(const OperatingPoint& p) {
+/// StreamConfig::collision_probability), for a loop ticking every `period_ms` (1: 1 kHz). The
+/// confirmations count classifications, which are ticks of the model's own rate.
+inline DebounceConfig debounce_config(const OperatingPoint& p, int period_ms = 1) {
   DebounceConfig c;
   c.confirm[1] = p.confirm_contact, c.confirm[2] = p.confirm_collision;
-  c.hold_ticks = p.hold_ms;
+  c.hold_ticks = ticks_of_ms(p.hold_ms, period_ms);
   return c;
 }
 

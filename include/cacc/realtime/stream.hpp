@@ -1,21 +1,22 @@
 #pragma once
 /// \file
-/// A streaming contact classifier for a 1 kHz control loop: push() the J joint torques once per
-/// tick. Inside: a ring buffer per joint, the window -> tensor path of the data pipeline (FFTW
-/// plans made in the constructor, executed on member buffers), the compiled network, and a
-/// scheduler that classifies PerTick joints per tick, round robin (PerTick = 1: each of 7 joints
-/// every 7 ms, what ThesisNet's 0.4 ms allow; PerTick = J: every joint every tick, what a profile
-/// network's microseconds allow), plus a debounced arm state. A whole-arm representation (one
-/// window holds all J joints: dsp::repr::ProfileArm<J>) is classified once every tick, one class
-/// for the arm.
+/// A streaming contact classifier for a control loop: push() the J joint torques once per tick
+/// (1 kHz, or the rate the model was trained at: a window is StreamConfig::window samples, 100 at
+/// 1 kHz, 50 at 500 Hz). Inside: a ring buffer per joint, the window -> tensor path of the data
+/// pipeline (FFTW plans made in the constructor, executed on member buffers), the compiled network,
+/// and a scheduler that classifies PerTick joints per tick, round robin (PerTick = 1: each of 7
+/// joints every 7 ms, what ThesisNet's 0.4 ms allow; PerTick = J: every joint every tick, what a
+/// profile network's microseconds allow), plus a debounced arm state. A whole-arm representation
+/// (one window holds all J joints: dsp::repr::ProfileArm<J>) is classified once every tick, one
+/// class for the arm.
 ///
 /// Real-time contract: push() is noexcept, allocates nothing, takes no lock, and does the same
 /// work every tick (at most PerTick windows and forward passes); everything is allocated in the
 /// constructor.
 ///
-/// The window of a tick t is the last 100 samples, [t - 99, t]; a model trained on windows whose
-/// decision point is `lead` ms after their start (cacc-dataset --lead) classifies the state of
-/// tick t - 99 + lead (lead 90: ten ticks ago).
+/// The window of a tick t is the last `window` samples, [t - window + 1, t]; a model trained on
+/// windows whose decision point is `lead` samples after their start (cacc-dataset --lead, in ms)
+/// classifies the state of tick t - window + 1 + lead (1 kHz, lead 90: ten ticks ago).
 ///
 /// Non-finite samples: the joint's last finite value is held in its buffer (a leading run holds
 /// 0), the joint is flagged faulty for as long as a held value is inside its window, and the
@@ -47,6 +48,9 @@ namespace cacc::rt {
 /// The debouncing (confirm, hold_ticks: DebounceConfig) and what the windows need.
 struct StreamConfig : DebounceConfig {
   dsp::PreprocessParams preprocess{};
+  /// Samples a window holds: 100 ms of the model's rate (100 at 1 kHz, 50 at 500 Hz), at most
+  /// StreamingClassifier::buffer.
+  int window = 100;
   /// A window is a Collision only when its Collision probability reaches this (else the likelier
   /// of the others): a model trained on balanced classes sees collisions far more often than a
   /// robot does, and this undoes that prior. 0: plain argmax.
@@ -54,13 +58,17 @@ struct StreamConfig : DebounceConfig {
 };
 
 /// The loop's configuration from a model file's metadata: its preprocessing and the operating
-/// point it records (the defaults where it records none). Errors begin with `where`.
+/// point it records (the defaults where it records none), for windows of `window` samples
+/// `period_ms` apart (what data::window_spec_of reads from the same metadata). Errors begin with
+/// `where`.
 inline StreamConfig stream_config_of(const std::map<std::string, std::string>& metadata,
-                                     const std::string& where = "metadata") {
+                                     const std::string& where = "metadata", int window = 100,
+                                     int period_ms = 1) {
   StreamConfig c;
   c.preprocess = dsp::preprocess_of(metadata, where);
+  c.window = window;
   if (const auto p = operating_point_of(metadata, where)) {
-    static_cast<DebounceConfig&>(c) = debounce_config(*p);
+    static_cast<DebounceConfig&>(c) = debounce_config(*p, period_ms);
     c.collision_probability = p->collision_probability;
   }
   return c;
@@ -70,8 +78,8 @@ template <class Seq, class Repr = dsp::repr::Thesis, int J = 7, int PerTick = 1,
           class Backend = DefaultBackend>
 class StreamingClassifier {
 public:
-  static constexpr int joints = J, per_tick = PerTick, window = 100,
-                       buffer = 128; // buffer: a power of two >= window
+  static constexpr int joints = J, per_tick = PerTick,
+                       buffer = 128; // a power of two: the longest window
   static constexpr std::size_t classes = Seq::output_shape::size;
   using Tensor = dsp::window_tensor_t<Repr>;
   /// One window of all J joints, classified every tick (else one joint a window, PerTick a tick).
@@ -98,8 +106,11 @@ public:
   /// An ensemble: each window goes through every member and the class probabilities are their
   /// mean (a tick costs a forward pass per member).
   StreamingClassifier(std::span<const Weights> members, StreamConfig c)
-      : cfg_(c), debounce_(c), tensor_(make_tensor(c.preprocess)) {
+      : cfg_(c), debounce_(c), tensor_(make_tensor(c.preprocess)), window_(c.window) {
     if (members.empty()) throw Error("a streaming classifier needs at least one network");
+    if (window_ < 2 || window_ > buffer)
+      throw Error("a streaming classifier's window is 2 to " + std::to_string(buffer) +
+                  " samples, not " + std::to_string(window_));
     for (const auto& w : members) nets_.push_back(make_network<Seq, Backend>(w));
     for (auto& b : ring_) b.fill(0.0);
     for (auto& p : probs_) p.fill(0.0f);
@@ -113,17 +124,17 @@ public:
       if (!std::isfinite(v)) {
         v = last_[std::size_t(j)];
         ++faults_;
-        held_until_[std::size_t(j)] = ticks_ + window;
+        held_until_[std::size_t(j)] = ticks_ + window_;
       } else {
         last_[std::size_t(j)] = v;
       }
       ring_[std::size_t(j)][slot] = v;
     }
     Tick out;
-    if (ticks_ + 1 >= window && whole_arm) {
+    if (ticks_ + 1 >= window_ && whole_arm) {
       out.classified_joint = 0, out.classified = J;
       classify(0, slot);
-    } else if (ticks_ + 1 >= window) {
+    } else if (ticks_ + 1 >= window_) {
       out.classified_joint = next_, out.classified = PerTick;
       for (int k = 0; k < PerTick; ++k) {
         classify(next_, slot);
@@ -146,6 +157,7 @@ public:
   int joint_class(int j) const noexcept { return cls_[std::size_t(j)]; }
   std::int64_t ticks() const noexcept { return ticks_; }
   std::int64_t faults() const noexcept { return faults_; }
+  int window() const noexcept { return window_; } ///< samples a window holds
 
 private:
   static std::unique_ptr<Tensor> make_tensor(const dsp::PreprocessParams& p) {
@@ -155,15 +167,16 @@ private:
       return std::make_unique<Tensor>();
   }
 
-  /// Classifies joint j (whole arm: all joints, j = 0) on its last `window` samples.
+  /// Classifies joint j (whole arm: all joints, j = 0) on its last `window_` samples.
   void classify(int j, std::size_t newest) noexcept {
+    const int n = window_;
     for (int w = 0; w < Repr::joints; ++w) { // oldest sample first, joint-major
       const auto& b = ring_[std::size_t(j + w)];
-      for (int k = 0; k < window; ++k)
-        win_[std::size_t(w * window + k)] =
-            b[(newest + buffer - std::size_t(window - 1 - k)) & (buffer - 1)];
+      for (int k = 0; k < n; ++k)
+        win_[std::size_t(w * n + k)] = b[(newest + buffer - std::size_t(n - 1 - k)) & (buffer - 1)];
     }
-    tensor_->compute(win_, x_.data());
+    tensor_->compute(std::span<const double>(win_.data(), std::size_t(n) * Repr::joints),
+                     x_.data());
     auto& p = probs_[std::size_t(j)];
     const std::span<const float, Seq::input_shape::size> x(x_);
     nets_[0]->forward(x, p);
@@ -189,7 +202,8 @@ private:
   std::array<std::array<double, buffer>, J> ring_{};
   std::array<double, J> last_{};
   std::array<std::int64_t, J> held_until_{};
-  std::array<double, std::size_t(window) * Repr::joints> win_{};
+  int window_;
+  std::array<double, std::size_t(buffer) * Repr::joints> win_{};
   std::array<float, Seq::input_shape::size> x_{};
   std::array<std::array<float, classes>, J> probs_{};
   std::array<float, classes> member_{}; ///< one ensemble member's probabilities

@@ -417,7 +417,7 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
       }
       log.q[i * dof + j] = s.q[j], log.qd[i * dof + j] = s.qd[j];
     }
-    log.time_ms[i] = std::int64_t(i);
+    log.time_ms[i] = std::int64_t(std::llround(t * 1000)); // t = i dt
     log.label[i] = collision ? (contact && opt.four_classes ? 3 : 2) : contact ? 1 : 0;
     for (std::size_t j = 0; j < std::size_t(dof); ++j) {
       const bool cj = felt_contact[j] > 0, kj = felt_collision[j] > 0;
