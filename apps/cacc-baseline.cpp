@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
     if (!model.empty()) net = apps::load_network(model);
     data::WindowSpec spec = net ? data::window_spec_of(net->info.metadata) : data::WindowSpec{};
     if (lead) spec = data::window_spec_at(spec.rate_hz(), *lead, "--lead");
-    const std::string whose = net ? "the model's" : "cacc's";
+    const std::string whose = net ? "the model's" : "";
     std::vector<io::TorqueLog> train, test;
     for (const auto& p : train_logs) train.push_back(log_flags.read(p, spec.rate_hz(), whose));
     for (const auto& p : test_logs) test.push_back(log_flags.read(p, spec.rate_hz(), whose));

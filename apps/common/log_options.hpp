@@ -17,9 +17,10 @@ struct LogFlags {
     app.add_option("--columns", options.columns, "keep only these columns of the signal (indices)");
     app.add_flag("--hold-nan", hold_nan, "replace NaN/Inf torques by the last finite value");
   }
-  /// The log, refused unless it is sampled at `rate_hz` (`whose` windows: "the model's").
+  /// The log, refused unless it is sampled at `rate_hz` (`whose` windows: "the model's"; empty:
+  /// cacc's).
   io::TorqueLog read(const std::string& path, double rate_hz = data::window_rate_hz,
-                     const std::string& whose = "cacc's") {
+                     const std::string& whose = {}) {
     io::TorqueLog log = read_any_rate(path);
     data::check_rate(log, path, rate_hz, whose);
     return log;
