@@ -5,9 +5,9 @@
 # them -> ThesisNet -> cacc-replay on 2 unseen 5-minute logs.
 #   scripts/make-realtime-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, realtime.h5)
 set -euo pipefail
-# The shipped models and the figures in the docs were made with the legacy sensing model
-# (docs/simulator.md); SENSOR=calibrated retrains on the calibrated simulator.
-sensor=${SENSOR:-legacy}
+# The calibrated sensing model (docs/simulator.md), as the shipped models; SENSOR=legacy gives the
+# logs of the docs' legacy rows.
+sensor=${SENSOR:-calibrated}
 cd "$(dirname "$0")/.."
 bin=${1:-build}/bin
 out=${2:-realtime.h5}

@@ -7,12 +7,12 @@
 #   scripts/measure-arm-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, arm.h5)
 # Environment: TRAIN_LOGS (192), TEST_LOGS (30), EPOCHS (30), NET (profile_arm_detrend |
 # profile_arm), P (0.9) and CONFIRM (5): the operating point, SEED (1): the training seed,
-# THREADS (2), SENSOR (legacy | calibrated).
+# THREADS (2), SENSOR (calibrated | legacy).
 # About 45 minutes on 2 cores with the defaults.
 set -euo pipefail
-# The shipped models and the figures in the docs were made with the legacy sensing model
-# (docs/simulator.md); SENSOR=calibrated retrains on the calibrated simulator.
-sensor=${SENSOR:-legacy}
+# The calibrated sensing model (docs/simulator.md), as the shipped models; SENSOR=legacy gives the
+# logs of the docs' legacy rows.
+sensor=${SENSOR:-calibrated}
 cd "$(dirname "$0")/.."
 bin=${1:-build}/bin
 out=${2:-arm.h5}
