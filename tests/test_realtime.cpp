@@ -289,7 +289,7 @@ static_assert(
     noexcept(std::declval<ProfileStream&>().push(std::declval<std::span<const double, 7>>())));
 
 /// Pushes every tick of `log` through the stream, counting allocations inside push(); from the
-/// first full window on calls check(tick index, Tick). Returns the allocations.
+/// first full window (s.window() ticks) on calls check(tick index, Tick). Returns the allocations.
 template <class Stream, class Check>
 long push_log(Stream& s, const io::TorqueLog& log, Check check) {
   long allocations = 0;
@@ -297,7 +297,7 @@ long push_log(Stream& s, const io::TorqueLog& log, Check check) {
     typename Stream::Tick t;
     allocations += allocations_during(
         [&] { t = s.push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
-    if (i < 99)
+    if (i + 1 < std::size_t(s.window()))
       BOOST_TEST(t.classified == 0);
     else
       check(i, t);
@@ -307,27 +307,36 @@ long push_log(Stream& s, const io::TorqueLog& log, Check check) {
 
 // ProfileNet is small enough to classify all 7 joints on every tick: each against the batch path
 // (window_at, the profile code, a separate network), and still no allocation.
+/// Every joint's probabilities in the profile stream after the tick at `ms` against the batch
+/// path: the window of `spec` cut from the log (window_at), the profile code, a separate network.
+/// Returns the joints checked.
+template <class Net>
+int check_joints_against_batch(const ProfileStream& s, Net& net, const io::TorqueLog& log,
+                               std::int64_t ms, const data::WindowSpec& spec) {
+  dsp::ProfileTensor tensor;
+  std::vector<double> w(std::size_t(spec.length));
+  std::vector<float> x(tensor.size());
+  std::array<float, 3> want{};
+  for (int j = 0; j < 7; ++j) {
+    data::window_at(log, std::size_t(j), ms, spec, w);
+    tensor.compute(w, x.data());
+    net.forward(std::span<const float, 258>(x), want);
+    const auto got = s.probabilities(j);
+    for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
+  }
+  return 7;
+}
+
 BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   const auto m =
       io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
   auto s = std::make_unique<ProfileStream>(m.weights);
   auto net = make_network<models::ProfileNet>(m.weights);
-  dsp::ProfileTensor tensor;
   const io::TorqueLog log = log_of(300);
-  std::vector<double> w(100);
-  std::vector<float> x(tensor.size());
-  std::array<float, 3> want{};
   int checked = 0;
   const long allocations = push_log(*s, log, [&](std::size_t i, ProfileStream::Tick t) {
     BOOST_TEST_REQUIRE(t.classified == 7);
-    for (int j = 0; j < 7; ++j) {
-      data::window_at(log, std::size_t(j), std::int64_t(i) - 49, {}, w);
-      tensor.compute(w, x.data());
-      net->forward(std::span<const float, 258>(x), want);
-      const auto got = s->probabilities(j);
-      for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
-      ++checked;
-    }
+    checked += check_joints_against_batch(*s, *net, log, std::int64_t(i) - 49, {});
   });
   BOOST_TEST(checked == 201 * 7);
   BOOST_TEST(allocations == 0);
@@ -344,35 +353,16 @@ BOOST_AUTO_TEST_CASE(a_500_hz_stream_classifies_windows_of_50_samples) {
   auto s = std::make_unique<ProfileStream>(std::span<const Weights>(&m.weights, 1), cfg);
   BOOST_TEST(s->window() == 50);
   auto net = make_network<models::ProfileNet>(m.weights);
-  dsp::ProfileTensor tensor;
   io::TorqueLog log = log_of(200);
   log.sample_rate_hz = 500;
   for (std::size_t i = 0; i < log.samples(); ++i) log.time_ms[i] = std::int64_t(2 * i);
   // Decision point at the window's last sample: 49 samples (98 ms) after its first.
   const auto spec = data::window_spec_at(500, 98, "test");
-  std::vector<double> w(50);
-  std::vector<float> x(tensor.size());
-  std::array<float, 3> want{};
-  long allocations = 0;
   int checked = 0;
-  for (std::size_t i = 0; i < log.samples(); ++i) {
-    ProfileStream::Tick t;
-    allocations += allocations_during(
-        [&] { t = s->push(std::span<const double, 7>(log.tau.data() + i * 7, 7)); });
-    if (i < 49) {
-      BOOST_TEST(t.classified == 0);
-      continue;
-    }
+  const long allocations = push_log(*s, log, [&](std::size_t i, ProfileStream::Tick t) {
     BOOST_TEST_REQUIRE(t.classified == 7);
-    for (int j = 0; j < 7; ++j) {
-      data::window_at(log, std::size_t(j), log.time_ms[i], spec, w);
-      tensor.compute(w, x.data());
-      net->forward(std::span<const float, 258>(x), want);
-      const auto got = s->probabilities(j);
-      for (int k = 0; k < 3; ++k) BOOST_TEST(got[std::size_t(k)] == want[std::size_t(k)]);
-      ++checked;
-    }
-  }
+    checked += check_joints_against_batch(*s, *net, log, log.time_ms[i], spec);
+  });
   BOOST_TEST(checked == 151 * 7);
   BOOST_TEST(allocations == 0);
   cfg.window = 129; // more than the ring buffer holds
