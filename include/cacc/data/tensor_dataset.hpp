@@ -105,7 +105,8 @@ inline TensorDataset read_tensor_dataset(const std::string& path) {
   if (h5::has_attr(r, "sample_rate_hz")) {
     const auto rate = h5::read_numeric_attrs<double>(r, "sample_rate_hz", path);
     if (rate.size() != 1) throw Error(path + ": sample_rate_hz is not one number");
-    require_window_period_ms(rate[0], path + ": sample_rate_hz " + number_str(rate[0]));
+    if (window_period_ms(rate[0]) == 0)
+      throw Error(no_window_rate(path + ": sample_rate_hz " + number_str(rate[0])));
     d.sample_rate_hz = rate[0];
   }
   if (h5::has_attr(r, "window_lead")) {

@@ -55,23 +55,21 @@ inline std::string number_str(double v) {
 }
 inline std::string rate_str(double hz) { return number_str(hz) + " Hz"; }
 
-/// window_period_ms(rate_hz), or the one-line refusal of a rate no window is cut at; `what` names
-/// the rate and where it came from ("LOG.h5: 300 Hz", "ds.h5: sample_rate_hz 300").
-inline int require_window_period_ms(double rate_hz, const std::string& what) {
-  const int period = window_period_ms(rate_hz);
-  if (period == 0)
-    throw Error(what +
-                " is no rate cacc cuts windows at (a whole number of milliseconds a sample that "
-                "divides 100 ms: 1000, 500, 250, 200, 100 Hz, ...); resample the log: "
-                "cacc-convert --resample-hz 1000");
-  return period;
+/// The refusal of a rate no window is cut at; `what` names the rate and where it came from
+/// ("LOG.h5: 300 Hz", "ds.h5: sample_rate_hz 300").
+inline std::string no_window_rate(const std::string& what) {
+  return what + " is no rate cacc cuts windows at (a whole number of milliseconds a sample that "
+                "divides 100 ms: 1000, 500, 250, 200, 100 Hz, ...)";
 }
 
 /// The 100 ms window at `rate_hz` whose decision point is `lead_ms` after its first sample
 /// (50: centred, the thesis; 90: causal, 10 ms before its end). Throws naming `where` for a rate
 /// no window is cut at or a lead that is not a whole number of samples inside the window.
 inline WindowSpec window_spec_at(double rate_hz, long long lead_ms, const std::string& where) {
-  const int period = require_window_period_ms(rate_hz, where + ": " + rate_str(rate_hz));
+  const int period = window_period_ms(rate_hz);
+  if (period == 0)
+    throw Error(no_window_rate(where + ": " + rate_str(rate_hz)) +
+                "; resample the log: cacc-convert --resample-hz 1000");
   WindowSpec s{window_ms / period, 0, period};
   if (lead_ms < 0 || lead_ms >= window_ms || lead_ms % period != 0)
     throw Error(where + ": a window lead of " + std::to_string(lead_ms) +
@@ -121,7 +119,8 @@ inline WindowSpec window_spec_of(const std::map<std::string, std::string>& metad
   double rate = window_rate_hz;
   if (const auto it = metadata.find("sample_rate_hz"); it != metadata.end()) {
     rate = parse_real(it->second, where + ": sample_rate_hz");
-    require_window_period_ms(rate, where + ": sample_rate_hz " + it->second);
+    if (window_period_ms(rate) == 0)
+      throw Error(no_window_rate(where + ": sample_rate_hz " + it->second));
   }
   long long lead = 50;
   if (const auto it = metadata.find("window_lead"); it != metadata.end()) {
