@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
                "collision detection as key=value lines"};
   std::string log_path, model;
   bool paced = false;
-  rt::StreamConfig cfg;
+  rt::OperatingPoint flag_point; // the operating-point flags' values
   apps::LogFlags log_flags;
   app.add_option("--log", log_path, "torque log (docs/log-format.md)")->required();
   app.add_option("--model", model, "model file (default: the shipped model)");
@@ -99,24 +99,23 @@ int main(int argc, char** argv) {
   // the model what the loop does by default.
   auto* confirm_contact =
       app.add_option(
-             "--confirm-contact", cfg.confirm[1],
+             "--confirm-contact", flag_point.confirm_contact,
              "consecutive windows of one joint that confirm a contact (default: the model's)")
           ->check(apps::integer_range(1, 100000))
           ->capture_default_str();
   auto* confirm_collision =
-      app.add_option("--confirm-collision", cfg.confirm[2],
+      app.add_option("--confirm-collision", flag_point.confirm_collision,
                      "consecutive windows of one joint that confirm a collision (default: the "
                      "model's)")
           ->check(apps::integer_range(1, 100000))
           ->capture_default_str();
   auto* collision_probability =
-      app.add_option("--collision-probability", cfg.collision_probability,
+      app.add_option("--collision-probability", flag_point.collision_probability,
                      "call a window Collision only from this probability on (0: argmax; default: "
                      "the model's)")
           ->check(apps::real_range(0, 1))
           ->capture_default_str();
-  int hold_ms = cfg.hold_ticks; // 100 ms (ticks of 1 ms)
-  auto* hold = app.add_option("--hold-ms", hold_ms,
+  auto* hold = app.add_option("--hold-ms", flag_point.hold_ms,
                               "how long a confirmed state is held (default: the model's)")
                    ->check(apps::integer_range(0, 100000000))
                    ->capture_default_str();
@@ -143,21 +142,18 @@ int main(int argc, char** argv) {
     const std::string& net = loop.net;
     const auto& md = m.info.metadata;
     const std::string& rep = loop.representation;
-    cfg.preprocess = dsp::preprocess_of(md, model);
+    // The operating point the model records (else the defaults), each flag given overriding
+    // its part; the loop ticks at the model's rate (a window of its samples, the hold in ticks).
     const auto recorded = rt::operating_point_of(md, model);
-    if (recorded) {
-      if (!confirm_contact->count()) cfg.confirm[1] = recorded->confirm_contact;
-      if (!confirm_collision->count()) cfg.confirm[2] = recorded->confirm_collision;
-      if (!collision_probability->count())
-        cfg.collision_probability = recorded->collision_probability;
-      if (!hold->count()) hold_ms = recorded->hold_ms;
-    }
-    // The loop ticks at the model's rate: a window of its samples, the hold in its ticks.
+    rt::OperatingPoint used = recorded.value_or(rt::OperatingPoint{});
+    if (confirm_contact->count()) used.confirm_contact = flag_point.confirm_contact;
+    if (confirm_collision->count()) used.confirm_collision = flag_point.confirm_collision;
+    if (collision_probability->count())
+      used.collision_probability = flag_point.collision_probability;
+    if (hold->count()) used.hold_ms = flag_point.hold_ms;
     const data::WindowSpec& spec = loop.spec;
-    cfg.window = spec.length;
-    cfg.hold_ticks = rt::ticks_of_ms(hold_ms, spec.period_ms);
-    const rt::OperatingPoint used{cfg.collision_probability, cfg.confirm[1], cfg.confirm[2],
-                                  hold_ms};
+    rt::StreamConfig cfg = loop.config(model);
+    rt::set_operating_point(cfg, used, spec.period_ms);
     io::TorqueLog log = log_flags.read(log_path, spec.rate_hz(), "the model's");
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
       const std::size_t a = start_ms ? log.index_at(*start_ms) : 0,

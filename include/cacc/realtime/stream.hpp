@@ -57,6 +57,13 @@ struct StreamConfig : DebounceConfig {
   float collision_probability = 0;
 };
 
+/// Puts operating point `p` into `c`: its debouncing for ticks `period_ms` apart (the hold in
+/// ms turned into ticks) and its Collision probability.
+inline void set_operating_point(StreamConfig& c, const OperatingPoint& p, int period_ms = 1) {
+  static_cast<DebounceConfig&>(c) = debounce_config(p, period_ms);
+  c.collision_probability = p.collision_probability;
+}
+
 /// The loop's configuration from a model file's metadata: its preprocessing and the operating
 /// point it records (the defaults where it records none), for windows of `window` samples
 /// `period_ms` apart (what data::window_spec_of reads from the same metadata). Errors begin with
@@ -67,10 +74,7 @@ inline StreamConfig stream_config_of(const std::map<std::string, std::string>& m
   StreamConfig c;
   c.preprocess = dsp::preprocess_of(metadata, where);
   c.window = window;
-  if (const auto p = operating_point_of(metadata, where)) {
-    static_cast<DebounceConfig&>(c) = debounce_config(*p, period_ms);
-    c.collision_probability = p->collision_probability;
-  }
+  if (const auto p = operating_point_of(metadata, where)) set_operating_point(c, *p, period_ms);
   return c;
 }
 
