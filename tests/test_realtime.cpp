@@ -305,8 +305,6 @@ long push_log(Stream& s, const io::TorqueLog& log, Check check) {
   return allocations;
 }
 
-// ProfileNet is small enough to classify all 7 joints on every tick: each against the batch path
-// (window_at, the profile code, a separate network), and still no allocation.
 /// Every joint's probabilities in the profile stream after the tick at `ms` against the batch
 /// path: the window of `spec` cut from the log (window_at), the profile code, a separate network.
 /// Returns the joints checked.
@@ -327,6 +325,8 @@ int check_joints_against_batch(const ProfileStream& s, Net& net, const io::Torqu
   return 7;
 }
 
+// ProfileNet is small enough to classify all 7 joints on every tick: each against the batch path
+// (window_at, the profile code, a separate network), and still no allocation.
 BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   const auto m =
       io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
