@@ -25,6 +25,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <unistd.h>
 
 using namespace cacc;
 using namespace cacc::tune;
@@ -639,7 +640,10 @@ BOOST_AUTO_TEST_CASE(an_out_of_memory_kill_is_named_as_such) {
   BOOST_TEST_REQUIRE(one.size() == 2u);
   BOOST_TEST(one[0] == "--max-memory-mb");
   BOOST_TEST(std::abs(std::stod(one[1]) / std::stod(four[1]) - 4) < 0.01);
-  BOOST_TEST(std::abs(std::stod(one[1]) - 0.9 * double(train::machine_memory()) / 1e6) < 1);
+  BOOST_TEST(std::abs(std::stod(one[1]) - 0.9 * double(machine_memory()) / 1e6) < 1);
+  // /proc/meminfo's MemTotal against the C library's count of physical pages
+  const double pages = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  BOOST_TEST(std::abs(double(machine_memory()) - pages) < 1e6);
 }
 
 Space space_of(const std::string& params) {

@@ -125,8 +125,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     const std::size_t batch = std::min<std::size_t>(std::size_t(a.batch_size), d.y.size());
     const double need =
         double(train::training_memory(net.topology).bytes(int(batch), a.threads, d.y.size()));
-    const double limit =
-        a.max_memory_mb > 0 ? a.max_memory_mb * 1e6 : double(train::machine_memory());
+    const double limit = a.max_memory_mb > 0 ? a.max_memory_mb * 1e6 : double(machine_memory());
     result["memory_estimate_mb"] = std::round(need / 1e5) / 10;
     if (limit > 0 && need > limit)
       throw Error("training this network on " + std::to_string(d.y.size()) +

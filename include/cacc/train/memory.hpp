@@ -6,6 +6,7 @@
 /// their gradients, Adam's moments (double) and the best and averaged weights, and the training
 /// data. The process's own libraries are not counted. tests/test_train.cpp checks it against what
 /// the allocator hands out.
+#include "cacc/core/machine.hpp"
 #include "cacc/core/topology.hpp"
 
 #include <xsimd/xsimd.hpp>
@@ -74,15 +75,6 @@ inline MemoryEstimate training_memory(const Topology& t) {
   // and one copy in flight (Weights, float)
   m.fixed = t.parameters() * (2 * f + 2 * sizeof(double) + 3 * f) + turned * f;
   return m;
-}
-
-/// This machine's physical memory in bytes (/proc/meminfo's MemTotal; 0: unknown).
-inline std::size_t machine_memory() {
-  std::ifstream is("/proc/meminfo");
-  std::string key, unit;
-  for (std::size_t kib; is >> key >> kib >> unit;)
-    if (key == "MemTotal:") return kib * 1024;
-  return 0;
 }
 
 /// "1.6 GB", "420 MB": bytes as a person reads them.

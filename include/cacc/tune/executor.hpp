@@ -7,6 +7,8 @@
 /// ready for the others as soon as it is. `cacc-tune`'s backends are in apps/tune/: child processes
 /// on this machine (local_executor.hpp) and MPI worker ranks (mpi.hpp); the tests drive a search
 /// with a scripted one, without processes.
+#include "cacc/core/machine.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -126,15 +128,11 @@ inline std::string describe_training_end(int status, long oom_before, double pea
 /// memory split evenly (empty: unknown), so that a trial that would not fit beside the others
 /// refuses up front instead of being killed by the kernel halfway.
 inline std::vector<std::string> memory_share_flags(int sharing) {
-  std::ifstream is("/proc/meminfo");
-  std::string key, unit;
-  for (double kib; is >> key >> kib >> unit;)
-    if (key == "MemTotal:") {
-      char b[32];
-      std::snprintf(b, sizeof b, "%.0f", 0.9 * kib * 1.024e-3 / double(std::max(sharing, 1)));
-      return {"--max-memory-mb", b};
-    }
-  return {};
+  const std::size_t bytes = machine_memory();
+  if (bytes == 0) return {};
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f", 0.9 * double(bytes) / 1e6 / double(std::max(sharing, 1)));
+  return {"--max-memory-mb", b};
 }
 
 /// The last n lines of a log (what a failure report shows).
