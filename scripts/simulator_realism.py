@@ -14,7 +14,9 @@ specgram draws them. Per class it prints
     in units of the colour range (0..1);
   - a two-sample test: classifiers trained to tell real from simulated windows of that class,
     scored by ROC AUC over grouped folds (a real run or a simulated log is never split): 0.5
-    means they cannot tell the two apart, 1.0 that they always can.
+    means they cannot tell the two apart, 1.0 that they always can;
+  - the spectrum's roughness, real and simulated: the median step between adjacent bins at
+    62-250 Hz.
 
 Needs numpy, h5py, matplotlib (its viridis and PNG reader) and scikit-learn: Debian's
 python3-numpy python3-h5py python3-matplotlib python3-sklearn. The simulator itself never reads
@@ -94,9 +96,21 @@ def read_thesis_dataset(root):
     return np.array([t[4] for t in items], dtype=np.float64), cls, joint, run
 
 
+def _read_back():
+    """The colour index a reader of the image gets back for each index drawn: viridis gives two
+    pairs of indices one colour (104/105, 137/138), so an image never shows 105 or 138, and a
+    profile computed from a log must not either (a two-sample test would tell them apart by it)."""
+    import matplotlib
+    lut = matplotlib.colormaps["viridis"](range(256), bytes=True)[:, :3].astype(np.int64)
+    key = (lut[:, 0] << 16) | (lut[:, 1] << 8) | lut[:, 2]
+    table = _viridis_index()
+    return np.array([table[int(k)] for k in key], dtype=np.float64)
+
+
 def profiles(windows):
     """matplotlib specgram's image of each 100-sample window (NFFT 256, zero-padded, Hann, no
-    detrend, per-image colour limits), as colour indices (cacc/dsp/psd.hpp, thesis_image.hpp)."""
+    detrend, per-image colour limits), as the colour indices its image shows (cacc/dsp/psd.hpp,
+    thesis_image.hpp)."""
     x = np.zeros((len(windows), 256))
     x[:, : windows.shape[1]] = windows
     x *= np.hanning(256)
@@ -105,7 +119,8 @@ def profiles(windows):
     z = 10 * np.log10(np.maximum(p, 1e-300))
     lo, hi = z.min(1, keepdims=True), z.max(1, keepdims=True)
     rng = np.where(hi > lo, hi - lo, 1)
-    return np.clip(np.floor((z - lo) / rng * 256), 0, 255)
+    drawn = np.clip(np.floor((z - lo) / rng * 256), 0, 255).astype(np.int64)
+    return _read_back()[drawn]
 
 
 # --- simulated windows -----------------------------------------------------------------------
@@ -178,6 +193,13 @@ def quantile_loss(real, sim, qs=(0.1, 0.25, 0.5, 0.75, 0.9)):
     return float(np.abs(np.quantile(real, qs, axis=0) - np.quantile(sim, qs, axis=0)).mean() / 255)
 
 
+def roughness(profiles, lo=16, hi=64):
+    """Median over windows of the mean |difference| between adjacent bins lo..hi (62-250 Hz),
+    colour range units: how ragged the spectrum is where contacts and collisions differ (a few
+    sinusoids and their window's side lobes make it ragged, broadband energy smooth)."""
+    return float(np.median(np.abs(np.diff(profiles[:, lo:hi + 1], axis=1)).mean(1)) / 255)
+
+
 def two_sample_auc(real, real_groups, sim, sim_groups, seed=0, limit=1500):
     """Grouped-fold ROC AUC of classifiers telling real (1) from simulated (0) profiles."""
     from sklearn.ensemble import HistGradientBoostingClassifier
@@ -219,7 +241,8 @@ def report(real, sim, with_auc=True):
         d_mean, d_sd = distance(r, s)
         row = {"real_windows": int(len(r)), "simulated_windows": int(len(s)),
                "mean_distance": d_mean, "spread_distance": d_sd,
-               "quantile_distance": quantile_loss(r, s)}
+               "quantile_distance": quantile_loss(r, s),
+               "roughness_real": roughness(r), "roughness_simulated": roughness(s)}
         if with_auc:
             row["auc"] = two_sample_auc(r, rg[rc == c], s, sg[sc == c])
         rows[name] = row
@@ -259,6 +282,9 @@ def main():
               f"{r['mean_distance']:>6.3f} {r['spread_distance']:>6.3f} "
               f"{r['quantile_distance']:>6.3f} {r['auc']['linear']:>7.3f} "
               f"{r['auc']['trees']:>9.3f}")
+    print("spectrum roughness (median |step| between adjacent bins 16-64), real / simulated: " +
+          ", ".join(f"{name} {r['roughness_real']:.4f} / {r['roughness_simulated']:.4f}"
+                    for name, r in rows.items() if r.get("simulated_windows")))
     sel = list(range(0, BINS, 8))
     for c, name in enumerate(CLASSES):
         for tag, (p, k) in (("real", (real[0], real[1])), ("sim", (sim[0], sim[1]))):
