@@ -24,6 +24,7 @@ the dataset; this script only compares. scripts/fit-simulator.py uses the same m
 the sensing model's parameters.
 """
 import argparse
+import functools
 import json
 import os
 import re
@@ -47,12 +48,16 @@ def _bin_rows():
     return np.array([np.where(rb == k)[0][-1] for k in range(BINS)])
 
 
-def _viridis_index():
+def _viridis_keys():
+    """viridis' 256 colours, each as one integer 0xRRGGBB."""
     import matplotlib
     lut = matplotlib.colormaps["viridis"](range(256), bytes=True)[:, :3].astype(np.int64)
-    key = (lut[:, 0] << 16) | (lut[:, 1] << 8) | lut[:, 2]
+    return (lut[:, 0] << 16) | (lut[:, 1] << 8) | lut[:, 2]
+
+
+def _viridis_index():
     table = {}
-    for i, k in enumerate(key):
+    for i, k in enumerate(_viridis_keys()):
         table.setdefault(int(k), i)  # entries 104/105 and 137/138 share a colour: the lower one
     return table
 
@@ -96,15 +101,13 @@ def read_thesis_dataset(root):
     return np.array([t[4] for t in items], dtype=np.float64), cls, joint, run
 
 
+@functools.cache
 def _read_back():
     """The colour index a reader of the image gets back for each index drawn: viridis gives two
     pairs of indices one colour (104/105, 137/138), so an image never shows 105 or 138, and a
     profile computed from a log must not either (a two-sample test would tell them apart by it)."""
-    import matplotlib
-    lut = matplotlib.colormaps["viridis"](range(256), bytes=True)[:, :3].astype(np.int64)
-    key = (lut[:, 0] << 16) | (lut[:, 1] << 8) | lut[:, 2]
     table = _viridis_index()
-    return np.array([table[int(k)] for k in key], dtype=np.float64)
+    return np.array([table[int(k)] for k in _viridis_keys()], dtype=np.float64)
 
 
 def profiles(windows):
@@ -195,8 +198,8 @@ def quantile_loss(real, sim, qs=(0.1, 0.25, 0.5, 0.75, 0.9)):
 
 def roughness(profiles, lo=16, hi=64):
     """Median over windows of the mean |difference| between adjacent bins lo..hi (62-250 Hz),
-    colour range units: how ragged the spectrum is where contacts and collisions differ (a few
-    sinusoids and their window's side lobes make it ragged, broadband energy smooth)."""
+    colour range units: how ragged the spectrum is where contacts and collisions differ (a
+    noise's periodogram over one window is ragged, so are components that interfere)."""
     return float(np.median(np.abs(np.diff(profiles[:, lo:hi + 1], axis=1)).mean(1)) / 255)
 
 

@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdio>
-#include <fstream>
 #include <string>
 
 namespace cacc::train {
