@@ -73,6 +73,14 @@ void read_sensor_params(const std::string& path, cacc::sim::SensorModel& m) {
       scalar("contact_scale", m.contact_scale);
     else if (key == "impact_chatter")
       scalar("impact_chatter", m.impact_chatter);
+    else if (key == "chatter_hz")
+      scalar("chatter_hz", m.chatter_hz);
+    else if (key == "vibration_hz")
+      scalar("vibration_hz", m.vibration_hz);
+    else if (key == "impact_duration_scale")
+      scalar("impact_duration_scale", m.impact_duration_scale);
+    else if (key == "impact_exponent")
+      scalar("impact_exponent", m.impact_exponent);
     else if (key == "friction_smoothing")
       scalar("friction_smoothing", m.friction_smoothing);
     else if (key.starts_with("_"))
@@ -81,6 +89,9 @@ void read_sensor_params(const std::string& path, cacc::sim::SensorModel& m) {
       throw cacc::Error(path + ": unknown sensor parameter '" + key + "'");
   }
   if (m.gain.lo <= 0) throw cacc::Error(path + ": gain must be positive");
+  if (m.impact_duration_scale <= 0)
+    throw cacc::Error(path + ": impact_duration_scale must be positive");
+  if (m.impact_exponent <= 0) throw cacc::Error(path + ": impact_exponent must be positive");
   if (m.friction_smoothing <= 0) throw cacc::Error(path + ": friction_smoothing must be positive");
 }
 

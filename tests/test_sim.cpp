@@ -256,6 +256,46 @@ BOOST_AUTO_TEST_CASE(joint_labels_follow_the_loads) {
   BOOST_TEST(none.label == all.label); // the arm's label does not depend on it
 }
 
+BOOST_AUTO_TEST_CASE(coloured_fluctuations_keep_their_variance_and_cutoff) {
+  // A first-order low-passed unit noise: variance 1, lag-1 correlation exp(-2 pi f dt); 0 Hz
+  // passes the draw through (white, as before the bandwidth existed).
+  Rng r(3);
+  double v = 0, w = 0, prev = 0, sum2 = 0, lag = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double draw = r.normal();
+    BOOST_TEST(sim::detail::coloured(draw, w, 0, 1e-3) == draw);
+    const double x = sim::detail::coloured(draw, v, 50, 1e-3);
+    sum2 += x * x, lag += x * prev, prev = x;
+  }
+  BOOST_TEST(sum2 / n == 1.0, boost::test_tools::tolerance(0.03));
+  BOOST_TEST(lag / sum2 == std::exp(-2 * std::numbers::pi * 50 * 1e-3),
+             boost::test_tools::tolerance(0.01));
+}
+
+BOOST_AUTO_TEST_CASE(impact_duration_and_exponent_shape_the_collision) {
+  // Undamped, the impact peaks at half its duration, so at a sixth it is sin(pi/6)^e = 0.5^e.
+  BOOST_TEST(sim::detail::impact_shape(0.01, 0.02, 0) == 1.0, boost::test_tools::tolerance(1e-12));
+  for (double e : {0.7, 1.5})
+    BOOST_TEST(sim::detail::impact_shape(0.02 / 6, 0.02, 0, e) == std::pow(0.5, e),
+               boost::test_tools::tolerance(1e-12));
+  // The duration scale shortens every collision from the same onset; the task is the same.
+  sim::SimOptions half{.seed = 5};
+  half.sensor.impact_duration_scale = 0.5;
+  const auto a = sim::simulate({.seed = 5}), b = sim::simulate(half);
+  int collisions = 0;
+  BOOST_TEST_REQUIRE(a.events.size() == b.events.size());
+  for (std::size_t i = 0; i < a.events.size(); ++i) {
+    BOOST_TEST(a.events[i].start_ms == b.events[i].start_ms);
+    if (a.events[i].cls != 2) continue;
+    ++collisions;
+    const double da = double(a.events[i].end_ms - a.events[i].start_ms),
+                 db = double(b.events[i].end_ms - b.events[i].start_ms);
+    BOOST_TEST(std::abs(db - 0.5 * da) <= 1.0, da << " ms -> " << db << " ms");
+  }
+  BOOST_TEST(collisions >= 1);
+}
+
 BOOST_AUTO_TEST_CASE(legacy_and_calibrated_share_the_task) {
   // The sensing model changes what the observer reports, not what happens: same events.
   const auto a = sim::simulate({.seed = 5}),

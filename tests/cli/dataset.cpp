@@ -65,6 +65,7 @@ BOOST_AUTO_TEST_CASE(simulate_is_deterministic_and_draws_its_log) {
   } bad_params[] = {{"{\"bias\": [2, 1]}", "bias must be [lo, hi] with 0 <= lo <= hi"},
                     {"{\"nosuch\": 1}", "unknown sensor parameter 'nosuch'"},
                     {"{\"gain\": [0, 10]}", "gain must be positive"},
+                    {"{\"impact_exponent\": 0}", "impact_exponent must be positive"},
                     {"{\"stick_slip\": -1}", "stick_slip must be a number >= 0"},
                     {"[1, 2", "not valid JSON"}};
   for (const auto& b : bad_params) {

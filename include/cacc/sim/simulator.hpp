@@ -57,7 +57,12 @@ struct SensorModel {
   double friction_smoothing = 0.01;     ///< velocity scale (rad/s) of the Coulomb-error tanh
   double collision_scale = 0.125;       ///< scales every collision's drawn peak force
   double contact_scale = 0.21;          ///< scales every intended contact's drawn peak force
-  double impact_chatter = 1; ///< relative white fluctuation of a collision's force (bouncing)
+  double impact_chatter = 1;            ///< relative fluctuation of a collision's force (bouncing)
+  /// Bandwidth of the chatter and of the wiping vibration: each is a unit-variance first-order
+  /// low-passed noise of this cutoff; 0: white (a new draw every sample).
+  double chatter_hz = 0, vibration_hz = 0;
+  double impact_duration_scale = 1; ///< scales every collision's drawn duration (10-80 ms)
+  double impact_exponent = 1.5;     ///< force ~ penetration^this (Hunt-Crossley: 1.5)
 
   static SensorModel calibrated() { return {}; }
   static SensorModel legacy() {
@@ -111,15 +116,24 @@ inline Joints around(const Joints& q, Rng& r, double spread) {
 
 /// Hunt-Crossley-like impact: penetration sin(pi t / T), force ~ delta^1.5 (1 + c delta'),
 /// no pulling at separation; normalised to peak 1.
-inline double impact_shape(double t, double T, double damping) {
+inline double impact_shape(double t, double T, double damping, double exponent = 1.5) {
   if (t < 0 || t >= T) return 0;
   auto g = [&](double s) {
     const double d = std::sin(std::numbers::pi * s / T), dd = std::cos(std::numbers::pi * s / T);
-    return std::max(0.0, std::pow(d, 1.5) * (1 + damping * std::numbers::pi * dd));
+    return std::max(0.0, std::pow(d, exponent) * (1 + damping * std::numbers::pi * dd));
   };
   double peak = 0;
   for (int k = 1; k < 64; ++k) peak = std::max(peak, g(T * k / 64.0));
   return peak > 0 ? g(t) / peak : 0;
+}
+
+/// Filters a unit normal draw into a unit-variance first-order low-passed noise of cutoff `hz`
+/// (state in `v`); 0 Hz: the draw itself (white).
+inline double coloured(double draw, double& v, double hz, double dt) {
+  if (!(hz > 0)) return draw;
+  const double rho = std::exp(-2 * std::numbers::pi * hz * dt);
+  v = rho * v + std::sqrt(1 - rho * rho) * draw;
+  return v;
 }
 
 } // namespace detail
@@ -132,7 +146,7 @@ struct Task {
 
 inline const Joints home{0.0, 0.35, 0.0, -1.3, 0.0, 1.1, 0.0};
 
-inline Task plan_task(Rng& r, double t0, bool four_classes) {
+inline Task plan_task(Rng& r, double t0, bool four_classes, double impact_duration_scale = 1) {
   Task task;
   auto& tr = task.traj;
   auto& fs = task.forces;
@@ -193,7 +207,7 @@ inline Task plan_task(Rng& r, double t0, bool four_classes) {
   ForceEvent c;
   c.kind = ForceEvent::collision;
   const bool soft = r.chance(0.3);
-  const double T = soft ? r.uniform(0.06, 0.08) : r.uniform(0.01, 0.06);
+  const double T = (soft ? r.uniform(0.06, 0.08) : r.uniform(0.01, 0.06)) * impact_duration_scale;
   c.peak = soft ? r.uniform(30, 60) : r.uniform(40, 250);
   c.damping = r.uniform(0.2, 1.0);
   c.link = r.integer(1, 6); // links 2-7 (0-based 1..6): the base link hardly moves
@@ -276,7 +290,7 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
   std::vector<Task> tasks;
   double t_end = 0;
   do {
-    Task task = plan_task(r, t_end, opt.four_classes);
+    Task task = plan_task(r, t_end, opt.four_classes, legacy ? 1 : sm.impact_duration_scale);
     const double target = t_end + r.uniform(25, 35);
     if (task.traj.end() < target) task.traj.hold(task.traj.last(), target - task.traj.end());
     t_end = task.traj.end();
@@ -315,9 +329,10 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
     }
   log.joint_label.assign(n * dof, 0);
 
-  Joints residual{};              // the observer's state
-  Joints logged{};                // the output filter's state
-  Joints strain{}, strain_rate{}; // the joint resonance's state
+  Joints residual{};                 // the observer's state
+  Joints logged{};                   // the output filter's state
+  Joints strain{}, strain_rate{};    // the joint resonance's state
+  double chatter = 0, vibration = 0; // the coloured fluctuations' states
   for (std::size_t j = 0; j < std::size_t(dof); ++j)
     residual[j] = logged[j] = legacy ? 0 : sens.bias[j];
   std::size_t task_index = 0;
@@ -345,9 +360,12 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
       const Joints& feel = feels[task_index][fi];
       if (f.kind == ForceEvent::collision) {
         for (std::size_t j = 0; j < std::size_t(dof); ++j) felt_collision[j] += feel[j];
-        double mag = f.peak * detail::impact_shape(t - f.start, f.end - f.start, f.damping);
+        double mag = f.peak * detail::impact_shape(t - f.start, f.end - f.start, f.damping,
+                                                   legacy ? 1.5 : sm.impact_exponent);
         if (!legacy && sm.impact_chatter > 0)
-          mag = std::max(0.0, mag * (1 + sm.impact_chatter * noise_rng.normal()));
+          mag = std::max(
+              0.0, mag * (1 + sm.impact_chatter * detail::coloured(noise_rng.normal(), chatter,
+                                                                   sm.chatter_hz, dt)));
         add(arm.torque_from_force(s.q, f.link, f.offset,
                                   {mag * f.dir[0], mag * f.dir[1], mag * f.dir[2]}));
         collision = true;
@@ -362,7 +380,10 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
       } else {
         // Normal force with a little vibration, Coulomb friction against the sliding direction,
         // modulated by stick-slip (a sawtooth at the slip frequency).
-        fn *= 1.0 + (legacy ? 0.03 : sm.contact_vibration) * r.normal();
+        const double draw = r.normal();
+        fn *= 1.0 + (legacy ? 0.03 * draw
+                            : sm.contact_vibration *
+                                  detail::coloured(draw, vibration, sm.vibration_hz, dt));
         const double dotn = v[0] * f.dir[0] + v[1] * f.dir[1] + v[2] * f.dir[2];
         Vec3 vt{v[0] - dotn * f.dir[0], v[1] - dotn * f.dir[1], v[2] - dotn * f.dir[2]};
         const double speed = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
