@@ -13,8 +13,8 @@ specgram draws them. Per class it prints
   - the profile distance: mean over bins of |mean_sim - mean_real| and of |sd_sim - sd_real|,
     in units of the colour range (0..1);
   - a two-sample test: classifiers trained to tell real from simulated windows of that class,
-    scored by ROC AUC over grouped folds (a real run or a simulated log is never split): 0.5
-    means they cannot tell the two apart, 1.0 that they always can;
+    scored by ROC AUC over grouped folds (a real event, on all its joints, or a simulated log is
+    never split): 0.5 means they cannot tell the two apart, 1.0 that they always can;
   - the spectrum's roughness, real and simulated: the median step between adjacent bins at
     62-250 Hz.
 
@@ -36,6 +36,7 @@ import numpy as np
 
 CLASSES = ("No Contact", "Contact", "Collision")
 BINS = 129
+EVENT_GAP_MS = 300  # windows of one class and recording closer than this belong to one event
 
 
 # --- the thesis image's profile --------------------------------------------------------------
@@ -63,8 +64,10 @@ def _viridis_index():
 
 
 def read_thesis_dataset(root):
-    """Profiles (n x 129 colour indices), classes, joints and run ids of a thesis-format dataset's
-    Train images. A run is one joint's consecutive milliseconds of one class and recording."""
+    """Profiles (n x 129 colour indices), classes, joints and event ids of a thesis-format
+    dataset's Train images. An event is one class's windows of one recording, on every joint,
+    with no gap of more than `EVENT_GAP_MS` between consecutive ones: the joints of one event
+    saw the same physical event, as a simulated log's joints do, so neither is split by a fold."""
     import matplotlib.image as mpimg
     rows, table = _bin_rows(), _viridis_index()
     pat = re.compile(r"window_tau_ext_(\d+)_spec_(\d+)(?:_(\d+))?\.png$")
@@ -89,16 +92,16 @@ def read_thesis_dataset(root):
             items.append((c, int(m.group(1)), int(m.group(2)), int(m.group(3) or 0), prof))
     if not items:
         sys.exit(f"simulator_realism: error: {root}: no thesis images")
-    items.sort(key=lambda t: (t[0], t[1], t[3], t[2]))
+    items.sort(key=lambda t: (t[0], t[3], t[2], t[1]))  # class, recording, time, joint
     cls = np.array([t[0] for t in items])
     joint = np.array([t[1] for t in items])
     ms = np.array([t[2] for t in items])
     rec = np.array([t[3] for t in items])
-    run = np.zeros(len(items), dtype=np.int64)
+    event = np.zeros(len(items), dtype=np.int64)
     for i in range(1, len(items)):
-        same = cls[i] == cls[i - 1] and joint[i] == joint[i - 1] and rec[i] == rec[i - 1]
-        run[i] = run[i - 1] + (0 if same and ms[i] - ms[i - 1] <= 5 else 1)
-    return np.array([t[4] for t in items], dtype=np.float64), cls, joint, run
+        same = cls[i] == cls[i - 1] and rec[i] == rec[i - 1]
+        event[i] = event[i - 1] + (0 if same and ms[i] - ms[i - 1] <= EVENT_GAP_MS else 1)
+    return np.array([t[4] for t in items], dtype=np.float64), cls, joint, event
 
 
 @functools.cache
@@ -203,6 +206,14 @@ def roughness(profiles, lo=16, hi=64):
     return float(np.median(np.abs(np.diff(profiles[:, lo:hi + 1], axis=1)).mean(1)) / 255)
 
 
+def roughness_loss(real, sim, qs=(0.1, 0.25, 0.5, 0.75, 0.9), lo=16, hi=64):
+    """Mean |quantile_sim - quantile_real| of the windows' roughness (their mean |step| between
+    adjacent bins lo..hi), colour range units: the distribution, not only the median."""
+    def per_window(p):
+        return np.abs(np.diff(p[:, lo:hi + 1], axis=1)).mean(1) / 255
+    return float(np.abs(np.quantile(per_window(real), qs) - np.quantile(per_window(sim), qs)).mean())
+
+
 def two_sample_auc(real, real_groups, sim, sim_groups, seed=0, limit=1500):
     """Grouped-fold ROC AUC of classifiers telling real (1) from simulated (0) profiles."""
     from sklearn.ensemble import HistGradientBoostingClassifier
@@ -242,7 +253,8 @@ def report(real, sim, with_auc=True):
             rows[name] = {"simulated_windows": 0}
             continue
         d_mean, d_sd = distance(r, s)
-        row = {"real_windows": int(len(r)), "simulated_windows": int(len(s)),
+        row = {"real_windows": int(len(r)), "real_events": int(len(set(rg[rc == c]))),
+               "simulated_windows": int(len(s)),
                "mean_distance": d_mean, "spread_distance": d_sd,
                "quantile_distance": quantile_loss(r, s),
                "roughness_real": roughness(r), "roughness_simulated": roughness(s)}
@@ -275,13 +287,13 @@ def main():
     rows = report(real, sim)
     print(f"sensor model: {a.sensor}{' + ' + a.sensor_params if a.sensor_params else ''}, "
           f"{a.logs} simulated logs against {a.dataset}")
-    print(f"{'class':<11} {'real':>6} {'sim':>6} {'mean':>6} {'spread':>6} {'quant':>6} "
-          f"{'AUC lin':>7} {'AUC trees':>9}")
+    print(f"{'class':<11} {'real':>6} {'events':>6} {'sim':>6} {'mean':>6} {'spread':>6} "
+          f"{'quant':>6} {'AUC lin':>7} {'AUC trees':>9}")
     for name, r in rows.items():
         if not r.get("simulated_windows"):
             print(f"{name:<11} no simulated windows")
             continue
-        print(f"{name:<11} {r['real_windows']:>6} {r['simulated_windows']:>6} "
+        print(f"{name:<11} {r['real_windows']:>6} {r['real_events']:>6} {r['simulated_windows']:>6} "
               f"{r['mean_distance']:>6.3f} {r['spread_distance']:>6.3f} "
               f"{r['quantile_distance']:>6.3f} {r['auc']['linear']:>7.3f} "
               f"{r['auc']['trees']:>9.3f}")
