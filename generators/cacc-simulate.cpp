@@ -81,6 +81,8 @@ void read_sensor_params(const std::string& path, cacc::sim::SensorModel& m) {
       scalar("impact_duration_scale", m.impact_duration_scale);
     else if (key == "impact_exponent")
       scalar("impact_exponent", m.impact_exponent);
+    else if (key == "wipe_noise")
+      scalar("wipe_noise", m.wipe_noise);
     else if (key == "friction_smoothing")
       scalar("friction_smoothing", m.friction_smoothing);
     else if (key.starts_with("_"))

@@ -2,7 +2,7 @@
 """Refits cacc-simulate's sensing model (cacc::sim::SensorModel) to a thesis-format dataset.
 
     /usr/bin/python3 scripts/fit-simulator.py DATASET --out sensor.json [--logs 8] [--passes 3]
-        [--roughness] [--simulate build/bin/cacc-simulate]
+        [--extended] [--simulate build/bin/cacc-simulate]
 
 The simulator stays a parametric physical model: this script only chooses the centres of the
 ranges its logs draw from (bias, sensor and output noise, observer gain, the joint's resonance and
@@ -39,13 +39,15 @@ PARAMS = [
     ("joint_resonance_hz", 60.0, 1.5, (5, 300)),
     ("joint_damping", 0.17, 1.7, (0.03, 0.7)),
 ]
-# --roughness also searches the fluctuations' bandwidths (the shipped model's are white, 0, which a
-# search on logarithms cannot leave, so it starts near white) and the impact's duration and shape.
+# --extended also searches the fluctuations' bandwidths (the shipped model's are white, 0, which a
+# search on logarithms cannot leave, so it starts near white), the impact's duration and shape and
+# the wiping noise (off in the shipped model: it starts at the value the measure chose alone).
 SHAPE_PARAMS = [
     ("chatter_hz", 300.0, 0, (1, 1000)),
     ("vibration_hz", 300.0, 0, (0.5, 1000)),
     ("impact_duration_scale", 1.0, 0, (0.1, 3)),
     ("impact_exponent", 1.5, 0, (0.3, 3)),
+    ("wipe_noise", 0.0125, 0, (1e-4, 0.3)),
 ]
 
 
@@ -62,10 +64,11 @@ def main():
     ap.add_argument("--out", required=True, help="JSON for cacc-simulate --sensor-params")
     ap.add_argument("--logs", type=int, default=8)
     ap.add_argument("--passes", type=int, default=3)
-    ap.add_argument("--roughness", action="store_true",
+    ap.add_argument("--extended", action="store_true",
                     help="add the windows' roughness to the measure and search the impact's "
-                         "shape and the fluctuations' bandwidths too (docs/simulator.md: it "
-                         "lowers the measure, and the image model trained on it scores worse)")
+                         "shape, the fluctuations' bandwidths and the wiping noise too "
+                         "(docs/simulator.md: it lowers the measure, and the image model trained "
+                         "on its result scores worse)")
     ap.add_argument("--simulate", default=os.path.join(os.path.dirname(__file__), "..", "build",
                                                        "bin", "cacc-simulate"))
     a = ap.parse_args()
@@ -77,7 +80,7 @@ def main():
     rp, rc, _, _ = sr.read_thesis_dataset(a.dataset)
     real = [rp[rc == c] for c in range(3)]
     seeds = range(2001, 2001 + a.logs)  # not the report's seeds (1001..)
-    params = PARAMS + (SHAPE_PARAMS if a.roughness else [])
+    params = PARAMS + (SHAPE_PARAMS if a.extended else [])
 
     cache = {}
 
@@ -92,7 +95,7 @@ def main():
             paths = sr.simulate_logs(a.simulate, seeds, tmp, "calibrated", path)
             sp, sc, _ = sr.simulated_profiles(paths)
         parts = [sr.quantile_loss(real[c], sp[sc == c]) +
-                 (sr.roughness_loss(real[c], sp[sc == c]) if a.roughness else 0)
+                 (sr.roughness_loss(real[c], sp[sc == c]) if a.extended else 0)
                  if (sc == c).any() else 1.0 for c in range(3)]
         cache[key] = (sum(parts), parts)
         return cache[key]
@@ -123,7 +126,7 @@ def main():
                       "measure": "sum over classes of the mean |quantile difference| of the "
                                  "profile's colour index (10/25/50/75/90 %)" +
                                  (" and of the windows' roughness (the same quantiles)"
-                                  if a.roughness else "") + ", colour range units"}
+                                  if a.extended else "") + ", colour range units"}
     with open(a.out + ".tmp", "w") as f:
         json.dump(result, f, indent=1)
     os.replace(a.out + ".tmp", a.out)

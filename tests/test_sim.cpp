@@ -296,6 +296,26 @@ BOOST_AUTO_TEST_CASE(impact_duration_and_exponent_shape_the_collision) {
   BOOST_TEST(collisions >= 1);
 }
 
+BOOST_AUTO_TEST_CASE(wipe_noise_acts_only_from_the_first_wipe) {
+  // Off by default; on, the log is the same up to the first wipe and differs while it acts.
+  sim::SimOptions noisy{.seed = 5};
+  noisy.sensor.wipe_noise = 0.0125;
+  const auto a = sim::simulate({.seed = 5}), b = sim::simulate(noisy);
+  std::int64_t first = -1;
+  for (const auto& e : a.events)
+    if (e.description.starts_with("wipe")) {
+      first = e.start_ms;
+      break;
+    }
+  BOOST_TEST_REQUIRE(first > 0);
+  const auto upto = std::size_t(first) * std::size_t(sim::dof);
+  BOOST_TEST(std::equal(a.tau.begin(), a.tau.begin() + std::ptrdiff_t(upto), b.tau.begin()));
+  BOOST_TEST(!std::equal(a.tau.begin() + std::ptrdiff_t(upto),
+                         a.tau.begin() + std::ptrdiff_t(upto + 200 * sim::dof),
+                         b.tau.begin() + std::ptrdiff_t(upto)));
+  BOOST_TEST(a.label == b.label);
+}
+
 BOOST_AUTO_TEST_CASE(legacy_and_calibrated_share_the_task) {
   // The sensing model changes what the observer reports, not what happens: same events.
   const auto a = sim::simulate({.seed = 5}),

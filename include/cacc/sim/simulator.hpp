@@ -63,6 +63,9 @@ struct SensorModel {
   double chatter_hz = 0, vibration_hz = 0;
   double impact_duration_scale = 1; ///< scales every collision's drawn duration (10-80 ms)
   double impact_exponent = 1.5;     ///< force ~ penetration^this (Hunt-Crossley: 1.5)
+  /// Wiping noise at the torque sensor: white, relative to the wipe's torque on each joint,
+  /// entering the observer past the joint's elasticity (friction's broadband vibration); 0: none.
+  double wipe_noise = 0;
 
   static SensorModel calibrated() { return {}; }
   static SensorModel legacy() {
@@ -351,6 +354,7 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
     Joints ext{};
     bool contact = false, collision = false;
     Joints felt_contact{}, felt_collision{}; // > 0 where a joint feels an acting event
+    Joints wipe_tau{};                       // the wipes' torque on each joint
     auto add = [&](const Joints& tau) {
       for (int k = 0; k < dof; ++k) ext[std::size_t(k)] += tau[std::size_t(k)];
     };
@@ -393,7 +397,9 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
         Vec3 force{fn * f.dir[0], fn * f.dir[1], fn * f.dir[2]};
         if (speed > 1e-6)
           for (int a = 0; a < 3; ++a) force[std::size_t(a)] -= mu * fn * vt[std::size_t(a)] / speed;
-        add(arm.torque_from_force(s.q, dof, {0, 0, 0}, force));
+        const Joints tw = arm.torque_from_force(s.q, dof, {0, 0, 0}, force);
+        add(tw);
+        for (std::size_t j = 0; j < std::size_t(dof); ++j) wipe_tau[j] += tw[j];
       }
       contact = contact || fn > 0.5;
       if (fn > 0.5)
@@ -429,7 +435,9 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
           }
           applied = strain[j];
         }
-        const double input = applied + sens.bias[j] + sens.sensor_noise[j] * noise_rng.normal();
+        double input = applied + sens.bias[j] + sens.sensor_noise[j] * noise_rng.normal();
+        if (sm.wipe_noise > 0 && wipe_tau[j] != 0)
+          input += sm.wipe_noise * std::abs(wipe_tau[j]) * noise_rng.normal();
         residual[j] += sens.gain * dt * (input - residual[j]);
         logged[j] += sens.output_alpha * (residual[j] - logged[j]);
         const double measured = logged[j] + sens.output_noise[j] * noise_rng.normal();
