@@ -117,8 +117,8 @@ inline Joints around(const Joints& q, Rng& r, double spread) {
   return out;
 }
 
-/// Hunt-Crossley-like impact: penetration sin(pi t / T), force ~ delta^1.5 (1 + c delta'),
-/// no pulling at separation; normalised to peak 1.
+/// Hunt-Crossley-like impact: penetration sin(pi t / T), force ~ delta^e (1 + c delta') with
+/// e = `exponent` (Hunt-Crossley's 1.5 by default), no pulling at separation; normalised to peak 1.
 inline double impact_shape(double t, double T, double damping, double exponent = 1.5) {
   if (t < 0 || t >= T) return 0;
   auto g = [&](double s) {
