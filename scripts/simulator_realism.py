@@ -199,19 +199,23 @@ def quantile_loss(real, sim, qs=(0.1, 0.25, 0.5, 0.75, 0.9)):
     return float(np.abs(np.quantile(real, qs, axis=0) - np.quantile(sim, qs, axis=0)).mean() / 255)
 
 
-def roughness(profiles, lo=16, hi=64):
-    """Median over windows of the mean |difference| between adjacent bins lo..hi (62-250 Hz),
-    colour range units: how ragged the spectrum is where contacts and collisions differ (a
-    noise's periodogram over one window is ragged, so are components that interfere)."""
-    return float(np.median(np.abs(np.diff(profiles[:, lo:hi + 1], axis=1)).mean(1)) / 255)
+def window_roughness(profiles, lo=16, hi=64):
+    """Each window's mean |difference| between adjacent bins lo..hi (62-250 Hz), colour range
+    units: how ragged the spectrum is where contacts and collisions differ (a noise's periodogram
+    over one window is ragged, so are components that interfere)."""
+    return np.abs(np.diff(profiles[:, lo:hi + 1], axis=1)).mean(1) / 255
 
 
-def roughness_loss(real, sim, qs=(0.1, 0.25, 0.5, 0.75, 0.9), lo=16, hi=64):
-    """Mean |quantile_sim - quantile_real| of the windows' roughness (their mean |step| between
-    adjacent bins lo..hi), colour range units: the distribution, not only the median."""
-    def per_window(p):
-        return np.abs(np.diff(p[:, lo:hi + 1], axis=1)).mean(1) / 255
-    return float(np.abs(np.quantile(per_window(real), qs) - np.quantile(per_window(sim), qs)).mean())
+def roughness(profiles):
+    """The windows' median roughness (window_roughness)."""
+    return float(np.median(window_roughness(profiles)))
+
+
+def roughness_loss(real, sim, qs=(0.1, 0.25, 0.5, 0.75, 0.9)):
+    """Mean |quantile_sim - quantile_real| of the windows' roughness, colour range units: the
+    distribution, not only the median."""
+    return float(np.abs(np.quantile(window_roughness(real), qs) -
+                        np.quantile(window_roughness(sim), qs)).mean())
 
 
 def two_sample_auc(real, real_groups, sim, sim_groups, seed=0, limit=1500):
