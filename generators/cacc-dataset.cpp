@@ -1,5 +1,6 @@
 // cacc-dataset: torque logs -> a dataset, in the thesis's image format or as one HDF5 tensor file.
 //   cacc-dataset --logs a.h5 b.h5 --out DIR [--format thesis|h5] [--joints 2 4] [--balance] ...
+#include "cacc/core/machine.hpp"
 #include "cacc/data/log_dataset.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
@@ -8,6 +9,7 @@
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
+#include "cacc/train/memory.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
 
@@ -16,6 +18,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <thread>
 
@@ -35,37 +38,83 @@ std::string file_name(const data::WindowRef& w) {
   return n + ".png";
 }
 
-/// Runs f(item index, Engine&) over n items on `threads` threads, one engine per thread (made
-/// by make()); reports progress and rethrows the first error.
+/// The logs' windows, one log's torques in memory at a time: only the labels of every log stay
+/// read (the torques of 384 five-minute logs, held at once, took 23 GB and the kernel's OOM
+/// killer). `torques(l)` reads log l's torques again; they are released after its windows.
+class LogTorques {
+public:
+  using Read = std::function<io::TorqueLog(std::size_t)>;
+  LogTorques(std::vector<std::string> paths, Read read)
+      : paths_(std::move(paths)), read_(std::move(read)) {}
+  /// Log l with its torques released (what enumerating the windows needs).
+  io::TorqueLog labels(std::size_t l) {
+    io::TorqueLog log = read_(l);
+    largest_ = std::max(largest_, log.tau.size() + log.q.size() + log.qd.size());
+    std::vector<double>().swap(log.tau), std::vector<double>().swap(log.q),
+        std::vector<double>().swap(log.qd);
+    kept_ += log.time_ms.size() * sizeof(std::int64_t) + log.label.size() + log.joint_label.size();
+    return log;
+  }
+  /// Log l's torques into logs[l] (refused if the file changed since its labels were read).
+  void load(std::vector<io::TorqueLog>& logs, std::size_t l) const {
+    io::TorqueLog full = read_(l);
+    if (full.samples() != logs[l].samples() || full.time_ms != logs[l].time_ms)
+      throw Error(paths_[l] + ": changed while cacc-dataset read it");
+    logs[l].tau = std::move(full.tau);
+  }
+  static void release(io::TorqueLog& log) { std::vector<double>().swap(log.tau); }
+  /// Bytes the labels kept and the largest log took in memory while it was read.
+  std::size_t bytes() const noexcept { return kept_ + 2 * largest_ * sizeof(double); }
+
+private:
+  std::vector<std::string> paths_;
+  Read read_;
+  std::size_t largest_ = 0, kept_ = 0;
+};
+
+/// Runs f(window index, Engine&) over every window on `threads` threads, one engine per thread
+/// (made by make()), a log at a time (its torques loaded for it and released after); reports
+/// progress and rethrows the first error.
 template <class Make, class F>
-void parallel(std::size_t n, int threads, Make&& make, F&& f) {
+void parallel(std::vector<io::TorqueLog>& logs, const LogTorques& torques,
+              const std::vector<data::WindowRef>& win, int threads, Make&& make, F&& f) {
+  std::vector<std::vector<std::size_t>> of_log(logs.size());
+  for (std::size_t i = 0; i < win.size(); ++i) of_log[win[i].log].push_back(i);
   const bool tty = ::isatty(2);
-  const std::size_t step = std::max<std::size_t>(tty ? 500 : n / 10, 1);
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      try {
-        auto engine = make();
-        for (std::size_t i = std::size_t(t); i < n; i += std::size_t(threads)) {
-          f(i, *engine);
-          if (t == 0 && i % step < std::size_t(threads))
-            std::cerr << "  " << i + 1 << "/" << n << " windows" << (tty ? "\r" : "\n")
-                      << std::flush;
+  const std::size_t n = win.size(), step = std::max<std::size_t>(tty ? 500 : n / 10, 1);
+  std::size_t done = 0;
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    const auto& items = of_log[l];
+    if (items.empty()) continue;
+    torques.load(logs, l);
+    std::vector<std::thread> pool;
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        try {
+          auto engine = make();
+          for (std::size_t k = std::size_t(t); k < items.size(); k += std::size_t(threads)) {
+            f(items[k], *engine);
+            if (t == 0 && (done + k) % step < std::size_t(threads))
+              std::cerr << "  " << done + k + 1 << "/" << n << " windows" << (tty ? "\r" : "\n")
+                        << std::flush;
+          }
+        } catch (...) {
+          errors[std::size_t(t)] = std::current_exception();
         }
-      } catch (...) {
-        errors[std::size_t(t)] = std::current_exception();
-      }
-    });
-  for (auto& th : pool) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+      });
+    for (auto& th : pool) th.join();
+    LogTorques::release(logs[l]);
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    done += items.size();
+  }
   std::cerr << "  " << n << "/" << n << " windows\n";
 }
 
-void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs,
-                  const std::vector<data::WindowRef>& win, std::size_t classes, int threads,
-                  const data::WindowSpec& spec) {
+void write_thesis(const std::string& dir, std::vector<io::TorqueLog>& logs,
+                  const LogTorques& torques, const std::vector<data::WindowRef>& win,
+                  std::size_t classes, int threads, const data::WindowSpec& spec) {
   fs::create_directories(dir);
   {
     std::ofstream os(dir + "/labels.csv");
@@ -82,7 +131,7 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
   }
   namespace ti = dsp::thesis_image;
   auto make = [] { return std::make_unique<dsp::ThesisTensor>(); };
-  parallel(win.size(), threads, make, [&](std::size_t i, dsp::ThesisTensor& t) {
+  parallel(logs, torques, win, threads, make, [&](std::size_t i, dsp::ThesisTensor& t) {
     std::vector<double> buf(std::size_t(spec.length));
     std::vector<float> scratch(t.size());
     data::window_at(logs[win[i].log], win[i].col, win[i].ms, spec, buf);
@@ -114,15 +163,15 @@ void write_thesis(const std::string& dir, const std::vector<io::TorqueLog>& logs
 
 /// Tensors of the representation for every window (a whole-arm representation: the columns
 /// `arm`, in this order, as channels; else each window's own column).
-void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data::WindowRef>& win,
-                  const data::WindowSpec& spec, const std::string& representation,
-                  const std::vector<std::size_t>& arm, const dsp::PreprocessParams& p, int threads,
-                  std::vector<float>& x) {
+void fill_tensors(std::vector<io::TorqueLog>& logs, const LogTorques& torques,
+                  const std::vector<data::WindowRef>& win, const data::WindowSpec& spec,
+                  const std::string& representation, const std::vector<std::size_t>& arm,
+                  const dsp::PreprocessParams& p, int threads, std::vector<float>& x) {
   const int J = arm.empty() ? 1 : int(arm.size());
   const auto make = [&] { return dsp::make_window_tensor(representation, p, J); };
   const std::size_t per = make()->elems(), L = std::size_t(spec.length);
   x.resize(win.size() * per);
-  parallel(win.size(), threads, make, [&](std::size_t s, dsp::AnyWindowTensor& tensor) {
+  parallel(logs, torques, win, threads, make, [&](std::size_t s, dsp::AnyWindowTensor& tensor) {
     std::vector<double> buf(L * std::size_t(J));
     const auto& w = win[s];
     for (std::size_t j = 0; j < std::size_t(J); ++j)
@@ -132,7 +181,7 @@ void fill_tensors(const std::vector<io::TorqueLog>& logs, const std::vector<data
   });
 }
 
-void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
+void write_h5(const std::string& path, std::vector<io::TorqueLog>& logs, const LogTorques& torques,
               const std::vector<std::string>& sources, std::vector<data::WindowRef> win,
               std::size_t classes, const dsp::PreprocessParams& p, int threads,
               const std::string& representation, const std::vector<std::size_t>& arm,
@@ -146,7 +195,7 @@ void write_h5(const std::string& path, const std::vector<io::TorqueLog>& logs,
   d.sources = sources;
   const auto probe = dsp::make_window_tensor(representation, p, arm.empty() ? 1 : int(arm.size()));
   d.shape = probe->shape();
-  fill_tensors(logs, win, spec, representation, arm, p, threads, d.x);
+  fill_tensors(logs, torques, win, spec, representation, arm, p, threads, d.x);
   for (const auto& w : win) {
     d.y.push_back(w.label);
     d.split.push_back(std::uint8_t(w.split));
@@ -229,6 +278,11 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads (default: the cores)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
+  double max_memory_mb = 0;
+  app.add_option("--max-memory-mb", max_memory_mb,
+                 "refuse a dataset estimated to need more memory than this (default: the "
+                 "machine's)")
+      ->check(apps::non_negative_real());
   app.add_flag("--force", force, "replace an existing output");
   log_flags.add(app);
   app.footer("Example:\n  cacc-dataset --logs sim1.h5 sim2.h5 --out ds.h5 --representation "
@@ -247,10 +301,18 @@ int main(int argc, char** argv) {
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
     // Windows of 100 ms at the logs' own rate (all of them at the first one's).
     std::vector<io::TorqueLog> logs;
-    logs.push_back(log_flags.read_any_rate(logs_in.front()));
-    o.spec = data::window_spec_at(logs.front().sample_rate_hz, lead_ms, logs_in.front());
-    for (std::size_t i = 1; i < logs_in.size(); ++i)
-      logs.push_back(log_flags.read(logs_in[i], o.spec.rate_hz(), "the first log's"));
+    LogTorques torques(logs_in, [&](std::size_t l) {
+      return l == 0 ? log_flags.read_any_rate(logs_in[l])
+                    : log_flags.read(logs_in[l], o.spec.rate_hz(), "the first log's");
+    });
+    for (std::size_t l = 0; l < logs_in.size(); ++l) {
+      logs.push_back(torques.labels(l));
+      if (l == 0)
+        o.spec = data::window_spec_at(logs.front().sample_rate_hz, lead_ms, logs_in.front());
+      if (logs_in.size() > 1 && ::isatty(2))
+        std::cerr << "  read " << l + 1 << "/" << logs_in.size() << " logs\r" << std::flush;
+    }
+    if (logs_in.size() > 1 && ::isatty(2)) std::cerr << "\n";
     if (format == "thesis" && o.spec.period_ms != 1)
       throw Error(logs_in.front() + ": sampled at " + data::rate_str(o.spec.rate_hz()) +
                   "; the thesis format's images carry no rate and are 1 kHz windows (write the "
@@ -276,11 +338,30 @@ int main(int argc, char** argv) {
         throw Error("class " + std::to_string(c) + " (" + class_names[c] +
                     ") has no Train windows: add logs or change the split");
 
+    { // the memory it will take, before any of it is taken: the h5 format's tensors are
+      // written at once; the thesis format writes each window's image as it is made
+      const std::size_t per =
+          format == "h5"
+              ? dsp::make_window_tensor(representation, pp, arm.empty() ? 1 : int(arm.size()))
+                    ->elems()
+              : 0;
+      const double need =
+          double(win.size()) * double(per * sizeof(float) + sizeof(data::WindowRef) + 32) +
+          double(torques.bytes());
+      const double limit = max_memory_mb > 0 ? max_memory_mb * 1e6 : double(machine_memory());
+      if (limit > 0 && need > limit)
+        throw Error(std::to_string(win.size()) + " windows of " + representation + " need about " +
+                    train::memory_text(need) + " of memory, more than " +
+                    (max_memory_mb > 0 ? "--max-memory-mb's " : "this machine's ") +
+                    train::memory_text(limit) +
+                    " (fewer logs, --max-per-class, a larger --stride, or --format thesis)");
+    }
     io::write_atomically(out, [&](const std::string& tmp) {
       if (format == "h5")
-        write_h5(tmp, logs, logs_in, win, classes, pp, threads, representation, arm, o.spec);
+        write_h5(tmp, logs, torques, logs_in, win, classes, pp, threads, representation, arm,
+                 o.spec);
       else
-        write_thesis(tmp, logs, win, classes, threads, o.spec);
+        write_thesis(tmp, logs, torques, win, classes, threads, o.spec);
     });
     std::cout << "wrote " << out << " (" << format << "): " << win.size() << " windows\n";
     for (data::Split s : {data::Split::train, data::Split::test, data::Split::predict}) {

@@ -159,6 +159,9 @@ BOOST_AUTO_TEST_CASE(dataset_refuses_clearly) {
        "'nan' is not a finite number"},
       {"--logs " + d / "s1.h5" + " --clahe-tiles 0 --out " + d / "o.h5", "--clahe-tiles: 0 is not"},
       {"--logs " + d / "s1.h5" + " --seed -1 --out " + d / "o.h5", "--seed: -1 is not >= 0"},
+      // 1 kHz windows of 7 joints, 32 x 32 x 3 floats each: far above 1 MB, said before the work
+      {"--logs " + d / "s1.h5" + " --max-memory-mb 1 --out " + d / "o.h5",
+       " GB of memory, more than --max-memory-mb's 1 MB"},
   };
   for (const auto& c : cases) {
     const auto r = run("cacc-dataset " + c.args);

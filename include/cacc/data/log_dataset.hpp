@@ -12,8 +12,11 @@
 #include "cacc/io/log_file.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 namespace cacc::data {
@@ -131,51 +134,65 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
                                                   : Split::train;
   }
 
-  std::vector<WindowRef> out;
-  for (std::size_t l = 0; l < logs.size(); ++l) {
-    const auto& log = logs[l];
-    std::vector<std::size_t> cols;
-    if (o.joints.empty())
-      for (std::size_t c = 0; c < log.joints(); ++c) cols.push_back(c);
-    else
-      for (int j : o.joints) cols.push_back(log.column(j));
-    const auto [first, last] = window_range(log, o.spec);
-    for (std::int64_t ms = first; ms <= last; ms += o.stride_ms) {
-      const std::size_t i = log.index_at(ms);
-      if (i >= log.samples() || log.time_ms[i] != ms) continue;
-      const std::size_t u = unit_of.at({l, block_of(ms)});
-      // Drop windows whose samples reach into a block of another split.
-      const std::int64_t lo = ms - o.spec.lead_ms(), hi = ms + o.spec.tail_ms();
-      const auto lo_unit = unit_of.find({l, block_of(lo)}),
-                 hi_unit = unit_of.find({l, block_of(hi)});
-      if ((lo_unit != unit_of.end() && units[lo_unit->second].split != units[u].split) ||
-          (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
-        continue;
-      if (o.whole_arm)
-        out.push_back({l, cols.front(), -1, ms, log.label[i], units[u].split, std::int64_t(u)});
+  // Every window in order, handed to f (twice: counted, then kept). A window list of 384
+  // five-minute logs at stride 1 took 6 GB where --max-per-class kept a few hundred thousand.
+  auto for_each_window = [&](auto&& f) {
+    for (std::size_t l = 0; l < logs.size(); ++l) {
+      const auto& log = logs[l];
+      std::vector<std::size_t> cols;
+      if (o.joints.empty())
+        for (std::size_t c = 0; c < log.joints(); ++c) cols.push_back(c);
       else
-        for (std::size_t c : cols) {
-          std::uint8_t y = o.label_by_link ? label_seen_by(log, i, c) : log.label[i];
-          if (o.label_by_joint) {
-            y = log.joint_label[i * log.joints() + c];
-            if (y == 0 && log.label[i] != 0) continue; // it feels nothing of what acts here
+        for (int j : o.joints) cols.push_back(log.column(j));
+      const auto [first, last] = window_range(log, o.spec);
+      for (std::int64_t ms = first; ms <= last; ms += o.stride_ms) {
+        const std::size_t i = log.index_at(ms);
+        if (i >= log.samples() || log.time_ms[i] != ms) continue;
+        const std::size_t u = unit_of.at({l, block_of(ms)});
+        // Drop windows whose samples reach into a block of another split.
+        const std::int64_t lo = ms - o.spec.lead_ms(), hi = ms + o.spec.tail_ms();
+        const auto lo_unit = unit_of.find({l, block_of(lo)}),
+                   hi_unit = unit_of.find({l, block_of(hi)});
+        if ((lo_unit != unit_of.end() && units[lo_unit->second].split != units[u].split) ||
+            (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
+          continue;
+        if (o.whole_arm)
+          f(WindowRef{l, cols.front(), -1, ms, log.label[i], units[u].split, std::int64_t(u)});
+        else
+          for (std::size_t c : cols) {
+            std::uint8_t y = o.label_by_link ? label_seen_by(log, i, c) : log.label[i];
+            if (o.label_by_joint) {
+              y = log.joint_label[i * log.joints() + c];
+              if (y == 0 && log.label[i] != 0) continue; // it feels nothing of what acts here
+            }
+            f(WindowRef{l, c, log.joint_ids[c], ms, y, units[u].split, std::int64_t(u)});
           }
-          out.push_back({l, c, log.joint_ids[c], ms, y, units[u].split, std::int64_t(u)});
-        }
+      }
     }
-  }
-
-  auto keep_at_most = [&](Split s, std::size_t cls, std::size_t cap) {
-    std::vector<std::size_t> idx;
-    for (std::size_t k = 0; k < out.size(); ++k)
-      if (out[k].split == s && out[k].label == cls) idx.push_back(k);
-    if (idx.size() <= cap) return;
-    for (std::size_t k = idx.size(); k > 1; --k)
-      std::swap(idx[k - 1], idx[std::size_t(rng.uniform() * double(k))]);
-    for (std::size_t k = cap; k < idx.size(); ++k) out[idx[k]].label = 255; // dropped
   };
+
+  // Which windows of each (split, class) survive the sampling: their positions among that
+  // (split, class)'s windows in order, or all of them.
   std::size_t counts[3][4] = {};
-  for (const auto& w : out) ++counts[std::size_t(w.split)][w.label];
+  for_each_window([&](const WindowRef& w) { ++counts[std::size_t(w.split)][w.label]; });
+  std::optional<std::vector<std::uint32_t>> kept[3][4];
+  auto keep_at_most = [&](Split s, std::size_t cls, std::size_t cap) {
+    auto& k = kept[std::size_t(s)][cls];
+    const std::size_t n = counts[std::size_t(s)][cls];
+    if ((k ? k->size() : n) <= cap) return;
+    if (n > std::numeric_limits<std::uint32_t>::max())
+      throw Error("more than 2^32 windows of one class: sample them with a larger --stride");
+    std::vector<std::uint32_t> idx;
+    if (k)
+      idx = std::move(*k);
+    else
+      idx.resize(n), std::iota(idx.begin(), idx.end(), 0u);
+    for (std::size_t m = idx.size(); m > 1; --m)
+      std::swap(idx[m - 1], idx[std::size_t(rng.uniform() * double(m))]);
+    idx.resize(cap);
+    std::sort(idx.begin(), idx.end());
+    k = std::move(idx);
+  };
   if (o.balance) {
     std::size_t rarest = SIZE_MAX;
     for (std::size_t c = 0; c < 4; ++c)
@@ -185,9 +202,19 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
   if (o.max_per_class > 0)
     for (Split s : {Split::train, Split::test, Split::predict})
       for (std::size_t c = 0; c < 4; ++c) keep_at_most(s, c, o.max_per_class);
-  out.erase(
-      std::remove_if(out.begin(), out.end(), [](const WindowRef& w) { return w.label == 255; }),
-      out.end());
+
+  std::vector<WindowRef> out;
+  std::size_t seen[3][4] = {}, next[3][4] = {};
+  for_each_window([&](const WindowRef& w) {
+    const std::size_t s = std::size_t(w.split), pos = seen[s][w.label]++;
+    const auto& k = kept[s][w.label];
+    if (k) {
+      auto& n = next[s][w.label];
+      if (n >= k->size() || (*k)[n] != pos) return;
+      ++n;
+    }
+    out.push_back(w);
+  });
   return out;
 }
 
