@@ -38,9 +38,10 @@ std::string file_name(const data::WindowRef& w) {
   return n + ".png";
 }
 
-/// The logs' windows, one log's torques in memory at a time: only the labels of every log stay
-/// read (the torques of 384 five-minute logs, held at once, took 23 GB and the kernel's OOM
-/// killer). `torques(l)` reads log l's torques again; they are released after its windows.
+/// The logs, one log's torques in memory at a time: labels() reads a log and keeps what listing
+/// the windows needs, load() reads its torques again for its own windows, release() frees them
+/// after. (384 five-minute logs held whole, with every window listed, took over 23 GB and the
+/// kernel's OOM killer.)
 class LogTorques {
 public:
   using Read = std::function<io::TorqueLog(std::size_t)>;
