@@ -1,6 +1,5 @@
 // cacc-dataset: torque logs -> a dataset, in the thesis's image format or as one HDF5 tensor file.
 //   cacc-dataset --logs a.h5 b.h5 --out DIR [--format thesis|h5] [--joints 2 4] [--balance] ...
-#include "cacc/core/machine.hpp"
 #include "cacc/data/log_dataset.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
@@ -50,9 +49,8 @@ public:
   /// Log l with its torques released (what enumerating the windows needs).
   io::TorqueLog labels(std::size_t l) {
     io::TorqueLog log = read_(l);
-    largest_ = std::max(largest_, log.tau.size() + log.q.size() + log.qd.size());
-    std::vector<double>().swap(log.tau), std::vector<double>().swap(log.q),
-        std::vector<double>().swap(log.qd);
+    largest_ = std::max(largest_, log.tau.size());
+    release(log);
     kept_ += log.time_ms.size() * sizeof(std::int64_t) + log.label.size() + log.joint_label.size();
     return log;
   }
@@ -302,6 +300,7 @@ int main(int argc, char** argv) {
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
     // Windows of 100 ms at the logs' own rate (all of them at the first one's).
     std::vector<io::TorqueLog> logs;
+    log_flags.options.joint_state = false; // /q and /qd: no window is cut from them
     LogTorques torques(logs_in, [&](std::size_t l) {
       return l == 0 ? log_flags.read_any_rate(logs_in[l])
                     : log_flags.read(logs_in[l], o.spec.rate_hz(), "the first log's");
@@ -349,12 +348,9 @@ int main(int argc, char** argv) {
       const double need =
           double(win.size()) * double(per * sizeof(float) + sizeof(data::WindowRef) + 32) +
           double(torques.bytes());
-      const double limit = max_memory_mb > 0 ? max_memory_mb * 1e6 : double(machine_memory());
-      if (limit > 0 && need > limit)
+      if (const auto over = train::memory_excess(need, max_memory_mb))
         throw Error(std::to_string(win.size()) + " windows of " + representation + " need about " +
-                    train::memory_text(need) + " of memory, more than " +
-                    (max_memory_mb > 0 ? "--max-memory-mb's " : "this machine's ") +
-                    train::memory_text(limit) +
+                    train::memory_text(need) + " of memory, more than " + *over +
                     " (fewer logs, --max-per-class, a larger --stride, or --format thesis)");
     }
     io::write_atomically(out, [&](const std::string& tmp) {

@@ -94,6 +94,12 @@ BOOST_AUTO_TEST_CASE(round_trip) {
   BOOST_TEST_REQUIRE(two.qd.size() == 2 * log.samples());
   BOOST_TEST(two.qd[1] == log.qd[5]);
   BOOST_TEST(two.q[2 * 10] == log.q[7 * 10 + 2]);
+  o.joint_state = false; // what cacc-dataset reads: the torques and labels, no joint state
+  const auto torques_only = io::read_log(d / "state.h5", o);
+  BOOST_TEST(torques_only.q.empty());
+  BOOST_TEST(torques_only.qd.empty());
+  BOOST_TEST(torques_only.tau == two.tau);
+  o.joint_state = true;
   log.qd.pop_back();
   BOOST_CHECK_THROW(io::write_log(d / "bad.h5", log), Error);
   log.qd.push_back(0);

@@ -125,14 +125,12 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     const std::size_t batch = std::min<std::size_t>(std::size_t(a.batch_size), d.y.size());
     const double need =
         double(train::training_memory(net.topology).bytes(int(batch), a.threads, d.y.size()));
-    const double limit = a.max_memory_mb > 0 ? a.max_memory_mb * 1e6 : double(machine_memory());
     result["memory_estimate_mb"] = std::round(need / 1e5) / 10;
-    if (limit > 0 && need > limit)
+    if (const auto over = train::memory_excess(need, a.max_memory_mb))
       throw Error("training this network on " + std::to_string(d.y.size()) +
                   " samples with --batch-size " + std::to_string(batch) + " needs about " +
-                  train::memory_text(need) + ", more than " +
-                  (a.max_memory_mb > 0 ? "--max-memory-mb's " : "this machine's ") +
-                  train::memory_text(limit) + " (a smaller --batch-size or network)");
+                  train::memory_text(need) + ", more than " + *over +
+                  " (a smaller --batch-size or network)");
   }
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,

@@ -72,6 +72,7 @@ struct LogReadOptions {
   std::vector<int> columns;        ///< columns to keep (by index); empty: all
   double sample_rate_hz = 0;       ///< used when the dataset has no sample_rate_hz (0: 1000)
   NonFinite non_finite = NonFinite::error;
+  bool joint_state = true; ///< read /q and /qd when the log has them (false: left empty)
 };
 
 namespace detail {
@@ -226,7 +227,7 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
   }
   // Optional joint state, the same columns as the torques.
   for (auto [name, out] : {std::pair{"q", &log.q}, std::pair{"qd", &log.qd}}) {
-    if (!h5::exists(f.id(), name)) continue;
+    if (!opt.joint_state || !h5::exists(f.id(), name)) continue;
     auto s = h5::read_array<double>(f.id(), name, path);
     if (s.dims.size() != 2 || s.dims[0] != n || s.dims[1] != all)
       throw Error(path + ": " + name + " has shape " + h5::dims_str(s.dims) + ", expected [" +

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 namespace cacc::train {
@@ -84,6 +85,16 @@ inline std::string memory_text(double bytes) {
   else
     std::snprintf(s, sizeof s, "%.0f MB", bytes / 1e6);
   return s;
+}
+
+/// What a run needing `need` bytes is over, when it is: "--max-memory-mb's 1.0 GB" (the limit
+/// `max_memory_mb`, when it is above 0) or "this machine's 24.1 GB"; nothing when it fits or the
+/// machine's memory is unknown. The programs that refuse such a run before it starts say it.
+inline std::optional<std::string> memory_excess(double need, double max_memory_mb) {
+  const double limit = max_memory_mb > 0 ? max_memory_mb * 1e6 : double(machine_memory());
+  if (limit <= 0 || need <= limit) return std::nullopt;
+  return std::string(max_memory_mb > 0 ? "--max-memory-mb's " : "this machine's ") +
+         memory_text(limit);
 }
 
 } // namespace cacc::train
