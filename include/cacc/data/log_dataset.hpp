@@ -134,8 +134,9 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
                                                   : Split::train;
   }
 
-  // Every window in order, handed to f (twice: counted, then kept). A window list of 384
-  // five-minute logs at stride 1 took 6 GB where --max-per-class kept a few hundred thousand.
+  // Every window in order, handed to f (twice: counted, then kept). A list of every window, 48
+  // bytes each, grew by about 15 MB a five-minute log at stride 1 (measured over 40 logs; some
+  // 6 GB for 384) where --max-per-class kept a few hundred thousand.
   auto for_each_window = [&](auto&& f) {
     for (std::size_t l = 0; l < logs.size(); ++l) {
       const auto& log = logs[l];
