@@ -56,6 +56,10 @@ add_executable(cacc-calibrate cacc-calibrate.cpp)
 target_link_libraries(cacc-calibrate PRIVATE cacc_replay_loop CLI11::CLI11)
 install(TARGETS cacc-calibrate)
 
+add_executable(cacc-mine cacc-mine.cpp)
+target_link_libraries(cacc-mine PRIVATE cacc_replay_loop CLI11::CLI11)
+install(TARGETS cacc-mine)
+
 add_executable(cacc-convert cacc-convert.cpp)
 target_link_libraries(cacc-convert PRIVATE cacc::convert cacc_build_flags CLI11::CLI11)
 target_include_directories(cacc-convert PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

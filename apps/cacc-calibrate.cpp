@@ -132,14 +132,7 @@ int main(int argc, char** argv) {
     std::vector<io::TorqueLog> read;
     for (const auto& p : logs) {
       read.push_back(log_flags.read(p, loop.spec.rate_hz(), "the model's"));
-      const auto& l = read.back();
-      if (l.label.empty()) throw Error(p + ": no /label: calibration needs labelled logs");
-      if (l.joints() != std::size_t(apps::loop_joints))
-        throw Error(p + ": " + std::to_string(l.joints()) + " joints; the loop is compiled for " +
-                    std::to_string(apps::loop_joints));
-      if (l.samples() < std::size_t(loop.spec.length))
-        throw Error(p + ": shorter than one window of " + std::to_string(loop.spec.length) +
-                    " samples");
+      loop.check_labelled(read.back(), p, "calibration");
     }
     std::vector<apps::LoopRun> runs;
     std::vector<rt::LoopTrace> traces;

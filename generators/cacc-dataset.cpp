@@ -1,5 +1,6 @@
 // cacc-dataset: torque logs -> a dataset, in the thesis's image format or as one HDF5 tensor file.
 //   cacc-dataset --logs a.h5 b.h5 --out DIR [--format thesis|h5] [--joints 2 4] [--balance] ...
+#include "cacc/data/hard_examples.hpp"
 #include "cacc/data/log_dataset.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
@@ -19,6 +20,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include <unistd.h>
@@ -282,6 +284,13 @@ int main(int argc, char** argv) {
                  "refuse a dataset estimated to need more memory than this (default: the "
                  "machine's)")
       ->check(apps::non_negative_real());
+  std::string hard_examples;
+  app.add_option("--hard-examples", hard_examples,
+                 "add these windows to Train again (cacc-mine's list of a model's false alarms "
+                 "and missed collisions on some of these logs), --hard-repeat times each");
+  app.add_option("--hard-repeat", o.extra_repeat, "times each hard example is added")
+      ->check(apps::integer_range(1, 1000))
+      ->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
   log_flags.add(app);
   app.footer("Example:\n  cacc-dataset --logs sim1.h5 sim2.h5 --out ds.h5 --representation "
@@ -298,6 +307,16 @@ int main(int argc, char** argv) {
                   " needs the h5 format (the thesis format is its images)");
     o.whole_arm = dsp::whole_arm_representation(representation);
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
+    if (!hard_examples.empty()) { // each listed log must be one of --logs
+      std::map<std::string, std::size_t> index;
+      for (std::size_t l = 0; l < logs_in.size(); ++l)
+        index.emplace(fs::weakly_canonical(logs_in[l]).string(), l);
+      for (const auto& h : data::read_hard_examples(hard_examples)) {
+        const auto it = index.find(fs::weakly_canonical(h.log).string());
+        if (it == index.end()) throw Error(hard_examples + ": " + h.log + " is not one of --logs");
+        o.extra.push_back({it->second, h.ms, h.joint});
+      }
+    }
     // Windows of 100 ms at the logs' own rate (all of them at the first one's).
     std::vector<io::TorqueLog> logs;
     log_flags.options.joint_state = false; // /q and /qd: no window is cut from them
@@ -317,7 +336,8 @@ int main(int argc, char** argv) {
       throw Error(logs_in.front() + ": sampled at " + data::rate_str(o.spec.rate_hz()) +
                   "; the thesis format's images carry no rate and are 1 kHz windows (write the "
                   "h5 format, or resample: cacc-convert --resample-hz 1000)");
-    const auto win = data::enumerate_windows(logs, o);
+    std::size_t extra_left_out = 0;
+    const auto win = data::enumerate_windows(logs, o, &extra_left_out);
     std::vector<std::size_t> arm; // a whole-arm window's columns
     if (o.whole_arm) {
       for (const auto& l : logs)
@@ -361,6 +381,9 @@ int main(int argc, char** argv) {
         write_thesis(tmp, logs, torques, win, classes, threads, o.spec);
     });
     std::cout << "wrote " << out << " (" << format << "): " << win.size() << " windows\n";
+    if (!hard_examples.empty())
+      std::cout << "  hard examples: " << o.extra.size() << " listed, " << extra_left_out
+                << " outside Train left out, the rest added " << o.extra_repeat << " times\n";
     for (data::Split s : {data::Split::train, data::Split::test, data::Split::predict}) {
       std::cout << "  " << data::split_name(s) << ":";
       for (std::size_t c = 0; c < classes; ++c)

@@ -433,6 +433,181 @@ BOOST_AUTO_TEST_CASE(whole_arm_windows_are_one_per_decision_point) {
              std::string::npos);
 }
 
+// Hard-example mining on a hand-built loop record of a 3-joint log (1 kHz, causal windows: the
+// decision point 9 samples before the window's last): a collision labelled at samples 500-539;
+// the loop's answers set by hand, so every listed window is known.
+BOOST_AUTO_TEST_CASE(mining_lists_false_alarms_away_from_collisions_and_weak_collisions) {
+  constexpr int J = 3;
+  const std::size_t n = 1000;
+  std::vector<std::int64_t> time(n);
+  std::vector<std::uint8_t> label(n, 0);
+  for (std::size_t i = 0; i < n; ++i) time[i] = std::int64_t(i);
+  for (std::size_t i = 500; i < 540; ++i) label[i] = 2;
+  // Tick i's window ends at sample i; its decision point is sample i - 9.
+  std::vector<std::int8_t> cls(n * J, 0);
+  std::vector<float> p(n * J, 0.01f);
+  for (std::size_t k = 0; k < J * 99; ++k) cls[k] = -1; // warming up: the first 99 ticks
+  auto set = [&](std::size_t decision, int joint, int c, float pc) {
+    cls[(decision + 9) * J + std::size_t(joint)] = std::int8_t(c);
+    p[(decision + 9) * J + std::size_t(joint)] = pc;
+  };
+  data::WindowSpec spec; // 100 samples
+  spec.lead = 90;        // tail: 9 samples
+  for (std::size_t d = 500; d < 540; ++d)
+    for (int j = 0; j < J; ++j) set(d, j, 2, 0.99f); // the collision's windows, found
+  // By decision point: 191 a confident false alarm on joint 2; 192 one below 0.9; 291 a high
+  // probability where argmax is not Collision (the rule reads the argmax too); 400 a false alarm
+  // 100 ms before the collision (inside the margin); 800 one 261 ms after its last sample; 510 a
+  // weak collision window on joint 1 (0.3).
+  set(191, 2, 2, 0.97f);
+  set(192, 0, 2, 0.85f);
+  set(291, 1, 0, 0.95f);
+  set(400, 0, 2, 0.99f);
+  set(800, 1, 2, 0.92f);
+  set(510, 1, 0, 0.3f);
+  const rt::LoopTrace full{time, label, cls, p, 1};
+  const std::vector<int> ids = {4, 5, 6};
+  data::MiningRules rules;
+  const auto hard = data::mine_hard_examples<J>(full, spec, ids, false, rules, "a.h5");
+  BOOST_TEST_REQUIRE(hard.size() == 3u);
+  BOOST_TEST(hard[0].ms == 191);
+  BOOST_TEST(hard[0].joint == 6);
+  BOOST_TEST(int(hard[0].label) == 0);
+  BOOST_TEST(hard[0].p_collision == 0.97f);
+  BOOST_TEST((hard[0].kind == data::HardKind::false_alarm));
+  BOOST_TEST(hard[1].ms == 510);
+  BOOST_TEST(hard[1].joint == 5);
+  BOOST_TEST(int(hard[1].label) == 2);
+  BOOST_TEST((hard[1].kind == data::HardKind::missed));
+  BOOST_TEST(hard[2].ms == 800);
+  BOOST_TEST(hard[2].joint == 5);
+  BOOST_TEST(hard[2].log == "a.h5");
+  // The thresholds and the margin move the list as they should.
+  rules.false_alarm_probability = 0.8f; // 192 joins
+  rules.margin_ms = 0;                  // so does 400
+  rules.missed_probability = 0.995f;    // so do all 120 collision windows
+  BOOST_TEST(data::mine_hard_examples<J>(full, spec, ids, false, rules, "a.h5").size() ==
+             4u + 40u * 3u);
+  // A whole-arm model: one window a tick, every column of the record the same, joint -1.
+  std::vector<std::int8_t> arm_c(n * J, -1);
+  std::vector<float> arm_p(n * J, 0.0f);
+  for (std::size_t i = 99; i < n; ++i)
+    for (int j = 0; j < J; ++j)
+      arm_c[i * J + std::size_t(j)] = label[i - 9] ? 2 : 0,
+                    arm_p[i * J + std::size_t(j)] = label[i - 9] ? 0.99f : 0.01f;
+  for (int j = 0; j < J; ++j)
+    arm_c[300 * J + std::size_t(j)] = 2, arm_p[300 * J + std::size_t(j)] = 0.93f;
+  const rt::LoopTrace arm{time, label, arm_c, arm_p, 1};
+  const auto a = data::mine_hard_examples<J>(arm, spec, {}, true, data::MiningRules{}, "b.h5");
+  BOOST_TEST_REQUIRE(a.size() == 1u);
+  BOOST_TEST(a[0].ms == 291);
+  BOOST_TEST(a[0].joint == -1);
+  // A record that does not match its log, and absurd rules, are refused.
+  const rt::LoopTrace short_{std::span(time).first(10), label, cls, p, 1};
+  BOOST_TEST(has(error_of([&] {
+                   data::mine_hard_examples<J>(short_, spec, ids, false, data::MiningRules{},
+                                               "c.h5");
+                 }),
+                 "c.h5: the loop's record and the log differ in length"));
+  data::MiningRules bad;
+  bad.false_alarm_probability = 0;
+  BOOST_TEST(has(error_of([&] { data::check_mining_rules(bad); }), "--false-alarm-probability"));
+}
+
+// The list round-trips through its file; a damaged one is refused naming the file and line.
+BOOST_AUTO_TEST_CASE(hard_example_lists_round_trip_and_bad_ones_are_refused) {
+  TempDir d;
+  const std::vector<data::HardExample> list = {
+      {"logs/a.h5", 191, 6, 0, 0.97f, data::HardKind::false_alarm},
+      {"b.h5", 510, -1, 2, 0.3f, data::HardKind::missed}};
+  const std::string path = (d.path / "hard.csv").string();
+  data::write_hard_examples(path, list);
+  const auto back = data::read_hard_examples(path);
+  BOOST_TEST_REQUIRE(back.size() == 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    BOOST_TEST(back[i].log == list[i].log);
+    BOOST_TEST(back[i].ms == list[i].ms);
+    BOOST_TEST(back[i].joint == list[i].joint);
+    BOOST_TEST(back[i].label == list[i].label);
+    BOOST_TEST(back[i].p_collision == list[i].p_collision);
+    BOOST_TEST((back[i].kind == list[i].kind));
+  }
+  const std::string head = std::string(data::hard_examples_header) + "\n";
+  auto refused = [&](const std::string& text) {
+    d.write("bad.csv", text);
+    return error_of([&] { data::read_hard_examples((d.path / "bad.csv").string()); });
+  };
+  BOOST_TEST(has(refused("log;ms\n"), "bad.csv line 1: expected the header"));
+  BOOST_TEST(has(refused(head + "a.h5;12x;0;0;0.9;false_alarm\n"), "line 2: decision_ms '12x'"));
+  BOOST_TEST(has(refused(head + "a.h5;12;0;7;0.9;false_alarm\n"), "line 2: label 7"));
+  BOOST_TEST(has(refused(head + "a.h5;12;0;0;nan;false_alarm\n"), "p_collision 'nan'"));
+  BOOST_TEST(has(refused(head + "a.h5;12;0;0;0.9;maybe\n"), "kind 'maybe'"));
+  BOOST_TEST(has(refused(head + "a.h5;12;0;0\n"), "line 2: expected"));
+  BOOST_TEST(has(error_of([&] { data::read_hard_examples((d.path / "none.csv").string()); }),
+                 "none.csv: cannot open"));
+}
+
+// Hard examples join Train after the sampling, repeated, labelled as every window; those in
+// Test are left out (counted) or refused, and a decision point that is no window is refused.
+BOOST_AUTO_TEST_CASE(hard_examples_are_added_to_train_again) {
+  const io::TorqueLog log =
+      three_joint_log([](std::size_t i) { return i >= 300 && i < 340 ? 2 : 0; });
+  data::LogDatasetOptions o;
+  o.split_by_log = true, o.test_fraction = 0;
+  o.max_per_class = 10;
+  const auto base = data::enumerate_windows({log}, o);
+  BOOST_TEST(base.size() == 2u * 10u); // windows of any joint: 10 of each class
+  o.extra = {{0, 700, 2}, {0, 320, -1}};
+  o.extra_repeat = 4;
+  const auto more = data::enumerate_windows({log}, o);
+  BOOST_TEST_REQUIRE(more.size() == base.size() + 4u * (1u + 3u));
+  BOOST_TEST(std::equal(base.begin(), base.end(), more.begin(),
+                        [](const data::WindowRef& a, const data::WindowRef& b) {
+                          return a.ms == b.ms && a.col == b.col;
+                        })); // the sampling is unchanged
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& w = more[base.size() + k];
+    BOOST_TEST(w.ms == 700);
+    BOOST_TEST(w.joint == 2);
+    BOOST_TEST(w.col == 1u);
+    BOOST_TEST(int(w.label) == 0);
+  }
+  for (std::size_t k = 4; k < 16; ++k) {
+    BOOST_TEST(more[base.size() + k].ms == 320);
+    BOOST_TEST(int(more[base.size() + k].label) == 2);
+  }
+  // Whole-arm: one window a decision point whatever the joint.
+  o.whole_arm = true;
+  BOOST_TEST(data::enumerate_windows({log}, o).size() == 20u + 4u * 2u);
+  o.whole_arm = false;
+  // Blocks: the windows of Test are not added.
+  o.split_by_log = false, o.block_ms = 400, o.test_fraction = 0.4, o.max_per_class = 0;
+  o.extra.clear();
+  std::size_t expected_out = 0;
+  {
+    const auto split = data::enumerate_windows({log}, o);
+    std::map<std::int64_t, data::Split> at;
+    for (const auto& w : split) at[w.ms] = w.split;
+    for (std::int64_t ms = 50; ms <= 950; ms += 10) {
+      o.extra.push_back({0, ms, 1});
+      expected_out += !at.count(ms) || at.at(ms) != data::Split::train;
+    }
+    o.extra_repeat = 1;
+  }
+  BOOST_TEST(expected_out > 0u);
+  std::size_t left_out = 0;
+  const auto with = data::enumerate_windows({log}, o, &left_out);
+  BOOST_TEST(left_out == expected_out);
+  BOOST_TEST(has(error_of([&] { data::enumerate_windows({log}, o); }), "Test"));
+  o.extra = {{0, 20, -1}}; // before the first decision point (50)
+  BOOST_TEST(has(error_of([&] { data::enumerate_windows({log}, o, &left_out); }),
+                 "hard example at 20 ms of log 1: no window of the log has this decision point"));
+  o.extra = {{0, 500, 9}};
+  BOOST_TEST(has(error_of([&] { data::enumerate_windows({log}, o, &left_out); }), "no joint 9"));
+  o.extra = {{1, 500, -1}};
+  BOOST_TEST(has(error_of([&] { data::enumerate_windows({log}, o, &left_out); }), "no such log"));
+}
+
 BOOST_AUTO_TEST_CASE(augmentation) {
   Rng r(1);
   std::vector<float> x(2 * 32 * 32 * 3);

@@ -160,4 +160,14 @@ ModelLoop loop_for(const std::string& path, const std::string& schedule) {
   return out;
 }
 
+void ModelLoop::check_labelled(const io::TorqueLog& l, const std::string& path,
+                               const std::string& task) const {
+  if (l.label.empty()) throw Error(path + ": no /label: " + task + " needs labelled logs");
+  if (l.joints() != std::size_t(loop_joints))
+    throw Error(path + ": " + std::to_string(l.joints()) + " joints; the loop is compiled for " +
+                std::to_string(loop_joints));
+  if (l.samples() < std::size_t(spec.length))
+    throw Error(path + ": shorter than one window of " + std::to_string(spec.length) + " samples");
+}
+
 } // namespace cacc::apps

@@ -59,6 +59,10 @@ struct ModelLoop {
   std::string schedule; ///< round-robin | all-joints | whole-arm
   LoopFn run = nullptr;
 
+  /// Refuses a log this loop cannot score, naming `path`: unlabelled (`task`: "calibration",
+  /// what needs the labels), not of loop_joints joints, or shorter than one window.
+  void check_labelled(const io::TorqueLog& log, const std::string& path,
+                      const std::string& task) const;
   /// The loop's configuration at the model's operating point and rate.
   rt::StreamConfig config(const std::string& where) const {
     return rt::stream_config_of(model.info.metadata, where, spec.length, spec.period_ms);

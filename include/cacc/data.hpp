@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// Datasets: the thesis format, leak-free splits.
+/// Datasets: the thesis format, leak-free splits, hard examples.
 #include "cacc/data/cross_validation.hpp"
+#include "cacc/data/hard_examples.hpp"
 #include "cacc/data/log_dataset.hpp"
 #include "cacc/data/model_metadata.hpp"
 #include "cacc/data/split.hpp"

@@ -213,10 +213,10 @@ BOOST_AUTO_TEST_CASE(bad_images_and_logs_fail_in_one_line_and_leave_nothing) {
 
 BOOST_AUTO_TEST_CASE(every_program_prints_its_version_and_help) {
   // (cacc-tune is not built under the sanitizers: its end-to-end tests are the Release build's)
-  std::vector<std::string> programs{"cacc-predict",   "cacc-spectrogram", "cacc-simulate",
-                                    "cacc-dataset",   "cacc-train",       "cacc-evaluate",
-                                    "cacc-threshold", "cacc-baseline",    "cacc-replay",
-                                    "cacc-calibrate", "cacc-export",      "cacc-convert"};
+  std::vector<std::string> programs{
+      "cacc-predict",  "cacc-spectrogram", "cacc-simulate", "cacc-dataset", "cacc-train",
+      "cacc-evaluate", "cacc-threshold",   "cacc-baseline", "cacc-replay",  "cacc-calibrate",
+      "cacc-export",   "cacc-convert",     "cacc-mine"};
   if (!sanitized) programs.push_back("cacc-tune");
   for (const std::string& p : programs) {
     const auto v = run(p + " --version");

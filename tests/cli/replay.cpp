@@ -297,6 +297,83 @@ BOOST_AUTO_TEST_CASE(cacc_calibrate_chooses_by_the_stated_rule_and_replay_agrees
   }
 }
 
+// cacc-mine on the constant models, answers worked out by hand: a 3 000-tick log (collision on
+// ticks [2000, 2040), a contact on [500, 700)), centred windows (decision point 49 ticks before
+// the window's last sample), every joint every tick from tick 99: decision points 50..2950. The
+// always-Collision model's false alarms are the decision points at least 201 ms from the
+// collision, [50, 1799] and [2240, 2950], 2 461 of them on each of 7 joints; the never-Collision
+// model misses the collision's 40 decision points on each joint. cacc-dataset adds the missed
+// windows to Train again, labelled Collision, as often as --hard-repeat says.
+BOOST_AUTO_TEST_CASE(cacc_mine_lists_what_a_model_gets_wrong_and_cacc_dataset_adds_it) {
+  TempDir d;
+  io::TorqueLog log = io::read_log(one_collision_log(d));
+  for (std::size_t i = 500; i < 700; ++i) log.label[i] = 1;
+  io::write_log(d / "log.h5", log);
+  const std::string always = constant_model(d, "always.h5", 2),
+                    never = constant_model(d, "never.h5", 0);
+  auto r =
+      run("cacc-mine --model " + always + " --logs " + d / "log.h5" + " --out " + d / "always.csv");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("\nhard_examples=17227 false_alarm_windows=17227 missed_windows=0 "
+                           "logs=1\n") != std::string::npos,
+             r.output);
+  r = run("cacc-mine --model " + never + " --logs " + d / "log.h5" + " --out " + d / "never.csv" +
+          " --margin-ms 0");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("1/1 " + d / "log.h5" +
+                           ": false_alarm_windows=0 missed_windows=280\n") != std::string::npos,
+             r.output);
+  std::ifstream csv(d / "never.csv");
+  std::string line;
+  std::getline(csv, line);
+  BOOST_TEST(line == "log;decision_ms;joint;label;p_collision;kind");
+  std::getline(csv, line);
+  BOOST_TEST(line.starts_with(d / "log.h5" + ";12000;1;2;"), line); // first tick, then joint
+  BOOST_TEST(line.ends_with(";missed"), line);
+  // Every window at most 5 a class, and the 280 missed ones twice more.
+  r = run("cacc-dataset --logs " + d / "log.h5" + " --out " + d / "ds.h5" +
+          " --representation profile --split-by log --test-fraction 0 --max-per-class 5 "
+          "--hard-examples " +
+          d / "never.csv" + " --hard-repeat 2");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find(": 575 windows\n  hard examples: 280 listed, 0 outside Train left out, "
+                           "the rest added 2 times\n") != std::string::npos,
+             r.output);
+  BOOST_TEST(r.output.find("Collision 565") != std::string::npos, r.output);
+  // A list of another log's windows, or a damaged one, is refused before the work.
+  for (const auto& [list, want] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"other.csv", "other.csv: /elsewhere/x.h5 is not one of --logs"},
+           {"bad.csv", "bad.csv line 2: kind 'hit' is not false_alarm or missed"},
+           {"none.csv", "none.csv: cannot open"}}) {
+    d.write("other.csv", "log;decision_ms;joint;label;p_collision;kind\n"
+                         "/elsewhere/x.h5;12000;1;2;0;missed\n");
+    d.write("bad.csv",
+            "log;decision_ms;joint;label;p_collision;kind\n" + d / "log.h5" + ";12000;1;2;0;hit\n");
+    const auto b = run("cacc-dataset --logs " + d / "log.h5" + " --out " + d / "ds2.h5" +
+                       " --representation profile --hard-examples " + d / list);
+    BOOST_TEST(b.status != 0, list);
+    BOOST_TEST(lines(b.output) == 1u, b.output);
+    BOOST_TEST(b.output.find(want) != std::string::npos, b.output);
+    BOOST_TEST(!fs::exists(d / "ds2.h5"));
+  }
+  // cacc-mine: bad requests in one line, nothing written.
+  for (const auto& [args, want] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"--model " + never + " --logs " + d / "none.h5" + " --out " + d / "m.csv", "none.h5"},
+           {"--model " + never + " --logs " + d / "log.h5" + " --out " + d / "no/dir/m.csv",
+            "cannot write"},
+           {"--model " + d / "none.h5" + " --logs " + d / "log.h5" + " --out " + d / "m.csv",
+            "none.h5"},
+           {"--model " + never + " --logs " + d / "log.h5" + " --out " + d / "m.csv" +
+                " --false-alarm-probability 0",
+            "--false-alarm-probability must be in (0, 1]"}}) {
+    const auto b = run("cacc-mine " + args);
+    BOOST_TEST(b.status != 0, args);
+    BOOST_TEST(lines(b.output) == 1u, args << ":\n" << b.output);
+    BOOST_TEST(b.output.find(want) != std::string::npos, args << ":\n" << b.output);
+    BOOST_TEST(!fs::exists(d / "m.csv"));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(outputs_and_baseline_logs_are_checked_before_the_replay) {
   TempDir d;
   const std::string log = one_collision_log(d), model = constant_model(d, "n.h5", 0);

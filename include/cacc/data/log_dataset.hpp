@@ -4,7 +4,8 @@
 /// chosen joint, labelled by the log's label at the decision point, split into Train / Test /
 /// Predict by whole logs or by time blocks, never by window (neighbouring windows share 99 % of
 /// their samples). Windows that would reach across a block boundary into another split are dropped,
-/// so no sample is on both sides. Optional class balancing by undersampling Train.
+/// so no sample is on both sides. Optional class balancing by undersampling Train, and hard
+/// examples (data/hard_examples.hpp) added to Train again.
 #include "cacc/core/error.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/data/windows.hpp"
@@ -58,6 +59,17 @@ struct LogDatasetOptions {
   /// One window per decision point for all the chosen joints together (col: the first of them,
   /// joint -1), labelled by the log's label: for representations of the whole arm.
   bool whole_arm = false;
+  /// Windows added to Train again after the sampling, `extra_repeat` times each, labelled like
+  /// every window (hard examples, cacc-dataset --hard-examples): a log, a decision point and a
+  /// joint id (-1: every chosen joint's window there; a whole-arm dataset's window ignores it).
+  /// One that is not a window of Train is an error.
+  struct Extra {
+    std::size_t log = 0;
+    std::int64_t ms = 0;
+    int joint = -1;
+  };
+  std::vector<Extra> extra;
+  int extra_repeat = 1;
 };
 
 /// The label of column `col` at sample i under LogDatasetOptions::label_by_link.
@@ -71,8 +83,11 @@ inline std::uint8_t label_seen_by(const io::TorqueLog& log, std::size_t i, std::
   return std::uint8_t(y & 1); // no collision this joint can feel acts here
 }
 
+/// The windows of the logs under `o`. A hard example (o.extra) that falls in Test or Predict is
+/// an error, or, given `extra_left_out`, counted there and left out.
 inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>& logs,
-                                                const LogDatasetOptions& o) {
+                                                const LogDatasetOptions& o,
+                                                std::size_t* extra_left_out = nullptr) {
   if (o.stride_ms < 1) throw Error("stride must be at least 1 ms");
   if (o.test_fraction < 0 || o.predict_fraction < 0 || o.test_fraction + o.predict_fraction >= 1)
     throw Error("test and predict fractions must be >= 0 and leave something to train on");
@@ -134,41 +149,48 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
                                                   : Split::train;
   }
 
+  auto columns_of = [&](const io::TorqueLog& log) {
+    std::vector<std::size_t> cols;
+    if (o.joints.empty())
+      for (std::size_t c = 0; c < log.joints(); ++c) cols.push_back(c);
+    else
+      for (int j : o.joints) cols.push_back(log.column(j));
+    return cols;
+  };
+  // The windows of log l at decision point ms (ms a sample of it inside its window range),
+  // handed to f: none where they would reach into a block of another split.
+  auto windows_at = [&](std::size_t l, const std::vector<std::size_t>& cols, std::int64_t ms,
+                        auto&& f) {
+    const auto& log = logs[l];
+    const std::size_t i = log.index_at(ms);
+    if (i >= log.samples() || log.time_ms[i] != ms) return;
+    const std::size_t u = unit_of.at({l, block_of(ms)});
+    // Drop windows whose samples reach into a block of another split.
+    const std::int64_t lo = ms - o.spec.lead_ms(), hi = ms + o.spec.tail_ms();
+    const auto lo_unit = unit_of.find({l, block_of(lo)}), hi_unit = unit_of.find({l, block_of(hi)});
+    if ((lo_unit != unit_of.end() && units[lo_unit->second].split != units[u].split) ||
+        (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
+      return;
+    if (o.whole_arm)
+      f(WindowRef{l, cols.front(), -1, ms, log.label[i], units[u].split, std::int64_t(u)});
+    else
+      for (std::size_t c : cols) {
+        std::uint8_t y = o.label_by_link ? label_seen_by(log, i, c) : log.label[i];
+        if (o.label_by_joint) {
+          y = log.joint_label[i * log.joints() + c];
+          if (y == 0 && log.label[i] != 0) continue; // it feels nothing of what acts here
+        }
+        f(WindowRef{l, c, log.joint_ids[c], ms, y, units[u].split, std::int64_t(u)});
+      }
+  };
   // Every window in order, handed to f (twice: counted, then kept). A list of every window, 48
   // bytes each, grew by about 15 MB a five-minute log at stride 1 (measured over 40 logs; some
   // 6 GB for 384) where --max-per-class kept a few hundred thousand.
   auto for_each_window = [&](auto&& f) {
     for (std::size_t l = 0; l < logs.size(); ++l) {
-      const auto& log = logs[l];
-      std::vector<std::size_t> cols;
-      if (o.joints.empty())
-        for (std::size_t c = 0; c < log.joints(); ++c) cols.push_back(c);
-      else
-        for (int j : o.joints) cols.push_back(log.column(j));
-      const auto [first, last] = window_range(log, o.spec);
-      for (std::int64_t ms = first; ms <= last; ms += o.stride_ms) {
-        const std::size_t i = log.index_at(ms);
-        if (i >= log.samples() || log.time_ms[i] != ms) continue;
-        const std::size_t u = unit_of.at({l, block_of(ms)});
-        // Drop windows whose samples reach into a block of another split.
-        const std::int64_t lo = ms - o.spec.lead_ms(), hi = ms + o.spec.tail_ms();
-        const auto lo_unit = unit_of.find({l, block_of(lo)}),
-                   hi_unit = unit_of.find({l, block_of(hi)});
-        if ((lo_unit != unit_of.end() && units[lo_unit->second].split != units[u].split) ||
-            (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
-          continue;
-        if (o.whole_arm)
-          f(WindowRef{l, cols.front(), -1, ms, log.label[i], units[u].split, std::int64_t(u)});
-        else
-          for (std::size_t c : cols) {
-            std::uint8_t y = o.label_by_link ? label_seen_by(log, i, c) : log.label[i];
-            if (o.label_by_joint) {
-              y = log.joint_label[i * log.joints() + c];
-              if (y == 0 && log.label[i] != 0) continue; // it feels nothing of what acts here
-            }
-            f(WindowRef{l, c, log.joint_ids[c], ms, y, units[u].split, std::int64_t(u)});
-          }
-      }
+      const auto cols = columns_of(logs[l]);
+      const auto [first, last] = window_range(logs[l], o.spec);
+      for (std::int64_t ms = first; ms <= last; ms += o.stride_ms) windows_at(l, cols, ms, f);
     }
   };
 
@@ -216,6 +238,46 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     }
     out.push_back(w);
   });
+  if (o.extra_repeat < 1) throw Error("hard examples must be repeated at least once");
+  for (const auto& e : o.extra) {
+    const std::string where =
+        "hard example at " + std::to_string(e.ms) + " ms of log " + std::to_string(e.log + 1);
+    if (e.log >= logs.size()) throw Error(where + ": no such log");
+    const auto& log = logs[e.log];
+    auto cols = columns_of(log);
+    if (!o.whole_arm && e.joint >= 0) {
+      std::size_t c = 0;
+      try {
+        c = log.column(e.joint);
+      } catch (const Error& x) {
+        throw Error(where + ": " + x.what());
+      }
+      if (std::find(cols.begin(), cols.end(), c) == cols.end())
+        throw Error(where + ": joint " + std::to_string(e.joint) + " is not among --joints");
+      cols = {c};
+    }
+    const auto [first, last] = window_range(log, o.spec);
+    const std::size_t i = log.index_at(e.ms);
+    if (e.ms < first || e.ms > last || i >= log.samples() || log.time_ms[i] != e.ms)
+      throw Error(where + ": no window of the log has this decision point");
+    std::size_t found = 0;
+    windows_at(e.log, cols, e.ms, [&](const WindowRef& w) {
+      ++found;
+      if (w.split != Split::train) {
+        if (!extra_left_out)
+          throw Error(where + ": a window of " + split_name(w.split) +
+                      ", not of Train (mine only what the model trains on)");
+        ++*extra_left_out;
+        return;
+      }
+      for (int r = 0; r < o.extra_repeat; ++r) out.push_back(w);
+    });
+    if (found == 0) { // it reaches into a block of another split (or its joint feels nothing)
+      if (!extra_left_out && !o.label_by_joint)
+        throw Error(where + ": its window reaches into a block of Test or Predict");
+      if (extra_left_out) ++*extra_left_out;
+    }
+  }
   return out;
 }
 
