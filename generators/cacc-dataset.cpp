@@ -21,6 +21,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <set>
 #include <thread>
 
 #include <unistd.h>
@@ -123,16 +124,21 @@ void write_thesis(const std::string& dir, std::vector<io::TorqueLog>& logs,
     for (std::size_t c = 0; c < classes; ++c) os << c << ";" << class_names[c] << "\n";
   }
   std::vector<std::string> rel(win.size());
+  // A window listed again (--hard-examples) is one image, drawn once, and a row per listing.
+  std::vector<bool> drawn_before(win.size(), false);
+  std::set<std::string> seen;
   for (std::size_t i = 0; i < win.size(); ++i) {
     const auto& w = win[i];
     rel[i] = w.split == data::Split::train
                  ? "Train/" + std::to_string(w.label) + "/" + file_name(w)
                  : std::string(data::split_name(w.split)) + "/" + file_name(w);
+    drawn_before[i] = !seen.insert(rel[i]).second;
     fs::create_directories(fs::path(dir + "/" + rel[i]).parent_path());
   }
   namespace ti = dsp::thesis_image;
   auto make = [] { return std::make_unique<dsp::ThesisTensor>(); };
   parallel(logs, torques, win, threads, make, [&](std::size_t i, dsp::ThesisTensor& t) {
+    if (drawn_before[i]) return;
     std::vector<double> buf(std::size_t(spec.length));
     std::vector<float> scratch(t.size());
     data::window_at(logs[win[i].log], win[i].col, win[i].ms, spec, buf);

@@ -340,6 +340,26 @@ BOOST_AUTO_TEST_CASE(cacc_mine_lists_what_a_model_gets_wrong_and_cacc_dataset_ad
                            "the rest added 2 times\n") != std::string::npos,
              r.output);
   BOOST_TEST(r.output.find("Collision 565") != std::string::npos, r.output);
+  // In the thesis format a window listed again is one image and a row per listing: 3 hard
+  // windows 3 times each beside 2 windows a class.
+  {
+    std::ifstream all(d / "never.csv");
+    std::string text, l;
+    for (int k = 0; k < 4 && std::getline(all, l); ++k) text += l + "\n";
+    d.write("three.csv", text);
+  }
+  r = run("cacc-dataset --logs " + d / "log.h5" + " --out " + d / "thesis" +
+          " --split-by log --test-fraction 0 --max-per-class 2 --hard-examples " + d / "three.csv" +
+          " --hard-repeat 3");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream train_csv(d / "thesis/Train.csv");
+  long rows = -1;
+  for (std::string l; std::getline(train_csv, l);) ++rows;
+  BOOST_TEST(rows == 6 + 9);
+  long images = 0;
+  for (const auto& e : fs::recursive_directory_iterator(d / "thesis/Train"))
+    images += e.path().extension() == ".png";
+  BOOST_TEST(images == 6 + 3);
   // A list of another log's windows, or a damaged one, is refused before the work.
   for (const auto& [list, want] : std::initializer_list<std::pair<std::string, std::string>>{
            {"other.csv", "other.csv: /elsewhere/x.h5 is not one of --logs"},
