@@ -62,7 +62,7 @@ struct LogDatasetOptions {
   /// Windows added to Train again after the sampling, `extra_repeat` times each, labelled like
   /// every window (hard examples, cacc-dataset --hard-examples): a log, a decision point and a
   /// joint id (-1: every chosen joint's window there; a whole-arm dataset's window ignores it).
-  /// One that is not a window of Train is an error.
+  /// One that falls in Test or Predict: see enumerate_windows.
   struct Extra {
     std::size_t log = 0;
     std::int64_t ms = 0;
@@ -89,6 +89,7 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
                                                 const LogDatasetOptions& o,
                                                 std::size_t* extra_left_out = nullptr) {
   if (o.stride_ms < 1) throw Error("stride must be at least 1 ms");
+  if (o.extra_repeat < 1) throw Error("hard examples must be repeated at least once");
   if (o.test_fraction < 0 || o.predict_fraction < 0 || o.test_fraction + o.predict_fraction >= 1)
     throw Error("test and predict fractions must be >= 0 and leave something to train on");
   if (!o.split_by_log && o.block_ms < 4 * o.spec.span_ms())
@@ -238,7 +239,6 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     }
     out.push_back(w);
   });
-  if (o.extra_repeat < 1) throw Error("hard examples must be repeated at least once");
   for (const auto& e : o.extra) {
     const std::string where =
         "hard example at " + std::to_string(e.ms) + " ms of log " + std::to_string(e.log + 1);
