@@ -56,6 +56,10 @@ add_executable(cacc-calibrate cacc-calibrate.cpp)
 target_link_libraries(cacc-calibrate PRIVATE cacc_replay_loop CLI11::CLI11)
 install(TARGETS cacc-calibrate)
 
+add_executable(cacc-ensemble cacc-ensemble.cpp)
+target_link_libraries(cacc-ensemble PRIVATE cacc_app_common)
+install(TARGETS cacc-ensemble)
+
 add_executable(cacc-mine cacc-mine.cpp)
 target_link_libraries(cacc-mine PRIVATE cacc_replay_loop CLI11::CLI11)
 install(TARGETS cacc-mine)

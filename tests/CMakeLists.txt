@@ -61,7 +61,7 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:test_cli> "-DENTRIES=${CACC_CLI_TESTS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_entries.cmake)
   add_dependencies(test_cli cacc-predict cacc-spectrogram cacc-simulate cacc-dataset cacc-train
-                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-calibrate cacc-mine cacc-export
+                   cacc-evaluate cacc-threshold cacc-baseline cacc-replay cacc-calibrate cacc-mine cacc-ensemble cacc-export
                    cacc-convert)
   if(NOT CACC_SANITIZE)
     add_dependencies(test_cli cacc-tune)

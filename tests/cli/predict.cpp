@@ -216,7 +216,7 @@ BOOST_AUTO_TEST_CASE(every_program_prints_its_version_and_help) {
   std::vector<std::string> programs{
       "cacc-predict",  "cacc-spectrogram", "cacc-simulate", "cacc-dataset", "cacc-train",
       "cacc-evaluate", "cacc-threshold",   "cacc-baseline", "cacc-replay",  "cacc-calibrate",
-      "cacc-export",   "cacc-convert",     "cacc-mine"};
+      "cacc-export",   "cacc-convert",     "cacc-mine",     "cacc-ensemble"};
   if (!sanitized) programs.push_back("cacc-tune");
   for (const std::string& p : programs) {
     const auto v = run(p + " --version");

@@ -394,6 +394,57 @@ BOOST_AUTO_TEST_CASE(cacc_mine_lists_what_a_model_gets_wrong_and_cacc_dataset_ad
   }
 }
 
+// cacc-ensemble joins models into one whose probabilities are their mean, worked out by hand:
+// two always-Collision models and a never-Collision one give every window a Collision
+// probability of 2/3, so the loop is in Collision as the always model is at a threshold of 0.6
+// (one alarm, the collision found at its onset) and never at 0.7.
+BOOST_AUTO_TEST_CASE(cacc_ensemble_joins_models_into_their_mean) {
+  TempDir d;
+  const std::string log = one_collision_log(d), always = constant_model(d, "always.h5", 2),
+                    never = constant_model(d, "never.h5", 0, "confirm_collision=3");
+  auto r = run("cacc-ensemble --models " + never + " " + always + " " + always + " --out " +
+               d / "ens.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(r.output.find("members=3 network=ProfileNet\n") != std::string::npos, r.output);
+  const auto m = io::load_model(d / "ens.h5", models::ProfileNet::topology());
+  BOOST_TEST(m.members() == 3);
+  BOOST_TEST(!m.info.metadata.count("operating_point")); // the mean needs its own calibration
+  for (const auto& [threshold, want] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"0.6", "\ncollisions=1 found=1 false_alarms=1 minutes=0.050\n"},
+           {"0.7", "\ncollisions=1 found=0 false_alarms=0 minutes=0.050\n"}}) {
+    const auto replay = run("cacc-replay --log " + log + " --model " + d / "ens.h5" +
+                            " --collision-probability " + threshold);
+    BOOST_TEST_REQUIRE(replay.status == 0, replay.output);
+    BOOST_TEST(replay.output.find(want) != std::string::npos, threshold << ":\n" << replay.output);
+  }
+  // An ensemble given joins with its members: 3 + 1.
+  r = run("cacc-ensemble --models " + d / "ens.h5" + " " + never + " --out " + d / "ens4.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(io::load_model(d / "ens4.h5", models::ProfileNet::topology()).members() == 4);
+  // Other inputs or another network are refused naming the file; nothing is written.
+  auto other = io::load_model(never, models::ProfileNet::topology());
+  auto md = other.info.metadata;
+  md["window_lead"] = "90";
+  io::save_model(d / "lead90.h5", models::ProfileNet::topology(), other, md);
+  md = other.info.metadata;
+  md["representation"] = "profile_abs";
+  io::save_model(d / "abs.h5", models::ProfileNet::topology(), other, md);
+  for (const auto& [args, want] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"--models " + always + " " + d / "lead90.h5",
+            "lead90.h5: its window is 100 samples, lead 90 ms, 1000 Hz, "},
+           {"--models " + always + " " + d / "abs.h5", "abs.h5: its representation is profile_abs"},
+           {"--models " + always + " " + test::fixture("thesis_net.model.h5"),
+            "thesis_net.model.h5: another network than"},
+           {"--models " + always, "--models: give 2 or more models"},
+           {"--models " + always + " " + d / "none.h5", "none.h5"}}) {
+    const auto b = run("cacc-ensemble " + args + " --out " + d / "bad.h5");
+    BOOST_TEST(b.status != 0, args);
+    BOOST_TEST(lines(b.output) == 1u, args << ":\n" << b.output);
+    BOOST_TEST(b.output.find(want) != std::string::npos, args << ":\n" << b.output);
+    BOOST_TEST(!fs::exists(d / "bad.h5"));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(outputs_and_baseline_logs_are_checked_before_the_replay) {
   TempDir d;
   const std::string log = one_collision_log(d), model = constant_model(d, "n.h5", 0);
