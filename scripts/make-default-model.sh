@@ -2,7 +2,7 @@
 # Reproduces models/default.h5 (docs/default-model.md): the whole-arm real-time detector with its
 # operating point.
 #   1. simulated 5-minute logs of the calibrated sensing model: training (--seed 5001..),
-#      validation (--seed 8001..8012) and test (--seed 7001..7030);
+#      validation (--seed 8001..8030) and test (--seed 7001..7030);
 #   2. whole-arm detrended profile windows of the training logs (causal: decision point 10 ms
 #      before the window's end) -> ProfileArmDetrendNet trained by cacc-train;
 #   3. cacc-calibrate on the validation logs: the operating point with the highest recall at no
@@ -11,8 +11,9 @@
 #      (cacc-predict --loop; cacc-replay --log LOG --model OUT gives the same lines), pooled over
 #      the logs, and the observer threshold baseline beside it (cacc-replay).
 #   scripts/make-default-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, models/default.h5)
-# Environment: SEED (3, the training seed of the shipped model), TRAIN_LOGS (192), TEST_LOGS (30), EPOCHS (30),
-# THREADS (2), SENSOR (calibrated | legacy), MAX_FA (0.5), MAX_DELAY (10), BASELINE (1), WORK (a directory
+# Environment: SEED (3, the training seed of the shipped model), TRAIN_LOGS (192), VAL_LOGS (30),
+# TEST_LOGS (30), EPOCHS (30), THREADS (2), SENSOR (calibrated | legacy), MAX_FA (0.5), MAX_DELAY
+# (10), BASELINE (1), WORK (a directory
 # that keeps the logs between runs, so that several seeds simulate them once; default: a
 # temporary one; a trained model found there is not trained again). About 50 minutes on 2 cores
 # with the defaults.
@@ -21,6 +22,7 @@ cd "$(dirname "$0")/.."
 bin=${1:-build}/bin
 out=${2:-models/default.h5}
 n=${TRAIN_LOGS:-192}
+vals=${VAL_LOGS:-30}
 tests=${TEST_LOGS:-30}
 sensor=${SENSOR:-calibrated}
 if [ -n "${WORK:-}" ]; then
@@ -34,9 +36,13 @@ stamp() { echo "== $(date +%H:%M:%S) $*" >&2; }
 simulate() { # seed file
   [ -f "$2" ] || "$bin/cacc-simulate" --sensor "$sensor" --seed "$1" --duration 300 --out "$2" > /dev/null
 }
-stamp "simulating $n training, 12 validation and $tests test logs ($sensor sensing)"
+stamp "simulating $n training, $vals validation and $tests test logs ($sensor sensing)"
 for s in $(seq 5001 $((5000 + n))); do simulate "$s" "$work/train-$s.h5"; done
-for s in $(seq 8001 8012); do simulate "$s" "$work/val-$s.h5"; done
+val=()
+for s in $(seq 8001 $((8000 + vals))); do
+  simulate "$s" "$work/val-$s.h5"
+  val+=("$work/val-$s.h5")
+done
 for s in $(seq 7001 $((7000 + tests))); do simulate "$s" "$work/test-$s.h5"; done
 train=()
 for s in $(seq 5001 $((5000 + n))); do train+=("$work/train-$s.h5"); done
@@ -54,7 +60,7 @@ if [ ! -f "$work/trained-$seed.h5" ]; then
     --threads "${THREADS:-2}"
 fi
 stamp "calibrating on the validation logs"
-"$bin/cacc-calibrate" --model "$work/trained-$seed.h5" --logs "$work"/val-*.h5 --out "$out" \
+"$bin/cacc-calibrate" --model "$work/trained-$seed.h5" --logs "${val[@]}" --out "$out" \
   --max-false-alarms-per-min "${MAX_FA:-0.5}" --max-delay-ms "${MAX_DELAY:-10}" \
   --plot "$work/calibration-$seed.png" | tee "$work/calibration-$seed.txt"
 stamp "scoring on the test logs"
