@@ -13,7 +13,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <vector>
@@ -35,20 +34,15 @@ int main(int argc, char** argv) {
     if (models.size() < 2)
       throw Error("--models: give 2 or more models to join (one is already a model)");
     io::check_writable(out);
-    const std::string topology = io::read_model_info(models.front()).topology;
-    const auto& nets = apps::compiled_networks();
-    const auto net = std::find_if(nets.begin(), nets.end(), [&](const apps::NetworkEntry& e) {
-      return e.topology.str() == topology;
-    });
-    if (net == nets.end())
-      throw Error(models.front() + ": its network is none of those compiled into cacc");
+    const apps::NetworkEntry& net = apps::network_of(models.front());
+    const std::string topology = net.topology.str();
     std::vector<io::Model> loaded;
     std::vector<Weights> members;
     for (const auto& path : models) {
       if (io::read_model_info(path).topology != topology)
-        throw Error(path + ": another network than " + models.front() + "'s (" + net->name +
+        throw Error(path + ": another network than " + models.front() + "'s (" + net.name +
                     "): an ensemble's members are one network");
-      loaded.push_back(io::load_model(path, net->topology)); // names the file on a mismatch
+      loaded.push_back(io::load_model(path, net.topology)); // names the file on a mismatch
       const io::Model& m = loaded.back();
       data::check_model_metadata(m.info.metadata, path);
       data::check_same_inputs(loaded.front().info.metadata, models.front(), m.info.metadata, path);
@@ -66,8 +60,8 @@ int main(int argc, char** argv) {
     std::string from;
     for (const auto& p : models) from += (from.empty() ? "" : ";") + p;
     md["joined_from"] = from;
-    io::save_model(out, net->topology, members, loaded.front().info.classes, md);
-    std::printf("members=%zu network=%s\n", members.size(), net->name.c_str());
+    io::save_model(out, net.topology, members, loaded.front().info.classes, md);
+    std::printf("members=%zu network=%s\n", members.size(), net.name.c_str());
     std::printf("wrote %s (no operating point: cacc-calibrate it)\n", out.c_str());
   } catch (const std::exception& e) {
     std::cerr << "cacc-ensemble: error: " << e.what() << "\n";

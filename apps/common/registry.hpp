@@ -34,6 +34,10 @@ NetworkEntry catalogue_network();
 /// Every network of the catalogue, in its order.
 const std::vector<NetworkEntry>& compiled_networks();
 
+/// The compiled network whose topology the model file at `model_path` has; throws cacc::Error
+/// naming the file and the networks on offer when none fits.
+const NetworkEntry& network_of(const std::string& model_path);
+
 struct LoadedNetwork {
   std::string name; ///< the compiled network it runs on, e.g. "ThesisNet"
   io::ModelInfo info;
