@@ -538,9 +538,12 @@ BOOST_AUTO_TEST_CASE(hard_example_lists_round_trip_and_bad_ones_are_refused) {
     return error_of([&] { data::read_hard_examples((d.path / "bad.csv").string()); });
   };
   BOOST_TEST(has(refused("log;ms\n"), "bad.csv line 1: expected the header"));
-  BOOST_TEST(has(refused(head + "a.h5;12x;0;0;0.9;false_alarm\n"), "line 2: decision_ms '12x'"));
+  BOOST_TEST(has(refused(head + "a.h5;12x;0;0;0.9;false_alarm\n"),
+                 "line 2: decision_ms: '12x' is not an integer"));
   BOOST_TEST(has(refused(head + "a.h5;12;0;7;0.9;false_alarm\n"), "line 2: label 7"));
-  BOOST_TEST(has(refused(head + "a.h5;12;0;0;nan;false_alarm\n"), "p_collision 'nan'"));
+  BOOST_TEST(has(refused(head + "a.h5;12;0;0;nan;false_alarm\n"),
+                 "p_collision: 'nan' is not a finite number"));
+  BOOST_TEST(has(refused(head + "a.h5;12;0;0;1.5;false_alarm\n"), "p_collision 1.5 is not 0..1"));
   BOOST_TEST(has(refused(head + "a.h5;12;0;0;0.9;maybe\n"), "kind 'maybe'"));
   BOOST_TEST(has(refused(head + "a.h5;12;0;0\n"), "line 2: expected"));
   BOOST_TEST(has(error_of([&] { data::read_hard_examples((d.path / "none.csv").string()); }),

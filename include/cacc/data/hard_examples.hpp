@@ -9,6 +9,7 @@
 /// Collision and its Collision probability stays below another. The record is the loop's
 /// (rt::LoopTrace, as cacc-calibrate keeps it); the list is a ';'-separated text file.
 #include "cacc/core/error.hpp"
+#include "cacc/core/parse.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/eval/detection.hpp"
@@ -141,21 +142,13 @@ inline std::vector<HardExample> read_hard_examples(const std::string& path) {
     if (f.size() != 6 || f[0].empty()) throw Error(where + ": expected " + hard_examples_header);
     HardExample h;
     h.log = f[0];
-    try {
-      std::size_t used = 0;
-      h.ms = std::stoll(f[1], &used);
-      if (used != f[1].size()) throw std::invalid_argument(f[1]);
-    } catch (const std::exception&) {
-      throw Error(where + ": decision_ms '" + f[1] + "' is not an integer");
-    }
+    h.ms = parse_integer(f[1], where + ": decision_ms");
     h.joint = detail::to_int(f[2], where);
     const int label = detail::to_int(f[3], where);
     if (label < 0 || label > 3) throw Error(where + ": label " + f[3] + " is not 0..3");
     h.label = std::uint8_t(label);
-    char* end = nullptr;
-    const double p = std::strtod(f[4].c_str(), &end);
-    if (f[4].empty() || end != f[4].c_str() + f[4].size() || !(p >= 0 && p <= 1))
-      throw Error(where + ": p_collision '" + f[4] + "' is not a probability");
+    const double p = parse_real(f[4], where + ": p_collision");
+    if (!(p >= 0 && p <= 1)) throw Error(where + ": p_collision " + f[4] + " is not 0..1");
     h.p_collision = float(p);
     if (f[5] == "false_alarm")
       h.kind = HardKind::false_alarm;

@@ -5,11 +5,13 @@
 /// dataset directory, named `window_tau_ext_<joint>_spec_<ms>[_<k>].png`. Every problem is
 /// reported with the file and line it comes from.
 #include "cacc/core/error.hpp"
+#include "cacc/core/parse.hpp"
 
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <regex>
@@ -72,14 +74,10 @@ inline std::vector<std::string> split_line(const std::string& line, char sep = '
   return out;
 }
 inline int to_int(const std::string& s, const std::string& where) {
-  try {
-    std::size_t used = 0;
-    const int v = std::stoi(s, &used);
-    if (used != s.size()) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::exception&) {
-    throw Error(where + ": '" + s + "' is not an integer");
-  }
+  const long long v = parse_integer(s, where);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw Error(where + ": " + s + " is out of range");
+  return int(v);
 }
 } // namespace detail
 
