@@ -1,6 +1,7 @@
 // The real-time loop: one 1 kHz tick of the streaming classifier with per-tick percentiles:
 // ThesisNet classifying one of 7 joints a tick (round robin), ProfileNet all 7 joints every tick,
-// ProfileArmNet (and ProfileArmDetrendNet) one window of the whole arm every tick.
+// ProfileArmNet (and ProfileArmDetrendNet) one window of the whole arm every tick, and the shipped
+// models/default.h5's shape: an ensemble of five ProfileArmDetrendNets (a forward pass each).
 // Weights are random: timing does not depend on their values.
 #include "cacc/layers/layers.hpp"
 #include "cacc/models/profile.hpp"
@@ -18,8 +19,10 @@
 namespace {
 
 template <class Clf, class Net>
-void stream_tick(benchmark::State& state) {
-  auto clf = std::make_unique<Clf>(cacc::Weights::random(Net::topology(), 1));
+void stream_tick(benchmark::State& state, int members = 1) {
+  std::vector<cacc::Weights> w;
+  for (int m = 0; m < members; ++m) w.push_back(cacc::Weights::random(Net::topology(), 1 + m));
+  auto clf = std::make_unique<Clf>(std::span<const cacc::Weights>(w), cacc::rt::StreamConfig{});
   std::vector<double> tau(7 * 1000);
   std::mt19937 g(2);
   std::normal_distribution<double> n(0, 0.1);
@@ -63,6 +66,11 @@ void BM_StreamTick_ProfileArmDetrendNet_WholeArmEveryTick(benchmark::State& stat
   stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::ProfileArmDetrend<7>, 7>, Net>(
       state);
 }
+void BM_StreamTick_ProfileArmDetrendNet_Ensemble5_WholeArmEveryTick(benchmark::State& state) {
+  using Net = cacc::models::ProfileArmDetrendNet;
+  stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::ProfileArmDetrend<7>, 7>, Net>(
+      state, 5);
+}
 BENCHMARK(BM_StreamTick_ThesisNet_7Joints)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 BENCHMARK(BM_StreamTick_ProfileNet_7Joints_AllEveryTick)
     ->Unit(benchmark::kMicrosecond)
@@ -71,6 +79,9 @@ BENCHMARK(BM_StreamTick_ProfileArmNet_WholeArmEveryTick)
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(3.0);
 BENCHMARK(BM_StreamTick_ProfileArmDetrendNet_WholeArmEveryTick)
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(3.0);
+BENCHMARK(BM_StreamTick_ProfileArmDetrendNet_Ensemble5_WholeArmEveryTick)
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(3.0);
 
