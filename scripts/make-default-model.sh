@@ -4,19 +4,26 @@
 #   1. simulated 5-minute logs of the calibrated sensing model: training (--seed 5001..),
 #      validation (--seed 8001..8030) and test (--seed 7001..7030);
 #   2. whole-arm detrended profile windows of the training logs (causal: decision point 10 ms
-#      before the window's end) -> ProfileArmDetrendNet trained by cacc-train;
-#   3. cacc-calibrate on the validation logs: the operating point with the highest recall at no
+#      before the window's end) -> ProfileArmDetrendNet trained by cacc-train, once per training
+#      seed (SEEDS);
+#   3. hard-example mining, per seed: cacc-mine lists the windows the trained network gets wrong
+#      in the first MINE_LOGS training logs (false alarms at p >= 0.9, missed collisions),
+#      cacc-dataset --hard-examples cuts the same windows with those added 5 times, and
+#      cacc-train --init continues from the trained network for 3 epochs at a learning rate of
+#      3e-4 (Adam's default: 1e-3);
+#   4. cacc-ensemble joins the seeds' networks into one model (their mean probabilities);
+#   5. cacc-calibrate on the validation logs: the operating point with the highest recall at no
 #      more than 0.5 false alarms a minute and a median delay of 10 ms, written into the model;
-#   4. every test log through the real-time loop at the operating point the model carries
+#   6. every test log through the real-time loop at the operating point the model carries
 #      (cacc-predict --loop; cacc-replay --log LOG --model OUT gives the same lines), pooled over
 #      the logs, and the observer threshold baseline beside it (cacc-replay).
 #   scripts/make-default-model.sh [BUILD_DIR] [OUT.h5]      (defaults: build, models/default.h5)
-# Environment: SEED (3, the training seed of the shipped model), TRAIN_LOGS (192), VAL_LOGS (30),
-# TEST_LOGS (30), EPOCHS (30), THREADS (2), SENSOR (calibrated | legacy), MAX_FA (0.5), MAX_DELAY
-# (10), BASELINE (1), WORK (a directory
-# that keeps the logs between runs, so that several seeds simulate them once; default: a
-# temporary one; a trained model found there is not trained again). About 50 minutes on 2 cores
-# with the defaults.
+# Environment: SEEDS ("1 2 3 4 5"; one seed gives a single network, no ensemble), TRAIN_LOGS (192),
+# MINE_LOGS (16; 0: no mining), VAL_LOGS (30), TEST_LOGS (30), EPOCHS (30), THREADS (2), SENSOR
+# (calibrated | legacy), MAX_FA (0.5), MAX_DELAY (10), BASELINE (1), WORK (a directory that keeps
+# the logs and models between runs; default: a temporary one; a trained or mined model found
+# there is not made again). About 4 hours on 2 cores with the defaults (each seed's training
+# about 40 minutes, its mining and fine-tuning 6).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-build}/bin
@@ -52,15 +59,44 @@ if [ ! -f "$work/train-$n.tensors.h5" ]; then
     --representation profile_arm_detrend --split-by log --test-fraction 0 \
     --max-per-class $((625 * n)) --lead 90 --seed 1
 fi
-seed=${SEED:-3}
-if [ ! -f "$work/trained-$seed.h5" ]; then
-  stamp "training, seed $seed"
-  "$bin/cacc-train" --dataset "$work/train-$n.tensors.h5" --net profile_arm_detrend \
-    --model "$work/trained-$seed.h5" --epochs "${EPOCHS:-30}" --seed "$seed" \
-    --threads "${THREADS:-2}"
+seeds=(${SEEDS:-1 2 3 4 5})
+mines=${MINE_LOGS:-16}
+mined=()
+for seed in "${seeds[@]}"; do
+  if [ ! -f "$work/trained-$seed.h5" ]; then
+    stamp "training, seed $seed"
+    "$bin/cacc-train" --dataset "$work/train-$n.tensors.h5" --net profile_arm_detrend \
+      --model "$work/trained-$seed.h5" --epochs "${EPOCHS:-30}" --seed "$seed" \
+      --threads "${THREADS:-2}"
+  fi
+  if [ "$mines" = 0 ]; then
+    mined+=("$work/trained-$seed.h5")
+    continue
+  fi
+  if [ ! -f "$work/mined-$seed.h5" ]; then
+    stamp "mining the first $mines training logs, seed $seed"
+    "$bin/cacc-mine" --model "$work/trained-$seed.h5" --logs "${train[@]:0:$mines}" \
+      --out "$work/hard-$seed.csv" | tail -n 1
+    "$bin/cacc-dataset" --logs "${train[@]}" --out "$work/mined-$seed.tensors.h5" \
+      --representation profile_arm_detrend --split-by log --test-fraction 0 \
+      --max-per-class $((625 * n)) --lead 90 --seed 1 \
+      --hard-examples "$work/hard-$seed.csv" --hard-repeat 5 > /dev/null
+    stamp "training on the mined windows, seed $seed"
+    "$bin/cacc-train" --dataset "$work/mined-$seed.tensors.h5" --net profile_arm_detrend \
+      --init "$work/trained-$seed.h5" --model "$work/mined-$seed.h5" --epochs 3 \
+      --learning-rate 3e-4 --seed "$seed" --threads "${THREADS:-2}"
+    rm -f "$work/mined-$seed.tensors.h5"
+  fi
+  mined+=("$work/mined-$seed.h5")
+done
+seed=$(IFS=-; echo "${seeds[*]}")
+model=${mined[0]}
+if [ "${#mined[@]}" -gt 1 ]; then
+  "$bin/cacc-ensemble" --models "${mined[@]}" --out "$work/ensemble-$seed.h5"
+  model=$work/ensemble-$seed.h5
 fi
 stamp "calibrating on the validation logs"
-"$bin/cacc-calibrate" --model "$work/trained-$seed.h5" --logs "${val[@]}" --out "$out" \
+"$bin/cacc-calibrate" --model "$model" --logs "${val[@]}" --out "$out" \
   --max-false-alarms-per-min "${MAX_FA:-0.5}" --max-delay-ms "${MAX_DELAY:-10}" \
   --plot "$work/calibration-$seed.png" | tee "$work/calibration-$seed.txt"
 stamp "scoring on the test logs"

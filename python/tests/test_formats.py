@@ -17,21 +17,30 @@ import cacc  # noqa: E402
 DEFAULT = os.path.join(SOURCE, "models", "default.h5")
 
 
+def first_network(m):
+    """The model's first network alone (the shipped default is an ensemble of three)."""
+    return cacc.Model(m.input_shape, m.layers, m.classes, dict(m.metadata))
+
+
 class ModelFiles(TempDirCase):
     def test_a_model_written_back_predicts_the_same(self):
         m = cacc.load_model(DEFAULT)
         self.assertEqual(m.input_shape, (1, 129, 15))
         self.assertEqual(m.classes, ["No Contact", "Contact", "Collision"])
-        self.assertEqual(m.operating_point["confirm_collision"], 1)
         with h5py.File(DEFAULT) as f:
             self.assertEqual(m.topology, f.attrs["topology"])
+            stored = dict(kv.split("=") for kv in str(f.attrs["operating_point"]).split(";"))
+            self.assertEqual(len(m.members) + 1, int(f.attrs.get("ensemble", 1)))
+        self.assertEqual({k: str(v) for k, v in m.operating_point.items()}, stored)
         cacc.save_model(m, self.path("again.h5"))
         again = cacc.load_model(self.path("again.h5"))
         self.assertEqual(again.metadata, m.metadata)
-        for a, b in zip(m.layers, again.layers):
-            self.assertEqual(a.piece(), b.piece())
-            for k in a.arrays:
-                np.testing.assert_array_equal(a.arrays[k], b.arrays[k])
+        self.assertEqual(len(again.members), len(m.members))
+        for net, net_again in zip([m.layers] + m.members, [again.layers] + again.members):
+            for a, b in zip(net, net_again):
+                self.assertEqual(a.piece(), b.piece())
+                for k in a.arrays:
+                    np.testing.assert_array_equal(a.arrays[k], b.arrays[k])
         x = np.random.default_rng(1).random((6, 1, 129, 15), dtype=np.float32)
         cacc.write_batch(self.path("x.h5"), x)
         p = predict_raw(DEFAULT, self.path("x.h5"), self.dir)
@@ -42,7 +51,8 @@ class ModelFiles(TempDirCase):
 
     def test_an_ensemble_written_here_predicts_its_members_mean_in_cpp(self):
         import copy
-        m = cacc.load_model(DEFAULT)
+        m = first_network(cacc.load_model(DEFAULT))
+        cacc.save_model(m, self.path("first.h5"))
         other = copy.deepcopy(m.layers)
         rng = np.random.default_rng(2)
         for l in other:  # a second network: the same topology, other kernels
@@ -61,7 +71,7 @@ class ModelFiles(TempDirCase):
                 np.testing.assert_array_equal(a.arrays[k], b.arrays[k])
         x = np.random.default_rng(3).random((5, 1, 129, 15), dtype=np.float32)
         cacc.write_batch(self.path("x.h5"), x)
-        p = predict_raw(DEFAULT, self.path("x.h5"), self.dir)
+        p = predict_raw(self.path("first.h5"), self.path("x.h5"), self.dir)
         q = predict_raw(self.path("second.h5"), self.path("x.h5"), self.dir)
         e = predict_raw(self.path("ens.h5"), self.path("x.h5"), self.dir)
         self.assertGreater(np.abs(p - q).max(), 1e-3)  # two different networks
@@ -104,7 +114,7 @@ class ModelFiles(TempDirCase):
 
     def test_cpp_refuses_what_python_was_told_to_change(self):
         # A model whose topology the compiled networks do not have: the C++ loader must say so.
-        m = cacc.load_model(DEFAULT)
+        m = first_network(cacc.load_model(DEFAULT))
         m.layers.pop(-1)  # no softmax
         cacc.save_model(m, self.path("nosoftmax.h5"))
         cacc.write_batch(self.path("x.h5"), np.zeros((1, 1, 129, 15), np.float32))
