@@ -53,6 +53,8 @@ BOOST_AUTO_TEST_CASE(window_names) {
   BOOST_TEST(w->ms == 15900);
   BOOST_TEST(w->recording == 2);
   BOOST_TEST(!cacc::data::parse_window_name("cat.png").has_value());
+  // Digits beyond the field's range (an int joint): no window name, not an exception.
+  BOOST_TEST(!cacc::data::parse_window_name("window_tau_ext_99999999999_spec_1.png").has_value());
   BOOST_TEST(cacc::data::window_file_name(14, 21230) == "window_tau_ext_14_spec_21230.png");
 }
 

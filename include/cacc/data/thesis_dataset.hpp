@@ -8,6 +8,7 @@
 #include "cacc/core/parse.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -34,10 +35,15 @@ inline std::optional<WindowName> parse_window_name(const std::string& file) {
   std::smatch m;
   const std::string base = std::filesystem::path(file).filename().string();
   if (!std::regex_match(base, m, re)) return std::nullopt;
+  // The digits are checked by the pattern; a number too large for its field is no window name.
+  auto number = [](const std::ssub_match& t, auto& v) {
+    const std::string text = t.str();
+    const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    return ec == std::errc() && p == text.data() + text.size();
+  };
   WindowName w;
-  w.joint = std::stoi(m[1]);
-  w.ms = std::stoll(m[2]);
-  w.recording = m[3].matched ? std::stoi(m[3]) : 0;
+  if (!number(m[1], w.joint) || !number(m[2], w.ms) || (m[3].matched && !number(m[3], w.recording)))
+    return std::nullopt;
   return w;
 }
 
