@@ -8,11 +8,9 @@
 #include "cacc/core/parse.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <optional>
 #include <regex>
@@ -36,15 +34,11 @@ inline std::optional<WindowName> parse_window_name(const std::string& file) {
   const std::string base = std::filesystem::path(file).filename().string();
   if (!std::regex_match(base, m, re)) return std::nullopt;
   // The digits are checked by the pattern; a number too large for its field is no window name.
-  auto number = [](const std::ssub_match& t, auto& v) {
-    const std::string text = t.str();
-    const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    return ec == std::errc() && p == text.data() + text.size();
-  };
-  WindowName w;
-  if (!number(m[1], w.joint) || !number(m[2], w.ms) || (m[3].matched && !number(m[3], w.recording)))
-    return std::nullopt;
-  return w;
+  const auto joint = integer_of<int>(m[1].str());
+  const auto ms = integer_of<std::int64_t>(m[2].str());
+  const auto recording = m[3].matched ? integer_of<int>(m[3].str()) : std::optional<int>(0);
+  if (!joint || !ms || !recording) return std::nullopt;
+  return WindowName{*joint, *ms, *recording};
 }
 
 inline std::string window_file_name(int joint, std::int64_t ms) {
@@ -80,10 +74,8 @@ inline std::vector<std::string> split_line(const std::string& line, char sep = '
   return out;
 }
 inline int to_int(const std::string& s, const std::string& where) {
-  const long long v = parse_integer(s, where);
-  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-    throw Error(where + ": " + s + " is out of range");
-  return int(v);
+  if (const auto v = integer_of<int>(s)) return *v;
+  throw Error(where + ": '" + s + "' is not an integer");
 }
 } // namespace detail
 
