@@ -53,11 +53,12 @@ done
 for s in $(seq 7001 $((7000 + tests))); do simulate "$s" "$work/test-$s.h5"; done
 train=()
 for s in $(seq 5001 $((5000 + n))); do train+=("$work/train-$s.h5"); done
+# The windows, cut the same way with and without the hard examples.
+windows=(--logs "${train[@]}" --representation profile_arm_detrend --split-by log
+  --test-fraction 0 --max-per-class $((625 * n)) --lead 90 --seed 1)
 if [ ! -f "$work/train-$n.tensors.h5" ]; then
   stamp "whole-arm windows"
-  "$bin/cacc-dataset" --logs "${train[@]}" --out "$work/train-$n.tensors.h5" \
-    --representation profile_arm_detrend --split-by log --test-fraction 0 \
-    --max-per-class $((625 * n)) --lead 90 --seed 1
+  "$bin/cacc-dataset" "${windows[@]}" --out "$work/train-$n.tensors.h5"
 fi
 seeds=(${SEEDS:-1 2 3 4 5})
 mines=${MINE_LOGS:-16}
@@ -77,9 +78,7 @@ for seed in "${seeds[@]}"; do
     stamp "mining the first $mines training logs, seed $seed"
     "$bin/cacc-mine" --model "$work/trained-$seed.h5" --logs "${train[@]:0:$mines}" \
       --out "$work/hard-$seed.csv" | tail -n 1
-    "$bin/cacc-dataset" --logs "${train[@]}" --out "$work/mined-$seed.tensors.h5" \
-      --representation profile_arm_detrend --split-by log --test-fraction 0 \
-      --max-per-class $((625 * n)) --lead 90 --seed 1 \
+    "$bin/cacc-dataset" "${windows[@]}" --out "$work/mined-$seed.tensors.h5" \
       --hard-examples "$work/hard-$seed.csv" --hard-repeat 5 > /dev/null
     stamp "training on the mined windows, seed $seed"
     "$bin/cacc-train" --dataset "$work/mined-$seed.tensors.h5" --net profile_arm_detrend \
@@ -89,43 +88,43 @@ for seed in "${seeds[@]}"; do
   fi
   mined+=("$work/mined-$seed.h5")
 done
-seed=$(IFS=-; echo "${seeds[*]}")
+tag=$(IFS=-; echo "${seeds[*]}") # names the outputs: 1-2-3-4-5
 model=${mined[0]}
 if [ "${#mined[@]}" -gt 1 ]; then
-  "$bin/cacc-ensemble" --models "${mined[@]}" --out "$work/ensemble-$seed.h5"
-  model=$work/ensemble-$seed.h5
+  "$bin/cacc-ensemble" --models "${mined[@]}" --out "$work/ensemble-$tag.h5"
+  model=$work/ensemble-$tag.h5
 fi
 stamp "calibrating on the validation logs"
 "$bin/cacc-calibrate" --model "$model" --logs "${val[@]}" --out "$out" \
   --max-false-alarms-per-min "${MAX_FA:-0.5}" --max-delay-ms "${MAX_DELAY:-10}" \
-  --plot "$work/calibration-$seed.png" | tee "$work/calibration-$seed.txt"
+  --plot "$work/calibration-$tag.png" | tee "$work/calibration-$tag.txt"
 stamp "scoring on the test logs"
-mkdir -p "$work/score-$seed"
+mkdir -p "$work/score-$tag"
 # The network: cacc-predict's loop at the model's operating point (its printed lines are
 # cacc-replay's; events.csv gives every collision's delay, for pooling).
 for s in $(seq 7001 $((7000 + tests))); do
   "$bin/cacc-predict" --model "$out" --input "$work/test-$s.h5" --loop \
-    --output "$work/score-$seed/$s" > "$work/score-$seed/$s.txt"
+    --output "$work/score-$tag/$s" > "$work/score-$tag/$s.txt"
 done
 # Pooled over the logs: recall and false alarms a minute from the counts, the delays' median and
 # p95 over every found collision of every log.
-cat "$work/score-$seed"/*.txt | awk -F'[= ]' '/^collisions=/ {c += $2; f += $4; a += $6; m += $8}
+cat "$work/score-$tag"/*.txt | awk -F'[= ]' '/^collisions=/ {c += $2; f += $4; a += $6; m += $8}
   END {printf "pooled collisions=%d found=%d recall=%.4f false_alarms=%d false_alarms_per_min=%.3f minutes=%.1f\n", c, f, f / c, a, a / m, m}' \
-  | tee "$work/pooled-$seed.txt"
-cat "$work/score-$seed"/*/events.csv | awk -F';' '$1 == "collision" && $4 == 1 {print $5}' | sort -n \
+  | tee "$work/pooled-$tag.txt"
+cat "$work/score-$tag"/*/events.csv | awk -F';' '$1 == "collision" && $4 == 1 {print $5}' | sort -n \
   | awk '{d[NR] = $1} END {printf "pooled delay_ms median=%s p95=%s (%d found)\n", d[int(NR * 0.5) + 1], d[int(NR * 0.95) + 1], NR}' \
-  | tee -a "$work/pooled-$seed.txt"
+  | tee -a "$work/pooled-$tag.txt"
 # The observer threshold baseline in the same loop, fitted on 8 training logs (BASELINE=0: not).
 if [ "${BASELINE:-1}" = 1 ]; then
   baseline=()
   for s in $(seq 5001 $((5000 + (n < 8 ? n : 8)))); do baseline+=("$work/train-$s.h5"); done
   for s in $(seq 7001 $((7000 + tests))); do
     "$bin/cacc-replay" --log "$work/test-$s.h5" --model "$out" --baseline-train-logs "${baseline[@]}"
-  done > "$work/replay-$seed.txt"
+  done > "$work/replay-$tag.txt"
   awk -F'[= ]' '/^collisions=/ {lc = $2; lm = $8; c += $2; m += $8}
     /^baseline_collision_recall=/ {bf += $2 * lc}
     /^baseline_false_alarms_per_min=/ {ba += $2 * lm}
     END {printf "pooled baseline recall=%.3f false_alarms_per_min=%.2f\n", bf / c, ba / m}' \
-    "$work/replay-$seed.txt" | tee -a "$work/pooled-$seed.txt"
+    "$work/replay-$tag.txt" | tee -a "$work/pooled-$tag.txt"
 fi
 stamp "wrote $out"

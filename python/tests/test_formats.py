@@ -18,7 +18,7 @@ DEFAULT = os.path.join(SOURCE, "models", "default.h5")
 
 
 def first_network(m):
-    """The model's first network alone (the shipped default is an ensemble of three)."""
+    """The model's first network alone (the shipped default is an ensemble)."""
     return cacc.Model(m.input_shape, m.layers, m.classes, dict(m.metadata))
 
 
