@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     io::check_writable(out);
+    io::check_not_input(out, "--out", {input});
     if (!std::filesystem::is_regular_file(input)) throw Error(input + ": no such file");
     o.time_unit = unit == "s"    ? convert::TimeUnit::seconds
                   : unit == "ms" ? convert::TimeUnit::milliseconds

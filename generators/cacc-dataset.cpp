@@ -313,6 +313,10 @@ int main(int argc, char** argv) {
                   " needs the h5 format (the thesis format is its images)");
     o.whole_arm = dsp::whole_arm_representation(representation);
     if (fs::exists(out) && !force) throw Error(out + " exists (use --force to replace it)");
+    // What --force would replace is checked now, not after the work: never a directory cacc did
+    // not write, never an input.
+    io::check_output(out, format == "thesis");
+    io::check_not_input(out, "--out", logs_in);
     if (!hard_examples.empty()) { // each listed log must be one of --logs
       std::map<std::string, std::size_t> index;
       for (std::size_t l = 0; l < logs_in.size(); ++l)
@@ -379,13 +383,15 @@ int main(int argc, char** argv) {
                     train::memory_text(need) + " of memory, more than " + *over +
                     " (fewer logs, --max-per-class, a larger --stride, or --format thesis)");
     }
-    io::write_atomically(out, [&](const std::string& tmp) {
-      if (format == "h5")
+    if (format == "h5")
+      io::write_atomically(out, [&](const std::string& tmp) {
         write_h5(tmp, logs, torques, logs_in, win, classes, pp, threads, representation, arm,
                  o.spec);
-      else
+      });
+    else
+      io::write_directory_atomically(out, [&](const std::string& tmp) {
         write_thesis(tmp, logs, torques, win, classes, threads, o.spec);
-    });
+      });
     std::cout << "wrote " << out << " (" << format << "): " << win.size() << " windows\n";
     if (!hard_examples.empty())
       std::cout << "  hard examples: " << o.extra.size() << " listed, " << extra_left_out

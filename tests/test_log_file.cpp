@@ -214,4 +214,99 @@ BOOST_AUTO_TEST_CASE(a_failed_write_says_why) {
   BOOST_TEST(has(e, "x.txt: cannot create file (No such file or directory)"), e);
 }
 
+// A log is read from its own file only: an external link, external storage and a virtual
+// dataset would read another file (a crafted log made cacc-convert copy any readable file).
+BOOST_AUTO_TEST_CASE(other_files_are_never_read_through_a_log) {
+  TempDir d;
+  const std::string secret = d / "secret.h5", linked = d / "linked.h5", external = d / "ext.h5";
+  write_raw(secret, "tau_ext", 100, 2, std::vector<double>(200, 1.0));
+  { // /tau_ext an external link to the other file's dataset
+    h5::File f = h5::File::create(linked);
+    BOOST_REQUIRE(H5Lcreate_external(secret.c_str(), "/tau_ext", f.id(), "tau_ext", H5P_DEFAULT,
+                                     H5P_DEFAULT) >= 0);
+    f.close();
+  }
+  BOOST_TEST(H5Fopen(secret.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT) >= 0); // the target is readable
+  const std::string e1 = error_of(linked);
+  BOOST_TEST(has(e1, linked + ": "), e1);
+  BOOST_TEST(has(e1, "external link"), e1);
+  { // /tau_ext whose values live in a raw file beside it
+    std::ofstream(fs::path(d / "raw.bin"), std::ios::binary) << std::string(1600, '\x01');
+    h5::File f = h5::File::create(external);
+    const hsize_t dims[2] = {100, 2};
+    h5::Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+    h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    BOOST_REQUIRE(H5Pset_external(dcpl.get(), fs::path(d / "raw.bin").c_str(), 0, 1600) >= 0);
+    h5::Handle ds(H5Dcreate2(f.id(), "tau_ext", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                             dcpl.get(), H5P_DEFAULT),
+                  H5Dclose);
+    BOOST_REQUIRE(ds.get() >= 0);
+  }
+  const std::string e2 = error_of(external);
+  BOOST_TEST(has(e2, external + ": dataset /tau_ext keeps its values in other files"), e2);
+}
+
+// Outputs never delete what the run did not write, and are refused before the work.
+BOOST_AUTO_TEST_CASE(outputs_never_replace_what_cacc_did_not_write) {
+  TempDir d;
+  const fs::path user = fs::path(d / "mine");
+  fs::create_directories(user);
+  std::ofstream(user / "notes.txt") << "keep me";
+  bool worked = false;
+  auto write_file = [&](const std::string& tmp) { worked = true, std::ofstream(tmp) << "x"; };
+  // A file output at an existing directory (cacc-export --out DIR deleted DIR).
+  BOOST_CHECK_THROW(io::write_atomically(user.string(), write_file), Error);
+  BOOST_TEST(!worked);
+  BOOST_TEST(test::read_text(user / "notes.txt") == "keep me");
+  // A directory output at a directory cacc did not write (cacc-dataset --force deleted it).
+  auto write_dir = [&](const std::string& tmp) {
+    worked = true;
+    std::ofstream(fs::path(tmp) / "Train.csv") << "new";
+  };
+  try {
+    io::write_directory_atomically(user.string(), write_dir);
+    BOOST_FAIL("replaced a user's directory");
+  } catch (const Error& e) {
+    BOOST_TEST(has(e.what(), user.string() + ": a directory cacc did not write"), e.what());
+  }
+  BOOST_TEST(!worked);
+  BOOST_TEST(test::read_text(user / "notes.txt") == "keep me");
+  // The working directory, or one that holds it, is never replaced (--out . --force).
+  const fs::path here = fs::current_path();
+  fs::current_path(user);
+  const std::string e = [&] {
+    try {
+      io::check_output(".", true);
+    } catch (const Error& x) {
+      return std::string(x.what());
+    }
+    return std::string();
+  }();
+  fs::current_path(here);
+  BOOST_TEST(has(e, "is the working directory or holds it"), e);
+  // "ds/" is the directory ds; cacc's own output is replaced whole, in one step.
+  const std::string ds = d / "ds/";
+  io::write_directory_atomically(ds, write_dir);
+  BOOST_TEST(test::read_text(fs::path(d / "ds") / "Train.csv") == "new");
+  BOOST_TEST(fs::is_regular_file(fs::path(d / "ds") / io::output_marker));
+  io::write_directory_atomically(
+      ds, [](const std::string& tmp) { std::ofstream(fs::path(tmp) / "Test.csv") << "second"; });
+  BOOST_TEST(!fs::exists(fs::path(d / "ds") / "Train.csv")); // the old run's files went with it
+  BOOST_TEST(test::read_text(fs::path(d / "ds") / "Test.csv") == "second");
+  std::size_t left = 0; // no temporary stays beside it
+  for (const auto& entry : fs::directory_iterator(d.path))
+    left += entry.path().filename().string().find(".tmp-") != std::string::npos;
+  BOOST_TEST(left == 0u);
+  // An output that is an input is refused, naming the flag.
+  std::ofstream(d / "v.h5") << "log";
+  try {
+    io::check_not_input(d / "./v.h5", "--out", {d / "v.h5"});
+    BOOST_FAIL("an input accepted as the output");
+  } catch (const Error& x) {
+    BOOST_TEST(has(x.what(), "--out "), x.what());
+    BOOST_TEST(has(x.what(), "is an input of this run"), x.what());
+  }
+  BOOST_CHECK_NO_THROW(io::check_not_input(d / "w.h5", "--out", {d / "v.h5"}));
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -7,8 +7,12 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
 #include <limits>
 #include <string>
 #include <thread>
@@ -59,12 +63,37 @@ inline CLI::Validator integer_range(long long lo,
       "INTEGER " + bounds);
 }
 
+namespace detail {
+inline std::string& program_name() {
+  static std::string name = "cacc";
+  return name;
+}
+/// At exit: what the program printed must have reached standard output. A full disk or a closed
+/// pipe behind `> r.json` made an empty file with exit 0, and a scripted safety gate passed on
+/// nothing; now it is one line on stderr and exit 1.
+inline void check_stdout_at_exit() {
+  std::cout.flush();
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (!failed) return;
+  const int err = errno;
+  std::fprintf(stderr, "%s: error: standard output: cannot write (%s)\n", program_name().c_str(),
+               err ? std::strerror(err) : "write error");
+  std::_Exit(1);
+}
+} // namespace detail
+
 /// What every app's command line has: --version ("cacc X.Y.Z") and errors in one line,
-/// "<program>: error: <what> (--help lists the flags)" (CLI11's own message takes two).
+/// "<program>: error: <what> (--help lists the flags)" (CLI11's own message takes two); and a
+/// write error on standard output turns the exit status into 1 (detail::check_stdout_at_exit).
 inline void standard_flags(CLI::App& app, const char* argv0) {
   app.set_version_flag("--version", std::string("cacc ") + cacc::version);
   std::string name = argv0 ? argv0 : "cacc";
   if (const auto slash = name.rfind('/'); slash != std::string::npos) name = name.substr(slash + 1);
+  static const bool registered = [&] {
+    detail::program_name() = name;
+    return std::atexit(detail::check_stdout_at_exit) == 0;
+  }();
+  (void)registered;
   app.failure_message([name](const CLI::App*, const CLI::Error& e) {
     return name + ": error: " + e.what() + " (--help lists the flags)\n";
   });

@@ -9,6 +9,10 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -24,8 +28,21 @@ inline void check_trial_flags(const std::filesystem::path& trainer, const Space&
                               const std::string& trial_args,
                               const std::vector<std::string>& fixed) {
   namespace fs = std::filesystem;
-  const fs::path log =
-      fs::temp_directory_path() / ("cacc-tune-check-" + std::to_string(::getpid()) + ".txt");
+  // The trainer's output goes to a directory of this process's own (mkdtemp: a name nobody
+  // could plant a link at; a predictable /tmp/cacc-tune-check-PID.txt let one overwrite any
+  // file the user could write).
+  std::string dir_template = (fs::temp_directory_path() / "cacc-tune-check-XXXXXX").string();
+  if (!::mkdtemp(dir_template.data()))
+    throw Error(fs::temp_directory_path().string() + ": cannot make a private directory (" +
+                std::strerror(errno) + ")");
+  struct Remove {
+    fs::path dir;
+    ~Remove() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } remove{dir_template};
+  const fs::path log = remove.dir / "check.txt";
   std::vector<std::string> base = {trainer.string(), "--net", "thesis",
                                    "--dataset",      dataset, "--check-flags"};
   base.insert(base.end(), fixed.begin(), fixed.end());

@@ -35,7 +35,8 @@ inline pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::
   if (pid == 0) { // only async-signal-safe calls until exec
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(127);
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    // never through a link planted at the log's name
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW, 0644);
     if (fd >= 0) dup2(fd, 1), dup2(fd, 2);
     execvp(args[0], args.data());
     const int e = errno;

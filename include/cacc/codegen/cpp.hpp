@@ -12,14 +12,40 @@
 
 namespace cacc::codegen {
 
-/// A C++ string literal of s.
+/// A C++ string literal of s: every byte outside printable ASCII, the quote and the backslash
+/// escaped (a newline in a model's text must not end the literal, nor open code after it).
 inline std::string quoted(const std::string& s) {
   std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      o += '\\', o += char(c);
+    } else if (c < 0x20 || c >= 0x7f) {
+      const char oct[] = {'\\', char('0' + (c >> 6)), char('0' + ((c >> 3) & 7)),
+                          char('0' + (c & 7)), 0};
+      o += oct;
+    } else {
+      o += char(c);
+    }
   }
   return o + "\"";
+}
+
+/// s as the text of a `//` comment: printable ASCII as it is, every other byte and the backslash
+/// as `\xNN` (a newline would end the comment and make what follows code; a backslash at a line's
+/// end would splice the next line of generated code into the comment).
+inline std::string comment_text(const std::string& s) {
+  std::string o;
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      o += char(c);
+    } else {
+      static constexpr char hex[] = "0123456789abcdef";
+      o += "\\x", o += hex[c >> 4], o += hex[c & 15];
+    }
+  }
+  return o;
 }
 
 /// C++20's keywords and alternative tokens: a namespace named `int` passes the identifier

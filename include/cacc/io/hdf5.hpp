@@ -104,6 +104,51 @@ private:
   std::string path_;
 };
 
+namespace detail {
+/// Refuses to follow an external link (to an object in another file): a log or model is read
+/// from its own file only (a crafted log's link made cacc-convert copy any readable file).
+inline herr_t refuse_external_link(const char*, const char*, const char*, const char*, unsigned*,
+                                   hid_t, void*) {
+  return -1;
+}
+} // namespace detail
+
+/// Access property lists of the class `cls` (H5P_LINK_ACCESS for look-ups, H5P_DATASET_ACCESS
+/// and H5P_GROUP_ACCESS for opens: both derive from link access) that refuse external links.
+inline hid_t local_access(hid_t cls) {
+  const hid_t p = H5Pcreate(cls);
+  H5Pset_elink_cb(p, detail::refuse_external_link, nullptr);
+  return p;
+}
+inline hid_t local_links() {
+  static const hid_t p = local_access(H5P_LINK_ACCESS);
+  return p;
+}
+inline hid_t local_dataset_access() {
+  static const hid_t p = local_access(H5P_DATASET_ACCESS);
+  return p;
+}
+inline hid_t local_group_access() {
+  static const hid_t p = local_access(H5P_GROUP_ACCESS);
+  return p;
+}
+
+/// Opens dataset `path` of `loc` for reading, refusing what would read another file: an
+/// external link (local_links()), external storage (its values kept in files the dataset names)
+/// and a virtual dataset (mapped from other files). Errors name `where` and the dataset.
+inline Handle open_dataset(hid_t loc, const std::string& path, const std::string& where) {
+  Handle ds = detail::check(H5Dopen2(loc, path.c_str(), local_dataset_access()), H5Dclose,
+                            where + ": cannot open dataset " + path +
+                                " (an external link to another file is refused)");
+  Handle dcpl(H5Dget_create_plist(ds.get()), H5Pclose);
+  if (dcpl.get() < 0 || H5Pget_external_count(dcpl.get()) != 0 ||
+      H5Pget_layout(dcpl.get()) == H5D_VIRTUAL)
+    throw Error(where + ": dataset " + path +
+                " keeps its values in other files (external storage or a virtual dataset): "
+                "refused");
+  return ds;
+}
+
 /// True if every link along a '/'-separated path exists (H5Lexists needs each step checked).
 inline bool exists(hid_t loc, const std::string& path) {
   std::string cur;
@@ -113,7 +158,7 @@ inline bool exists(hid_t loc, const std::string& path) {
     if (next == std::string::npos) next = path.size();
     if (next > pos) {
       cur += (cur.empty() && path[0] != '/' ? "" : "/") + path.substr(pos, next - pos);
-      if (H5Lexists(loc, cur.c_str(), H5P_DEFAULT) <= 0) return false;
+      if (H5Lexists(loc, cur.c_str(), local_links()) <= 0) return false;
     }
     pos = next + 1;
   }
@@ -122,8 +167,9 @@ inline bool exists(hid_t loc, const std::string& path) {
 
 inline Handle open_group(hid_t loc, const std::string& name, const std::string& where) {
   if (!exists(loc, name)) throw Error(where + ": missing group " + name);
-  return detail::check(H5Gopen2(loc, name.c_str(), H5P_DEFAULT), H5Gclose,
-                       where + ": cannot open group " + name);
+  return detail::check(H5Gopen2(loc, name.c_str(), local_group_access()), H5Gclose,
+                       where + ": cannot open group " + name +
+                           " (an external link to another file is refused)");
 }
 inline Handle create_group(hid_t loc, const std::string& name, const std::string& where) {
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
@@ -312,8 +358,7 @@ inline void check_claim(hid_t obj, long double values, std::size_t in_memory, st
 template <class T>
 Array<T> read_array(hid_t loc, const std::string& path, const std::string& where) {
   if (!exists(loc, path)) throw Error(where + ": missing dataset " + path);
-  Handle ds = detail::check(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), H5Dclose,
-                            where + ": cannot open dataset " + path);
+  Handle ds = open_dataset(loc, path, where);
   Handle type(H5Dget_type(ds.get()), H5Tclose);
   const auto cls = H5Tget_class(type.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT)

@@ -107,7 +107,7 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
                 ", expected [samples, joints]");
   const std::size_t n = a.dims[0], all = a.dims[1];
   if (n == 0 || all == 0) throw Error(path + ": " + opt.signal + " is empty");
-  h5::Handle ds(H5Dopen2(f.id(), opt.signal.c_str(), H5P_DEFAULT), H5Dclose);
+  h5::Handle ds = h5::open_dataset(f.id(), opt.signal, path);
 
   std::vector<int> ids(all);
   for (std::size_t j = 0; j < all; ++j) ids[j] = int(j);
@@ -243,8 +243,7 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
       }
   }
   if (h5::exists(f.id(), "events")) {
-    h5::Handle ev = h5::detail::check(H5Dopen2(f.id(), "events", H5P_DEFAULT), H5Dclose,
-                                      path + ": cannot open events");
+    h5::Handle ev = h5::open_dataset(f.id(), "events", path);
     h5::Handle space(H5Dget_space(ev.get()), H5Sclose);
     const hssize_t m = H5Sget_simple_extent_npoints(space.get());
     {
