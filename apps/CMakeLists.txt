@@ -45,7 +45,7 @@ install(TARGETS cacc-predict)
 # allocations).
 add_library(cacc_replay_loop STATIC common/replay_loop.cpp)
 target_include_directories(cacc_replay_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cacc_replay_loop PUBLIC cacc::cacc cacc_build_flags)
+target_link_libraries(cacc_replay_loop PUBLIC cacc_app_common cacc::cacc cacc_build_flags)
 
 add_executable(cacc-replay cacc-replay.cpp)
 target_link_libraries(cacc-replay PRIVATE cacc_replay_loop cacc_json_report CLI11::CLI11)

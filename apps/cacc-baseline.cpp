@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     // One window for every method: the model's (its rate and lead), or --lead at 1 kHz.
     std::optional<apps::LoadedNetwork> net;
     if (!model.empty()) net = apps::load_network(model);
-    data::WindowSpec spec = net ? data::window_spec_of(net->info.metadata) : data::WindowSpec{};
+    data::WindowSpec spec = net ? net->recipe.window : data::WindowSpec{};
     if (lead) spec = data::window_spec_at(spec.rate_hz(), *lead, "--lead");
     const std::string whose = net ? "the model's" : "";
     std::vector<io::TorqueLog> train, test;
@@ -153,8 +153,7 @@ int main(int argc, char** argv) {
       std::cerr << "cacc-baseline: no /qd in the logs: the time-varying threshold is left out\n";
     }
     if (net) {
-      const auto& md = net->info.metadata;
-      auto tensor = dsp::make_window_tensor(dsp::representation_of(md), dsp::preprocess_of(md));
+      auto tensor = dsp::make_window_tensor(net->recipe.representation, net->recipe.preprocess);
       if (tensor->elems() != net->net->input_shape().size())
         throw Error(model + ": its representation does not fit its network");
       std::vector<double> buf(100);

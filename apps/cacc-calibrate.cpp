@@ -5,7 +5,6 @@
 // highest recall that meets the limits wins.
 //   cacc-calibrate --model M.h5 --logs val-*.h5 --out M2.h5 [--max-false-alarms-per-min 0.5]
 //                  [--max-delay-ms 20] [--plot M2.calibration.png]
-#include "cacc/data/model_metadata.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
@@ -118,20 +117,23 @@ int main(int argc, char** argv) {
     if (plot.empty()) plot = std::filesystem::path(out).replace_extension(".png").string();
     io::check_writable(out);
     io::check_writable(plot);
+    std::vector<std::string> inputs = logs;
+    inputs.push_back(model);
+    io::check_not_input(out, "--out", inputs);
+    io::check_not_input(plot, "--plot", inputs);
     // The loop and schedule cacc-replay runs by default.
     const apps::ModelLoop loop = apps::loop_for(model);
     const io::Model& m = loop.model;
     const apps::LoopFn run = loop.run;
     // Plain argmax and the model's preprocessing: the candidates are replayed from the record.
-    rt::StreamConfig cfg = loop.config(model);
-    const rt::OperatingPoint recorded =
-        rt::operating_point_of(m.info.metadata, model).value_or(rt::OperatingPoint{});
+    rt::StreamConfig cfg = loop.config();
+    const rt::OperatingPoint recorded = loop.recipe.operating_point.value_or(rt::OperatingPoint{});
     rt::OperatingPoint base = recorded;
     if (hold_ms >= 0) base.hold_ms = hold_ms;
     cfg.collision_probability = 0;
     std::vector<io::TorqueLog> read;
     for (const auto& p : logs) {
-      read.push_back(log_flags.read(p, loop.spec.rate_hz(), "the model's"));
+      read.push_back(log_flags.read(p, loop.spec().rate_hz(), "the model's"));
       loop.check_labelled(read.back(), p, "calibration");
     }
     std::vector<apps::LoopRun> runs;
@@ -142,8 +144,8 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "\n");
     for (std::size_t i = 0; i < read.size(); ++i)
-      traces.push_back(
-          {read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision, loop.spec.period_ms});
+      traces.push_back({read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision,
+                        loop.spec().period_ms});
     const auto rows = rt::sweep<apps::loop_joints>(traces, thresholds, confirmations, base);
     if (rows.front().detection.collisions == 0)
       throw Error("the logs hold no labelled collision: nothing to calibrate on");
@@ -167,9 +169,10 @@ int main(int argc, char** argv) {
                   apps::detail::number_text(max_delay) + " on these logs (table above, " + plot +
                   ")");
     const auto& best = rows[*chosen];
-    auto md = m.info.metadata;
-    md["operating_point"] = rt::to_string(best.point);
-    io::save_model(out, loop.topology, m, md); // every member of an ensemble
+    ModelRecipe calibrated = loop.recipe;
+    calibrated.operating_point = best.point;
+    // every member of an ensemble
+    io::save_model(out, loop.topology, m, with_recipe(m.info.metadata, calibrated));
     std::printf("operating_point=%s\n", rt::to_string(best.point).c_str());
     std::printf("collision_recall=%.4f false_alarms_per_min=%.3f delay_median_ms=%.1f "
                 "collisions=%zu found=%zu false_alarms=%zu minutes=%.3f\n",

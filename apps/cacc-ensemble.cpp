@@ -5,7 +5,6 @@
 // an ensemble given are all kept. The result carries no operating point: calibrate it
 // (cacc-calibrate), since the mean's probabilities are not any member's.
 //   cacc-ensemble --models a.h5 b.h5 [c.h5 ...] --out e.h5
-#include "cacc/data/model_metadata.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
 #include "common/flags.hpp"
@@ -34,33 +33,32 @@ int main(int argc, char** argv) {
     if (models.size() < 2)
       throw Error("--models: give 2 or more models to join (one is already a model)");
     io::check_writable(out);
-    const apps::NetworkEntry& net = apps::network_of(models.front());
-    const std::string topology = net.topology.str();
-    std::vector<io::Model> loaded;
+    io::check_not_input(out, "--out", models);
+    std::vector<apps::OpenedModel> opened;
     std::vector<Weights> members;
     for (const auto& path : models) {
-      if (io::read_model_info(path).topology != topology)
-        throw Error(path + ": another network than " + models.front() + "'s (" + net.name +
-                    "): an ensemble's members are one network");
-      loaded.push_back(io::load_model(path, net.topology)); // names the file on a mismatch
-      const io::Model& m = loaded.back();
-      data::check_model_metadata(m.info.metadata, path);
-      data::check_same_inputs(loaded.front().info.metadata, models.front(), m.info.metadata, path);
-      if (m.info.classes != loaded.front().info.classes)
-        throw Error(path + ": other classes than " + models.front() + "'s");
-      for (auto& w : m.all()) members.push_back(std::move(w));
+      opened.push_back(apps::open_model(path)); // names the file on a mismatch
+      const apps::OpenedModel& o = opened.back();
+      if (o.entry != opened.front().entry)
+        throw Error(path + ": another network than " + models.front() + "'s (" +
+                    opened.front().entry->name + "): an ensemble's members are one network");
+      check_same_inputs(opened.front().recipe, models.front(), o.recipe, path);
+      for (auto& w : o.model.all()) members.push_back(std::move(w));
     }
+    const apps::NetworkEntry& net = *opened.front().entry;
     if (int(members.size()) > io::max_ensemble)
       throw Error("--models: " + std::to_string(members.size()) + " networks in all; an ensemble " +
                   "holds at most " + std::to_string(io::max_ensemble));
-    // The first model's metadata, less what no longer describes the result.
-    auto md = loaded.front().info.metadata;
-    for (const char* k : {"operating_point", "seed", "val_accuracy", "best_epoch", "epochs_run"})
-      md.erase(k);
+    // The first model's recipe without its operating point, and its metadata less what no longer
+    // describes the result.
+    ModelRecipe recipe = opened.front().recipe;
+    recipe.operating_point.reset();
+    auto md = with_recipe(opened.front().model.info.metadata, recipe);
+    for (const char* k : {"seed", "val_accuracy", "best_epoch", "epochs_run"}) md.erase(k);
     std::string from;
     for (const auto& p : models) from += (from.empty() ? "" : ";") + p;
     md["joined_from"] = from;
-    io::save_model(out, net.topology, members, loaded.front().info.classes, md);
+    io::save_model(out, net.topology, members, recipe.classes, md);
     std::printf("members=%zu network=%s\n", members.size(), net.name.c_str());
     std::printf("wrote %s (no operating point: cacc-calibrate it)\n", out.c_str());
   } catch (const std::exception& e) {

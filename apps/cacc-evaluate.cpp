@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
     }
     auto loaded = apps::load_network(model, threads);
     auto& net = *loaded.net;
-    const auto& meta = loaded.info.metadata;
+    const ModelRecipe& recipe = loaded.recipe;
     std::vector<float> x;
     std::vector<std::uint8_t> y;
     std::vector<std::string> names;
@@ -101,10 +101,10 @@ int main(int argc, char** argv) {
       if (!(t.shape == net.input_shape()))
         throw Error(dataset + ": samples are " + t.shape.str() + ", the model takes " +
                     net.input_shape().str());
-      if (meta.count("representation") && meta.at("representation") != t.representation)
+      if (recipe.representation != t.representation)
         throw Error(dataset + ": representation '" + t.representation +
-                    "', the model was trained on '" + meta.at("representation") + "'");
-      const data::WindowSpec spec = data::window_spec_of(meta, model);
+                    "', the model was trained on '" + recipe.representation + "'");
+      const data::WindowSpec& spec = recipe.window;
       if (std::abs(t.sample_rate_hz - spec.rate_hz()) > 1e-6 * spec.rate_hz())
         throw Error(dataset + ": its windows are of logs at " + data::rate_str(t.sample_rate_hz) +
                     ", the model's at " + data::rate_str(spec.rate_hz()));
@@ -117,10 +117,10 @@ int main(int argc, char** argv) {
       names = t.class_names;
     } else {
       const auto ds = data::read_thesis_dataset(dataset, split, false);
-      const auto pp = dsp::preprocess_of(meta);
+      const auto& pp = recipe.preprocess;
       auto cache = data::InputCache::standard(!no_cache);
       cache.verbose = !json; // stdout is the JSON object alone
-      if (const auto profile = dsp::profile_params_of(dsp::representation_of(meta))) {
+      if (const auto profile = dsp::profile_params_of(recipe.representation)) {
         if (DynShape{1, dsp::profile_bins, profile->channels()} != net.input_shape())
           throw Error(model + ": its representation does not fit its input");
         x = data::load_profiles(ds, *profile, cache); // each image's spectrum profile
@@ -133,6 +133,17 @@ int main(int argc, char** argv) {
       names = ds.class_names;
     }
     if (y.empty()) throw Error(dataset + ": split " + split + " has no samples");
+    // Labels are class numbers: they mean the model's classes only if the names agree in order
+    // (another order reported No Contact as Collision).
+    if (names != recipe.classes) {
+      const auto list = [](const std::vector<std::string>& v) {
+        std::string s;
+        for (const auto& c : v) s += (s.empty() ? "" : ", ") + c;
+        return "(" + s + ")";
+      };
+      throw Error(dataset + ": its classes " + list(names) + " are not the model's " +
+                  list(recipe.classes) + " in that order (" + model + ")");
+    }
     if (names.size() != net.output_size())
       throw Error(dataset + ": " + std::to_string(names.size()) + " classes, the model has " +
                   std::to_string(net.output_size()));

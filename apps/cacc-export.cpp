@@ -3,7 +3,7 @@
 // scale and shift), the representation and preprocessing the model was trained with.
 //   cacc-export --model M.h5 --out model.hpp [--namespace my_model]
 #include "cacc/codegen/model_header.hpp"
-#include "cacc/data/model_metadata.hpp"
+#include "cacc/io/atomic.hpp"
 #include "common/flags.hpp"
 #include "common/registry.hpp"
 
@@ -25,12 +25,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     codegen::check_namespace(ns); // before the model is read
-    const apps::NetworkEntry& entry = apps::network_of(model);
-    const io::Model m = io::load_model(model, entry.topology);
-    data::check_model_metadata(m.info.metadata, model);
-    codegen::write_model_header(model, m, entry.topology, entry.type, entry.name, ns, out);
-    const std::string rep = dsp::representation_of(m.info.metadata);
-    std::cout << "wrote " << out << " (" << entry.name << ", " << rep << ")\n";
+    io::check_writable(out);
+    io::check_not_input(out, "--out", {model});
+    const apps::OpenedModel o = apps::open_model(model);
+    const apps::NetworkEntry& entry = *o.entry;
+    codegen::write_model_header(model, o.model, o.recipe, entry.topology, entry.type, entry.name,
+                                ns, out);
+    std::cout << "wrote " << out << " (" << entry.name << ", " << o.recipe.representation << ")\n";
   } catch (const std::exception& e) {
     std::cerr << "cacc-export: error: " << e.what() << "\n";
     return 1;

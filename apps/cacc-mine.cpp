@@ -51,13 +51,14 @@ int main(int argc, char** argv) {
   try {
     data::check_mining_rules(rules);
     io::check_writable(out);
+    io::check_not_input(out, "--out", logs);
     const apps::ModelLoop loop = apps::loop_for(model);
-    rt::StreamConfig cfg = loop.config(model);
+    rt::StreamConfig cfg = loop.config();
     cfg.collision_probability = 0; // plain argmax: the rules read the probabilities
     const bool whole_arm = loop.schedule == "whole-arm";
     // Every log checked before the work; each is read again for its run.
     auto read = [&](const std::string& p) {
-      io::TorqueLog l = log_flags.read(p, loop.spec.rate_hz(), "the model's");
+      io::TorqueLog l = log_flags.read(p, loop.spec().rate_hz(), "the model's");
       loop.check_labelled(l, p, "mining");
       return l;
     };
@@ -67,8 +68,8 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < logs.size(); ++i) {
       const io::TorqueLog l = read(logs[i]);
       const apps::LoopRun r = loop.run(l, loop.members, cfg, false);
-      const rt::LoopTrace t{l.time_ms, l.label, r.cls, r.p_collision, loop.spec.period_ms};
-      const auto hard = data::mine_hard_examples<apps::loop_joints>(t, loop.spec, l.joint_ids,
+      const rt::LoopTrace t{l.time_ms, l.label, r.cls, r.p_collision, loop.spec().period_ms};
+      const auto hard = data::mine_hard_examples<apps::loop_joints>(t, loop.spec(), l.joint_ids,
                                                                     whole_arm, rules, logs[i]);
       std::size_t fa = 0;
       for (const auto& h : hard) fa += h.kind == data::HardKind::false_alarm;

@@ -219,10 +219,10 @@ int predict_images(Common& c, const std::string& input, const std::string& split
   }
   if (items.empty()) throw Error(input + ": no PNG images in it");
 
-  const auto pp = dsp::preprocess_of(c.net.info.metadata);
+  const auto& pp = c.net.recipe.preprocess;
   const DynShape in = c.net.net->input_shape();
   // Images are the thesis's representation; a profile model reads each image's spectrum profile.
-  const std::string rep = dsp::representation_of(c.net.info.metadata);
+  const std::string& rep = c.net.recipe.representation;
   const auto profile = dsp::profile_params_of(rep);
   if (dsp::whole_arm_representation(rep))
     throw Error(c.model_path + ": a whole-arm model ('" + rep +
@@ -327,7 +327,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
     q.joint = int(ask("--joint", "joint id (" + ids + ")"));
   }
   const std::size_t col = log.column(*q.joint);
-  const data::WindowSpec spec = data::window_spec_of(c.net.info.metadata);
+  const data::WindowSpec& spec = c.net.recipe.window;
   data::check_rate(log, source, spec.rate_hz(), "the model's");
   // ms of a window from its decision point to its end (one sample period after its last sample)
   const int tail = spec.tail_ms() + spec.period_ms;
@@ -345,10 +345,10 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
                 std::to_string(first) + ".." + std::to_string(last) + " ms");
   if (q.stride < 1) throw Error("--stride must be at least 1 ms");
 
-  const std::string rep = dsp::representation_of(c.net.info.metadata);
+  const std::string& rep = c.net.recipe.representation;
   if (dsp::whole_arm_representation(rep))
     throw Error(c.model_path + ": a multi-joint model; cacc-predict takes one joint per run");
-  auto tensor = dsp::make_window_tensor(rep, dsp::preprocess_of(c.net.info.metadata));
+  auto tensor = dsp::make_window_tensor(rep, c.net.recipe.preprocess);
   const DynShape in = c.net.net->input_shape();
   if (tensor->elems() != in.size())
     throw Error(c.model_path + ": its representation '" + rep + "' makes " +
@@ -358,7 +358,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   const bool labelled = !log.label.empty();
   // A window is Collision only from the Collision probability the model's operating point
   // records (as in the loop); plain argmax where it records none.
-  const auto point = rt::operating_point_of(c.net.info.metadata, c.model_path);
+  const auto& point = c.net.recipe.operating_point;
   const float threshold = point ? point->collision_probability : 0.0f;
 
   std::vector<Row> rows;
@@ -461,13 +461,12 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
 /// The whole log through the real-time loop cacc-replay runs, at the operating point the model
 /// records: the arm's state per tick, detection against the labels, the tick latency, a
 /// whole-arm timeline.
-int predict_loop(const std::string& model_path, const io::TorqueLog& log, const std::string& source,
-                 const std::string& out_dir, bool json) {
-  const apps::ModelLoop loop = apps::loop_for(model_path);
-  const auto& md = loop.model.info.metadata;
-  const rt::StreamConfig cfg = loop.config(model_path);
-  const auto point = rt::operating_point_of(md, model_path);
-  const data::WindowSpec& spec = loop.spec;
+int predict_loop(const std::string& model_path, const apps::ModelLoop& loop,
+                 const io::TorqueLog& log, const std::string& source, const std::string& out_dir,
+                 bool json) {
+  const rt::StreamConfig cfg = loop.config();
+  const auto& point = loop.recipe.operating_point;
+  const data::WindowSpec& spec = loop.spec();
   data::check_rate(log, source, spec.rate_hz(), "the model's");
   if (log.joints() != std::size_t(apps::loop_joints))
     throw Error(source + ": " + std::to_string(log.joints()) +
@@ -485,13 +484,13 @@ int predict_loop(const std::string& model_path, const io::TorqueLog& log, const 
   std::ostringstream out;
   apps::JsonReport j;
   j.put("/log", source), j.put("/model", model_path), j.put("/network", loop.net);
-  j.put("/representation", loop.representation), j.put("/schedule", loop.schedule);
+  j.put("/representation", loop.recipe.representation), j.put("/schedule", loop.schedule);
   j.put("/ticks", log.samples());
   apps::put_operating_point(j, "/operating_point", point.value_or(rt::OperatingPoint{}));
   j.put("/operating_point_source", point ? "model" : "default");
   char b[256];
   std::snprintf(b, sizeof b, "network=%s representation=%s schedule=%s ticks=%zu\n",
-                loop.net.c_str(), loop.representation.c_str(), loop.schedule.c_str(), n);
+                loop.net.c_str(), loop.recipe.representation.c_str(), loop.schedule.c_str(), n);
   out << b << "operating_point=" << rt::to_string(point.value_or(rt::OperatingPoint{}))
       << " source=" << (point ? "model" : "default") << "\n";
   // What the arm was called, tick by tick (the loop's debounced state), and how often rightly.
@@ -684,13 +683,18 @@ int main(int argc, char** argv) {
     c.model_path = !model.empty() ? model
                    : images       ? apps::default_image_model()
                                   : apps::default_model();
-    // What the file says about itself decides the mode; the network is loaded once, by the loop
-    // (apps::loop_for) or here for everything else.
-    const io::ModelInfo info = io::read_model_info(c.model_path);
+    // What the file says about itself decides the mode; the file is opened once, and its
+    // network goes to the loop or is loaded here for everything else.
+    apps::OpenedModel opened = apps::open_model(c.model_path);
+    const data::WindowSpec spec = opened.recipe.window;
     const bool windowed = q.joint || q.start || q.end;
-    const bool arm_model = dsp::whole_arm_representation(dsp::representation_of(info.metadata));
+    const bool arm_model = dsp::whole_arm_representation(opened.recipe.representation);
     const bool to_loop = !raw && !images && (loop || (!windowed && (input.empty() || arm_model)));
-    if (!to_loop) c.net = apps::load_network(c.model_path, raw ? threads : 1);
+    std::optional<apps::ModelLoop> model_loop;
+    if (to_loop)
+      model_loop = apps::loop_for(std::move(opened), c.model_path);
+    else
+      c.net = apps::load_network(std::move(opened), raw ? threads : 1);
     c.out_dir = out_dir, c.csv = csv, c.json = json;
     if (raw) {
       if (input.empty()) throw Error("--raw needs --input X.h5");
@@ -708,8 +712,9 @@ int main(int argc, char** argv) {
         std::cout << "no --input: the built-in sample log (simulated, seed 1, "
                   << log.samples() / 1000.0 << " s)\n";
       if (!windowed)
-        return predict_loop(c.model_path, log, "the built-in sample log", out_dir, json);
-      const auto [first, last] = data::window_range(log, data::window_spec_of(info.metadata));
+        return predict_loop(c.model_path, *model_loop, log, "the built-in sample log", out_dir,
+                            json);
+      const auto [first, last] = data::window_range(log, spec);
       if (!q.joint) q.joint = loudest_joint(log);
       if (!q.start) q.start = first;
       if (!q.end) q.end = last + 1;
@@ -719,7 +724,8 @@ int main(int argc, char** argv) {
       return predict_images(c, input, split);
     if (!fs::exists(input)) throw Error(input + ": no such file or directory");
     if (to_loop) // (at the model's rate, checked there)
-      return predict_loop(c.model_path, log_flags.read_any_rate(input), input, out_dir, json);
+      return predict_loop(c.model_path, *model_loop, log_flags.read_any_rate(input), input, out_dir,
+                          json);
     return predict_log(c, log_flags.read_any_rate(input), input, q); // the model's rate, checked
   } catch (const std::exception& e) {
     std::cerr << "cacc-predict: error: " << e.what() << "\n";

@@ -2,7 +2,6 @@
 // possible or paced at its rate, and report latency, allocations and detection as key=value lines.
 //   cacc-replay --log LOG.h5 [--model M.h5] [--realtime [--rt-priority N] [--cpu K]]
 #include "cacc/baseline/observer_threshold.hpp"
-#include "cacc/data/model_metadata.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/eval/detection.hpp"
 #include "cacc/io/atomic.hpp"
@@ -138,22 +137,21 @@ int main(int argc, char** argv) {
   try {
     if (model.empty()) model = apps::default_model();
     const apps::ModelLoop loop = apps::loop_for(model, schedule);
-    const io::Model& m = loop.model;
     const std::string& net = loop.net;
-    const auto& md = m.info.metadata;
-    const std::string& rep = loop.representation;
+    const std::string& rep = loop.recipe.representation;
     // The operating point the model records (else the defaults), each flag given overriding
     // its part; the loop ticks at the model's rate (a window of its samples, the hold in ticks).
-    const auto recorded = rt::operating_point_of(md, model);
-    rt::OperatingPoint used = recorded.value_or(rt::OperatingPoint{});
-    if (confirm_contact->count()) used.confirm_contact = flag_point.confirm_contact;
-    if (confirm_collision->count()) used.confirm_collision = flag_point.confirm_collision;
+    const bool recorded = loop.recipe.operating_point.has_value();
+    OperatingPointOverride flags;
+    if (confirm_contact->count()) flags.confirm_contact = flag_point.confirm_contact;
+    if (confirm_collision->count()) flags.confirm_collision = flag_point.confirm_collision;
     if (collision_probability->count())
-      used.collision_probability = flag_point.collision_probability;
-    if (hold->count()) used.hold_ms = flag_point.hold_ms;
-    const data::WindowSpec& spec = loop.spec;
-    rt::StreamConfig cfg = loop.config(model);
-    rt::set_operating_point(cfg, used, spec.period_ms);
+      flags.collision_probability = flag_point.collision_probability;
+    if (hold->count()) flags.hold_ms = flag_point.hold_ms;
+    const ModelRecipe recipe = with_operating_point(loop.recipe, flags, "the flags");
+    const rt::OperatingPoint used = recipe.operating_point.value_or(rt::OperatingPoint{});
+    const data::WindowSpec& spec = recipe.window;
+    rt::StreamConfig cfg = rt::stream_config(recipe);
     io::TorqueLog log = log_flags.read(log_path, spec.rate_hz(), "the model's");
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
       const std::size_t a = start_ms ? log.index_at(*start_ms) : 0,
@@ -177,7 +175,10 @@ int main(int argc, char** argv) {
     if (log.joints() != J)
       throw Error(log_path + ": " + std::to_string(log.joints()) +
                   " joints; the streaming classifier is compiled for " + std::to_string(J));
-    if (!trace.empty()) io::check_writable(trace);
+    if (!trace.empty()) {
+      io::check_writable(trace);
+      io::check_not_input(trace, "--trace", {log_path, model});
+    }
     // The baseline is fitted before the replay, so that a bad training log fails at once.
     struct Baseline {
       baseline::ObserverThreshold fit;
@@ -209,8 +210,7 @@ int main(int argc, char** argv) {
     const auto lat = [&](double q) {
       return r.latency_us.empty() ? 0.0 : eval::quantile(r.latency_us, q);
     };
-    const bool flagged = confirm_contact->count() || confirm_collision->count() ||
-                         collision_probability->count() || hold->count();
+    const bool flagged = flags.any();
     const char* source = recorded  ? (flagged ? "model+flags" : "model")
                          : flagged ? "flags"
                                    : "default";

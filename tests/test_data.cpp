@@ -78,12 +78,15 @@ BOOST_AUTO_TEST_CASE(windows_at_500_hz) {
   BOOST_TEST(has(log_rate, "x.h5: 300 Hz is no rate"));
   BOOST_TEST(has(log_rate, "; resample the log: cacc-convert --resample-hz 1000"));
   // The metadata of a model trained at 500 Hz, and of one from before rates were recorded.
-  const auto m = d::window_spec_of({{"sample_rate_hz", "500"}, {"window_lead", "50"}});
+  const auto m =
+      cacc::recipe_of({{"sample_rate_hz", "500"}, {"window_lead", "50"}}, {}, "m.h5").window;
   BOOST_TEST(m.period_ms == 2);
   BOOST_TEST(m.lead == 25);
-  BOOST_TEST(d::window_spec_of({}).length == 100);
+  BOOST_TEST(cacc::recipe_of({}, {}, "m.h5").window.length == 100);
   // A model's recorded rate is no log to resample.
-  const auto model_rate = error_of([] { d::window_spec_of({{"sample_rate_hz", "333"}}, "m.h5"); });
+  const auto model_rate = error_of([] {
+    cacc::recipe_of({{"sample_rate_hz", "333"}}, {}, "m.h5");
+  });
   BOOST_TEST(has(model_rate, "m.h5: sample_rate_hz 333 is no rate"));
   BOOST_TEST(!has(model_rate, "resample"));
 

@@ -1,6 +1,6 @@
 // The model file: round trip, and every way a file can be wrong failing with a clear message.
 #define BOOST_TEST_MODULE model_file
-#include "cacc/data/model_metadata.hpp"
+#include "cacc/realtime/recipe.hpp"
 #include "common.hpp"
 
 #include <filesystem>
@@ -212,7 +212,7 @@ BOOST_AUTO_TEST_CASE(bad_input_metadata) {
   const std::string f = "m.h5";
   auto error = [&](const std::map<std::string, std::string>& md) {
     try {
-      data::check_model_metadata(md, f);
+      (void)recipe_of(md, {}, f);
     } catch (const Error& e) {
       return std::string(e.what());
     }

@@ -470,14 +470,15 @@ BOOST_AUTO_TEST_CASE(operating_point_round_trip_and_refusals) {
     const std::string e = test::error_of([&] { rt::parse_operating_point(bad, "m.h5"); });
     BOOST_TEST((e.rfind("m.h5: ", 0) == 0 && e.find(why) != std::string::npos), bad << ": " << e);
   }
-  const rt::StreamConfig c = rt::stream_config_of(
-      {{"operating_point", text}, {"preprocess", "size=16;clahe=0;clip_limit=40;tiles=8"}});
+  const rt::StreamConfig c = rt::stream_config(recipe_of(
+      {{"operating_point", text}, {"preprocess", "size=16;clahe=0;clip_limit=40;tiles=8"}}, {},
+      "m.h5"));
   BOOST_TEST(c.collision_probability == 0.9f);
   BOOST_TEST(c.confirm[1] == 3);
   BOOST_TEST(c.confirm[2] == 5);
   BOOST_TEST(c.hold_ticks == 250);
   BOOST_TEST(c.preprocess.size == 16);
-  const rt::StreamConfig none = rt::stream_config_of({});
+  const rt::StreamConfig none = rt::stream_config(ModelRecipe{});
   BOOST_TEST(none.confirm == rt::DebounceConfig{}.confirm);
   BOOST_TEST(none.collision_probability == 0.0f);
 }
@@ -649,3 +650,75 @@ BOOST_AUTO_TEST_CASE(with_the_rights_the_thread_is_fifo_pinned_and_locked) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+// The recipe a model travels with: written by to_metadata, read by recipe_of into the same
+// value; absent keys are the thesis's; flags override an operating point's parts in one place.
+BOOST_AUTO_TEST_CASE(recipe_round_trip_and_overrides) {
+  ModelRecipe r;
+  r.representation = "profile_arm_detrend";
+  r.preprocess.clahe = false, r.preprocess.size = 16;
+  r.window = dsp::window_spec_at(500, 90, "r");
+  r.classes = {"No Contact", "Collision"};
+  r.operating_point = rt::OperatingPoint{0.8f, 2, 3, 150};
+  const auto md = to_metadata(r);
+  BOOST_TEST(md.at("sample_rate_hz") == "500");
+  BOOST_TEST(md.at("window_lead") == "90");
+  BOOST_TEST(md.at("operating_point") ==
+             "collision_probability=0.8;confirm_contact=2;confirm_collision=3;hold_ms=150");
+  BOOST_TEST((recipe_of(md, r.classes, "m.h5") == r));
+  // 500 Hz, lead 90 ms: 50 samples, the decision point at sample 45.
+  BOOST_TEST(recipe_of(md, {}, "m.h5").window.length == 50);
+  BOOST_TEST(recipe_of(md, {}, "m.h5").window.lead == 45);
+
+  const ModelRecipe thesis = recipe_of({{"trained_with", "x"}}, {}, "m.h5");
+  BOOST_TEST(thesis.representation == "thesis");
+  BOOST_TEST(thesis.window.length == 100);
+  BOOST_TEST(thesis.window.lead == 50);
+  BOOST_TEST(!thesis.operating_point);
+
+  // with_recipe keeps the provenance and drops a recorded point the recipe no longer has.
+  ModelRecipe bare = r;
+  bare.operating_point.reset();
+  const auto merged = with_recipe({{"seed", "3"}, {"operating_point", "hold_ms=5"}}, bare);
+  BOOST_TEST(merged.at("seed") == "3");
+  BOOST_TEST(merged.count("operating_point") == 0u);
+  BOOST_TEST(merged.at("representation") == "profile_arm_detrend");
+
+  // Only the parts given change; the result is checked.
+  OperatingPointOverride o;
+  BOOST_TEST((with_operating_point(r, o, "flags") == r));
+  o.hold_ms = 40;
+  const ModelRecipe held = with_operating_point(r, o, "flags");
+  BOOST_TEST(held.operating_point->hold_ms == 40);
+  BOOST_TEST(held.operating_point->confirm_collision == 3);
+  BOOST_TEST(held.operating_point->collision_probability == 0.8f);
+  // A model without a point takes the loop's defaults for the parts not given.
+  const ModelRecipe from_default = with_operating_point(bare, o, "flags");
+  BOOST_TEST(from_default.operating_point->confirm_collision ==
+             rt::OperatingPoint{}.confirm_collision);
+  o.confirm_contact = 0;
+  BOOST_TEST(test::error_of([&] {
+               with_operating_point(r, o, "the flags");
+             }).find("the flags: confirm_contact 0 is not in 1..100000") == 0u);
+
+  // The loop's configuration: the point's hold in ticks of the model's 2 ms period.
+  const rt::StreamConfig c = rt::stream_config(held);
+  BOOST_TEST(c.window == 50);
+  BOOST_TEST(c.hold_ticks == 20);
+  BOOST_TEST(c.preprocess.size == 16);
+
+  // Ensemble members must share the recipe's inputs and classes.
+  ModelRecipe other = bare;
+  other.classes = {"No Contact", "Contact", "Collision"};
+  BOOST_TEST(test::error_of([&] { check_same_inputs(bare, "a.h5", other, "b.h5"); }) ==
+             "b.h5: its class set is (No Contact, Contact, Collision), a.h5's (No Contact, "
+             "Collision): an ensemble's networks must see the same windows");
+  other = bare;
+  other.window = dsp::window_spec_at(1000, 90, "r");
+  BOOST_TEST(test::error_of([&] {
+               check_same_inputs(bare, "a.h5", other, "b.h5");
+             }).find("b.h5: its window is 100 samples, lead 90 ms, 1000 Hz") == 0u);
+  BOOST_TEST(test::error_of([&] {
+               recipe_of({{"representation", ""}}, {}, "m.h5");
+             }) == "m.h5: representation is empty");
+}

@@ -2,8 +2,6 @@
 
 #include "catalogue.hpp"
 
-#include "cacc/data/model_metadata.hpp"
-
 namespace cacc::apps {
 
 const std::vector<NetworkEntry>& compiled_networks() {
@@ -15,28 +13,39 @@ const std::vector<NetworkEntry>& compiled_networks() {
   return all;
 }
 
-const NetworkEntry& network_of(const std::string& model_path) {
-  const std::string topology = io::read_model_info(model_path).topology;
+const NetworkEntry& network_for(const std::string& topology, const std::string& where) {
   for (const auto& e : compiled_networks())
     if (e.topology.str() == topology) return e;
   std::string names;
   for (const auto& e : compiled_networks()) names += (names.empty() ? "" : ", ") + e.name;
   std::string topo = topology;
   if (topo.size() > 60) topo = topo.substr(0, 60) + "...";
-  throw Error(model_path + ": its topology '" + topo +
+  throw Error(where + ": its topology '" + topo +
               "' matches no network compiled into this program (compiled: " + names + ")");
 }
 
-LoadedNetwork load_network(const std::string& model_path, int threads) {
-  const NetworkEntry& e = network_of(model_path);
-  const io::Model m = io::load_model(model_path, e.topology);
-  data::check_model_metadata(m.info.metadata, model_path);
+OpenedModel open_model(const std::string& path) {
+  OpenedModel o;
+  o.model = io::load_model_for(path, [&](const io::ModelInfo& info) -> const Topology& {
+    o.entry = &network_for(info.topology, path);
+    return o.entry->topology;
+  });
+  o.recipe = recipe_of(o.model.info.metadata, o.model.info.classes, path);
+  return o;
+}
+
+LoadedNetwork load_network(OpenedModel o, int threads) {
   LoadedNetwork out;
-  out.name = e.name;
-  out.info = m.info;
-  // An ensemble's members' probabilities are averaged.
-  out.net = make_ensemble(m.all(), [&](const Weights& w) { return e.make(w, threads); });
+  out.name = o.entry->name;
+  const NetworkEntry& e = *o.entry;
+  out.net = make_ensemble(o.model.all(), [&](const Weights& w) { return e.make(w, threads); });
+  out.info = std::move(o.model.info);
+  out.recipe = std::move(o.recipe);
   return out;
+}
+
+LoadedNetwork load_network(const std::string& model_path, int threads) {
+  return load_network(open_model(model_path), threads);
 }
 
 } // namespace cacc::apps

@@ -2,6 +2,7 @@
 // The networks compiled into the apps, and loading a model file into whichever one it fits.
 #include "cacc/core/any_network.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/realtime/recipe.hpp"
 
 #include <cstddef>
 #include <memory>
@@ -34,19 +35,34 @@ NetworkEntry catalogue_network();
 /// Every network of the catalogue, in its order.
 const std::vector<NetworkEntry>& compiled_networks();
 
-/// The compiled network whose topology the model file at `model_path` has; throws cacc::Error
-/// naming the file and the networks on offer when none fits.
-const NetworkEntry& network_of(const std::string& model_path);
+/// The compiled network whose topology is `topology`; throws cacc::Error naming `where` (the
+/// model file) and the networks on offer when none fits.
+const NetworkEntry& network_for(const std::string& topology, const std::string& where);
+
+/// A model file opened once: the compiled network it fits, its weights and its recipe (parsed
+/// and checked here, the one place that reads it).
+struct OpenedModel {
+  const NetworkEntry* entry = nullptr;
+  io::Model model;
+  ModelRecipe recipe;
+};
+
+/// Opens the model file at `path` into the compiled network whose topology it has; throws
+/// cacc::Error naming the file (and the networks on offer when none fits, or the recipe's
+/// attribute that does not parse).
+OpenedModel open_model(const std::string& path);
 
 struct LoadedNetwork {
   std::string name; ///< the compiled network it runs on, e.g. "ThesisNet"
   io::ModelInfo info;
+  ModelRecipe recipe;
   std::unique_ptr<AnyNetwork> net;
 };
 
-/// Loads a model file into the compiled network whose topology it has (an ensemble's members into
-/// one EnsembleNetwork); throws cacc::Error naming the file and the networks on offer when none
-/// fits. Batches are split over `threads` threads.
+/// An opened model's network (an ensemble's members in one EnsembleNetwork: their mean
+/// probabilities). Batches are split over `threads` threads.
+LoadedNetwork load_network(OpenedModel opened, int threads = 1);
+/// open_model, then load_network.
 LoadedNetwork load_network(const std::string& model_path, int threads = 1);
 
 } // namespace cacc::apps

@@ -2,7 +2,6 @@
 // operator new and malloc: every program that runs the loop links this file, and only once.
 #include "cacc/realtime/counting_allocator.hpp"
 
-#include "cacc/data/model_metadata.hpp"
 #include "cacc/layers/layers.hpp"
 #include "common/replay_loop.hpp"
 
@@ -123,27 +122,25 @@ std::string detection_lines(const eval::Detection& d, const std::string& prefix,
   return s;
 }
 
-ModelLoop loop_for(const std::string& path, const std::string& schedule) {
-  const std::string topo = io::read_model_info(path).topology;
-  const auto by_topology = std::find_if(std::begin(loops), std::end(loops),
-                                        [&](const auto& c) { return c.topology().str() == topo; });
-  if (by_topology == std::end(loops))
-    throw Error(path + ": its topology matches no network compiled into the loop (" +
-                compiled_loops_list() + ")");
+ModelLoop loop_for(OpenedModel o, const std::string& path, const std::string& schedule) {
   ModelLoop out;
-  out.topology = by_topology->topology();
-  out.model = io::load_model(path, out.topology);
-  data::check_model_metadata(out.model.info.metadata, path);
-  out.spec = data::window_spec_of(out.model.info.metadata, path);
+  out.net = o.entry->name;
+  out.topology = o.entry->topology;
+  out.model = std::move(o.model);
+  out.recipe = std::move(o.recipe);
   out.members = out.model.all();
-  out.net = by_topology->net;
-  out.representation = dsp::representation_of(out.model.info.metadata);
+  const std::string& rep = out.recipe.representation;
   const auto it = std::find_if(std::begin(loops), std::end(loops), [&](const auto& c) {
-    return c.net == out.net && c.representation == out.representation;
+    return c.net == out.net && c.representation == rep;
   });
-  if (it == std::end(loops))
-    throw Error(path + ": representation '" + out.representation + "' of " + out.net +
-                " is not compiled into the loop (" + compiled_loops_list() + ")");
+  if (it == std::end(loops)) {
+    const bool net_in_loop = std::any_of(std::begin(loops), std::end(loops),
+                                         [&](const auto& c) { return c.net == out.net; });
+    throw Error(
+        path + ": " +
+        (net_in_loop ? "representation '" + rep + "' of " + out.net : "its network " + out.net) +
+        " is not compiled into the loop (" + compiled_loops_list() + ")");
+  }
   out.schedule = !schedule.empty() ? schedule
                  : it->whole_arm   ? "whole-arm"
                  : it->all_joints  ? "all-joints"
@@ -160,14 +157,19 @@ ModelLoop loop_for(const std::string& path, const std::string& schedule) {
   return out;
 }
 
+ModelLoop loop_for(const std::string& path, const std::string& schedule) {
+  return loop_for(open_model(path), path, schedule);
+}
+
 void ModelLoop::check_labelled(const io::TorqueLog& l, const std::string& path,
                                const std::string& task) const {
   if (l.label.empty()) throw Error(path + ": no /label: " + task + " needs labelled logs");
   if (l.joints() != std::size_t(loop_joints))
     throw Error(path + ": " + std::to_string(l.joints()) + " joints; the loop is compiled for " +
                 std::to_string(loop_joints));
-  if (l.samples() < std::size_t(spec.length))
-    throw Error(path + ": shorter than one window of " + std::to_string(spec.length) + " samples");
+  if (l.samples() < std::size_t(spec().length))
+    throw Error(path + ": shorter than one window of " + std::to_string(spec().length) +
+                " samples");
 }
 
 } // namespace cacc::apps

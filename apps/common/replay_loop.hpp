@@ -4,6 +4,7 @@
 // sample, each instantiated once (replay_loop.cpp, which also counts the loop's heap allocations);
 // the pairs and their schedules are the catalogue's (catalogue.hpp).
 #include "catalogue.hpp"
+#include "registry.hpp"
 
 #include "cacc/core/topology.hpp"
 #include "cacc/core/weights.hpp"
@@ -52,27 +53,28 @@ std::string compiled_loops_list();
 /// A model file with the loop that runs it.
 struct ModelLoop {
   io::Model model;
+  ModelRecipe recipe;           ///< parsed once, when the model was opened
   std::vector<Weights> members; ///< model.all(): what `run` takes
   Topology topology;            ///< the compiled network's
-  data::WindowSpec spec;        ///< its windows: rate, length, lead (the model's metadata)
-  std::string net, representation;
+  std::string net;
   std::string schedule; ///< round-robin | all-joints | whole-arm
   LoopFn run = nullptr;
 
+  /// Its windows: rate, length, lead (the recipe's).
+  const data::WindowSpec& spec() const noexcept { return recipe.window; }
   /// Refuses a log this loop cannot score, naming `path`: unlabelled (`task`: "calibration",
   /// what needs the labels), not of loop_joints joints, or shorter than one window.
   void check_labelled(const io::TorqueLog& log, const std::string& path,
                       const std::string& task) const;
-  /// The loop's configuration at the model's operating point and rate.
-  rt::StreamConfig config(const std::string& where) const {
-    return rt::stream_config_of(model.info.metadata, where, spec.length, spec.period_ms);
-  }
+  /// The loop's configuration at the recipe's operating point and rate.
+  rt::StreamConfig config() const { return rt::stream_config(recipe); }
 };
 
-/// Loads the model at `path` (its metadata checked) and finds its loop: the network by its
-/// topology, the representation its metadata names, and `schedule`, or where that is empty the
-/// most each tick the network allows. Errors name the file, or the schedule, and what is
-/// compiled in.
+/// The loop of an opened model: the network it fits, the representation its recipe names, and
+/// `schedule`, or where that is empty the most each tick the network allows. Errors name `path`,
+/// or the schedule, and what is compiled in.
+ModelLoop loop_for(OpenedModel opened, const std::string& path, const std::string& schedule = {});
+/// open_model(path), then its loop.
 ModelLoop loop_for(const std::string& path, const std::string& schedule = {});
 
 /// The detection lines the loop's programs print (cacc-replay, cacc-predict): "detection_delay_ms

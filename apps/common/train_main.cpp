@@ -6,12 +6,12 @@
 #include "cacc/codegen/model_header.hpp"
 #include "flags.hpp"
 
-#include "cacc/data/model_metadata.hpp"
 #include "cacc/data/split.hpp"
 #include "cacc/data/tensor_dataset.hpp"
 #include "cacc/data/thesis_dataset.hpp"
 #include "cacc/data/thesis_images.hpp"
 #include "cacc/io/atomic.hpp"
+#include "cacc/realtime/recipe.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -49,7 +49,7 @@ TrainData load_split(const std::string& dataset, const std::string& format,
     for (const auto& s : ds.samples) d.y.push_back(std::uint8_t(s.class_id));
     for (const auto& s : ds.samples) d.joint.push_back(s.window.joint);
     for (int g : data::run_ids(ds)) d.group.push_back(g);
-    d.classes = ds.class_names;
+    d.recipe.classes = ds.class_names;
     if (input.h == 1) {
       const auto p = dsp::profile_params_of("profile");
       if (input != DynShape{1, dsp::profile_bins, p->channels()})
@@ -59,12 +59,12 @@ TrainData load_split(const std::string& dataset, const std::string& format,
                                 decoding("the spectrum profiles of " +
                                          std::to_string(ds.samples.size()) + " images of " +
                                          dataset));
-      d.shape = input, d.representation = "profile";
+      d.shape = input, d.recipe.representation = "profile";
     } else {
       d.x = data::load_tensors(
           ds, pp, cache, decoding(std::to_string(ds.samples.size()) + " images of " + dataset));
       d.shape = DynShape{pp.size, pp.size, 3};
-      d.preprocess = dsp::to_string(pp);
+      d.recipe.preprocess = pp;
     }
   } else {
     const auto t = data::read_tensor_dataset(dataset);
@@ -72,9 +72,13 @@ TrainData load_split(const std::string& dataset, const std::string& format,
     auto part = t.select(which); // training reads Train only: Test and Predict stay unseen
     d.x = std::move(part.x), d.y = std::move(part.y), d.group = std::move(part.group);
     d.joint.assign(part.joint.begin(), part.joint.end());
-    d.classes = t.class_names, d.shape = t.shape, d.preprocess = t.preprocess,
-    d.representation = t.representation, d.window_lead = t.window_lead;
-    d.sample_rate_hz = t.sample_rate_hz;
+    d.shape = t.shape;
+    // The dataset records the recipe's attributes as a model does.
+    d.recipe = recipe_of({{"representation", t.representation},
+                          {"preprocess", t.preprocess},
+                          {"window_lead", std::to_string(t.window_lead)},
+                          {"sample_rate_hz", data::number_str(t.sample_rate_hz)}},
+                         t.class_names, dataset);
   }
   return d;
 }
@@ -334,8 +338,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (!export_header.empty()) {
       if (a.model.empty()) throw Error("--export-header needs --model M.h5");
       const io::Model m = io::load_model(a.model, ops.topology);
-      codegen::write_model_header(a.model, m, ops.topology, chosen.type, chosen.name, ns,
-                                  export_header);
+      codegen::write_model_header(a.model, m, recipe_of(m.info.metadata, m.info.classes, a.model),
+                                  ops.topology, chosen.type, chosen.name, ns, export_header);
       std::printf("wrote %s (%s)\n", export_header.c_str(), chosen.type.c_str());
       return 0;
     }
@@ -373,11 +377,10 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (!predict_split.empty()) {
       if (a.model.empty()) throw Error("--predict-split needs --model M.h5");
       const io::Model m = io::load_model(a.model, ops.topology);
-      data::check_model_metadata(m.info.metadata, a.model);
+      const ModelRecipe recipe = recipe_of(m.info.metadata, m.info.classes, a.model);
       // the model's own preprocessing for images
       const TrainData d =
-          load_split(dataset, format, predict_split, dsp::preprocess_of(m.info.metadata),
-                     ops.topology.input, cache);
+          load_split(dataset, format, predict_split, recipe.preprocess, ops.topology.input, cache);
       if (d.y.empty()) throw Error(dataset + ": split " + predict_split + " has no samples");
       if (d.shape != ops.topology.input)
         throw Error(dataset + ": samples of " + d.shape.str() + ", the network takes " +
@@ -389,25 +392,24 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     // Every output can be written, checked before any data is read or any epoch runs.
     for (const std::string* p : {&a.model, &a.result, &a.checkpoint})
       if (!p->empty() && !(p == &a.checkpoint && a.resume)) io::check_writable(*p);
-    std::map<std::string, std::string> init_meta;
+    ModelRecipe init_recipe;
     if (!a.init.empty()) {
       io::Model m = io::load_model(a.init, ops.topology); // names the file on a mismatch
-      data::check_model_metadata(m.info.metadata, a.init);
-      init_meta = m.info.metadata;
+      init_recipe = recipe_of(m.info.metadata, m.info.classes, a.init);
       a.init_weights = m.all();
     }
     apps::TrainData d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
     if (!a.init_weights
              .empty()) { // what the weights were trained on must be what they are tuned on
-      const std::string rep = dsp::representation_of(init_meta);
-      if (rep != d.representation)
+      const std::string& rep = init_recipe.representation;
+      if (rep != d.recipe.representation)
         throw Error("--init " + a.init + ": trained on '" + rep + "' inputs, the dataset's are '" +
-                    d.representation + "'");
+                    d.recipe.representation + "'");
       if (format == "thesis" && rep == "thesis" &&
-          dsp::to_string(dsp::preprocess_of(init_meta)) != dsp::to_string(pp))
+          dsp::to_string(init_recipe.preprocess) != dsp::to_string(pp))
         throw Error("--init " + a.init + ": its images were preprocessed with " +
-                    dsp::to_string(dsp::preprocess_of(init_meta)) + ", this run's with " +
+                    dsp::to_string(init_recipe.preprocess) + ", this run's with " +
                     dsp::to_string(pp));
     }
     return run_training(a, d, ops);

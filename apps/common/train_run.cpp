@@ -117,10 +117,10 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   if (d.shape != net.topology.input)
     throw Error("the dataset's samples are " + d.shape.str() + ", the network takes " +
                 net.topology.input.str());
-  if (d.classes.size() != net.outputs)
-    throw Error("the dataset has " + std::to_string(d.classes.size()) + " classes, the network " +
-                std::to_string(net.outputs));
-  const std::size_t classes = d.classes.size();
+  if (d.recipe.classes.size() != net.outputs)
+    throw Error("the dataset has " + std::to_string(d.recipe.classes.size()) +
+                " classes, the network " + std::to_string(net.outputs));
+  const std::size_t classes = d.recipe.classes.size();
   { // the memory it will take, before any of it is taken
     const std::size_t batch = std::min<std::size_t>(std::size_t(a.batch_size), d.y.size());
     const double need =
@@ -135,7 +135,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
   fo.monitor = a.monitor, fo.ema = a.ema;
-  if (const auto profile = dsp::profile_params_for_channels(d.representation, d.shape.c);
+  if (const auto profile = dsp::profile_params_for_channels(d.recipe.representation, d.shape.c);
       a.augment && profile) {
     fo.augment = [aug = a.profile_augmentation, p = *profile](float* x, std::size_t n, Rng& r) {
       dsp::augment_profiles(x, n, p, aug, r);
@@ -206,7 +206,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   // Cross-validation over whole groups (or, to show the leak, random folds), joints, (joint,
   // class) pairs or runs (cacc/data/cross_validation.hpp): one model per fold, trained on the
   // rest and early-stopped on a grouped part of it.
-  const data::CvSamples samples{d.y, d.group, d.joint, d.classes, d.source};
+  const data::CvSamples samples{d.y, d.group, d.joint, d.recipe.classes, d.source};
   auto run_scheme = [&](const data::CvScheme& scheme) {
     const int k = int(scheme.names.size());
     const auto r = data::cross_validate(
@@ -261,7 +261,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     nlohmann::json per_pair = nlohmann::json::array();
     for (std::size_t f = 0; f < pairs.size(); ++f)
       per_pair.push_back({{"joint", pairs[f].first},
-                          {"class", d.classes.at(std::size_t(pairs[f].second))},
+                          {"class", d.recipe.classes.at(std::size_t(pairs[f].second))},
                           {"windows", r.sizes[f]},
                           {"accuracy", r.folds[f]}});
     result["leave_pair_out"]["pairs"] = per_pair;
@@ -322,19 +322,16 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   char when[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  io::save_model(a.model, net.topology, std::span<const Weights>(members), d.classes,
-                 {{"preprocess", d.preprocess},
-                  {"representation", d.representation},
-                  {"window_lead", std::to_string(d.window_lead)},
-                  {"sample_rate_hz", data::number_str(d.sample_rate_hz)},
-                  {"trained_with", a.command},
-                  {"trained_on", d.source},
-                  {"trained_at", when},
-                  {"seed", std::to_string(a.seed)},
-                  {"dropout", a.dropout >= 0 ? std::to_string(a.dropout) : "per layer"},
-                  {"epochs_run", std::to_string(h.epochs.size())},
-                  {"best_epoch", std::to_string(h.best_epoch)},
-                  {"val_accuracy", std::to_string(val_acc)}});
+  io::save_model(a.model, net.topology, std::span<const Weights>(members), d.recipe.classes,
+                 with_recipe({{"trained_with", a.command},
+                              {"trained_on", d.source},
+                              {"trained_at", when},
+                              {"seed", std::to_string(a.seed)},
+                              {"dropout", a.dropout >= 0 ? std::to_string(a.dropout) : "per layer"},
+                              {"epochs_run", std::to_string(h.epochs.size())},
+                              {"best_epoch", std::to_string(h.best_epoch)},
+                              {"val_accuracy", std::to_string(val_acc)}},
+                             d.recipe));
   std::string stem = a.model;
   if (!a.log_dir.empty()) {
     std::filesystem::create_directories(a.log_dir);

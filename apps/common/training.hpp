@@ -6,6 +6,7 @@
 #include "cacc/dsp/preprocess.hpp"
 #include "cacc/dsp/profile.hpp"
 #include "cacc/image/augment.hpp"
+#include "cacc/realtime/recipe.hpp"
 #include "cacc/train/optimiser.hpp"
 
 #include <cstdint>
@@ -20,11 +21,11 @@ struct TrainData {
   std::vector<std::uint8_t> y;
   std::vector<std::int64_t> group; ///< whole groups go to one side of any split
   std::vector<int> joint;          ///< each sample's joint (-1: unknown), for leave-one-joint-out
-  std::vector<std::string> classes;
   DynShape shape;
-  std::string preprocess, representation = "thesis", source;
-  int window_lead = 50;
-  double sample_rate_hz = 1000; ///< the rate of the logs the windows were cut from
+  std::string source;
+  /// How the samples were made (representation, preprocessing, window, classes): what the
+  /// trained model records.
+  ModelRecipe recipe;
 };
 
 struct TrainArgs {

@@ -4,9 +4,9 @@
 // so that mutations reach the groups, attributes and arrays. (The shipped networks' Dropout
 // takes its rate as a float template argument, which the Debian clang 14 this target is built
 // with does not support yet; the loader's code is the same for every topology.)
-#include "cacc/data/model_metadata.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/layers/layers.hpp"
+#include "cacc/realtime/recipe.hpp"
 #include "fuzz_common.hpp"
 
 namespace {
@@ -22,11 +22,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = cacc::fuzz::hdf5_input(data, size, "model.h5", CACC_FUZZ_TEMPLATES);
   if (path.empty()) return 0;
   return cacc::fuzz::refuse_or_read([&] {
-    const auto info = io::read_model_info(path);
-    data::check_model_metadata(info.metadata, path);
-    const Topology* t = &topologies[0];
-    for (const auto& c : topologies)
-      if (c.str() == info.topology) t = &c;
-    (void)io::load_model(path, *t);
+    const io::Model m = io::load_model_for(path, [](const io::ModelInfo& info) -> const Topology& {
+      for (const auto& c : topologies)
+        if (c.str() == info.topology) return c;
+      return topologies[0];
+    });
+    (void)recipe_of(m.info.metadata, m.info.classes, path);
   });
 }

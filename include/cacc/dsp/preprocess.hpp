@@ -20,6 +20,7 @@ struct PreprocessParams {
   bool clahe = true;      ///< false: resize and scale only
   double clip_limit = 40; ///< OpenCV CLAHE clip limit (its default)
   int tiles = 8;          ///< CLAHE tile grid, tiles x tiles (OpenCV's default)
+  bool operator==(const PreprocessParams&) const = default;
 };
 
 /// "size=32;clahe=1;clip_limit=40;tiles=8": how model files and datasets record it.
@@ -71,18 +72,6 @@ inline PreprocessParams parse_preprocess(const std::string& s,
   }
   check_preprocess(p, where);
   return p;
-}
-
-/// What a model file's metadata (or a dataset's) says its inputs were made with; absent keys
-/// mean the thesis's image and the default preprocessing.
-inline PreprocessParams preprocess_of(const std::map<std::string, std::string>& metadata,
-                                      const std::string& where = "preprocess") {
-  const auto it = metadata.find("preprocess");
-  return it == metadata.end() ? PreprocessParams{} : parse_preprocess(it->second, where);
-}
-inline std::string representation_of(const std::map<std::string, std::string>& metadata) {
-  const auto it = metadata.find("representation");
-  return it == metadata.end() ? "thesis" : it->second;
 }
 
 } // namespace cacc::dsp

@@ -13,6 +13,7 @@
 #include <map>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cacc::io {
@@ -183,13 +184,13 @@ inline ModelInfo read_model_info(const std::string& path) {
   return detail::read_info(h5::File::open(path));
 }
 
-/// Loads a model and checks it against the compiled topology: format, version, topology string,
-/// input shape, class count, every layer's group, attributes and array shapes, finite values.
-inline Model load_model(const std::string& path, const Topology& expected) {
-  h5::File f = h5::File::open(path);
-  const std::string& where = path;
+namespace detail {
+
+/// The rest of load_model once the root attributes are read.
+inline Model load_checked(const h5::File& f, ModelInfo info, const Topology& expected) {
+  const std::string& where = f.path();
   Model m;
-  m.info = detail::read_info(f);
+  m.info = std::move(info);
   const std::string want = expected.str();
   if (m.info.topology != want)
     throw Error(where + ": model topology does not match the compiled network (" +
@@ -205,6 +206,26 @@ inline Model load_model(const std::string& path, const Topology& expected) {
   for (int i = 1; i < m.info.ensemble; ++i)
     m.others.push_back(detail::read_layers(f.id(), member_group(i), expected, where));
   return m;
+}
+
+} // namespace detail
+
+/// Loads a model and checks it against the compiled topology: format, version, topology string,
+/// input shape, class count, every layer's group, attributes and array shapes, finite values.
+inline Model load_model(const std::string& path, const Topology& expected) {
+  h5::File f = h5::File::open(path);
+  return detail::load_checked(f, detail::read_info(f), expected);
+}
+
+/// Loads a model into the topology `pick(info)` returns for its root attributes (a registry's
+/// choice among compiled networks; it throws when none fits), checked as load_model checks: the
+/// file is opened once.
+template <class Pick>
+Model load_model_for(const std::string& path, Pick&& pick) {
+  h5::File f = h5::File::open(path);
+  ModelInfo info = detail::read_info(f);
+  const Topology& expected = pick(std::as_const(info));
+  return detail::load_checked(f, std::move(info), expected);
 }
 
 /// Writes every layer's group (datasets and attributes) under `group` of an open file.

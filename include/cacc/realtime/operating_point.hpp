@@ -84,15 +84,6 @@ inline OperatingPoint parse_operating_point(const std::string& s, const std::str
   return p;
 }
 
-/// The operating point a model file's metadata records, if it records one.
-inline std::optional<OperatingPoint>
-operating_point_of(const std::map<std::string, std::string>& metadata,
-                   const std::string& where = "metadata") {
-  const auto it = metadata.find("operating_point");
-  if (it == metadata.end()) return std::nullopt;
-  return parse_operating_point(it->second, where);
-}
-
 /// Ticks of `period_ms` that last `ms` (rounded up: a hold is never shorter than asked).
 constexpr int ticks_of_ms(int ms, int period_ms) noexcept {
   return period_ms > 1 ? (ms + period_ms - 1) / period_ms : ms;

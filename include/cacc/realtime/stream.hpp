@@ -31,6 +31,7 @@
 #include "cacc/dsp/representation.hpp"
 #include "cacc/realtime/debounce.hpp"
 #include "cacc/realtime/operating_point.hpp"
+#include "cacc/realtime/recipe.hpp"
 
 #include <algorithm>
 #include <array>
@@ -64,17 +65,13 @@ inline void set_operating_point(StreamConfig& c, const OperatingPoint& p, int pe
   c.collision_probability = p.collision_probability;
 }
 
-/// The loop's configuration from a model file's metadata: its preprocessing and the operating
-/// point it records (the defaults where it records none), for windows of `window` samples
-/// `period_ms` apart (what data::window_spec_of reads from the same metadata). Errors begin with
-/// `where`.
-inline StreamConfig stream_config_of(const std::map<std::string, std::string>& metadata,
-                                     const std::string& where = "metadata", int window = 100,
-                                     int period_ms = 1) {
+/// The loop's configuration for a model's recipe: its preprocessing, its window's length and rate
+/// and the operating point it records (the defaults where it records none).
+inline StreamConfig stream_config(const ModelRecipe& r) {
   StreamConfig c;
-  c.preprocess = dsp::preprocess_of(metadata, where);
-  c.window = window;
-  if (const auto p = operating_point_of(metadata, where)) set_operating_point(c, *p, period_ms);
+  c.preprocess = r.preprocess;
+  c.window = r.window.length;
+  if (r.operating_point) set_operating_point(c, *r.operating_point, r.window.period_ms);
   return c;
 }
 
