@@ -190,6 +190,10 @@ int tune_main(Options& o, tune::Executor* executor) {
         throw Error(bj.string() + ": corrupt (not JSON)");
       }
       std::vector<std::string> a = {b.at("binary").get<std::string>()};
+      const fs::path work = fs::absolute(o.work_dir).lexically_normal();
+      std::vector<fs::path> roots = {work / "cache", bin_dir};
+      if (!o.cache_dir.empty()) roots.push_back(fs::absolute(o.cache_dir));
+      tune::check_trusted_executable(a[0], roots, bj.string());
       for (const auto& x : b.at("arguments")) a.push_back(x.get<std::string>());
       const std::string model = o.model.empty() ? b.at("model").get<std::string>() : o.model;
       a.insert(a.end(), {"--model", model, "--dataset", o.dataset, "--predict-split", o.split,

@@ -20,6 +20,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -861,6 +862,59 @@ BOOST_AUTO_TEST_CASE(a_shape_over_the_latency_budget_is_rejected_and_never_run_a
   for (const auto& row : r.summary.rows) rejected += row.status == "rejected";
   BOOST_TEST(rejected >= 1);
   for (const Job& j : f.script.started) BOOST_TEST(j.budget_us == 250.0);
+}
+
+// One search a work directory: a second one (here: while the first holds the lock) is refused in
+// one line naming the holder's pid, before it reads or writes anything there; the lock goes with
+// its holder.
+BOOST_AUTO_TEST_CASE(a_busy_work_directory_is_refused) {
+  Fixture f;
+  f.script.steps = [](const Job& j, int) { return success(j); };
+  fs::create_directories(f.o.work_dir);
+  {
+    const WorkDirLock first(f.o.work_dir); // another search's
+    const std::string e = test::error_of([&] { f.run(); });
+    BOOST_TEST(e == f.o.work_dir + ": another cacc-tune (pid " + std::to_string(::getpid()) +
+                        ") is running a search in this work directory; wait for it to end, or "
+                        "choose another --work-dir",
+               e);
+    BOOST_TEST(!fs::exists(fs::path(f.o.work_dir) / "search.json"));
+    BOOST_TEST(f.script.started.empty());
+  }
+  BOOST_TEST(f.run().best.has_value()); // released with its holder
+  f.o.resume = true;                    // and a resume takes it again
+  BOOST_CHECK_NO_THROW(f.run());
+}
+
+// A failed step says why: how its process ended and its last line, or that it printed nothing;
+// an exit code 0 without the line the step reads says so ("failed: exit code 0:" said nothing).
+BOOST_AUTO_TEST_CASE(a_failed_step_says_why) {
+  test::TempDir d;
+  const fs::path empty = d / "empty.txt", said = d / "said.txt";
+  std::ofstream(empty).flush();
+  std::ofstream(said) << "first\ncacc-train: error: --epochs: 0 is not >= 1\n\n";
+  BOOST_TEST(failure_text(0, empty, "a 'latency_us median=' line") ==
+             "exit code 0 without a 'latency_us median=' line; it printed nothing (" +
+                 empty.string() + ")");
+  BOOST_TEST(failure_text(1 << 8, said) ==
+             "exit code 1; its last line: cacc-train: error: --epochs: 0 is not >= 1");
+  BOOST_TEST(failure_text(SIGSEGV, said).rfind("killed by signal Segmentation fault; its", 0) ==
+             0u);
+  // A trial whose training failed records that, with its trainer's last line.
+  Fixture f;
+  f.o.max_trials = 1;
+  f.script.steps = [](const Job& j, int) {
+    auto e = success(j);
+    std::ofstream(j.train.log) << "epoch 1\nSegfault in epoch 2\n";
+    e.back() = {Event::trained, j.trial, SIGSEGV, 1.0};
+    return e;
+  };
+  const SearchResult r = f.run();
+  BOOST_TEST_REQUIRE(r.summary.rows.size() == 1u);
+  BOOST_TEST(r.summary.rows[0].status == "failed");
+  const auto log = lines_of(f.o.work_dir + "/trials.jsonl");
+  BOOST_TEST(log.back()["error"] ==
+             "killed by signal Segmentation fault; its last line: Segfault in epoch 2");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

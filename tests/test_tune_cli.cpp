@@ -160,6 +160,20 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST(std::abs(std::stod(summary.substr(summary.find("accuracy=") + 9)) -
                       double(ok) / double(n)) < 1e-5);
 
+  // A best.json that names another program (anyone who can write the work dir could): refused
+  // before anything runs.
+  {
+    const std::string bj = test::read_text(w + "/best.json");
+    auto j = nlohmann::json::parse(bj);
+    j["binary"] = "/bin/sh";
+    std::ofstream(w + "/best.json") << j.dump();
+    r = run(s.tune + "--train pred --split Train --work-dir " + w);
+    BOOST_TEST(r.status == 1, r.output);
+    BOOST_TEST(r.output.find("is not a trial trainer of this cacc-tune") != std::string::npos,
+               r.output);
+    std::ofstream(w + "/best.json") << bj;
+  }
+
   // The same work dir for another search, or again without --resume: refused.
   r = run(s.tune + "--optimiser random --max-trials 2 --max-epochs 2 --resume --work-dir " + w);
   BOOST_TEST(r.status == 1);

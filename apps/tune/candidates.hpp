@@ -11,11 +11,51 @@
 #include "cacc/tune/search.hpp"
 #include "cacc/tune/toolchain.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace cacc::tune {
+
+/// Throws one line unless `binary` is a program cacc-tune may run: a regular file inside one of
+/// `roots` (the candidate cache, the build's bin directory), owned by this user or root, and
+/// neither it nor a directory between it and its root writable by others. best.json and the
+/// cache are files anybody with write access to the work directory could change: `--train pred`
+/// ran whatever best.json named, and a cached cacc-trial ran unchecked.
+inline void check_trusted_executable(const std::filesystem::path& binary,
+                                     const std::vector<std::filesystem::path>& roots,
+                                     const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path file = fs::canonical(binary, ec);
+  if (ec || !fs::is_regular_file(file))
+    throw Error(what + ": " + binary.string() + " is no program (missing or not a file)");
+  const auto trusted = [](const fs::path& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 && (st.st_uid == ::geteuid() || st.st_uid == 0) &&
+           (st.st_mode & (S_IWGRP | S_IWOTH)) == 0;
+  };
+  for (const auto& r : roots) {
+    const fs::path root = fs::weakly_canonical(r, ec);
+    if (ec) continue;
+    const fs::path rel = file.lexically_relative(root);
+    if (rel.empty() || *rel.begin() == "..") continue;
+    for (fs::path p = file; p != root.parent_path() && !p.empty(); p = p.parent_path()) {
+      if (!trusted(p))
+        throw Error(what + ": " + file.string() + ": " + p.string() +
+                    " is writable by others or owned by another user; refusing to run it");
+      if (p == root) break;
+    }
+    return;
+  }
+  throw Error(what + ": " + file.string() +
+              " is not a trial trainer of this cacc-tune (not inside its candidate cache or " +
+              "its bin directory); refusing to run it");
+}
 
 class CandidateCache : public Candidates {
 public:
@@ -51,7 +91,10 @@ public:
       k.hash = h, k.type = net.type();
       headers_[h] = header;
       k.binary = (cache_ / h / "cacc-trial").string();
-      if (fs::exists(k.binary)) k.state = Candidate::ready, k.cached = true;
+      if (fs::exists(k.binary)) {
+        check_trusted_executable(k.binary, {cache_}, "the candidate cache");
+        k.state = Candidate::ready, k.cached = true;
+      }
       if (const auto lat = cache_ / h / "latency_us"; k.cached && fs::exists(lat))
         k.latency_us = std::stod(read_text(lat));
     }

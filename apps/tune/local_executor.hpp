@@ -165,7 +165,7 @@ private:
       const std::string& log = r.job.latency->log;
       const double us = status == 0 ? parse_latency(read_text(log)) : -1;
       Event e{Event::measured, id, status, now_s() - r.step_started, us};
-      if (us < 0) e.error = describe_status(status) + ": " + tail_of(log);
+      if (us < 0) e.error = failure_text(status, log, "a 'latency_us median=' line");
       out.push_back(e);
       if (us < 0) return true;
       if (r.job.budget_us > 0 && us > r.job.budget_us) {

@@ -187,7 +187,7 @@ private:
       r["latency_seconds"] = s.seconds;
       if (us < 0) {
         r["latency_error"] =
-            describe_status(s.status) + ": " + tail_of(l.at("log").get<std::string>());
+            failure_text(s.status, l.at("log").get<std::string>(), "a 'latency_us median=' line");
         return reply(r);
       }
       r["latency_us"] = us;

@@ -136,7 +136,27 @@ inline std::vector<std::string> memory_share_flags(int sharing) {
 }
 
 /// The last n lines of a log (what a failure report shows).
-inline std::string tail_of(const std::filesystem::path& p, int n = 6) {
+inline std::string tail_of(const std::filesystem::path& p, int n = 6);
+
+/// Why a step of a trial failed, in words: how its process ended (describe_status) and its last
+/// output line; for a process that exited 0 without printing what the step reads from it
+/// (`expected`, e.g. "a 'latency_us median=' line"), that. Never "exit code 0:" and nothing.
+/// "its last line: ..." of a step's log, or "it printed nothing (LOG)".
+inline std::string last_output(const std::filesystem::path& log) {
+  const std::string last = tail_of(log, 1);
+  return last.empty() ? "it printed nothing (" + log.string() + ")" : "its last line: " + last;
+}
+
+inline std::string failure_text(int status, const std::filesystem::path& log,
+                                const std::string& expected = {}) {
+  const std::string output = last_output(log);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
+    return "exit code 0 without " + (expected.empty() ? std::string("a result") : expected) + "; " +
+           output;
+  return describe_status(status) + "; " + output;
+}
+
+inline std::string tail_of(const std::filesystem::path& p, int n) {
   std::ifstream is(p);
   std::vector<std::string> lines;
   for (std::string l; std::getline(is, l);)

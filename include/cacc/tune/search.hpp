@@ -9,6 +9,7 @@
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/tensorboard.hpp"
 #include "cacc/tune/executor.hpp"
+#include "cacc/tune/lock.hpp"
 #include "cacc/tune/proposer.hpp"
 #include "cacc/tune/space.hpp"
 #include "cacc/tune/toolchain.hpp" // read_text
@@ -233,6 +234,8 @@ private:
     namespace fs = std::filesystem;
     const Json id = identity(o_, space_text_);
     const Path sj = work_ / "search.json";
+    // One search a work directory: locked before anything in it is read or written.
+    if (fs::is_directory(work_)) lock_.emplace(work_);
     if (fs::exists(sj)) {
       if (!o_.resume)
         throw Error(work_.string() + " holds a search already: --resume continues it, or choose "
@@ -250,7 +253,13 @@ private:
                       " here)");
       load_log();
     } else {
-      if (fs::exists(work_) && !fs::is_empty(work_) && !o_.resume)
+      const auto others = [&] { // anything in it but the lock
+        std::error_code ec;
+        for (fs::directory_iterator it(work_, ec), end; !ec && it != end; it.increment(ec))
+          if (it->path().filename() != WorkDirLock::file_name) return true;
+        return false;
+      };
+      if (fs::exists(work_) && others() && !o_.resume)
         throw Error(work_.string() + " exists and is not a cacc-tune work dir");
       // Without search.json nothing says which search the trials belong to: rerunning them
       // under their old ids would overwrite trials/0..N.
@@ -259,6 +268,7 @@ private:
                     " holds trials of an unknown search (restore search.json, or choose another "
                     "--work-dir)");
       fs::create_directories(work_);
+      if (!lock_) lock_.emplace(work_);
       io::write_text_atomically(sj.string(), [&](std::ostream& os) { os << id.dump(1) << "\n"; });
     }
     fs::create_directories(work_ / "trials");
@@ -501,8 +511,10 @@ private:
       t.state = TrialState::failed, t.error = timeout;
     } else if (e.status != 0) {
       t.state = TrialState::failed,
-      t.error =
-          (e.error.empty() ? describe_status(e.status) : e.error) + ": " + tail_of(dir / "log.txt");
+      // How it ended (the executor's words where it has them, e.g. the OOM killer) and its
+      // last output.
+          t.error = (e.error.empty() ? describe_status(e.status) : e.error) + "; " +
+                    last_output(dir / "log.txt");
     } else {
       try {
         r = Json::parse(read_text(dir / "result.json"));
@@ -633,6 +645,7 @@ private:
   Executor& exec_;
   const volatile std::sig_atomic_t* stop_;
   Path work_;
+  std::optional<WorkDirLock> lock_; ///< held from prepare_work_dir to the search's end
   TrialLog log_{Path()};
   std::unique_ptr<Proposer> proposer_;
   std::vector<Trial> trials_;
