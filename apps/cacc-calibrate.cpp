@@ -132,8 +132,9 @@ int main(int argc, char** argv) {
     if (hold_ms >= 0) base.hold_ms = hold_ms;
     cfg.collision_probability = 0;
     std::vector<io::TorqueLog> read;
+    log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
     for (const auto& p : logs) {
-      read.push_back(log_flags.read(p, loop.spec().rate_hz(), "the model's"));
+      read.push_back(loop.joints_of(log_flags.read(p, loop.spec().rate_hz(), "the model's"), p));
       loop.check_labelled(read.back(), p, "calibration");
     }
     std::vector<apps::LoopRun> runs;
@@ -143,6 +144,12 @@ int main(int argc, char** argv) {
       runs.push_back(run(read[i], loop.members, cfg, false));
     }
     std::fprintf(stderr, "\n");
+    for (std::size_t i = 0; i < read.size(); ++i)
+      if (runs[i].fault_ticks)
+        std::fprintf(stderr,
+                     "cacc-calibrate: warning: %s: %ld of %zu ticks classified over held values "
+                     "of a faulty sensor (NaN or Inf)\n",
+                     logs[i].c_str(), runs[i].fault_ticks, read[i].samples());
     for (std::size_t i = 0; i < read.size(); ++i)
       traces.push_back({read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision,
                         loop.spec().period_ms});

@@ -58,10 +58,11 @@ int main(int argc, char** argv) {
     const bool whole_arm = loop.schedule == "whole-arm";
     // Every log checked before the work; each is read again for its run.
     auto read = [&](const std::string& p) {
-      io::TorqueLog l = log_flags.read(p, loop.spec().rate_hz(), "the model's");
+      io::TorqueLog l = loop.joints_of(log_flags.read(p, loop.spec().rate_hz(), "the model's"), p);
       loop.check_labelled(l, p, "mining");
       return l;
     };
+    log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
     for (const auto& p : logs) read(p);
     std::vector<data::HardExample> all;
     std::size_t false_alarms = 0, missed = 0;

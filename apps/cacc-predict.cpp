@@ -462,8 +462,9 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
 /// records: the arm's state per tick, detection against the labels, the tick latency, a
 /// whole-arm timeline.
 int predict_loop(const std::string& model_path, const apps::ModelLoop& loop,
-                 const io::TorqueLog& log, const std::string& source, const std::string& out_dir,
-                 bool json) {
+                 const io::TorqueLog& unordered, const std::string& source,
+                 const std::string& out_dir, bool json) {
+  const io::TorqueLog log = loop.joints_of(unordered, source); // the model's joints, by id
   const rt::StreamConfig cfg = loop.config();
   const auto& point = loop.recipe.operating_point;
   const data::WindowSpec& spec = loop.spec();
@@ -538,12 +539,13 @@ int predict_loop(const std::string& model_path, const apps::ModelLoop& loop,
   std::snprintf(b, sizeof b, "tick_latency_us p50=%.1f p99.9=%.1f max=%.1f\n",
                 eval::quantile(r.latency_us, 0.5), eval::quantile(r.latency_us, 0.999),
                 eval::quantile(r.latency_us, 1.0));
-  out << b << "heap_allocations_in_loop=" << r.allocations << "\n";
+  out << b << "heap_allocations_in_loop=" << r.allocations << "\n" << apps::fault_line(r, log);
   const std::string sum = out.str();
   for (std::size_t a = 0; a < ev.alarms.size(); ++a)
     j.put("/false_alarms_ms/" + std::to_string(a), log.time_ms[ev.alarms[a]]);
   apps::put_latency(j, "/tick_latency_us", r.latency_us);
   j.put("/heap_allocations_in_loop", r.allocations);
+  j.put("/sensor_fault_ticks", r.fault_ticks);
 
   image::write_png(st.path("timeline.png"),
                    plot::plot_arm_timeline(log, r.state, ev,
@@ -691,9 +693,10 @@ int main(int argc, char** argv) {
     const bool arm_model = dsp::whole_arm_representation(opened.recipe.representation);
     const bool to_loop = !raw && !images && (loop || (!windowed && (input.empty() || arm_model)));
     std::optional<apps::ModelLoop> model_loop;
-    if (to_loop)
+    if (to_loop) {
       model_loop = apps::loop_for(std::move(opened), c.model_path);
-    else
+      log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
+    } else
       c.net = apps::load_network(std::move(opened), raw ? threads : 1);
     c.out_dir = out_dir, c.csv = csv, c.json = json;
     if (raw) {

@@ -152,7 +152,10 @@ int main(int argc, char** argv) {
     const rt::OperatingPoint used = recipe.operating_point.value_or(rt::OperatingPoint{});
     const data::WindowSpec& spec = recipe.window;
     rt::StreamConfig cfg = rt::stream_config(recipe);
-    io::TorqueLog log = log_flags.read(log_path, spec.rate_hz(), "the model's");
+    log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
+    io::TorqueLog log =
+        loop.joints_of(log_flags.read(log_path, spec.rate_hz(), "the model's"), log_path);
+    log_flags.for_loop = false;
     if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
       const std::size_t a = start_ms ? log.index_at(*start_ms) : 0,
                         b = end_ms ? log.index_at(*end_ms) : log.samples();
@@ -188,7 +191,7 @@ int main(int argc, char** argv) {
     if (!baseline_logs.empty()) {
       std::vector<io::TorqueLog> train;
       for (const auto& p : baseline_logs)
-        train.push_back(log_flags.read(p, spec.rate_hz(), "the model's"));
+        train.push_back(loop.joints_of(log_flags.read(p, spec.rate_hz(), "the model's"), p));
       const bool tv = std::all_of(train.begin(), train.end(),
                                   [](const io::TorqueLog& l) { return !l.qd.empty(); }) &&
                       !log.qd.empty();
@@ -205,6 +208,11 @@ int main(int argc, char** argv) {
     }
     const Run r = loop.run(log, loop.members, cfg, paced);
     if (rts.priority) rt::leave_realtime(); // what follows is no control loop
+    if (r.fault_ticks)
+      std::fprintf(stderr,
+                   "cacc-replay: warning: %s: %ld of %zu ticks classified over held values of a "
+                   "faulty sensor (NaN or Inf): their state is no measurement\n",
+                   log_path.c_str(), r.fault_ticks, log.samples());
 
     const std::size_t n = log.samples();
     const auto lat = [&](double q) {
@@ -252,6 +260,7 @@ int main(int argc, char** argv) {
       apps::put_latency(jr, "/tick_latency_us", r.latency_us);
       jr.put("/deadline_misses", r.deadline_misses);
       jr.put("/heap_allocations_in_loop", r.allocations);
+      jr.put("/sensor_fault_ticks", r.fault_ticks);
       jr.put("/labels", labelled);
       if (det) {
         apps::put_detection(jr, "/detection", *det);
@@ -276,6 +285,7 @@ int main(int argc, char** argv) {
                   lat(0.999), lat(1.0));
       std::printf("deadline_misses=%ld\n", r.deadline_misses);
       std::printf("heap_allocations_in_loop=%ld\n", r.allocations);
+      std::fputs(apps::fault_line(r, log).c_str(), stdout);
       if (det) {
         // The rates, and what they are of (for pooling several logs).
         std::fputs(apps::detection_lines(*det).c_str(), stdout);

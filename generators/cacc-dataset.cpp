@@ -200,6 +200,7 @@ void write_h5(const std::string& path, std::vector<io::TorqueLog>& logs, const L
   d.preprocess = dsp::to_string(p);
   d.representation = representation;
   d.sources = sources;
+  for (const std::size_t c : arm) d.arm_joint_ids.push_back(logs.front().joint_ids[c]);
   const auto probe = dsp::make_window_tensor(representation, p, arm.empty() ? 1 : int(arm.size()));
   d.shape = probe->shape();
   fill_tensors(logs, torques, win, spec, representation, arm, p, threads, d.x);

@@ -52,7 +52,7 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
     profile_net/an_ensemble_trains_as_one_model_and_predicts_its_members_mean
     profile_net/the_default_recipe_fine_tunes_the_shipped_model_on_a_thesis_directory cacc_threshold
     cacc_baseline cacc_replay
-    cacc_replay_detection cacc_convert json_outputs safe_outputs)
+    cacc_replay_detection cacc_convert json_outputs safe_outputs loop_inputs)
   foreach(t IN LISTS CACC_CLI_TESTS)
     string(REPLACE "/" "." name "cli.${t}")
     add_test(NAME ${name} COMMAND test_cli --run_test=${t} --log_level=test_suite)

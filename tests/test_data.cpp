@@ -723,3 +723,33 @@ BOOST_AUTO_TEST_CASE(schemes_refuse_what_they_cannot_cut_and_a_wrong_trainer_is_
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+// A model's joints are taken from a log by id: the columns reordered, each keeping its id; a
+// joint the log lacks is refused, naming both joint sets.
+BOOST_AUTO_TEST_CASE(select_joints_matches_columns_by_id) {
+  cacc::io::TorqueLog log;
+  log.joint_ids = {4, 2, 9}, log.joint_names = {"d", "b", "i"};
+  log.time_ms = {0, 1};
+  log.tau = {40, 20, 90, 41, 21, 91};
+  log.joint_label = {0, 1, 2, 0, 1, 2};
+  const cacc::io::TorqueLog s = cacc::data::select_joints(log, {9, 4}, "l.h5", "the model");
+  BOOST_TEST(s.joint_ids == (std::vector<int>{9, 4}));
+  BOOST_TEST(s.joint_names == (std::vector<std::string>{"i", "d"}));
+  BOOST_TEST(s.tau == (std::vector<double>{90, 40, 91, 41}));
+  BOOST_TEST(s.joint_label == (std::vector<std::uint8_t>{2, 0, 2, 0}));
+  BOOST_TEST(cacc::data::select_joints(log, {}, "l.h5", "the model").tau == log.tau);
+  BOOST_TEST(error_of([&] {
+               cacc::data::select_joints(log, {4, 7}, "l.h5", "the model M.h5");
+             }) == "l.h5: has no joint 7 (its joints: 4 2 9; the model M.h5 reads joints 4 7)");
+}
+
+// The loop takes one sample a tick: a gap in time_ms is refused, naming where.
+BOOST_AUTO_TEST_CASE(a_gap_in_time_is_refused_for_the_loop) {
+  cacc::io::TorqueLog log;
+  log.time_ms = {0, 2, 4, 10004, 10006};
+  BOOST_TEST(error_of([&] { cacc::data::check_no_gaps(log, 2, "l.h5"); }) ==
+             "l.h5: time_ms steps from 4 to 10004 ms at sample 3; the real-time loop takes one "
+             "sample every 2 ms (repair the timing: cacc-convert --resample-hz 500)");
+  log.time_ms = {0, 2, 4, 6};
+  BOOST_CHECK_NO_THROW(cacc::data::check_no_gaps(log, 2, "l.h5"));
+}

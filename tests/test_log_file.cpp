@@ -309,4 +309,12 @@ BOOST_AUTO_TEST_CASE(outputs_never_replace_what_cacc_did_not_write) {
   BOOST_CHECK_NO_THROW(io::check_not_input(d / "w.h5", "--out", {d / "v.h5"}));
 }
 
+// One column twice is one sensor read as two joints.
+BOOST_AUTO_TEST_CASE(a_column_named_twice_is_refused) {
+  io::LogReadOptions o;
+  o.columns = {0, 0, 1};
+  const std::string e = error_of(fixture(), o);
+  BOOST_TEST(has(e, ": --columns names column 0 twice"), e);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

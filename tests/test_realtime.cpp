@@ -722,3 +722,25 @@ BOOST_AUTO_TEST_CASE(recipe_round_trip_and_overrides) {
                recipe_of({{"representation", ""}}, {}, "m.h5");
              }) == "m.h5: representation is empty");
 }
+
+// A whole-arm model records its joints' ids; they are parsed strictly.
+BOOST_AUTO_TEST_CASE(recipe_joint_ids) {
+  ModelRecipe r;
+  r.joint_ids = {3, 1, 2};
+  BOOST_TEST(to_metadata(r).at("joint_ids") == "3 1 2");
+  BOOST_TEST((recipe_of(to_metadata(r), {}, "m.h5").joint_ids == std::vector<int>{3, 1, 2}));
+  BOOST_TEST(to_metadata(ModelRecipe{}).count("joint_ids") == 0u);
+  for (const auto& [bad, why] : std::vector<std::pair<std::string, std::string>>{
+           {"1 1", "m.h5: joint_ids: joint id 1 appears twice"},
+           {"1 x", "m.h5: joint_ids: 'x' is not an integer"},
+           {"-1", "m.h5: joint_ids: joint id -1 is not in 0..1000000"},
+           {"", "m.h5: joint_ids is empty"}}) {
+    const std::string e = test::error_of([&] { recipe_of({{"joint_ids", bad}}, {}, "m.h5"); });
+    BOOST_TEST(e.find(why) == 0u, bad << ": " << e);
+  }
+  ModelRecipe other = r;
+  other.joint_ids = {1, 2, 3};
+  BOOST_TEST(test::error_of([&] {
+               check_same_inputs(r, "a.h5", other, "b.h5");
+             }).find("b.h5: its joint set is (1 2 3), a.h5's (3 1 2)") == 0u);
+}

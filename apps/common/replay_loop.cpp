@@ -29,6 +29,7 @@ LoopRun run_loop(const io::TorqueLog& log, std::span<const Weights> members,
   LoopRun r;
   r.latency_us.assign(n, 0.0f);
   r.state.assign(n, 0);
+  r.fault.assign(n, 0);
   r.cls.assign(n * J, -1);
   r.p_collision.assign(n * J, 0.0f);
   // A tick every sample period of the log (1 ms at 1 kHz), which is the model's rate.
@@ -52,6 +53,8 @@ LoopRun run_loop(const io::TorqueLog& log, std::span<const Weights> members,
     // Paced: the tick must end before the next one starts; unpaced: within one period.
     misses += paced ? ns(b) > ns(next) + period_ns : took > period_ns;
     r.state[i] = std::uint8_t(t.state);
+    r.fault[i] = t.fault;
+    r.fault_ticks += t.fault;
     for (int c = 0, j = t.classified_joint; c < t.classified; ++c, j = (j + 1) % J) {
       r.cls[i * J + std::size_t(j)] = std::int8_t(clf->joint_class(j));
       const auto p = clf->probabilities(j);
@@ -102,6 +105,14 @@ std::string compiled_loops_list() {
   for (const auto& c : loops)
     s += std::string(s.empty() ? "" : ", ") + c.net + " with " + c.representation;
   return s;
+}
+
+std::string fault_line(const LoopRun& r, const io::TorqueLog& log) {
+  std::int64_t first = -1;
+  for (std::size_t i = 0; i < r.fault.size() && first < 0; ++i)
+    if (r.fault[i]) first = log.time_ms[i];
+  return "sensor_fault_ticks=" + std::to_string(r.fault_ticks) +
+         " first_ms=" + std::to_string(first) + "\n";
 }
 
 std::string detection_lines(const eval::Detection& d, const std::string& prefix,

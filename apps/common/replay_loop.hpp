@@ -29,6 +29,10 @@ struct LoopRun {
   std::vector<std::uint8_t> state; ///< debounced arm state per tick
   std::vector<std::int8_t> cls;    ///< per tick and joint: the class of its window, -1: none
   std::vector<float> p_collision;  ///< per tick and joint: its Collision probability
+  /// per tick: a sensor fault (a held non-finite sample) inside a window it classified; the state
+  /// of such a tick is the classification of held values, not a measurement
+  std::vector<std::uint8_t> fault;
+  long fault_ticks = 0;
   long allocations = 0, deadline_misses = 0;
 };
 
@@ -66,6 +70,13 @@ struct ModelLoop {
   /// what needs the labels), not of loop_joints joints, or shorter than one window.
   void check_labelled(const io::TorqueLog& log, const std::string& path,
                       const std::string& task) const;
+  /// The log read at `path` as the loop takes it: its columns in the model's joint order
+  /// (matched by id: data::select_joints; refused naming both when it lacks one of the model's
+  /// joints), and one sample a tick (refused at the first gap in time_ms).
+  io::TorqueLog joints_of(io::TorqueLog log, const std::string& path) const {
+    data::check_no_gaps(log, recipe.window.period_ms, path);
+    return data::select_joints(std::move(log), recipe.joint_ids, path, "the model");
+  }
   /// The loop's configuration at the recipe's operating point and rate.
   rt::StreamConfig config() const { return rt::stream_config(recipe); }
 };
@@ -76,6 +87,10 @@ struct ModelLoop {
 ModelLoop loop_for(OpenedModel opened, const std::string& path, const std::string& schedule = {});
 /// open_model(path), then its loop.
 ModelLoop loop_for(const std::string& path, const std::string& schedule = {});
+
+/// "sensor_fault_ticks=N first_ms=T" (T: the first faulty tick's time_ms, -1: none), the line
+/// every program that runs the loop prints.
+std::string fault_line(const LoopRun& r, const io::TorqueLog& log);
 
 /// The detection lines the loop's programs print (cacc-replay, cacc-predict): "detection_delay_ms
 /// median=M p95=P", "collision_recall=R", "false_alarms_per_min=F", each as

@@ -74,11 +74,13 @@ TrainData load_split(const std::string& dataset, const std::string& format,
     d.joint.assign(part.joint.begin(), part.joint.end());
     d.shape = t.shape;
     // The dataset records the recipe's attributes as a model does.
-    d.recipe = recipe_of({{"representation", t.representation},
-                          {"preprocess", t.preprocess},
-                          {"window_lead", std::to_string(t.window_lead)},
-                          {"sample_rate_hz", data::number_str(t.sample_rate_hz)}},
-                         t.class_names, dataset);
+    std::map<std::string, std::string> attrs = {
+        {"representation", t.representation},
+        {"preprocess", t.preprocess},
+        {"window_lead", std::to_string(t.window_lead)},
+        {"sample_rate_hz", data::number_str(t.sample_rate_hz)}};
+    if (!t.arm_joint_ids.empty()) attrs["joint_ids"] = joint_ids_str(t.arm_joint_ids);
+    d.recipe = recipe_of(attrs, t.class_names, dataset);
   }
   return d;
 }

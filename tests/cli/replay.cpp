@@ -72,7 +72,10 @@ BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
   BOOST_TEST(collision_rows > 0u);
   const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
   BOOST_TEST(bad.status != 0);
-  BOOST_TEST(bad.output.find("compiled for 7") != std::string::npos, bad.output);
+  // The shipped model reads joints 1..7 by id: two columns lack five of them.
+  BOOST_TEST(bad.output.find("has no joint 3 (its joints: 1 2; the model reads joints 1 2 3 4 5 6 "
+                             "7)") != std::string::npos,
+             bad.output);
 
   // --rt-priority: the paced loop at SCHED_FIFO with its memory locked where the machine gives
   // the rights (chrt says), and refused before the first tick, naming the missing right, where it

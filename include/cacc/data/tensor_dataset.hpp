@@ -9,6 +9,7 @@
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/hdf5.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -23,7 +24,10 @@ struct TensorDataset {
   int window_lead = 50; ///< ms of each window before its decision point (50: centred, the thesis)
   double sample_rate_hz = 1000;     ///< the logs' rate: a window is 100 ms of it
   std::vector<std::string> sources; ///< the logs, in /log order
-  DynShape shape;                   ///< per sample
+  /// Whole-arm windows: the log joint ids of a window's rows, in order (empty: one joint a
+  /// window; `joint` says which).
+  std::vector<int> arm_joint_ids;
+  DynShape shape; ///< per sample
   std::vector<float> x;
   std::vector<std::uint8_t> y, split;
   std::vector<std::int32_t> joint, log;
@@ -71,6 +75,10 @@ inline void write_tensor_dataset(const std::string& path, const TensorDataset& d
     h5::write_numeric_attrs<std::int64_t>(r, "window_lead", {d.window_lead}, true, path);
     h5::write_numeric_attrs<double>(r, "sample_rate_hz", {d.sample_rate_hz}, true, path);
     if (!d.sources.empty()) h5::write_string_attrs(r, "sources", d.sources, false, path);
+    if (!d.arm_joint_ids.empty())
+      h5::write_numeric_attrs<std::int64_t>(
+          r, "arm_joint_ids",
+          std::vector<std::int64_t>(d.arm_joint_ids.begin(), d.arm_joint_ids.end()), false, path);
     h5::write_array<float>(
         r, "x", {n, std::size_t(d.shape.h), std::size_t(d.shape.w), std::size_t(d.shape.c)},
         d.x.data(), path, 256);
@@ -119,6 +127,16 @@ inline TensorDataset read_tensor_dataset(const std::string& path) {
   }
   if (d.class_names.size() < 2) throw Error(path + ": a dataset needs at least two class names");
   if (h5::has_attr(r, "sources")) d.sources = h5::read_string_attrs(r, "sources", path);
+  if (h5::has_attr(r, "arm_joint_ids"))
+    for (const auto id : h5::read_numeric_attrs<std::int64_t>(r, "arm_joint_ids", path)) {
+      if (id < 0 || id > 1000000)
+        throw Error(path + ": arm_joint_ids: joint id " + std::to_string(id) +
+                    " is not in 0..1000000");
+      if (std::find(d.arm_joint_ids.begin(), d.arm_joint_ids.end(), int(id)) !=
+          d.arm_joint_ids.end())
+        throw Error(path + ": arm_joint_ids: joint id " + std::to_string(id) + " appears twice");
+      d.arm_joint_ids.push_back(int(id));
+    }
   auto x = h5::read_array<float>(r, "x", path);
   if (x.dims.size() != 4 || x.dims[1] == 0 || x.dims[2] == 0 || x.dims[3] == 0)
     throw Error(path + ": /x must be [N, H, W, C] with H, W, C > 0");

@@ -9,12 +9,14 @@
 #include "cacc/dsp/window_spec.hpp"
 #include "cacc/io/log_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace cacc::data {
@@ -56,6 +58,57 @@ inline void check_rate(const io::TorqueLog& log, const std::string& where,
               std::to_string(period ? window_ms / period : 0) + " samples at " + rate_str(rate_hz) +
               " (100 ms); resample it: cacc-convert --input " + where + " --resample-hz " +
               number_str(rate_hz) + " --out LOG.h5");
+}
+
+/// The log with its joint columns in the order of `ids` (torques, joint state, per-joint labels,
+/// names and ids): a model's columns matched by joint id, never by position (the same log with
+/// its columns stored in reverse order dropped a whole-arm model from recall 1.0 to 0.0). Empty
+/// `ids`: the log as it is. Throws one line naming `where` (the log) and `whose` (the model) for
+/// a joint the log lacks.
+inline io::TorqueLog select_joints(io::TorqueLog log, const std::vector<int>& ids,
+                                   const std::string& where, const std::string& whose) {
+  if (ids.empty() || ids == log.joint_ids) return log;
+  const auto list = [](const std::vector<int>& v) {
+    std::string s;
+    for (int id : v) s += (s.empty() ? "" : " ") + std::to_string(id);
+    return s;
+  };
+  std::vector<std::size_t> cols;
+  for (int id : ids) {
+    const auto it = std::find(log.joint_ids.begin(), log.joint_ids.end(), id);
+    if (it == log.joint_ids.end())
+      throw Error(where + ": has no joint " + std::to_string(id) + " (its joints: " +
+                  list(log.joint_ids) + "; " + whose + " reads joints " + list(ids) + ")");
+    cols.push_back(std::size_t(it - log.joint_ids.begin()));
+  }
+  const std::size_t n = log.samples(), J = log.joints(), K = cols.size();
+  const auto pick = [&](auto& v) {
+    if (v.size() != n * J) return;
+    std::remove_reference_t<decltype(v)> out(n * K);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0; k < K; ++k) out[i * K + k] = v[i * J + cols[k]];
+    v = std::move(out);
+  };
+  pick(log.tau), pick(log.q), pick(log.qd), pick(log.joint_label);
+  std::vector<std::string> names;
+  for (std::size_t c : cols)
+    names.push_back(c < log.joint_names.size() ? log.joint_names[c] : std::string());
+  log.joint_names = std::move(names);
+  log.joint_ids = ids;
+  return log;
+}
+
+/// Refuses a log whose samples are not `period_ms` apart throughout (a gap in time_ms): the
+/// real-time loop takes one sample a tick, so a 10 s gap would pass as 10 ms and every window
+/// across it mix two moments. Throws one line naming `where` and the first gap.
+inline void check_no_gaps(const io::TorqueLog& log, int period_ms, const std::string& where) {
+  for (std::size_t i = 1; i < log.time_ms.size(); ++i)
+    if (log.time_ms[i] - log.time_ms[i - 1] != period_ms)
+      throw Error(where + ": time_ms steps from " + std::to_string(log.time_ms[i - 1]) + " to " +
+                  std::to_string(log.time_ms[i]) + " ms at sample " + std::to_string(i) +
+                  "; the real-time loop takes one sample every " + std::to_string(period_ms) +
+                  " ms (repair the timing: cacc-convert --resample-hz " +
+                  number_str(1000.0 / period_ms) + ")");
 }
 
 /// The range of decision points [first, last] whose windows the log holds.

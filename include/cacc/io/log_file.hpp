@@ -65,6 +65,8 @@ struct TorqueLog {
 enum class NonFinite {
   error, ///< refuse the log, naming the first bad sample (default)
   hold,  ///< replace by the joint's last finite value (the first finite one for a leading run)
+  keep,  ///< keep them: for the real-time loop, which holds them itself and reports the ticks as
+         ///< sensor faults (replaced at read time, a fault never reached it)
 };
 
 struct LogReadOptions {
@@ -146,10 +148,16 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
   std::vector<int> cols = opt.columns;
   if (cols.empty())
     for (std::size_t j = 0; j < all; ++j) cols.push_back(int(j));
-  for (int c : cols)
+  for (std::size_t k = 0; k < cols.size(); ++k) {
+    const int c = cols[k];
     if (c < 0 || std::size_t(c) >= all)
       throw Error(path + ": column " + std::to_string(c) + " out of range (the signal has " +
                   std::to_string(all) + " columns)");
+    // One column twice would be one sensor read as two joints (--columns 0 0 1 2 3 4 5).
+    if (std::find(cols.begin(), cols.begin() + std::ptrdiff_t(k), c) !=
+        cols.begin() + std::ptrdiff_t(k))
+      throw Error(path + ": --columns names column " + std::to_string(c) + " twice");
+  }
   const std::size_t J = cols.size();
   log.tau.resize(n * J);
   for (std::size_t i = 0; i < n; ++i)
@@ -172,7 +180,13 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
         throw Error(path + ": " + opt.signal + " has a non-finite value at sample " +
                     std::to_string(i) + ", joint " + std::to_string(log.joint_ids[k]) +
                     " (use the 'hold' policy to replace such values by the last finite one)");
+      if (opt.non_finite == NonFinite::keep) continue;
       if (last) v = *last;
+    }
+    if (opt.non_finite == NonFinite::keep) {
+      if (bad == n)
+        throw Error(path + ": joint " + std::to_string(log.joint_ids[k]) + " has no finite value");
+      continue;
     }
     if (bad && first_bad == 0) { // a leading run: take the first finite value
       std::size_t i = 0;

@@ -14,6 +14,7 @@
 #include "cacc/dsp/window_spec.hpp"
 #include "cacc/realtime/operating_point.hpp"
 
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <string>
@@ -28,13 +29,24 @@ struct ModelRecipe {
   dsp::WindowSpec window;                            ///< rate, samples, decision point (lead)
   std::vector<std::string> classes;                  ///< the network's outputs, in order
   std::optional<rt::OperatingPoint> operating_point; ///< none: the loop's defaults
+  /// A whole-arm model's joints: the log's joint ids its window's rows are, in order (a log's
+  /// columns are matched by id, never by position). Empty: not recorded (a per-joint model, or
+  /// one from before ids were recorded: the log's columns in order).
+  std::vector<int> joint_ids;
 
   bool operator==(const ModelRecipe&) const = default;
 };
 
 /// The metadata attributes that make up a recipe (the class set is the file's `classes`).
-inline constexpr const char* recipe_keys[] = {"representation", "preprocess", "sample_rate_hz",
-                                              "window_lead", "operating_point"};
+inline constexpr const char* recipe_keys[] = {"representation", "preprocess",      "sample_rate_hz",
+                                              "window_lead",    "operating_point", "joint_ids"};
+
+/// "1 2 3": joint ids as the metadata writes them.
+inline std::string joint_ids_str(const std::vector<int>& ids) {
+  std::string s;
+  for (int id : ids) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
 
 /// The recipe as model-file metadata: every key of recipe_keys but an absent operating point.
 inline std::map<std::string, std::string> to_metadata(const ModelRecipe& r) {
@@ -43,6 +55,7 @@ inline std::map<std::string, std::string> to_metadata(const ModelRecipe& r) {
                                         {"sample_rate_hz", dsp::number_str(r.window.rate_hz())},
                                         {"window_lead", std::to_string(r.window.lead_ms())}};
   if (r.operating_point) md["operating_point"] = rt::to_string(*r.operating_point);
+  if (!r.joint_ids.empty()) md["joint_ids"] = joint_ids_str(r.joint_ids);
   return md;
 }
 
@@ -86,6 +99,21 @@ inline ModelRecipe recipe_of(const std::map<std::string, std::string>& metadata,
   r.window = dsp::window_spec_at(rate, lead, where);
   if (const auto* v = get("operating_point"))
     r.operating_point = rt::parse_operating_point(*v, where);
+  if (const auto* v = get("joint_ids")) {
+    std::size_t at = 0;
+    while (at < v->size()) {
+      const std::size_t end = std::min(v->find(' ', at), v->size());
+      const long long id = parse_integer(v->substr(at, end - at), where + ": joint_ids");
+      if (id < 0 || id > 1000000)
+        throw Error(where + ": joint_ids: joint id " + std::to_string(id) +
+                    " is not in 0..1000000");
+      if (std::find(r.joint_ids.begin(), r.joint_ids.end(), int(id)) != r.joint_ids.end())
+        throw Error(where + ": joint_ids: joint id " + std::to_string(id) + " appears twice");
+      r.joint_ids.push_back(int(id));
+      at = end + 1;
+    }
+    if (r.joint_ids.empty()) throw Error(where + ": joint_ids is empty");
+  }
   r.classes = std::move(classes);
   return r;
 }
@@ -137,6 +165,8 @@ inline void check_same_inputs(const ModelRecipe& first, const std::string& first
     return "(" + s + ")";
   };
   differ("class set", names(first.classes), names(r.classes));
+  differ("joint set", "(" + joint_ids_str(first.joint_ids) + ")",
+         "(" + joint_ids_str(r.joint_ids) + ")");
 }
 
 } // namespace cacc
