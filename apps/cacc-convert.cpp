@@ -45,12 +45,14 @@ int main(int argc, char** argv) {
   app.add_option("--format", format, "input format (default: from the file name)")
       ->check(CLI::IsMember({"auto", "csv", "mat", "h5"}))
       ->capture_default_str();
-  app.add_option("--time-column", o.time_column,
-                 "time column (default: one called time, t, timestamp, time_s or time_ms)");
+  app.add_option(
+      "--time-column", o.time_column,
+      "time column (default: one called time, t, timestamp, time_s, time_ms, time_us or time_ns)");
   app.add_option("--time-unit", unit,
-                 "unit of the time column (auto: a name ending in ms or _s, "
-                 "else seconds when the median step is below 0.5)")
-      ->check(CLI::IsMember({"auto", "s", "ms"}))
+                 "unit of the time column (auto: a name ending in _us, _ns, ms or _s, else "
+                 "seconds when the median step is below 0.5, else ms unless that would be "
+                 "below 10 Hz)")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
       ->capture_default_str();
   app.add_option("--columns", o.columns,
                  "torque columns by name (a MATLAB matrix's name: all its columns; default: all "
@@ -76,6 +78,8 @@ int main(int argc, char** argv) {
     if (!std::filesystem::is_regular_file(input)) throw Error(input + ": no such file");
     o.time_unit = unit == "s"    ? convert::TimeUnit::seconds
                   : unit == "ms" ? convert::TimeUnit::milliseconds
+                  : unit == "us" ? convert::TimeUnit::microseconds
+                  : unit == "ns" ? convert::TimeUnit::nanoseconds
                                  : convert::TimeUnit::automatic;
     if (format == "auto") {
       const auto ext = std::filesystem::path(input).extension().string();
@@ -117,6 +121,13 @@ int main(int argc, char** argv) {
     if (r.out_rate_hz != r.rate_hz)
       std::cout << "resampled " << hz(r.rate_hz) << " -> " << hz(r.out_rate_hz)
                 << " (libsoxr, very high quality)\n";
+    if (r.events_outside)
+      std::cerr << "cacc-convert: warning: " << r.events_outside << " of " << r.events
+                << " --events rows fall outside the log's time (" << log.time_ms.front() << " to "
+                << log.time_ms.back() << " ms): "
+                << (r.events_outside == r.events ? "no sample is labelled by them"
+                                                 : "they label nothing")
+                << " (are their times in the log's clock and unit?)\n";
     if (r.non_finite)
       std::cout << "warning: " << r.non_finite
                 << " NaN or infinite torques kept (the apps refuse them unless --hold-nan)\n";

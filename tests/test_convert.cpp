@@ -272,3 +272,52 @@ BOOST_AUTO_TEST_CASE(a_log_at_another_rate_is_refused_naming_both_rates) {
   log.sample_rate_hz = 1000;
   BOOST_TEST(error_of([&] { data::check_rate(log, "ok.h5"); }).empty());
 }
+
+// Stamps in microseconds or nanoseconds: said by the column's name or --time-unit; a step that
+// read as ms would be below 10 Hz is refused instead of becoming a 1 Hz log (and, resampled to
+// 1 kHz, a runaway upsample: nanosecond stamps gave std::bad_alloc).
+BOOST_AUTO_TEST_CASE(time_units_and_the_slowest_rate) {
+  std::vector<double> us, ns, tau;
+  for (int i = 0; i < 50; ++i)
+    us.push_back(1e6 + 1000.0 * i), ns.push_back(5e12 + 2e6 * i), tau.push_back(std::sin(i));
+  convert::ConvertOptions o;
+  const std::string e = error_of([&] {
+    convert::to_log(table({"timestamp", "tau"}, {us, tau}), o, "a.csv");
+  });
+  BOOST_TEST(contains(e, "a.csv: the time column 'timestamp' steps by 1000"), e);
+  BOOST_TEST(contains(e, "--time-unit s, ms, us or ns"), e);
+  o.time_unit = convert::TimeUnit::microseconds;
+  BOOST_TEST(convert::to_log(table({"timestamp", "tau"}, {us, tau}), o, "a.csv").sample_rate_hz ==
+             1000.0);
+  o.time_unit = convert::TimeUnit::automatic;
+  const auto log = convert::to_log(table({"time_ns", "tau"}, {ns, tau}), o, "b.csv");
+  BOOST_TEST(log.sample_rate_hz == 500.0);
+  BOOST_TEST(log.time_ms[1] - log.time_ms[0] == 2);
+  // Explicit ms on nanosecond stamps: 0.0005 Hz, refused before anything is resampled.
+  o.time_unit = convert::TimeUnit::milliseconds, o.resample_hz = 1000;
+  BOOST_TEST(contains(error_of([&] {
+                        convert::to_log(table({"t", "tau"}, {ns, tau}), o, "c.csv");
+                      }),
+                      "c.csv: 0.0005 Hz is below 10 Hz"));
+}
+
+// --joint-ids names each column once; events that label nothing are counted for the warning.
+BOOST_AUTO_TEST_CASE(joint_ids_once_and_events_outside_the_log) {
+  std::vector<double> t, a, b;
+  for (int i = 0; i < 200; ++i) t.push_back(i), a.push_back(0.1 * i), b.push_back(-0.1 * i);
+  convert::ConvertOptions o;
+  o.joint_ids = {3, 3};
+  BOOST_TEST(error_of([&] {
+               convert::to_log(table({"time_ms", "a", "b"}, {t, a, b}), o, "x.csv");
+             }) == "--joint-ids: 3 is given twice (every torque column is one joint)");
+  o.joint_ids = {3, 4};
+  o.events = {{50, 60, 2, -1, 0.0, "in"},
+              {5000, 6000, 2, -1, 0.0, "after"},
+              {-90, -10, 1, -1, 0.0, "before"}};
+  convert::ConvertReport r;
+  const auto log = convert::to_log(table({"time_ms", "a", "b"}, {t, a, b}), o, "x.csv", &r);
+  BOOST_TEST(r.events == 3u);
+  BOOST_TEST(r.events_outside == 2u);
+  BOOST_TEST(log.label[55] == 2);
+  BOOST_TEST(log.joint_ids == (std::vector<int>{3, 4}));
+}

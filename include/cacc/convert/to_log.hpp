@@ -30,7 +30,12 @@
 
 namespace cacc::convert {
 
-enum class TimeUnit { automatic, seconds, milliseconds };
+enum class TimeUnit { automatic, seconds, milliseconds, microseconds, nanoseconds };
+
+/// The slowest log cacc converts: one sample a 100 ms window. Below it no window can be cut, and
+/// resampling up from it would be a runaway (nanosecond stamps read as milliseconds made a 10^6x
+/// upsample and std::bad_alloc).
+inline constexpr double min_rate_hz = 10;
 
 struct ConvertOptions {
   std::string time_column; ///< empty: a column called time, t, timestamp, time_s, time_ms
@@ -52,6 +57,7 @@ struct ConvertReport {
   std::size_t rows = 0, duplicates = 0, gaps_filled = 0, samples_filled = 0, gaps_kept = 0;
   double rate_hz = 0, out_rate_hz = 0, max_jitter_ms = 0, longest_gap_kept_ms = 0;
   std::size_t non_finite = 0;
+  std::size_t events = 0, events_outside = 0; ///< --events rows, and those with no sample inside
 };
 
 namespace detail {
@@ -147,7 +153,8 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
                   "' for --time-column (columns: " + t.names_list() + ")");
   } else {
     for (std::size_t i = 0; i < t.names.size() && time_col < 0; ++i)
-      for (const char* n : {"time", "t", "timestamp", "time_s", "time_ms", "times"})
+      for (const char* n :
+           {"time", "t", "timestamp", "time_s", "time_ms", "time_us", "time_ns", "times"})
         if (detail::lower(t.names[i]) == n) time_col = long(i);
   }
   long label_col = -1;
@@ -177,6 +184,11 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
   if (!o.joint_ids.empty() && o.joint_ids.size() != cols.size())
     throw Error(where + ": " + std::to_string(o.joint_ids.size()) + " --joint-ids for " +
                 std::to_string(cols.size()) + " torque columns");
+  for (std::size_t j = 0; j < o.joint_ids.size(); ++j)
+    if (std::find(o.joint_ids.begin(), o.joint_ids.begin() + std::ptrdiff_t(j), o.joint_ids[j]) !=
+        o.joint_ids.begin() + std::ptrdiff_t(j))
+      throw Error("--joint-ids: " + std::to_string(o.joint_ids[j]) +
+                  " is given twice (every torque column is one joint)");
   const std::size_t J = cols.size(), n = t.rows();
 
   // --- time in ms ---
@@ -189,21 +201,41 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
         throw Error(where + " " + detail::row_name(t, i) + ": the time is not a number");
     TimeUnit unit = o.time_unit;
     if (unit == TimeUnit::automatic) {
-      if (detail::ends_with(name, "ms"))
+      if (detail::ends_with(name, "_us"))
+        unit = TimeUnit::microseconds;
+      else if (detail::ends_with(name, "_ns"))
+        unit = TimeUnit::nanoseconds;
+      else if (detail::ends_with(name, "ms"))
         unit = TimeUnit::milliseconds;
       else if (detail::ends_with(name, "_s"))
         unit = TimeUnit::seconds;
-      else
-        unit = detail::median_step(tc) < 0.5 ? TimeUnit::seconds : TimeUnit::milliseconds;
+      else {
+        const double step = detail::median_step(tc);
+        unit = step < 0.5 ? TimeUnit::seconds : TimeUnit::milliseconds;
+        // Read as ms, a step of 100 ms or more is below any rate cacc can use: the stamps are
+        // more likely microseconds or nanoseconds (1 kHz in us steps by 1000) - not guessed.
+        if (step > 1000.0 / min_rate_hz)
+          throw Error(where + ": the time column '" + t.names[std::size_t(time_col)] +
+                      "' steps by " + std::to_string(step) +
+                      " (median): read as ms that is below " + detail::hz(min_rate_hz) +
+                      "; say its unit: --time-unit s, ms, us or ns");
+      }
     }
-    const double scale = unit == TimeUnit::seconds ? 1000 : 1;
+    const double scale = unit == TimeUnit::seconds        ? 1000
+                         : unit == TimeUnit::microseconds ? 1e-3
+                         : unit == TimeUnit::nanoseconds  ? 1e-6
+                                                          : 1;
     for (std::size_t i = 0; i < n; ++i) tm[i] = tc[i] * scale;
     r.time_column = t.names[std::size_t(time_col)];
-    r.time_unit = unit == TimeUnit::seconds ? "s" : "ms";
+    r.time_unit = unit == TimeUnit::seconds        ? "s"
+                  : unit == TimeUnit::microseconds ? "us"
+                  : unit == TimeUnit::nanoseconds  ? "ns"
+                                                   : "ms";
   } else {
     if (!(o.rate_hz > 0))
-      throw Error(where + ": no time column (time, t, timestamp, time_s, time_ms; or "
-                          "--time-column) and no --rate-hz");
+      throw Error(where +
+                  ": no time column (time, t, timestamp, time_s, time_ms, time_us, time_ns; or "
+                  "--time-column) and no --rate-hz");
     for (std::size_t i = 0; i < n; ++i) tm[i] = double(i) * 1000.0 / o.rate_hz;
   }
   // --- the rate and the grid ---
@@ -220,6 +252,10 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
         break;
       }
   }
+  if (!(rate >= min_rate_hz))
+    throw Error(where + ": " + detail::hz(rate) + " is below " + detail::hz(min_rate_hz) +
+                ", the slowest log cacc converts (one sample a 100 ms window); is the time "
+                "column in another unit (--time-unit s, ms, us or ns)?");
   r.rate_hz = rate;
   const double period = 1000.0 / rate;
   // The grid's origin: the first stamp, moved by the median deviation of all stamps from the
@@ -342,7 +378,10 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
                   " do not fall on distinct milliseconds");
   if (!o.events.empty()) {
     log.label.assign(log.time_ms.size(), 0);
+    r.events = o.events.size();
     for (const auto& e : o.events) {
+      const std::size_t first = log.index_at(e.start_ms);
+      r.events_outside += first == log.samples() || log.time_ms[first] >= e.end_ms;
       for (std::size_t i = log.index_at(e.start_ms); i < log.samples() && log.time_ms[i] < e.end_ms;
            ++i)
         log.label[i] = std::max(log.label[i], e.cls);
