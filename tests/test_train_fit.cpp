@@ -319,3 +319,112 @@ BOOST_AUTO_TEST_CASE(class_weights_are_max_over_count) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(precise_batchnorm)
+
+namespace {
+/// Per-channel mean of the batch means and of the unbiased batch variances of n x per x c values
+/// (channels last) in batches of b samples: precise BatchNorm's statistics, computed here by hand.
+std::pair<std::vector<double>, std::vector<double>>
+batch_average(const float* x, std::size_t batches, std::size_t b, std::size_t per, std::size_t c) {
+  std::vector<double> mean(c, 0.0), var(c, 0.0);
+  for (std::size_t k = 0; k < batches; ++k)
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      double s = 0, ss = 0;
+      const std::size_t m = b * per;
+      for (std::size_t i = 0; i < m; ++i) s += x[(k * m + i) * c + ch];
+      const double mu = s / double(m);
+      for (std::size_t i = 0; i < m; ++i) ss += std::pow(x[(k * m + i) * c + ch] - mu, 2);
+      mean[ch] += mu / double(batches), var[ch] += ss / double(m - 1) / double(batches);
+    }
+  return {mean, var};
+}
+template <class V>
+double worst_difference(const V& got, const std::vector<double>& want) {
+  double w = 0;
+  for (std::size_t i = 0; i < want.size(); ++i)
+    w = std::max(w, std::abs(double(got[i]) - want[i]) / std::max(1.0, std::abs(want[i])));
+  return w;
+}
+} // namespace
+
+BOOST_AUTO_TEST_CASE(the_moving_statistics_become_the_average_batch_statistics) {
+  // Two BatchNorms, the second behind a Dropout: 27 samples in batches of 8 are 3 full batches
+  // (the last 3 samples are not used). The first's statistics come from the data alone; the
+  // second's from the training-mode activations without dropout.
+  using Net = Sequential<Input<4, 4, 2>, BatchNorm, Conv2D<3, 3, Act::relu>, Dropout<0.5f>,
+                         BatchNorm, Flatten, Dense<3>, Softmax>;
+  train::Trainer<Net, float> t(2, 7);
+  Rng r(11);
+  std::vector<float> x(27 * 32);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = float(3.0 + 2.0 * r.normal() + (i % 2));
+  const auto [m1, v1] = batch_average(x.data(), 3, 8, 16, 2);
+  std::vector<float> acts; // the second BatchNorm's inputs, batch by batch
+  for (std::size_t k = 0; k < 3; ++k) {
+    t.forward(x.data() + k * 8 * 32, 8, true, false);
+    acts.insert(acts.end(), t.activation(3).begin(), t.activation(3).end());
+  }
+  const auto [m2, v2] = batch_average(acts.data(), 3, 8, 16, 3);
+  const Weights before = t.weights();
+  const auto rng = t.rng().state();
+  BOOST_TEST(t.estimate_batchnorm(x.data(), 27, 8));
+  const Weights w = t.weights();
+  BOOST_TEST(worst_difference(w.layers[0].arrays[2], m1) < 1e-6);
+  BOOST_TEST(worst_difference(w.layers[0].arrays[3], v1) < 1e-6);
+  BOOST_TEST(worst_difference(w.layers[3].arrays[2], m2) < 1e-6);
+  BOOST_TEST(worst_difference(w.layers[3].arrays[3], v2) < 1e-6);
+  BOOST_TEST(t.rng().state() == rng);               // no dropout mask was drawn
+  for (std::size_t i = 0; i < w.layers.size(); ++i) // nothing else changed
+    for (std::size_t j = 0; j < w.layers[i].arrays.size(); ++j)
+      if (!(w.layers[i].arrays.size() == 4 && j >= 2))
+        BOOST_TEST(w.layers[i].arrays[j] == before.layers[i].arrays[j]);
+  // Afterwards the statistics are momentum averages again: one pass moves them by 1 % (0.99).
+  t.forward(x.data(), 8, true);
+  const auto [b1, bv1] = batch_average(x.data(), 1, 8, 16, 2);
+  std::vector<double> want(2);
+  for (std::size_t ch = 0; ch < 2; ++ch) want[ch] = 0.99 * m1[ch] + 0.01 * b1[ch];
+  BOOST_TEST(worst_difference(t.weights().layers[0].arrays[2], want) < 1e-6);
+  // Fewer samples than a batch: one batch of them all.
+  train::Trainer<Net, float> u(1, 7);
+  BOOST_TEST(u.estimate_batchnorm(x.data(), 5, 8));
+  const auto [m5, v5] = batch_average(x.data(), 1, 5, 16, 2);
+  BOOST_TEST(worst_difference(u.weights().layers[0].arrays[3], v5) < 1e-6);
+  // A network without BatchNorm: nothing to do.
+  train::Trainer<Sequential<Input<4, 4, 2>, Flatten, Dense<3>, Softmax>, float> flat(1, 1);
+  BOOST_TEST(!flat.estimate_batchnorm(x.data(), 27, 8));
+}
+
+BOOST_AUTO_TEST_CASE(fit_keeps_the_statistics_of_the_network_it_trained) {
+  // BatchNorm first, one epoch of 64 samples in one batch: precise BatchNorm over them all makes
+  // the statistics the data's own mean and unbiased variance whatever the order; Keras' moving
+  // average after one step is 0.99 x its start + 0.01 x the batch's. The trained weights are the
+  // same either way (the statistics are not used in training).
+  using Net = Sequential<Input<8, 8, 1>, BatchNorm, Flatten, Dense<3>, Softmax>;
+  std::vector<float> x;
+  std::vector<std::uint8_t> y;
+  fitting::bars(64, 9, x, y);
+  const auto [mean, var] = batch_average(x.data(), 1, 64, 64, 1);
+  auto run = [&](std::size_t precise, double ema) {
+    train::Trainer<Net, float> t(1, 3);
+    train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+    train::FitOptions o;
+    o.epochs = 1, o.batch_size = 64, o.ema = ema, o.precise_batchnorm = precise;
+    const train::Batch b{x.data(), y.data(), y.size()};
+    const auto h = train::fit(t, opt, b, &b, o);
+    return std::pair{t.weights(), h.epochs[0].loss};
+  };
+  const auto [precise, loss_p] = run(64, 0);
+  const auto [keras, loss_k] = run(0, 0);
+  BOOST_TEST(worst_difference(precise.layers[0].arrays[2], mean) < 1e-6);
+  BOOST_TEST(worst_difference(precise.layers[0].arrays[3], var) < 1e-6);
+  BOOST_TEST(worst_difference(keras.layers[0].arrays[2], {0.01 * mean[0]}) < 1e-6);
+  BOOST_TEST(worst_difference(keras.layers[0].arrays[3], {0.99 + 0.01 * var[0]}) < 1e-6);
+  BOOST_TEST(loss_p == loss_k);
+  BOOST_TEST(precise.layers[2].arrays[0] == keras.layers[2].arrays[0]);
+  // With weight averaging the kept network is the average, its statistics re-estimated on it.
+  const auto [averaged, loss_a] = run(1000, 0.99);
+  BOOST_TEST(worst_difference(averaged.layers[0].arrays[2], mean) < 1e-6);
+  BOOST_TEST(averaged.layers[2].arrays[0] != keras.layers[2].arrays[0]);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

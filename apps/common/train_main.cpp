@@ -176,6 +176,12 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                  "momentum of BatchNorm's moving statistics")
       ->check(real_range(0, 0.9999))
       ->capture_default_str();
+  app.add_option("--precise-batchnorm", a.precise_batchnorm,
+                 "before every validation and before the model is kept, re-estimate BatchNorm's "
+                 "statistics as the average over this many training samples (0: Keras' moving "
+                 "averages, which after a short run still hold mostly their starting values)")
+      ->check(integer_range(0, 1 << 30))
+      ->capture_default_str();
   app.add_option("--batch-size", a.batch_size, "mini-batch size")
       ->check(integer_range(1, 1 << 20))
       ->capture_default_str();

@@ -7,6 +7,7 @@
 #include "cacc/dsp/profile.hpp"
 #include "cacc/image/augment.hpp"
 #include "cacc/realtime/recipe.hpp"
+#include "cacc/train/fit.hpp"
 #include "cacc/train/optimiser.hpp"
 
 #include <cstdint>
@@ -35,6 +36,7 @@ struct TrainArgs {
   bool resume = false;
   train::OptimiserConfig optimiser;
   int batch_size = 32, epochs = 200, patience = 3, kfold = 0, threads = 2;
+  std::size_t precise_batchnorm = train::FitOptions{}.precise_batchnorm; ///< samples; 0: Keras'
   double validation_fraction = 0.2, ema = 0.99, label_smoothing = 0, batchnorm_momentum = 0.99;
   std::uint64_t seed = 1;
   std::string init; ///< --init: the model whose weights training starts from

@@ -2,8 +2,10 @@
 /// \file
 /// The training loop: shuffled mini-batches, class weights, validation after every epoch, early
 /// stopping on loss / val_loss / val_accuracy with the best weights restored, a checkpoint after
-/// every epoch (written atomically) and resuming from one. The loop runs on a FitModel
-/// (fit_model.hpp): compiled once for every network; fit(Trainer&, ...) wraps it.
+/// every epoch (written atomically) and resuming from one. After every epoch, before the network
+/// is validated or kept, its BatchNorm statistics are re-estimated on training samples (precise
+/// BatchNorm, FitOptions::precise_batchnorm; 0: Keras' moving averages as they are). The loop runs
+/// on a FitModel (fit_model.hpp): compiled once for every network; fit(Trainer&, ...) wraps it.
 #include "cacc/core/error.hpp"
 #include "cacc/core/fingerprint.hpp"
 #include "cacc/io/hdf5.hpp"
@@ -48,6 +50,14 @@ struct FitOptions {
   /// weights with this momentum (0: off; Keras' default when on is 0.99). BatchNorm's moving
   /// statistics are taken as they are.
   double ema = 0;
+  /// Precise BatchNorm: after every epoch, before validation and before the weights are kept,
+  /// every BatchNorm's statistics are re-estimated as the average batch statistics of this many
+  /// training samples (the first of the epoch's shuffled order, not augmented, dropout off, in
+  /// full batches; all of them when there are fewer), on the weights being validated (the
+  /// average with `ema`). Momentum averages lag the weights by about 1 / (1 - momentum) steps:
+  /// after a short run they still hold mostly their starting values, so validation would score
+  /// another network than the one trained (docs/tuning.md). 0: Keras' moving statistics.
+  std::size_t precise_batchnorm = 1024;
   /// Transforms a training batch in place before each step (augmentation); may be empty.
   std::function<void(float* x, std::size_t n, Rng& rng)> augment;
   std::function<void(int epoch, std::size_t done, std::size_t total, double loss, double acc)>
@@ -121,7 +131,8 @@ inline std::string run_identity(const FitOptions& o, std::size_t sample_size, co
   }
   std::string s = "data=" + h.hex() + " samples=" + std::to_string(train.n) +
                   " batch_size=" + std::to_string(o.batch_size) + " monitor=" + o.monitor +
-                  " ema=" + std::to_string(o.ema);
+                  " ema=" + std::to_string(o.ema) +
+                  " precise_batchnorm=" + std::to_string(o.precise_batchnorm);
   if (!o.run.empty()) s += " " + o.run;
   return s;
 }
@@ -200,6 +211,21 @@ inline Weights read_layers(const h5::File& f, const std::string& group, const To
   }
   w.check(topo);
   return w;
+}
+/// Precise BatchNorm over train's samples order[0, n), batch_size at a time in full batches
+/// (one batch of n when there is none), gathered into buf (batch_size samples).
+inline void estimate_batchnorm(FitModel& t, const Batch& train,
+                               const std::vector<std::size_t>& order, std::size_t n, int batch_size,
+                               Buffer<float>& buf) {
+  const std::size_t in = t.input_size(), b = std::size_t(std::max(batch_size, 1));
+  const std::size_t batches = n >= b ? n / b : 1, size = n >= b ? b : n;
+  if (n == 0 || !t.set_batchnorm_averaging(true)) return;
+  for (std::size_t k = 0; k < batches; ++k) {
+    for (std::size_t i = 0; i < size; ++i)
+      std::copy_n(train.x + order[k * size + i] * in, in, buf.data() + i * in);
+    t.forward(buf.data(), int(size), true, false);
+  }
+  t.set_batchnorm_averaging(false);
 }
 } // namespace detail
 
@@ -328,14 +354,22 @@ inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const
     e.loss = loss_sum / double(train.n);
     e.accuracy = double(correct) / double(train.n);
     e.learning_rate = opt.config().learning_rate;
-    if (val && val->n) {
+    const bool bn = o.precise_batchnorm > 0 && t.set_batchnorm_averaging(false);
+    if (bn || (val && val->n)) {
       Weights live;
       if (o.ema > 0) live = t.weights(), t.set_weights(ema);
-      e.val_loss = evaluate(t, *val, pred, o.batch_size, o.class_weight);
+      if (bn) {
+        detail::estimate_batchnorm(t, train, order, std::min(train.n, o.precise_batchnorm),
+                                   o.batch_size, bx);
+        if (o.ema > 0) ema = t.weights();
+      }
+      if (val && val->n) {
+        e.val_loss = evaluate(t, *val, pred, o.batch_size, o.class_weight);
+        std::size_t ok = 0;
+        for (std::size_t i = 0; i < val->n; ++i) ok += pred[i] == val->y[i];
+        e.val_accuracy = double(ok) / double(val->n);
+      }
       if (o.ema > 0) t.set_weights(live);
-      std::size_t ok = 0;
-      for (std::size_t i = 0; i < val->n; ++i) ok += pred[i] == val->y[i];
-      e.val_accuracy = double(ok) / double(val->n);
     }
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     h.epochs.push_back(e);

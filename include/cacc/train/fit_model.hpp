@@ -27,13 +27,15 @@ public:
   virtual std::size_t input_size() const = 0; ///< floats per sample
   virtual std::size_t classes() const = 0;
   /// Trainer::forward and Trainer::backward.
-  virtual const float* forward(const float* x, int n, bool training) = 0;
+  virtual const float* forward(const float* x, int n, bool training, bool dropout = true) = 0;
   virtual double backward(const std::uint8_t* y, const std::vector<float>& class_weight,
                           bool loss_only) = 0;
   virtual std::vector<ParamRef<float>> parameters() = 0;
   virtual Weights weights() = 0;
   virtual void set_weights(const Weights& w) = 0;
   virtual Rng& rng() = 0;
+  /// Trainer::set_batchnorm_averaging (precise BatchNorm).
+  virtual bool set_batchnorm_averaging(bool on) = 0;
 };
 
 /// A Trainer seen as a FitModel (it refers to the trainer, which must outlive it).
@@ -44,8 +46,8 @@ public:
   Topology topology() const override { return Seq::topology(); }
   std::size_t input_size() const override { return Seq::input_shape::size; }
   std::size_t classes() const override { return Seq::output_shape::size; }
-  const float* forward(const float* x, int n, bool training) override {
-    return t_.forward(x, n, training);
+  const float* forward(const float* x, int n, bool training, bool dropout = true) override {
+    return t_.forward(x, n, training, dropout);
   }
   double backward(const std::uint8_t* y, const std::vector<float>& class_weight,
                   bool loss_only) override {
@@ -55,6 +57,7 @@ public:
   Weights weights() override { return t_.weights(); }
   void set_weights(const Weights& w) override { t_.set_weights(w); }
   Rng& rng() override { return t_.rng(); }
+  bool set_batchnorm_averaging(bool on) override { return t_.set_batchnorm_averaging(on); }
 
 private:
   Trainer<Seq, float>& t_;

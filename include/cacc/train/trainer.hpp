@@ -54,6 +54,29 @@ public:
       if constexpr (requires { l.momentum; }) l.momentum = T(m);
     });
   }
+  /// Precise BatchNorm, step by step: on, every BatchNorm's moving statistics become the plain
+  /// average of its batch statistics over the training passes that follow (run them with dropout
+  /// off: the network inference runs), until it is turned off. False: the network has no
+  /// BatchNorm.
+  bool set_batchnorm_averaging(bool on) {
+    bool any = false;
+    each([&](auto& l, std::size_t) {
+      if constexpr (requires { l.averaged; }) l.averaged = on ? 0 : -1, any = true;
+    });
+    return any;
+  }
+  /// Precise BatchNorm over the n samples x (n x H x W x C), batch_size at a time: full batches
+  /// only, unless there is none (then one batch of n). Nothing else changes. False: no BatchNorm
+  /// or no samples, nothing was run.
+  bool estimate_batchnorm(const T* x, std::size_t n, int batch_size) {
+    if (n == 0 || !set_batchnorm_averaging(true)) return false;
+    const std::size_t b = std::size_t(std::max(batch_size, 1));
+    const std::size_t batches = n >= b ? n / b : 1, size = n >= b ? b : n;
+    for (std::size_t i = 0; i < batches; ++i)
+      forward(x + i * size * in_size, int(size), true, false);
+    set_batchnorm_averaging(false);
+    return true;
+  }
   /// One dropout rate for every Dropout layer (a tuning hyper-parameter); negative: each layer's
   /// own rate again.
   void set_dropout(double rate) {

@@ -3,6 +3,11 @@
 /// BatchNorm for training: batch statistics over N x H x W per channel, moving averages with
 /// momentum 0.99 (Keras), moving variance from the unbiased batch variance (as PyTorch; Keras'
 /// fused kernel does the same), epsilon 1e-3. At evaluation: the moving statistics.
+/// Precise BatchNorm (Wu & Johnson 2021, "Rethinking Batch in BatchNorm"; PyTorch's
+/// `torch.optim.swa_utils.update_bn`): with `averaged` >= 0 a training pass makes the moving
+/// statistics the plain average of the batch statistics of every pass since it was set to 0
+/// (the mean of the batch means, the mean of the unbiased batch variances) instead of a
+/// momentum average.
 #include "cacc/layers/batchnorm.hpp"
 #include "cacc/train/layers/common.hpp"
 
@@ -15,6 +20,7 @@ struct Trainable<BatchNorm, T> {
   DynShape in, out;
   int c;
   T epsilon = T(1e-3), momentum = T(0.99);
+  long averaged = -1; ///< >= 0: batches averaged so far (precise BatchNorm); -1: momentum
   Buffer<T> gamma, beta, mean, var, ggamma, gbeta, none;
   Buffer<T> xhat, inv_std;
 
@@ -76,14 +82,14 @@ void Trainable<BatchNorm, T>::forward(const T* x, T* y, const Pass& p) {
     return d * d;
   });
   xhat.resize(m * std::size_t(c));
+  const double mom = averaged >= 0 ? double(averaged) / double(averaged + 1) : double(momentum);
+  if (averaged >= 0) ++averaged;
   for (int k = 0; k < c; ++k) {
     const double v = ss[std::size_t(k)] / double(m);
     inv_std[std::size_t(k)] = T(1.0 / std::sqrt(v + double(epsilon)));
-    mean[std::size_t(k)] = T(double(momentum) * double(mean[std::size_t(k)]) +
-                             (1 - double(momentum)) * mu[std::size_t(k)]);
+    mean[std::size_t(k)] = T(mom * double(mean[std::size_t(k)]) + (1 - mom) * mu[std::size_t(k)]);
     const double unbiased = m > 1 ? ss[std::size_t(k)] / double(m - 1) : v;
-    var[std::size_t(k)] =
-        T(double(momentum) * double(var[std::size_t(k)]) + (1 - double(momentum)) * unbiased);
+    var[std::size_t(k)] = T(mom * double(var[std::size_t(k)]) + (1 - mom) * unbiased);
   }
   each_element(p, [&](std::size_t j, std::size_t k) {
     xhat[j] = T((double(x[j]) - mu[k]) * double(inv_std[k]));
