@@ -34,21 +34,13 @@ struct Score {
   std::string name;
   std::vector<std::uint8_t> truth, pred;
   std::vector<double> delays; ///< ms, detected collisions
-  std::size_t collisions = 0, false_alarms = 0, quiet_windows = 0;
+  std::size_t collisions = 0;
 };
-
-/// Collisions of a log: [onset, end) of every run of Collision samples.
-std::vector<std::pair<std::int64_t, std::int64_t>> collisions(const io::TorqueLog& l) {
-  std::vector<std::pair<std::int64_t, std::int64_t>> out;
-  for (const eval::Episode& ep : eval::collision_episodes(l.label))
-    out.push_back({l.time_ms[ep.begin], l.time_ms[ep.end - 1] + 1});
-  return out;
-}
 
 Score score(const std::string& name, const Method& m, const std::vector<io::TorqueLog>& logs,
             int stride, const data::WindowSpec& spec) {
   const int tail = spec.tail_ms() + spec.period_ms; // ms from a decision point to its window's end
-  Score s{name, {}, {}, {}, 0, 0, 0};
+  Score s{name, {}, {}, {}, 0};
   for (const auto& l : logs) {
     const auto [lo, hi] = data::window_range(l, spec);
     for (std::size_t col = 0; col < l.joints(); ++col)
@@ -57,21 +49,19 @@ Score score(const std::string& name, const Method& m, const std::vector<io::Torq
         s.truth.push_back(std::uint8_t(y == 3 ? 2 : y));
         s.pred.push_back(std::uint8_t(p));
       }
-    // Arm level: a collision is detected when any joint's window calls it, the delay counted to
-    // when that window was complete (decision point + tail). Alarms: Collision calls on windows
-    // whose decision point is not within a collision.
-    for (const auto& [on, off] : collisions(l)) {
+    // Arm level: a collision is detected when any joint's window calls it, at any sample.
+    const auto episodes = eval::collision_episodes(l.label);
+    for (const eval::WindowHit& h :
+         eval::window_detections(episodes, l.time_ms, spec.period_ms, tail,
+                                 {lo, hi, spec.period_ms}, [&](std::int64_t ms) {
+                                   for (std::size_t col = 0; col < l.joints(); ++col)
+                                     if (m(l, col, ms) == 2) return true;
+                                   return false;
+                                 })) {
       ++s.collisions;
-      std::optional<std::int64_t> hit;
-      for (std::int64_t ms = std::max(on, lo); ms < std::min(off + tail, hi + 1) && !hit;
-           ms += spec.period_ms)
-        for (std::size_t col = 0; col < l.joints() && !hit; ++col)
-          if (m(l, col, ms) == 2) hit = ms;
-      if (hit) s.delays.push_back(double(*hit + tail - on));
+      if (h.window_ms) s.delays.push_back(double(h.delay_ms()));
     }
   }
-  for (std::size_t i = 0; i < s.truth.size(); ++i)
-    if (s.truth[i] != 2) ++s.quiet_windows, s.false_alarms += s.pred[i] == 2;
   return s;
 }
 
@@ -84,7 +74,7 @@ std::string row(const Score& s) {
                 cm.accuracy(), (cm.recall(0) + cm.recall(1) + cm.recall(2)) / 3, s.delays.size(),
                 s.collisions, d.empty() ? "-" : std::to_string(int(d[d.size() / 2])).c_str(),
                 d.empty() ? "-" : std::to_string(int(d.back())).c_str(),
-                s.quiet_windows ? double(s.false_alarms) / double(s.quiet_windows) : 0.0);
+                eval::quiet_window_alarm_rate(s.truth, s.pred));
   return buf;
 }
 

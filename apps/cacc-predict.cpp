@@ -395,29 +395,31 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
   const int coll = int(std::find(cls.begin(), cls.end(), "Collision") - cls.begin());
   if (labelled && coll < int(cls.size())) {
     const std::size_t i0 = log.index_at(*q.start), i1 = log.index_at(*q.end - 1);
-    int n = 0;
-    for (const eval::Episode& ep : eval::collision_episodes(log.label)) {
-      if (ep.begin < std::max<std::size_t>(i0, 1) || ep.begin > i1) continue;
-      const std::int64_t on = log.time_ms[ep.begin], off = log.time_ms[ep.end - 1] + 1;
-      // Windows still overlap the collision until `tail` ms after it ends.
-      std::optional<std::int64_t> hit;
-      for (std::size_t w = 0; w < ms.size(); ++w)
-        if (ms[w] >= on && ms[w] < off + tail && pred[w] == coll) {
-          hit = ms[w];
-          break;
-        }
+    std::vector<eval::Episode> in_range; // (one from the first sample has no known onset)
+    for (const eval::Episode& ep : eval::collision_episodes(log.label))
+      if (ep.begin >= std::max<std::size_t>(i0, 1) && ep.begin <= i1) in_range.push_back(ep);
+    const auto called = [&](std::int64_t t) {
+      const auto it = std::lower_bound(ms.begin(), ms.end(), t);
+      return it != ms.end() && *it == t && pred[std::size_t(it - ms.begin())] == coll;
+    };
+    const auto hits = eval::window_detections(in_range, log.time_ms, spec.period_ms, tail,
+                                              {*q.start, *q.end - 1, q.stride}, called);
+    for (std::size_t n = 0; n < hits.size(); ++n) {
+      const eval::WindowHit& h = hits[n];
       const std::string at = "/collisions/" + std::to_string(n);
-      j.put(at + "/time_ms", on), j.put(at + "/duration_ms", off - on);
-      j.put(at + "/detected", hit.has_value());
-      if (hit) j.put(at + "/window_ms", *hit), j.put(at + "/delay_ms", *hit + tail - on);
-      delays << "collision " << ++n << " at " << on << " ms (" << off - on << " ms long): ";
-      if (hit)
-        delays << "detected by the window of " << *hit << " ms, delay " << *hit + tail - on
+      j.put(at + "/time_ms", h.onset_ms), j.put(at + "/duration_ms", h.duration_ms);
+      j.put(at + "/detected", h.window_ms.has_value());
+      if (h.window_ms)
+        j.put(at + "/window_ms", *h.window_ms), j.put(at + "/delay_ms", h.delay_ms());
+      delays << "collision " << n + 1 << " at " << h.onset_ms << " ms (" << h.duration_ms
+             << " ms long): ";
+      if (h.window_ms)
+        delays << "detected by the window of " << *h.window_ms << " ms, delay " << h.delay_ms()
                << " ms\n";
       else
         delays << "missed\n";
     }
-    if (n == 0) delays << "no labelled collision starts in the range\n";
+    if (hits.empty()) delays << "no labelled collision starts in the range\n";
   }
 
   apps::Staging st(c.out_dir);
@@ -520,13 +522,13 @@ int predict_loop(const std::string& model_path, const apps::ModelLoop& loop,
       const auto& ep = ev.collisions[c];
       const std::string at = "/collisions/" + std::to_string(c);
       j.put(at + "/time_ms", log.time_ms[ep.begin]);
-      j.put(at + "/duration_ms", log.time_ms[ep.end - 1] - log.time_ms[ep.begin] + 1);
+      j.put(at + "/duration_ms", eval::duration_ms(ep, log.time_ms, spec.period_ms));
       j.put(at + "/detected", ev.detected_at[c] >= 0);
       if (ev.detected_at[c] >= 0)
         j.put(at + "/delay_ms",
               log.time_ms[std::size_t(ev.detected_at[c])] - log.time_ms[ep.begin]);
       out << "collision " << c + 1 << " at " << log.time_ms[ep.begin] << " ms ("
-          << log.time_ms[ep.end - 1] - log.time_ms[ep.begin] + 1 << " ms long): ";
+          << eval::duration_ms(ep, log.time_ms, spec.period_ms) << " ms long): ";
       if (ev.detected_at[c] >= 0)
         out << "detected, delay "
             << log.time_ms[std::size_t(ev.detected_at[c])] - log.time_ms[ep.begin] << " ms\n";
@@ -557,7 +559,7 @@ int predict_loop(const std::string& model_path, const apps::ModelLoop& loop,
     for (std::size_t c = 0; c < ev.collisions.size(); ++c) {
       const auto& ep = ev.collisions[c];
       os << "collision;" << log.time_ms[ep.begin] << ';'
-         << log.time_ms[ep.end - 1] - log.time_ms[ep.begin] + 1 << ';'
+         << eval::duration_ms(ep, log.time_ms, spec.period_ms) << ';'
          << (ev.detected_at[c] >= 0 ? "1;" : "0;");
       if (ev.detected_at[c] >= 0)
         os << log.time_ms[std::size_t(ev.detected_at[c])] - log.time_ms[ep.begin];

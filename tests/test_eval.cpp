@@ -141,6 +141,45 @@ BOOST_AUTO_TEST_CASE(no_collision_to_find_and_gaps_in_time) {
   BOOST_TEST(empty.false_alarms_per_min() == 0.0);
 }
 
+BOOST_AUTO_TEST_CASE(windowed_decisions_by_hand) {
+  // 100 Hz: samples every 10 ms from 0. Collisions at samples [20, 22) (200-210 ms, 20 ms long)
+  // and [60, 70) (600-690 ms). A window's decision point is 50 ms before its end (tail 50);
+  // decisions every 30 ms from 30 ms to 900 ms.
+  std::vector<std::int64_t> time_ms;
+  for (int i = 0; i < 100; ++i) time_ms.push_back(10 * i);
+  const std::vector<eval::Episode> episodes{{20, 22}, {60, 70}};
+  std::vector<std::int64_t> asked;
+  // Collision called at 240 ms (inside the first's reach: 200 <= 240 < 220 + 50) and at 750 ms
+  // (past the second's: 700 + 50 = 750 is the first point that no longer overlaps it).
+  const auto calls = [&](std::int64_t ms) {
+    asked.push_back(ms);
+    return ms == 240 || ms == 750;
+  };
+  const auto hits = eval::window_detections(episodes, time_ms, 10, 50, {30, 900, 30}, calls);
+  BOOST_TEST_REQUIRE(hits.size() == 2u);
+  BOOST_TEST(hits[0].onset_ms == 200);
+  BOOST_TEST(hits[0].duration_ms == 20); // two samples of 10 ms
+  BOOST_TEST(hits[0].window_ms.value() == 240);
+  BOOST_TEST(hits[0].delay_ms() == 240 + 50 - 200);
+  BOOST_TEST(hits[1].onset_ms == 600);
+  BOOST_TEST(hits[1].duration_ms == 100);
+  BOOST_TEST(!hits[1].window_ms.has_value());
+  // Asked on the grid from the first point at or after each onset, until found or out of reach.
+  const std::vector<std::int64_t> want{210, 240, 600, 630, 660, 690, 720};
+  BOOST_TEST(asked == want, boost::test_tools::per_element());
+  // The grid ends the search: decisions only up to 220 ms miss the first.
+  BOOST_TEST(!eval::window_detections(episodes, time_ms, 10, 50, {30, 220, 30}, calls)[0]
+                  .window_ms.has_value());
+  BOOST_CHECK_THROW(eval::window_detections(std::vector<eval::Episode>{{90, 101}}, time_ms, 10, 50,
+                                            {0, 900, 10}, calls),
+                    std::invalid_argument);
+  // Windowed false alarms: Collision calls among the windows that are not Collision.
+  const std::vector<std::uint8_t> truth{0, 0, 1, 2, 2, 0}, called{2, 0, 2, 2, 0, 0};
+  BOOST_TEST(eval::quiet_window_alarm_rate(truth, called) == 2.0 / 4.0);
+  BOOST_TEST(eval::quiet_window_alarm_rate(std::vector<std::uint8_t>{2},
+                                           std::vector<std::uint8_t>{2}) == 0.0);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 // Ticks at the positions matplotlib's MaxNLocator puts them (tests/reference/nice_ticks.csv,

@@ -1,12 +1,15 @@
 #pragma once
 // Collision detection as a robot sees it: episodes from the labels of a log, and for a per-tick
 // state trace (the debounced arm state of the real-time loop) the delay from each onset to the
-// first Collision state, recall, and false alarms a minute. One definition for cacc-replay,
-// cacc-baseline, cacc-predict and whatever calibrates an operating point.
+// first Collision state, recall, and false alarms a minute; for a classifier called on windows at
+// decision points (cacc-predict's windows of one joint, cacc-baseline's methods) the first window
+// that calls each collision. One definition for cacc-replay, cacc-baseline, cacc-predict and
+// whatever calibrates an operating point.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -22,6 +25,12 @@ constexpr bool is_collision(int label) noexcept { return (label & 2) != 0; }
 struct Episode {
   std::size_t begin = 0, end = 0;
 };
+
+/// How long an episode lasted: its samples times the sample period (time_ms: the log's stamps).
+inline std::int64_t duration_ms(const Episode& ep, std::span<const std::int64_t> time_ms,
+                                std::int64_t period_ms) {
+  return time_ms[ep.end - 1] - time_ms[ep.begin] + period_ms;
+}
 
 /// Every maximal run of samples labelled Collision (or Contact+Collision), in order.
 inline std::vector<Episode> collision_episodes(std::span<const std::uint8_t> label) {
@@ -130,6 +139,65 @@ inline Detection detect(std::span<const std::int64_t> time_ms, std::span<const s
   if (label.size() != time_ms.size() || state.size() != time_ms.size())
     throw std::invalid_argument("cacc::eval::detect: time, label and state differ in length");
   return detect(time_ms, detection_events(label, state, rules));
+}
+
+/// One labelled collision scored on windowed decisions.
+struct WindowHit {
+  std::int64_t onset_ms = 0;
+  std::int64_t duration_ms = 0; ///< its samples times the sample period
+  /// The decision point of the first window that called it, none: missed.
+  std::optional<std::int64_t> window_ms;
+  std::int64_t tail_ms = 0; ///< from a decision point to its window's end
+  /// From the onset to when that window was complete (its decision point + tail_ms).
+  std::int64_t delay_ms() const { return *window_ms + tail_ms - onset_ms; }
+};
+
+/// Where a windowed classifier is asked: decision points first_ms, first_ms + step_ms, ... up to
+/// last_ms.
+struct DecisionGrid {
+  std::int64_t first_ms = 0, last_ms = 0, step_ms = 1;
+};
+
+/// Each of `episodes` (collision_episodes of the log's labels; time_ms its stamps, period_ms its
+/// sample period) against a classifier called at the decision points of `grid`: found by the
+/// first decision point in [onset, end + tail_ms) where calls(ms) says Collision (windows still
+/// overlap the collision until tail_ms after it ends). calls is asked in time order and only
+/// until the collision is found.
+template <class Calls>
+std::vector<WindowHit> window_detections(std::span<const Episode> episodes,
+                                         std::span<const std::int64_t> time_ms,
+                                         std::int64_t period_ms, std::int64_t tail_ms,
+                                         const DecisionGrid& grid, Calls&& calls) {
+  if (grid.step_ms < 1) throw std::invalid_argument("cacc::eval::window_detections: step < 1 ms");
+  std::vector<WindowHit> out;
+  for (const Episode& ep : episodes) {
+    if (ep.begin >= ep.end || ep.end > time_ms.size())
+      throw std::invalid_argument("cacc::eval::window_detections: an episode past the log");
+    WindowHit h;
+    h.onset_ms = time_ms[ep.begin];
+    h.duration_ms = duration_ms(ep, time_ms, period_ms);
+    h.tail_ms = tail_ms;
+    const std::int64_t until = std::min(h.onset_ms + h.duration_ms + tail_ms, grid.last_ms + 1);
+    // the first decision point at or after the onset
+    std::int64_t ms = grid.first_ms;
+    if (ms < h.onset_ms) ms += (h.onset_ms - ms + grid.step_ms - 1) / grid.step_ms * grid.step_ms;
+    for (; ms < until && !h.window_ms; ms += grid.step_ms)
+      if (calls(ms)) h.window_ms = ms;
+    out.push_back(h);
+  }
+  return out;
+}
+
+/// The share of windows whose true class is not Collision (2) that were called Collision: the
+/// windowed false-alarm rate (0 when there is none).
+inline double quiet_window_alarm_rate(std::span<const std::uint8_t> truth,
+                                      std::span<const std::uint8_t> called) {
+  if (truth.size() != called.size())
+    throw std::invalid_argument("cacc::eval::quiet_window_alarm_rate: lengths differ");
+  std::size_t quiet = 0, alarms = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if (truth[i] != 2) ++quiet, alarms += called[i] == 2;
+  return quiet ? double(alarms) / double(quiet) : 0.0;
 }
 
 } // namespace cacc::eval
