@@ -8,14 +8,13 @@
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
-#include "cacc/plot/axis.hpp"
+#include "cacc/plot/sweep.hpp"
 #include "cacc/realtime/calibrate.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
 #include "common/replay_loop.hpp"
 
 #include <CLI/CLI.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -32,55 +31,6 @@ namespace {
 constexpr float thresholds[] = {0.0f,  0.5f,  0.6f,  0.7f,   0.8f,   0.9f,
                                 0.95f, 0.98f, 0.99f, 0.995f, 0.998f, 0.999f};
 constexpr int confirmations[] = {1, 2, 3, 5, 8, 12, 16, 24};
-
-/// Recall against false alarms a minute, one curve per confirmation count through the
-/// thresholds, the limit and the chosen point marked.
-cv::Mat plot_sweep(const std::vector<rt::SweepRow>& rows, double max_fa,
-                   std::optional<std::size_t> chosen, const std::string& title) {
-  const int W = 900, H = 560, left = 80, top = 50, pw = 640, ph = 420;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  double hi = max_fa * 2;
-  for (const auto& r : rows) hi = std::max(hi, r.detection.false_alarms_per_min());
-  // false alarms on a square-root axis: the interesting part is near 0
-  auto pt = [&](double fa, double recall) {
-    return cv::Point(left + int(std::sqrt(fa / hi) * pw), top + ph - int(recall * ph));
-  };
-  const auto font = cv::FONT_HERSHEY_SIMPLEX;
-  cv::putText(img, title, {left, 28}, font, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
-  // Recall on round-number ticks with gridlines; false alarms at round numbers on their
-  // square-root scale.
-  plot::y_axis(img, left, top, left + pw, top + ph, 0, 1, 5);
-  char b[96];
-  for (double fa : plot::nice_ticks(0, hi, 8)) {
-    const int x = pt(fa, 0).x;
-    cv::line(img, {x, top + 1}, {x, top + ph - 1}, plot::grid_ink, 1);
-    std::snprintf(b, sizeof b, "%g", fa);
-    cv::putText(img, b, pt(fa, 0) + cv::Point(-8, 18), font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
-  }
-  cv::rectangle(img, {left, top}, {left + pw, top + ph}, {150, 150, 150}, 1);
-  cv::putText(img, "false alarms a minute (square-root scale)", {left + pw / 2 - 150, H - 20}, font,
-              0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, "recall", {10, top + ph / 2}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::line(img, pt(max_fa, 0), pt(max_fa, 1), {0, 0, 200}, 1, cv::LINE_AA);
-  const int nc = int(std::size(confirmations));
-  for (int c = 0; c < nc; ++c) {
-    std::vector<cv::Point> pts;
-    for (const auto& r : rows)
-      if (r.point.confirm_collision == confirmations[c])
-        pts.push_back(pt(r.detection.false_alarms_per_min(), r.detection.recall()));
-    const double h = double(c) / double(nc);
-    const cv::Scalar colour(255 * h, 60 + 120 * (1 - h), 255 * (1 - h));
-    cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
-    std::snprintf(b, sizeof b, "confirm %d", confirmations[c]);
-    cv::putText(img, b, {left + pw + 20, top + 20 + 22 * c}, font, 0.45, colour, 1, cv::LINE_AA);
-  }
-  if (chosen) {
-    const auto& r = rows[*chosen];
-    cv::circle(img, pt(r.detection.false_alarms_per_min(), r.detection.recall()), 7, {0, 0, 0}, 2,
-               cv::LINE_AA);
-  }
-  return img;
-}
 
 } // namespace
 
@@ -169,7 +119,7 @@ int main(int argc, char** argv) {
     std::snprintf(title, sizeof title, "%s: %zu logs, %zu collisions, %.1f minutes",
                   std::filesystem::path(model).filename().c_str(), logs.size(), pooled.collisions,
                   pooled.minutes);
-    image::write_png(plot, plot_sweep(rows, max_fa, chosen, title));
+    image::write_png(plot, plot::plot_sweep(rows, max_fa, chosen, title));
     if (!chosen)
       throw Error("no operating point meets --max-false-alarms-per-min " +
                   apps::detail::number_text(max_fa) + " and --max-delay-ms " +

@@ -6,6 +6,7 @@
 #include "cacc/dsp/preprocess.hpp"
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
+#include "cacc/plot/confusion.hpp"
 #include "cacc/train/metrics.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
@@ -21,41 +22,6 @@
 #include <iostream>
 
 using namespace cacc;
-
-namespace {
-
-/// The confusion matrix as a picture: counts in cells shaded by row share.
-cv::Mat confusion_png(const train::Confusion& cm, const std::vector<std::string>& names) {
-  const int cell = 110, left = 200, top = 90, k = int(cm.classes);
-  cv::Mat img(top + k * cell + 60, left + k * cell + 40, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(img, "true \\ predicted", {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1,
-              cv::LINE_AA);
-  for (int t = 0; t < k; ++t) {
-    const double row = double(std::max<std::size_t>(cm.support(std::size_t(t)), 1));
-    cv::putText(img, names[std::size_t(t)], {10, top + t * cell + cell / 2},
-                cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
-    for (int p = 0; p < k; ++p) {
-      const double share = double(cm.at(std::size_t(t), std::size_t(p))) / row;
-      const int v = 255 - int(200 * share);
-      cv::rectangle(img, {left + p * cell, top + t * cell},
-                    {left + (p + 1) * cell - 2, top + (t + 1) * cell - 2}, cv::Scalar(v, v, 255),
-                    cv::FILLED);
-      cv::putText(img, std::to_string(cm.at(std::size_t(t), std::size_t(p))),
-                  {left + p * cell + 20, top + t * cell + cell / 2 + 8}, cv::FONT_HERSHEY_SIMPLEX,
-                  0.7, {0, 0, 0}, 2, cv::LINE_AA);
-    }
-  }
-  for (int p = 0; p < k; ++p)
-    cv::putText(img, names[std::size_t(p)], {left + p * cell + 5, top - 12},
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "accuracy %.4f (%zu samples)", cm.accuracy(), cm.total());
-  cv::putText(img, buf, {10, top + k * cell + 35}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1,
-              cv::LINE_AA);
-  return img;
-}
-
-} // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cacc-evaluate: score a model on a dataset split"};
@@ -166,7 +132,7 @@ int main(int argc, char** argv) {
          << report << "\n"
          << conf;
     });
-    image::write_png(st.path("confusion.png"), confusion_png(cm, names));
+    image::write_png(st.path("confusion.png"), plot::plot_confusion(cm, names));
     st.commit();
     if (json) {
       apps::JsonReport jr;

@@ -1,8 +1,11 @@
 // Detection metrics (cacc/eval) on hand-made label and state traces with answers worked out by
-// hand from the rules in detection.hpp; the plots' tick positions against matplotlib's.
+// hand from the rules in detection.hpp; the plots' tick positions against matplotlib's; the
+// sweep and confusion pictures' marks at the pixels worked out by hand.
 #define BOOST_TEST_MODULE eval
 #include "cacc/eval/detection.hpp"
 #include "cacc/plot/axis.hpp"
+#include "cacc/plot/confusion.hpp"
+#include "cacc/plot/sweep.hpp"
 
 #include "common/files.hpp"
 
@@ -218,6 +221,58 @@ BOOST_AUTO_TEST_CASE(labels_carry_the_decimals_of_the_step) {
   BOOST_TEST(plot::tick_label(-1e-17, 0.5) == "0.0");
   BOOST_TEST(plot::tick_label(20, 20) == "20");
   BOOST_TEST(plot::tick_label(2.5e-6, 5e-7) == "2.5e-06");
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(pictures)
+
+BOOST_AUTO_TEST_CASE(a_confusion_matrix_shades_each_cell_by_its_row_share) {
+  // Rows: class 0 half right, half as 1; class 1 all right; class 2 all as 0.
+  const std::vector<std::uint8_t> truth{0, 0, 1, 1, 1, 2}, pred{0, 1, 1, 1, 1, 0};
+  const train::Confusion cm(3, truth.data(), pred.data(), truth.size());
+  const cv::Mat img = plot::plot_confusion(cm, {"No Contact", "Contact", "Collision"});
+  BOOST_TEST(img.rows == 90 + 3 * 110 + 60);
+  BOOST_TEST(img.cols == 200 + 3 * 110 + 40);
+  // A cell's top-left corner (no text there): 255 - 200 x share in blue and green, red full.
+  auto corner = [&](int t, int p) {
+    return img.at<cv::Vec3b>(90 + t * 110 + 3, 200 + p * 110 + 3);
+  };
+  const double share[3][3] = {{0.5, 0.5, 0}, {0, 1, 0}, {1, 0, 0}};
+  for (int t = 0; t < 3; ++t)
+    for (int p = 0; p < 3; ++p) {
+      const int v = share[t][p] == 1 ? 55 : share[t][p] == 0.5 ? 155 : 255;
+      BOOST_TEST((corner(t, p) == cv::Vec3b(std::uint8_t(v), std::uint8_t(v), 255)),
+                 "cell " << t << "," << p << ": " << corner(t, p));
+    }
+  BOOST_CHECK_THROW(plot::plot_confusion(cm, {"a", "b"}), Error);
+}
+
+BOOST_AUTO_TEST_CASE(a_sweep_circles_the_chosen_point_and_marks_the_budget) {
+  // Row 0: recall 1/2 at 1 alarm in 4 minutes (0.25 a minute), confirm 1; row 1: recall 1 at 4 a
+  // minute, confirm 2. The false-alarm axis ends at 4 (more than twice the budget 0.5), on a
+  // square-root scale over 640 pixels from x = 80; recall over 420 pixels up from y = 470.
+  std::vector<rt::SweepRow> rows(2);
+  rows[0].point.confirm_collision = 1, rows[1].point.confirm_collision = 2;
+  rows[0].detection.collisions = 2, rows[0].detection.delays = {10};
+  rows[0].detection.alarms = 1, rows[0].detection.minutes = 4;
+  rows[1].detection.collisions = 1, rows[1].detection.delays = {5};
+  rows[1].detection.alarms = 4, rows[1].detection.minutes = 1;
+  const cv::Mat img = plot::plot_sweep(rows, 0.5, 0, "sweep");
+  const auto dark = [&](int x, int y) {
+    const auto c = img.at<cv::Vec3b>(y, x);
+    return c[0] < 100 && c[1] < 100 && c[2] < 100;
+  };
+  // Row 0 at x = 80 + sqrt(0.25 / 4) 640 = 240, y = 470 - 0.5 x 420 = 260: a circle of radius 7.
+  BOOST_TEST(dark(247, 260));
+  BOOST_TEST(dark(233, 260));
+  BOOST_TEST(dark(240, 253));
+  // Row 1 (not chosen) at x = 720, y = 50: no circle 7 pixels left of it.
+  BOOST_TEST(!dark(713, 60));
+  // The budget, 0.5 a minute, at x = 80 + sqrt(0.5 / 4) 640 = 306: a red line.
+  const auto red = img.at<cv::Vec3b>(400, 306);
+  BOOST_TEST((red[2] > 150 && red[0] < 100 && red[1] < 100), "budget line " << red);
+  BOOST_TEST(plot::sweep_frame(rows, 0.5).at(0.25, 0.5) == cv::Point(240, 260));
 }
 
 BOOST_AUTO_TEST_SUITE_END()
