@@ -6,6 +6,7 @@
 #include "cacc/data/windows.hpp"
 #include "cacc/realtime/calibrate.hpp"
 #include "cacc/realtime/counting_allocator.hpp"
+#include "cacc/realtime/replay.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "cacc/realtime/thread.hpp"
 #include "common.hpp"
@@ -14,8 +15,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <tuple>
 
 using namespace cacc;
@@ -340,6 +344,49 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   });
   BOOST_TEST(checked == 201 * 7);
   BOOST_TEST(allocations == 0);
+}
+
+// The paced driver (realtime/replay.hpp) against the same log pushed by hand into a second
+// stream: the same state, classes, Collision probabilities and faults tick by tick; its ticks
+// allocate nothing (the hooks bracket exactly them); paced at 2 kHz, 300 ticks cannot end before
+// 299 periods have passed.
+BOOST_AUTO_TEST_CASE(the_paced_driver_replays_a_log_as_pushed_by_hand) {
+  const auto m =
+      io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
+  io::TorqueLog log = log_of(300);
+  log.tau[150 * 7 + 3] = std::numeric_limits<double>::quiet_NaN(); // a fault on joint 3
+  auto by_hand = std::make_unique<ProfileStream>(m.weights);
+  std::vector<std::uint8_t> state, fault;
+  std::vector<std::int8_t> cls;
+  std::vector<float> p2;
+  for (std::size_t i = 0; i < log.samples(); ++i) {
+    const auto t = by_hand->push(std::span<const double, 7>(log.tau.data() + i * 7, 7));
+    state.push_back(std::uint8_t(t.state)), fault.push_back(t.fault);
+    for (int j = 0; j < 7; ++j) {
+      const bool now = t.classified == 7;
+      cls.push_back(now ? std::int8_t(by_hand->joint_class(j)) : std::int8_t(-1));
+      p2.push_back(now ? by_hand->probabilities(j)[2] : 0.0f);
+    }
+  }
+  auto driven = std::make_unique<ProfileStream>(m.weights);
+  const auto t0 = std::chrono::steady_clock::now();
+  const rt::ReplayRun r = rt::replay(
+      *driven, log.tau, 2000.0, true, [] { rt::start_counting_allocations(); },
+      [] { return rt::stop_counting_allocations(); });
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  BOOST_TEST(r.state == state, boost::test_tools::per_element());
+  BOOST_TEST(r.fault == fault, boost::test_tools::per_element());
+  BOOST_TEST(r.cls == cls, boost::test_tools::per_element());
+  BOOST_TEST(r.p_collision == p2, boost::test_tools::per_element());
+  BOOST_TEST(r.fault_ticks == long(std::count(fault.begin(), fault.end(), 1)));
+  BOOST_TEST(r.fault_ticks > 0);
+  BOOST_TEST(r.allocations == 0);
+  BOOST_TEST(r.latency_us.size() == log.samples());
+  BOOST_TEST(took >= 299 / 2000.0); // paced: a tick every 0.5 ms, the first after one period
+  // Not whole ticks, or no rate: refused before anything runs.
+  BOOST_CHECK_THROW(rt::replay(*driven, std::span<const double>(log.tau.data(), 13), 1000.0, false),
+                    std::invalid_argument);
+  BOOST_CHECK_THROW(rt::replay(*driven, log.tau, 0.0, false), std::invalid_argument);
 }
 
 // A model trained at 500 Hz streams windows of 50 samples (StreamConfig::window): every joint on

@@ -5,8 +5,6 @@
 #include "cacc/layers/layers.hpp"
 #include "common/replay_loop.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,52 +16,15 @@ namespace {
 
 constexpr int J = loop_joints;
 
-std::int64_t ns(const timespec& t) { return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec; }
-
 template <class Net, class Repr, int PerTick>
 LoopRun run_loop(const io::TorqueLog& log, std::span<const Weights> members,
                  const rt::StreamConfig& cfg, bool paced) {
   using Clf = rt::StreamingClassifier<Net, Repr, J, PerTick>;
   auto clf = std::make_unique<Clf>(members, cfg);
-  const std::size_t n = log.samples();
-  LoopRun r;
-  r.latency_us.assign(n, 0.0f);
-  r.state.assign(n, 0);
-  r.fault.assign(n, 0);
-  r.cls.assign(n * J, -1);
-  r.p_collision.assign(n * J, 0.0f);
   // A tick every sample period of the log (1 ms at 1 kHz), which is the model's rate.
-  const long period_ns = std::lround(1e9 / log.sample_rate_hz);
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  long misses = 0;
-  rt::start_counting_allocations();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (paced) {
-      next.tv_nsec += period_ns;
-      while (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-    }
-    timespec a{}, b{};
-    clock_gettime(CLOCK_MONOTONIC, &a);
-    const auto t = clf->push(std::span<const double, J>(log.tau.data() + i * J, J));
-    clock_gettime(CLOCK_MONOTONIC, &b);
-    const std::int64_t took = ns(b) - ns(a);
-    r.latency_us[i] = float(double(took) / 1e3);
-    // Paced: the tick must end before the next one starts; unpaced: within one period.
-    misses += paced ? ns(b) > ns(next) + period_ns : took > period_ns;
-    r.state[i] = std::uint8_t(t.state);
-    r.fault[i] = t.fault;
-    r.fault_ticks += t.fault;
-    for (int c = 0, j = t.classified_joint; c < t.classified; ++c, j = (j + 1) % J) {
-      r.cls[i * J + std::size_t(j)] = std::int8_t(clf->joint_class(j));
-      const auto p = clf->probabilities(j);
-      for (std::size_t k = 2; k < p.size(); ++k) r.p_collision[i * J + std::size_t(j)] += p[k];
-    }
-  }
-  r.allocations = rt::stop_counting_allocations();
-  r.deadline_misses = misses;
-  return r;
+  return rt::replay(
+      *clf, log.tau, log.sample_rate_hz, paced, [] { rt::start_counting_allocations(); },
+      [] { return rt::stop_counting_allocations(); });
 }
 
 /// The loop of a schedule the catalogue offers, or none (and nothing instantiated).

@@ -12,6 +12,7 @@
 #include "cacc/eval/detection.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/realtime/replay.hpp"
 #include "cacc/realtime/stream.hpp"
 
 #include <cstdint>
@@ -23,18 +24,8 @@ namespace cacc::apps {
 
 using catalogue::loop_joints; ///< the streaming classifiers are compiled for 7 joints
 
-/// What the loop did on each tick.
-struct LoopRun {
-  std::vector<float> latency_us;   ///< per tick
-  std::vector<std::uint8_t> state; ///< debounced arm state per tick
-  std::vector<std::int8_t> cls;    ///< per tick and joint: the class of its window, -1: none
-  std::vector<float> p_collision;  ///< per tick and joint: its Collision probability
-  /// per tick: a sensor fault (a held non-finite sample) inside a window it classified; the state
-  /// of such a tick is the classification of held values, not a measurement
-  std::vector<std::uint8_t> fault;
-  long fault_ticks = 0;
-  long allocations = 0, deadline_misses = 0;
-};
+/// What the loop did on each tick (the paced driver's record).
+using LoopRun = rt::ReplayRun;
 
 /// Runs a log through the loop of a network (one member) or an ensemble (its members' mean
 /// probabilities); `paced`: at the log's rate (1 kHz: a tick a millisecond) with absolute
