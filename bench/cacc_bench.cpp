@@ -5,7 +5,7 @@
 // network of them can exceed BM_PeakFMA) and, for batch 1, latency percentiles against the 1 ms
 // control-loop deadline; BM_PeakFMA measures this core's FMA peak so that %-of-peak reads off one
 // run.
-#include "cacc/core.hpp"
+#include "cacc/inference.hpp"
 #include "cacc/core/any_network.hpp"
 #include "cacc/core/version.hpp"
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fails on an include against the layering in docs/architecture.md: a header in
 # include/cacc/ROOM/ may include headers of ROOM itself and of the rooms its row of the rooms
-# table names in its last column ("may include"); anything else is reported, one line each.
+# table names in its last column ("may include"), and so may the room's umbrella header
+# include/cacc/ROOM.hpp; anything else is reported, one line each.
 #   bash scripts/check-layering.sh [source-dir]
 set -euo pipefail
 src=${1:-$(dirname "$0")/..}
@@ -31,6 +32,18 @@ for dir in "$src"/include/cacc/*/; do
       bad=1
     fi
   done < <(grep -rHE '^#include "cacc/[a-z_]+[/.]' "$dir" || true)
+done
+# A room's umbrella header (include/cacc/ROOM.hpp) follows the room's row too.
+for umbrella in "$src"/include/cacc/*.hpp; do
+  room=$(basename "$umbrella" .hpp)
+  [ -n "${allowed[$room]:-}" ] || continue
+  while IFS= read -r hit; do
+    to=$(sed -E 's/.*#include "cacc\/([a-z_]+)[\/.].*/\1/' <<<"$hit")
+    if [[ "${allowed[$room]}" != *" $to "* ]]; then
+      echo "include/cacc/$room.hpp: includes cacc/$to/, which $room/ may not (it may include:${allowed[$room]% })"
+      bad=1
+    fi
+  done < <(grep -hE '^#include "cacc/[a-z_]+[/.]' "$umbrella" || true)
 done
 [ $bad = 0 ] && echo "layering: every include of include/cacc/ follows docs/architecture.md"
 exit $bad

@@ -1,5 +1,5 @@
 #pragma once
 /// \file
 /// Everything: the core engine and the file formats.
-#include "cacc/core.hpp"
+#include "cacc/inference.hpp"
 #include "cacc/io.hpp"

@@ -1,6 +1,6 @@
 // Built against the installed cacc with only its core and dsp components: the engine and the
 // spectrum of a window, with no HDF5, OpenCV or file I/O.
-#include <cacc/core.hpp>
+#include <cacc/inference.hpp>
 #include <cacc/dsp/psd.hpp>
 
 #include <array>

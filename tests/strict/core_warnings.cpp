@@ -1,7 +1,7 @@
 // Compiled with -Wconversion -Wshadow -Werror (tests/CMakeLists.txt): the inference engine's own
 // headers (core, kernels, layers) instantiated for both backends on both shipped families, so
 // any implicit narrowing or shadowing in them stops the build.
-#include "cacc/core.hpp"
+#include "cacc/inference.hpp"
 #include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
 
