@@ -69,10 +69,38 @@ def _check(log: Log, where: str) -> None:
         raise LogError(f"{where}: {len(log.joint_names)} joint_names for {j} columns")
 
 
+def _whole(v, dtype, name: str, where: str, classes: bool = False):
+    """v as dtype, refused (naming `where`) unless every value is a whole number that fits: a
+    label 256 or 2.5 is not silently stored as 0 or 2, a time stamp 0.5 ms not as 0."""
+    if v is None:
+        return None
+    a = np.asarray(v)
+    if a.dtype.kind not in "biuf":
+        raise LogError(f"{where}: {name} is not numeric ({a.dtype})")
+    if a.dtype.kind == "f" and a.size and (not np.all(np.isfinite(a)) or np.any(a != np.round(a))):
+        raise LogError(f"{where}: {name} holds a value that is not a whole number")
+    if classes and a.size and (a.min() < 0 or a.max() > 3):
+        raise LogError(f"{where}: {name} holds a class outside 0-3")
+    info = np.iinfo(dtype)
+    if a.size and (a.min() < info.min or a.max() > info.max):
+        raise LogError(f"{where}: {name} holds a value outside {np.dtype(dtype).name}")
+    return a.astype(dtype)
+
+
 def read_log(path, signal: str = "tau_ext") -> Log:
     """Reads a log; `signal` is the [samples, joints] dataset to read as the torques (a lab's own
     layout, as the apps' --signal). NaN is kept (the apps refuse or hold it: --hold-nan)."""
     path = os.fspath(path)
+    try:
+        return _read_log(path, signal)
+    except LogError:
+        raise
+    except (ValueError, TypeError, KeyError, AttributeError, IndexError, OSError) as e:
+        # an attribute of the wrong type or shape, a group where a dataset belongs, ...
+        raise LogError(f"{path}: not a log cacc reads ({type(e).__name__}: {e})") from None
+
+
+def _read_log(path: str, signal: str) -> Log:
     with open_h5(path, LogError, "log file") as f:
         if signal not in f:
             raise LogError(f"{path}: dataset /{signal} is missing")
@@ -89,7 +117,9 @@ def read_log(path, signal: str = "tau_ext") -> Log:
         else:
             t = np.round(np.arange(tau.shape[0]) * 1000.0 / rate).astype(np.int64)
         get = lambda k, dt: np.asarray(f[k][()], dtype=dt) if k in f else None
-        log = Log(tau, t, rate, ids, names, get("label", np.uint8), get("joint_label", np.uint8),
+        # labels as stored, so that a value a uint8 cannot hold is refused, not wrapped
+        lab = lambda k: _whole(f[k][()], np.uint8, k, path, classes=True) if k in f else None
+        log = Log(tau, t, rate, ids, names, lab("label"), lab("joint_label"),
                   get("q", np.float64), get("qd", np.float64),
                   np.asarray(f["events"][()]) if "events" in f else None)
     _check(log, path)
@@ -107,10 +137,12 @@ def write_log(path, tau_ext, time_ms=None, sample_rate_hz: float = 1000.0, joint
         time_ms = np.round(np.arange(len(tau)) * 1000.0 / sample_rate_hz)
     arr = lambda v, dt: None if v is None else np.asarray(v, dtype=dt)
     ev = None if events is None else np.array([tuple(e) for e in events], dtype=EVENT_DTYPE)
-    log = Log(tau, np.asarray(time_ms, dtype=np.int64), float(sample_rate_hz),
-              arr(joint_ids, np.int64), None if joint_names is None else list(joint_names),
-              arr(label, np.uint8), arr(joint_label, np.uint8), arr(q, np.float64),
-              arr(qd, np.float64), ev)
+    log = Log(tau, _whole(time_ms, np.int64, "time_ms", path), float(sample_rate_hz),
+              _whole(joint_ids, np.int64, "joint_ids", path),
+              None if joint_names is None else list(joint_names),
+              _whole(label, np.uint8, "label", path, classes=True),
+              _whole(joint_label, np.uint8, "joint_label", path, classes=True),
+              arr(q, np.float64), arr(qd, np.float64), ev)
     _check(log, path)
     with staged_h5(path, LogError) as f:
         d = f.create_dataset("tau_ext", data=log.tau_ext)

@@ -92,16 +92,71 @@ class Model:
         return shapes(self.input_shape, self.layers)[-1]
 
 
-def parse_operating_point(text: str) -> dict:
+def parse_operating_point(text: str, where: str = "model") -> dict:
+    """The operating point's entries, checked as the C++ loader checks them
+    (cacc/realtime/operating_point.hpp): a probability in [0, 1], confirmations in 1..100000, a
+    hold in 0..100000000 ms."""
     keys = {"collision_probability": float, "confirm_contact": int, "confirm_collision": int,
             "hold_ms": int}
     out = {}
     for part in text.split(";"):
         k, sep, v = part.partition("=")
         if not sep or k not in keys or k in out:
-            raise ModelError(f"operating_point {text!r}: bad or repeated entry {part!r}")
-        out[k] = keys[k](v)
+            raise ModelError(f"{where}: operating_point {text!r}: bad or repeated entry {part!r}")
+        try:
+            out[k] = keys[k](v)
+        except ValueError:
+            raise ModelError(f"{where}: operating_point {text!r}: {k} {v!r} is not "
+                             f"{'a number' if keys[k] is float else 'an integer'}") from None
+    p = out.get("collision_probability", 0.0)
+    if not 0.0 <= p <= 1.0:  # (NaN fails too)
+        raise ModelError(f"{where}: operating_point: collision_probability {p} is not in [0, 1]")
+    for k in ("confirm_contact", "confirm_collision"):
+        if k in out and not 1 <= out[k] <= 100000:
+            raise ModelError(f"{where}: operating_point: {k} {out[k]} is not in 1..100000")
+    if "hold_ms" in out and not 0 <= out["hold_ms"] <= 100000000:
+        raise ModelError(f"{where}: operating_point: hold_ms {out['hold_ms']} is not in "
+                         "0..100000000")
     return out
+
+
+def _integer(text: str, what: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise ModelError(f"{what} {text!r} is not an integer") from None
+
+
+def check_metadata(meta: dict, where: str = "model") -> None:
+    """Refuses the recipe entries the C++ loader refuses (cacc/realtime/recipe.hpp, recipe_of):
+    a rate windows are not cut at, a window lead outside [0, 100), a bad operating point, joint
+    ids that are no integers in 0..1000000 or repeat."""
+    if "sample_rate_hz" in meta:
+        try:
+            rate = float(meta["sample_rate_hz"])
+        except ValueError:
+            raise ModelError(f"{where}: sample_rate_hz {meta['sample_rate_hz']!r} is not a "
+                             "number") from None
+        period = 1000.0 / rate if rate > 0 and np.isfinite(rate) else 0.0
+        if not (period >= 1 and abs(period - round(period)) <= 1e-9 * period
+                and 100 % round(period) == 0):
+            raise ModelError(f"{where}: sample_rate_hz {meta['sample_rate_hz']} is no rate cacc "
+                             "cuts windows at (1000, 500, 250, 200, 100 Hz, ...)")
+    if "window_lead" in meta:
+        lead = _integer(meta["window_lead"], f"{where}: window_lead")
+        if not 0 <= lead < 100:
+            raise ModelError(f"{where}: window_lead {lead} is not in [0, 100)")
+    if "operating_point" in meta:
+        parse_operating_point(meta["operating_point"], where)
+    if "joint_ids" in meta:
+        ids = [_integer(t, f"{where}: joint_ids: joint id") for t in meta["joint_ids"].split()]
+        if not ids:
+            raise ModelError(f"{where}: joint_ids is empty")
+        for i, v in enumerate(ids):
+            if not 0 <= v <= 1000000:
+                raise ModelError(f"{where}: joint_ids: joint id {v} is not in 0..1000000")
+            if v in ids[:i]:
+                raise ModelError(f"{where}: joint_ids: joint id {v} appears twice")
 
 
 def parse_topology(text: str) -> tuple[tuple, list]:
@@ -191,8 +246,17 @@ def check(model: Model, where: str = "model") -> None:
                                  f"expected {shape}")
             if not np.all(np.isfinite(a)):
                 raise ModelError(f"{where}: layer {i} ({l.kind}) {n} holds NaN or infinity")
+            if np.any(np.abs(a) > np.finfo(np.float32).max):  # stored as float32: infinity
+                raise ModelError(f"{where}: layer {i} ({l.kind}) {n} holds a value beyond "
+                                 "float32's range")
+        if l.kind == "batchnorm" and "moving_variance" in l.arrays and np.any(
+                np.asarray(l.arrays["moving_variance"]) < 0):
+            raise ModelError(f"{where}: layer {i} (batchnorm) moving_variance holds a negative "
+                             "value")
         if l.kind == "batchnorm" and l.epsilon is None:
             raise ModelError(f"{where}: layer {i} (batchnorm) has no epsilon")
+        if l.kind == "batchnorm" and not (np.isfinite(l.epsilon) and l.epsilon > 0):
+            raise ModelError(f"{where}: layer {i} (batchnorm) epsilon {l.epsilon} is not above 0")
     if len(model.members) + 1 > MAX_ENSEMBLE:
         raise ModelError(f"{where}: {len(model.members) + 1} networks, at most {MAX_ENSEMBLE}")
     for m, layers in enumerate(model.members, start=2):
@@ -202,6 +266,7 @@ def check(model: Model, where: str = "model") -> None:
     h, w, c = model.output_shape()
     if len(model.classes) != h * w * c:
         raise ModelError(f"{where}: {len(model.classes)} classes for {h * w * c} outputs")
+    check_metadata(model.metadata, where)
 
 
 def _text(v) -> str:
@@ -233,6 +298,16 @@ def _read_layers(f, group, pieces, path) -> list:
 def load_model(path) -> Model:
     """Reads a cacc model file, refusing (ModelError naming the file) what cacc would refuse."""
     path = os.fspath(path)
+    try:
+        return _load_model(path)
+    except ModelError:
+        raise
+    except (ValueError, TypeError, KeyError, AttributeError, IndexError, OSError) as e:
+        # an attribute of the wrong type or shape, a dataset where a group belongs, ...
+        raise ModelError(f"{path}: not a model cacc reads ({type(e).__name__}: {e})") from None
+
+
+def _load_model(path: str) -> Model:
     with open_h5(path, ModelError, "model file") as f:
         a = f.attrs
         if _text(a.get("format", "")) != FORMAT:
@@ -262,9 +337,7 @@ def save_model(model: Model, path) -> None:
     """Writes a model file the C++ loader reads; the file appears whole or not at all (written
     next to the target and renamed)."""
     path = os.fspath(path)
-    check(model)
-    if "operating_point" in model.metadata:
-        parse_operating_point(model.metadata["operating_point"])
+    check(model, path)
     with staged_h5(path, ModelError) as f:
         f.attrs["format"] = FORMAT
         f.attrs["version"] = np.int64(VERSION)

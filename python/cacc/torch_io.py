@@ -252,10 +252,22 @@ def from_torch(module, input_shape, classes=None, metadata=None) -> Model:
     return model
 
 
-def to_torch(model: Model):
+def to_torch(model: Model, member: int | None = None):
     """The PyTorch module of a cacc model (eval mode), taking channels-first input: (N, C, H, W),
     or (N, C, W) when the network is 1-D (conv1d / maxpool1d), or (N, K) for a 1 x 1 x K input.
-    Its outputs are cacc's, (N, outputs)."""
+    Its outputs are cacc's, (N, outputs). An ensemble's networks are converted one at a time
+    (`member` 0..K-1; cacc's output is their mean): without `member` an ensemble is refused rather
+    than quietly converted as its first network."""
+    k = 1 + len(model.members)
+    if member is None and k > 1:
+        raise ModelError(f"an ensemble of {k} networks: to_torch converts one of them "
+                         f"(member=0..{k - 1}); cacc's output is their mean")
+    if member is not None:
+        if not 0 <= member < k:
+            raise ModelError(f"member {member}: the model holds networks 0..{k - 1}")
+        if member > 0:
+            model = Model(model.input_shape, model.members[member - 1], model.classes,
+                          model.metadata)
     torch, nn = _torch()
     h, w, c = model.input_shape
     one_d = any(l.kind in ("conv1d", "maxpool1d") for l in model.layers)

@@ -3,6 +3,7 @@ C++ trainer wrote, read and written back, must give cacc-predict the same probab
 cacc-simulate wrote, read and written back, must give cacc-replay the same detection; a tensor
 dataset cacc-dataset wrote must carry the log's labels at its decision points. Needs numpy, h5py."""
 import os
+import re
 
 from common import SOURCE, TempDirCase, need, predict_raw, run
 
@@ -76,6 +77,12 @@ class ModelFiles(TempDirCase):
         e = predict_raw(self.path("ens.h5"), self.path("x.h5"), self.dir)
         self.assertGreater(np.abs(p - q).max(), 1e-3)  # two different networks
         np.testing.assert_allclose(e, (p + q) / 2, atol=2e-6)
+        # PyTorch takes one network of it at a time, never the first one for the whole.
+        with self.assertRaisesRegex(cacc.ModelError, "an ensemble of 2 networks: to_torch "
+                                    r"converts one of them \(member=0..1\)"):
+            cacc.to_torch(back)
+        with self.assertRaisesRegex(cacc.ModelError, "member 2: the model holds networks 0..1"):
+            cacc.to_torch(back, member=2)
         wrong = cacc.Model(m.input_shape, m.layers, m.classes, {}, [other[:-1]])
         with self.assertRaisesRegex(cacc.ModelError, "member 2 has another topology"):
             cacc.save_model(wrong, self.path("wrong.h5"))
@@ -111,6 +118,59 @@ class ModelFiles(TempDirCase):
             cacc.load_model(self.path("v2.h5"))
         with self.assertRaisesRegex(cacc.ModelError, "unknown layer 'conv3d"):
             cacc.model.parse_topology("input(1,2,3);conv3d(4,3,relu)")
+
+    def test_what_the_cpp_loader_refuses_python_refuses_too(self):
+        # Each change written past the package's checks (with h5py), then read by both: the C++
+        # loader (cacc-predict) and load_model refuse it, naming the file; a save is refused too.
+        import subprocess
+
+        from common import BIN
+
+        cacc.write_batch(self.path("x.h5"), np.zeros((1, 1, 129, 15), np.float32))
+        bn = next(i for i, l in enumerate(cacc.load_model(DEFAULT).layers) if l.kind == "batchnorm")
+        bn_group = f"layers/{bn:02d}_batchnorm"
+
+        def variance(f):
+            f[bn_group + "/moving_variance"][0] = -1.0
+
+        def epsilon(f):
+            f[bn_group].attrs["epsilon"] = np.float32(-1)
+
+        def meta(key, value):
+            return lambda f: f.attrs.__setitem__(key, value)
+
+        cases = [
+            ("variance", variance, "moving_variance holds a negative value"),
+            ("epsilon", epsilon, "epsilon -1.0 is not above 0"),
+            ("lead", meta("window_lead", "abc"), "window_lead 'abc' is not an integer"),
+            ("p7", meta("operating_point",
+                        "collision_probability=7;confirm_contact=1;confirm_collision=1;hold_ms=0"),
+             "collision_probability 7.0 is not in"),
+            ("pnan", meta("operating_point",
+                          "collision_probability=nan;confirm_contact=1;confirm_collision=1;"
+                          "hold_ms=0"), "collision_probability nan is not in"),
+            ("ids", meta("joint_ids", "1 2 2 4 5 6 7"), "joint id 2 appears twice"),
+            ("version", meta("version", "one"), "not a model cacc reads"),
+        ]
+        for name, change, message in cases:
+            path = self.path(name + ".h5")
+            cacc.save_model(cacc.load_model(DEFAULT), path)
+            with h5py.File(path, "a") as f:
+                change(f)
+            with self.assertRaisesRegex(cacc.ModelError, re.escape(path) + ": .*" + message):
+                cacc.load_model(path)
+            p = subprocess.run([os.path.join(BIN, "cacc-predict"), "--model", path, "--raw",
+                                "--input", self.path("x.h5"), "--output", self.dir],
+                               capture_output=True, text=True)
+            self.assertNotEqual(p.returncode, 0, name)
+            self.assertIn(path, p.stderr, name)
+        m = cacc.load_model(DEFAULT)
+        m.layers[0].arrays["kernel"] = m.layers[0].arrays["kernel"].astype(np.float64)
+        m.layers[0].arrays["kernel"][0, 0, 0] = 1e39  # infinity as float32
+        with self.assertRaisesRegex(cacc.ModelError, "out.h5: layer 0 .conv1d. kernel holds a "
+                                    "value beyond float32"):
+            cacc.save_model(m, self.path("out.h5"))
+        self.assertFalse(os.path.exists(self.path("out.h5")))
 
     def test_cpp_refuses_what_python_was_told_to_change(self):
         # A model whose topology the compiled networks do not have: the C++ loader must say so.
@@ -169,6 +229,15 @@ class Logs(TempDirCase):
             cacc.write_log(self.path("bad.h5"), tau, time_ms=[0, 1, 2, 2, 3, 4, 5, 6, 7, 8])
         with self.assertRaisesRegex(cacc.LogError, "label holds a class outside 0-3"):
             cacc.write_log(self.path("bad.h5"), tau, label=np.full(10, 4))
+        # Values a cast would change are refused, not stored as something else.
+        with self.assertRaisesRegex(cacc.LogError, "bad.h5: label holds a class outside 0-3"):
+            cacc.write_log(self.path("bad.h5"), tau, label=np.full(10, 256))
+        with self.assertRaisesRegex(cacc.LogError, "label holds a value that is not a whole"):
+            cacc.write_log(self.path("bad.h5"), tau, label=np.full(10, 1.5))
+        with self.assertRaisesRegex(cacc.LogError, "time_ms holds a value that is not a whole"):
+            cacc.write_log(self.path("bad.h5"), tau, time_ms=np.arange(10) + 0.5)
+        with self.assertRaisesRegex(cacc.LogError, "label holds a class outside 0-3"):
+            cacc.write_log(self.path("bad.h5"), tau, label=np.full(10, -1))
         with self.assertRaisesRegex(cacc.LogError, r"label has shape \(9,\)"):
             cacc.write_log(self.path("bad.h5"), tau, label=np.zeros(9))
         with self.assertRaisesRegex(cacc.LogError, "3 joint_ids for 2 columns"):
