@@ -137,8 +137,8 @@ target_include_directories(cacc_convert SYSTEM INTERFACE
 
 # The rooms above these have targets of their own too, each linking what its headers include
 # (docs/architecture.md's rooms table): eval (std only), realtime (dsp, eval), data (io, dsp,
-# image, eval, realtime), baseline (dsp, data, io), plot (image, io, train, eval), codegen (io,
-# dsp, realtime, tune).
+# image, eval, realtime), baseline (dsp: its logs are core's plain data), plot (image, io, train,
+# eval, realtime), codegen (io, dsp, realtime, tune).
 foreach(_room eval realtime data baseline plot codegen)
   add_library(cacc_${_room} INTERFACE)
   add_library(cacc::${_room} ALIAS cacc_${_room})
@@ -147,8 +147,8 @@ endforeach()
 target_link_libraries(cacc_eval INTERFACE cacc_core)
 target_link_libraries(cacc_realtime INTERFACE cacc_dsp cacc_eval)
 target_link_libraries(cacc_data INTERFACE cacc_io cacc_dsp cacc_image cacc_eval cacc_realtime)
-target_link_libraries(cacc_baseline INTERFACE cacc_dsp cacc_data cacc_io)
-target_link_libraries(cacc_plot INTERFACE cacc_image cacc_io cacc_train cacc_eval)
+target_link_libraries(cacc_baseline INTERFACE cacc_dsp)
+target_link_libraries(cacc_plot INTERFACE cacc_image cacc_io cacc_train cacc_eval cacc_realtime)
 target_link_libraries(cacc_codegen INTERFACE cacc_io cacc_dsp cacc_realtime cacc_tune)
 
 # cacc::native - opt-in: -march=native for a consumer's own code that includes cacc's kernels

@@ -53,6 +53,7 @@ public:
   io::TorqueLog labels(std::size_t l) {
     io::TorqueLog log = read_(l);
     largest_ = std::max(largest_, log.tau.size());
+    fingerprints_.push_back(data::recording_fingerprint(log));
     release(log);
     kept_ += log.time_ms.size() * sizeof(std::int64_t) + log.label.size() + log.joint_label.size();
     return log;
@@ -65,6 +66,8 @@ public:
     logs[l].tau = std::move(full.tau);
   }
   static void release(io::TorqueLog& log) { std::vector<double>().swap(log.tau); }
+  /// recording_fingerprint of each log labels() read, in order.
+  const std::vector<std::uint64_t>& fingerprints() const noexcept { return fingerprints_; }
   /// Bytes the labels kept and the largest log took in memory while it was read.
   std::size_t bytes() const noexcept { return kept_ + 2 * largest_ * sizeof(double); }
 
@@ -72,6 +75,7 @@ private:
   std::vector<std::string> paths_;
   Read read_;
   std::size_t largest_ = 0, kept_ = 0;
+  std::vector<std::uint64_t> fingerprints_;
 };
 
 /// Runs f(window index, Engine&) over every window on `threads` threads, one engine per thread
@@ -343,6 +347,7 @@ int main(int argc, char** argv) {
         std::cerr << "  read " << l + 1 << "/" << logs_in.size() << " logs\r" << std::flush;
     }
     if (logs_in.size() > 1 && ::isatty(2)) std::cerr << "\n";
+    data::check_distinct_recordings(torques.fingerprints(), logs_in, "--logs");
     if (format == "thesis" && o.spec.period_ms != 1)
       throw Error(logs_in.front() + ": sampled at " + data::rate_str(o.spec.rate_hz()) +
                   "; the thesis format's images carry no rate and are 1 kHz windows (write the "

@@ -16,7 +16,7 @@ import os
 import subprocess
 import sys
 
-# The ThesisNet and profile families, run-time hyper-parameters (the tuner's spaces also vary
+# The ThesisNet (and the tuned shape of its family) and profile families, run-time hyper-parameters (the tuner's spaces also vary
 # compiled shapes; those need a candidate compiled per shape).
 CONFIGS = [
     ("thesis", ["--inner-optimiser", "adam", "--learning-rate", "1e-3"]),
@@ -31,8 +31,8 @@ CONFIGS = [
     ("profile", ["--inner-optimiser", "rms", "--learning-rate", "1e-3"]),
     ("profile", ["--inner-optimiser", "sgd", "--learning-rate", "1e-2", "--momentum", "0.9"]),
     ("profile", ["--inner-optimiser", "adam", "--learning-rate", "1e-3", "--dropout", "0.5"]),
-    ("profile_abs", ["--inner-optimiser", "adam", "--learning-rate", "1e-3"]),
-    ("profile_abs", ["--inner-optimiser", "rms", "--learning-rate", "1e-4"]),
+    ("profile", ["--inner-optimiser", "rms", "--learning-rate", "1e-4"]),
+    ("tuned", ["--inner-optimiser", "adam", "--learning-rate", "1e-3"]),
 ]
 BUDGETS = [1, 3, 9]
 LONG = 27

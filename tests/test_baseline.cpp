@@ -4,6 +4,7 @@
 #include "cacc/baseline/observer_threshold.hpp"
 #include "cacc/baseline/pixel_threshold.hpp"
 #include "cacc/core/random.hpp"
+#include "cacc/core/torque_log.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -14,10 +15,9 @@ namespace {
 /// One joint, 12 s at 1 kHz: noise of 0.05 Nm; a model error of `motion_error` |qd| while the arm
 /// moves (qd = 1 rad/s over [1, 3) s and [7, 9) s); a contact of `contact_nm` over [4, 5) s
 /// (arm still); a collision, a 40 ms half-sine of 20 Nm at `collision_s`.
-io::TorqueLog make_log(std::uint64_t seed, double contact_nm, double motion_error,
-                       double collision_s) {
+TorqueLog make_log(std::uint64_t seed, double contact_nm, double motion_error, double collision_s) {
   Rng r(seed);
-  io::TorqueLog l;
+  TorqueLog l;
   l.joint_ids = {1};
   l.joint_names = {"j1"};
   const std::size_t n = 12000;
@@ -40,7 +40,7 @@ io::TorqueLog make_log(std::uint64_t seed, double contact_nm, double motion_erro
   return l;
 }
 
-double window_accuracy(const baseline::ObserverThreshold& m, const io::TorqueLog& l,
+double window_accuracy(const baseline::ObserverThreshold& m, const TorqueLog& l,
                        int& missed_contact) {
   std::size_t ok = 0, n = 0;
   missed_contact = 0;

@@ -81,6 +81,13 @@ BOOST_AUTO_TEST_CASE(csv_refusals_name_the_file_line_and_column) {
   BOOST_TEST(contains(err("1,2\n3,4\n"), "a header row of column names is needed"));
   BOOST_TEST(contains(err("t,a\n"), "a header but no rows"));
   BOOST_TEST(contains(err("\n\n"), "empty file"));
+  // A spreadsheet's UTF-8 byte order mark is not part of the first name; UTF-16 is refused.
+  dir.write("bom.csv", "\xEF\xBB\xBFtime_ms;tau\n0;1\n1;2\n");
+  BOOST_TEST(convert::read_csv(dir / "bom.csv").names ==
+                 (std::vector<std::string>{"time_ms", "tau"}),
+             boost::test_tools::per_element());
+  BOOST_TEST(contains(err(std::string("\xFF\xFEt\0,\0a\0\n\0", 12)),
+                      "b.csv: a UTF-16 text file; save it as UTF-8"));
   BOOST_TEST(contains(error_of([&] { (void)convert::read_csv(dir / "none.csv"); }),
                       "none.csv: cannot open"));
   const auto t = table({"t", "a"}, {{0, 1, 2, 0.2, 4}, {1, 2, 3, 4, 5}});

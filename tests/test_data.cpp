@@ -709,8 +709,13 @@ BOOST_AUTO_TEST_CASE(schemes_refuse_what_they_cannot_cut_and_a_wrong_trainer_is_
   Toy t;
   BOOST_TEST(test::error_of([&] { data::kfold_scheme(t.samples(), 4, false, 1); }) ==
              "--kfold 4: the data has only 3 groups (runs or log blocks)");
-  const auto k = data::kfold_scheme(t.samples(), 3, false, 1);
-  BOOST_TEST(k.title == "kfold 3 (grouped folds)");
+  // Runs 10 and 20 (Contact their rarest class) take folds 0 and 1, run 30 (Collision) its own
+  // class's least loaded fold, 0 again: 3 folds for 3 groups would leave one empty.
+  BOOST_TEST(test::error_of([&] { data::kfold_scheme(t.samples(), 3, false, 1); }) ==
+             "--kfold 3: the data's 3 groups (runs or log blocks) fill only 2 folds (each class's "
+             "groups are spread over the folds on their own); use --kfold 2 or fewer");
+  const auto k = data::kfold_scheme(t.samples(), 2, false, 1);
+  BOOST_TEST(k.title == "kfold 2 (grouped folds)");
   for (std::size_t i = 0; i < 12; ++i) // whole runs per fold
     BOOST_TEST(k.folds[i] == k.folds[i / 4 * 4]);
   t.joint.assign(12, -1);
@@ -752,4 +757,23 @@ BOOST_AUTO_TEST_CASE(a_gap_in_time_is_refused_for_the_loop) {
              "sample every 2 ms (repair the timing: cacc-convert --resample-hz 500)");
   log.time_ms = {0, 2, 4, 6};
   BOOST_CHECK_NO_THROW(cacc::data::check_no_gaps(log, 2, "l.h5"));
+}
+
+BOOST_AUTO_TEST_CASE(a_recording_given_twice_is_refused) {
+  cacc::io::TorqueLog a;
+  a.time_ms = {0, 1, 2};
+  a.tau = {0.5, 1.5, -2.0, 3.0, 4.0, 5.0};
+  a.joint_ids = {1, 2};
+  cacc::io::TorqueLog b = a; // a copy under another name
+  cacc::io::TorqueLog c = a;
+  c.tau[5] = 5.000000001; // one sample differs
+  const std::vector<std::uint64_t> f{cacc::data::recording_fingerprint(a),
+                                     cacc::data::recording_fingerprint(c),
+                                     cacc::data::recording_fingerprint(b)};
+  BOOST_TEST(f[0] != f[1]);
+  BOOST_TEST(error_of([&] {
+               cacc::data::check_distinct_recordings(f, {"a.h5", "c.h5", "copy.h5"}, "--logs");
+             }) == "--logs: copy.h5 holds the same recording as a.h5 (the same samples): a log "
+                   "given twice would put its windows in Train and in Test");
+  BOOST_CHECK_NO_THROW(cacc::data::check_distinct_recordings({f[0], f[1]}, {"a.h5", "c.h5"}, "x"));
 }

@@ -2,12 +2,16 @@
 #define BOOST_TEST_MODULE log_file
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
+#include "cacc/io/staging.hpp"
 #include "common/files.hpp"
 
 #include <boost/test/unit_test.hpp>
 
 #include <filesystem>
 #include <fstream>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace cacc;
 namespace fs = std::filesystem;
@@ -318,3 +322,38 @@ BOOST_AUTO_TEST_CASE(a_column_named_twice_is_refused) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+// A run's outputs appear together or not at all; the folder of a run that was killed (here: a
+// process that has ended, its pid in the name) is removed by the next run into the directory,
+// a live process's is left alone.
+BOOST_AUTO_TEST_CASE(staged_outputs_appear_whole_and_a_killed_runs_are_cleared) {
+  test::TempDir d;
+  const std::string out = d / "out";
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0); // its pid is free now
+  fs::create_directories(out + "/.cacc-staging.tmp-" + std::to_string(child) + "-00ff/images");
+  const std::string live = out + "/.cacc-staging.tmp-" + std::to_string(::getpid()) + "-0000";
+  fs::create_directories(live);
+  {
+    io::Staging st(out);
+    BOOST_TEST(!fs::exists(out + "/.cacc-staging.tmp-" + std::to_string(child) + "-00ff"));
+    BOOST_TEST(fs::exists(live));
+    std::ofstream(st.path("a.txt")) << "a";
+    std::ofstream(st.path("images/b.txt")) << "b";
+    BOOST_TEST(!fs::exists(out + "/a.txt")); // not before the commit
+    st.commit();
+  }
+  BOOST_TEST(fs::exists(out + "/a.txt"));
+  BOOST_TEST(fs::exists(out + "/images/b.txt"));
+  {
+    io::Staging st(out); // a run that fails: nothing of it stays
+    std::ofstream(st.path("c.txt")) << "c";
+  }
+  BOOST_TEST(!fs::exists(out + "/c.txt"));
+  std::size_t hidden = 0;
+  for (const auto& e : fs::directory_iterator(out))
+    hidden += e.path().filename().string().rfind(".cacc-staging", 0) == 0;
+  BOOST_TEST(hidden == 1u); // only the live process's
+}

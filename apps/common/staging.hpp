@@ -1,76 +1,7 @@
 #pragma once
-// Outputs of one run, written into a hidden folder inside the output directory and moved into
-// place only when the run succeeds: a run that fails leaves no partial files behind.
-#include "cacc/core/error.hpp"
-
-#include <unistd.h>
-
-#include <filesystem>
-#include <iterator>
-#include <set>
-#include <string>
-#include <vector>
+// The apps' outputs are staged by io::Staging (cacc/io/staging.hpp).
+#include "cacc/io/staging.hpp"
 
 namespace cacc::apps {
-
-class Staging {
-public:
-  explicit Staging(std::string out_dir) : out_(std::move(out_dir)) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    created_ = !fs::exists(out_, ec);
-    fs::create_directories(out_, ec);
-    if (ec || !fs::is_directory(out_)) throw Error(out_ + ": cannot create the output directory");
-    tmp_ = out_ + "/.cacc-staging-" + std::to_string(::getpid());
-    fs::remove_all(tmp_, ec);
-    fs::create_directories(tmp_, ec);
-    if (ec) throw Error(out_ + ": cannot write there (" + ec.message() + ")");
-  }
-  Staging(const Staging&) = delete;
-  Staging& operator=(const Staging&) = delete;
-  ~Staging() {
-    if (committed_) return;
-    std::error_code ec;
-    std::filesystem::remove_all(tmp_, ec);
-    if (created_) std::filesystem::remove(out_, ec); // only if still empty
-  }
-
-  /// Where to write `rel` (a path relative to the output directory) for now.
-  std::string path(const std::string& rel) {
-    const std::filesystem::path p = std::filesystem::path(tmp_) / rel;
-    std::filesystem::create_directories(p.parent_path());
-    files_.push_back(rel);
-    return p.string();
-  }
-  /// The final place of `rel`.
-  std::string final_path(const std::string& rel) const { return out_ + "/" + rel; }
-
-  /// Moves every staged file to its final place, replacing what was there; a staged folder
-  /// (`images/` of cacc-predict) replaces the old one whole, so that it holds this run's files
-  /// only (an earlier run's images stayed beside the new ones).
-  void commit() {
-    namespace fs = std::filesystem;
-    std::set<std::string> folders;
-    for (const auto& rel : files_) {
-      const fs::path r(rel);
-      if (std::distance(r.begin(), r.end()) > 1) {
-        folders.insert(r.begin()->string());
-        continue;
-      }
-      fs::rename(fs::path(tmp_) / rel, fs::path(out_) / rel);
-    }
-    for (const auto& f : folders) {
-      fs::remove_all(fs::path(out_) / f);
-      fs::rename(fs::path(tmp_) / f, fs::path(out_) / f);
-    }
-    fs::remove_all(tmp_);
-    committed_ = true;
-  }
-
-private:
-  std::string out_, tmp_;
-  std::vector<std::string> files_;
-  bool created_ = false, committed_ = false;
-};
-
+using io::Staging;
 } // namespace cacc::apps

@@ -173,7 +173,8 @@ BOOST_AUTO_TEST_CASE(dataset_refuses_clearly) {
 
 // A full disk, made by a file-size limit (writes past it fail with EFBIG; SIGXFSZ ignored): one
 // line naming the file the user asked for, exit 1 (it was a segfault in HDF5's exit handler
-// after the message), and neither the output nor its temporary left behind.
+// after the message, and in H5Fclose for a small model), and neither the output nor its
+// temporary left behind.
 BOOST_AUTO_TEST_CASE(a_full_disk_fails_in_one_line_and_leaves_nothing) {
   TempDir d;
   simulate(d, 1);
@@ -185,6 +186,11 @@ BOOST_AUTO_TEST_CASE(a_full_disk_fails_in_one_line_and_leaves_nothing) {
       {"/cacc-dataset --logs " + d / "s1.h5" + " --joints 2 --stride 20 --out " + d / "o.h5",
        d / "o.h5"},
       {"/cacc-simulate --seed 2 --out " + d / "s2.h5", d / "s2.h5"},
+      // A small model (82 kB as an ensemble of two): HDF5 segfaulted closing it after the failed
+      // write (rc 139), where the others fail earlier.
+      {"/cacc-ensemble --models " + std::string(CACC_SOURCE_DIR) + "/models/default-image.h5 " +
+           CACC_SOURCE_DIR + "/models/default-image.h5 --out " + d / "e.h5",
+       d / "e.h5"},
   };
   for (const auto& c : cases) {
     const auto r = run(limited + c.args + "\"");

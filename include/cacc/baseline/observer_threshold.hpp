@@ -10,8 +10,8 @@
 /// the residual is large (|r| >= collision_nm) or rises fast (5 ms slope >= collision_rate), else
 /// Contact. Every constant is fitted per joint on labelled training logs (fit()).
 #include "cacc/core/error.hpp"
-#include "cacc/data/windows.hpp"
-#include "cacc/io/log_file.hpp"
+#include "cacc/core/torque_log.hpp"
+#include "cacc/dsp/window_spec.hpp"
 
 #include <Eigen/Dense>
 
@@ -33,7 +33,7 @@ struct ObserverThreshold {
   static constexpr int slope_ms = 5;
 
   /// |qdd| of column col at sample i (central differences over +-5 samples), 0 without /qd.
-  static double abs_qdd(const io::TorqueLog& log, std::size_t i, std::size_t col) {
+  static double abs_qdd(const TorqueLog& log, std::size_t i, std::size_t col) {
     if (log.qd.empty()) return 0;
     const std::size_t J = log.joints(), lo = i >= 5 ? i - 5 : 0,
                       hi = std::min(i + 5, log.samples() - 1);
@@ -41,19 +41,20 @@ struct ObserverThreshold {
     const double dt = double(log.time_ms[hi] - log.time_ms[lo]) / 1000.0;
     return std::abs(log.qd[hi * J + col] - log.qd[lo * J + col]) / dt;
   }
-  double threshold(const io::TorqueLog& log, std::size_t i, std::size_t col) const {
+  double threshold(const TorqueLog& log, std::size_t i, std::size_t col) const {
     const Joint& p = joints[col];
     if (!time_varying || log.qd.empty()) return p.c;
     return p.c + p.a * std::abs(log.qd[i * log.joints() + col]) + p.b * abs_qdd(log, i, col);
   }
 
-  /// What the window for decision point ms (as data::window_at) says, per the fitted rules.
+  /// What the window for decision point ms (as the data pipeline's window_at) says, per the fitted
+  /// rules.
   struct Features {
     bool exceeds = false;
     double peak = 0, rate = 0;
   };
-  Features features(const io::TorqueLog& log, std::size_t col, std::int64_t ms,
-                    const data::WindowSpec& spec = {}) const {
+  Features features(const TorqueLog& log, std::size_t col, std::int64_t ms,
+                    const dsp::WindowSpec& spec = {}) const {
     const std::size_t first = log.index_at(ms - spec.lead_ms());
     const std::size_t last = std::min(first + std::size_t(spec.length), log.samples());
     Features f;
@@ -72,8 +73,8 @@ struct ObserverThreshold {
     const Joint& p = joints[col];
     return f.peak >= p.collision_nm || f.rate >= p.collision_rate ? 2 : 1;
   }
-  int classify(const io::TorqueLog& log, std::size_t col, std::int64_t ms,
-               const data::WindowSpec& spec = {}) const {
+  int classify(const TorqueLog& log, std::size_t col, std::int64_t ms,
+               const dsp::WindowSpec& spec = {}) const {
     return classify(features(log, col, ms, spec), col);
   }
 
@@ -81,8 +82,8 @@ struct ObserverThreshold {
   /// of quiet windows stay under it (time-varying: its slopes by least squares of |r| on
   /// |qd| and |qdd| over those samples), then the bands that best separate Contact from
   /// Collision windows (balanced accuracy over windows every `stride` ms).
-  static ObserverThreshold fit(const std::vector<io::TorqueLog>& logs, bool time_varying,
-                               const data::WindowSpec& spec = {}, int stride = 10) {
+  static ObserverThreshold fit(const std::vector<TorqueLog>& logs, bool time_varying,
+                               const dsp::WindowSpec& spec = {}, int stride = 10) {
     if (logs.empty()) throw Error("the observer baseline needs labelled training logs");
     ObserverThreshold m;
     m.time_varying = time_varying;
@@ -113,7 +114,7 @@ struct ObserverThreshold {
       std::vector<double> excess;
       p.c = 0;
       for (const auto& l : logs) {
-        const auto [lo, hi] = data::window_range(l, spec);
+        const auto [lo, hi] = dsp::window_range(l.time_ms, spec);
         for (std::int64_t ms = lo; ms <= hi; ms += stride) {
           const std::size_t first = l.index_at(ms - spec.lead_ms());
           double e = -std::numeric_limits<double>::infinity();
@@ -135,7 +136,7 @@ struct ObserverThreshold {
       // Contact from Collision.
       std::vector<std::pair<Features, int>> w;
       for (const auto& l : logs) {
-        const auto [lo, hi] = data::window_range(l, spec);
+        const auto [lo, hi] = dsp::window_range(l.time_ms, spec);
         for (std::int64_t ms = lo; ms <= hi; ms += stride) {
           const int y = l.label[l.index_at(ms)];
           if (y != 1 && y != 2) continue;

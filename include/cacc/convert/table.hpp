@@ -94,6 +94,11 @@ inline Table read_csv(const std::string& path) {
   std::size_t line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1) { // a byte order mark (spreadsheets write one): UTF-8's is skipped
+      if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+      if (line.rfind("\xFF\xFE", 0) == 0 || line.rfind("\xFE\xFF", 0) == 0)
+        throw Error(path + ": a UTF-16 text file; save it as UTF-8 (or ASCII) CSV");
+    }
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (!detail::trim(line).empty()) break;
   }

@@ -51,6 +51,15 @@ inline CvScheme kfold_scheme(const CvSamples& s, int k, bool random, unsigned se
              random ? random_folds(s.y.size(), k, seed)
                     : folds_of_groups(s.group, s.y, s.classes.size(), k, seed),
              std::vector<std::string>(std::size_t(k))};
+  // Grouped folds spread each class's groups over the folds apart, so with few groups a fold can
+  // stay empty (and would score NaN).
+  const std::set<int> filled(c.folds.begin(), c.folds.end());
+  if (filled.size() < std::size_t(k))
+    throw Error("--kfold " + std::to_string(k) + ": the data's " + std::to_string(units) +
+                " groups (runs or log blocks) fill only " + std::to_string(filled.size()) +
+                " folds (each class's groups are spread over the folds on their own); use "
+                "--kfold " +
+                std::to_string(filled.size()) + " or fewer");
   return c;
 }
 

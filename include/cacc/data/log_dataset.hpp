@@ -7,6 +7,7 @@
 /// so no sample is on both sides. Optional class balancing by undersampling Train, and hard
 /// examples (data/hard_examples.hpp) added to Train again.
 #include "cacc/core/error.hpp"
+#include "cacc/core/fingerprint.hpp"
 #include "cacc/core/random.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/eval/detection.hpp"
@@ -18,9 +19,33 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace cacc::data {
+
+/// A fingerprint of what a log recorded (FNV-1a over its time stamps and torques): two files
+/// with the same fingerprint hold the same recording, whatever their names.
+inline std::uint64_t recording_fingerprint(const io::TorqueLog& log) {
+  Fnv1a h;
+  h.add_bytes(log.time_ms.data(), log.time_ms.size() * sizeof(std::int64_t));
+  h.add_bytes(log.tau.data(), log.tau.size() * sizeof(double));
+  return h.h;
+}
+
+/// Refuses a recording given twice (fingerprints[l]: log l's recording_fingerprint, paths[l]
+/// its file): its windows would land in Train and in Test, and the test score would be one of
+/// training data. The error names both files.
+inline void check_distinct_recordings(const std::vector<std::uint64_t>& fingerprints,
+                                      const std::vector<std::string>& paths,
+                                      const std::string& flag) {
+  std::map<std::uint64_t, std::size_t> seen;
+  for (std::size_t l = 0; l < fingerprints.size(); ++l)
+    if (const auto [it, fresh] = seen.emplace(fingerprints[l], l); !fresh)
+      throw Error(flag + ": " + paths[l] + " holds the same recording as " + paths[it->second] +
+                  " (the same samples): a log given twice would put its windows in Train and "
+                  "in Test");
+}
 
 enum class Split : std::uint8_t { train = 0, test = 1, predict = 2 };
 inline const char* split_name(Split s) {

@@ -114,7 +114,7 @@ inline void check_no_gaps(const io::TorqueLog& log, int period_ms, const std::st
 /// The range of decision points [first, last] whose windows the log holds.
 inline std::pair<std::int64_t, std::int64_t> window_range(const io::TorqueLog& log,
                                                           const WindowSpec& spec) {
-  return {log.time_ms.front() + spec.lead_ms(), log.time_ms.back() - spec.tail_ms()};
+  return dsp::window_range(log.time_ms, spec);
 }
 
 } // namespace cacc::data

@@ -6,8 +6,11 @@
 #include "cacc/core/error.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <span>
 #include <string>
+#include <utility>
 
 namespace cacc::dsp {
 
@@ -29,6 +32,14 @@ struct WindowSpec {
   int tail_ms() const noexcept { return (length - 1 - lead) * period_ms; }
   bool operator==(const WindowSpec&) const = default;
 };
+
+/// The first and last decision points of a log whose samples are stamped time_ms (ascending,
+/// not empty) with whole windows of spec around them.
+inline std::pair<std::int64_t, std::int64_t> window_range(std::span<const std::int64_t> time_ms,
+                                                          const WindowSpec& spec) {
+  if (time_ms.empty()) throw Error("window_range: a log without samples");
+  return {time_ms.front() + spec.lead_ms(), time_ms.back() - spec.tail_ms()};
+}
 
 /// The rates cacc's windows can be cut at: a whole number of milliseconds per sample (time_ms
 /// holds whole milliseconds) that divides the 100 ms window (1000, 500, 250, 200, 100, 50, 40, 20

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -39,6 +40,15 @@ public:
     if (id_ >= 0 && close_) close_(id_);
     id_ = H5I_INVALID_HID;
   }
+  /// Closes now and says whether that worked (a dataset's buffered values are written when it
+  /// is closed: a full disk shows here).
+  herr_t close() {
+    const herr_t r = id_ >= 0 && close_ ? close_(id_) : 0;
+    id_ = H5I_INVALID_HID;
+    return r;
+  }
+  /// Forgets the identifier without closing it.
+  void release() noexcept { id_ = H5I_INVALID_HID; }
 
 private:
   hid_t id_ = H5I_INVALID_HID;
@@ -89,19 +99,31 @@ public:
     detail::quiet();
     hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (id < 0) throw Error(path + ": cannot create file");
-    return File(Handle(id, H5Fclose), path);
+    File f(Handle(id, H5Fclose), path);
+    f.writing_ = true;
+    return f;
+  }
+  File(File&&) noexcept = default;
+  File& operator=(File&&) noexcept = default;
+  /// A file being written is not closed when an error unwinds past it: after a failed write
+  /// (a full disk) HDF5 1.10's H5Fclose crashed (SIGSEGV in H5F__close); the identifier is left
+  /// open instead, and the caller removes the half-written file (io::write_atomically does).
+  ~File() {
+    if (writing_ && std::uncaught_exceptions() > unwinding_) h_.release();
   }
   hid_t id() const { return h_.get(); }
   const std::string& path() const { return path_; }
   void close() {
-    if (h_ && H5Fclose(h_.get()) < 0) throw Error(path_ + ": cannot close file");
-    h_ = Handle(H5I_INVALID_HID, nullptr);
+    // Never closed twice: a failed close is not tried again by the destructor.
+    if (h_ && h_.close() < 0) throw Error(path_ + ": cannot close file");
   }
 
 private:
   File(Handle h, std::string p) : h_(std::move(h)), path_(std::move(p)) {}
   Handle h_;
   std::string path_;
+  bool writing_ = false;
+  int unwinding_ = std::uncaught_exceptions(); ///< exceptions in flight when it was made
 };
 
 namespace detail {
@@ -402,6 +424,7 @@ void write_array(hid_t loc, const std::string& path, const std::vector<std::size
                             H5Dclose, where + ": cannot create dataset " + path);
   detail::check(H5Dwrite(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
                 where + ": cannot write dataset " + path);
+  detail::check(ds.close(), where + ": cannot write dataset " + path); // (buffered values)
 }
 
 } // namespace cacc::h5
