@@ -1,12 +1,11 @@
 #!/usr/bin/python3
 """Do short trials rank configurations as long ones do? (docs/tuning.md, "Short trials").
 
-Trains each configuration below for 27 epochs (no early stopping) with Keras' moving BatchNorm
-statistics (--precise-batchnorm 0) and with precise BatchNorm (the default), and compares the
-validation accuracy after 1, 3 and 9 epochs with the one after 27 by Spearman's rank correlation.
-The training itself is the same either way (the statistics are used only to validate), so one
-history per setting gives every budget: a Hyperband trial of E epochs is the first E epochs of
-such a run.
+Trains each configuration below for 27 epochs (no early stopping) in each of SETTINGS and
+compares the validation accuracy after 1, 3 and 9 epochs with the one after 27 by Spearman's rank
+correlation. The training itself is the same in every setting (what changes is what is validated:
+the statistics and the average), so one history per setting gives every budget: a Hyperband
+trial of E epochs is the first E epochs of such a run.
 
 usage: scripts/rank-short-trials.py DATASET OUT_DIR [--bin build/bin]
 """
@@ -35,6 +34,10 @@ CONFIGS = [
     ("tuned", ["--inner-optimiser", "adam", "--learning-rate", "1e-3"]),
 ]
 BUDGETS = [1, 3, 9]
+# What is validated: Keras' moving BatchNorm statistics, precise BatchNorm (the default), and
+# precise BatchNorm with the weight average warmed up (--ema-warmup).
+SETTINGS = [("keras", ["--precise-batchnorm", "0"]), ("precise", []),
+            ("warmup", ["--ema-warmup"])]
 LONG = 27
 
 
@@ -74,7 +77,7 @@ def main():
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
     acc = {}  # setting -> list of histories
-    for setting, flag in (("keras", "0"), ("precise", "1024")):
+    for setting, extra in SETTINGS:
         acc[setting] = []
         for i, (net, flags) in enumerate(CONFIGS):
             model = os.path.join(a.out, f"{setting}-{i}.h5")
@@ -82,7 +85,7 @@ def main():
             if not os.path.exists(csv_path):
                 cmd = [os.path.join(a.bin, "cacc-train"), "--dataset", a.dataset, "--net", net,
                        "--epochs", str(LONG), "--patience", "0", "--seed", "1",
-                       "--precise-batchnorm", flag, "--model", model] + flags
+                       "--model", model] + extra + flags
                 print(" ".join(cmd), file=sys.stderr, flush=True)
                 subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             h = history(csv_path)

@@ -428,3 +428,52 @@ BOOST_AUTO_TEST_CASE(fit_keeps_the_statistics_of_the_network_it_trained) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(weight_average)
+
+BOOST_AUTO_TEST_CASE(the_warm_up_averages_as_tensorflow_does) {
+  // Two Adam steps on one full batch (one a epoch), replayed by hand on a second trainer; the
+  // kept average after them: m_t w-averaging with m_t = min(0.99, (1 + t) / (10 + t)) when warmed
+  // up (2/11, then 3/12), 0.99 when not.
+  using Flat = Sequential<Input<8, 8, 1>, Flatten, Dense<3>, Softmax>;
+  std::vector<float> x;
+  std::vector<std::uint8_t> y;
+  fitting::bars(64, 4, x, y);
+  std::vector<std::vector<float>> w; // w0, w1, w2: the dense kernel after 0, 1, 2 steps
+  {
+    train::Trainer<Flat, float> t(1, 3);
+    train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+    auto params = t.parameters();
+    for (int s = 0; s <= 2; ++s) {
+      w.push_back(t.weights().layers[1].arrays[0]);
+      if (s == 2) break;
+      t.forward(x.data(), 64, true);
+      t.backward(y.data());
+      opt.step(params);
+    }
+  }
+  auto averaged = [&](bool warmup) {
+    train::Trainer<Flat, float> t(1, 3);
+    train::Optimiser<float> opt(train::OptimiserConfig::keras(train::OptimiserKind::adam));
+    train::FitOptions o;
+    o.epochs = 2, o.batch_size = 64, o.ema = 0.99, o.ema_warmup = warmup, o.restore_best = false,
+    o.patience = 0;
+    train::fit(t, opt, train::Batch{x.data(), y.data(), y.size()}, nullptr, o);
+    return t.weights().layers[1].arrays[0];
+  };
+  for (const bool warmup : {true, false}) {
+    const double m1 = warmup ? 2.0 / 11 : 0.99, m2 = warmup ? 3.0 / 12 : 0.99;
+    const auto got = averaged(warmup);
+    double worst = 0, moved = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      const double e1 = m1 * w[0][i] + (1 - m1) * w[1][i];
+      const double e2 = m2 * e1 + (1 - m2) * w[2][i];
+      worst = std::max(worst, std::abs(double(got[i]) - e2));
+      moved = std::max(moved, std::abs(double(w[2][i]) - double(w[0][i])));
+    }
+    BOOST_TEST(worst < 1e-6, "warm-up " << warmup << ": " << worst);
+    BOOST_TEST(moved > 1e-4); // the steps changed the weights: the average is no identity
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()

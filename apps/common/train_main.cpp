@@ -166,6 +166,10 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                  "against 0.73 +- 0.20 without, thesis data)")
       ->check(real_range(0, 0.99999))
       ->capture_default_str();
+  app.add_flag("--ema-warmup", a.ema_warmup,
+               "warm the moving average up as TensorFlow's ExponentialMovingAverage does: step t "
+               "averages with min(--ema, (1 + t) / (10 + t)), so that a short run validates the "
+               "weights it trained (0.99 over 70 steps keeps half the initialisation)");
   app.add_option("--dropout", a.dropout,
                  "one dropout rate for every Dropout layer (default: each layer's own)")
       ->check(real_range(0, 0.95));

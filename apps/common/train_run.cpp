@@ -135,6 +135,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   train::FitOptions fo;
   fo.epochs = a.epochs, fo.batch_size = a.batch_size, fo.patience = a.patience,
   fo.monitor = a.monitor, fo.ema = a.ema, fo.precise_batchnorm = a.precise_batchnorm;
+  fo.ema_warmup = a.ema_warmup;
   if (const auto profile = dsp::profile_params_for_channels(d.recipe.representation, d.shape.c);
       a.augment && profile) {
     fo.augment = [aug = a.profile_augmentation, p = *profile](float* x, std::size_t n, Rng& r) {

@@ -46,6 +46,7 @@ struct TrainArgs {
   int ensemble = 1;         ///< networks trained per model (and per fold), probabilities averaged
   double max_memory_mb = 0; ///< refuse a run estimated above it (0: the machine's memory)
   bool class_weights = true, random_folds = false, augment = false, cv_only = false;
+  bool ema_warmup = false;                  ///< --ema-warmup
   bool leave_one_joint_out = false;         ///< also cross-validate with one fold per joint
   bool leave_pair_out = false;              ///< ... per (joint, class) pair
   bool leave_one_run_out = false;           ///< ... per group (run or log block)

@@ -50,6 +50,10 @@ struct FitOptions {
   /// weights with this momentum (0: off; Keras' default when on is 0.99). BatchNorm's moving
   /// statistics are taken as they are.
   double ema = 0;
+  /// The average's warm-up (TensorFlow's ExponentialMovingAverage with num_updates): step t
+  /// averages with min(ema, (1 + t) / (10 + t)), so that after a short run the average is of the
+  /// weights trained, not still half their initialisation (0.99 over 70 steps keeps 50 % of it).
+  bool ema_warmup = false;
   /// Precise BatchNorm: after every epoch, before validation and before the weights are kept,
   /// every BatchNorm's statistics are re-estimated as the average batch statistics of this many
   /// training samples (the first of the epoch's shuffled order, not augmented, dropout off, in
@@ -131,7 +135,7 @@ inline std::string run_identity(const FitOptions& o, std::size_t sample_size, co
   }
   std::string s = "data=" + h.hex() + " samples=" + std::to_string(train.n) +
                   " batch_size=" + std::to_string(o.batch_size) + " monitor=" + o.monitor +
-                  " ema=" + std::to_string(o.ema) +
+                  " ema=" + std::to_string(o.ema) + (o.ema_warmup ? " ema_warmup=1" : "") +
                   " precise_batchnorm=" + std::to_string(o.precise_batchnorm);
   if (!o.run.empty()) s += " " + o.run;
   return s;
@@ -252,7 +256,8 @@ inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const
   for (std::size_t i = 0, k = 0; i < ema.layers.size(); ++i)
     for (std::size_t j = 0; j < ema.layers[i].arrays.size(); ++j, ++k) where.push_back({i, j});
   auto update_ema = [&] {
-    const float m = float(o.ema);
+    const double t = double(opt.steps()); // after this step: 1, 2, ...
+    const float m = float(o.ema_warmup ? std::min(o.ema, (1 + t) / (10 + t)) : o.ema);
     for (std::size_t k = 0; k < params.size(); ++k) {
       auto& a = ema.layers[where[k].first].arrays[where[k].second];
       const auto& p = *params[k].value;

@@ -420,6 +420,10 @@ private:
       a.push_back("--resume");
     }
     for (const auto& f : o_.objective_flags()) a.push_back(f);
+    // A short trial validates the weights it trained, not an average still half their start
+    // (rank correlation of 3-epoch with 27-epoch validation accuracy 0.42 without, 0.67 with:
+    // docs/tuning.md, "Short trials").
+    a.push_back("--ema-warmup");
     for (const auto& p : space_.params) {
       if (p.shape) continue;
       a.push_back(p.flag);
