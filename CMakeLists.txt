@@ -168,7 +168,7 @@ target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_
 install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc_tune cacc_convert
         cacc_eval cacc_realtime cacc_data cacc_baseline cacc_plot cacc_codegen cacc_native cacc
         EXPORT caccTargets)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN cli EXCLUDE)
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in
   ${PROJECT_BINARY_DIR}/caccConfig.cmake
@@ -206,6 +206,11 @@ endif()
 
 if(CACC_BUILD_APPS OR CACC_BUILD_GENERATORS)
   find_package(CLI11 REQUIRED)
+  # cacc::cli - the programs' command-line conventions (include/cacc/cli/, on CLI11), shared by
+  # apps/ and generators/; cacc's own programs only: neither installed nor exported.
+  add_library(cacc_cli INTERFACE)
+  add_library(cacc::cli ALIAS cacc_cli)
+  target_link_libraries(cacc_cli INTERFACE cacc_data CLI11::CLI11)
 endif()
 if(CACC_BUILD_APPS)
   add_subdirectory(apps)

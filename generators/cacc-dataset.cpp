@@ -1,5 +1,7 @@
 // cacc-dataset: torque logs -> a dataset, in the thesis's image format or as one HDF5 tensor file.
 //   cacc-dataset --logs a.h5 b.h5 --out DIR [--format thesis|h5] [--joints 2 4] [--balance] ...
+#include "cacc/cli/flags.hpp"
+#include "cacc/cli/log_flags.hpp"
 #include "cacc/data/hard_examples.hpp"
 #include "cacc/data/log_dataset.hpp"
 #include "cacc/data/tensor_dataset.hpp"
@@ -10,8 +12,6 @@
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/train/memory.hpp"
-#include "common/flags.hpp"
-#include "common/log_options.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -233,14 +233,14 @@ int main(int argc, char** argv) {
   bool no_clahe = false, force = false;
   int threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
   std::string split_by = "block", representation = "thesis";
-  apps::LogFlags log_flags;
+  cli::LogFlags log_flags;
   app.add_option("--logs,--log", logs_in, "labelled torque logs (docs/log-format.md)")->required();
   app.add_option("--out", out, "output directory (thesis format) or .h5 file")->required();
   app.add_option("--format", format, "thesis | h5 (default: h5 when --out ends in .h5)")
       ->check(CLI::IsMember({"thesis", "h5"}));
   app.add_option("--joints", o.joints, "joint ids to use (default: all)");
   app.add_option("--stride", o.stride_ms, "ms between decision points")
-      ->check(apps::integer_range(1, 3600000))
+      ->check(cli::integer_range(1, 3600000))
       ->capture_default_str();
   int lead_ms = 50;
   app.add_option("--lead", lead_ms,
@@ -253,13 +253,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"log", "block"}))
       ->capture_default_str();
   app.add_option("--block-ms", o.block_ms, "time block length for --split-by block")
-      ->check(apps::integer_range(100, 86400000))
+      ->check(cli::integer_range(100, 86400000))
       ->capture_default_str();
   app.add_option("--test-fraction", o.test_fraction, "share of logs/blocks for Test")
-      ->check(apps::real_range(0, 1))
+      ->check(cli::real_range(0, 1))
       ->capture_default_str();
   app.add_option("--predict-fraction", o.predict_fraction, "share of logs/blocks for Predict")
-      ->check(apps::real_range(0, 1))
+      ->check(cli::real_range(0, 1))
       ->capture_default_str();
   app.add_flag("--balance", o.balance, "undersample Train to the rarest class");
   app.add_flag("--label-by-link", o.label_by_link,
@@ -271,13 +271,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-per-class", o.max_per_class,
                  "at most this many windows per class and split");
   app.add_option("--seed", o.seed, "seed of the split and the sampling")
-      ->check(apps::integer_range(0))
+      ->check(cli::integer_range(0))
       ->capture_default_str();
   app.add_option("--clahe-clip", pp.clip_limit, "CLAHE clip limit (h5 format)")
-      ->check(apps::non_negative_real())
+      ->check(cli::non_negative_real())
       ->capture_default_str();
   app.add_option("--clahe-tiles", pp.tiles, "CLAHE tiles per side (h5 format)")
-      ->check(apps::integer_range(1, 1024))
+      ->check(cli::integer_range(1, 1024))
       ->capture_default_str();
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
   app.add_option(
@@ -294,19 +294,19 @@ int main(int argc, char** argv) {
   app.add_option("--max-memory-mb", max_memory_mb,
                  "refuse a dataset estimated to need more memory than this (default: the "
                  "machine's)")
-      ->check(apps::non_negative_real());
+      ->check(cli::non_negative_real());
   std::string hard_examples;
   app.add_option("--hard-examples", hard_examples,
                  "add these windows to Train again (cacc-mine's list of a model's false alarms "
                  "and missed collisions on some of these logs), --hard-repeat times each");
   app.add_option("--hard-repeat", o.extra_repeat, "times each hard example is added")
-      ->check(apps::integer_range(1, 1000))
+      ->check(cli::integer_range(1, 1000))
       ->capture_default_str();
   app.add_flag("--force", force, "replace an existing output");
   log_flags.add(app);
   app.footer("Example:\n  cacc-dataset --logs sim1.h5 sim2.h5 --out ds.h5 --representation "
              "profile_arm_detrend --lead 90");
-  cacc::apps::standard_flags(app, argv[0]);
+  cacc::cli::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     o.split_by_log = split_by == "log";

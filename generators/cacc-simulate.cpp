@@ -8,7 +8,7 @@
 #include "cacc/plot/log.hpp"
 #include "cacc/sim/simulator.hpp"
 
-#include "common/flags.hpp"
+#include "cacc/cli/flags.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -106,23 +106,23 @@ int main(int argc, char** argv) {
   cacc::sim::SimOptions opt;
   std::string out, plot;
   app.add_option("--seed", opt.seed, "random seed; the same seed gives the same log")
-      ->check(cacc::apps::integer_range(0))
+      ->check(cacc::cli::integer_range(0))
       ->required();
   app.add_option("--out", out, "output log (HDF5, docs/log-format.md)")->required();
   app.add_option("--duration", opt.duration_s,
                  "seconds; longer than one task (25-35 s) repeats it with new parameters")
-      ->check(cacc::apps::real_range(0, 86400));
+      ->check(cacc::cli::real_range(0, 86400));
   app.add_option("--rate-hz", opt.rate_hz,
                  "sample rate: 1000, or a rate cacc cuts windows at (a whole number of ms a "
                  "sample that divides 100 ms: 500, 250, 200, 100 Hz, ...)")
-      ->check(cacc::apps::real_range(10, 1000))
+      ->check(cacc::cli::real_range(10, 1000))
       ->capture_default_str();
   app.add_flag("--four-classes", opt.four_classes,
                "label a collision during a contact 3 (Contact+Collision)");
   app.add_option("--feel-nm", opt.feel_nm,
                  "a joint feels an event (/joint_label) when its peak force loads the joint "
                  "with more than this torque, Nm")
-      ->check(cacc::apps::non_negative_real())
+      ->check(cacc::cli::non_negative_real())
       ->capture_default_str();
   std::string sensor = "calibrated", sensor_params;
   app.add_option("--sensor", sensor,
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--plot", plot, "also draw the log as a PNG (joints over time, labels shaded)");
   app.footer("Example:\n  cacc-simulate --seed 3 --duration 300 --out sim3.h5 --plot sim3.png");
-  cacc::apps::standard_flags(app, argv[0]);
+  cacc::cli::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
     // Both outputs are checked before the simulation, and the plot is drawn before the log is

@@ -45,5 +45,10 @@ for umbrella in "$src"/include/cacc/*.hpp; do
     fi
   done < <(grep -hE '^#include "cacc/[a-z_]+[/.]' "$umbrella" || true)
 done
+# The generators are programs on the library alone: nothing of apps/ (apps/common included).
+while IFS= read -r hit; do
+  echo "${hit#"$src"/}: a generator includes apps/ (its flags are cacc/cli/)"
+  bad=1
+done < <(grep -rHnE '^#include "(common|\.\./apps)/' "$src"/generators || true)
 [ $bad = 0 ] && echo "layering: every include of include/cacc/ follows docs/architecture.md"
 exit $bad
