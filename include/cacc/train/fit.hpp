@@ -47,8 +47,9 @@ struct FitOptions {
   /// the weight averaging are always compared.
   std::string run;
   /// Keras' `use_ema`: validate, keep and return an exponential moving average of the trained
-  /// weights with this momentum (0: off; Keras' default when on is 0.99). BatchNorm's moving
-  /// statistics are taken as they are.
+  /// weights with this momentum (0: off; Keras' default when on is 0.99). BatchNorm's
+  /// statistics are the live network's, re-estimated on the average (precise_batchnorm) or, with
+  /// precise_batchnorm 0, taken as they are.
   double ema = 0;
   /// The average's warm-up (TensorFlow's ExponentialMovingAverage with num_updates): step t
   /// averages with min(ema, (1 + t) / (10 + t)), so that after a short run the average is of the
@@ -359,6 +360,7 @@ inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const
     e.loss = loss_sum / double(train.n);
     e.accuracy = double(correct) / double(train.n);
     e.learning_rate = opt.config().learning_rate;
+    // (set_batchnorm_averaging says whether the network has a BatchNorm at all)
     const bool bn = o.precise_batchnorm > 0 && t.set_batchnorm_averaging(false);
     if (bn || (val && val->n)) {
       Weights live;
