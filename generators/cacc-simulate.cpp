@@ -11,6 +11,8 @@
 #include "cacc/cli/flags.hpp"
 
 #include <CLI/CLI.hpp>
+
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -139,8 +141,7 @@ int main(int argc, char** argv) {
   cacc::cli::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
-    // Both outputs are checked before the simulation, and the plot is drawn before the log is
-    // written: a bad --plot leaves no log behind.
+    // Both outputs are checked before the simulation; both are written or neither.
     if (sensor == "legacy") {
       if (!sensor_params.empty())
         throw cacc::Error("--sensor-params overrides the calibrated model, not --sensor legacy");
@@ -153,7 +154,21 @@ int main(int argc, char** argv) {
     cacc::io::check_writable(out);
     if (!plot.empty()) cacc::io::check_writable(plot);
     const auto log = cacc::sim::simulate(opt);
-    cacc::io::write_log(out, log);
+    const cv::Mat picture =
+        plot.empty()
+            ? cv::Mat()
+            : cacc::plot::plot_log(log, "cacc-simulate --seed " + std::to_string(opt.seed) +
+                                            ": tau_ext per joint [Nm]");
+    // The plot first: when it cannot be written, nothing has changed (a log already at --out
+    // stays as it was); when the log then cannot be written, the plot goes too.
+    if (!plot.empty()) cacc::image::write_png(plot, picture);
+    try {
+      cacc::io::write_log(out, log);
+    } catch (...) {
+      std::error_code ec;
+      if (!plot.empty()) std::filesystem::remove(plot, ec);
+      throw;
+    }
     std::size_t counts[4] = {};
     for (auto l : log.label) ++counts[l];
     std::cout << "wrote " << out << ": " << double(log.samples()) / opt.rate_hz << " s, "
@@ -164,12 +179,7 @@ int main(int argc, char** argv) {
     for (const auto& e : log.events)
       std::cout << "  " << e.start_ms << "-" << e.end_ms << " ms  " << e.description << "  (peak "
                 << e.peak_force_n << " N)\n";
-    if (!plot.empty()) {
-      cacc::image::write_png(plot, cacc::plot::plot_log(log, "cacc-simulate --seed " +
-                                                                 std::to_string(opt.seed) +
-                                                                 ": tau_ext per joint [Nm]"));
-      std::cout << "plot: " << plot << "\n";
-    }
+    if (!plot.empty()) std::cout << "plot: " << plot << "\n";
   } catch (const std::exception& e) {
     std::cerr << "cacc-simulate: error: " << e.what() << "\n";
     return 1;

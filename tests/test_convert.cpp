@@ -86,7 +86,7 @@ BOOST_AUTO_TEST_CASE(csv_refusals_name_the_file_line_and_column) {
   BOOST_TEST(convert::read_csv(dir / "bom.csv").names ==
                  (std::vector<std::string>{"time_ms", "tau"}),
              boost::test_tools::per_element());
-  BOOST_TEST(contains(err(std::string("\xFF\xFEt\0,\0a\0\n\0", 12)),
+  BOOST_TEST(contains(err(std::string("\xFF\xFEt\0,\0a\0\n\0", 10)),
                       "b.csv: a UTF-16 text file; save it as UTF-8"));
   BOOST_TEST(contains(error_of([&] { (void)convert::read_csv(dir / "none.csv"); }),
                       "none.csv: cannot open"));

@@ -4,6 +4,7 @@
 #include "cacc/io/log_file.hpp"
 #include "cacc/io/staging.hpp"
 #include "common/files.hpp"
+#include "error_of.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -356,4 +357,17 @@ BOOST_AUTO_TEST_CASE(staged_outputs_appear_whole_and_a_killed_runs_are_cleared) 
   for (const auto& e : fs::directory_iterator(out))
     hidden += e.path().filename().string().rfind(".cacc-staging", 0) == 0;
   BOOST_TEST(hidden == 1u); // only the live process's
+  // A target that is a directory fails the commit before anything moves (the other file too).
+  fs::create_directories(out + "/d.txt");
+  {
+    io::Staging st(out);
+    std::ofstream(st.path("a.txt")) << "new";
+    std::ofstream(st.path("d.txt")) << "d";
+    BOOST_TEST(test::error_of([&] { st.commit(); }) ==
+               out + "/d.txt: is a directory, not a file; nothing was written");
+  }
+  std::string a;
+  std::ifstream(out + "/a.txt") >> a;
+  BOOST_TEST(a == "a"); // the earlier run's
+  BOOST_TEST(fs::is_directory(out + "/d.txt"));
 }

@@ -186,6 +186,8 @@ BOOST_AUTO_TEST_CASE(a_full_disk_fails_in_one_line_and_leaves_nothing) {
       {"/cacc-dataset --logs " + d / "s1.h5" + " --joints 2 --stride 20 --out " + d / "o.h5",
        d / "o.h5"},
       {"/cacc-simulate --seed 2 --out " + d / "s2.h5", d / "s2.h5"},
+      // the plot cannot be written: no log either
+      {"/cacc-simulate --seed 2 --out " + d / "s3.h5" + " --plot " + d / "s3.png", d / "s3.png"},
       // A small model (82 kB as an ensemble of two): HDF5 segfaulted closing it after the failed
       // write (rc 139), where the others fail earlier.
       {"/cacc-ensemble --models " + std::string(CACC_SOURCE_DIR) + "/models/default-image.h5 " +
@@ -204,6 +206,7 @@ BOOST_AUTO_TEST_CASE(a_full_disk_fails_in_one_line_and_leaves_nothing) {
     for (const auto& e : fs::directory_iterator(d.path))
       BOOST_TEST(e.path().string().find(".tmp-") == std::string::npos, e.path());
   }
+  BOOST_TEST(!fs::exists(d / "s3.h5"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -54,17 +54,24 @@ public:
   /// Moves every staged file to its final place, replacing what was there; a staged folder
   /// (`images/` of cacc-predict) replaces the old one whole, so that it holds this run's files
   /// only (an earlier run's images stayed beside the new ones).
+  /// Every target is checked before the first is moved: a file whose place is a directory (or
+  /// a folder whose place is a file) fails the commit with nothing moved.
   void commit() {
     namespace fs = std::filesystem;
-    std::set<std::string> folders;
+    std::set<std::string> folders, files;
     for (const auto& rel : files_) {
       const fs::path r(rel);
-      if (std::distance(r.begin(), r.end()) > 1) {
-        folders.insert(r.begin()->string());
-        continue;
-      }
-      fs::rename(fs::path(tmp_) / rel, fs::path(out_) / rel);
+      (std::distance(r.begin(), r.end()) > 1 ? folders : files).insert(r.begin()->string());
     }
+    std::error_code ec;
+    for (const auto& f : files)
+      if (fs::is_directory(fs::symlink_status(fs::path(out_) / f, ec)))
+        throw Error(final_path(f) + ": is a directory, not a file; nothing was written");
+    for (const auto& f : folders)
+      if (const auto st = fs::symlink_status(fs::path(out_) / f, ec);
+          fs::exists(st) && !fs::is_directory(st))
+        throw Error(final_path(f) + ": is not a directory; nothing was written");
+    for (const auto& f : files) fs::rename(fs::path(tmp_) / f, fs::path(out_) / f);
     for (const auto& f : folders) {
       fs::remove_all(fs::path(out_) / f);
       fs::rename(fs::path(tmp_) / f, fs::path(out_) / f);
