@@ -138,8 +138,10 @@ target_include_directories(cacc_convert SYSTEM INTERFACE
 # The rooms above these have targets of their own too, each linking what its headers include
 # (docs/architecture.md's rooms table): eval (std only), realtime (dsp, eval), data (io, dsp,
 # image, eval, realtime), baseline (dsp: its logs are core's plain data), plot (image, io, train,
-# eval, realtime), codegen (io, dsp, realtime, tune).
-foreach(_room eval realtime data baseline plot codegen)
+# eval, realtime), codegen (io, dsp, realtime, tune), registry (io, dsp, data, realtime: the
+# compiled networks and their loops), jobs (registry, data, train, plot, nlohmann-json: a
+# training run).
+foreach(_room eval realtime data baseline plot codegen registry jobs)
   add_library(cacc_${_room} INTERFACE)
   add_library(cacc::${_room} ALIAS cacc_${_room})
   set_target_properties(cacc_${_room} PROPERTIES EXPORT_NAME ${_room})
@@ -150,6 +152,9 @@ target_link_libraries(cacc_data INTERFACE cacc_io cacc_dsp cacc_image cacc_eval 
 target_link_libraries(cacc_baseline INTERFACE cacc_dsp)
 target_link_libraries(cacc_plot INTERFACE cacc_image cacc_io cacc_train cacc_eval cacc_realtime)
 target_link_libraries(cacc_codegen INTERFACE cacc_io cacc_dsp cacc_realtime cacc_tune)
+target_link_libraries(cacc_registry INTERFACE cacc_io cacc_dsp cacc_data cacc_realtime)
+target_link_libraries(cacc_jobs INTERFACE cacc_registry cacc_data cacc_train cacc_plot
+                                          nlohmann_json::nlohmann_json)
 
 # cacc::native - opt-in: -march=native for a consumer's own code that includes cacc's kernels
 # (cacc's targets carry no target flags; its own programs take CACC_ARCH_FLAGS).
@@ -163,11 +168,11 @@ add_library(cacc::cacc ALIAS cacc)
 set_target_properties(cacc PROPERTIES EXPORT_NAME cacc)
 target_link_libraries(cacc INTERFACE cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train
                                      cacc_tune cacc_eval cacc_realtime cacc_data cacc_baseline
-                                     cacc_plot cacc_codegen)
+                                     cacc_plot cacc_codegen cacc_registry cacc_jobs)
 
 install(TARGETS cacc_core cacc_io cacc_dsp cacc_image cacc_sim cacc_train cacc_tune cacc_convert
-        cacc_eval cacc_realtime cacc_data cacc_baseline cacc_plot cacc_codegen cacc_native cacc
-        EXPORT caccTargets)
+        cacc_eval cacc_realtime cacc_data cacc_baseline cacc_plot cacc_codegen cacc_registry
+        cacc_jobs cacc_native cacc EXPORT caccTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN cli EXCLUDE)
 install(EXPORT caccTargets NAMESPACE cacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cacc)
 configure_package_config_file(cmake/caccConfig.cmake.in

@@ -1,27 +1,27 @@
-
-
-# The catalogue of compiled networks (common/catalogue.hpp): one inference and one training
-# translation unit per entry, generated here from its CACC_NETWORK lines, so that each network is
-# instantiated once and the two cores compile them in parallel.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS common/catalogue.hpp)
-file(STRINGS common/catalogue.hpp _cacc_entries REGEX "^  CACC_NETWORK\\(")
+# The catalogue of compiled networks (include/cacc/registry/catalogue.hpp): one inference and one
+# training translation unit per entry, generated here from its CACC_NETWORK lines into
+# compiled/ (apps/compiled/*.cpp.in: instantiations only), so that each network is instantiated
+# once and the two cores compile them in parallel.
+set(_catalogue ${PROJECT_SOURCE_DIR}/include/cacc/registry/catalogue.hpp)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_catalogue})
+file(STRINGS ${_catalogue} _cacc_entries REGEX "^  CACC_NETWORK\\(")
 list(LENGTH _cacc_entries _cacc_networks)
 if(_cacc_networks EQUAL 0)
-  message(FATAL_ERROR "apps/common/catalogue.hpp: no CACC_NETWORK entry found")
+  message(FATAL_ERROR "${_catalogue}: no CACC_NETWORK entry found")
 endif()
 math(EXPR _cacc_last "${_cacc_networks} - 1")
 set(CACC_CATALOGUE_NET_SOURCES)
 set(CACC_CATALOGUE_TRAIN_SOURCES)
 foreach(I RANGE ${_cacc_last})
-  configure_file(common/catalogue_net.cpp.in catalogue/catalogue_net_${I}.cpp @ONLY)
-  configure_file(common/catalogue_train.cpp.in catalogue/catalogue_train_${I}.cpp @ONLY)
-  list(APPEND CACC_CATALOGUE_NET_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/catalogue/catalogue_net_${I}.cpp)
+  configure_file(compiled/network.cpp.in compiled/network_${I}.cpp @ONLY)
+  configure_file(compiled/train_network.cpp.in compiled/train_network_${I}.cpp @ONLY)
+  list(APPEND CACC_CATALOGUE_NET_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/compiled/network_${I}.cpp)
   list(APPEND CACC_CATALOGUE_TRAIN_SOURCES
-       ${CMAKE_CURRENT_BINARY_DIR}/catalogue/catalogue_train_${I}.cpp)
+       ${CMAKE_CURRENT_BINARY_DIR}/compiled/train_network_${I}.cpp)
 endforeach()
 
-# The compiled networks, each instantiated once, shared by every app.
-add_library(cacc_app_common STATIC common/registry.cpp ${CACC_CATALOGUE_NET_SOURCES})
+# The compiled networks (cacc/registry/networks.hpp), each instantiated once, shared by every app.
+add_library(cacc_app_common STATIC ${CACC_CATALOGUE_NET_SOURCES})
 target_include_directories(cacc_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_app_common PUBLIC cacc::cacc cacc_build_flags CLI11::CLI11)
 
@@ -40,10 +40,10 @@ set(CACC_MODEL_DEFINES
 target_compile_definitions(cacc-predict PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-predict)
 
-# The real-time loop on a log: every compiled streaming classifier instantiated once, for
-# cacc-replay, cacc-calibrate and cacc-predict (it also replaces their operator new, to count
-# allocations).
-add_library(cacc_replay_loop STATIC common/replay_loop.cpp)
+# The real-time loop on a log (cacc/registry/loops.hpp): every compiled streaming classifier
+# instantiated once, for cacc-replay, cacc-calibrate and cacc-predict (it also replaces their
+# operator new, to count allocations).
+add_library(cacc_replay_loop STATIC compiled/loops.cpp)
 target_include_directories(cacc_replay_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_replay_loop PUBLIC cacc_app_common cacc::cacc cacc_build_flags)
 
@@ -76,7 +76,7 @@ install(TARGETS cacc-spectrogram)
 
 # Training: each network's trainer instantiated once.
 # cacc-train's command line and data loading (no network in it), shared with the trial trainers.
-add_library(cacc_train_main STATIC common/train_main.cpp common/train_run.cpp common/train_kernels.cpp)
+add_library(cacc_train_main STATIC common/train_main.cpp compiled/train_kernels.cpp)
 target_include_directories(cacc_train_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cacc_train_main PUBLIC cacc::cacc cacc_build_flags nlohmann_json::nlohmann_json
                                       PRIVATE CLI11::CLI11)
@@ -219,7 +219,7 @@ install(FILES ${PROJECT_BINARY_DIR}/install-tune/toolchain.txt
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cacc/tune)
 install(TARGETS cacc_train_main ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}/cacc)
 install(FILES cacc-trial.cpp DESTINATION ${_tune_src}/apps)
-install(FILES common/net_ops.hpp common/train_main.hpp DESTINATION ${_tune_src}/apps/common)
+install(FILES common/train_main.hpp DESTINATION ${_tune_src}/apps/common)
 install(FILES tune/example_candidate.hpp DESTINATION ${_tune_src}/apps/tune)
 
 add_executable(cacc-evaluate cacc-evaluate.cpp)

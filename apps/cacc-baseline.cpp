@@ -9,10 +9,10 @@
 #include "cacc/eval/detection.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
+#include "cacc/registry/networks.hpp"
 #include "cacc/train/metrics.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
-#include "common/registry.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -106,8 +106,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     // One window for every method: the model's (its rate and lead), or --lead at 1 kHz.
-    std::optional<apps::LoadedNetwork> net;
-    if (!model.empty()) net = apps::load_network(model);
+    std::optional<registry::LoadedNetwork> net;
+    if (!model.empty()) net = registry::load_network(model);
     data::WindowSpec spec = net ? net->recipe.window : data::WindowSpec{};
     if (lead) spec = data::window_spec_at(spec.rate_hz(), *lead, "--lead");
     const std::string whose = net ? "the model's" : "";

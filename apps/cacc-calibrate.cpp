@@ -10,9 +10,10 @@
 #include "cacc/io/model_file.hpp"
 #include "cacc/plot/sweep.hpp"
 #include "cacc/realtime/calibrate.hpp"
+#include "cacc/registry/loops.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
-#include "common/replay_loop.hpp"
+#include "common/loop_messages.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -72,9 +73,9 @@ int main(int argc, char** argv) {
     io::check_not_input(out, "--out", inputs);
     io::check_not_input(plot, "--plot", inputs);
     // The loop and schedule cacc-replay runs by default.
-    const apps::ModelLoop loop = apps::loop_for(model);
+    const registry::ModelLoop loop = registry::loop_for(model);
     const io::Model& m = loop.model;
-    const apps::LoopFn run = loop.run;
+    const registry::LoopFn run = loop.run;
     // Plain argmax and the model's preprocessing: the candidates are replayed from the record.
     rt::StreamConfig cfg = loop.config();
     const rt::OperatingPoint recorded = loop.recipe.operating_point.value_or(rt::OperatingPoint{});
@@ -87,7 +88,7 @@ int main(int argc, char** argv) {
       read.push_back(loop.joints_of(log_flags.read(p, loop.spec().rate_hz(), "the model's"), p));
       loop.check_labelled(read.back(), p, "calibration");
     }
-    std::vector<apps::LoopRun> runs;
+    std::vector<registry::LoopRun> runs;
     std::vector<rt::LoopTrace> traces;
     for (std::size_t i = 0; i < read.size(); ++i) {
       std::fprintf(stderr, "\r  replaying %zu/%zu logs", i + 1, read.size());
@@ -103,7 +104,7 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < read.size(); ++i)
       traces.push_back({read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision,
                         loop.spec().period_ms});
-    const auto rows = rt::sweep<apps::loop_joints>(traces, thresholds, confirmations, base);
+    const auto rows = rt::sweep<registry::loop_joints>(traces, thresholds, confirmations, base);
     if (rows.front().detection.collisions == 0)
       throw Error("the logs hold no labelled collision: nothing to calibrate on");
     const auto chosen = rt::choose(rows, max_fa, max_delay);

@@ -7,8 +7,8 @@
 //   cacc-ensemble --models a.h5 b.h5 [c.h5 ...] --out e.h5
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/registry/networks.hpp"
 #include "common/flags.hpp"
-#include "common/registry.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -34,18 +34,18 @@ int main(int argc, char** argv) {
       throw Error("--models: give 2 or more models to join (one is already a model)");
     io::check_writable(out);
     io::check_not_input(out, "--out", models);
-    std::vector<apps::OpenedModel> opened;
+    std::vector<registry::OpenedModel> opened;
     std::vector<Weights> members;
     for (const auto& path : models) {
-      opened.push_back(apps::open_model(path)); // names the file on a mismatch
-      const apps::OpenedModel& o = opened.back();
+      opened.push_back(registry::open_model(path)); // names the file on a mismatch
+      const registry::OpenedModel& o = opened.back();
       if (o.entry != opened.front().entry)
         throw Error(path + ": another network than " + models.front() + "'s (" +
                     opened.front().entry->name + "): an ensemble's members are one network");
       check_same_inputs(opened.front().recipe, models.front(), o.recipe, path);
       for (auto& w : o.model.all()) members.push_back(std::move(w));
     }
-    const apps::NetworkEntry& net = *opened.front().entry;
+    const registry::NetworkEntry& net = *opened.front().entry;
     if (int(members.size()) > io::max_ensemble)
       throw Error("--models: " + std::to_string(members.size()) + " networks in all; an ensemble " +
                   "holds at most " + std::to_string(io::max_ensemble));

@@ -7,11 +7,11 @@
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/plot/confusion.hpp"
+#include "cacc/registry/networks.hpp"
 #include "cacc/train/metrics.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
 #include "common/json_report.hpp"
-#include "common/registry.hpp"
 #include "common/staging.hpp"
 
 #include <CLI/CLI.hpp>
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
                     "); the shipped image model is the default for thesis-format directories");
       model = apps::default_image_model();
     }
-    auto loaded = apps::load_network(model, threads);
+    auto loaded = registry::load_network(model, threads);
     auto& net = *loaded.net;
     const ModelRecipe& recipe = loaded.recipe;
     std::vector<float> x;

@@ -4,8 +4,8 @@
 //   cacc-export --model M.h5 --out model.hpp [--namespace my_model]
 #include "cacc/codegen/model_header.hpp"
 #include "cacc/io/atomic.hpp"
+#include "cacc/registry/networks.hpp"
 #include "common/flags.hpp"
-#include "common/registry.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
     codegen::check_namespace(ns); // before the model is read
     io::check_writable(out);
     io::check_not_input(out, "--out", {model});
-    const apps::OpenedModel o = apps::open_model(model);
-    const apps::NetworkEntry& entry = *o.entry;
+    const registry::OpenedModel o = registry::open_model(model);
+    const registry::NetworkEntry& entry = *o.entry;
     codegen::write_model_header(model, o.model, o.recipe, entry.topology, entry.type, entry.name,
                                 ns, out);
     std::cout << "wrote " << out << " (" << entry.name << ", " << o.recipe.representation << ")\n";

@@ -8,9 +8,10 @@
 //             [--missed-probability 0.5] [--margin-ms 200]
 #include "cacc/data/hard_examples.hpp"
 #include "cacc/io/atomic.hpp"
+#include "cacc/registry/loops.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
-#include "common/replay_loop.hpp"
+#include "common/loop_messages.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
     data::check_mining_rules(rules);
     io::check_writable(out);
     io::check_not_input(out, "--out", logs);
-    const apps::ModelLoop loop = apps::loop_for(model);
+    const registry::ModelLoop loop = registry::loop_for(model);
     rt::StreamConfig cfg = loop.config();
     cfg.collision_probability = 0; // plain argmax: the rules read the probabilities
     const bool whole_arm = loop.schedule == "whole-arm";
@@ -68,10 +69,10 @@ int main(int argc, char** argv) {
     std::size_t false_alarms = 0, missed = 0;
     for (std::size_t i = 0; i < logs.size(); ++i) {
       const io::TorqueLog l = read(logs[i]);
-      const apps::LoopRun r = loop.run(l, loop.members, cfg, false);
+      const registry::LoopRun r = loop.run(l, loop.members, cfg, false);
       const rt::LoopTrace t{l.time_ms, l.label, r.cls, r.p_collision, loop.spec().period_ms};
-      const auto hard = data::mine_hard_examples<apps::loop_joints>(t, loop.spec(), l.joint_ids,
-                                                                    whole_arm, rules, logs[i]);
+      const auto hard = data::mine_hard_examples<registry::loop_joints>(t, loop.spec(), l.joint_ids,
+                                                                        whole_arm, rules, logs[i]);
       std::size_t fa = 0;
       for (const auto& h : hard) fa += h.kind == data::HardKind::false_alarm;
       std::printf("%zu/%zu %s: false_alarm_windows=%zu missed_windows=%zu\n", i + 1, logs.size(),

@@ -22,13 +22,14 @@
 #include "cacc/realtime/calibrate.hpp"
 #include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/stream.hpp"
+#include "cacc/registry/loops.hpp"
+#include "cacc/registry/networks.hpp"
 #include "cacc/sim/simulator.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
 #include "common/json_report.hpp"
 #include "common/log_options.hpp"
-#include "common/registry.hpp"
-#include "common/replay_loop.hpp"
+#include "common/loop_messages.hpp"
 #include "common/staging.hpp"
 
 #include <CLI/CLI.hpp>
@@ -186,7 +187,7 @@ void put_summary(apps::JsonReport& j, const std::vector<Row>& rows,
 }
 
 struct Common {
-  apps::LoadedNetwork net;
+  registry::LoadedNetwork net;
   std::string model_path, out_dir, csv;
   bool json = false; ///< stdout: one JSON object of the results, nothing else
 };
@@ -463,7 +464,7 @@ int predict_log(Common& c, const io::TorqueLog& log, const std::string& source, 
 /// The whole log through the real-time loop cacc-replay runs, at the operating point the model
 /// records: the arm's state per tick, detection against the labels, the tick latency, a
 /// whole-arm timeline.
-int predict_loop(const std::string& model_path, const apps::ModelLoop& loop,
+int predict_loop(const std::string& model_path, const registry::ModelLoop& loop,
                  const io::TorqueLog& unordered, const std::string& source,
                  const std::string& out_dir, bool json) {
   const io::TorqueLog log = loop.joints_of(unordered, source); // the model's joints, by id
@@ -471,16 +472,17 @@ int predict_loop(const std::string& model_path, const apps::ModelLoop& loop,
   const auto& point = loop.recipe.operating_point;
   const data::WindowSpec& spec = loop.spec();
   data::check_rate(log, source, spec.rate_hz(), "the model's");
-  if (log.joints() != std::size_t(apps::loop_joints))
+  if (log.joints() != std::size_t(registry::loop_joints))
     throw Error(source + ": " + std::to_string(log.joints()) +
-                " joints; the real-time loop is compiled for " + std::to_string(apps::loop_joints));
+                " joints; the real-time loop is compiled for " +
+                std::to_string(registry::loop_joints));
   if (log.samples() < std::size_t(spec.length))
     throw Error(source + ": " + std::to_string(log.samples()) +
                 " samples, fewer than one window of " + std::to_string(spec.length) +
                 ": nothing would be classified");
   apps::Staging st(out_dir);
   if (::isatty(2)) std::cerr << "  " << log.samples() << " ticks through the loop...\n";
-  const apps::LoopRun r = loop.run(log, loop.members, cfg, false);
+  const registry::LoopRun r = loop.run(log, loop.members, cfg, false);
 
   const std::size_t n = log.samples();
   const bool labelled = !log.label.empty();
@@ -689,17 +691,17 @@ int main(int argc, char** argv) {
                                   : apps::default_model();
     // What the file says about itself decides the mode; the file is opened once, and its
     // network goes to the loop or is loaded here for everything else.
-    apps::OpenedModel opened = apps::open_model(c.model_path);
+    registry::OpenedModel opened = registry::open_model(c.model_path);
     const data::WindowSpec spec = opened.recipe.window;
     const bool windowed = q.joint || q.start || q.end;
     const bool arm_model = dsp::whole_arm_representation(opened.recipe.representation);
     const bool to_loop = !raw && !images && (loop || (!windowed && (input.empty() || arm_model)));
-    std::optional<apps::ModelLoop> model_loop;
+    std::optional<registry::ModelLoop> model_loop;
     if (to_loop) {
-      model_loop = apps::loop_for(std::move(opened), c.model_path);
+      model_loop = registry::loop_for(std::move(opened), c.model_path);
       log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
     } else
-      c.net = apps::load_network(std::move(opened), raw ? threads : 1);
+      c.net = registry::load_network(std::move(opened), raw ? threads : 1);
     c.out_dir = out_dir, c.csv = csv, c.json = json;
     if (raw) {
       if (input.empty()) throw Error("--raw needs --input X.h5");

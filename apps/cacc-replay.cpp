@@ -11,11 +11,12 @@
 #include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/stream.hpp"
 #include "cacc/realtime/thread.hpp"
+#include "cacc/registry/loops.hpp"
 #include "common/default_model.hpp"
 #include "common/flags.hpp"
 #include "common/json_report.hpp"
 #include "common/log_options.hpp"
-#include "common/replay_loop.hpp"
+#include "common/loop_messages.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -32,8 +33,8 @@ using namespace cacc;
 
 namespace {
 
-constexpr int J = apps::loop_joints;
-using Run = apps::LoopRun;
+constexpr int J = registry::loop_joints;
+using Run = registry::LoopRun;
 
 /// The observer threshold baseline in the same loop shape: it is cheap enough to judge every
 /// joint on every tick, each on its window [t - 99, t], debounced the same way.
@@ -136,7 +137,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (model.empty()) model = apps::default_model();
-    const apps::ModelLoop loop = apps::loop_for(model, schedule);
+    const registry::ModelLoop loop = registry::loop_for(model, schedule);
     const std::string& net = loop.net;
     const std::string& rep = loop.recipe.representation;
     // The operating point the model records (else the defaults), each flag given overriding

@@ -6,12 +6,12 @@
 #endif
 #include CACC_CANDIDATE_HEADER
 
-#include "common/net_ops.hpp"
+#include "cacc/jobs/net_ops.hpp"
 #include "common/train_main.hpp"
 
 int main(int argc, char** argv) {
-  const cacc::apps::TrainNet nets[] = {
-      cacc::apps::train_net<cacc::tune::Candidate>("candidate", cacc::tune::candidate_type)};
+  const cacc::jobs::TrainNet nets[] = {
+      cacc::jobs::train_net<cacc::tune::Candidate>("candidate", cacc::tune::candidate_type)};
   return cacc::apps::train_main(argc, argv, nets,
                                 std::string("cacc-trial: train the candidate network ") +
                                     cacc::tune::candidate_name + " (cacc-train's flags)");

@@ -1,127 +1,32 @@
-// cacc-train's command line and data loading, shared by cacc-train and the trial trainers that
-// cacc-tune compiles (one per candidate network).
+// cacc-train's command line, shared by cacc-train and the trial trainers that cacc-tune compiles
+// (one per candidate network): the flags into jobs::TrainArgs, then the library's run
+// (cacc/jobs/train_run.hpp) on the samples it loads (cacc/jobs/train_data.hpp). This is the one
+// translation unit of the training programs that compiles the run.
 #include "train_main.hpp"
-#include "training.hpp"
 
 #include "cacc/codegen/model_header.hpp"
+#include "cacc/jobs/train_data.hpp"
+#include "cacc/jobs/train_run.hpp"
 #include "flags.hpp"
 
-#include "cacc/data/split.hpp"
-#include "cacc/data/tensor_dataset.hpp"
-#include "cacc/data/thesis_dataset.hpp"
-#include "cacc/data/thesis_images.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/realtime/recipe.hpp"
 
 #include <CLI/CLI.hpp>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
-#include <map>
-#include <thread>
 
 namespace cacc::apps {
 
-namespace {
-
-/// Says what is being decoded when it starts, and how far it got on a terminal.
-data::Progress decoding(const std::string& what) {
-  return [what, tty = ::isatty(2) != 0](std::size_t done, std::size_t total) {
-    if (done == 1) std::printf("loading %s\n", what.c_str()), std::fflush(stdout);
-    if (tty) std::fprintf(stderr, "\r  %zu/%zu images%s", done, total, done == total ? "\n" : "");
-  };
-}
-
-/// One split of a dataset in memory: a thesis-format directory (its images preprocessed with pp)
-/// or an HDF5 tensor file.
-/// A thesis-format directory gives the network what it takes: the preprocessed image, or for a
-/// profile network (input 1 x 129 x C) each image's spectrum profile (docs/dataset-format.md).
-TrainData load_split(const std::string& dataset, const std::string& format,
-                     const std::string& split, const dsp::PreprocessParams& pp, DynShape input,
-                     const data::InputCache& cache) {
-  TrainData d;
-  d.source = dataset;
-  if (format == "thesis") {
-    const auto ds = data::read_thesis_dataset(dataset, split, split == "Train");
-    for (const auto& s : ds.samples) d.y.push_back(std::uint8_t(s.class_id));
-    for (const auto& s : ds.samples) d.joint.push_back(s.window.joint);
-    for (int g : data::run_ids(ds)) d.group.push_back(g);
-    d.recipe.classes = ds.class_names;
-    if (input.h == 1) {
-      const auto p = dsp::profile_params_of("profile");
-      if (input != DynShape{1, dsp::profile_bins, p->channels()})
-        throw Error(dataset + ": thesis images give profiles of 1x129x" +
-                    std::to_string(p->channels()) + ", the network takes " + input.str());
-      d.x = data::load_profiles(ds, *p, cache,
-                                decoding("the spectrum profiles of " +
-                                         std::to_string(ds.samples.size()) + " images of " +
-                                         dataset));
-      d.shape = input, d.recipe.representation = "profile";
-    } else {
-      d.x = data::load_tensors(
-          ds, pp, cache, decoding(std::to_string(ds.samples.size()) + " images of " + dataset));
-      d.shape = DynShape{pp.size, pp.size, 3};
-      d.recipe.preprocess = pp;
-    }
-  } else {
-    const auto t = data::read_tensor_dataset(dataset);
-    const std::uint8_t which = split == "Train" ? 0 : split == "Test" ? 1 : 2;
-    auto part = t.select(which); // training reads Train only: Test and Predict stay unseen
-    d.x = std::move(part.x), d.y = std::move(part.y), d.group = std::move(part.group);
-    d.joint.assign(part.joint.begin(), part.joint.end());
-    d.shape = t.shape;
-    // The dataset records the recipe's attributes as a model does.
-    std::map<std::string, std::string> attrs = {
-        {"representation", t.representation},
-        {"preprocess", t.preprocess},
-        {"window_lead", std::to_string(t.window_lead)},
-        {"sample_rate_hz", data::number_str(t.sample_rate_hz)}};
-    if (!t.arm_joint_ids.empty()) attrs["joint_ids"] = joint_ids_str(t.arm_joint_ids);
-    d.recipe = recipe_of(attrs, t.class_names, dataset);
-  }
-  return d;
-}
-
-/// DIR/predictions.csv (index;class_id;label;p0..;true_class_id) and DIR/summary.txt.
-void write_predictions(const std::string& dir, const io::Model& m, const TrainData& d,
-                       const std::vector<float>& p) {
-  const std::size_t n = d.y.size(), k = n ? p.size() / n : 0;
-  std::filesystem::create_directories(dir);
-  std::vector<std::size_t> count(k, 0);
-  std::size_t ok = 0;
-  io::write_text_atomically(dir + "/predictions.csv", [&](std::ostream& os) {
-    os << "index;class_id;label";
-    for (std::size_t c = 0; c < k; ++c) os << ";p" << c;
-    os << ";true_class_id\n";
-    for (std::size_t i = 0; i < n; ++i) {
-      const float* q = p.data() + i * k;
-      const std::size_t c = std::size_t(std::max_element(q, q + k) - q);
-      ++count[c], ok += c == d.y[i];
-      os << i << ";" << c << ";" << (c < m.info.classes.size() ? m.info.classes[c] : "?");
-      for (std::size_t j = 0; j < k; ++j) os << ";" << q[j];
-      os << ";" << int(d.y[i]) << "\n";
-    }
-  });
-  io::write_text_atomically(dir + "/summary.txt", [&](std::ostream& os) {
-    os << "samples=" << n << "\n";
-    for (std::size_t c = 0; c < k; ++c)
-      os << (c < m.info.classes.size() ? m.info.classes[c] : "?") << "=" << count[c] << "\n";
-    if (n) os << "accuracy=" << double(ok) / double(n) << "\n";
-  });
-  std::printf("%zu predictions in %s/predictions.csv; accuracy %.4f\n", n, dir.c_str(),
-              n ? double(ok) / double(n) : 0.0);
-}
-
-} // namespace
+using namespace cacc::jobs;
 
 int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about,
-               const Recipe* thesis_recipe) {
+               const DefaultRecipe* thesis_recipe) {
   if (nets.empty()) throw Error("train_main: no network compiled in");
   CLI::App app{about};
-  apps::TrainArgs a;
+  TrainArgs a;
   std::string dataset, format, net = nets.front().name, optimiser = "adam", result;
   bool measure_latency = false;
   double lr = 0;
@@ -313,12 +218,10 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   // The default recipe: a thesis-format directory, no --net, and training (not a lookup).
   const bool recipe = thesis_recipe && net_opt->count() == 0 && format == "thesis" &&
                       !measure_latency && export_header.empty() && predict_split.empty();
-  if (recipe) {
-    net = thesis_recipe->net;
-    if (!epochs_opt->count()) a.epochs = thesis_recipe->epochs;
-    if (!ensemble_opt->count()) a.ensemble = thesis_recipe->ensemble;
-    if (!augment_opt->count()) a.augment = thesis_recipe->augment;
-  }
+  DefaultRecipe::Given given{.epochs = epochs_opt->count() > 0,
+                             .ensemble = ensemble_opt->count() > 0,
+                             .augment = augment_opt->count() > 0,
+                             .init = init_opt->count() > 0};
   // A lookup of a model file (--predict-split, --export-header) with no --net: the compiled
   // network it fits (a model of the default recipe is a ProfileNet). A file that fits none is
   // refused by the loader below, naming it.
@@ -331,16 +234,16 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     } catch (const std::exception&) {
     }
   }
-  const TrainNet& chosen =
-      *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });
   try {
-    if (recipe && thesis_recipe->init && !init_opt->count()) a.init = thesis_recipe->init();
+    if (recipe) net = thesis_recipe->apply(a, given); // (its --init: the shipped model's path)
     if (a.init == "none") a.init.clear();
     if (recipe)
       std::printf("the default recipe for a thesis-format directory: --net %s --epochs %d "
                   "--ensemble %d%s%s%s\n",
                   net.c_str(), a.epochs, a.ensemble, a.augment ? " --augment" : "",
                   a.init.empty() ? "" : " --init ", a.init.c_str());
+    const TrainNet& chosen =
+        *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });
     const NetOps ops = chosen.ops();
     if (measure_latency) {
       const auto l = inference_latency(ops);
@@ -410,7 +313,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       init_recipe = recipe_of(m.info.metadata, m.info.classes, a.init);
       a.init_weights = m.all();
     }
-    apps::TrainData d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
+    TrainData d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
     if (!a.init_weights
              .empty()) { // what the weights were trained on must be what they are tuned on
@@ -424,7 +327,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                     dsp::to_string(init_recipe.preprocess) + ", this run's with " +
                     dsp::to_string(pp));
     }
-    return run_training(a, d, ops);
+    run_training(a, d, ops);
+    return 0;
   } catch (const std::exception& e) {
     std::cerr << std::filesystem::path(argv[0]).filename().string() << ": error: " << e.what()
               << "\n";

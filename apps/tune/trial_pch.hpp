@@ -3,5 +3,5 @@
 // header (docs/tuning.md).
 #include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
-#include "common/net_ops.hpp"
+#include "cacc/jobs/net_ops.hpp"
 #include "common/train_main.hpp"

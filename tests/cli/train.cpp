@@ -83,9 +83,10 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
   BOOST_TEST(big.output.find(" needs about ") != std::string::npos, big.output);
   BOOST_TEST(big.output.find("more than --max-memory-mb's 50 MB") != std::string::npos, big.output);
   BOOST_TEST(!fs::exists(d / "big.h5"));
-  // A full disk (a 64 kB file-size limit) when the 2.2 MB model is written: one line naming it,
-  // no model and no temporary left (in the Release build: a sanitized epoch is slow, and the
-  // mechanism is the one cli.simulate_and_dataset checks there too).
+  // A full disk (a 64 kB file-size limit) when the history (written first) and the 2.2 MB model
+  // are written: one line naming the file, no model, no history and no temporary left (in the
+  // Release build: a sanitized epoch is slow, and the mechanism is the one cli.simulate_and_dataset
+  // checks there too).
   if (!sanitized) {
     const auto full = run("sh -c \"trap '' XFSZ; ulimit -f 64; exec " + std::string(CACC_BIN_DIR) +
                           "/cacc-train --dataset " + d / "ds.h5" + " --model " + d / "full.h5" +
@@ -93,8 +94,11 @@ BOOST_AUTO_TEST_CASE(trains_saves_and_evaluates) {
     BOOST_TEST(full.status == 1, full.output);
     const std::string said = full.output.substr(full.output.rfind("error: "));
     BOOST_TEST(lines(said) == 1u, full.output);
-    BOOST_TEST(said.find(d / "full.h5: ") != std::string::npos, full.output);
+    BOOST_TEST(said.find(d / "full.") != std::string::npos, full.output);
+    BOOST_TEST(said.find("(File too large)") != std::string::npos, full.output);
     BOOST_TEST(!fs::exists(d / "full.h5"));
+    BOOST_TEST(!fs::exists(d / "full.history.csv"));
+    BOOST_TEST(!fs::exists(d / "full.history.png"));
     for (const auto& e : fs::directory_iterator(d.path))
       BOOST_TEST(e.path().string().find(".tmp-") == std::string::npos, e.path());
   }

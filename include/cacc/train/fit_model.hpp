@@ -4,7 +4,7 @@
 /// and backward, the parameters, the weights and the random source. The loop itself, its
 /// checkpoints (HDF5) and its history do not depend on the network, so a program can compile
 /// them once and instantiate only FitModelOf<Seq> per network (a cacc-tune candidate does:
-/// apps/common/net_ops.hpp).
+/// cacc/jobs/net_ops.hpp).
 #include "cacc/core/topology.hpp"
 #include "cacc/train/trainer.hpp"
 

@@ -1,6 +1,8 @@
 #pragma once
-// cacc-train's work, independent of the network: data in memory and flags (net_ops.hpp: the
-// network-dependent part of a run).
+/// \file
+/// A training run's inputs, independent of the network: the samples in memory and what to do
+/// with them (cacc-train's flags, typed; net_ops.hpp: the network-dependent part of a run;
+/// train_run.hpp: the run).
 #include "cacc/core/shape.hpp"
 #include "cacc/core/weights.hpp"
 #include "cacc/dsp/preprocess.hpp"
@@ -11,11 +13,12 @@
 #include "cacc/train/optimiser.hpp"
 
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace cacc::apps {
+namespace cacc::jobs {
 
 struct TrainData {
   std::vector<float> x;
@@ -52,6 +55,32 @@ struct TrainArgs {
   bool leave_one_run_out = false;           ///< ... per group (run or log block)
   image::Augment augmentation;              ///< for images
   dsp::ProfileAugment profile_augmentation; ///< for spectrum profiles
+  /// Where the run says what it does (Keras-like progress, folds, the outcome); nullptr: silent.
+  std::FILE* out = stdout;
 };
 
-} // namespace cacc::apps
+/// What cacc-train trains on a thesis-format directory when --net is not given: the recipe that
+/// validated best on the thesis data (docs/models.md, "The default recipe"). Each part applies
+/// only where its own flag is not given; `--init none` keeps the recipe without its start,
+/// `--no-augment` without augmentation.
+struct DefaultRecipe {
+  std::string net;                 ///< a TrainNet's name
+  int epochs = 0, ensemble = 1;    ///< --epochs, --ensemble
+  bool augment = false;            ///< --augment
+  std::string (*init)() = nullptr; ///< the shipped model it fine-tunes (--init), nullptr: none
+
+  /// Which flags were given: the recipe fills in the others.
+  struct Given {
+    bool epochs = false, ensemble = false, augment = false, init = false;
+  };
+  /// `a` with the recipe where `given` says no flag was; returns the network's name.
+  std::string apply(TrainArgs& a, const Given& given) const {
+    if (!given.epochs) a.epochs = epochs;
+    if (!given.ensemble) a.ensemble = ensemble;
+    if (!given.augment) a.augment = augment;
+    if (!given.init && init) a.init = init();
+    return net;
+  }
+};
+
+} // namespace cacc::jobs

@@ -1,11 +1,12 @@
 #pragma once
-// What of training depends on the network type, behind one small interface: the trainer of a
-// compiled network (train::Trainer<Seq>) and its inference Network. Everything else of
-// a run (data splits, cross-validation, logging, history CSV and PNG, the model and result files)
-// (latency and probabilities included) is compiled once, in run_training(TrainArgs, TrainData,
-// NetOps) and its neighbours of cacc_train_main. This header
-// is all a translation unit that instantiates a network's training needs: no OpenCV, no JSON, no
-// CLI, so that a cacc-tune candidate compiles only its network (docs/tuning.md).
+/// \file
+/// What of training depends on the network type, behind one small interface: the trainer of a
+/// compiled network (train::Trainer<Seq>) and its inference Network. Everything else of a run
+/// (data splits, cross-validation, ensembles, logging, the history, the model and result files,
+/// latency and probabilities) is network-independent: jobs/train_run.hpp, compiled once in a
+/// program (cacc's: in libcacc_train_main). This header is all a translation unit that
+/// instantiates a network's training needs: no OpenCV, no JSON, no CLI, so that a cacc-tune
+/// candidate compiles only its network (docs/tuning.md).
 #include "cacc/core/any_network.hpp"
 #include "cacc/core/topology.hpp"
 #include "cacc/train/fit_model.hpp"
@@ -13,12 +14,10 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
-namespace cacc::apps {
-
-struct TrainArgs;
-struct TrainData;
+namespace cacc::jobs {
 
 struct Latency {
   double median_us = 0, p99_us = 0;
@@ -32,7 +31,7 @@ public:
   virtual void set_batchnorm_momentum(double m) = 0;
   virtual void set_label_smoothing(double s) = 0;
   virtual void set_dropout(double rate) = 0;
-  /// The trainer as train::fit and train::evaluate take it (compiled once, in train_run.cpp).
+  /// The trainer as train::fit and train::evaluate take it.
   virtual train::FitModel& model() = 0;
 };
 
@@ -44,18 +43,6 @@ struct NetOps {
   /// its inference Network, batches split over `threads` threads
   std::unique_ptr<AnyNetwork> (*predictor)(const Weights&, int threads) = nullptr;
 };
-
-/// Trains (and cross-validates) the network `net` describes: compiled once (train_run.cpp).
-int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net);
-
-/// The class probabilities of n samples (n x classes) under weights of the network type (an
-/// ensemble's members: their mean; train_run.cpp), the batch split over `threads` threads.
-std::vector<float> predict_probabilities(const NetOps& net, std::span<const Weights> members,
-                                         const std::vector<float>& x, int threads = 1);
-
-/// Batch-1 inference latency of the network type (its inference Network on this thread: median
-/// and p99 of 200 forward passes after 30 warm-up ones; train_run.cpp).
-Latency inference_latency(const NetOps& net);
 
 template <class Seq>
 class TrainerOf final : public TrainerOps {
@@ -73,7 +60,7 @@ private:
 };
 
 /// The operations of network type Seq: the one function a network's translation unit
-/// instantiates (train_*.cpp, a cacc-tune candidate).
+/// instantiates (one per catalogue entry: train_nets.hpp; a cacc-tune candidate).
 template <class Seq>
 NetOps net_ops() {
   return {Seq::topology(), Seq::output_shape::size,
@@ -85,4 +72,16 @@ NetOps net_ops() {
           }};
 }
 
-} // namespace cacc::apps
+/// A network as a training program offers it.
+struct TrainNet {
+  std::string name, type; ///< a short name (cacc-train --net) and the C++ type
+  NetOps (*ops)();        ///< net_ops<Net>, instantiated in the network's own translation unit
+};
+
+/// The entry of network type Net.
+template <class Net>
+TrainNet train_net(std::string name, std::string type) {
+  return {std::move(name), std::move(type), &net_ops<Net>};
+}
+
+} // namespace cacc::jobs

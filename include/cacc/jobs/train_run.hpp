@@ -1,8 +1,12 @@
-// The network-independent part of a cacc-train run (net_ops.hpp has the rest): splits,
-// cross-validation, progress, TensorBoard runs, the model, its history and the result file.
-// Compiled once, into cacc_train_main, for every network and every cacc-tune candidate.
-#include "net_ops.hpp"
-#include "training.hpp"
+#pragma once
+/// \file
+/// A training run, independent of the network (net_ops.hpp has the rest): the memory check,
+/// grouped splits, cross-validation schemes, ensembles, Keras-like progress, TensorBoard runs,
+/// the history (CSV and PNG), the model and the result file cacc-tune reads. cacc-train and
+/// every cacc-tune trial trainer are this over their networks; a program includes it in one
+/// translation unit (cacc's: in libcacc_train_main).
+#include "cacc/jobs/net_ops.hpp"
+#include "cacc/jobs/train_options.hpp"
 
 #include "cacc/core/random.hpp"
 #include "cacc/data/cross_validation.hpp"
@@ -22,35 +26,46 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <set>
 
-namespace cacc::apps {
+namespace cacc::jobs {
 
 namespace detail {
 
+/// printf to `out`, nothing when it is nullptr.
+[[gnu::format(printf, 2, 3)]] inline void say(std::FILE* out, const char* format, ...) {
+  if (!out) return;
+  va_list args;
+  va_start(args, format);
+  std::vfprintf(out, format, args);
+  va_end(args);
+}
+
 /// Keras-like progress: a bar per epoch while it runs, one line per epoch when it ends.
 struct Progress {
-  bool tty = ::isatty(1);
+  std::FILE* out;
   int epochs;
+  bool tty = out && ::isatty(::fileno(out));
   void batch(int epoch, std::size_t done, std::size_t total, double loss, double acc) const {
     if (!tty) return;
     const int width = 30, filled = int(double(width) * double(done) / double(total));
-    std::printf("\rEpoch %d/%d %6zu/%zu [%s%s] - loss: %.4f - accuracy: %.4f", epoch, epochs, done,
-                total, std::string(std::size_t(filled), '=').c_str(),
-                std::string(std::size_t(width - filled), '.').c_str(), loss, acc);
-    std::fflush(stdout);
+    say(out, "\rEpoch %d/%d %6zu/%zu [%s%s] - loss: %.4f - accuracy: %.4f", epoch, epochs, done,
+        total, std::string(std::size_t(filled), '=').c_str(),
+        std::string(std::size_t(width - filled), '.').c_str(), loss, acc);
+    std::fflush(out);
   }
   void epoch(const train::EpochLog& e) const {
-    std::printf("%sEpoch %d/%d - %.1fs - loss: %.4f - accuracy: %.4f", tty ? "\r\033[K" : "",
-                e.epoch, epochs, e.seconds, e.loss, e.accuracy);
+    say(out, "%sEpoch %d/%d - %.1fs - loss: %.4f - accuracy: %.4f", tty ? "\r\033[K" : "", e.epoch,
+        epochs, e.seconds, e.loss, e.accuracy);
     if (std::isfinite(e.val_loss))
-      std::printf(" - val_loss: %.4f - val_accuracy: %.4f", e.val_loss, e.val_accuracy);
-    std::printf("\n");
-    std::fflush(stdout);
+      say(out, " - val_loss: %.4f - val_accuracy: %.4f", e.val_loss, e.val_accuracy);
+    say(out, "\n");
+    if (out) std::fflush(out);
   }
 };
 
@@ -111,7 +126,14 @@ inline nlohmann::json epochs_json(const train::History& h) {
 
 } // namespace detail
 
-int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
+/// Trains the network `net` describes on `d` as `a` says: first the cross-validations asked for
+/// (one model per fold, trained on the rest and early-stopped on a grouped part of it), then,
+/// unless a.cv_only, the model (a.ensemble networks, seeds S + 1000 m), early-stopped on a grouped
+/// validation part; its history (CSV, PNG) is written before the model and the model before the
+/// result file (a.result), so that a model file means a finished run. Returns the outcome the
+/// result file holds. Throws cacc::Error before any training on a dataset that does not fit the
+/// network or a run above a.max_memory_mb.
+inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   const auto started = std::chrono::steady_clock::now();
   nlohmann::json result = {{"status", "completed"}, {"parameters", net.topology.parameters()}};
   if (d.shape != net.topology.input)
@@ -167,7 +189,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     t.set_label_smoothing(a.label_smoothing);
     t.set_dropout(a.dropout);
     train::Optimiser<float> opt(a.optimiser);
-    detail::Progress prog{.epochs = a.epochs};
+    detail::Progress prog{.out = a.out, .epochs = a.epochs};
     fo.on_batch = [&](int e, std::size_t done, std::size_t total, double l, double acc) {
       prog.batch(e, done, total, l, acc);
     };
@@ -183,7 +205,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
         tb_val->scalar("epoch_accuracy", e.val_accuracy, e.epoch - 1);
       }
     };
-    std::printf("%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
+    detail::say(a.out, "%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
                 va ? va->y.size() : 0);
     auto vb = va ? va->batch() : train::Batch{};
     return train::fit(t.model(), opt, tr.batch(), va ? &vb : nullptr, fo);
@@ -234,14 +256,14 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
           const auto pred = detail::argmax_rows(sum, classes);
           std::size_t ok = 0;
           for (std::size_t i = 0; i < pred.size(); ++i) ok += pred[i] == va.y[i];
-          std::printf("fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k,
+          detail::say(a.out, "fold %d/%d%s: val_accuracy %.4f (best epoch %d)\n", f + 1, k,
                       scheme.names[std::size_t(f)].c_str(),
                       pred.empty() ? NAN : double(ok) / double(pred.size()), h.best_epoch);
           return pred;
         });
     // "SCHEME: val_accuracy M +- SD (pooled P)", and the same in the result file.
-    std::printf("%s: val_accuracy %.4f +- %.4f (pooled %.4f)\n", scheme.title.c_str(), r.mean, r.sd,
-                r.pooled);
+    detail::say(a.out, "%s: val_accuracy %.4f +- %.4f (pooled %.4f)\n", scheme.title.c_str(),
+                r.mean, r.sd, r.pooled);
     result[scheme.key] = {
         {"mean", r.mean}, {"std", r.sd}, {"pooled", r.pooled}, {"folds", r.folds}};
     return r;
@@ -272,12 +294,12 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     run_scheme(scheme);
     result["leave_one_run_out"]["runs"] = scheme.names.size();
   }
-  if (a.cv_only) { // train_main made sure some cross-validation ran
+  if (a.cv_only) { // (the caller makes sure some cross-validation ran)
     result["train_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (!a.result.empty())
       io::write_text_atomically(a.result, [&](std::ostream& os) { os << result.dump(1) << "\n"; });
-    return 0;
+    return result;
   }
 
   // The model: trained on the training part, early-stopped on a grouped validation part.
@@ -310,7 +332,7 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
       member_acc.push_back(
           train::Confusion(classes, va.y.data(), own.data(), va.y.size()).accuracy());
       if (a.ensemble > 1)
-        std::printf("member %d/%d: validation accuracy %.4f\n", m + 1, a.ensemble,
+        detail::say(a.out, "member %d/%d: validation accuracy %.4f\n", m + 1, a.ensemble,
                     member_acc.back());
     }
   }
@@ -320,19 +342,6 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
     pred = detail::argmax_rows(sum, classes);
     val_acc = train::Confusion(classes, va.y.data(), pred.data(), va.y.size()).accuracy();
   }
-  char when[32];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  io::save_model(a.model, net.topology, std::span<const Weights>(members), d.recipe.classes,
-                 with_recipe({{"trained_with", a.command},
-                              {"trained_on", d.source},
-                              {"trained_at", when},
-                              {"seed", std::to_string(a.seed)},
-                              {"dropout", a.dropout >= 0 ? std::to_string(a.dropout) : "per layer"},
-                              {"epochs_run", std::to_string(h.epochs.size())},
-                              {"best_epoch", std::to_string(h.best_epoch)},
-                              {"val_accuracy", std::to_string(val_acc)}},
-                             d.recipe));
   std::string stem = a.model;
   if (!a.log_dir.empty()) {
     std::filesystem::create_directories(a.log_dir);
@@ -340,35 +349,65 @@ int run_training(const TrainArgs& a, const TrainData& d, const NetOps& net) {
   } else if (stem.size() > 3 && stem.substr(stem.size() - 3) == ".h5") {
     stem = stem.substr(0, stem.size() - 3) + ".history";
   }
-  detail::write_history(stem, h, "cacc-train: " + a.model);
-  for (int m = 1; m < a.ensemble; ++m)
-    detail::write_history(stem + ".member_" + std::to_string(m + 1), histories[std::size_t(m)],
-                          "cacc-train: " + a.model + member_title(m));
-  if (a.ensemble > 1)
-    std::printf("ensemble of %d; best epochs", a.ensemble);
-  else
-    std::printf("best epoch");
-  for (const auto& hm : histories) std::printf(" %d", hm.best_epoch);
-  std::printf(" of %zu; validation accuracy %.4f\n", h.epochs.size(), val_acc);
-  if (!a.result.empty()) {
-    result["epochs"] = detail::epochs_json(h);
-    result["best_epoch"] = h.best_epoch;
-    result["ensemble"] = a.ensemble;
-    if (a.ensemble > 1) result["member_val_accuracy"] = member_acc;
-    result["val_accuracy"] = std::isfinite(val_acc) ? nlohmann::json(val_acc) : nlohmann::json();
-    const double vl = h.best_epoch >= 1 ? h.epochs[std::size_t(h.best_epoch - 1)].val_loss : NAN;
-    result["val_loss"] = std::isfinite(vl) ? nlohmann::json(vl) : nlohmann::json();
-    result["model"] = a.model;
-    result["train_seconds"] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    io::write_text_atomically(a.result, [&](std::ostream& os) { os << result.dump(1) << "\n"; });
+  // The history first, the model last: a model file means a finished run. When either fails
+  // (a full disk), the history files this run created go too: they describe no model.
+  std::vector<std::string> written;
+  try {
+    auto history = [&](const std::string& s, const train::History& hm, const std::string& title) {
+      for (const char* ext : {".csv", ".png"})
+        if (!std::filesystem::exists(s + ext)) written.push_back(s + ext);
+      detail::write_history(s, hm, title);
+    };
+    history(stem, h, "cacc-train: " + a.model);
+    for (int m = 1; m < a.ensemble; ++m)
+      history(stem + ".member_" + std::to_string(m + 1), histories[std::size_t(m)],
+              "cacc-train: " + a.model + member_title(m));
+    char when[32];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    io::save_model(
+        a.model, net.topology, std::span<const Weights>(members), d.recipe.classes,
+        with_recipe({{"trained_with", a.command},
+                     {"trained_on", d.source},
+                     {"trained_at", when},
+                     {"seed", std::to_string(a.seed)},
+                     {"dropout", a.dropout >= 0 ? std::to_string(a.dropout) : "per layer"},
+                     {"epochs_run", std::to_string(h.epochs.size())},
+                     {"best_epoch", std::to_string(h.best_epoch)},
+                     {"val_accuracy", std::to_string(val_acc)}},
+                    d.recipe));
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& f : written) std::filesystem::remove(f, ec);
+    throw;
   }
-  std::printf("saved %s; history %s.csv, %s.png\n", a.model.c_str(), stem.c_str(), stem.c_str());
-  return 0;
+  if (a.ensemble > 1)
+    detail::say(a.out, "ensemble of %d; best epochs", a.ensemble);
+  else
+    detail::say(a.out, "best epoch");
+  for (const auto& hm : histories) detail::say(a.out, " %d", hm.best_epoch);
+  detail::say(a.out, " of %zu; validation accuracy %.4f\n", h.epochs.size(), val_acc);
+  result["epochs"] = detail::epochs_json(h);
+  result["best_epoch"] = h.best_epoch;
+  result["ensemble"] = a.ensemble;
+  if (a.ensemble > 1) result["member_val_accuracy"] = member_acc;
+  result["val_accuracy"] = std::isfinite(val_acc) ? nlohmann::json(val_acc) : nlohmann::json();
+  const double vl = h.best_epoch >= 1 ? h.epochs[std::size_t(h.best_epoch - 1)].val_loss : NAN;
+  result["val_loss"] = std::isfinite(vl) ? nlohmann::json(vl) : nlohmann::json();
+  result["model"] = a.model;
+  result["train_seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (!a.result.empty())
+    io::write_text_atomically(a.result, [&](std::ostream& os) { os << result.dump(1) << "\n"; });
+  detail::say(a.out, "saved %s; history %s.csv, %s.png\n", a.model.c_str(), stem.c_str(),
+              stem.c_str());
+  return result;
 }
 
-std::vector<float> predict_probabilities(const NetOps& net, std::span<const Weights> members,
-                                         const std::vector<float>& x, int threads) {
+/// The class probabilities of n samples (n x classes) under weights of the network type (an
+/// ensemble's members: their mean), the batch split over `threads` threads.
+inline std::vector<float> predict_probabilities(const NetOps& net, std::span<const Weights> members,
+                                                const std::vector<float>& x, int threads = 1) {
   const auto p =
       make_ensemble(members, [&](const Weights& w) { return net.predictor(w, threads); });
   const std::size_t in = p->input_shape().size(), out = p->output_size();
@@ -378,7 +417,9 @@ std::vector<float> predict_probabilities(const NetOps& net, std::span<const Weig
   return y;
 }
 
-Latency inference_latency(const NetOps& net) {
+/// Batch-1 inference latency of the network type (its inference Network on this thread: median
+/// and p99 of 200 forward passes after 30 warm-up ones).
+inline Latency inference_latency(const NetOps& net) {
   // he_uniform weights of a new trainer: the time does not depend on their values
   const auto p = net.predictor(net.make(1, 1)->model().weights(), 1);
   std::vector<float> x(p->input_shape().size()), y(p->output_size());
@@ -396,4 +437,4 @@ Latency inference_latency(const NetOps& net) {
   return {us[us.size() / 2], us[std::min(us.size() - 1, us.size() * 99 / 100)]};
 }
 
-} // namespace cacc::apps
+} // namespace cacc::jobs

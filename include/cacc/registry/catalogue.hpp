@@ -1,13 +1,14 @@
 #pragma once
-// The networks compiled into cacc's apps, one entry each: the network type, its cacc-train --net
-// name, and the representations the real-time loop runs it on with the schedules each offers.
-// Everything else is derived: the C++ type string (for generated code) is the entry's own
-// spelling, the display name ("ThesisNet") its last part. Every table of the apps reads this list:
-// cacc-train's --net (train_nets.hpp), the model loader of every app (registry.cpp), the loop's
-// (network, representation, schedule) triples (replay_loop.cpp); CMake makes one inference and
-// one training translation unit per entry from it (apps/CMakeLists.txt: it counts the
-// CACC_NETWORK lines below). Adding a network is one line here (docs/architecture.md, "Adding a
-// network").
+/// \file
+/// The networks compiled into cacc's programs, one entry each: the network type, its cacc-train
+/// --net name, and the representations the real-time loop runs it on with the schedules each
+/// offers. Everything else is derived: the C++ type string (for generated code) is the entry's
+/// own spelling, the display name ("ThesisNet") its last part. Every table reads this list:
+/// cacc-train's --net (jobs/train_nets.hpp), the model lookup (registry/networks.hpp), the loop's
+/// (network, representation, schedule) triples (registry/loops.hpp). A program instantiates each
+/// network once, in a translation unit of its own (registry/instantiate.hpp; cacc's apps have
+/// CMake generate one per CACC_NETWORK line below, apps/CMakeLists.txt). Adding a network is one
+/// line here (docs/architecture.md, "Adding a network").
 #include "cacc/dsp/representation.hpp"
 #include "cacc/models/profile.hpp"
 #include "cacc/models/thesis.hpp"
@@ -18,7 +19,7 @@
 #include <tuple>
 #include <utility>
 
-namespace cacc::apps::catalogue {
+namespace cacc::registry::catalogue {
 
 inline constexpr int loop_joints = 7; ///< the streaming classifiers are compiled for 7 joints
 
@@ -94,4 +95,4 @@ constexpr void for_each_index(F&& f) {
   (std::make_index_sequence<size>{});
 }
 
-} // namespace cacc::apps::catalogue
+} // namespace cacc::registry::catalogue

@@ -1,0 +1,166 @@
+// The training run of cacc/jobs/ called as a function (what cacc-train and every cacc-tune trial
+// trainer do): on a small network and hand-made data, its model, history and outcome are checked
+// against what the saved model itself gives, against a run trained alone, and against the rules
+// the docs state (member seeds, grouped validation, the order of the outputs).
+#include "cacc/data/split.hpp"
+#include "cacc/io/model_file.hpp"
+#include "cacc/jobs/train_options.hpp"
+#include "cacc/jobs/train_run.hpp"
+#include "cacc/layers/layers.hpp"
+#include "common/files.hpp"
+
+#include <boost/test/unit_test.hpp>
+
+#include <filesystem>
+
+using namespace cacc;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Flat = Sequential<Input<4, 4, 1>, Flatten, Dense<3>, Softmax>;
+
+/// n samples of 4 x 4: class c lights pixel c (and a little noise); 10 samples a group.
+jobs::TrainData toy(std::size_t n) {
+  jobs::TrainData d;
+  Rng r(5);
+  d.shape = DynShape{4, 4, 1};
+  d.x.assign(n * 16, 0.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = std::uint8_t(i % 3);
+    d.y.push_back(c);
+    d.group.push_back(std::int64_t(i / 10));
+    d.joint.push_back(int(i / 10) % 2 + 1);
+    d.x[i * 16 + c] = 1.0f;
+    for (int k = 0; k < 16; ++k) d.x[i * 16 + std::size_t(k)] += float(0.2 * r.normal());
+  }
+  d.source = "toy";
+  d.recipe.classes = {"No Contact", "Contact", "Collision"};
+  return d;
+}
+
+jobs::TrainArgs quiet(const test::TempDir& dir) {
+  jobs::TrainArgs a;
+  a.out = nullptr;
+  a.epochs = 4, a.patience = 0, a.threads = 1, a.batch_size = 16;
+  a.model = (dir.path / "m.h5").string();
+  a.optimiser = train::OptimiserConfig::keras(train::OptimiserKind::adam);
+  a.optimiser.learning_rate = 0.05;
+  a.ema = 0; // (a few dozen steps: the weight average would still be the initialisation)
+  return a;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(training_run)
+
+BOOST_AUTO_TEST_CASE(the_saved_model_is_the_validated_one) {
+  const test::TempDir dir;
+  const jobs::TrainData d = toy(120);
+  jobs::TrainArgs a = quiet(dir);
+  a.ensemble = 2;
+  a.result = (dir.path / "r.json").string();
+  const nlohmann::json r = jobs::run_training(a, d, jobs::net_ops<Flat>());
+  // The outputs, all there.
+  for (const char* f :
+       {"m.h5", "m.history.csv", "m.history.png", "m.history.member_2.csv", "r.json"})
+    BOOST_TEST(fs::is_regular_file(dir.path / f), f);
+  BOOST_TEST(nlohmann::json::parse(test::read_text(a.result)) == r);
+  BOOST_TEST(r["ensemble"] == 2);
+  BOOST_TEST(r["epochs"].size() == 4u);
+  // The validation part is the grouped fold the docs state: 1 / 0.2 = 5 folds of whole groups,
+  // seed + 17; the saved model's mean probabilities there give the reported accuracy.
+  const auto fold = data::folds_of_groups(d.group, d.y, 3, 5, unsigned(a.seed) + 17);
+  std::vector<float> vx;
+  std::vector<std::uint8_t> vy;
+  for (std::size_t i = 0; i < d.y.size(); ++i)
+    if (fold[i] == 0) {
+      vx.insert(vx.end(), d.x.begin() + std::ptrdiff_t(i * 16),
+                d.x.begin() + std::ptrdiff_t(i * 16 + 16));
+      vy.push_back(d.y[i]);
+    }
+  BOOST_REQUIRE(!vy.empty() && vy.size() < d.y.size());
+  const io::Model m = io::load_model(a.model, Flat::topology());
+  BOOST_TEST(m.all().size() == 2u);
+  BOOST_TEST(m.info.classes == d.recipe.classes);
+  const auto p = jobs::predict_probabilities(jobs::net_ops<Flat>(), m.all(), vx);
+  std::size_t ok = 0;
+  for (std::size_t i = 0; i < vy.size(); ++i) {
+    const float* q = p.data() + 3 * i;
+    ok += std::size_t(std::max_element(q, q + 3) - q) == vy[i];
+  }
+  BOOST_TEST(r["val_accuracy"].get<double>() == double(ok) / double(vy.size()),
+             boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(r["val_accuracy"].get<double>() > 0.9); // the toy classes are easy
+
+  // Member 0 is the network the same flags train without --ensemble (member m: seed S + 1000 m).
+  const test::TempDir alone;
+  jobs::TrainArgs one = quiet(alone);
+  jobs::run_training(one, d, jobs::net_ops<Flat>());
+  const io::Model single = io::load_model(one.model, Flat::topology());
+  BOOST_TEST(single.all().size() == 1u);
+  const auto kernel = [](const Weights& w) { // Dense's, the one layer with parameters
+    for (const auto& l : w.layers)
+      if (!l.arrays.empty()) return l.arrays[0];
+    return std::vector<float>{};
+  };
+  BOOST_TEST(kernel(single.all()[0]) == kernel(m.all()[0]));
+  BOOST_TEST(kernel(m.all()[1]) != kernel(m.all()[0]));
+}
+
+BOOST_AUTO_TEST_CASE(cross_validation_only_trains_no_model) {
+  const test::TempDir dir;
+  const jobs::TrainData d = toy(120);
+  jobs::TrainArgs a = quiet(dir);
+  a.cv_only = true, a.kfold = 3, a.leave_one_run_out = true;
+  const nlohmann::json r = jobs::run_training(a, d, jobs::net_ops<Flat>());
+  BOOST_TEST(!fs::exists(a.model));
+  BOOST_TEST(r["kfold"]["k"] == 3);
+  BOOST_TEST(r["kfold"]["folds"].size() == 3u);
+  BOOST_TEST(r["leave_one_run_out"]["runs"] == 12); // one fold per group
+  // The mean is of the folds reported.
+  double sum = 0;
+  for (const auto& f : r["kfold"]["folds"]) sum += f.get<double>();
+  BOOST_TEST(r["kfold"]["mean"].get<double>() == sum / 3, boost::test_tools::tolerance(1e-12));
+}
+
+BOOST_AUTO_TEST_CASE(refusals_come_before_any_training) {
+  const test::TempDir dir;
+  jobs::TrainData d = toy(30);
+  jobs::TrainArgs a = quiet(dir);
+  const auto ops = jobs::net_ops<Flat>();
+  auto says = [](const std::string& part) {
+    return [part](const Error& e) { return std::string(e.what()).find(part) != std::string::npos; };
+  };
+  jobs::TrainData wrong = d;
+  wrong.shape = DynShape{2, 8, 1};
+  BOOST_CHECK_EXCEPTION(jobs::run_training(a, wrong, ops), Error, says("2x8x1"));
+  wrong = d;
+  wrong.recipe.classes = {"No Contact", "Collision"};
+  BOOST_CHECK_EXCEPTION(jobs::run_training(a, wrong, ops), Error, says("2 classes"));
+  a.max_memory_mb = 1e-3;
+  BOOST_CHECK_EXCEPTION(jobs::run_training(a, d, ops), Error, says("needs about"));
+  BOOST_TEST(fs::is_empty(dir.path));
+}
+
+BOOST_AUTO_TEST_CASE(the_default_recipe_fills_in_what_no_flag_gave) {
+  static const auto shipped = [] { return std::string("shipped.h5"); };
+  const jobs::DefaultRecipe recipe{
+      .net = "profile", .epochs = 12, .ensemble = 5, .augment = true, .init = +shipped};
+  jobs::TrainArgs a;
+  a.epochs = 3;
+  BOOST_TEST(recipe.apply(a, {.epochs = true}) == "profile");
+  BOOST_TEST(a.epochs == 3);
+  BOOST_TEST(a.ensemble == 5);
+  BOOST_TEST(a.augment);
+  BOOST_TEST(a.init == "shipped.h5");
+  jobs::TrainArgs b;
+  b.init = "mine.h5";
+  recipe.apply(b, {.ensemble = true, .augment = true, .init = true});
+  BOOST_TEST(b.epochs == 12);
+  BOOST_TEST(b.ensemble == 1);
+  BOOST_TEST(!b.augment);
+  BOOST_TEST(b.init == "mine.h5");
+}
+
+BOOST_AUTO_TEST_SUITE_END()
