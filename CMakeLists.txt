@@ -137,7 +137,7 @@ target_include_directories(cacc_convert SYSTEM INTERFACE
 
 # The rooms above these have targets of their own too, each linking what its headers include
 # (docs/architecture.md's rooms table): eval (std only), realtime (dsp, eval), data (io, dsp,
-# image, eval, realtime), baseline (dsp: its logs are core's plain data), plot (image, io, train,
+# image, eval, realtime), baseline (dsp, realtime: its logs are core's plain data), plot (image, io, train,
 # eval, realtime), codegen (io, dsp, realtime, tune), registry (io, dsp, data, realtime: the
 # compiled networks and their loops), jobs (registry, data, train, plot, nlohmann-json: a
 # training run).
@@ -149,7 +149,7 @@ endforeach()
 target_link_libraries(cacc_eval INTERFACE cacc_core)
 target_link_libraries(cacc_realtime INTERFACE cacc_dsp cacc_eval)
 target_link_libraries(cacc_data INTERFACE cacc_io cacc_dsp cacc_image cacc_eval cacc_realtime)
-target_link_libraries(cacc_baseline INTERFACE cacc_dsp)
+target_link_libraries(cacc_baseline INTERFACE cacc_dsp cacc_realtime)
 target_link_libraries(cacc_plot INTERFACE cacc_image cacc_io cacc_train cacc_eval cacc_realtime)
 target_link_libraries(cacc_codegen INTERFACE cacc_io cacc_dsp cacc_realtime cacc_tune)
 target_link_libraries(cacc_registry INTERFACE cacc_io cacc_dsp cacc_data cacc_realtime)

@@ -1,7 +1,8 @@
 // cacc-replay: feed a torque log through the streaming classifier tick by tick, as fast as
 // possible or paced at its rate, and report latency, allocations and detection as key=value lines.
 //   cacc-replay --log LOG.h5 [--model M.h5] [--realtime [--rt-priority N] [--cpu K]]
-#include "cacc/baseline/observer_threshold.hpp"
+#include "cacc/baseline/observer_loop.hpp"
+#include "cacc/data/predict.hpp"
 #include "cacc/data/windows.hpp"
 #include "cacc/eval/detection.hpp"
 #include "cacc/io/atomic.hpp"
@@ -21,46 +22,18 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 #include <span>
-#include <type_traits>
 #include <vector>
 
 using namespace cacc;
 
 namespace {
-
 constexpr int J = registry::loop_joints;
-using Run = registry::LoopRun;
-
-/// The observer threshold baseline in the same loop shape: it is cheap enough to judge every
-/// joint on every tick, each on its window [t - 99, t], debounced the same way.
-std::vector<std::uint8_t> observer_states(const io::TorqueLog& log,
-                                          const baseline::ObserverThreshold& ob,
-                                          const data::WindowSpec& spec,
-                                          const rt::DebounceConfig& cfg) {
-  std::vector<std::uint8_t> state(log.samples(), 0);
-  rt::Debouncer<J> d(cfg);
-  const std::size_t len = std::size_t(spec.length);
-  for (std::size_t i = 0; i < log.samples(); ++i) {
-    if (i + 1 >= len) {
-      const std::int64_t ms = log.time_ms[i + 1 - len] + spec.lead_ms();
-      for (int j = 0; j < J; ++j) d.classified(j, ob.classify(log, std::size_t(j), ms, spec), i);
-    }
-    state[i] = std::uint8_t(d.update(std::int64_t(i)));
-  }
-  return state;
-}
-
-/// Scores a state trace of the log with the library's detection rules (ticks of `period_ms`).
-eval::Detection detect(const io::TorqueLog& log, const std::vector<std::uint8_t>& state, int hold,
-                       int period_ms) {
-  return eval::detect(log.time_ms, log.label, state, rt::detection_rules(period_ms, hold));
-}
-
 } // namespace
 
 int main(int argc, char** argv) {
@@ -161,14 +134,7 @@ int main(int argc, char** argv) {
       const std::size_t a = start_ms ? log.index_at(*start_ms) : 0,
                         b = end_ms ? log.index_at(*end_ms) : log.samples();
       if (b <= a) throw Error("--start/--end select no sample of " + log_path);
-      const std::size_t Jl = log.joints();
-      auto cut = [&](auto& v, std::size_t per) {
-        if (!v.empty())
-          v = std::vector<typename std::decay_t<decltype(v)>::value_type>(
-              v.begin() + std::ptrdiff_t(a * per), v.begin() + std::ptrdiff_t(b * per));
-      };
-      cut(log.tau, Jl), cut(log.q, Jl), cut(log.qd, Jl), cut(log.joint_label, Jl);
-      cut(log.time_ms, 1), cut(log.label, 1);
+      log.keep(a, b);
     }
     // Shorter than one window, no tick is ever classified and every rate is vacuous (a 50-sample
     // log reported collision_recall=1).
@@ -188,7 +154,7 @@ int main(int argc, char** argv) {
       baseline::ObserverThreshold fit;
       bool time_varying;
     };
-    std::optional<Baseline> baseline;
+    std::optional<Baseline> fitted;
     if (!baseline_logs.empty()) {
       std::vector<io::TorqueLog> train;
       for (const auto& p : baseline_logs)
@@ -196,7 +162,7 @@ int main(int argc, char** argv) {
       const bool tv = std::all_of(train.begin(), train.end(),
                                   [](const io::TorqueLog& l) { return !l.qd.empty(); }) &&
                       !log.qd.empty();
-      baseline = Baseline{baseline::ObserverThreshold::fit(train, tv, spec), tv};
+      fitted = Baseline{baseline::ObserverThreshold::fit(train, tv, spec), tv};
     }
     // The loop's thread made real-time last, when everything is loaded and checked.
     const bool rt_used = rts.priority || rts.cpu >= 0;
@@ -207,7 +173,7 @@ int main(int argc, char** argv) {
                                   : "--cpu " + std::to_string(rts.cpu)) +
                     ": " + applied.message());
     }
-    const Run r = loop.run(log, loop.members, cfg, paced);
+    const registry::LoopRun r = loop.run(log, loop.members, cfg, paced);
     if (rts.priority) rt::leave_realtime(); // what follows is no control loop
     if (r.fault_ticks)
       std::fprintf(stderr,
@@ -224,26 +190,19 @@ int main(int argc, char** argv) {
                          : flagged ? "flags"
                                    : "default";
     // Window accuracy: each classification against the label of its window's decision point.
-    std::size_t ok = 0, windows = 0;
     const bool labelled = !log.label.empty();
-    for (std::size_t i = 0; i < n && labelled; ++i)
-      for (std::size_t j = 0; j < std::size_t(J); ++j) {
-        const int c = r.cls[i * J + j];
-        if (c < 0) continue;
-        const std::size_t point = i + 1 - std::size_t(spec.length) + std::size_t(spec.lead);
-        const int y = log.label[point] > 2 ? 2 : log.label[point];
-        ok += c == y, ++windows;
-      }
-    const double window_accuracy = windows ? double(ok) / double(windows) : 0.0;
+    const double acc = rt::window_accuracy(r, log.label, spec, J),
+                 window_accuracy = std::isnan(acc) ? 0.0 : acc;
     std::optional<eval::Detection> det, base_det;
     std::string method;
     std::vector<std::uint8_t> base_state;
     if (labelled) {
-      det = detect(log, r.state, cfg.hold_ticks, spec.period_ms);
-      if (baseline) {
-        method = std::string("observer_") + (baseline->time_varying ? "time_varying" : "constant");
-        base_state = observer_states(log, baseline->fit, spec, cfg);
-        base_det = detect(log, base_state, cfg.hold_ticks, spec.period_ms);
+      const auto rules = rt::detection_rules(spec.period_ms, cfg.hold_ticks);
+      det = eval::detect(log.time_ms, log.label, r.state, rules);
+      if (fitted) {
+        method = std::string("observer_") + (fitted->time_varying ? "time_varying" : "constant");
+        base_state = baseline::observer_states<J>(log, fitted->fit, spec, cfg);
+        base_det = eval::detect(log.time_ms, log.label, base_state, rules);
       }
     }
     if (json) {
@@ -299,29 +258,7 @@ int main(int argc, char** argv) {
         std::printf("labels=none\n");
       }
     }
-    if (!trace.empty())
-      io::write_text_atomically(trace, [&](std::ostream& os) {
-        os << "time_ms;label;state;joint;class;p_collision"
-           << (base_state.empty() ? "" : ";baseline_state") << "\n";
-        for (std::size_t i = 0; i < n; ++i) {
-          os << log.time_ms[i] << ';' << (labelled ? int(log.label[i]) : -1) << ';'
-             << int(r.state[i]) << ';';
-          // The joint classified on this tick most likely in collision (one per tick round robin).
-          int best = -1;
-          for (int j = 0; j < J; ++j)
-            if (r.cls[i * J + std::size_t(j)] >= 0 &&
-                (best < 0 ||
-                 r.p_collision[i * J + std::size_t(j)] > r.p_collision[i * J + std::size_t(best)]))
-              best = j;
-          if (best >= 0)
-            os << best << ';' << int(r.cls[i * J + std::size_t(best)]) << ';'
-               << r.p_collision[i * J + std::size_t(best)];
-          else
-            os << ";;";
-          if (!base_state.empty()) os << ';' << int(base_state[i]);
-          os << '\n';
-        }
-      });
+    if (!trace.empty()) data::write_loop_trace(trace, log, r, J, base_state);
   } catch (const std::exception& e) {
     std::cerr << "cacc-replay: error: " << e.what() << "\n";
     return 1;

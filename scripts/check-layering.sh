@@ -50,5 +50,21 @@ while IFS= read -r hit; do
   echo "${hit#"$src"/}: a generator includes apps/ (its flags are cacc/cli/)"
   bad=1
 done < <(grep -rHnE '^#include "(common|\.\./apps)/' "$src"/generators || true)
-[ $bad = 0 ] && echo "layering: every include of include/cacc/ follows docs/architecture.md"
+# Thin apps (docs/architecture.md, "Apps"): no program's own file over 300 lines, apps/common/
+# only the programs' shared flags and messages, apps/compiled/ only instantiation units.
+for f in "$src"/apps/*.cpp; do
+  n=$(wc -l <"$f")
+  [ "$n" -le 300 ] || { echo "${f#"$src"/}: $n lines; an app is at most 300 (its logic goes into include/cacc/)"; bad=1; }
+done
+common_ok=" default_model.hpp flags.hpp json_report.cpp json_report.hpp log_options.hpp loop_messages.hpp prediction_report.hpp staging.hpp train_main.cpp train_main.hpp tune_report.hpp "
+for f in "$src"/apps/common/*; do
+  [[ "$common_ok" == *" $(basename "$f") "* ]] ||
+    { echo "${f#"$src"/}: apps/common/ holds the programs' flags and messages only (docs/architecture.md)"; bad=1; }
+done
+for f in "$src"/apps/compiled/*; do
+  code=$(grep -vE '^\s*(//|#include|$)' "$f" | wc -l)
+  [ "$code" -le 2 ] ||
+    { echo "${f#"$src"/}: $code lines of code; apps/compiled/ holds instantiations only"; bad=1; }
+done
+[ $bad = 0 ] && echo "layering: every include of include/cacc/ follows docs/architecture.md; the apps are thin"
 exit $bad

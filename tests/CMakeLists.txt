@@ -27,7 +27,7 @@ cacc_test(test_networks main_networks.cpp test_thesis_net.cpp test_tuned_net.cpp
 cacc_test(test_model_file test_model_file.cpp)
 cacc_test(test_dsp test_dsp.cpp)
 cacc_test(test_log_file test_log_file.cpp)
-cacc_test(test_data test_data.cpp)
+cacc_test(test_data test_data.cpp test_predict.cpp)
 cacc_test(test_sim test_sim.cpp)
 cacc_test(test_train test_train.cpp test_train_fit.cpp test_jobs.cpp)
 target_link_libraries(test_train PRIVATE cacc::train)

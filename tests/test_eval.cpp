@@ -6,6 +6,7 @@
 #include "cacc/plot/axis.hpp"
 #include "cacc/plot/confusion.hpp"
 #include "cacc/plot/sweep.hpp"
+#include "cacc/plot/trials.hpp"
 
 #include "common/files.hpp"
 
@@ -273,6 +274,26 @@ BOOST_AUTO_TEST_CASE(a_sweep_circles_the_chosen_point_and_marks_the_budget) {
   const auto red = img.at<cv::Vec3b>(400, 306);
   BOOST_TEST((red[2] > 150 && red[0] < 100 && red[1] < 100), "budget line " << red);
   BOOST_TEST(plot::sweep_frame(rows, 0.5).at(0.25, 0.5) == cv::Point(240, 260));
+}
+
+BOOST_AUTO_TEST_CASE(trials_are_dots_and_the_best_so_far_a_step_line) {
+  // Trials 1 (0.5) and 2 (0.7), higher is better: the value axis is 0.49..0.71 (5 % padding)
+  // over 340 pixels up from y = 390, trials over 780 pixels from x = 80 (the last trial at the
+  // right end). Trial 1 at x = 470, y = 390 - int(0.01 / 0.22 x 340) = 375; trial 2 at x = 860,
+  // y = 390 - int(0.21 / 0.22 x 340) = 66. The best-so-far line runs from trial 1 along y = 375
+  // to x = 860 and up to trial 2, over the dots.
+  const cv::Mat img = plot::plot_trials({{1, 0.5}, {2, 0.7}}, false, "t");
+  const auto is = [&](int x, int y, cv::Vec3b c) { return img.at<cv::Vec3b>(y, x) == c; };
+  const cv::Vec3b dot(220, 120, 30), line(30, 80, 200), white(255, 255, 255);
+  BOOST_TEST(is(470, 378, dot));   // below the line, inside trial 1's dot
+  BOOST_TEST(is(665, 375, line));  // the step from trial 1 to trial 2
+  BOOST_TEST(is(860, 200, line));  // and up to trial 2
+  BOOST_TEST(is(480, 300, white)); // (x = 470 is trial 1's grid line)
+  // A loss: lower is better, so the line stays at the first trial's level when the second is worse.
+  const cv::Mat loss = plot::plot_trials({{1, 0.5}, {2, 0.7}}, true, "t");
+  BOOST_TEST(loss.at<cv::Vec3b>(375, 665) == line);
+  BOOST_TEST(loss.at<cv::Vec3b>(200, 850) == white);
+  BOOST_TEST(loss.at<cv::Vec3b>(200, 860) != line); // no step up to trial 2
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -53,6 +53,18 @@ struct TorqueLog {
   std::size_t index_at(std::int64_t t) const noexcept {
     return std::size_t(std::lower_bound(time_ms.begin(), time_ms.end(), t) - time_ms.begin());
   }
+  /// Keeps samples [begin, end) only (clamped to the log), every per-sample array cut alike, in
+  /// place; events stay as they are (their times are the log's).
+  void keep(std::size_t begin, std::size_t end) {
+    end = std::min(end, samples()), begin = std::min(begin, end);
+    const std::size_t per = joints();
+    auto cut = [&](auto& v, std::size_t n) {
+      if (v.empty()) return;
+      v.erase(v.begin() + std::ptrdiff_t(end * n), v.end());
+      v.erase(v.begin(), v.begin() + std::ptrdiff_t(begin * n));
+    };
+    cut(tau, per), cut(q, per), cut(qd, per), cut(joint_label, per), cut(time_ms, 1), cut(label, 1);
+  }
 };
 
 } // namespace cacc

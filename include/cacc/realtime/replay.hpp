@@ -8,6 +8,8 @@
 /// paced, a tick that ended after the next one was due and, unpaced, one that took longer than a
 /// sample period. Everything it records is allocated before the first tick; the ticks allocate
 /// nothing (the hooks around them can count that: realtime/counting_allocator.hpp).
+#include "cacc/dsp/window_spec.hpp"
+
 #include <time.h>
 
 #include <cmath>
@@ -95,6 +97,22 @@ template <class Clf>
 ReplayRun replay(Clf& clf, std::span<const double> tau, double rate_hz, bool paced) {
   return replay(
       clf, tau, rate_hz, paced, [] {}, [] { return 0L; });
+}
+
+/// The share of the run's window classifications (each of `joints` per tick) that match the
+/// label at their window's decision point (a label above 2, Contact and Collision, as
+/// Collision); NaN when nothing was classified or the log is unlabelled. Windows of `spec`.
+inline double window_accuracy(const ReplayRun& r, std::span<const std::uint8_t> label,
+                              const dsp::WindowSpec& spec, std::size_t joints) {
+  std::size_t ok = 0, windows = 0;
+  for (std::size_t i = 0; i < r.state.size() && !label.empty(); ++i)
+    for (std::size_t j = 0; j < joints; ++j) {
+      const int c = r.cls[i * joints + j];
+      if (c < 0) continue;
+      const std::size_t point = i + 1 - std::size_t(spec.length) + std::size_t(spec.lead);
+      ok += c == (label[point] > 2 ? 2 : label[point]), ++windows;
+    }
+  return windows ? double(ok) / double(windows) : NAN;
 }
 
 } // namespace cacc::rt
