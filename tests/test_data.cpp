@@ -232,6 +232,58 @@ BOOST_AUTO_TEST_CASE(decoded_inputs_are_cached_until_an_image_or_the_recipe_chan
   BOOST_TEST(has(error_of([&] { data::load_tensors(ds, pp, cache); }), "not a readable image"));
 }
 
+// An entry edited after it was written (its rows reordered, the audit's case: 0.822 -> 0.322
+// with no warning) is caught by its checksum, and one whose checksum was recomputed too by the
+// spot check against a fresh decode: both are decoded again, never used.
+BOOST_AUTO_TEST_CASE(a_tampered_cache_entry_is_not_used) {
+  TempDir d, c;
+  make_tiny(d);
+  auto ds = data::read_thesis_dataset(d.str());
+  for (std::size_t i = 0; i < ds.samples.size(); ++i) // four different images
+    image::write_png(ds.samples[i].path,
+                     cv::Mat(6, 8, CV_8UC3, cv::Scalar(40.0 * double(i), 9, 9)));
+  ds = data::read_thesis_dataset(d.str());
+  const dsp::PreprocessParams pp{4, false, 40, 2};
+  const data::InputCache cache{c / "cache", 2, false};
+  const auto reference = data::load_tensors(ds, pp);
+  BOOST_TEST(data::load_tensors(ds, pp, cache) == reference); // written
+  std::string entry;
+  for (const auto& e : fs::directory_iterator(cache.dir)) entry = e.path().string();
+  // Rows rotated by one, written back with the old checksum, then with a recomputed one.
+  auto rewrite = [&](bool fix_checksum) {
+    std::vector<std::uint8_t> key;
+    std::string sum;
+    {
+      h5::File f = h5::File::open(entry);
+      key = h5::read_array<std::uint8_t>(f.id(), "key", entry).data;
+      sum = h5::read_string_attr(f.id(), "x_checksum", entry);
+    }
+    std::vector<float> x(reference.begin() + 48, reference.end());
+    x.insert(x.end(), reference.begin(), reference.begin() + 48);
+    h5::File f = h5::File::create(entry);
+    h5::write_string_attr(f.id(), "format", data::input_cache_format, entry);
+    h5::write_numeric_attrs<std::int64_t>(f.id(), "version", {data::input_cache_version}, true,
+                                          entry);
+    h5::write_string_attr(f.id(), "x_checksum", fix_checksum ? data::input_cache_checksum(x) : sum,
+                          entry);
+    h5::write_array<std::uint8_t>(f.id(), "key", {key.size()}, key.data(), entry);
+    h5::write_array<float>(f.id(), "x", {4, 48}, x.data(), entry);
+    f.close();
+  };
+  for (bool fix : {false, true}) {
+    rewrite(fix);
+    BOOST_TEST(data::load_tensors(ds, pp, cache) == reference, "checksum fixed: " << fix);
+    BOOST_TEST(data::load_tensors(ds, pp, cache) == reference); // (written again, and good)
+  }
+  // What the checks say (on stderr, as a warning): the entry and what failed.
+  rewrite(false);
+  const std::string key = data::input_cache_key(ds, "tensor " + dsp::to_string(pp));
+  BOOST_TEST(has(error_of([&] { data::detail::read_cache_entry(entry, key, 4, 48); }),
+                 ": /x does not match its checksum (changed after it was written)"));
+  BOOST_TEST(data::detail::spot_check_rows(4, 0x500000003ull) ==
+             (std::vector<std::size_t>{0, 2, 3, 1}));
+}
+
 BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
   TempDir d;
   make_tiny(d);

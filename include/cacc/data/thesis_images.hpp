@@ -60,8 +60,14 @@ using Progress = std::function<void(std::size_t, std::size_t)>;
 /// for these images and this preprocessing.
 inline std::vector<float> load_tensors(const Dataset& d, const dsp::PreprocessParams& p,
                                        const InputCache& cache, const Progress& progress = {}) {
-  return cached_inputs(d, "tensor " + dsp::to_string(p), std::size_t(p.size) * p.size * 3, cache,
-                       [&] { return load_tensors(d, p, progress); });
+  const std::size_t per = std::size_t(p.size) * p.size * 3;
+  return cached_inputs(
+      d, "tensor " + dsp::to_string(p), per, cache, [&] { return load_tensors(d, p, progress); },
+      [&](std::size_t i, float* out) {
+        const cv::Mat rgb = image::load_rgb(d.samples[i].path);
+        check_size(d.samples[i], rgb);
+        image::preprocess(rgb, p, std::span<float>(out, per));
+      });
 }
 
 /// load_profiles through `cache`.
@@ -71,8 +77,14 @@ inline std::vector<float> load_profiles(const Dataset& d, const dsp::ProfilePara
       "profile content=" + std::to_string(p.content) + " absolute=" + std::to_string(p.absolute) +
       " position=" + std::to_string(p.position) + " joints=" + std::to_string(p.joints) +
       " detrended=" + std::to_string(p.detrended);
-  return cached_inputs(d, recipe, std::size_t(dsp::profile_bins) * p.channels(), cache,
-                       [&] { return load_profiles(d, p, progress); });
+  return cached_inputs(
+      d, recipe, std::size_t(dsp::profile_bins) * p.channels(), cache,
+      [&] { return load_profiles(d, p, progress); },
+      [&](std::size_t i, float* out) {
+        const cv::Mat rgb = image::load_rgb(d.samples[i].path);
+        check_size(d.samples[i], rgb);
+        image::image_profile(rgb, p, out, d.samples[i].path);
+      });
 }
 
 } // namespace cacc::data
