@@ -177,8 +177,8 @@ int main(int argc, char** argv) {
     if (rts.priority) rt::leave_realtime(); // what follows is no control loop
     if (r.fault_ticks)
       std::fprintf(stderr,
-                   "cacc-replay: warning: %s: %ld of %zu ticks classified over held values of a "
-                   "faulty sensor (NaN or Inf): their state is no measurement\n",
+                   "cacc-replay: warning: %s: %ld of %zu ticks had a faulty sensor (NaN or Inf) in "
+                   "a window: reported as a sensor fault (state 255), not as a class\n",
                    log_path.c_str(), r.fault_ticks, log.samples());
 
     const std::size_t n = log.samples();

@@ -89,6 +89,19 @@ BOOST_AUTO_TEST_CASE(counts_latency_and_arm_states_by_hand) {
   BOOST_TEST(s.right == 3u); // ticks 0, 2 (label 3 counts as Collision), 3
   BOOST_TEST(s.accuracy() == 0.6);
   BOOST_TEST(std::isnan(eval::state_counts(state, {}).accuracy()));
+  // A sensor fault is counted apart, and never right.
+  const std::vector<std::uint8_t> faulty = {0, eval::fault_state, 2, eval::fault_state, 1};
+  const auto f2 = eval::state_counts(faulty, label);
+  BOOST_TEST(f2.fault == 2u);
+  BOOST_TEST(f2.count[0] + f2.count[1] + f2.count[2] == 3u);
+  BOOST_TEST(f2.right == 2u); // ticks 0 and 2
+  // Neither a detection nor a false alarm in the detection rules.
+  const std::vector<std::uint8_t> lab = {0, 2, 2, 0, 0},
+                                  st = {0, eval::fault_state, 0, 0, eval::fault_state};
+  const auto ev = eval::detection_events(lab, st);
+  BOOST_TEST(ev.detected_at.size() == 1u);
+  BOOST_TEST(ev.detected_at[0] == -1);
+  BOOST_TEST(ev.alarms.empty());
 }
 
 BOOST_AUTO_TEST_CASE(a_joints_windows_at_100_hz_are_its_samples) {

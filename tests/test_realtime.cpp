@@ -280,6 +280,10 @@ BOOST_AUTO_TEST_CASE(non_finite_samples_are_held_and_flagged) {
     const auto tb = b->push(std::span<const double, 7>(held.data() + i * 7, 7));
     BOOST_TEST(ta.fault == (i >= 150 && i < 251), "tick " << i); // while inside the window
     BOOST_TEST(!tb.fault);
+    // The state of a faulty tick is the fault, never a class; after it, the debounced state of
+    // the held values (what the clean stream says).
+    BOOST_TEST(ta.state == (ta.fault ? int(rt::fault_state) : tb.state), "tick " << i);
+    BOOST_TEST(a->state() == ta.state);
     if (ta.classified_joint >= 0)
       for (int k = 0; k < 3; ++k)
         BOOST_TEST(a->probabilities(ta.classified_joint)[std::size_t(k)] ==

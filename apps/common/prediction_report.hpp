@@ -124,6 +124,7 @@ inline std::string state_lines(const eval::StateCounts& s, JsonReport& j) {
   out << "predictions: " << s.ticks << " ticks of arm state\n";
   const char* names[3] = {"No Contact", "Contact", "Collision"};
   for (int c = 0; c < 3; ++c) out << "  " << names[c] << ": " << s.count[c] << "\n";
+  if (s.fault) out << "  Sensor fault: " << s.fault << "\n"; // (no measurement on those ticks)
   for (int c = 0; c < 3; ++c) j.put(std::string("/counts/") + names[c], s.count[c]);
   j.put("/labels", s.labelled);
   if (s.labelled) {

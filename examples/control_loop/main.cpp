@@ -74,7 +74,12 @@ int main(int argc, char** argv) {
     worst_us = std::max(worst_us, us);
     misses += us > 1000.0;
     if (r.state != state) {
-      std::printf("tick %ld: %s -> %s\n", t, model::classes[state], model::classes[r.state]);
+      // A sensor fault (a NaN or Inf torque in a window) is a state of its own, no class: a
+      // controller would stop or fall back here.
+      auto name = [](int s) {
+        return s == cacc::rt::fault_state ? "Sensor fault" : model::classes[s];
+      };
+      std::printf("tick %ld: %s -> %s\n", t, name(state), name(r.state));
       early_collisions += r.state == 2 && t < impact_at;
       state = r.state;
     }

@@ -141,12 +141,29 @@ BOOST_AUTO_TEST_CASE(a_sensor_fault_is_reported_not_hidden) {
   r = run("cacc-replay --model " + shipped + " --log " + (d / "nan.h5"));
   BOOST_TEST(r.status == 1, r.output);
   BOOST_TEST(has(r.output, "has a non-finite value at sample 1000, joint 3"), r.output);
-  r = run("cacc-replay --hold-nan --model " + shipped + " --log " + (d / "nan.h5") + slice);
+  r = run("cacc-replay --hold-nan --model " + shipped + " --log " + (d / "nan.h5") + slice +
+          " --trace " + (d / "t.csv"));
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   // Faulty from the first NaN until the last one has left the 100-sample window.
   BOOST_TEST(has(r.output, "sensor_fault_ticks=299 first_ms=" + std::to_string(log.time_ms[1000])),
              r.output);
   BOOST_TEST(has(r.output, "cacc-replay: warning: "), r.output);
+  BOOST_TEST(has(r.output, "reported as a sensor fault (state 255), not as a class"), r.output);
+  // Those ticks' state is the fault (255), every other one a class.
+  std::ifstream trace(d / "t.csv");
+  std::string line;
+  std::getline(trace, line);
+  std::size_t faulty = 0, ticks = 0, first = 0;
+  while (std::getline(trace, line)) {
+    const auto a = line.find(';'), b = line.find(';', a + 1), c = line.find(';', b + 1);
+    const int state = std::stoi(line.substr(b + 1, c - b - 1));
+    if (state == 255 && faulty++ == 0) first = ticks;
+    BOOST_TEST((state == 255 || state <= 2), line);
+    ++ticks;
+  }
+  BOOST_TEST(ticks == 800u);
+  BOOST_TEST(faulty == 299u);
+  BOOST_TEST(first == 300u); // sample 1000 of the slice from 700
   r = run("cacc-replay --hold-nan --model " + shipped + " --log " + (d / "a.h5") + slice);
   BOOST_TEST(has(r.output, "sensor_fault_ticks=0 first_ms=-1"), r.output);
   BOOST_TEST(!has(r.output, "warning"), r.output);

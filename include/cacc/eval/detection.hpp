@@ -21,6 +21,13 @@ namespace cacc::eval {
 constexpr bool is_contact(int label) noexcept { return (label & 1) != 0; }
 constexpr bool is_collision(int label) noexcept { return (label & 2) != 0; }
 
+/// The value of a per-tick arm-state trace (0 No Contact, 1 Contact, 2 Collision) on a tick
+/// whose state is no measurement: a sensor fault was inside the window (rt::StreamingClassifier
+/// reports it so, never as No Contact). It is neither a detection nor a false alarm here (a
+/// collision during a fault is missed: the detector could not see it), and a consumer that takes
+/// every state from 2 up as Collision stops the arm on it.
+inline constexpr std::uint8_t fault_state = 255;
+
 /// A run of collision samples: indices [begin, end).
 struct Episode {
   std::size_t begin = 0, end = 0;
@@ -88,7 +95,8 @@ struct DetectionEvents {
   std::vector<std::size_t> alarms; ///< ticks where a false alarm began
 };
 
-/// The events of a per-tick state trace (state[i] == 2: the arm is in Collision at tick i)
+/// The events of a per-tick state trace (state[i] == 2: the arm is in Collision at tick i;
+/// fault_state: no measurement)
 /// against the labels of the same ticks. A collision [b, e) is found at the first tick k in [b,
 /// e + explain_ticks) with state 2. An alarm is a tick where the state becomes 2 outside every
 /// [b, e + explain_ticks + hold_ticks).

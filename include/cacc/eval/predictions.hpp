@@ -4,6 +4,8 @@
 /// log's window) with its probabilities, the class called and, where known, the true class; the
 /// counts per class and the accuracy over the labelled rows; the per-prediction wall times'
 /// figures; and the arm state per tick of the real-time loop counted against the labels.
+#include "cacc/eval/detection.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -59,10 +61,12 @@ inline TimingFigures timing_figures(std::span<const double> us) {
   return f;
 }
 
-/// The loop's arm state per tick (0 No Contact, 1 Contact, 2 Collision) counted, and against
-/// the labels of the same ticks (a label above 2, Contact and Collision, counts as Collision).
+/// The loop's arm state per tick (0 No Contact, 1 Contact, 2 Collision; fault_state: a sensor
+/// fault, counted apart and never right) counted, and against the labels of the same ticks (a
+/// label above 2, Contact and Collision, counts as Collision).
 struct StateCounts {
   std::size_t count[3] = {0, 0, 0};
+  std::size_t fault = 0; ///< ticks in fault_state
   std::size_t right = 0, ticks = 0;
   bool labelled = false;
   double accuracy() const { return labelled && ticks ? double(right) / double(ticks) : NAN; }
@@ -73,6 +77,10 @@ inline StateCounts state_counts(std::span<const std::uint8_t> state,
   s.ticks = state.size();
   s.labelled = !label.empty();
   for (std::size_t i = 0; i < state.size(); ++i) {
+    if (state[i] == fault_state) {
+      ++s.fault;
+      continue;
+    }
     ++s.count[std::min<int>(state[i], 2)];
     if (s.labelled) s.right += std::min<int>(label[i], 2) == state[i];
   }

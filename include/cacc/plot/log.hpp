@@ -196,17 +196,21 @@ inline cv::Mat plot_arm_timeline(const io::TorqueLog& log, std::span<const std::
   auto xpix = [&](double t) { return left + int((t - t0) / std::max(t1 - t0, 1e-9) * pw); };
   auto at = [&](std::size_t i) { return xpix(double(log.time_ms[i]) / 1000); };
   // Runs of one state; a collision is drawn darker and at least 3 pixels wide, so that a 20 ms
-  // collision in a 5-minute log shows.
+  // collision in a 5-minute log shows; a sensor fault (eval::fault_state) dark grey.
   auto bands = [&](auto&& cls, int y0) {
     for (int pass = 0; pass < 2; ++pass) // collisions last, over their neighbours
       for (std::size_t i = 0; i < n;) {
         std::size_t k = i;
         while (k < n && cls(k) == cls(i)) ++k;
-        const bool collision = eval::is_collision(cls(i));
+        const bool fault = cls(i) == eval::fault_state;
+        const bool collision = !fault && eval::is_collision(cls(i));
         if (cls(i) > 0 && collision == (pass == 1))
           cv::rectangle(img, {at(i), y0},
                         {std::max(at(k - 1), at(i) + (collision ? 2 : 1)), y0 + strip},
-                        collision ? cv::Scalar(220, 60, 60) : class_shade[cls(i) & 3], cv::FILLED);
+                        fault       ? cv::Scalar(90, 90, 90)
+                        : collision ? cv::Scalar(220, 60, 60)
+                                    : class_shade[cls(i) & 3],
+                        cv::FILLED);
         i = k;
       }
     cv::rectangle(img, {left, y0}, {left + pw, y0 + strip}, {160, 160, 160}, 1);

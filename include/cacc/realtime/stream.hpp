@@ -18,9 +18,12 @@
 /// windows whose decision point is `lead` samples after their start (cacc-dataset --lead, in ms)
 /// classifies the state of tick t - window + 1 + lead (1 kHz, lead 90: ten ticks ago).
 ///
-/// Non-finite samples: the joint's last finite value is held in its buffer (a leading run holds
-/// 0), the joint is flagged faulty for as long as a held value is inside its window, and the
-/// fault count grows; inference goes on over the held values.
+/// Non-finite samples (a sensor fault): the joint's last finite value is held in its buffer (a
+/// leading run holds 0), the joint is flagged faulty for as long as a held value is inside its
+/// window, and the fault count grows. While any joint is faulty the arm state reported is
+/// rt::fault_state (255), never a class: the classification of held values is no measurement.
+/// Inference and debouncing go on over the held values, so the state returns as soon as the
+/// windows are clean again.
 ///
 /// A window is called Collision when that is its likeliest class and, if `collision_probability`
 /// is set, its Collision probability reaches it.
@@ -29,6 +32,7 @@
 #include "cacc/core/network.hpp"
 #include "cacc/dsp/preprocess.hpp"
 #include "cacc/dsp/representation.hpp"
+#include "cacc/eval/detection.hpp"
 #include "cacc/realtime/debounce.hpp"
 #include "cacc/realtime/operating_point.hpp"
 #include "cacc/realtime/recipe.hpp"
@@ -45,6 +49,8 @@
 #include <vector>
 
 namespace cacc::rt {
+
+using eval::fault_state; ///< the arm state of a tick with a sensor fault in its window
 
 /// The debouncing (confirm, hold_ticks: DebounceConfig) and what the windows need.
 struct StreamConfig : DebounceConfig {
@@ -97,7 +103,9 @@ public:
     int classified_joint = -1; ///< the (first) joint classified on this tick, -1: none (warming up)
     int classified = 0; ///< joints classified on this tick: classified_joint and the next (whole
                         ///< arm: 0 and J, all of them in one window)
-    int state = 0;      ///< debounced arm state (class id; 3 and above count as Collision)
+    /// Debounced arm state (class id; 3 and above count as Collision), or fault_state while a
+    /// held (non-finite) sample is inside some joint's window.
+    int state = 0;
     bool fault = false; ///< a held (non-finite) sample is inside some joint's window
   };
 
@@ -144,11 +152,15 @@ public:
     }
     out.state = debounce_.update(ticks_);
     for (int j = 0; j < J; ++j) out.fault = out.fault || held_until_[std::size_t(j)] > ticks_;
+    if (out.fault) out.state = fault_state;
+    fault_ = out.fault;
     ++ticks_;
     return out;
   }
 
-  int state() const noexcept { return debounce_.state(); }
+  /// The arm state of the last tick: as Tick::state (fault_state while a sensor fault is in a
+  /// window).
+  int state() const noexcept { return fault_ ? int(fault_state) : debounce_.state(); }
   /// The latest probabilities of joint j (zeros before its first classification; whole arm: the
   /// arm's, for every j).
   std::span<const float, classes> probabilities(int j) const noexcept {
@@ -210,6 +222,7 @@ private:
   std::array<float, classes> member_{}; ///< one ensemble member's probabilities
   std::array<int, J> cls_{};
   std::int64_t ticks_ = 0, faults_ = 0;
+  bool fault_ = false;
   int next_ = 0;
 };
 
