@@ -92,6 +92,12 @@ int main(int argc, char** argv) {
                               "how long a confirmed state is held (default: the model's)")
                    ->check(apps::integer_range(0, 100000000))
                    ->capture_default_str();
+  std::int64_t stuck_ms = rt::default_stuck_ms;
+  app.add_option("--stuck-ms", stuck_ms,
+                 "a joint repeating one torque value bit for bit this long is a stuck sensor, "
+                 "reported as a sensor fault (0: never)")
+      ->check(apps::integer_range(0, 1000000000))
+      ->capture_default_str();
   std::vector<std::string> baseline_logs;
   app.add_option("--baseline-train-logs", baseline_logs,
                  "fit the observer threshold baseline on these labelled logs and report its "
@@ -126,6 +132,7 @@ int main(int argc, char** argv) {
     const rt::OperatingPoint used = recipe.operating_point.value_or(rt::OperatingPoint{});
     const data::WindowSpec& spec = recipe.window;
     rt::StreamConfig cfg = rt::stream_config(recipe);
+    cfg.stuck_ticks = stuck_ms / spec.period_ms;
     log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
     io::TorqueLog log =
         loop.joints_of(log_flags.read(log_path, spec.rate_hz(), "the model's"), log_path);
@@ -177,8 +184,8 @@ int main(int argc, char** argv) {
     if (rts.priority) rt::leave_realtime(); // what follows is no control loop
     if (r.fault_ticks)
       std::fprintf(stderr,
-                   "cacc-replay: warning: %s: %ld of %zu ticks had a faulty sensor (NaN or Inf) in "
-                   "a window: reported as a sensor fault (state 255), not as a class\n",
+                   "cacc-replay: warning: %s: %ld of %zu ticks had a faulty sensor (NaN or Inf, or "
+                   "stuck) in a window: reported as a sensor fault (state 255), not as a class\n",
                    log_path.c_str(), r.fault_ticks, log.samples());
 
     const std::size_t n = log.samples();

@@ -333,6 +333,35 @@ int check_joints_against_batch(const ProfileStream& s, Net& net, const io::Torqu
   return 7;
 }
 
+BOOST_AUTO_TEST_CASE(a_stuck_sensor_is_a_fault) {
+  // Joint 3 reads exactly 0 from tick 50 on: with stuck_ticks 150 the 150th equal value (tick
+  // 199) makes it a fault, to the end; a run of 149 is none; stuck_ticks 0 never calls it.
+  using Small = rt::StreamingClassifier<models::ProfileNet, dsp::repr::Profile, 7, 1>;
+  const auto m =
+      io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
+  auto run = [&](std::size_t stuck_from, std::size_t stuck_to, std::int64_t stuck_ticks) {
+    rt::StreamConfig cfg;
+    cfg.stuck_ticks = stuck_ticks;
+    auto s = std::make_unique<Small>(m.weights, cfg);
+    auto tau = signal(260);
+    for (std::size_t i = stuck_from; i < stuck_to; ++i) tau[i * 7 + 2] = 0.0;
+    std::vector<bool> fault;
+    for (std::size_t i = 0; i < 260; ++i)
+      fault.push_back(s->push(std::span<const double, 7>(tau.data() + i * 7, 7)).fault);
+    return fault;
+  };
+  const auto stuck = run(50, 260, 150);
+  for (std::size_t i = 0; i < stuck.size(); ++i) BOOST_TEST(stuck[i] == (i >= 199), "tick " << i);
+  for (bool f : run(50, 199, 150)) BOOST_TEST(!f);
+  for (bool f : run(50, 260, 0)) BOOST_TEST(!f);
+  // A live signal never repeats itself for long: the default (30 s) and a tight 5 ticks.
+  for (bool f : run(0, 0, 5)) BOOST_TEST(!f);
+  BOOST_TEST(rt::stream_config(ModelRecipe{}).stuck_ticks == 30000); // 1 kHz
+  ModelRecipe r100;
+  r100.window = dsp::WindowSpec{10, 5, 10};
+  BOOST_TEST(rt::stream_config(r100).stuck_ticks == 3000); // 100 Hz
+}
+
 // ProfileNet is small enough to classify all 7 joints on every tick: each against the batch path
 // (window_at, the profile code, a separate network), and still no allocation.
 BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {

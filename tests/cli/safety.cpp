@@ -167,6 +167,16 @@ BOOST_AUTO_TEST_CASE(a_sensor_fault_is_reported_not_hidden) {
   r = run("cacc-replay --hold-nan --model " + shipped + " --log " + (d / "a.h5") + slice);
   BOOST_TEST(has(r.output, "sensor_fault_ticks=0 first_ms=-1"), r.output);
   BOOST_TEST(!has(r.output, "warning"), r.output);
+  // A stuck sensor: joint 5 reads 0.0 from sample 1000 on; with --stuck-ms 100 it is a fault
+  // from its 100th equal value (sample 1099) to the end of the slice (1499), 401 ticks.
+  log = cacc::io::read_log(d / "a.h5");
+  for (std::size_t i = 1000; i < log.samples(); ++i) log.tau[i * 7 + 4] = 0.0;
+  cacc::io::write_log(d / "stuck.h5", log);
+  r = run("cacc-replay --stuck-ms 100 --model " + shipped + " --log " + (d / "stuck.h5") + slice);
+  BOOST_TEST(has(r.output, "sensor_fault_ticks=401 first_ms=" + std::to_string(log.time_ms[1099])),
+             r.output);
+  r = run("cacc-replay --model " + shipped + " --log " + (d / "stuck.h5") + slice); // 30 s: not yet
+  BOOST_TEST(has(r.output, "sensor_fault_ticks=0 first_ms=-1"), r.output);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

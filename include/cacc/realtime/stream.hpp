@@ -20,10 +20,12 @@
 ///
 /// Non-finite samples (a sensor fault): the joint's last finite value is held in its buffer (a
 /// leading run holds 0), the joint is flagged faulty for as long as a held value is inside its
-/// window, and the fault count grows. While any joint is faulty the arm state reported is
-/// rt::fault_state (255), never a class: the classification of held values is no measurement.
-/// Inference and debouncing go on over the held values, so the state returns as soon as the
-/// windows are clean again.
+/// window, and the fault count grows. A stuck sensor (the same value bit for bit on
+/// StreamConfig::stuck_ticks consecutive ticks, e.g. all zeros) is flagged the same way, from the
+/// tick it is called stuck until a window after it changes. While any joint is faulty the arm state
+/// reported is rt::fault_state (255), never a class: the classification of held values is no
+/// measurement. Inference and debouncing go on over the held values, so the state returns as soon
+/// as the windows are clean again.
 ///
 /// A window is called Collision when that is its likeliest class and, if `collision_probability`
 /// is set, its Collision probability reaches it.
@@ -39,6 +41,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -62,7 +65,15 @@ struct StreamConfig : DebounceConfig {
   /// of the others): a model trained on balanced classes sees collisions far more often than a
   /// robot does, and this undoes that prior. 0: plain argmax.
   float collision_probability = 0;
+  /// A joint whose torque repeats the same value bit for bit on this many consecutive ticks is a
+  /// stuck sensor (an all-zero one included): a fault, as a non-finite sample is, until it
+  /// changes and a window has passed. 0: never. The default is 30 s at the rate stream_config
+  /// sets (30 000 ticks at 1 kHz): the real Doosan logs hold one value for up to 11 s at rest.
+  std::int64_t stuck_ticks = 30'000;
 };
+
+/// The default time a sensor may repeat itself before it is called stuck (StreamConfig).
+inline constexpr std::int64_t default_stuck_ms = 30'000;
 
 /// Puts operating point `p` into `c`: its debouncing for ticks `period_ms` apart (the hold in
 /// ms turned into ticks) and its Collision probability.
@@ -77,6 +88,7 @@ inline StreamConfig stream_config(const ModelRecipe& r) {
   StreamConfig c;
   c.preprocess = r.preprocess;
   c.window = r.window.length;
+  c.stuck_ticks = default_stuck_ms / r.window.period_ms;
   if (r.operating_point) set_operating_point(c, *r.operating_point, r.window.period_ms);
   return c;
 }
@@ -135,6 +147,16 @@ public:
         ++faults_;
         held_until_[std::size_t(j)] = ticks_ + window_;
       } else {
+        // (bit for bit: -0.0 and 0.0 differ, as two readings of a live sensor would)
+        same_[std::size_t(j)] =
+            ticks_ > 0 && std::bit_cast<std::uint64_t>(v) ==
+                              std::bit_cast<std::uint64_t>(last_[std::size_t(j)])
+                ? same_[std::size_t(j)] + 1
+                : 0;
+        if (cfg_.stuck_ticks > 0 && same_[std::size_t(j)] + 1 >= cfg_.stuck_ticks) {
+          ++faults_;
+          held_until_[std::size_t(j)] = ticks_ + window_;
+        }
         last_[std::size_t(j)] = v;
       }
       ring_[std::size_t(j)][slot] = v;
@@ -169,6 +191,7 @@ public:
   /// The latest class of joint j.
   int joint_class(int j) const noexcept { return cls_[std::size_t(j)]; }
   std::int64_t ticks() const noexcept { return ticks_; }
+  /// Faulty samples so far: non-finite ones, and those of a sensor called stuck.
   std::int64_t faults() const noexcept { return faults_; }
   int window() const noexcept { return window_; } ///< samples a window holds
 
@@ -215,6 +238,7 @@ private:
   std::array<std::array<double, buffer>, J> ring_{};
   std::array<double, J> last_{};
   std::array<std::int64_t, J> held_until_{};
+  std::array<std::int64_t, J> same_{}; ///< ticks a joint's value repeated the previous one
   int window_;
   std::array<double, std::size_t(buffer) * Repr::joints> win_{};
   std::array<float, Seq::input_shape::size> x_{};
