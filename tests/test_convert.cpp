@@ -230,6 +230,32 @@ BOOST_AUTO_TEST_CASE(a_matlab_v73_file_round_trips) {
   BOOST_TEST(t.columns[2][7] == 107.0); // column-major: element (7, 2)
 }
 
+// A variable whose header claims more values than the file holds: matio would allocate what the
+// header says before reading (the fuzz target's finding: a 14 TB malloc); refused first.
+BOOST_AUTO_TEST_CASE(a_matlab_header_claiming_too_much_is_refused) {
+  test::TempDir dir;
+  const std::string path = dir / "v5.mat";
+  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
+  BOOST_REQUIRE(mat);
+  std::vector<double> tau(3 * 50, 1.0);
+  std::size_t dims[2] = {50, 3};
+  matvar_t* v = Mat_VarCreate("tau", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, tau.data(), 0);
+  BOOST_REQUIRE(Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE) == 0);
+  Mat_VarFree(v);
+  Mat_Close(mat);
+  BOOST_TEST(convert::read_mat(path).rows() == 50u);
+  // The dimensions subelement: miINT32 (5), 8 bytes, then 50 and 3; 50 becomes 2^31 - 1.
+  std::string bytes = test::read_text(path);
+  const std::string want("\x05\0\0\0\x08\0\0\0\x32\0\0\0\x03\0\0\0", 16);
+  const auto at = bytes.find(want);
+  BOOST_REQUIRE(at != std::string::npos);
+  bytes.replace(at + 8, 4, std::string("\xff\xff\xff\x7f", 4));
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  BOOST_TEST(error_of([&] { (void)convert::read_mat(path); }) ==
+             path +
+                 ": variable tau claims 6442450941 values, more than the file can hold (corrupt?)");
+}
+
 BOOST_AUTO_TEST_CASE(resampling_a_sine_gives_the_sine_at_the_new_rate) {
   // 7 Hz at 500 Hz -> 1000 Hz: away from the ends, the sine sampled at 1000 Hz.
   const double f = 7, pi = std::numbers::pi;

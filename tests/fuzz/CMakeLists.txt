@@ -1,5 +1,6 @@
 # libFuzzer targets for every reader of outside input (docs/reliability.md): the model file, the
-# log file, the tensor dataset, the thesis dataset's CSV files, a lab's CSV log and PNG input. Built only with
+# log file, the tensor dataset, the thesis dataset's CSV files, a lab's CSV and MATLAB logs, PNG
+# input, and the header cacc-export writes from a model's texts. Built only with
 # -DCACC_BUILD_FUZZ=ON and clang (libFuzzer is clang's); CTest runs each for a fixed number of
 # inputs from its seed corpus (-seed=1: the same inputs every run), what CI can afford.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -51,3 +52,7 @@ file(GLOB _csv_logs ${_here}/csv_log/*)
 cacc_fuzz(csv_log ${_csv_logs})
 target_link_libraries(fuzz_csv_log PRIVATE cacc::convert)
 cacc_fuzz(png ${_ref}/dsp/spec_0.png ${_ref}/dsp/spec_5.png ${_here}/png/tiny.png)
+cacc_fuzz(mat_log ${_ref}/log_scipy.mat)
+target_link_libraries(fuzz_mat_log PRIVATE cacc::convert)
+file(GLOB _header_texts ${_here}/model_header/*)
+cacc_fuzz(model_header ${_header_texts})

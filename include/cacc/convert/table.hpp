@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -258,9 +259,33 @@ inline Table read_mat(const std::string& path) {
   }
   Table t;
   std::vector<std::string> skipped;
-  while (matvar_t* raw = Mat_VarReadNext(mat.get())) {
-    std::unique_ptr<matvar_t, detail::VarFree> v(raw);
-    detail::add_mat_variable(t, v.get(), v->name ? v->name : "?", skipped);
+  // Each variable's header first: matio allocates what the header says before it reads a byte,
+  // so a corrupt header (terabytes) would take the process down (found by fuzzing). A variable
+  // holds at most what its share of the file inflates to (zlib: at most 1 032 to 1).
+  std::error_code ec;
+  const double file_bytes = double(std::filesystem::file_size(path, ec));
+  std::vector<std::string> names;
+  while (matvar_t* raw = Mat_VarReadNextInfo(mat.get())) {
+    std::unique_ptr<matvar_t, detail::VarFree> info(raw);
+    const std::string name = info->name ? info->name : "";
+    double elements = 1;
+    for (int d = 0; d < info->rank && info->dims; ++d) elements *= double(info->dims[d]);
+    const double bytes =
+        elements * double(std::max<std::size_t>(Mat_SizeOfClass(info->class_type), 1));
+    if (!(bytes <= 1032.0 * file_bytes + 4096))
+      throw Error(path + ": variable " + (name.empty() ? "?" : name) + " claims " +
+                  std::to_string(std::uint64_t(elements)) +
+                  " values, more than the file can hold (corrupt?)");
+    names.push_back(name);
+  }
+  for (const auto& name : names) {
+    if (name.empty()) {
+      skipped.push_back("a variable without a name");
+      continue;
+    }
+    std::unique_ptr<matvar_t, detail::VarFree> v(Mat_VarRead(mat.get(), name.c_str()));
+    if (!v) throw Error(path + ": variable " + name + " cannot be read (corrupt?)");
+    detail::add_mat_variable(t, v.get(), name, skipped);
   }
   if (t.names.empty())
     throw Error(path + ": no numeric 1-D or 2-D variable" +
