@@ -295,6 +295,17 @@ BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
   BOOST_TEST(has(error_of(read), "Train.csv line 4: unknown class id 7"));
   d.write("Train.csv", good + "8;6;0;Train/0/gone.png\n");
   BOOST_TEST(has(error_of(read), "Train.csv line 4: Train/0/gone.png: no such file"));
+  // Rows naming files outside the dataset, existing ones too (the audit's ../x.png was read).
+  d.write("x.png", "x");
+  for (const std::string outside :
+       {"Train/../../" + fs::path(d.str()).filename().string() + "/x.png",
+        std::string("/etc/passwd"), std::string("../x.png")}) {
+    d.write("Train.csv", good + "8;6;0;" + outside + "\n");
+    BOOST_TEST(has(error_of(read), "line 4: " + outside +
+                                       ": a path outside the dataset (absolute, or up through ..) "
+                                       "is refused"),
+               outside);
+  }
   d.write("Train.csv", "Width;Height;ClassId;Path\n8;6;0;Train/0/" +
                            cacc::data::window_file_name(11, 100) + "\n");
   BOOST_TEST(has(error_of(read), "class 1 (Collision) has no samples"));

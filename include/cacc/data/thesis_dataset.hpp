@@ -133,6 +133,13 @@ inline Dataset read_thesis_dataset(const std::string& dir, const std::string& sp
     if (s.class_id < 0 || s.class_id >= int(d.class_names.size()))
       throw Error(where + ": unknown class id " + f[f.size() - 2] + " (labels.csv has 0.." +
                   std::to_string(d.class_names.size() - 1) + ")");
+    // A row names a file of the dataset: never one outside it (an absolute path, or up through
+    // ..), which a program would read and copy into its outputs.
+    const std::filesystem::path rel(f.back());
+    if (rel.is_absolute() ||
+        std::any_of(rel.begin(), rel.end(), [](const auto& p) { return p == ".."; }))
+      throw Error(where + ": " + f.back() +
+                  ": a path outside the dataset (absolute, or up through ..) is refused");
     s.path = dir + "/" + f.back();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(s.path, ec))
