@@ -125,6 +125,9 @@ int main(int argc, char** argv) {
     if (!fs::exists(input)) throw Error(input + ": no such file or directory");
     if (to_loop) // (at the model's rate, checked there)
       return predict_loop(c, *model_loop, log_flags.read_any_rate(input), input);
+    if (q.start && q.end) // only the samples the range's windows hold are read
+      log_flags.options.start_ms = *q.start - spec.lead_ms(),
+      log_flags.options.end_ms = *q.end + spec.tail_ms() + spec.period_ms;
     return predict_log(c, log_flags.read_any_rate(input), input, q); // the model's rate, checked
   } catch (const std::exception& e) {
     std::cerr << "cacc-predict: error: " << e.what() << "\n";

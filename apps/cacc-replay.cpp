@@ -134,15 +134,12 @@ int main(int argc, char** argv) {
     rt::StreamConfig cfg = rt::stream_config(recipe);
     cfg.stuck_ticks = stuck_ms / spec.period_ms;
     log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
+    // [start, end) only: the loop sees only what it replays, and only that is read into memory.
+    log_flags.options.start_ms = start_ms, log_flags.options.end_ms = end_ms;
     io::TorqueLog log =
         loop.joints_of(log_flags.read(log_path, spec.rate_hz(), "the model's"), log_path);
     log_flags.for_loop = false;
-    if (start_ms || end_ms) { // keep [start, end): the loop sees only what it replays
-      const std::size_t a = start_ms ? log.index_at(*start_ms) : 0,
-                        b = end_ms ? log.index_at(*end_ms) : log.samples();
-      if (b <= a) throw Error("--start/--end select no sample of " + log_path);
-      log.keep(a, b);
-    }
+    log_flags.options.start_ms = log_flags.options.end_ms = std::nullopt; // (the baseline's logs)
     // Shorter than one window, no tick is ever classified and every rate is vacuous (a 50-sample
     // log reported collision_recall=1).
     if (log.samples() < std::size_t(spec.length))

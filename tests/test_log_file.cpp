@@ -130,6 +130,46 @@ BOOST_AUTO_TEST_CASE(round_trip) {
   BOOST_CHECK_THROW(io::write_log(d / "bad.h5", log), Error);
 }
 
+// A slice [start, end) is read by rows (HDF5 hyperslabs): the same as the whole log cut there,
+// every per-sample dataset alike, and nothing outside it in memory.
+BOOST_AUTO_TEST_CASE(a_slice_is_the_whole_log_cut) {
+  TempDir d;
+  auto log = io::read_log(fixture());
+  log.q.resize(log.tau.size()), log.qd.resize(log.tau.size());
+  log.joint_label.resize(log.tau.size());
+  for (std::size_t i = 0; i < log.q.size(); ++i)
+    log.q[i] = 0.5 * double(i), log.qd[i] = -double(i), log.joint_label[i] = std::uint8_t(i % 3);
+  io::write_log(d / "l.h5", log);
+  BOOST_REQUIRE(log.samples() > 40u);
+  const std::int64_t t0 = log.time_ms[10], t1 = log.time_ms[30];
+  io::LogReadOptions o;
+  o.columns = {1, 4};
+  const auto whole = io::read_log(d / "l.h5", o);
+  o.start_ms = t0, o.end_ms = t1;
+  const auto part = io::read_log(d / "l.h5", o);
+  auto cut = whole;
+  cut.keep(10, 30);
+  BOOST_TEST(part.samples() == 20u);
+  BOOST_TEST(part.time_ms == cut.time_ms);
+  BOOST_TEST(part.tau == cut.tau);
+  BOOST_TEST(part.label == cut.label);
+  BOOST_TEST(part.joint_label == cut.joint_label);
+  BOOST_TEST(part.q == cut.q);
+  BOOST_TEST(part.qd == cut.qd);
+  BOOST_TEST(part.joint_ids == whole.joint_ids);
+  // One bound only, and a bound between samples.
+  o.start_ms.reset();
+  BOOST_TEST(io::read_log(d / "l.h5", o).samples() == 30u);
+  o.start_ms = t0 + 1, o.end_ms.reset();
+  BOOST_TEST(io::read_log(d / "l.h5", o).time_ms.front() == log.time_ms[11]);
+  // A slice without samples: one line naming the log and its time.
+  o.start_ms = log.time_ms.back() + 1;
+  BOOST_TEST(error_of(d / "l.h5", o) ==
+             (d / "l.h5") + ": no sample in [" + std::to_string(log.time_ms.back() + 1) +
+                 ", end) ms (the log runs " + std::to_string(log.time_ms.front()) + ".." +
+                 std::to_string(log.time_ms.back()) + " ms)");
+}
+
 BOOST_AUTO_TEST_CASE(non_finite_values) {
   TempDir d;
   std::vector<double> v = {NAN, 1, 2, 3, 4, 5, INFINITY, 7, 8, 9};

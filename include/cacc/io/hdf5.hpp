@@ -346,8 +346,15 @@ void write_numeric_attrs(hid_t obj, const std::string& name, const std::vector<T
 /// A numeric dataset read whole, converted to T; dims as stored.
 template <class T>
 struct Array {
-  std::vector<std::size_t> dims;
+  std::vector<std::size_t> dims; ///< of what was read (rows: the range's)
   std::vector<T> data;
+  std::size_t total_rows = 0; ///< the dataset's first dimension, whatever range was read
+};
+
+/// Rows [begin, end) of a dataset's first dimension; the default: all of them.
+struct Rows {
+  std::size_t begin = 0, end = std::size_t(-1);
+  bool all() const noexcept { return begin == 0 && end == std::size_t(-1); }
 };
 
 inline std::string dims_str(const std::vector<std::size_t>& d) {
@@ -378,7 +385,7 @@ inline void check_claim(hid_t obj, long double values, std::size_t in_memory, st
 }
 
 template <class T>
-Array<T> read_array(hid_t loc, const std::string& path, const std::string& where) {
+Array<T> read_array(hid_t loc, const std::string& path, const std::string& where, Rows rows = {}) {
   if (!exists(loc, path)) throw Error(where + ": missing dataset " + path);
   Handle ds = open_dataset(loc, path, where);
   Handle type(H5Dget_type(ds.get()), H5Tclose);
@@ -396,6 +403,26 @@ Array<T> read_array(hid_t loc, const std::string& path, const std::string& where
   for (auto x : d) a.dims.push_back(std::size_t(x)), n *= std::size_t(x), claimed *= x;
   check_claim(ds.get(), claimed, sizeof(T), H5Tget_size(type.get()),
               where + ": dataset " + path + " claims " + dims_str(a.dims) + " values");
+  a.total_rows = d.empty() ? 0 : std::size_t(d[0]);
+  if (!rows.all() && !d.empty()) { // a hyperslab of rows: only they are read into memory
+    const std::size_t b = std::min(rows.begin, a.total_rows),
+                      e = std::max(b, std::min(rows.end, a.total_rows));
+    a.dims[0] = e - b;
+    n = 1;
+    for (auto x : a.dims) n *= x;
+    a.data.resize(n);
+    if (n == 0) return a;
+    std::vector<hsize_t> start(d.size(), 0), count = d;
+    start[0] = b, count[0] = e - b;
+    detail::check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr,
+                                      count.data(), nullptr),
+                  where + ": cannot select rows of dataset " + path);
+    Handle mem(H5Screate_simple(int(count.size()), count.data(), nullptr), H5Sclose);
+    detail::check(
+        H5Dread(ds.get(), native_type<T>(), mem.get(), space.get(), H5P_DEFAULT, a.data.data()),
+        where + ": cannot read dataset " + path + " (corrupt or truncated file?)");
+    return a;
+  }
   a.data.resize(n);
   if (n > 0)
     detail::check(H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()),

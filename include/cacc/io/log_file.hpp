@@ -39,6 +39,10 @@ struct LogReadOptions {
   double sample_rate_hz = 0;       ///< used when the dataset has no sample_rate_hz (0: 1000)
   NonFinite non_finite = NonFinite::error;
   bool joint_state = true; ///< read /q and /qd when the log has them (false: left empty)
+  /// Only the samples with start_ms <= time_ms < end_ms: the rest is never read into memory (a
+  /// minute replayed out of an hour's log). Checks that concern the whole log (time_ms rising,
+  /// the datasets' shapes) still cover all of it; the non-finite policy sees the slice.
+  std::optional<std::int64_t> start_ms, end_ms;
 };
 
 namespace detail {
@@ -67,12 +71,14 @@ inline h5::Handle event_type() {
 inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {}) {
   h5::File f = h5::File::open(path);
   TorqueLog log;
-  auto a = h5::read_array<double>(f.id(), opt.signal, path);
+  // The signal's shape first (no values read), then only the rows asked for.
+  auto a = h5::read_array<double>(f.id(), opt.signal, path, h5::Rows{0, 0});
+  a.dims[0] = a.total_rows;
   if (a.dims.size() != 2)
     throw Error(path + ": " + opt.signal + " has shape " + h5::dims_str(a.dims) +
                 ", expected [samples, joints]");
-  const std::size_t n = a.dims[0], all = a.dims[1];
-  if (n == 0 || all == 0) throw Error(path + ": " + opt.signal + " is empty");
+  const std::size_t whole = a.dims[0], all = a.dims[1];
+  if (whole == 0 || all == 0) throw Error(path + ": " + opt.signal + " is empty");
   h5::Handle ds = h5::open_dataset(f.id(), opt.signal, path);
 
   std::vector<int> ids(all);
@@ -109,6 +115,38 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
     log.sample_rate_hz = r[0];
   }
 
+  // The whole log's time, then the rows [r0, r1) of the slice asked for.
+  std::vector<std::int64_t> time;
+  if (h5::exists(f.id(), "time_ms")) {
+    auto t = h5::read_array<std::int64_t>(f.id(), "time_ms", path);
+    if (t.dims.size() != 1 || t.dims[0] != whole)
+      throw Error(path + ": time_ms has shape " + h5::dims_str(t.dims) + ", expected [" +
+                  std::to_string(whole) + "]");
+    for (std::size_t i = 1; i < whole; ++i)
+      if (t.data[i] <= t.data[i - 1])
+        throw Error(path + ": time_ms is not increasing at sample " + std::to_string(i));
+    time = std::move(t.data);
+  } else {
+    time.resize(whole);
+    for (std::size_t i = 0; i < whole; ++i)
+      time[i] = std::int64_t(std::llround(double(i) * 1000.0 / log.sample_rate_hz));
+  }
+  std::size_t r0 = 0, r1 = whole;
+  if (opt.start_ms)
+    r0 = std::size_t(std::lower_bound(time.begin(), time.end(), *opt.start_ms) - time.begin());
+  if (opt.end_ms)
+    r1 = std::size_t(std::lower_bound(time.begin(), time.end(), *opt.end_ms) - time.begin());
+  if (r1 <= r0)
+    throw Error(path + ": no sample in [" +
+                (opt.start_ms ? std::to_string(*opt.start_ms) : "start") + ", " +
+                (opt.end_ms ? std::to_string(*opt.end_ms) : "end") + ") ms (the log runs " +
+                std::to_string(time.front()) + ".." + std::to_string(time.back()) + " ms)");
+  const h5::Rows rows = r0 == 0 && r1 == whole ? h5::Rows{} : h5::Rows{r0, r1};
+  const std::size_t n = r1 - r0;
+  a = h5::read_array<double>(f.id(), opt.signal, path, rows);
+  log.time_ms.assign(time.begin() + std::ptrdiff_t(r0), time.begin() + std::ptrdiff_t(r1));
+  time = {};
+
   std::vector<int> cols = opt.columns;
   if (cols.empty())
     for (std::size_t j = 0; j < all; ++j) cols.push_back(int(j));
@@ -142,7 +180,7 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
       ++bad;
       if (opt.non_finite == NonFinite::error)
         throw Error(path + ": " + opt.signal + " has a non-finite value at sample " +
-                    std::to_string(i) + ", joint " + std::to_string(log.joint_ids[k]) +
+                    std::to_string(r0 + i) + ", joint " + std::to_string(log.joint_ids[k]) +
                     " (use the 'hold' policy to replace such values by the last finite one)");
       if (opt.non_finite == NonFinite::keep) continue;
       if (last) v = *last;
@@ -161,62 +199,53 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
     }
   }
 
-  if (h5::exists(f.id(), "time_ms")) {
-    auto t = h5::read_array<std::int64_t>(f.id(), "time_ms", path);
-    if (t.dims.size() != 1 || t.dims[0] != n)
-      throw Error(path + ": time_ms has shape " + h5::dims_str(t.dims) + ", expected [" +
-                  std::to_string(n) + "]");
-    for (std::size_t i = 1; i < n; ++i)
-      if (t.data[i] <= t.data[i - 1])
-        throw Error(path + ": time_ms is not increasing at sample " + std::to_string(i));
-    log.time_ms = std::move(t.data);
-  } else {
-    log.time_ms.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      log.time_ms[i] = std::int64_t(std::llround(double(i) * 1000.0 / log.sample_rate_hz));
-  }
+  // The shape a per-sample dataset must have: its rows the signal's (all of them, whatever was
+  // read), `per` values each.
+  auto check_shape = [&](const auto& arr, const std::string& name, std::size_t rank,
+                         const std::string& like) {
+    auto d = arr.dims;
+    if (!d.empty()) d[0] = arr.total_rows;
+    if (d.size() != rank || d[0] != whole || (rank == 2 && d[1] != all))
+      throw Error(path + ": " + name + " has shape " + h5::dims_str(d) + ", expected [" +
+                  std::to_string(whole) +
+                  (rank == 2 ? ", " + std::to_string(all) + "]" + like : "]"));
+  };
   if (h5::exists(f.id(), "label")) {
-    auto l = h5::read_array<std::int64_t>(f.id(), "label", path);
-    if (l.dims.size() != 1 || l.dims[0] != n)
-      throw Error(path + ": label has shape " + h5::dims_str(l.dims) + ", expected [" +
-                  std::to_string(n) + "]");
+    auto l = h5::read_array<std::int64_t>(f.id(), "label", path, rows);
+    check_shape(l, "label", 1, "");
     log.label.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       if (l.data[i] < 0 || l.data[i] > 3)
         throw Error(path + ": label " + std::to_string(l.data[i]) + " at sample " +
-                    std::to_string(i) + " is not a class id (0-3)");
+                    std::to_string(r0 + i) + " is not a class id (0-3)");
       log.label[i] = std::uint8_t(l.data[i]);
     }
   }
   if (h5::exists(f.id(), "joint_label")) {
-    auto l = h5::read_array<std::int64_t>(f.id(), "joint_label", path);
-    if (l.dims.size() != 2 || l.dims[0] != n || l.dims[1] != all)
-      throw Error(path + ": joint_label has shape " + h5::dims_str(l.dims) + ", expected [" +
-                  std::to_string(n) + ", " + std::to_string(all) + "] like " + opt.signal);
+    auto l = h5::read_array<std::int64_t>(f.id(), "joint_label", path, rows);
+    check_shape(l, "joint_label", 2, " like " + opt.signal);
     log.joint_label.resize(n * J);
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t k = 0; k < J; ++k) {
         const std::int64_t v = l.data[i * all + std::size_t(cols[k])];
         if (v < 0 || v > 3)
           throw Error(path + ": joint_label " + std::to_string(v) + " at sample " +
-                      std::to_string(i) + " is not a class id (0-3)");
+                      std::to_string(r0 + i) + " is not a class id (0-3)");
         log.joint_label[i * J + k] = std::uint8_t(v);
       }
   }
   // Optional joint state, the same columns as the torques.
   for (auto [name, out] : {std::pair{"q", &log.q}, std::pair{"qd", &log.qd}}) {
     if (!opt.joint_state || !h5::exists(f.id(), name)) continue;
-    auto s = h5::read_array<double>(f.id(), name, path);
-    if (s.dims.size() != 2 || s.dims[0] != n || s.dims[1] != all)
-      throw Error(path + ": " + name + " has shape " + h5::dims_str(s.dims) + ", expected [" +
-                  std::to_string(n) + ", " + std::to_string(all) + "] like " + opt.signal);
+    auto s = h5::read_array<double>(f.id(), name, path, rows);
+    check_shape(s, name, 2, " like " + opt.signal);
     out->resize(n * J);
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t k = 0; k < J; ++k) {
         const double v = s.data[i * all + std::size_t(cols[k])];
         if (!std::isfinite(v))
           throw Error(path + ": " + name + " has a non-finite value at sample " +
-                      std::to_string(i));
+                      std::to_string(r0 + i));
         (*out)[i * J + k] = v;
       }
   }
