@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
     io::write_text_atomically(out + "/report.txt", [&](std::ostream& f) { f << os.str(); });
     std::cout << os.str() << "wrote " << out << "/report.txt\n";
   } catch (const std::exception& e) {
-    std::cerr << "cacc-baseline: error: " << e.what() << "\n";
+    std::cerr << "cacc-baseline: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

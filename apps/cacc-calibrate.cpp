@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
                 best.detection.alarms, best.detection.minutes);
     std::printf("wrote %s and %s\n", out.c_str(), plot.c_str());
   } catch (const std::exception& e) {
-    std::cerr << "cacc-calibrate: error: " << e.what() << "\n";
+    std::cerr << "cacc-calibrate: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

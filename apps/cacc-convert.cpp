@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <new>
 
 using namespace cacc;
 
@@ -142,8 +143,11 @@ int main(int argc, char** argv) {
                 << c[2] + c[3];
     }
     std::cout << "\n";
+  } catch (const std::bad_alloc&) { // (a resampling ratio or a file beyond this machine)
+    std::cerr << "cacc-convert: error: " << input << ": out of memory converting it\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "cacc-convert: error: " << e.what() << "\n";
+    std::cerr << "cacc-convert: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

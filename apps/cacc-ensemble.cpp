@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     std::printf("members=%zu network=%s\n", members.size(), net.name.c_str());
     std::printf("wrote %s (no operating point: cacc-calibrate it)\n", out.c_str());
   } catch (const std::exception& e) {
-    std::cerr << "cacc-ensemble: error: " << e.what() << "\n";
+    std::cerr << "cacc-ensemble: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

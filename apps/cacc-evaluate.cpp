@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
       std::printf("accuracy: %.4f\n", cm.accuracy());
     }
   } catch (const std::exception& e) {
-    std::cerr << "cacc-evaluate: error: " << e.what() << "\n";
+    std::cerr << "cacc-evaluate: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
                                 ns, out);
     std::cout << "wrote " << out << " (" << entry.name << ", " << o.recipe.representation << ")\n";
   } catch (const std::exception& e) {
-    std::cerr << "cacc-export: error: " << e.what() << "\n";
+    std::cerr << "cacc-export: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

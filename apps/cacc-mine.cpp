@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
                 all.size(), false_alarms, missed, logs.size());
     std::printf("wrote %s\n", out.c_str());
   } catch (const std::exception& e) {
-    std::cerr << "cacc-mine: error: " << e.what() << "\n";
+    std::cerr << "cacc-mine: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
       log_flags.options.end_ms = *q.end + spec.tail_ms() + spec.period_ms;
     return predict_log(c, log_flags.read_any_rate(input), input, q); // the model's rate, checked
   } catch (const std::exception& e) {
-    std::cerr << "cacc-predict: error: " << e.what() << "\n";
+    std::cerr << "cacc-predict: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
 }

@@ -264,7 +264,7 @@ int main(int argc, char** argv) {
     }
     if (!trace.empty()) data::write_loop_trace(trace, log, r, J, base_state);
   } catch (const std::exception& e) {
-    std::cerr << "cacc-replay: error: " << e.what() << "\n";
+    std::cerr << "cacc-replay: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

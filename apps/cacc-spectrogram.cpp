@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     st.commit();
     std::cout << "wrote " << (end - start) << " images to " << out << "\n";
   } catch (const std::exception& e) {
-    std::cerr << "cacc-spectrogram: error: " << e.what() << "\n";
+    std::cerr << "cacc-spectrogram: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

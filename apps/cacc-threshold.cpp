@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
       std::printf("pixel %d average accuracy: %.1f %%\n", p + 1, present ? sum / present : 0.0);
     }
   } catch (const std::exception& e) {
-    std::cerr << "cacc-threshold: error: " << e.what() << "\n";
+    std::cerr << "cacc-threshold: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

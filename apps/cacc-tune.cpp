@@ -250,7 +250,7 @@ int tune_main(Options& o, tune::Executor* executor) {
     }
     return 0;
   } catch (const std::exception& e) {
-    std::cerr << "cacc-tune: error: " << e.what() << "\n";
+    std::cerr << "cacc-tune: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
 }

@@ -410,7 +410,7 @@ int main(int argc, char** argv) {
       std::cout << "\n";
     }
   } catch (const std::exception& e) {
-    std::cerr << "cacc-dataset: error: " << e.what() << "\n";
+    std::cerr << "cacc-dataset: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
                 << e.peak_force_n << " N)\n";
     if (!plot.empty()) std::cout << "plot: " << plot << "\n";
   } catch (const std::exception& e) {
-    std::cerr << "cacc-simulate: error: " << e.what() << "\n";
+    std::cerr << "cacc-simulate: error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
   return 0;

@@ -10,7 +10,12 @@
 
 #include <boost/test/unit_test.hpp>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <vector>
 
@@ -254,6 +259,44 @@ BOOST_AUTO_TEST_CASE(a_matlab_header_claiming_too_much_is_refused) {
   BOOST_TEST(error_of([&] { (void)convert::read_mat(path); }) ==
              path +
                  ": variable tau claims 6442450941 values, more than the file can hold (corrupt?)");
+}
+
+// libsoxr writes through a null pointer when its allocations fail (ulimit -v: a segfault in
+// cacc-convert); resample makes sure of the memory first and refuses in one line. Run in a child
+// whose address space is capped just above what it uses (not under the sanitizers: their shadow
+// memory does not fit any cap).
+BOOST_AUTO_TEST_CASE(resampling_short_of_memory_is_refused_not_a_crash) {
+#ifdef CACC_SANITIZED
+  BOOST_TEST_MESSAGE("skipped under the sanitizers");
+#else
+  std::vector<double> in(2 * 20000, 0.5);
+  const pid_t child = ::fork();
+  BOOST_REQUIRE(child >= 0);
+  if (child == 0) {
+    std::ifstream statm("/proc/self/statm");
+    std::size_t pages = 0;
+    statm >> pages;
+    // room for the output (3.2 MB), not for soxr's buffers besides it
+    const rlim_t cap = rlim_t(pages) * rlim_t(::sysconf(_SC_PAGESIZE)) + (5u << 20);
+    const rlimit lim{cap, cap};
+    ::setrlimit(RLIMIT_AS, &lim);
+    try {
+      (void)convert::resample(in, 2, 100, 1000); // 20 000 frames to 200 000: 3.5 MB and more
+      std::_Exit(2);
+    } catch (const Error& e) {
+      std::_Exit(std::string(e.what()).find("not enough memory to resample 20000 samples to "
+                                            "200000") == 0
+                     ? 0
+                     : 3);
+    } catch (...) {
+      std::_Exit(4);
+    }
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  BOOST_TEST(WIFEXITED(status), "the child died of signal " << WTERMSIG(status));
+  BOOST_TEST(WEXITSTATUS(status) == 0); // 2: resampled anyway, 3: another message, 4: not Error
+#endif
 }
 
 BOOST_AUTO_TEST_CASE(resampling_a_sine_gives_the_sine_at_the_new_rate) {

@@ -330,8 +330,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     run_training(a, d, ops);
     return 0;
   } catch (const std::exception& e) {
-    std::cerr << std::filesystem::path(argv[0]).filename().string() << ": error: " << e.what()
-              << "\n";
+    std::cerr << std::filesystem::path(argv[0]).filename().string()
+              << ": error: " << cacc::cli::what(e) << "\n";
     return 1;
   }
 }

@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <new>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -84,6 +86,15 @@ inline void check_stdout_at_exit() {
   std::_Exit(1);
 }
 } // namespace detail
+
+/// An error as a program's one line says it: its message, and for an allocation that failed
+/// (std::bad_alloc, whose own text is "std::bad_alloc") what that means.
+inline std::string what(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e))
+    return "out of memory: the input or the run needs more than this process may have (ulimit "
+           "-v, the machine's memory)";
+  return e.what();
+}
 
 /// What every app's command line has: --version ("cacc X.Y.Z") and errors in one line,
 /// "<program>: error: <what> (--help lists the flags)" (CLI11's own message takes two); and a

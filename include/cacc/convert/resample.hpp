@@ -6,8 +6,10 @@
 #include "cacc/core/error.hpp"
 
 #include <soxr.h>
+#include <sys/mman.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,19 @@ inline std::vector<double> resample(const std::vector<double>& interleaved, std:
   const auto m = std::size_t(std::llround(double(n) * out_hz / in_hz));
   std::vector<double> out(m * channels);
   if (n == 0 || m == 0) return out;
+  // libsoxr does not check its own allocations: short of memory (ulimit -v) it wrote through a
+  // null pointer. The memory it works in (its buffers of the input and output, and the filter)
+  // is made sure of first, and refused in one line when it is not there.
+  {
+    const std::size_t need = (n + m) * channels * sizeof(double) + (1u << 20);
+    // (mapped and unmapped directly: a malloc'ed probe would raise malloc's mmap threshold and
+    // leave the heap larger than before)
+    void* probe = ::mmap(nullptr, need, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (probe == MAP_FAILED)
+      throw Error("not enough memory to resample " + std::to_string(n) + " samples to " +
+                  std::to_string(m) + " (about " + std::to_string((need >> 20) + 1) + " MB more)");
+    ::munmap(probe, need);
+  }
   const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT64_I, SOXR_FLOAT64_I);
   const soxr_quality_spec_t q = soxr_quality_spec(SOXR_VHQ, 0);
   std::size_t used = 0, made = 0;

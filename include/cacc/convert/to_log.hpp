@@ -360,7 +360,13 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
       if (!std::isfinite(v))
         throw Error(where + ": NaN or infinite torques cannot be resampled; fill or drop them "
                             "first");
-    const auto out = resample(s.tau, J, rate, out_rate);
+    const auto out = [&] {
+      try {
+        return resample(s.tau, J, rate, out_rate);
+      } catch (const Error& e) {
+        throw Error(where + ": " + e.what());
+      }
+    }();
     const std::size_t m = out.size() / J;
     for (std::size_t f = 0; f < m; ++f) {
       log.time_ms.push_back(std::llround(start + double(f) * out_period));
