@@ -34,8 +34,13 @@ target_link_libraries(cacc_json_report PUBLIC cacc::cacc cacc_build_flags
 add_executable(cacc-predict cacc-predict.cpp)
 target_link_libraries(cacc-predict PRIVATE cacc_app_common cacc_replay_loop cacc_json_report)
 # The shipped default models: read from the source tree in a build, from share/cacc when installed.
+# (an installed program looks beside its own bin/ first: the prefix is chosen at install time)
+file(RELATIVE_PATH _cacc_relative_models ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/cacc)
 set(CACC_MODEL_DEFINES
   CACC_SOURCE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models"
+  CACC_BUILD_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  CACC_RELATIVE_MODEL_DIR="${_cacc_relative_models}"
   CACC_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/cacc")
 target_compile_definitions(cacc-predict PRIVATE ${CACC_MODEL_DEFINES})
 install(TARGETS cacc-predict)

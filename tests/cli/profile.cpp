@@ -192,8 +192,9 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   std::ifstream hpp(d / "cm.hpp");
   const std::string header{std::istreambuf_iterator<char>(hpp), {}};
-  for (const char* k :
-       {"cacc::models::ProfileArmDetrendNet", "cacc::dsp::repr::ProfileArm<7, true>"})
+  for (const char* k : {"cacc::models::ProfileArmDetrendNet",
+                        "cacc::dsp::repr::ProfileArm<7, true>", "// Build with -std=c++20",
+                        "link with -lfftw3 -pthread", "target_link_libraries(app PRIVATE"})
     BOOST_TEST(header.find(k) != std::string::npos, k);
 }
 

@@ -14,6 +14,13 @@ if grep -n -e "$src" -e "$(realpath "$build")" "$work/prefix/share/cacc/tune/too
 fi
 bin=$work/prefix/bin
 for s in 1 2; do "$bin/cacc-simulate" --seed "$s" --duration 20 --out "$work/s$s.h5" >/dev/null; done
+# the installed programs take the installed default model, not the build tree's
+"$bin/cacc-predict" --input "$work/s1.h5" --output "$work/pred" >"$work/pred.txt"
+if ! grep -q "^model: $(realpath "$work")/prefix/share/cacc/default.h5 " "$work/pred.txt"; then
+  echo "the installed cacc-predict did not take the installed default model:" >&2
+  cat "$work/pred.txt" >&2
+  exit 1
+fi
 "$bin/cacc-dataset" --logs "$work/s1.h5" "$work/s2.h5" --joints 2 --stride 20 --max-per-class 40 \
   --test-fraction 0 --out "$work/ds.h5" >/dev/null
 cat >"$work/space.json" <<'JSON'
