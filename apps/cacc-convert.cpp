@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
   std::string input, out, events, unit = "auto", format = "auto";
   convert::ConvertOptions o;
   app.add_option("--input", input,
-                 "the log: .csv (`,` `;` or tab), .mat (v5, v7.3) or a cacc log (.h5) to resample")
+                 "the log: .csv (`,` `;` tab or white space), .mat (v5, v7.3) or a cacc log (.h5) "
+                 "to resample")
       ->required();
   app.add_option("--out", out, "the torque log to write (HDF5)")->required();
   app.add_option("--format", format, "input format (default: from the file name)")
@@ -56,8 +57,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
       ->capture_default_str();
   app.add_option("--columns", o.columns,
-                 "torque columns by name (a MATLAB matrix's name: all its columns; default: all "
-                 "but time and label)");
+                 "torque columns by name or pattern ('tau_ext_*'; a MATLAB matrix's name: all its "
+                 "columns; default: all but time and columns named label, collision, contact or "
+                 "class)");
   auto* label = app.add_option("--label-column", o.label_column, "per-row class: 0-3");
   app.add_option("--events", events, "events CSV: start_ms,end_ms,class (or start_s,end_s)")
       ->excludes(label);
@@ -71,6 +73,11 @@ int main(int argc, char** argv) {
       ->check(apps::real_range(0, 1e6))
       ->capture_default_str();
   app.add_option("--joint-ids", o.joint_ids, "the robot's ids of the torque columns (default 0..)");
+  convert::CsvOptions csv;
+  bool no_header = false;
+  app.add_flag("--no-header", no_header,
+               "a CSV without a header row: columns are named by their numbers from 1 (as cut "
+               "and awk count), e.g. --time-column 1 --columns 2 3 4 --label-column 8");
   apps::standard_flags(app, argv[0]);
   CLI11_PARSE(app, argc, argv);
   try {
@@ -103,7 +110,10 @@ int main(int argc, char** argv) {
       if (o.label_column.empty() && o.events.empty() && !own.label.empty())
         o.label_column = "label";
     } else {
-      table = format == "mat" ? convert::read_mat(input) : convert::read_csv(input);
+      csv.header = !no_header;
+      if (no_header && format == "mat")
+        throw Error("--no-header is for CSV input; " + input + " is .mat");
+      table = format == "mat" ? convert::read_mat(input) : convert::read_csv(input, csv);
     }
     convert::ConvertReport r;
     io::TorqueLog log = convert::to_log(table, o, input, &r);

@@ -74,6 +74,60 @@ BOOST_AUTO_TEST_CASE(csv_with_any_separator_and_time_in_seconds) {
   }
 }
 
+// Real robots' CSVs (issue 46): white space between the fields, no header row (columns by number
+// from 1, as cut and awk count), torque columns by pattern, and a label-like column never taken
+// for a joint.
+BOOST_AUTO_TEST_CASE(real_csvs_without_header_white_space_and_patterns) {
+  test::TempDir dir;
+  dir.write("ws.csv", "  t   j1\tj2  collision\r\n0.00 1.5 -2 0\n0.01  2.5 -3 1\n0.02 3.5 -4 1\n");
+  auto t = convert::read_csv(dir / "ws.csv");
+  BOOST_TEST(t.names == (std::vector<std::string>{"t", "j1", "j2", "collision"}),
+             boost::test_tools::per_element());
+  BOOST_TEST(t.columns[1][1] == 2.5);
+  convert::ConvertReport r;
+  auto log = convert::to_log(t, {}, "ws.csv", &r);
+  BOOST_TEST(r.torque_columns == (std::vector<std::string>{"j1", "j2"}),
+             boost::test_tools::per_element()); // "collision" is not a joint
+  BOOST_TEST(log.sample_rate_hz == 100.0);
+  BOOST_TEST(log.label.empty()); // (named as the labels only when asked: --label-column)
+
+  dir.write("bare.csv", "0 1.5 -2 0\n10 2.5 -3 2\n20 3.5 -4 2\n30 4.5 -5 0\n");
+  BOOST_TEST(error_of([&] { (void)convert::read_csv(dir / "bare.csv"); })
+                 .find("the first row is numbers; a header row of column names is needed (or "
+                       "--no-header") != std::string::npos);
+  t = convert::read_csv(dir / "bare.csv", {.header = false});
+  BOOST_TEST(t.names == (std::vector<std::string>{"1", "2", "3", "4"}),
+             boost::test_tools::per_element());
+  BOOST_TEST(t.rows() == 4u); // the first line is data
+  BOOST_TEST(t.lines.front() == 1u);
+  convert::ConvertOptions o;
+  o.time_column = "1", o.columns = {"3", "2"}, o.label_column = "4";
+  log = convert::to_log(t, o, "bare.csv");
+  BOOST_TEST(log.time_ms == (std::vector<std::int64_t>{0, 10, 20, 30}),
+             boost::test_tools::per_element());
+  BOOST_TEST(log.joints() == 2u);
+  BOOST_TEST(log.at(1, 0) == -3.0); // column 3 first, as asked
+  BOOST_TEST(log.at(1, 1) == 2.5);
+  BOOST_TEST(log.label == (std::vector<std::uint8_t>{0, 2, 2, 0}),
+             boost::test_tools::per_element());
+  dir.write("short.csv", "0 1 2\n10 1\n");
+  BOOST_TEST(error_of([&] { (void)convert::read_csv(dir / "short.csv", {.header = false}); }) ==
+             (dir / "short.csv") + " line 2: 2 fields, the first row has 3");
+
+  dir.write("glob.csv", "time_ms,tau_ext_1,q_1,tau_ext_2,label\n0,1,9,2,0\n1,3,9,4,0\n");
+  t = convert::read_csv(dir / "glob.csv");
+  o = {};
+  o.columns = {"tau_ext_*"};
+  convert::ConvertReport g;
+  (void)convert::to_log(t, o, "glob.csv", &g);
+  BOOST_TEST(g.torque_columns == (std::vector<std::string>{"tau_ext_1", "tau_ext_2"}),
+             boost::test_tools::per_element());
+  o.columns = {"force_*"};
+  BOOST_TEST(error_of([&] {
+               (void)convert::to_log(t, o, "glob.csv");
+             }).find("no column 'force_*' for --columns") != std::string::npos);
+}
+
 BOOST_AUTO_TEST_CASE(csv_refusals_name_the_file_line_and_column) {
   test::TempDir dir;
   const auto err = [&](const std::string& text) {

@@ -203,6 +203,18 @@ BOOST_AUTO_TEST_CASE(refuses_bad_requests_before_the_work) {
   refused("--input " + d / "a.dat" + " --out " + d / "x.h5", "say which with --format csv|mat|h5");
   refused("--input " + d / "a.csv" + " --format mat --out " + d / "x.h5", "not a MATLAB .mat file");
   BOOST_TEST(!fs::exists(d / "x.h5"));
+  // A header-less, space-separated file: columns by number from 1.
+  d.write("bare.txt", "0 1.5 -2 0\n10 2.5 -3 1\n20 3.5 -4 1\n30 4.5 -5 0\n");
+  refused("--input " + d / "bare.txt" + " --out " + d / "b.h5",
+          "the first row is numbers; a header row of column names is needed (or --no-header");
+  const auto r = run("cacc-convert --no-header --input " + d / "bare.txt" + " --out " + d / "b.h5" +
+                     " --time-column 1 --columns 2 3 --label-column 4");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto log = cacc::io::read_log(d / "b.h5");
+  BOOST_TEST(log.sample_rate_hz == 100.0);
+  BOOST_TEST(log.joints() == 2u);
+  BOOST_TEST(log.at(2, 1) == -4.0);
+  BOOST_TEST(log.label[1] == 1);
 }
 
 // Training at a log's own rate: 500 Hz logs are cut into windows of 50 samples (100 ms), the

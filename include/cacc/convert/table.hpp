@@ -11,6 +11,7 @@
 #include "cacc/core/error.hpp"
 #include "cacc/io/log_file.hpp"
 
+#include <fnmatch.h>
 #include <matio.h>
 
 #include <algorithm>
@@ -38,12 +39,16 @@ struct Table {
     const auto it = std::find(names.begin(), names.end(), name);
     return it == names.end() ? -1 : long(it - names.begin());
   }
-  /// The columns `name` stands for: itself, or all of `name[0]`, `name[1]`, ... (a matrix).
+  /// The columns `name` stands for: itself, all of `name[0]`, `name[1]`, ... (a matrix), or, for
+  /// a shell pattern (`tau_ext_*`, `j?`: fnmatch), every column it matches, in the file's order.
   std::vector<std::size_t> select(const std::string& name) const {
     std::vector<std::size_t> out;
     if (const long i = find(name); i >= 0) return {std::size_t(i)};
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i].rfind(name + "[", 0) == 0) out.push_back(i);
+    if (out.empty() && name.find_first_of("*?[") != std::string::npos)
+      for (std::size_t i = 0; i < names.size(); ++i)
+        if (::fnmatch(name.c_str(), names[i].c_str(), 0) == 0) out.push_back(i);
     return out;
   }
   /// "a, b, c" (at most 12, then "...").
@@ -66,6 +71,17 @@ inline std::string trim(std::string s) {
 
 inline std::vector<std::string> split(const std::string& line, char sep) {
   std::vector<std::string> out;
+  if (sep == ' ') { // white space: any run of spaces and tabs separates, none leads or trails
+    std::size_t i = 0;
+    for (;;) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      if (i >= line.size()) return out;
+      const std::size_t e = line.find_first_of(" \t", i);
+      out.push_back(trim(line.substr(i, e == std::string::npos ? std::string::npos : e - i)));
+      if (e == std::string::npos) return out;
+      i = e;
+    }
+  }
   std::size_t start = 0;
   for (;;) {
     const std::size_t p = line.find(sep, start);
@@ -75,20 +91,40 @@ inline std::vector<std::string> split(const std::string& line, char sep) {
   }
 }
 
-/// The field separator of a header line: the most frequent of `,`, `;` and tab (`,` if none).
+/// The field separator of a first line: the more frequent of `,` and `;`; with neither, tab when
+/// the fields are tab-separated only, white space (' ': runs of spaces and tabs) when spaces
+/// separate them, else `,` (one column).
 inline char separator_of(const std::string& header) {
-  char best = ',';
+  char best = 0;
   long most = 0;
-  for (char c : {',', ';', '\t'})
+  for (char c : {',', ';'})
     if (const long k = std::count(header.begin(), header.end(), c); k > most) most = k, best = c;
-  return best;
+  if (best) return best;
+  std::string bare; // the line without its quoted parts ("tau 1" is one name)
+  bool quoted = false;
+  for (char c : trim(header))
+    if (c == '"')
+      quoted = !quoted;
+    else if (!quoted)
+      bare += c;
+  if (bare.find(' ') != std::string::npos) return ' ';
+  return bare.find('\t') != std::string::npos ? '\t' : ',';
 }
 
 } // namespace detail
 
-/// Reads a CSV table. Refuses a missing or empty file, a header with an empty or repeated name,
-/// a row with another number of fields, a field that is no number (naming line and column).
-inline Table read_csv(const std::string& path) {
+struct CsvOptions {
+  /// The first row is column names; false: every row is data and the columns are named by their
+  /// numbers from 1 ("1", "2", ...: what --time-column, --columns and --label-column then take,
+  /// as cut and awk count).
+  bool header = true;
+};
+
+/// Reads a CSV table: separated by commas, semicolons, tabs or white space (found from the first
+/// line), CRLF or LF, a UTF-8 byte order mark skipped. Refuses a missing or empty file, a header
+/// with an empty or repeated name (or one of numbers only: --no-header), a row with another
+/// number of fields, a field that is no number (naming line and column).
+inline Table read_csv(const std::string& path, const CsvOptions& opt = {}) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the file");
   std::string line;
@@ -107,6 +143,19 @@ inline Table read_csv(const std::string& path) {
   const char sep = detail::separator_of(line);
   Table t;
   t.names = detail::split(line, sep);
+  std::string first_row;
+  if (!opt.header) { // the first line is data: its fields are read below like any row's
+    for (std::size_t i = 0; i < t.names.size(); ++i) t.names[i] = std::to_string(i + 1);
+    first_row = line;
+  }
+  if (opt.header && t.names.size() > 0 &&
+      std::all_of(t.names.begin(), t.names.end(), [](const std::string& n) {
+        double v;
+        return std::from_chars(n.data(), n.data() + n.size(), v).ec == std::errc();
+      }))
+    throw Error(path + " line " + std::to_string(line_no) +
+                ": the first row is numbers; a header row of column names is needed (or "
+                "--no-header: columns by number from 1)");
   for (std::size_t i = 0; i < t.names.size(); ++i) {
     if (t.names[i].empty())
       throw Error(path + " line " + std::to_string(line_no) + ": column " + std::to_string(i + 1) +
@@ -116,21 +165,20 @@ inline Table read_csv(const std::string& path) {
       throw Error(path + " line " + std::to_string(line_no) + ": the column name '" + t.names[i] +
                   "' appears twice");
   }
-  if (t.names.size() > 0 && std::all_of(t.names.begin(), t.names.end(), [](const std::string& n) {
-        double v;
-        return std::from_chars(n.data(), n.data() + n.size(), v).ec == std::errc();
-      }))
-    throw Error(path + " line " + std::to_string(line_no) +
-                ": the first row is numbers; a header row of column names is needed");
   t.columns.resize(t.names.size());
-  while (std::getline(in, line)) {
-    ++line_no;
+  bool pending = !first_row.empty();
+  while (pending || std::getline(in, line)) {
+    if (pending)
+      line = first_row, pending = false;
+    else
+      ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (detail::trim(line).empty()) continue;
     const auto fields = detail::split(line, sep);
     if (fields.size() != t.names.size())
       throw Error(path + " line " + std::to_string(line_no) + ": " + std::to_string(fields.size()) +
-                  " fields, the header has " + std::to_string(t.names.size()));
+                  (opt.header ? " fields, the header has " : " fields, the first row has ") +
+                  std::to_string(t.names.size()));
     for (std::size_t c = 0; c < fields.size(); ++c) {
       const std::string& f = fields[c];
       double v = std::numeric_limits<double>::quiet_NaN();

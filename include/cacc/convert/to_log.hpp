@@ -167,8 +167,14 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
   }
   std::vector<std::size_t> cols;
   if (o.columns.empty()) {
-    for (std::size_t i = 0; i < t.names.size(); ++i)
-      if (long(i) != time_col && long(i) != label_col) cols.push_back(i);
+    // Everything but time and labels: a column named like a label (label, collision, contact)
+    // is never taken for a joint's torque unless --columns names it.
+    for (std::size_t i = 0; i < t.names.size(); ++i) {
+      const std::string n = detail::lower(t.names[i]);
+      const bool label_like =
+          n == "label" || n == "labels" || n == "collision" || n == "contact" || n == "class";
+      if (long(i) != time_col && long(i) != label_col && !label_like) cols.push_back(i);
+    }
   } else {
     for (const auto& name : o.columns) {
       const auto sel = t.select(name);
