@@ -59,6 +59,13 @@ int main(int argc, char** argv) {
                  "how long a confirmed state is held (default: the model's, else 100)")
       ->check(apps::integer_range(0, 100000000));
   app.add_option("--plot", plot, "recall against false alarms a minute (default: OUT.png)");
+  std::int64_t merge_gap_ms = 0;
+  app.add_option("--merge-gap-ms", merge_gap_ms,
+                 "score collisions whose labels are at most this far apart (last sample of one to "
+                 "the first "
+                 "of the next) as one: real logs' labels flicker (0: as labelled)")
+      ->check(apps::integer_range(0, 100000000))
+      ->capture_default_str();
   log_flags.add(app);
   app.footer("Example:\n  cacc-calibrate --model M.h5 --logs val-1.h5 val-2.h5 --out M2.h5 "
              "--max-false-alarms-per-min 0.5");
@@ -87,6 +94,8 @@ int main(int argc, char** argv) {
     for (const auto& p : logs) {
       read.push_back(loop.joints_of(log_flags.read(p, loop.spec().rate_hz(), "the model's"), p));
       loop.check_labelled(read.back(), p, "calibration");
+      read.back().label =
+          eval::merge_collision_gaps(read.back().label, read.back().time_ms, merge_gap_ms);
     }
     std::vector<registry::LoopRun> runs;
     std::vector<rt::LoopTrace> traces;

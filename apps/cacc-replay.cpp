@@ -98,6 +98,13 @@ int main(int argc, char** argv) {
                  "reported as a sensor fault (0: never)")
       ->check(apps::integer_range(0, 1000000000))
       ->capture_default_str();
+  std::int64_t merge_gap_ms = 0;
+  app.add_option("--merge-gap-ms", merge_gap_ms,
+                 "score collisions whose labels are at most this far apart (last sample of one to "
+                 "the first "
+                 "of the next) as one: real logs' labels flicker (0: as labelled)")
+      ->check(apps::integer_range(0, 100000000))
+      ->capture_default_str();
   std::vector<std::string> baseline_logs;
   app.add_option("--baseline-train-logs", baseline_logs,
                  "fit the observer threshold baseline on these labelled logs and report its "
@@ -140,6 +147,7 @@ int main(int argc, char** argv) {
         loop.joints_of(log_flags.read(log_path, spec.rate_hz(), "the model's"), log_path);
     log_flags.for_loop = false;
     log_flags.options.start_ms = log_flags.options.end_ms = std::nullopt; // (the baseline's logs)
+    log.label = eval::merge_collision_gaps(log.label, log.time_ms, merge_gap_ms);
     // Shorter than one window, no tick is ever classified and every rate is vacuous (a 50-sample
     // log reported collision_recall=1).
     if (log.samples() < std::size_t(spec.length))

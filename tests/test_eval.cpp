@@ -145,6 +145,23 @@ BOOST_AUTO_TEST_CASE(no_collision_to_find_and_gaps_in_time) {
   BOOST_TEST(empty.false_alarms_per_min() == 0.0);
 }
 
+BOOST_AUTO_TEST_CASE(flickering_labels_merge_into_one_collision) {
+  // 10 ms ticks: collisions at 10-20, 40, 80 ms; the first two 20 ms apart, the next 40.
+  const std::vector<std::uint8_t> label = {0, 2, 2, 1, 2, 0, 0, 0, 2, 1, 0};
+  std::vector<std::int64_t> t;
+  for (std::int64_t i = 0; i < 11; ++i) t.push_back(10 * i);
+  BOOST_TEST(eval::collision_episodes(label).size() == 3u);
+  const auto merged = eval::merge_collision_gaps(label, t, 20);
+  BOOST_TEST(merged == (std::vector<std::uint8_t>{0, 2, 2, 3, 2, 0, 0, 0, 2, 1, 0}),
+             boost::test_tools::per_element()); // the Contact in the gap kept
+  BOOST_TEST(eval::collision_episodes(merged).size() == 2u);
+  BOOST_TEST(eval::merge_collision_gaps(label, t, 40) ==
+                 (std::vector<std::uint8_t>{0, 2, 2, 3, 2, 2, 2, 2, 2, 1, 0}),
+             boost::test_tools::per_element());
+  BOOST_TEST(eval::merge_collision_gaps(label, t, 0) == label, boost::test_tools::per_element());
+  BOOST_TEST(eval::merge_collision_gaps(label, t, 19) == label, boost::test_tools::per_element());
+}
+
 BOOST_AUTO_TEST_CASE(windowed_decisions_by_hand) {
   // 100 Hz: samples every 10 ms from 0. Collisions at samples [20, 22) (200-210 ms, 20 ms long)
   // and [60, 70) (600-690 ms). A window's decision point is 50 ms before its end (tail 50);

@@ -202,6 +202,18 @@ BOOST_AUTO_TEST_CASE(constant_models_give_the_answers_worked_out_by_hand) {
   BOOST_TEST(states[99] == "0");
   BOOST_TEST(states[100] == "2");
   BOOST_TEST(std::count(states.begin(), states.end(), "2") == 2900);
+  // The collision's label with a 2-sample hole (ticks 2020, 2021): two collisions as labelled,
+  // one with --merge-gap-ms 3 (its samples 2019 and 2022 are 3 ms apart), two again with 2.
+  io::TorqueLog split = io::read_log(log);
+  split.label[2020] = split.label[2021] = 0;
+  io::write_log(d / "split.h5", split);
+  for (const auto& [flag, want] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"", "\ncollisions=2 found=0"},
+           {" --merge-gap-ms 3", "\ncollisions=1 found=0"},
+           {" --merge-gap-ms 2", "\ncollisions=2 found=0"}}) {
+    const auto r = run("cacc-replay --log " + d / "split.h5" + " --model " + d / "never.h5" + flag);
+    BOOST_TEST(r.output.find(want) != std::string::npos, flag << ":\n" << r.output);
+  }
 }
 
 // The operating point travels with the model: the always-Collision model, confirming a Collision

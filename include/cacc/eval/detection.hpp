@@ -51,6 +51,22 @@ inline std::vector<Episode> collision_episodes(std::span<const std::uint8_t> lab
   return out;
 }
 
+/// The labels with the samples between two collisions at most `gap_ms` apart (from the last
+/// sample of one to the first of the next) labelled Collision too (a Contact kept as
+/// Contact+Collision), so that one collision whose label flickers (real logs: 1-2-sample
+/// fragments) counts once. time_ms: the samples' stamps; gap_ms 0: the labels as they are.
+inline std::vector<std::uint8_t> merge_collision_gaps(std::span<const std::uint8_t> label,
+                                                      std::span<const std::int64_t> time_ms,
+                                                      std::int64_t gap_ms) {
+  std::vector<std::uint8_t> out(label.begin(), label.end());
+  if (gap_ms <= 0 || time_ms.size() != label.size()) return out;
+  const auto eps = collision_episodes(label);
+  for (std::size_t k = 1; k < eps.size(); ++k)
+    if (time_ms[eps[k].begin] - time_ms[eps[k - 1].end - 1] <= gap_ms)
+      for (std::size_t i = eps[k - 1].end; i < eps[k].begin; ++i) out[i] |= 2;
+  return out;
+}
+
 /// The q-quantile of v (nearest rank below, as cacc-replay has always printed it); NaN if empty.
 inline double quantile(std::vector<float> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
