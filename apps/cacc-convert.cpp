@@ -73,6 +73,9 @@ int main(int argc, char** argv) {
       ->check(apps::real_range(0, 1e6))
       ->capture_default_str();
   app.add_option("--joint-ids", o.joint_ids, "the robot's ids of the torque columns (default 0..)");
+  app.add_flag("--time-repair", o.time_repair,
+               "stamps that go back or repeat are put on the next grid point (every row is a "
+               "sample; the clock failed) instead of refused or dropped; the report says how many");
   convert::CsvOptions csv;
   bool no_header = false;
   app.add_flag("--no-header", no_header,
@@ -125,6 +128,7 @@ int main(int argc, char** argv) {
               << (r.torque_columns.size() > 1 ? " .. " + r.torque_columns.back() : "") << ")\n";
     std::cout << "timing: " << hz(r.rate_hz) << ", jitter up to " << fixed(r.max_jitter_ms, 3)
               << " ms put on the grid, " << r.duplicates << " duplicated stamps dropped, "
+              << (o.time_repair ? std::to_string(r.repaired) + " stamps repaired, " : "")
               << r.gaps_filled << " gaps filled (" << r.samples_filled << " samples), "
               << r.gaps_kept << " gaps kept";
     if (r.gaps_kept) std::cout << " (longest " << fixed(r.longest_gap_kept_ms, 1) << " ms)";

@@ -151,7 +151,7 @@ BOOST_AUTO_TEST_CASE(csv_refusals_name_the_file_line_and_column) {
                       "none.csv: cannot open"));
   const auto t = table({"t", "a"}, {{0, 1, 2, 0.2, 4}, {1, 2, 3, 4, 5}});
   BOOST_TEST(contains(error_of([&] { (void)convert::to_log(t, {}, "x.csv"); }),
-                      "x.csv row 4: the time goes back (from 2.000000 to 0.200000 ms)"));
+                      "x.csv row 4: the time goes back (from 2.000000 to 0.200000 ms;"));
   convert::ConvertOptions o;
   o.columns = {"b"};
   BOOST_TEST(contains(error_of([&] { (void)convert::to_log(t, o, "x.csv"); }),
@@ -208,6 +208,28 @@ BOOST_AUTO_TEST_CASE(duplicates_jitter_and_gaps_worked_out_by_hand) {
                         data::window_at(log, 0, 20, {.length = 12, .lead = 0}, w);
                       }),
                       "without gaps"));
+}
+
+// --time-repair: a clock that froze (the same stamp three times) and one that went back (to 2 ms
+// after 6) - by hand: every row is a sample, put on the next grid point after the row before.
+BOOST_AUTO_TEST_CASE(time_repair_puts_stamps_that_go_back_or_repeat_on_the_grid) {
+  // 1 kHz: 0, 1, 2, 2, 2 (frozen: -> 3, 4), 5, 6, 2 (back: -> 7), 8, 9.
+  const std::vector<double> t{0, 1, 2, 2, 2, 5, 6, 2, 8, 9};
+  std::vector<double> a(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) a[i] = double(i);
+  const auto tab = table({"time_ms", "a"}, {t, a});
+  convert::ConvertOptions o;
+  o.rate_hz = 1000; // (the frozen clock's steps say nothing of the rate)
+  BOOST_TEST(contains(error_of([&] { (void)convert::to_log(tab, o, "r.csv"); }),
+                      "the time goes back (from 6.000000 to 2.000000 ms; --time-repair puts"));
+  o.time_repair = true;
+  convert::ConvertReport r;
+  const auto log = convert::to_log(tab, o, "r.csv", &r);
+  BOOST_TEST(r.repaired == 3u);
+  BOOST_TEST(r.duplicates == 0u);
+  BOOST_TEST(log.time_ms == (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}),
+             boost::test_tools::per_element());
+  BOOST_TEST(log.tau == a, boost::test_tools::per_element()); // every row kept, in order
 }
 
 BOOST_AUTO_TEST_CASE(labels_from_an_events_file) {

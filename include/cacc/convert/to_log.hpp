@@ -48,6 +48,10 @@ struct ConvertOptions {
   double resample_hz = 0;           ///< 0: keep the rate
   double fill_gaps_ms = 10;         ///< gaps up to this long are interpolated
   std::vector<int> joint_ids;       ///< default 0 .. J-1
+  /// Stamps that go back (by more than half a period) or repeat (onto a grid point a row
+  /// already holds) are put on the next grid point instead of refused or dropped: every row is
+  /// a sample, the clock that stamped it is what failed (cacc-convert --time-repair).
+  bool time_repair = false;
 };
 
 /// What the conversion found and did, for the one-screen report.
@@ -55,6 +59,7 @@ struct ConvertReport {
   std::string time_column = "(none)", time_unit;
   std::vector<std::string> torque_columns;
   std::size_t rows = 0, duplicates = 0, gaps_filled = 0, samples_filled = 0, gaps_kept = 0;
+  std::size_t repaired = 0; ///< stamps time_repair moved onto the grid
   double rate_hz = 0, out_rate_hz = 0, max_jitter_ms = 0, longest_gap_kept_ms = 0;
   std::size_t non_finite = 0;
   std::size_t events = 0, events_outside = 0; ///< --events rows, and those with no sample inside
@@ -275,15 +280,21 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
     t0 += dev[n / 2];
   }
   // A step back within half a period is jitter (the two rows meet on one grid point below).
-  for (std::size_t i = 1; i < n; ++i)
+  for (std::size_t i = 1; i < n && !o.time_repair; ++i)
     if (tm[i] < tm[i - 1] - 0.5 * period)
       throw Error(where + " " + detail::row_name(t, i) + ": the time goes back (from " +
-                  std::to_string(tm[i - 1]) + " to " + std::to_string(tm[i]) + " ms)");
+                  std::to_string(tm[i - 1]) + " to " + std::to_string(tm[i]) +
+                  " ms; --time-repair puts such stamps on the next grid point)");
   std::vector<long long> k; // grid index of each kept row
   std::vector<std::size_t> row;
   for (std::size_t i = 0; i < n; ++i) {
-    const long long g = std::llround((tm[i] - t0) / period);
+    long long g = std::llround((tm[i] - t0) / period);
     if (!k.empty() && g <= k.back()) {
+      if (o.time_repair) { // the next grid point: the sample after the last one
+        k.push_back(k.back() + 1), row.push_back(i);
+        ++r.repaired;
+        continue;
+      }
       ++r.duplicates;
       continue;
     }
