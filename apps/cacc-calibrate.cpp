@@ -60,12 +60,7 @@ int main(int argc, char** argv) {
       ->check(apps::integer_range(0, 100000000));
   app.add_option("--plot", plot, "recall against false alarms a minute (default: OUT.png)");
   std::int64_t merge_gap_ms = 0;
-  app.add_option("--merge-gap-ms", merge_gap_ms,
-                 "score collisions whose labels are at most this far apart (last sample of one to "
-                 "the first "
-                 "of the next) as one: real logs' labels flicker (0: as labelled)")
-      ->check(apps::integer_range(0, 100000000))
-      ->capture_default_str();
+  apps::merge_gap_flag(app, merge_gap_ms);
   log_flags.add(app);
   app.footer("Example:\n  cacc-calibrate --model M.h5 --logs val-1.h5 val-2.h5 --out M2.h5 "
              "--max-false-alarms-per-min 0.5");

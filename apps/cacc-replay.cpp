@@ -99,12 +99,7 @@ int main(int argc, char** argv) {
       ->check(apps::integer_range(0, 1000000000))
       ->capture_default_str();
   std::int64_t merge_gap_ms = 0;
-  app.add_option("--merge-gap-ms", merge_gap_ms,
-                 "score collisions whose labels are at most this far apart (last sample of one to "
-                 "the first "
-                 "of the next) as one: real logs' labels flicker (0: as labelled)")
-      ->check(apps::integer_range(0, 100000000))
-      ->capture_default_str();
+  apps::merge_gap_flag(app, merge_gap_ms);
   std::vector<std::string> baseline_logs;
   app.add_option("--baseline-train-logs", baseline_logs,
                  "fit the observer threshold baseline on these labelled logs and report its "

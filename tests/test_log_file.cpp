@@ -197,6 +197,13 @@ BOOST_AUTO_TEST_CASE(bad_logs) {
     f.close();
   }
   BOOST_TEST(has(error_of(d / "rank.h5"), "tau_ext has shape [10], expected [samples, joints]"));
+  { // a scalar (rank 0): the fuzz target's finding, a read of its first dimension that is none
+    h5::File f = h5::File::create(d / "scalar.h5");
+    const double v = 1;
+    h5::write_array<double>(f.id(), "tau_ext", {}, &v, "");
+    f.close();
+  }
+  BOOST_TEST(has(error_of(d / "scalar.h5"), "tau_ext has shape [], expected [samples, joints]"));
   write_raw(d / "other.h5", "something", 2, 2, {1, 2, 3, 4});
   BOOST_TEST(has(error_of(d / "other.h5"), "missing dataset /tau_ext"));
   {

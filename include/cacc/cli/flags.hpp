@@ -121,6 +121,17 @@ inline void threads_flag(CLI::App& app, int& threads, const std::string& what) {
       ->capture_default_str();
 }
 
+/// `--merge-gap-ms MS` (0: off) of the programs that score detection on labelled logs
+/// (eval::merge_collision_gaps).
+inline void merge_gap_flag(CLI::App& app, std::int64_t& ms) {
+  ms = 0;
+  app.add_option("--merge-gap-ms", ms,
+                 "score collisions whose labels are at most this far apart (last sample of one to "
+                 "the first of the next) as one: real logs' labels flicker (0: as labelled)")
+      ->check(integer_range(0, 100000000))
+      ->capture_default_str();
+}
+
 inline CLI::Validator positive_real() {
   return real_range(0, std::numeric_limits<double>::max(), true);
 }

@@ -73,7 +73,7 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
   TorqueLog log;
   // The signal's shape first (no values read), then only the rows asked for.
   auto a = h5::read_array<double>(f.id(), opt.signal, path, h5::Rows{0, 0});
-  a.dims[0] = a.total_rows;
+  if (!a.dims.empty()) a.dims[0] = a.total_rows; // (a scalar dataset has none: refused below)
   if (a.dims.size() != 2)
     throw Error(path + ": " + opt.signal + " has shape " + h5::dims_str(a.dims) +
                 ", expected [samples, joints]");
