@@ -42,10 +42,25 @@ inline std::vector<double> resample(const std::vector<double>& interleaved, std:
   }
   const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT64_I, SOXR_FLOAT64_I);
   const soxr_quality_spec_t q = soxr_quality_spec(SOXR_VHQ, 0);
-  std::size_t used = 0, made = 0;
-  if (soxr_error_t e = soxr_oneshot(in_hz, out_hz, unsigned(channels), interleaved.data(), n, &used,
-                                    out.data(), m, &made, &io, &q, nullptr))
-    throw Error(std::string("resample: soxr: ") + e);
+  // A resampler streamed to its end: soxr_oneshot stopped short downsampling by 10 (1 kHz to
+  // 100 Hz: 5 386 of 6 449 frames made), the rest still in its filter. The input is given whole,
+  // then flushed (null input) until the output is full or nothing more comes.
+  soxr_error_t e = nullptr;
+  soxr_t s = soxr_create(in_hz, out_hz, unsigned(channels), &e, &io, &q, nullptr);
+  if (!s || e) throw Error(std::string("resample: soxr: ") + (e ? e : "cannot create"));
+  std::size_t made = 0, in_at = 0;
+  for (int idle = 0; made < m && idle < 4;) {
+    std::size_t used = 0, done = 0;
+    const bool input_left = in_at < n;
+    e = soxr_process(s, input_left ? interleaved.data() + in_at * channels : nullptr,
+                     input_left ? n - in_at : 0, &used, out.data() + made * channels, m - made,
+                     &done);
+    if (e) break;
+    in_at += used, made += done;
+    idle = input_left || done ? 0 : idle + 1;
+  }
+  soxr_delete(s);
+  if (e) throw Error(std::string("resample: soxr: ") + e);
   if (made != m)
     throw Error("resample: soxr made " + std::to_string(made) + " of " + std::to_string(m) +
                 " frames");

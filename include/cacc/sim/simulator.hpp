@@ -280,7 +280,53 @@ struct Sensing {
   }
 };
 
+/// The simulator's own step: 1 ms. Its observer and sensing chain are stable at it (stepped at
+/// 10 ms, the observer's explicit update overshot: seed 3, 60 s at 100 Hz gave 55 606 non-finite
+/// torques and finite ones up to 1.7e304); a log at a lower rate samples every k-th step, as a
+/// controller that logs at 100 Hz reads its 1 kHz observer.
+inline constexpr double step_hz = 1000;
+
+namespace detail {
+inline io::TorqueLog simulate_at_step(const SimOptions& opt);
+}
+
+/// A simulated log at opt.rate_hz (a rate that divides 1 kHz: 1000, 500, ..., 100, ...), simulated
+/// at step_hz and sampled at the log's rate; throws if a value is not finite (a simulator that
+/// went unstable is a bug, never a log).
 inline io::TorqueLog simulate(const SimOptions& opt) {
+  const double k = step_hz / opt.rate_hz;
+  if (!(opt.rate_hz > 0) || opt.rate_hz > step_hz || std::abs(k - std::round(k)) > 1e-9)
+    throw Error("the simulator logs at a rate that divides " + std::to_string(int(step_hz)) +
+                " Hz, not " + std::to_string(opt.rate_hz));
+  SimOptions at = opt;
+  at.rate_hz = step_hz;
+  io::TorqueLog full = detail::simulate_at_step(at);
+  const auto check = [](const std::vector<double>& v, const char* what) {
+    for (double x : v)
+      if (!std::isfinite(x))
+        throw Error(std::string("the simulator went unstable: a non-finite ") + what);
+  };
+  check(full.tau, "torque"), check(full.q, "joint position"), check(full.qd, "joint velocity");
+  const auto every = std::size_t(std::llround(k));
+  if (every == 1) return full;
+  io::TorqueLog log = full;
+  log.sample_rate_hz = opt.rate_hz;
+  const std::size_t J = full.joints(), n = full.samples() / every;
+  log.time_ms.resize(n), log.label.resize(n);
+  log.tau.resize(n * J), log.q.resize(n * J), log.qd.resize(n * J), log.joint_label.resize(n * J);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t src = i * every;
+    log.time_ms[i] = full.time_ms[src], log.label[i] = full.label[src];
+    for (std::size_t j = 0; j < J; ++j) {
+      log.tau[i * J + j] = full.tau[src * J + j], log.q[i * J + j] = full.q[src * J + j];
+      log.qd[i * J + j] = full.qd[src * J + j];
+      log.joint_label[i * J + j] = full.joint_label[src * J + j];
+    }
+  }
+  return log;
+}
+
+inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
   Rng r(opt.seed);
   const Arm arm;
   const ModelError err = ModelError::sample(r);
