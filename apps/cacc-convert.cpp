@@ -60,7 +60,19 @@ int main(int argc, char** argv) {
                  "torque columns by name or pattern ('tau_ext_*'; a MATLAB matrix's name: all its "
                  "columns; default: all but time and columns named label, collision, contact or "
                  "class)");
-  auto* label = app.add_option("--label-column", o.label_column, "per-row class: 0-3");
+  auto* label = app.add_option("--label-column", o.label_column,
+                               "per-row label: class 0-3 (0 No Contact, 1 Contact, 2 Collision), "
+                               "or values --label-map names");
+  std::vector<std::string> label_map;
+  std::string classes;
+  app.add_option("--label-map", label_map,
+                 "VALUE=CLASS, class no_contact, contact or collision: each replaces the "
+                 "default's (0=no_contact,1=contact,2=collision), and a class no value maps to is "
+                 "left out: 1=collision makes a two-class log (No Contact, Collision)");
+  app.add_option("--classes", classes,
+                 "the log's class set: three (No Contact, Contact, Collision) or two (No Contact, "
+                 "Collision); default: as --label-map leaves it")
+      ->check(CLI::IsMember({"two", "three"}));
   app.add_option("--events", events, "events CSV: start_ms,end_ms,class (or start_s,end_s)")
       ->excludes(label);
   app.add_option("--rate-hz", o.rate_hz,
@@ -103,6 +115,7 @@ int main(int argc, char** argv) {
       else
         throw Error(input + ": not .csv, .mat or .h5; say which with --format csv|mat|h5");
     }
+    if (!label_map.empty() || !classes.empty()) convert::parse_label_map(o, label_map, classes);
     if (!events.empty()) o.events = convert::read_events(events);
     convert::Table table;
     io::TorqueLog own; // a cacc log: its ids, labels and events go along
@@ -112,6 +125,8 @@ int main(int argc, char** argv) {
       if (o.joint_ids.empty() && o.columns.empty()) o.joint_ids = own.joint_ids;
       if (o.label_column.empty() && o.events.empty() && !own.label.empty())
         o.label_column = "label";
+      if (label_map.empty() && classes.empty() && own.classes == ClassSet::two)
+        o.classes = ClassSet::two; // a two-class log stays one
     } else {
       csv.header = !no_header;
       if (no_header && format == "mat")
@@ -153,8 +168,10 @@ int main(int argc, char** argv) {
     if (!log.label.empty()) {
       std::size_t c[4] = {};
       for (auto l : log.label) ++c[l & 3];
-      std::cout << "; labels No Contact " << c[0] << ", Contact " << c[1] << ", Collision "
-                << c[2] + c[3];
+      std::cout << "; labels No Contact " << c[0];
+      if (log.classes != ClassSet::two) std::cout << ", Contact " << c[1];
+      std::cout << ", Collision " << c[2] + c[3]
+                << (log.classes == ClassSet::two ? " (two classes)" : "");
     }
     std::cout << "\n";
   } catch (const std::bad_alloc&) { // (a resampling ratio or a file beyond this machine)

@@ -163,7 +163,8 @@ BOOST_AUTO_TEST_CASE(csv_refusals_name_the_file_line_and_column) {
   o.label_column = "a";
   const auto bad_label = table({"t", "a", "b"}, {{0, 1, 2}, {0, 5, 1}, {0, 0, 0}});
   BOOST_TEST(contains(error_of([&] { (void)convert::to_log(bad_label, o, "z.csv"); }),
-                      "z.csv row 2, column 'a': label 5.000000 is not a class 0-3"));
+                      "z.csv row 2, column 'a': label 5 is not a label value (0, 1, 2, 3; "
+                      "--label-map gives others)"));
   o = {};
   const auto fast = table({"t", "a"}, {{0, 0.5, 1, 1.5, 2}, {1, 2, 3, 4, 5}});
   BOOST_TEST(
@@ -472,4 +473,47 @@ BOOST_AUTO_TEST_CASE(joint_ids_once_and_events_outside_the_log) {
   BOOST_TEST(r.events_outside == 2u);
   BOOST_TEST(log.label[55] == 2);
   BOOST_TEST(log.joint_ids == (std::vector<int>{3, 4}));
+}
+
+// --label-map: each value given replaces the default's class, a class no value maps to is left
+// out (so 1=collision makes a two-class log, the Doosan arm's 0/1 labels), --classes says it
+// outright; the log's labels are class ids (Collision 2) and the log records its class set.
+BOOST_AUTO_TEST_CASE(a_label_map_makes_two_class_logs) {
+  convert::ConvertOptions o;
+  convert::parse_label_map(o, {"1=collision"}, "");
+  BOOST_TEST((o.classes == ClassSet::two));
+  BOOST_TEST((o.label_map == std::map<int, int>{{0, 0}, {1, 2}, {2, 2}, {3, 2}}));
+  o = {};
+  convert::parse_label_map(o, {"5=collision,7=No Contact", "0=contact"}, "");
+  BOOST_TEST((o.classes == ClassSet::three)); // 0 is Contact now: three classes
+  BOOST_TEST((o.label_map == std::map<int, int>{{0, 1}, {1, 1}, {2, 2}, {3, 3}, {5, 2}, {7, 0}}));
+  o = {};
+  convert::parse_label_map(o, {"1=collision"}, "three");
+  BOOST_TEST((o.classes == ClassSet::three));
+  BOOST_TEST(error_of([&] { convert::parse_label_map(o, {}, "two"); }) ==
+             "--classes two: --label-map maps a value to contact (two classes are no_contact and "
+             "collision)");
+  BOOST_TEST(error_of([&] { convert::parse_label_map(o, {"1=bump"}, ""); }) ==
+             "--label-map: 'bump' is no class (no_contact, contact, collision)");
+  BOOST_TEST(error_of([&] { convert::parse_label_map(o, {"collision"}, ""); }) ==
+             "--label-map: 'collision' is not VALUE=CLASS (e.g. 1=collision)");
+
+  // A 0/1 label column through to_log: 1 becomes Collision (2), the log has two classes.
+  convert::ConvertOptions c;
+  c.label_column = "collision";
+  convert::parse_label_map(c, {"1=collision"}, "");
+  std::vector<double> t, tau, y;
+  for (int i = 0; i < 40; ++i)
+    t.push_back(0.01 * i), tau.push_back(std::sin(i)), y.push_back(i >= 20 && i < 30 ? 1 : 0);
+  auto log = convert::to_log(table({"time_s", "tau_ext_1", "collision"}, {t, tau, y}), c, "d.csv");
+  BOOST_TEST((log.classes == ClassSet::two));
+  BOOST_TEST(log.sample_rate_hz == 100.0);
+  for (int i = 0; i < 40; ++i) BOOST_TEST(log.label[std::size_t(i)] == (i >= 20 && i < 30 ? 2 : 0));
+  y[5] = 4; // a value the map does not name
+  BOOST_TEST(contains(
+      error_of([&] {
+        convert::to_log(table({"time_s", "tau_ext_1", "collision"}, {t, tau, y}), c, "d.csv");
+      }),
+      "column 'collision': label 4 is not a label value (0, 1, 2, 3; --label-map "
+      "gives others)"));
 }

@@ -369,6 +369,47 @@ BOOST_AUTO_TEST_CASE(a_column_named_twice_is_refused) {
   BOOST_TEST(has(e, ": --columns names column 0 twice"), e);
 }
 
+// A two-class log (No Contact, Collision): its class set is stored with its labels and read
+// back; a Contact in it is refused on writing and on reading; an old log has three classes.
+BOOST_AUTO_TEST_CASE(a_two_class_log_keeps_its_class_set) {
+  TempDir d;
+  auto log = io::read_log(fixture());
+  BOOST_TEST((log.classes == ClassSet::three));
+  for (auto& y : log.label) y = y == 1 ? 0 : y; // no Contact left
+  log.classes = ClassSet::two;
+  io::write_log(d / "two.h5", log);
+  const auto back = io::read_log(d / "two.h5");
+  BOOST_TEST((back.classes == ClassSet::two));
+  BOOST_TEST(back.label == log.label);
+  BOOST_TEST((class_names(back.classes) == std::vector<std::string>{"No Contact", "Collision"}));
+  BOOST_TEST(class_index(2, ClassSet::two) == 1);
+  BOOST_TEST(class_index(0, ClassSet::two) == 0);
+  BOOST_TEST(class_id(1, ClassSet::two) == 2);
+  BOOST_TEST(class_index(2, ClassSet::three) == 2);
+  log.label[7] = 1;
+  try {
+    io::write_log(d / "bad.h5", log);
+    BOOST_FAIL("a Contact in a two-class log was written");
+  } catch (const Error& e) {
+    BOOST_TEST(std::string(e.what()) ==
+               d / "bad.h5" + ": label 1 at sample 7 is a Contact in a log of two classes");
+  }
+  BOOST_TEST(!fs::exists(d / "bad.h5"));
+  // The attribute added to a file whose labels hold a Contact: refused on reading.
+  log.classes = ClassSet::three;
+  io::write_log(d / "mixed.h5", log);
+  {
+    const std::string p = d / "mixed.h5";
+    h5::Handle f(H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    h5::Handle ds(H5Dopen2(f.get(), "label", H5P_DEFAULT), H5Dclose);
+    h5::write_string_attrs(ds.get(), "classes", class_names(ClassSet::two), false, "mixed.h5");
+  }
+  BOOST_TEST(has(error_of(d / "mixed.h5"),
+                 "label 1 at sample 7 is a Contact, but the log's classes are No Contact and "
+                 "Collision"),
+             error_of(d / "mixed.h5"));
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 // A run's outputs appear together or not at all; the folder of a run that was killed (here: a

@@ -18,6 +18,7 @@
 #include "cacc/convert/resample.hpp"
 #include "cacc/convert/table.hpp"
 #include "cacc/core/error.hpp"
+#include "cacc/core/parse.hpp"
 #include "cacc/io/log_file.hpp"
 
 #include <algorithm>
@@ -25,6 +26,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -52,7 +54,62 @@ struct ConvertOptions {
   /// already holds) are put on the next grid point instead of refused or dropped: every row is
   /// a sample, the clock that stamped it is what failed (cacc-convert --time-repair).
   bool time_repair = false;
+  /// The class id (0-3) of each label value of the label column (parse_label_map); a value it
+  /// lacks is refused. Default: the values are the class ids (0 No Contact, 1 Contact, 2
+  /// Collision, 3 Collision during a contact).
+  std::map<int, int> label_map{{0, 0}, {1, 1}, {2, 2}, {3, 3}};
+  ClassSet classes = ClassSet::three; ///< the log's class set (two: its labels are 0 and 2)
 };
+
+/// The class of a --label-map name: no_contact (or none, 0), contact (1), collision (2).
+inline int class_of_name(std::string n, const std::string& where) {
+  for (auto& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
+  for (auto& c : n)
+    if (c == ' ' || c == '-') c = '_';
+  if (n == "no_contact" || n == "none" || n == "0") return 0;
+  if (n == "contact" || n == "1") return 1;
+  if (n == "collision" || n == "2") return 2;
+  throw Error(where + ": '" + n + "' is no class (no_contact, contact, collision)");
+}
+
+/// `items` ("1=collision", or several, each or comma-separated) over the default map
+/// 0=no_contact,1=contact,2=collision: each value given takes the class given, and a class no
+/// value maps to is left out. Sets o.label_map and o.classes: two (No Contact, Collision) when no
+/// value is Contact, else three; `classes` ("two", "three"; empty: as the map says) says it
+/// outright (two with a value mapped to Contact is refused). Errors begin with --label-map.
+inline void parse_label_map(ConvertOptions& o, const std::vector<std::string>& items,
+                            const std::string& classes) {
+  std::map<int, int> m{{0, 0}, {1, 1}, {2, 2}};
+  for (const auto& item : items) {
+    std::size_t at = 0;
+    while (at <= item.size()) {
+      const std::size_t end = std::min(item.find(',', at), item.size());
+      const std::string one = item.substr(at, end - at);
+      at = end + 1;
+      if (one.empty()) continue;
+      const std::size_t eq = one.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw Error("--label-map: '" + one + "' is not VALUE=CLASS (e.g. 1=collision)");
+      const long long v = parse_integer(one.substr(0, eq), "--label-map: value");
+      if (v < 0 || v > 255)
+        throw Error("--label-map: value " + one.substr(0, eq) + " is not 0-255");
+      m[int(v)] = class_of_name(one.substr(eq + 1), "--label-map");
+    }
+  }
+  const bool contact = std::any_of(m.begin(), m.end(), [](auto& kv) { return kv.second == 1; });
+  if (classes == "two" && contact)
+    throw Error("--classes two: --label-map maps a value to contact (two classes are no_contact "
+                "and collision)");
+  if (!classes.empty() && classes != "two" && classes != "three")
+    throw Error("--classes: '" + classes + "' is neither two nor three");
+  o.classes = classes == "three" ? ClassSet::three
+              : classes == "two" ? ClassSet::two
+              : contact          ? ClassSet::three
+                                 : ClassSet::two;
+  // (3, Collision during a contact: a Collision of its own in three classes, a Collision in two)
+  m.emplace(3, o.classes == ClassSet::three ? 3 : 2);
+  o.label_map = std::move(m);
+}
 
 /// What the conversion found and did, for the one-screen report.
 struct ConvertReport {
@@ -66,6 +123,13 @@ struct ConvertReport {
 };
 
 namespace detail {
+
+/// "5", "0.5": a value as the file had it.
+inline std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
 
 inline std::string lower(std::string s) {
   for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -307,10 +371,17 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
   if (label_col >= 0) {
     for (std::size_t i : row) {
       const double v = t.columns[std::size_t(label_col)][i];
-      if (!(v == 0 || v == 1 || v == 2 || v == 3))
+      const auto c =
+          v >= 0 && v <= 255 && v == std::floor(v) ? o.label_map.find(int(v)) : o.label_map.end();
+      if (c == o.label_map.end()) {
+        std::string values;
+        for (const auto& [k, _] : o.label_map)
+          values += (values.empty() ? "" : ", ") + std::to_string(k);
         throw Error(where + " " + detail::row_name(t, i) + ", column '" + o.label_column +
-                    "': " + "label " + std::to_string(v) + " is not a class 0-3");
-      lab.push_back(std::uint8_t(v));
+                    "': " + "label " + detail::number(v) + " is not a label value (" + values +
+                    "; --label-map gives others)");
+      }
+      lab.push_back(std::uint8_t(c->second));
     }
   }
 
@@ -411,6 +482,10 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
     }
     log.events = o.events;
   }
+  log.classes = o.classes;
+  if (o.classes == ClassSet::two)
+    for (auto& y : log.label)
+      if (y & 1) throw Error(where + ": a Contact label in a log of two classes (--classes two)");
   if (report) *report = r;
   return log;
 }

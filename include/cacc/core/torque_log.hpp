@@ -22,8 +22,43 @@ struct LogEvent {
   std::string description;
 };
 
+/// The class sets a log, a dataset and a model may have. Class ids are the same in both (0 No
+/// Contact, 1 Contact, 2 Collision, 3 Collision during a contact, as /label stores them): a
+/// two-class log (No Contact, Collision: a robot whose labels say only "collision") has labels
+/// 0 and 2. Its dataset and model number their classes 0 and 1 (class_index).
+enum class ClassSet : std::uint8_t { three, two };
+
+/// The class names of a set, in the order a dataset's and a model's outputs are.
+inline const std::vector<std::string>& class_names(ClassSet s) {
+  static const std::vector<std::string> three{"No Contact", "Contact", "Collision"},
+      two{"No Contact", "Collision"};
+  return s == ClassSet::two ? two : three;
+}
+
+/// "two" or "three".
+inline const char* class_set_name(ClassSet s) { return s == ClassSet::two ? "two" : "three"; }
+
+/// The set whose names are `names` (a model's or a dataset's classes): two for No Contact and
+/// Collision, else three (the thesis's, and sets of more names, as before).
+inline ClassSet class_set_of(const std::vector<std::string>& names) {
+  return names == class_names(ClassSet::two) ? ClassSet::two : ClassSet::three;
+}
+
+/// The index of class id `id` (0-3) among a dataset's classes of set `s`: itself for three (3,
+/// Collision during a contact, stays 3), 0 and 1 for two (No Contact; Collision, with or without
+/// contact). A two-class log holds no Contact (1): read_log refuses one.
+constexpr std::uint8_t class_index(std::uint8_t id, ClassSet s) noexcept {
+  return s == ClassSet::two ? std::uint8_t((id & 2) ? 1 : 0) : id;
+}
+
+/// The class id of a network's output index `k` under set `s` (the inverse of class_index).
+constexpr int class_id(int k, ClassSet s) noexcept { return s == ClassSet::two && k == 1 ? 2 : k; }
+
 struct TorqueLog {
   double sample_rate_hz = 1000;
+  /// The classes its labels tell apart (the attribute /label@classes): a two-class log labels
+  /// Collision (2) and No Contact (0) only.
+  ClassSet classes = ClassSet::three;
   std::vector<std::string> joint_names;
   std::vector<int> joint_ids;        ///< a robot's own numbering (Justin's left arm: 11-17)
   std::vector<double> tau;           ///< [samples][joints], row-major, Nm

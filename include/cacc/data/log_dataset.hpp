@@ -54,6 +54,7 @@ inline const char* split_name(Split s) {
 
 struct WindowRef {
   std::size_t log = 0; ///< index into the logs
+  // label: the class index in the logs' class set (class_index: a two-class log's Collision is 1)
   std::size_t col = 0; ///< column in that log
   int joint = 0;       ///< joint id (-1: the whole arm, LogDatasetOptions::whole_arm)
   std::int64_t ms = 0; ///< decision point
@@ -141,6 +142,10 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
     const auto& log = logs[l];
     if (log.label.empty())
       throw Error("log " + std::to_string(l + 1) + " has no /label: a dataset needs labels");
+    if (log.classes != logs.front().classes)
+      throw Error("log " + std::to_string(l + 1) + " has " + class_set_name(log.classes) +
+                  " classes, log 1 " + class_set_name(logs.front().classes) +
+                  ": a dataset's logs share one class set (cacc-convert --classes)");
     check_rate(log, "log " + std::to_string(l + 1), o.spec.rate_hz(), "the dataset's");
     if (o.label_by_joint && log.joint_label.empty())
       throw Error("log " + std::to_string(l + 1) +
@@ -198,7 +203,8 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
         (hi_unit != unit_of.end() && units[hi_unit->second].split != units[u].split))
       return;
     if (o.whole_arm)
-      f(WindowRef{l, cols.front(), -1, ms, log.label[i], units[u].split, std::int64_t(u)});
+      f(WindowRef{l, cols.front(), -1, ms, class_index(log.label[i], log.classes), units[u].split,
+                  std::int64_t(u)});
     else
       for (std::size_t c : cols) {
         std::uint8_t y = o.label_by_link ? label_seen_by(log, i, c) : log.label[i];
@@ -206,7 +212,8 @@ inline std::vector<WindowRef> enumerate_windows(const std::vector<io::TorqueLog>
           y = log.joint_label[i * log.joints() + c];
           if (y == 0 && log.label[i] != 0) continue; // it feels nothing of what acts here
         }
-        f(WindowRef{l, c, log.joint_ids[c], ms, y, units[u].split, std::int64_t(u)});
+        f(WindowRef{l, c, log.joint_ids[c], ms, class_index(y, log.classes), units[u].split,
+                    std::int64_t(u)});
       }
   };
   // Every window in order, handed to f (twice: counted, then kept). A list of every window, 48

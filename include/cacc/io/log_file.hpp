@@ -66,6 +66,12 @@ inline h5::Handle event_type() {
   H5Tinsert(t.get(), "description", HOFFSET(EventRecord, description), str.get());
   return t;
 }
+/// "a, b, c"
+inline std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
 } // namespace detail
 
 inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {}) {
@@ -213,11 +219,26 @@ inline TorqueLog read_log(const std::string& path, const LogReadOptions& opt = {
   if (h5::exists(f.id(), "label")) {
     auto l = h5::read_array<std::int64_t>(f.id(), "label", path, rows);
     check_shape(l, "label", 1, "");
+    {
+      h5::Handle ds = h5::open_dataset(f.id(), "label", path);
+      if (h5::has_attr(ds.get(), "classes")) {
+        const auto names = h5::read_string_attrs(ds.get(), "classes", path + ": label");
+        log.classes = class_set_of(names);
+        if (names != class_names(log.classes))
+          throw Error(path + ": label@classes is '" + detail::joined(names) +
+                      "'; a log's classes are '" + detail::joined(class_names(ClassSet::three)) +
+                      "' or '" + detail::joined(class_names(ClassSet::two)) + "'");
+      }
+    }
     log.label.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       if (l.data[i] < 0 || l.data[i] > 3)
         throw Error(path + ": label " + std::to_string(l.data[i]) + " at sample " +
                     std::to_string(r0 + i) + " is not a class id (0-3)");
+      if (log.classes == ClassSet::two && (l.data[i] & 1))
+        throw Error(path + ": label " + std::to_string(l.data[i]) + " at sample " +
+                    std::to_string(r0 + i) +
+                    " is a Contact, but the log's classes are No Contact and Collision");
       log.label[i] = std::uint8_t(l.data[i]);
     }
   }
@@ -279,6 +300,11 @@ inline void write_log(const std::string& path, const TorqueLog& log) {
   if (log.joint_names.size() != J) throw Error(path + ": one joint name per joint needed");
   if (!log.label.empty() && log.label.size() != n)
     throw Error(path + ": one label per sample needed");
+  if (log.classes == ClassSet::two)
+    for (std::size_t i = 0; i < log.label.size(); ++i)
+      if (log.label[i] & 1)
+        throw Error(path + ": label " + std::to_string(log.label[i]) + " at sample " +
+                    std::to_string(i) + " is a Contact in a log of two classes");
   if ((!log.q.empty() && log.q.size() != n * J) || (!log.qd.empty() && log.qd.size() != n * J))
     throw Error(path + ": q and qd must be samples x joints like tau_ext");
   if (!log.joint_label.empty() && log.joint_label.size() != n * J)
@@ -295,8 +321,13 @@ inline void write_log(const std::string& path, const TorqueLog& log) {
       h5::write_string_attr(ds.get(), "unit", "Nm", path);
     }
     h5::write_array<std::int64_t>(f.id(), "time_ms", {n}, log.time_ms.data(), path);
-    if (!log.label.empty())
+    if (!log.label.empty()) {
       h5::write_array<std::uint8_t>(f.id(), "label", {n}, log.label.data(), path);
+      if (log.classes == ClassSet::two) {
+        h5::Handle ds(H5Dopen2(f.id(), "label", H5P_DEFAULT), H5Dclose);
+        h5::write_string_attrs(ds.get(), "classes", class_names(log.classes), false, path);
+      }
+    }
     if (!log.joint_label.empty())
       h5::write_array<std::uint8_t>(f.id(), "joint_label", {n, J}, log.joint_label.data(), path);
     if (!log.q.empty()) h5::write_array<double>(f.id(), "q", {n, J}, log.q.data(), path);

@@ -102,8 +102,14 @@ inline DebounceConfig debounce_config(const OperatingPoint& p, int period_ms = 1
 /// The class the loop calls a window with probabilities `p` (No Contact, Contact, Collision,
 /// and any later class counted as Collision): its likeliest class, except that a Collision whose
 /// probability stays below `collision_probability` (0: plain argmax) becomes the likelier of the
-/// other two. The rule of StreamingClassifier and of cacc-predict on logs.
+/// other two. A two-class network's `p` (No Contact, Collision) gives 2 or 0, its class ids
+/// (ClassSet::two). The rule of StreamingClassifier and of cacc-predict on logs.
 inline int window_class(std::span<const float> p, float collision_probability) noexcept {
+  if (p.size() == 2) { // No Contact, Collision (a two-class network: ClassSet::two)
+    const bool collision =
+        p[1] > p[0] && (collision_probability <= 0 || p[1] >= collision_probability);
+    return collision ? 2 : 0;
+  }
   int c = int(std::max_element(p.begin(), p.end()) - p.begin());
   if (c > 2) c = 2;
   if (c == 2 && collision_probability > 0) {

@@ -83,7 +83,9 @@ ReplayRun replay(Clf& clf, std::span<const double> tau, double rate_hz, bool pac
     for (int c = 0, j = t.classified_joint; c < t.classified; ++c, j = (j + 1) % int(J)) {
       r.cls[i * J + std::size_t(j)] = std::int8_t(clf.joint_class(j));
       const auto p = clf.probabilities(j);
-      for (std::size_t k = 2; k < p.size(); ++k) r.p_collision[i * J + std::size_t(j)] += p[k];
+      // (a two-class network's outputs are No Contact and Collision)
+      for (std::size_t k = p.size() == 2 ? 1 : 2; k < p.size(); ++k)
+        r.p_collision[i * J + std::size_t(j)] += p[k];
     }
   }
   r.allocations = after();
