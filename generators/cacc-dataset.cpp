@@ -31,8 +31,14 @@ using namespace cacc;
 
 namespace {
 
-const std::vector<std::string> class_names = {"No Contact", "Contact", "Collision",
-                                              "Contact+Collision"};
+/// The classes of a dataset of `classes` classes cut from logs of class set `cs`.
+std::vector<std::string> dataset_classes(ClassSet cs, std::size_t classes) {
+  if (cs == ClassSet::two) return class_names(cs);
+  std::vector<std::string> names = class_names(cs);
+  names.push_back("Contact+Collision");
+  names.resize(classes);
+  return names;
+}
 
 std::string file_name(const data::WindowRef& w) {
   std::string n = "window_tau_ext_" + std::to_string(w.joint) + "_spec_" + std::to_string(w.ms);
@@ -120,12 +126,14 @@ void parallel(std::vector<io::TorqueLog>& logs, const LogTorques& torques,
 
 void write_thesis(const std::string& dir, std::vector<io::TorqueLog>& logs,
                   const LogTorques& torques, const std::vector<data::WindowRef>& win,
-                  std::size_t classes, int threads, const data::WindowSpec& spec) {
+                  const std::vector<std::string>& names, int threads,
+                  const data::WindowSpec& spec) {
+  const std::size_t classes = names.size();
   fs::create_directories(dir);
   {
     std::ofstream os(dir + "/labels.csv");
     os << "ClassId;Label\n";
-    for (std::size_t c = 0; c < classes; ++c) os << c << ";" << class_names[c] << "\n";
+    for (std::size_t c = 0; c < classes; ++c) os << c << ";" << names[c] << "\n";
   }
   std::vector<std::string> rel(win.size());
   // A window listed again (--hard-examples) is one image, drawn once, and a row per listing.
@@ -194,13 +202,13 @@ void fill_tensors(std::vector<io::TorqueLog>& logs, const LogTorques& torques,
 
 void write_h5(const std::string& path, std::vector<io::TorqueLog>& logs, const LogTorques& torques,
               const std::vector<std::string>& sources, std::vector<data::WindowRef> win,
-              std::size_t classes, const dsp::PreprocessParams& p, int threads,
+              const std::vector<std::string>& names, const dsp::PreprocessParams& p, int threads,
               const std::string& representation, const std::vector<std::size_t>& arm,
               const data::WindowSpec& spec) {
   data::TensorDataset d;
   d.window_lead = spec.lead_ms();
   d.sample_rate_hz = spec.rate_hz();
-  d.class_names.assign(class_names.begin(), class_names.begin() + std::ptrdiff_t(classes));
+  d.class_names = names;
   d.preprocess = dsp::to_string(p);
   d.representation = representation;
   d.sources = sources;
@@ -280,6 +288,14 @@ int main(int argc, char** argv) {
       ->check(cli::integer_range(1, 1024))
       ->capture_default_str();
   app.add_flag("--no-clahe", no_clahe, "resize only (h5 format)");
+  std::string taper = "auto";
+  app.add_option("--taper", taper,
+                 "the profile representations' taper: nfft (matplotlib's 256-point Hann, what "
+                 "the shipped 1 kHz models read), window (a Hann over the window's own samples) "
+                 "or auto: window below 1 kHz, where the 256-point Hann's first points leave a "
+                 "short window nearly all zero, else nfft")
+      ->check(CLI::IsMember({"auto", "nfft", "window"}))
+      ->capture_default_str();
   app.add_option(
          "--representation", representation,
          dsp::representation_names() +
@@ -341,8 +357,12 @@ int main(int argc, char** argv) {
     });
     for (std::size_t l = 0; l < logs_in.size(); ++l) {
       logs.push_back(torques.labels(l));
-      if (l == 0)
+      if (l == 0) {
         o.spec = data::window_spec_at(logs.front().sample_rate_hz, lead_ms, logs_in.front());
+        pp.taper = taper == "window" || (taper == "auto" && o.spec.period_ms > 1)
+                       ? dsp::Taper::window
+                       : dsp::Taper::nfft;
+      }
       if (logs_in.size() > 1 && ::isatty(2))
         std::cerr << "  read " << l + 1 << "/" << logs_in.size() << " logs\r" << std::flush;
     }
@@ -365,13 +385,15 @@ int main(int argc, char** argv) {
         for (int j : o.joints) arm.push_back(logs.front().column(j));
     }
     if (win.empty()) throw Error("no windows: the logs are shorter than one window");
-    std::size_t classes = 3, counts[3][4] = {};
+    const ClassSet cs = logs.front().classes; // (the same for every log: enumerate_windows)
+    std::size_t classes = cs == ClassSet::two ? 2 : 3, counts[3][4] = {};
     for (const auto& w : win)
       classes = std::max<std::size_t>(classes, w.label + 1u),
       ++counts[std::size_t(w.split)][w.label];
+    const std::vector<std::string> names = dataset_classes(cs, classes);
     for (std::size_t c = 0; c < classes; ++c)
       if (counts[0][c] == 0)
-        throw Error("class " + std::to_string(c) + " (" + class_names[c] +
+        throw Error("class " + std::to_string(c) + " (" + names[c] +
                     ") has no Train windows: add logs or change the split");
 
     { // the memory it will take, before any of it is taken: the h5 format's tensors are
@@ -391,12 +413,11 @@ int main(int argc, char** argv) {
     }
     if (format == "h5")
       io::write_atomically(out, [&](const std::string& tmp) {
-        write_h5(tmp, logs, torques, logs_in, win, classes, pp, threads, representation, arm,
-                 o.spec);
+        write_h5(tmp, logs, torques, logs_in, win, names, pp, threads, representation, arm, o.spec);
       });
     else
       io::write_directory_atomically(out, [&](const std::string& tmp) {
-        write_thesis(tmp, logs, torques, win, classes, threads, o.spec);
+        write_thesis(tmp, logs, torques, win, names, threads, o.spec);
       });
     std::cout << "wrote " << out << " (" << format << "): " << win.size() << " windows\n";
     if (!hard_examples.empty())
@@ -405,7 +426,7 @@ int main(int argc, char** argv) {
     for (data::Split s : {data::Split::train, data::Split::test, data::Split::predict}) {
       std::cout << "  " << data::split_name(s) << ":";
       for (std::size_t c = 0; c < classes; ++c)
-        std::cout << " " << class_names[c] << " " << counts[std::size_t(s)][c]
+        std::cout << " " << names[c] << " " << counts[std::size_t(s)][c]
                   << (c + 1 < classes ? "," : "");
       std::cout << "\n";
     }

@@ -11,13 +11,13 @@
 
 #include <boost/test/unit_test.hpp>
 
+#include <complex>
 #include <filesystem>
 #include <fstream>
-#include <complex>
 #include <iterator>
 #include <numbers>
-#include <tuple>
 #include <random>
+#include <tuple>
 
 using namespace cacc;
 namespace ti = dsp::thesis_image;
@@ -639,6 +639,61 @@ BOOST_AUTO_TEST_CASE(thesis_images_read_as_libpng_reads_them, *test::needs_thesi
   }
   BOOST_TEST(fast == (checked + 9) / 10);
   BOOST_TEST(checked > 3000);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+// The own-length taper (Preprocess taper=window): a Hann over the window's own samples, then
+// zero-padded, against the periodogram written out by hand (a direct DFT: scipy.signal.periodogram
+// with window 'hann' (symmetric), nfft 256, scaling 'density', one-sided).
+BOOST_AUTO_TEST_SUITE(own_taper)
+
+BOOST_AUTO_TEST_CASE(a_short_window_is_tapered_over_its_own_samples) {
+  const std::size_t n = 10;
+  const double fs = 100;
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = 0.7 + std::sin(0.9 * double(i)) + 0.1 * double(i);
+  dsp::Specgram s(dsp::SpecgramParams{256, 128, fs});
+  std::vector<double> got(129);
+  s.segment_psd_own_taper(x.data(), n, got.data());
+  double wsum = 0;
+  std::vector<double> w(n);
+  for (std::size_t i = 0; i < n; ++i)
+    w[i] = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * double(i) / double(n - 1)),
+    wsum += w[i] * w[i];
+  for (int k = 0; k < 129; ++k) {
+    std::complex<double> X = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      X += x[i] * w[i] * std::polar(1.0, -2 * std::numbers::pi * double(k) * double(i) / 256.0);
+    const double want = std::norm(X) / (fs * wsum) * (k == 0 || k == 128 ? 1.0 : 2.0);
+    BOOST_TEST(got[std::size_t(k)] == want, boost::test_tools::tolerance(1e-9));
+  }
+  // matplotlib's rule weights the same 10 samples by hanning(256)[0:10] (at most 0.0013): the
+  // profile's absolute level of a 100 Hz window nearly vanishes; the own taper keeps it.
+  dsp::ProfileParams p{true, true, false, 1, false};
+  dsp::ProfileTensor nfft(p, dsp::SpecgramParams{256, 128, fs}, dsp::Taper::nfft),
+      own(p, dsp::SpecgramParams{256, 128, fs}, dsp::Taper::window);
+  std::vector<float> a(nfft.size()), b(own.size());
+  nfft.compute(x, a.data()), own.compute(x, b.data());
+  BOOST_TEST(b[0] > a[0] + 0.2, "absolute level at 0 Hz: nfft " << a[0] << ", own " << b[0]);
+  // A window as long as NFFT tapered either way is the same window.
+  std::vector<double> y(256);
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = std::cos(0.3 * double(i));
+  std::vector<double> p1(129), p2(129);
+  s.segment_psd(y.data(), 256, p1.data());
+  s.segment_psd_own_taper(y.data(), 256, p2.data());
+  for (int k = 0; k < 129; ++k)
+    BOOST_TEST(p1[std::size_t(k)] == p2[std::size_t(k)], boost::test_tools::tolerance(1e-12));
+}
+
+BOOST_AUTO_TEST_CASE(the_taper_travels_with_the_preprocessing) {
+  dsp::PreprocessParams p;
+  BOOST_TEST(dsp::to_string(p) == "size=32;clahe=1;clip_limit=40;tiles=8"); // as before
+  p.taper = dsp::Taper::window;
+  BOOST_TEST(dsp::to_string(p) == "size=32;clahe=1;clip_limit=40;tiles=8;taper=window");
+  BOOST_TEST((dsp::parse_preprocess(dsp::to_string(p)) == p));
+  BOOST_TEST(test::error_of([] { dsp::parse_preprocess("taper=hamming", "m.h5"); }) ==
+             "m.h5: preprocess 'taper=hamming': taper 'hamming' is neither nfft nor window");
 }
 
 BOOST_AUTO_TEST_SUITE_END()

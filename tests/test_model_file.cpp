@@ -231,6 +231,22 @@ BOOST_AUTO_TEST_CASE(bad_input_metadata) {
   BOOST_TEST(
       contains(error({{"window_lead", "abc"}}), "m.h5: window_lead: 'abc' is not an integer"));
   BOOST_TEST(contains(error({{"window_lead", "100"}}), "m.h5: window_lead 100 is not in [0, 100)"));
+  // The window's length (--window-ms): recorded when it is not 100 ms, 8 to 128 samples.
+  BOOST_TEST(error({{"window_ms", "200"}, {"window_lead", "190"}, {"sample_rate_hz", "100"}}) ==
+             "no error");
+  BOOST_TEST(error({{"window_ms", "50"}, {"sample_rate_hz", "100"}, {"window_lead", "40"}}) ==
+             "m.h5: a window of 50 ms at 100 Hz is 5 samples; a window holds 8 to 128 "
+             "(--window-ms)");
+  BOOST_TEST(error({{"window_ms", "200"}, {"window_lead", "200"}}) ==
+             "m.h5: window_lead 200 is not in [0, 200)");
+  ModelRecipe r =
+      recipe_of({{"window_ms", "200"}, {"window_lead", "190"}, {"sample_rate_hz", "100"}},
+                {"No Contact", "Collision"}, f);
+  BOOST_TEST(r.window.length == 20);
+  BOOST_TEST(r.window.lead == 19);
+  BOOST_TEST(to_metadata(r).at("window_ms") == "200");
+  BOOST_TEST((recipe_of(to_metadata(r), r.classes, f) == r));
+  BOOST_TEST(to_metadata(recipe_of({}, {}, f)).count("window_ms") == 0u); // 100 ms: as before
 }
 
 BOOST_AUTO_TEST_CASE(wrong_version_and_format) {

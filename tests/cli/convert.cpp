@@ -248,7 +248,11 @@ BOOST_AUTO_TEST_CASE(a_500_hz_log_trains_replays_and_exports_at_its_own_rate) {
   BOOST_TEST_REQUIRE(src.time_ms[first + 49] == t.ms[0] + 48);
   std::vector<double> w(50);
   for (std::size_t k = 0; k < 50; ++k) w[k] = src.at(first + k, col);
-  const auto tensor = dsp::make_window_tensor("profile", {});
+  // (below 1 kHz the profile tapers over the window's own samples: cacc-dataset --taper auto)
+  dsp::PreprocessParams own;
+  own.taper = dsp::Taper::window;
+  BOOST_TEST(t.preprocess == dsp::to_string(own));
+  const auto tensor = dsp::make_window_tensor("profile", own);
   std::vector<float> want(tensor->elems());
   tensor->compute(w, want.data());
   BOOST_TEST_REQUIRE(t.shape.size() == want.size());

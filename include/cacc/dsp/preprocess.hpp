@@ -9,25 +9,37 @@
 #include "cacc/core/parse.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <sstream>
 #include <string>
 
 namespace cacc::dsp {
 
+/// How a spectrum profile's window is tapered before its FFT (profile representations only; the
+/// thesis images are always matplotlib's): `nfft`, matplotlib's rule (zero-padded to 256 points,
+/// then the 256-point Hann: a window of 100 samples at 1 kHz under its first 100 points, what
+/// the shipped models were trained on), or `window`, a Hann over the window's own samples
+/// (Specgram::segment_psd_own_taper: for rates below 1 kHz, where the first points of the 256-point
+/// Hann leave 10 samples nearly all zero).
+enum class Taper : std::uint8_t { nfft, window };
+
 struct PreprocessParams {
-  int size = 32;          ///< network input height and width
-  bool clahe = true;      ///< false: resize and scale only
-  double clip_limit = 40; ///< OpenCV CLAHE clip limit (its default)
-  int tiles = 8;          ///< CLAHE tile grid, tiles x tiles (OpenCV's default)
+  int size = 32;             ///< network input height and width
+  bool clahe = true;         ///< false: resize and scale only
+  double clip_limit = 40;    ///< OpenCV CLAHE clip limit (its default)
+  int tiles = 8;             ///< CLAHE tile grid, tiles x tiles (OpenCV's default)
+  Taper taper = Taper::nfft; ///< profile representations' taper
   bool operator==(const PreprocessParams&) const = default;
 };
 
-/// "size=32;clahe=1;clip_limit=40;tiles=8": how model files and datasets record it.
+/// "size=32;clahe=1;clip_limit=40;tiles=8" (and ";taper=window" when it is): how model files and
+/// datasets record it.
 inline std::string to_string(const PreprocessParams& p) {
   std::ostringstream os;
   os << "size=" << p.size << ";clahe=" << (p.clahe ? 1 : 0) << ";clip_limit=" << p.clip_limit
      << ";tiles=" << p.tiles;
+  if (p.taper == Taper::window) os << ";taper=window";
   return os.str();
 }
 /// Throws unless `p` can be applied: a size of 1..1024, 1..size CLAHE tiles a side, a finite clip
@@ -67,7 +79,11 @@ inline PreprocessParams parse_preprocess(const std::string& s,
       p.clip_limit = parse_real(v, what + ": " + k);
     else if (k == "tiles")
       p.tiles = integer();
-    else
+    else if (k == "taper") {
+      if (v != "nfft" && v != "window")
+        throw Error(what + ": taper '" + v + "' is neither nfft nor window");
+      p.taper = v == "window" ? Taper::window : Taper::nfft;
+    } else
       throw Error(what + ": unknown key '" + k + "'");
   }
   check_preprocess(p, where);

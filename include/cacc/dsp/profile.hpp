@@ -19,6 +19,7 @@
 /// matplotlib or cacc-dataset drew).
 #include "cacc/core/error.hpp"
 #include "cacc/core/random.hpp"
+#include "cacc/dsp/preprocess.hpp"
 #include "cacc/dsp/psd.hpp"
 #include "cacc/dsp/thesis_image.hpp"
 #include "cacc/dsp/viridis_lut.hpp"
@@ -110,9 +111,9 @@ inline void profile_from_indices(const std::uint8_t* idx, const double* db, Prof
 
 class ProfileTensor {
 public:
-  explicit ProfileTensor(ProfileParams p = {}, SpecgramParams s = {})
-      : p_(p), spec_(s), psd_(std::size_t(spec_.bins())), z_(psd_.size()), zd_(psd_.size()),
-        idx_(psd_.size()), centred_(std::size_t(spec_.params().nfft)) {
+  explicit ProfileTensor(ProfileParams p = {}, SpecgramParams s = {}, Taper t = Taper::nfft)
+      : p_(p), taper_(t), spec_(s), psd_(std::size_t(spec_.bins())), z_(psd_.size()),
+        zd_(psd_.size()), idx_(psd_.size()), centred_(std::size_t(spec_.params().nfft)) {
     if (spec_.bins() != profile_bins) throw Error("a spectrum profile needs NFFT 256 (129 bins)");
     if (p.joints < 1 || p.per_joint() < 1)
       throw Error("a spectrum profile needs a channel a joint");
@@ -128,14 +129,14 @@ public:
     const std::size_t n = std::min<std::size_t>(len, std::size_t(spec_.params().nfft));
     for (int j = 0; j < p_.joints; ++j) {
       const double* x = window.data() + std::size_t(j) * len;
-      spec_.segment_psd(x, n, psd_.data());
+      psd(x, n);
       for (std::size_t k = 0; k < psd_.size(); ++k) z_[k] = to_db(psd_[k]);
       if (p_.detrended) {
         double mean = 0;
         for (std::size_t i = 0; i < n; ++i) mean += x[i];
         mean /= double(std::max<std::size_t>(n, 1));
         for (std::size_t i = 0; i < n; ++i) centred_[i] = x[i] - mean;
-        spec_.segment_psd(centred_.data(), n, psd_.data());
+        psd(centred_.data(), n);
         for (std::size_t k = 0; k < psd_.size(); ++k) zd_[k] = to_db(psd_[k]);
       }
       thesis_image::colour_indices(z_.data(), idx_.data());
@@ -145,8 +146,18 @@ public:
   /// The colour indices of the last joint computed.
   std::span<const std::uint8_t> indices() const noexcept { return idx_; }
 
+  Taper taper() const noexcept { return taper_; }
+
 private:
+  void psd(const double* x, std::size_t n) noexcept {
+    if (taper_ == Taper::window)
+      spec_.segment_psd_own_taper(x, n, psd_.data());
+    else
+      spec_.segment_psd(x, n, psd_.data());
+  }
+
   ProfileParams p_;
+  Taper taper_;
   Specgram spec_;
   std::vector<double> psd_, z_, zd_;
   std::vector<std::uint8_t> idx_;

@@ -8,6 +8,7 @@
 #include "cacc/core/error.hpp"
 #include "cacc/dsp/fft.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <numbers>
@@ -67,16 +68,44 @@ public:
     for (int k = 0; k < bins(); ++k) out[k] = power_[k];
   }
 
+  /// The same with the Hann window over the segment's own len samples (np.hanning(len)), then
+  /// zero-padded to nfft, and scaled by that window's sum of squares: what scipy.signal.periodogram
+  /// (window 'hann', sym, nfft) gives. matplotlib's rule weights a short window by the first
+  /// points of a 256-point Hann, nearly 0 for the 10 samples of 100 ms at 100 Hz; this one tapers
+  /// whatever the window's length. Allocates nothing (the window is remade when len changes).
+  void segment_psd_own_taper(const double* x, std::size_t len, double* out) noexcept {
+    len = std::min(len, std::size_t(p_.nfft));
+    if (len != own_len_) {
+      own_len_ = len;
+      double s = 0;
+      for (std::size_t i = 0; i < len; ++i) {
+        own_[i] = len < 2
+                      ? 1.0
+                      : 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * double(i) / double(len - 1));
+        s += own_[i] * own_[i];
+      }
+      own_scale_ = s > 0 ? 1.0 / (p_.fs * s) : 0.0;
+    }
+    double* in = fft_.input();
+    for (std::size_t i = 0; i < std::size_t(p_.nfft); ++i) in[i] = i < len ? x[i] * own_[i] : 0.0;
+    fft_.execute();
+    power(own_scale_);
+    for (int k = 0; k < bins(); ++k) out[k] = power_[k];
+  }
+
 private:
   void segment(const double* x, std::size_t len) noexcept {
     double* in = fft_.input();
     const std::size_t n = std::size_t(p_.nfft);
     for (std::size_t i = 0; i < n; ++i) in[i] = (i < len ? x[i] : 0.0) * window_[i];
     fft_.execute();
+    power(scale_);
+  }
+  void power(double scale) noexcept {
     const int nb = bins();
     for (int k = 0; k < nb; ++k) {
       const bool doubled = k > 0 && !(p_.nfft % 2 == 0 && k == nb - 1);
-      power_[k] = fft_.power(k) * scale_ * (doubled ? 2.0 : 1.0);
+      power_[k] = fft_.power(k) * scale * (doubled ? 2.0 : 1.0);
     }
   }
 
@@ -85,6 +114,9 @@ private:
   std::vector<double> window_;
   double scale_ = 1;
   std::vector<double> power_ = std::vector<double>(std::size_t(p_.nfft / 2 + 1));
+  std::vector<double> own_ = std::vector<double>(std::size_t(p_.nfft)); ///< the own-length Hann
+  std::size_t own_len_ = 0;
+  double own_scale_ = 0;
 };
 
 using Specgram = BasicSpecgram<>;

@@ -210,6 +210,8 @@ public:
   static constexpr std::size_t elems = std::size_t(profile_bins) * channels;
   static_assert(R::params.channels() == channels);
   ProfileWindowTensor() : t_(R::params) {}
+  /// (of the preprocessing only its taper applies to a profile)
+  explicit ProfileWindowTensor(const PreprocessParams& p) : t_(R::params, {}, p.taper) {}
   void compute(std::span<const double> samples, float* out) noexcept { t_.compute(samples, out); }
 
 private:
@@ -258,7 +260,7 @@ private:
 /// A spectrum profile (profile.hpp) behind the same interface.
 class ProfileTensorModel final : public AnyWindowTensor {
 public:
-  explicit ProfileTensorModel(ProfileParams p) : t_(p) {}
+  explicit ProfileTensorModel(ProfileParams p, Taper t = Taper::nfft) : t_(p, {}, t) {}
   int joints() const noexcept override { return t_.params().joints; }
   DynShape shape() const noexcept override { return {1, profile_bins, t_.channels()}; }
   void compute(std::span<const double> samples, float* out) noexcept override {
@@ -279,7 +281,7 @@ make_window_tensor(const std::string& name, const PreprocessParams& p, int joint
   if (name == "fixed_db") return std::make_unique<WindowTensorModel<repr::FixedDb>>(p);
   if (name == "time_frequency") return std::make_unique<WindowTensorModel<repr::TimeFrequency>>(p);
   if (const auto pp = profile_params_of(name, joints))
-    return std::make_unique<ProfileTensorModel>(*pp);
+    return std::make_unique<ProfileTensorModel>(*pp, p.taper);
   if (name == "multi_joint") {
     if (joints == 2) return std::make_unique<WindowTensorModel<repr::MultiJoint<2>>>(p);
     if (joints == 3) return std::make_unique<WindowTensorModel<repr::MultiJoint<3>>>(p);

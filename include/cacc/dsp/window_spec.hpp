@@ -14,8 +14,11 @@
 
 namespace cacc::dsp {
 
-/// The window length every model of cacc sees, whatever the log's rate: 100 ms.
+/// The window length of cacc's models unless a recipe says otherwise (--window-ms): 100 ms.
 inline constexpr int window_ms = 100;
+/// The fewest samples a window may hold (a spectrum of fewer says little), and the most (the
+/// real-time loop's ring buffer).
+inline constexpr int min_window_samples = 8, max_window_samples = 128;
 
 /// A window of `length` samples, `period_ms` apart (1: 1 kHz, 2: 500 Hz), whose decision point is
 /// its sample number `lead` (0-based): it holds the samples with time_ms in
@@ -70,15 +73,27 @@ inline std::string no_window_rate(const std::string& what) {
 /// The 100 ms window at `rate_hz` whose decision point is `lead_ms` after its first sample
 /// (50: centred, the thesis; 90: causal, 10 ms before its end). Throws naming `where` for a rate
 /// no window is cut at or a lead that is not a whole number of samples inside the window.
-inline WindowSpec window_spec_at(double rate_hz, long long lead_ms, const std::string& where) {
+/// `span_ms` (default 100) is the window's length: a whole number of samples, 8 to 128 of them.
+inline WindowSpec window_spec_at(double rate_hz, long long lead_ms, const std::string& where,
+                                 int span_ms = window_ms) {
   const int period = window_period_ms(rate_hz);
   if (period == 0)
     throw Error(no_window_rate(where + ": " + rate_str(rate_hz)) +
                 "; resample the log: cacc-convert --resample-hz 1000");
-  WindowSpec s{window_ms / period, 0, period};
-  if (lead_ms < 0 || lead_ms >= window_ms || lead_ms % period != 0)
+  if (span_ms != window_ms) {
+    const int n = span_ms % period == 0 ? span_ms / period : 0;
+    if (n < min_window_samples || n > max_window_samples)
+      throw Error(
+          where + ": a window of " + std::to_string(span_ms) + " ms at " + rate_str(rate_hz) +
+          " is " +
+          (span_ms % period ? "no whole number of samples" : std::to_string(n) + " samples") +
+          "; a window holds " + std::to_string(min_window_samples) + " to " +
+          std::to_string(max_window_samples) + " (--window-ms)");
+  }
+  WindowSpec s{span_ms / period, 0, period};
+  if (lead_ms < 0 || lead_ms >= span_ms || lead_ms % period != 0)
     throw Error(where + ": a window lead of " + std::to_string(lead_ms) +
-                " ms is not a whole number of samples in [0, " + std::to_string(window_ms) +
+                " ms is not a whole number of samples in [0, " + std::to_string(span_ms) +
                 ") ms at " + rate_str(rate_hz));
   s.lead = int(lead_ms / period);
   return s;

@@ -38,8 +38,9 @@ struct ModelRecipe {
 };
 
 /// The metadata attributes that make up a recipe (the class set is the file's `classes`).
-inline constexpr const char* recipe_keys[] = {"representation", "preprocess",      "sample_rate_hz",
-                                              "window_lead",    "operating_point", "joint_ids"};
+inline constexpr const char* recipe_keys[] = {"representation", "preprocess", "sample_rate_hz",
+                                              "window_lead",    "window_ms",  "operating_point",
+                                              "joint_ids"};
 
 /// "1 2 3": joint ids as the metadata writes them.
 inline std::string joint_ids_str(const std::vector<int>& ids) {
@@ -54,6 +55,7 @@ inline std::map<std::string, std::string> to_metadata(const ModelRecipe& r) {
                                         {"preprocess", dsp::to_string(r.preprocess)},
                                         {"sample_rate_hz", dsp::number_str(r.window.rate_hz())},
                                         {"window_lead", std::to_string(r.window.lead_ms())}};
+  if (r.window.span_ms() != dsp::window_ms) md["window_ms"] = std::to_string(r.window.span_ms());
   if (r.operating_point) md["operating_point"] = rt::to_string(*r.operating_point);
   if (!r.joint_ids.empty()) md["joint_ids"] = joint_ids_str(r.joint_ids);
   return md;
@@ -89,14 +91,19 @@ inline ModelRecipe recipe_of(const std::map<std::string, std::string>& metadata,
     if (dsp::window_period_ms(rate) == 0)
       throw Error(dsp::no_window_rate(where + ": sample_rate_hz " + *v));
   }
+  long long span = dsp::window_ms;
+  if (const auto* v = get("window_ms")) {
+    span = parse_integer(*v, where + ": window_ms");
+    if (span < 1 || span > 100000)
+      throw Error(where + ": window_ms " + *v + " is not in 1..100000");
+  }
   long long lead = 50;
   if (const auto* v = get("window_lead")) {
     lead = parse_integer(*v, where + ": window_lead");
-    if (lead < 0 || lead >= dsp::window_ms)
-      throw Error(where + ": window_lead " + *v + " is not in [0, " +
-                  std::to_string(dsp::window_ms) + ")");
+    if (lead < 0 || lead >= span)
+      throw Error(where + ": window_lead " + *v + " is not in [0, " + std::to_string(span) + ")");
   }
-  r.window = dsp::window_spec_at(rate, lead, where);
+  r.window = dsp::window_spec_at(rate, lead, where, int(span));
   if (const auto* v = get("operating_point"))
     r.operating_point = rt::parse_operating_point(*v, where);
   if (const auto* v = get("joint_ids")) {
