@@ -93,7 +93,7 @@ target_link_libraries(cacc_app_training PUBLIC cacc_train_main)
 target_compile_definitions(cacc_app_training PRIVATE CACC_TRAIN_EXTERN)
 
 add_executable(cacc-train cacc-train.cpp)
-target_link_libraries(cacc-train PRIVATE cacc_app_training)
+target_link_libraries(cacc-train PRIVATE cacc_app_training cacc_replay_loop)
 target_compile_definitions(cacc-train PRIVATE ${CACC_MODEL_DEFINES}) # its recipe's shipped model
 install(TARGETS cacc-train)
 

@@ -4,12 +4,12 @@
 // that record and scored with the detection rules cacc-replay reports; the candidate with the
 // highest recall that meets the limits wins.
 //   cacc-calibrate --model M.h5 --logs val-*.h5 --out M2.h5 [--max-false-alarms-per-min 0.5]
-//                  [--max-delay-ms 20] [--plot M2.calibration.png]
+//                  [--max-delay-ms MS] [--plot M2.calibration.png]
 #include "cacc/image/io.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/model_file.hpp"
 #include "cacc/plot/sweep.hpp"
-#include "cacc/realtime/calibrate.hpp"
+#include "cacc/registry/calibrate.hpp"
 #include "cacc/registry/loops.hpp"
 #include "common/flags.hpp"
 #include "common/log_options.hpp"
@@ -22,18 +22,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 using namespace cacc;
-
-namespace {
-
-// Thresholds close to 1 matter: a well-trained softmax puts most collisions above 0.99.
-constexpr float thresholds[] = {0.0f,  0.5f,  0.6f,  0.7f,   0.8f,   0.9f,
-                                0.95f, 0.98f, 0.99f, 0.995f, 0.998f, 0.999f};
-constexpr int confirmations[] = {1, 2, 3, 5, 8, 12, 16, 24};
-
-} // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cacc-calibrate: choose the real-time loop's operating point (Collision "
@@ -41,7 +33,8 @@ int main(int argc, char** argv) {
                "and write it into a copy of the model"};
   std::string model, out, plot;
   std::vector<std::string> logs;
-  double max_fa = 0.5, max_delay = 20;
+  double max_fa = 0.5;
+  std::optional<double> max_delay;
   int hold_ms = -1;
   apps::LogFlags log_flags;
   app.add_option("--model", model, "model file (HDF5)")->required();
@@ -52,9 +45,10 @@ int main(int argc, char** argv) {
       ->check(apps::real_range(0, 1e6))
       ->capture_default_str();
   app.add_option("--max-delay-ms", max_delay,
-                 "median delay from a collision's onset to the Collision state, at most")
-      ->check(apps::real_range(0, 1e6))
-      ->capture_default_str();
+                 "median delay from a collision's onset to the Collision state, at most "
+                 "(default: it follows the data: the shortest median delay within 0.02 of the "
+                 "best recall under the false alarm limit)")
+      ->check(apps::real_range(0, 1e6));
   app.add_option("--hold-ms", hold_ms,
                  "how long a confirmed state is held (default: the model's, else 100)")
       ->check(apps::integer_range(0, 100000000));
@@ -77,13 +71,9 @@ int main(int argc, char** argv) {
     // The loop and schedule cacc-replay runs by default.
     const registry::ModelLoop loop = registry::loop_for(model);
     const io::Model& m = loop.model;
-    const registry::LoopFn run = loop.run;
-    // Plain argmax and the model's preprocessing: the candidates are replayed from the record.
-    rt::StreamConfig cfg = loop.config();
     const rt::OperatingPoint recorded = loop.recipe.operating_point.value_or(rt::OperatingPoint{});
     rt::OperatingPoint base = recorded;
     if (hold_ms >= 0) base.hold_ms = hold_ms;
-    cfg.collision_probability = 0;
     std::vector<io::TorqueLog> read;
     log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
     for (const auto& p : logs) {
@@ -92,26 +82,15 @@ int main(int argc, char** argv) {
       read.back().label =
           eval::merge_collision_gaps(read.back().label, read.back().time_ms, merge_gap_ms);
     }
-    std::vector<registry::LoopRun> runs;
-    std::vector<rt::LoopTrace> traces;
-    for (std::size_t i = 0; i < read.size(); ++i) {
-      std::fprintf(stderr, "\r  replaying %zu/%zu logs", i + 1, read.size());
-      runs.push_back(run(read[i], loop.members, cfg, false));
-    }
-    std::fprintf(stderr, "\n");
+    const registry::Calibration cal = registry::calibrate(loop, read, base, max_fa, max_delay);
     for (std::size_t i = 0; i < read.size(); ++i)
-      if (runs[i].fault_ticks)
+      if (cal.fault_ticks[i])
         std::fprintf(stderr,
                      "cacc-calibrate: warning: %s: %ld of %zu ticks classified over held values "
                      "of a faulty sensor (NaN or Inf)\n",
-                     logs[i].c_str(), runs[i].fault_ticks, read[i].samples());
-    for (std::size_t i = 0; i < read.size(); ++i)
-      traces.push_back({read[i].time_ms, read[i].label, runs[i].cls, runs[i].p_collision,
-                        loop.spec().period_ms});
-    const auto rows = rt::sweep<registry::loop_joints>(traces, thresholds, confirmations, base);
-    if (rows.front().detection.collisions == 0)
-      throw Error("the logs hold no labelled collision: nothing to calibrate on");
-    const auto chosen = rt::choose(rows, max_fa, max_delay);
+                     logs[i].c_str(), cal.fault_ticks[i], read[i].samples());
+    const auto& rows = cal.rows;
+    const auto& chosen = cal.chosen;
     std::printf("collision_probability;confirm_collision;recall;false_alarms_per_min;"
                 "delay_median_ms;delay_p95_ms\n");
     for (const auto& r : rows)
@@ -127,9 +106,10 @@ int main(int argc, char** argv) {
     image::write_png(plot, plot::plot_sweep(rows, max_fa, chosen, title));
     if (!chosen)
       throw Error("no operating point meets --max-false-alarms-per-min " +
-                  apps::detail::number_text(max_fa) + " and --max-delay-ms " +
-                  apps::detail::number_text(max_delay) + " on these logs (table above, " + plot +
-                  ")");
+                  apps::detail::number_text(max_fa) +
+                  (max_delay ? " and --max-delay-ms " + apps::detail::number_text(*max_delay)
+                             : std::string(" and finds a collision")) +
+                  " on these logs (table above, " + plot + ")");
     const auto& best = rows[*chosen];
     ModelRecipe calibrated = loop.recipe;
     calibrated.operating_point = best.point;

@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
       const io::TorqueLog l = read(logs[i]);
       const registry::LoopRun r = loop.run(l, loop.members, cfg, false);
       const rt::LoopTrace t{l.time_ms, l.label, r.cls, r.p_collision, loop.spec().period_ms};
-      const auto hard = data::mine_hard_examples<registry::loop_joints>(t, loop.spec(), l.joint_ids,
-                                                                        whole_arm, rules, logs[i]);
+      const auto hard =
+          data::mine_hard_examples(t, loop.spec(), l.joint_ids, whole_arm, rules, logs[i]);
       std::size_t fa = 0;
       for (const auto& h : hard) fa += h.kind == data::HardKind::false_alarm;
       std::printf("%zu/%zu %s: false_alarm_windows=%zu missed_windows=%zu\n", i + 1, logs.size(),

@@ -32,9 +32,7 @@
 
 using namespace cacc;
 
-namespace {
-constexpr int J = registry::loop_joints;
-} // namespace
+namespace {} // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cacc-replay: run a torque log through the real-time streaming classifier (one "
@@ -45,7 +43,12 @@ int main(int argc, char** argv) {
   bool paced = false;
   rt::OperatingPoint flag_point; // the operating-point flags' values
   apps::LogFlags log_flags;
-  app.add_option("--log", log_path, "torque log (docs/log-format.md)")->required();
+  std::vector<std::string> logs;
+  auto* one_log = app.add_option("--log", log_path, "torque log (docs/log-format.md)");
+  app.add_option("--logs", logs,
+                 "score several labelled logs: a line a log, then the pooled recall, false "
+                 "alarms a minute and delay (median, p95 over every collision found)")
+      ->excludes(one_log);
   app.add_option("--model", model, "model file (default: the shipped model)");
   auto* realtime =
       app.add_flag("--realtime", paced,
@@ -118,6 +121,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (model.empty()) model = apps::default_model();
+    if (log_path.empty() && logs.empty()) throw Error("--log or --logs is required");
     const registry::ModelLoop loop = registry::loop_for(model, schedule);
     const std::string& net = loop.net;
     const std::string& rep = loop.recipe.representation;
@@ -136,6 +140,21 @@ int main(int argc, char** argv) {
     rt::StreamConfig cfg = rt::stream_config(recipe);
     cfg.stuck_ticks = stuck_ms / spec.period_ms;
     log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
+    if (!logs.empty()) {       // pooled over the logs
+      const auto s = registry::score_logs(
+          loop, cfg, logs,
+          [&](const std::string& p) {
+            return loop.joints_of(log_flags.read(p, spec.rate_hz(), "the model's"), p);
+          },
+          merge_gap_ms);
+      if (!json)
+        std::printf("model=%s network=%s operating_point=%s source=%s\n%s", model.c_str(),
+                    net.c_str(), rt::to_string(used).c_str(), recorded ? "model" : "default",
+                    apps::pooled_lines(s).c_str());
+      else
+        std::fputs(apps::pooled_json(s, model, net).c_str(), stdout);
+      return 0;
+    }
     // [start, end) only: the loop sees only what it replays, and only that is read into memory.
     log_flags.options.start_ms = start_ms, log_flags.options.end_ms = end_ms;
     io::TorqueLog log =
@@ -149,9 +168,6 @@ int main(int argc, char** argv) {
       throw Error(log_path + ": " + std::to_string(log.samples()) +
                   " samples replayed, fewer than one window of " + std::to_string(spec.length) +
                   ": nothing would be classified");
-    if (log.joints() != J)
-      throw Error(log_path + ": " + std::to_string(log.joints()) +
-                  " joints; the streaming classifier is compiled for " + std::to_string(J));
     if (!trace.empty()) {
       io::check_writable(trace);
       io::check_not_input(trace, "--trace", {log_path, model});
@@ -198,7 +214,7 @@ int main(int argc, char** argv) {
                                    : "default";
     // Window accuracy: each classification against the label of its window's decision point.
     const bool labelled = !log.label.empty();
-    const double acc = rt::window_accuracy(r, log.label, spec, J),
+    const double acc = rt::window_accuracy(r, log.label, spec, log.joints()),
                  window_accuracy = std::isnan(acc) ? 0.0 : acc;
     std::optional<eval::Detection> det, base_det;
     std::string method;
@@ -208,7 +224,7 @@ int main(int argc, char** argv) {
       det = eval::detect(log.time_ms, log.label, r.state, rules);
       if (fitted) {
         method = std::string("observer_") + (fitted->time_varying ? "time_varying" : "constant");
-        base_state = baseline::observer_states<J>(log, fitted->fit, spec, cfg);
+        base_state = baseline::observer_states(log, fitted->fit, spec, cfg);
         base_det = eval::detect(log.time_ms, log.label, base_state, rules);
       }
     }
@@ -265,7 +281,7 @@ int main(int argc, char** argv) {
         std::printf("labels=none\n");
       }
     }
-    if (!trace.empty()) data::write_loop_trace(trace, log, r, J, base_state);
+    if (!trace.empty()) data::write_loop_trace(trace, log, r, log.joints(), base_state);
   } catch (const std::exception& e) {
     std::cerr << "cacc-replay: error: " << cacc::cli::what(e) << "\n";
     return 1;

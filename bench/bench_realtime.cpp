@@ -23,18 +23,19 @@ void stream_tick(benchmark::State& state, int members = 1) {
   std::vector<cacc::Weights> w;
   for (int m = 0; m < members; ++m) w.push_back(cacc::Weights::random(Net::topology(), 1 + m));
   auto clf = std::make_unique<Clf>(std::span<const cacc::Weights>(w), cacc::rt::StreamConfig{});
-  std::vector<double> tau(7 * 1000);
+  constexpr std::size_t J = Clf::joints;
+  std::vector<double> tau(J * 1000);
   std::mt19937 g(2);
   std::normal_distribution<double> n(0, 0.1);
   for (auto& v : tau) v = n(g);
   for (int i = 0; i < 200; ++i)
-    clf->push(std::span<const double, 7>(tau.data() + (i % 1000) * 7, 7));
+    clf->push(std::span<const double, J>(tau.data() + std::size_t(i % 1000) * J, J));
   std::vector<double> us;
   us.reserve(1 << 20);
   std::size_t i = 0;
   for (auto _ : state) {
     const auto a = std::chrono::steady_clock::now();
-    auto t = clf->push(std::span<const double, 7>(tau.data() + (i++ % 1000) * 7, 7));
+    auto t = clf->push(std::span<const double, J>(tau.data() + (i++ % 1000) * J, J));
     benchmark::DoNotOptimize(t);
     const auto b = std::chrono::steady_clock::now();
     if (us.size() < us.capacity())
@@ -71,6 +72,16 @@ void BM_StreamTick_ProfileArmDetrendNet_Ensemble5_WholeArmEveryTick(benchmark::S
   stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::ProfileArmDetrend<7>, 7>, Net>(
       state, 5);
 }
+/// An arm of 6 joints (a UR or Doosan arm's), two classes: a tick must cost no more than the
+/// 7-joint one above (issue 46).
+void BM_StreamTick_ProfileArmDetrend6x2Net_6Joints_WholeArmEveryTick(benchmark::State& state) {
+  using Net = cacc::models::ProfileArmDetrend6x2Net;
+  stream_tick<cacc::rt::StreamingClassifier<Net, cacc::dsp::repr::ProfileArmDetrend<6>, 6>, Net>(
+      state);
+}
+BENCHMARK(BM_StreamTick_ProfileArmDetrend6x2Net_6Joints_WholeArmEveryTick)
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(3.0);
 BENCHMARK(BM_StreamTick_ThesisNet_7Joints)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 BENCHMARK(BM_StreamTick_ProfileNet_7Joints_AllEveryTick)
     ->Unit(benchmark::kMicrosecond)

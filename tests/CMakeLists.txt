@@ -43,7 +43,7 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
   # case where a suite holds more than one long case) so that the cores share them.
   cacc_test_module(test_cli cli/main.cpp cli/predict.cpp cli/spectrogram.cpp cli/dataset.cpp cli/train.cpp
             cli/profile.cpp cli/baselines.cpp cli/replay.cpp cli/convert.cpp cli/json.cpp
-            cli/safety.cpp)
+            cli/safety.cpp cli/robot.cpp)
   set(CACC_CLI_TESTS
     cacc_predict shipped_model shipped_image_model cacc_spectrogram simulate_and_dataset
     train_and_evaluate
@@ -52,7 +52,7 @@ if(CACC_BUILD_APPS AND CACC_BUILD_GENERATORS)
     profile_net/an_ensemble_trains_as_one_model_and_predicts_its_members_mean
     profile_net/the_default_recipe_fine_tunes_the_shipped_model_on_a_thesis_directory cacc_threshold
     cacc_baseline cacc_replay
-    cacc_replay_detection cacc_convert json_outputs safe_outputs loop_inputs)
+    cacc_replay_detection cacc_convert json_outputs safe_outputs loop_inputs own_robot)
   foreach(t IN LISTS CACC_CLI_TESTS)
     string(REPLACE "/" "." name "cli.${t}")
     add_test(NAME ${name} COMMAND test_cli --run_test=${t} --log_level=test_suite)

@@ -536,7 +536,7 @@ BOOST_AUTO_TEST_CASE(mining_lists_false_alarms_away_from_collisions_and_weak_col
   const rt::LoopTrace full{time, label, cls, p, 1};
   const std::vector<int> ids = {4, 5, 6};
   data::MiningRules rules;
-  const auto hard = data::mine_hard_examples<J>(full, spec, ids, false, rules, "a.h5");
+  const auto hard = data::mine_hard_examples(full, spec, ids, false, rules, "a.h5");
   BOOST_TEST_REQUIRE(hard.size() == 3u);
   BOOST_TEST(hard[0].ms == 191);
   BOOST_TEST(hard[0].joint == 6);
@@ -554,7 +554,7 @@ BOOST_AUTO_TEST_CASE(mining_lists_false_alarms_away_from_collisions_and_weak_col
   rules.false_alarm_probability = 0.8f; // 192 joins
   rules.margin_ms = 0;                  // so does 400
   rules.missed_probability = 0.995f;    // so do all 120 collision windows
-  BOOST_TEST(data::mine_hard_examples<J>(full, spec, ids, false, rules, "a.h5").size() ==
+  BOOST_TEST(data::mine_hard_examples(full, spec, ids, false, rules, "a.h5").size() ==
              4u + 40u * 3u);
   // A whole-arm model: one window a tick, every column of the record the same, joint -1.
   std::vector<std::int8_t> arm_c(n * J, -1);
@@ -566,15 +566,14 @@ BOOST_AUTO_TEST_CASE(mining_lists_false_alarms_away_from_collisions_and_weak_col
   for (int j = 0; j < J; ++j)
     arm_c[300 * J + std::size_t(j)] = 2, arm_p[300 * J + std::size_t(j)] = 0.93f;
   const rt::LoopTrace arm{time, label, arm_c, arm_p, 1};
-  const auto a = data::mine_hard_examples<J>(arm, spec, {}, true, data::MiningRules{}, "b.h5");
+  const auto a = data::mine_hard_examples(arm, spec, {}, true, data::MiningRules{}, "b.h5");
   BOOST_TEST_REQUIRE(a.size() == 1u);
   BOOST_TEST(a[0].ms == 291);
   BOOST_TEST(a[0].joint == -1);
   // A record that does not match its log, and absurd rules, are refused.
   const rt::LoopTrace short_{std::span(time).first(10), label, cls, p, 1};
   BOOST_TEST(has(error_of([&] {
-                   data::mine_hard_examples<J>(short_, spec, ids, false, data::MiningRules{},
-                                               "c.h5");
+                   data::mine_hard_examples(short_, spec, ids, false, data::MiningRules{}, "c.h5");
                  }),
                  "c.h5: the loop's record and the log differ in length"));
   data::MiningRules bad;

@@ -4,6 +4,7 @@
 // the docs state (member seeds, grouped validation, the order of the outputs).
 #include "cacc/data/split.hpp"
 #include "cacc/io/model_file.hpp"
+#include "cacc/jobs/train_logs.hpp"
 #include "cacc/jobs/train_options.hpp"
 #include "cacc/jobs/train_run.hpp"
 #include "cacc/layers/layers.hpp"
@@ -161,6 +162,66 @@ BOOST_AUTO_TEST_CASE(the_default_recipe_fills_in_what_no_flag_gave) {
   BOOST_TEST(b.ensemble == 1);
   BOOST_TEST(!b.augment);
   BOOST_TEST(b.init == "mine.h5");
+}
+
+// cacc-train --logs' samples: every whole-arm window of each log at its rate, the decision point
+// its last sample, labelled by the class index of the logs' class set, grouped by log; the
+// tensors those of the loop's representation on the same samples.
+BOOST_AUTO_TEST_CASE(log_windows_are_the_loops_windows_of_each_log) {
+  const auto make = [](std::uint64_t seed, std::size_t n) {
+    TorqueLog l;
+    l.sample_rate_hz = 100;
+    l.classes = ClassSet::two;
+    l.joint_ids = {1, 2, 3, 4, 5, 6};
+    l.joint_names.assign(6, "j");
+    Rng r(seed);
+    for (std::size_t i = 0; i < n; ++i) {
+      l.time_ms.push_back(std::int64_t(i) * 10);
+      l.label.push_back(i >= 30 && i < 40 ? 2 : 0);
+      for (int j = 0; j < 6; ++j) l.tau.push_back(r.normal() + (l.label.back() ? 3.0 * j : 0.0));
+    }
+    return l;
+  };
+  const std::vector<TorqueLog> logs{make(1, 60), make(2, 45)};
+  const std::vector<std::string> paths{"a.h5", "b.h5"};
+  jobs::LogWindows w;
+  w.threads = 2;
+  const auto d = jobs::log_windows(logs, paths, w, nullptr);
+  // 60 - 9 and 45 - 9 windows of 10 samples.
+  BOOST_TEST_REQUIRE(d.y.size() == 51u + 36u);
+  BOOST_TEST(d.shape.str() == "1x129x13");
+  BOOST_TEST((d.recipe.classes == std::vector<std::string>{"No Contact", "Collision"}));
+  BOOST_TEST(d.recipe.window.length == 10);
+  BOOST_TEST(d.recipe.window.lead_ms() == 90);
+  BOOST_TEST((d.recipe.joint_ids == std::vector<int>{1, 2, 3, 4, 5, 6}));
+  BOOST_TEST((d.recipe.preprocess.taper == dsp::Taper::window));
+  // Window k of log 0 ends at sample k + 9, its decision point: Collision (index 1) on 30-39.
+  for (std::size_t k = 0; k < 51; ++k) {
+    BOOST_TEST(int(d.y[k]) == (k + 9 >= 30 && k + 9 < 40 ? 1 : 0), "window " << k);
+    BOOST_TEST(d.group[k] == 0);
+  }
+  BOOST_TEST(d.group[51] == 1);
+  // The tensor of log 1's window 5 (samples 5-14), computed here by the representation itself.
+  auto t = dsp::make_window_tensor("profile_arm_detrend", d.recipe.preprocess, 6);
+  std::vector<double> win;
+  for (std::size_t j = 0; j < 6; ++j)
+    for (std::size_t i = 5; i < 15; ++i) win.push_back(logs[1].at(i, j));
+  std::vector<float> want(t->elems());
+  t->compute(win, want.data());
+  const std::size_t per = want.size();
+  for (std::size_t e = 0; e < per; ++e) BOOST_TEST_REQUIRE(d.x[(51 + 5) * per + e] == want[e]);
+  // Logs of another arm, or another class set, are refused naming the file.
+  auto other = logs;
+  other[1].joint_ids = {1, 2, 3, 4, 5, 7};
+  BOOST_CHECK_EXCEPTION(jobs::log_windows(other, paths, w, nullptr), Error, [](const Error& e) {
+    return std::string(e.what()) ==
+           "b.h5: joints (1 2 3 4 5 7) differ from a.h5's (1 2 3 4 5 6): one model reads one arm";
+  });
+  other = logs;
+  other[0].classes = ClassSet::three;
+  BOOST_CHECK_EXCEPTION(jobs::log_windows(other, paths, w, nullptr), Error, [](const Error& e) {
+    return std::string(e.what()) == "b.h5: two classes, a.h5 three (cacc-convert --classes)";
+  });
 }
 
 BOOST_AUTO_TEST_SUITE_END()

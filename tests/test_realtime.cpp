@@ -606,7 +606,7 @@ BOOST_AUTO_TEST_CASE(calibration_finds_the_point_worked_out_by_hand) {
   const int confirmations[] = {1, 3, 5, 8};
   rt::OperatingPoint base;
   base.hold_ms = 1;
-  const auto rows = rt::sweep<1>(std::span(&t, 1), thresholds, confirmations, base);
+  const auto rows = rt::sweep(std::span(&t, 1), thresholds, confirmations, base);
   BOOST_TEST_REQUIRE(rows.size() == 16u);
   // Found, alarms and median delay of every row, in the order of the sweep.
   const std::size_t found[] = {3, 3, 3, 2, 3, 3, 3, 2, 3, 2, 2, 1, 2, 1, 1, 1};
@@ -630,6 +630,46 @@ BOOST_AUTO_TEST_CASE(calibration_finds_the_point_worked_out_by_hand) {
   BOOST_TEST((chosen(0.5, 20) == std::pair{0.9f, 5}));  // no alarm: A and B only
   BOOST_TEST((chosen(1.0, 7) == std::pair{0.9f, 3}));   // a 6 ms median, one alarm
   BOOST_TEST((chosen(0.0, 5) == std::pair{-1.0f, -1})); // nothing qualifies
+  // No delay limit: the delay follows the data. Within 1 alarm a minute only rows 2 and 6 find
+  // all three (8 ms each, one alarm): the higher threshold. Giving up to half the recall, row 9
+  // (two found, 6 ms). With no alarm, row 10 alone finds two.
+  auto fastest = [&](double fa, double slack) -> std::pair<float, int> {
+    const auto c = rt::choose_fastest(rows, fa, slack);
+    if (!c) return {-1.0f, -1};
+    return {rows[*c].point.collision_probability, rows[*c].point.confirm_collision};
+  };
+  BOOST_TEST((fastest(1.0, rt::recall_slack) == std::pair{0.8f, 5}));
+  BOOST_TEST((fastest(1.0, 0.5) == std::pair{0.9f, 3}));
+  BOOST_TEST((fastest(0.0, rt::recall_slack) == std::pair{0.9f, 5}));
+}
+
+// A two-class network's outputs (No Contact, Collision) are read as class ids 0 and 2, and the
+// loop's record of any number of joints replays through the same debouncing.
+BOOST_AUTO_TEST_CASE(two_classes_and_any_joint_count) {
+  const float a[] = {0.3f, 0.7f}, b[] = {0.6f, 0.4f};
+  BOOST_TEST(rt::window_class(a, 0) == 2);
+  BOOST_TEST(rt::window_class(b, 0) == 0);
+  BOOST_TEST(rt::window_class(a, 0.8f) == 0); // below the Collision probability asked for
+  BOOST_TEST(rt::window_class(a, 0.7f) == 2);
+  // Six joints, one classified a tick in turn: joint 4's windows say Collision on ticks 40-70.
+  const std::size_t n = 200, J = 6;
+  std::vector<std::int64_t> time(n);
+  std::vector<std::uint8_t> label(n, 0);
+  std::vector<std::int8_t> cls(n * J, -1);
+  std::vector<float> p(n * J, 0.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    time[i] = std::int64_t(i) * 10;
+    const std::size_t j = i % J;
+    const bool hit = j == 4 && i >= 40 && i < 70;
+    cls[i * J + j] = hit ? 2 : 0, p[i * J + j] = hit ? 0.9f : 0.1f;
+  }
+  const rt::LoopTrace t{time, label, cls, p, 10};
+  rt::OperatingPoint op;
+  op.confirm_collision = 2, op.hold_ms = 10; // one tick at 100 Hz
+  const auto s = rt::collision_states(t, op);
+  // Joint 4 is classified on ticks 40, 46, 52, 58, 64: its second Collision on tick 46.
+  for (std::size_t i = 0; i < n; ++i)
+    BOOST_TEST(int(s[i]) == ((i == 46 || i == 52 || i == 58 || i == 64) ? 2 : 0), "tick " << i);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -4,6 +4,7 @@
 // so that the programs do not each compile nlohmann-json (json_report.cpp does, once).
 #include "cacc/eval/detection.hpp"
 #include "cacc/realtime/operating_point.hpp"
+#include "cacc/registry/score.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -63,5 +64,21 @@ void put_operating_point(JsonReport& j, const std::string& pointer, const rt::Op
 
 /// Tick latencies (us) under `pointer`: p50, p99, p99.9, max.
 void put_latency(JsonReport& j, const std::string& pointer, const std::vector<float>& us);
+
+/// cacc-replay --logs --json: {model, network, logs: [{log, ticks, sensor_fault_ticks,
+/// detection}], detection (pooled)}.
+inline std::string pooled_json(const registry::PooledScore& s, const std::string& model,
+                               const std::string& net) {
+  JsonReport j;
+  j.put("/model", model), j.put("/network", net);
+  for (std::size_t i = 0; i < s.logs.size(); ++i) {
+    const std::string at = "/logs/" + std::to_string(i);
+    j.put(at + "/log", s.logs[i].log), j.put(at + "/ticks", s.logs[i].ticks);
+    j.put(at + "/sensor_fault_ticks", s.logs[i].fault_ticks);
+    put_detection(j, at + "/detection", s.logs[i].detection);
+  }
+  put_detection(j, "/detection", s.pooled);
+  return j.dump();
+}
 
 } // namespace cacc::apps

@@ -4,6 +4,7 @@
 #include "cacc/core/torque_log.hpp"
 #include "cacc/eval/detection.hpp"
 #include "cacc/realtime/replay.hpp"
+#include "cacc/registry/score.hpp"
 
 #include <cstdint>
 #include <cstdio>
@@ -38,6 +39,25 @@ inline std::string detection_lines(const eval::Detection& d, const std::string& 
     s += b;
   }
   return s;
+}
+
+/// The lines of cacc-replay --logs: one "log=PATH ticks=N collisions=C found=F false_alarms=A
+/// minutes=M collision_recall=R false_alarms_per_min=X delay_median_ms=D delay_p95_ms=P
+/// sensor_fault_ticks=S" line a log, then "logs=N" and the pooled detection_lines.
+inline std::string pooled_lines(const registry::PooledScore& s) {
+  std::string out;
+  char b[1024];
+  for (const auto& l : s.logs) {
+    const auto& d = l.detection;
+    std::snprintf(b, sizeof b,
+                  "log=%s ticks=%zu collisions=%zu found=%zu false_alarms=%zu minutes=%.3f "
+                  "collision_recall=%.4f false_alarms_per_min=%.3f delay_median_ms=%.1f "
+                  "delay_p95_ms=%.1f sensor_fault_ticks=%ld\n",
+                  l.log.c_str(), l.ticks, d.collisions, d.found(), d.alarms, d.minutes, d.recall(),
+                  d.false_alarms_per_min(), d.delay_median(), d.delay_p95(), l.fault_ticks);
+    out += b;
+  }
+  return out + "logs=" + std::to_string(s.logs.size()) + "\n" + detection_lines(s.pooled);
 }
 
 } // namespace cacc::apps

@@ -5,7 +5,9 @@
 #include "train_main.hpp"
 
 #include "cacc/codegen/model_header.hpp"
+#include "cacc/io/log_file.hpp"
 #include "cacc/jobs/train_data.hpp"
+#include "cacc/jobs/train_logs.hpp"
 #include "cacc/jobs/train_run.hpp"
 #include "flags.hpp"
 
@@ -23,7 +25,7 @@ namespace cacc::apps {
 using namespace cacc::jobs;
 
 int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std::string& about,
-               const DefaultRecipe* thesis_recipe) {
+               const DefaultRecipe* thesis_recipe, CalibrateFn calibrate) {
   if (nets.empty()) throw Error("train_main: no network compiled in");
   CLI::App app{about};
   TrainArgs a;
@@ -36,12 +38,38 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                  "dataset directory (thesis format) or .h5 tensor file (required)");
   app.add_option("--format", format, "thesis | h5 (default: by --dataset)")
       ->check(CLI::IsMember({"thesis", "h5"}));
+  std::vector<std::string> train_logs, validation_logs;
+  double max_alarms = 0.2;
+  int window_ms = 100;
+  app.add_option("--window-ms", window_ms,
+                 "with --logs: the window's length in ms (8 to 128 samples at the logs' rate), "
+                 "its decision point its last sample")
+      ->check(integer_range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--logs", train_logs,
+                 "train on these labelled torque logs instead of a dataset (docs/real-robot.md): "
+                 "whole-arm windows at their rate, joints and classes, validation on whole logs "
+                 "held out of them; default --net profile_arm_detrend --epochs 40 --monitor "
+                 "val_loss --patience 8 --ensemble 3");
+  app.add_option("--validation-logs", validation_logs,
+                 "with --logs: labelled logs of other recordings on which the operating point "
+                 "is chosen (cacc-calibrate's rule) and written into the model");
+  app.add_option("--max-false-alarms-per-min", max_alarms,
+                 "with --validation-logs: false Collision alarms a minute at most")
+      ->check(real_range(0, 1e6))
+      ->capture_default_str();
   auto* model_opt =
       app.add_option("--model", a.model, "output model file (HDF5, docs/model-format.md)");
   std::vector<std::string> names;
   std::string net_help = "network:";
-  for (const auto& n : nets)
-    names.push_back(n.name), net_help += " " + n.name + " (" + n.type + ")";
+  for (const auto& n : nets) {
+    const bool again = std::find(names.begin(), names.end(), n.name) != names.end();
+    if (!again)
+      names.push_back(n.name), net_help += " " + n.name + " (" + n.type;
+    else
+      net_help.pop_back(), net_help += ", " + n.type; // a family: by the dataset's shape
+    net_help += ")";
+  }
   if (thesis_recipe)
     net_help += "; default on a thesis-format directory: the default recipe (--net " +
                 thesis_recipe->net + " --epochs " + std::to_string(thesis_recipe->epochs) +
@@ -106,9 +134,13 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   app.add_option("--patience", a.patience, "early stopping patience (0: off)")
       ->check(integer_range(0, 1000000))
       ->capture_default_str();
-  app.add_option("--monitor", a.monitor, "loss | val_loss | val_accuracy")
-      ->check(CLI::IsMember({"loss", "val_loss", "val_accuracy"}))
-      ->capture_default_str();
+  auto* monitor_opt =
+      app.add_option("--monitor", a.monitor,
+                     "loss | val_loss | val_accuracy (default: val_loss, as Keras users expect; "
+                     "loss without a validation split and for the thesis-format default recipe, "
+                     "whose figures were measured so)")
+          ->check(CLI::IsMember({"loss", "val_loss", "val_accuracy"}));
+  auto* patience_opt = app.get_option("--patience");
   app.add_option("--validation-fraction", a.validation_fraction,
                  "share of groups held out for validation")
       ->check(real_range(0, 0.5))
@@ -215,9 +247,18 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   CLI11_PARSE(app, argc, argv);
   if (format.empty() && !dataset.empty())
     format = std::filesystem::is_regular_file(dataset) ? "h5" : "thesis";
+  const bool from_logs = !train_logs.empty();
   // The default recipe: a thesis-format directory, no --net, and training (not a lookup).
   const bool recipe = thesis_recipe && net_opt->count() == 0 && format == "thesis" &&
                       !measure_latency && export_header.empty() && predict_split.empty();
+  if (monitor_opt->count() == 0)
+    a.monitor = recipe || (a.validation_fraction <= 0 && !from_logs) ? "loss" : "val_loss";
+  if (from_logs) { // the whole-arm recipe for a robot's own logs (docs/real-robot.md)
+    if (net_opt->count() == 0) net = "profile_arm_detrend";
+    if (epochs_opt->count() == 0) a.epochs = 40;
+    if (patience_opt->count() == 0) a.patience = 8;
+    if (ensemble_opt->count() == 0) a.ensemble = 3;
+  }
   DefaultRecipe::Given given{.epochs = epochs_opt->count() > 0,
                              .ensemble = ensemble_opt->count() > 0,
                              .augment = augment_opt->count() > 0,
@@ -225,12 +266,13 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   // A lookup of a model file (--predict-split, --export-header) with no --net: the compiled
   // network it fits (a model of the default recipe is a ProfileNet). A file that fits none is
   // refused by the loader below, naming it.
+  const TrainNet* of_model = nullptr; // the network a model file given fits
   if (net_opt->count() == 0 && (!predict_split.empty() || !export_header.empty()) &&
       std::filesystem::is_regular_file(a.model)) {
     try {
       const std::string topology = io::read_model_info(a.model).topology;
       for (const auto& n : nets)
-        if (n.ops().topology.str() == topology) net = n.name;
+        if (n.ops().topology.str() == topology) net = n.name, of_model = &n;
     } catch (const std::exception&) {
     }
   }
@@ -242,9 +284,11 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                   "--ensemble %d%s%s%s\n",
                   net.c_str(), a.epochs, a.ensemble, a.augment ? " --augment" : "",
                   a.init.empty() ? "" : " --init ", a.init.c_str());
-    const TrainNet& chosen =
-        *std::find_if(nets.begin(), nets.end(), [&](const TrainNet& n) { return n.name == net; });
-    const NetOps ops = chosen.ops();
+    const TrainNet* chosen = of_model && of_model->name == net
+                                 ? of_model
+                                 : &*std::find_if(nets.begin(), nets.end(),
+                                                  [&](const TrainNet& n) { return n.name == net; });
+    NetOps ops = chosen->ops();
     if (measure_latency) {
       const auto l = inference_latency(ops);
       std::printf("latency_us median=%.2f p99=%.2f\n", l.median_us, l.p99_us);
@@ -254,11 +298,15 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       if (a.model.empty()) throw Error("--export-header needs --model M.h5");
       const io::Model m = io::load_model(a.model, ops.topology);
       codegen::write_model_header(a.model, m, recipe_of(m.info.metadata, m.info.classes, a.model),
-                                  ops.topology, chosen.type, chosen.name, ns, export_header);
-      std::printf("wrote %s (%s)\n", export_header.c_str(), chosen.type.c_str());
+                                  ops.topology, chosen->type, chosen->name, ns, export_header);
+      std::printf("wrote %s (%s)\n", export_header.c_str(), chosen->type.c_str());
       return 0;
     }
-    if (dataset.empty()) throw Error("--dataset is required");
+    if (from_logs && !dataset.empty()) throw Error("--logs or --dataset, not both");
+    if (!from_logs && !validation_logs.empty())
+      throw Error("--validation-logs needs --logs (cacc-calibrate chooses a dataset-trained "
+                  "model's operating point)");
+    if (dataset.empty() && !from_logs) throw Error("--dataset (or --logs) is required");
     for (int i = 0; i < argc; ++i) a.command += (i ? " " : "") + std::string(argv[i]);
     a.optimiser = [&] {
       auto c = train::OptimiserConfig::keras(train::OptimiserConfig::parse(optimiser));
@@ -307,14 +355,71 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     // Every output can be written, checked before any data is read or any epoch runs.
     for (const std::string* p : {&a.model, &a.result, &a.checkpoint})
       if (!p->empty() && !(p == &a.checkpoint && a.resume)) io::check_writable(*p);
+    // --init of a model of another network is refused before the data is read.
+    if (!a.init.empty()) {
+      const std::string topology = io::read_model_info(a.init).topology;
+      if (std::none_of(nets.begin(), nets.end(), [&](const TrainNet& n) {
+            return n.name == net && n.ops().topology.str() == topology;
+          }))
+        (void)io::load_model(a.init, ops.topology); // throws, naming the file
+    }
+    std::vector<TorqueLog> val_logs;
+    TrainData d;
+    if (from_logs) {
+      std::vector<TorqueLog> logs;
+      for (const auto& p : train_logs) {
+        std::printf("reading %s\n", p.c_str()), std::fflush(stdout);
+        logs.push_back(io::read_log(p));
+      }
+      data::check_distinct_recordings(
+          [&] {
+            std::vector<std::uint64_t> f;
+            for (const auto& l : logs) f.push_back(data::recording_fingerprint(l));
+            return f;
+          }(),
+          train_logs, "--logs");
+      for (const auto& p : validation_logs) {
+        val_logs.push_back(io::read_log(p));
+        const TorqueLog& v = val_logs.back();
+        if (v.label.empty()) throw Error(p + ": no /label: calibration needs labelled logs");
+        if (v.joint_ids != logs.front().joint_ids || v.classes != logs.front().classes ||
+            std::abs(v.sample_rate_hz - logs.front().sample_rate_hz) > 1e-6)
+          throw Error(p + ": joints (" + joint_ids_str(v.joint_ids) + "), " +
+                      class_set_name(v.classes) + " classes, " + data::rate_str(v.sample_rate_hz) +
+                      "; " + train_logs.front() + ": (" + joint_ids_str(logs.front().joint_ids) +
+                      "), " + class_set_name(logs.front().classes) + ", " +
+                      data::rate_str(logs.front().sample_rate_hz) +
+                      ": validation logs must be of the training logs' arm");
+        const auto fp = data::recording_fingerprint(v);
+        for (std::size_t l = 0; l < logs.size(); ++l)
+          if (data::recording_fingerprint(logs[l]) == fp)
+            throw Error("--validation-logs: " + p + " holds the same recording as " +
+                        train_logs[l] + ": the operating point would be chosen on training data");
+      }
+      LogWindows w;
+      w.threads = a.threads, w.seed = a.seed, w.window_ms = window_ms;
+      w.representation = net == "profile_arm" ? "profile_arm" : "profile_arm_detrend";
+      d = log_windows(logs, train_logs, w);
+    } else {
+      d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
+    }
+    if (d.y.empty()) throw Error(dataset + ": no Train samples");
+    // --net names a family: its member for the dataset's joints and classes (profile_arm_detrend
+    // for 6 or 7 joints, two classes or three).
+    const TrainNet* fits = chosen;
+    for (const auto& n : nets)
+      if (n.name == net && n.ops().topology.input == d.shape &&
+          n.ops().outputs == d.recipe.classes.size()) {
+        fits = &n;
+        break;
+      }
+    if (fits != chosen) chosen = fits, ops = chosen->ops();
     ModelRecipe init_recipe;
     if (!a.init.empty()) {
       io::Model m = io::load_model(a.init, ops.topology); // names the file on a mismatch
       init_recipe = recipe_of(m.info.metadata, m.info.classes, a.init);
       a.init_weights = m.all();
     }
-    TrainData d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
-    if (d.y.empty()) throw Error(dataset + ": no Train samples");
     if (!a.init_weights
              .empty()) { // what the weights were trained on must be what they are tuned on
       const std::string& rep = init_recipe.representation;
@@ -328,6 +433,12 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                     dsp::to_string(pp));
     }
     run_training(a, d, ops);
+    if (!val_logs.empty() && !a.model.empty()) {
+      if (!calibrate) throw Error("--validation-logs: this program has no real-time loop");
+      std::printf("choosing the operating point on %zu validation logs\n", val_logs.size());
+      std::fflush(stdout);
+      calibrate(a.model, std::move(val_logs), validation_logs, max_alarms);
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << std::filesystem::path(argv[0]).filename().string()

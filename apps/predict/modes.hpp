@@ -216,10 +216,6 @@ int predict_loop(Common& c, const registry::ModelLoop& loop, const io::TorqueLog
   const auto& point = loop.recipe.operating_point;
   const data::WindowSpec& spec = loop.spec();
   data::check_rate(log, source, spec.rate_hz(), "the model's");
-  if (log.joints() != std::size_t(registry::loop_joints))
-    throw Error(source + ": " + std::to_string(log.joints()) +
-                " joints; the real-time loop is compiled for " +
-                std::to_string(registry::loop_joints));
   if (log.samples() < std::size_t(spec.length))
     throw Error(source + ": " + std::to_string(log.samples()) +
                 " samples, fewer than one window of " + std::to_string(spec.length) +

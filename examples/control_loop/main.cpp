@@ -1,11 +1,13 @@
-// A minimal control loop: every 1 ms (absolute deadlines), read 7 joint torques, push them into
-// the streaming classifier, react to its debounced state. The torques here are synthetic (motion
-// noise, a wiping contact from 1.0 s, an impact at 2.0 s); a robot reads its observer instead.
+// A minimal control loop: every sample period of the model (1 ms at 1 kHz, 10 ms at 100 Hz;
+// absolute deadlines), read the arm's joint torques (as many joints as the model reads: 7 for
+// the shipped model, 6 for a UR or Doosan arm's), push them into the streaming classifier, react
+// to its debounced state. The torques here are synthetic (motion noise, a wiping contact from
+// 1.0 s, an impact at 2.0 s); a robot reads its observer instead.
 //   control_loop [ticks [max_tick_us [rt_priority [cpu]]]]
 // With rt_priority (1-99) the loop's thread locks memory and runs at that SCHED_FIFO priority,
 // pinned to `cpu` when given (docs/realtime.md); without the rights it says which and exits 1.
-// It fails (exit 1) when the impact is not reported as a Collision within 100 ms, or when a tick
-// took longer than max_tick_us (default: the 1 ms period).
+// It fails (exit 1) when the impact is not reported as a Collision within 100 ms (200 ms below
+// 1 kHz), or when a tick took longer than max_tick_us (default: the sample period).
 #include CACC_MODEL_HEADER
 
 #include "cacc/realtime/stream.hpp"
@@ -21,10 +23,12 @@
 namespace model = cacc_model;
 
 int main(int argc, char** argv) {
-  const long ticks = argc > 1 ? std::atol(argv[1]) : 3000;
-  const double max_tick_us = argc > 2 ? std::atof(argv[2]) : 1000.0;
-  constexpr long impact_at = 2000, wipe_from = 1000;
-  using Classifier = cacc::rt::StreamingClassifier<model::Net, model::Representation, 7>;
+  constexpr int J = model::joints;
+  constexpr long period_ms = long(1000.0 / model::sample_rate_hz + 0.5);
+  const long ticks = argc > 1 ? std::atol(argv[1]) : 3000 / period_ms;
+  const double max_tick_us = argc > 2 ? std::atof(argv[2]) : 1000.0 * double(period_ms);
+  constexpr long impact_at = 2000 / period_ms; // the tick of the impact at 2.0 s
+  using Classifier = cacc::rt::StreamingClassifier<model::Net, model::Representation, J>;
   cacc::rt::StreamConfig cfg;
   cfg.preprocess = cacc::dsp::parse_preprocess(model::preprocess);
   cfg.window = model::window_samples;         // 100 ms at the model's rate (100 samples at 1 kHz)
@@ -45,7 +49,7 @@ int main(int argc, char** argv) {
     std::printf("realtime: SCHED_FIFO priority %d, cpu %d, memory locked\n", rts.priority, rts.cpu);
   }
 
-  std::array<double, 7> tau{};
+  std::array<double, J> tau{};
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   double worst_us = 0;
@@ -53,32 +57,30 @@ int main(int argc, char** argv) {
   int state = 0;
   unsigned seed = 1;
   for (long t = 0; t < ticks; ++t) {
-    next.tv_nsec += 1'000'000;
+    next.tv_nsec += period_ms * 1'000'000;
     if (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     timespec a{}, b{};
     clock_gettime(CLOCK_MONOTONIC, &a);
-    for (int j = 0; j < 7; ++j) {
+    const long ms = t * period_ms;
+    for (int j = 0; j < J; ++j) {
       seed = seed * 1103515245u + 12345u;
       const double noise = 0.02 * (double(seed >> 8 & 0xffff) / 65536.0 - 0.5);
       const double wipe =
-          t >= wipe_from && t < 1800 ? 1.5 * (1 + 0.1 * std::sin(0.3 * double(t))) : 0;
-      const double impact = t >= impact_at && t < impact_at + 30
-                                ? 12 * std::sin(3.14159 * double(t - impact_at) / 30)
-                                : 0;
+          ms >= 1000 && ms < 1800 ? 1.5 * (1 + 0.1 * std::sin(0.3 * double(ms))) : 0;
+      const double impact =
+          ms >= 2000 && ms < 2030 ? 12 * std::sin(3.14159 * double(ms - 2000) / 30) : 0;
       tau[std::size_t(j)] = noise + (j == 1 || j == 3 ? wipe + impact : 0.2 * impact);
     }
     const auto r = clf->push(tau);
     clock_gettime(CLOCK_MONOTONIC, &b);
     const double us = double(b.tv_sec - a.tv_sec) * 1e6 + double(b.tv_nsec - a.tv_nsec) / 1e3;
     worst_us = std::max(worst_us, us);
-    misses += us > 1000.0;
+    misses += us > 1000.0 * double(period_ms);
     if (r.state != state) {
       // A sensor fault (a NaN or Inf torque in a window) is a state of its own, no class: a
       // controller would stop or fall back here.
-      auto name = [](int s) {
-        return s == cacc::rt::fault_state ? "Sensor fault" : model::classes[s];
-      };
+      auto name = [](int s) { return model::state_name(s); };
       std::printf("tick %ld: %s -> %s\n", t, name(state), name(r.state));
       early_collisions += r.state == 2 && t < impact_at;
       state = r.state;
@@ -91,9 +93,11 @@ int main(int argc, char** argv) {
               "collisions_before_impact=%ld\n",
               ticks, worst_us, misses, collision_at, early_collisions);
   int rc = 0;
-  if (ticks > impact_at && (collision_at < 0 || collision_at - impact_at > 100)) {
-    std::printf("error: the impact at tick %ld was not reported as a Collision within 100 ms\n",
-                impact_at);
+  const long within_ms = period_ms == 1 ? 100 : 200;
+  if (ticks > impact_at &&
+      (collision_at < 0 || (collision_at - impact_at) * period_ms > within_ms)) {
+    std::printf("error: the impact at tick %ld was not reported as a Collision within %ld ms\n",
+                impact_at, within_ms);
     rc = 1;
   }
   if (worst_us > max_tick_us) {

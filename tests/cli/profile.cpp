@@ -194,7 +194,7 @@ BOOST_AUTO_TEST_CASE(profile_arm_net_sees_the_whole_arm) {
   const std::string header{std::istreambuf_iterator<char>(hpp), {}};
   for (const char* k : {"cacc::models::ProfileArmDetrendNet",
                         "cacc::dsp::repr::ProfileArm<7, true>", "// Build with -std=c++20",
-                        "link with -lfftw3 -pthread", "target_link_libraries(app PRIVATE"})
+                        "\n// link with: -lfftw3\n", "target_link_libraries(app PRIVATE"})
     BOOST_TEST(header.find(k) != std::string::npos, k);
 }
 

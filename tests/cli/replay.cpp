@@ -72,9 +72,10 @@ BOOST_AUTO_TEST_CASE(reports_every_key_and_allocates_nothing_in_the_loop) {
   BOOST_TEST(collision_rows > 0u);
   const auto bad = run("cacc-replay --log " + d / "s.h5" + " --columns 0 1");
   BOOST_TEST(bad.status != 0);
-  // The shipped model reads joints 1..7 by id: two columns lack five of them.
-  BOOST_TEST(bad.output.find("has no joint 3 (its joints: 1 2; the model reads joints 1 2 3 4 5 6 "
-                             "7)") != std::string::npos,
+  // The shipped model reads joints 1..7 by id: a log of two joints is another arm, refused
+  // naming both joint sets.
+  BOOST_TEST(bad.output.find("s.h5: 2 joints (1 2); the model's loop (ProfileArmDetrendNet) takes "
+                             "7 (1 2 3 4 5 6 7)") != std::string::npos,
              bad.output);
 
   // --rt-priority: the paced loop at SCHED_FIFO with its memory locked where the machine gives
@@ -277,7 +278,7 @@ BOOST_AUTO_TEST_CASE(cacc_calibrate_chooses_by_the_stated_rule_and_replay_agrees
   BOOST_TEST(r.status == 1, r.output);
   BOOST_TEST(r.output.find("0.900;5;1.0000;20.000;0.0;0.0\n") != std::string::npos, r.output);
   BOOST_TEST(r.output.find("no operating point meets --max-false-alarms-per-min 0.5 and "
-                           "--max-delay-ms 20") != std::string::npos,
+                           "finds a collision on these logs") != std::string::npos,
              r.output);
   BOOST_TEST(!fs::exists(d / "m2.h5"));
   r = run("cacc-calibrate --model " + model + " --logs " + log + " " + log + " --out " +

@@ -119,8 +119,8 @@ BOOST_AUTO_TEST_CASE(a_whole_arm_model_reads_the_log_s_joints_by_id) {
   cacc::io::write_log(d / "six.h5", six);
   r = run("cacc-replay --model " + shipped + " --log " + (d / "six.h5"));
   BOOST_TEST(r.status == 1, r.output);
-  BOOST_TEST(has(r.output, "six.h5: has no joint 7 (its joints: 1 2 3 4 5 6; the model reads "
-                           "joints 1 2 3 4 5 6 7)"),
+  BOOST_TEST(has(r.output, "six.h5: 6 joints (1 2 3 4 5 6); the model's loop "
+                           "(ProfileArmDetrendNet) takes 7 (1 2 3 4 5 6 7)"),
              r.output);
 }
 

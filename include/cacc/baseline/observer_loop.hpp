@@ -14,13 +14,16 @@
 
 namespace cacc::baseline {
 
-/// The debounced arm state per tick of `log` (J joints) under the fitted thresholds `ob`.
-template <int J>
-std::vector<std::uint8_t> observer_states(const TorqueLog& log, const ObserverThreshold& ob,
-                                          const dsp::WindowSpec& spec,
-                                          const rt::DebounceConfig& cfg) {
+/// The debounced arm state per tick of `log` (any number of joints up to rt::max_joints) under the
+/// fitted thresholds `ob`.
+inline std::vector<std::uint8_t> observer_states(const TorqueLog& log, const ObserverThreshold& ob,
+                                                 const dsp::WindowSpec& spec,
+                                                 const rt::DebounceConfig& cfg) {
+  const int J = int(log.joints());
+  if (J > rt::max_joints)
+    throw Error("the observer loop takes at most " + std::to_string(rt::max_joints) + " joints");
   std::vector<std::uint8_t> state(log.samples(), 0);
-  rt::Debouncer<J> d(cfg);
+  rt::Debouncer<rt::max_joints> d(cfg);
   const std::size_t len = std::size_t(spec.length);
   for (std::size_t i = 0; i < log.samples(); ++i) {
     if (i + 1 >= len) {

@@ -60,12 +60,13 @@ inline void check_mining_rules(const MiningRules& r) {
 /// point is sample i - spec's tail (the log at the model's rate). `joint_ids`: the log's columns;
 /// `whole_arm`: the model sees the arm in one window (every column of the record holds it, the
 /// first is read, reported as joint -1). In order of tick, then joint.
-template <int J>
-std::vector<HardExample> mine_hard_examples(const rt::LoopTrace& t, const WindowSpec& spec,
-                                            std::span<const int> joint_ids, bool whole_arm,
-                                            const MiningRules& rules, const std::string& log) {
+inline std::vector<HardExample> mine_hard_examples(const rt::LoopTrace& t, const WindowSpec& spec,
+                                                   std::span<const int> joint_ids, bool whole_arm,
+                                                   const MiningRules& rules,
+                                                   const std::string& log) {
   check_mining_rules(rules);
   const std::size_t n = t.time_ms.size();
+  const std::size_t J = n ? t.cls.size() / n : joint_ids.size(); // the loop's joints
   if (t.label.size() != n || t.cls.size() != n * J || t.p_collision.size() != n * J)
     throw Error(log + ": the loop's record and the log differ in length");
   if (!whole_arm && joint_ids.size() != std::size_t(J))
@@ -89,8 +90,8 @@ std::vector<HardExample> mine_hard_examples(const rt::LoopTrace& t, const Window
   for (std::size_t i = tail; i < n; ++i) {
     const std::size_t d = i - tail; // the decision point's sample
     const std::uint8_t y = t.label[d];
-    for (int j = 0; j < (whole_arm ? 1 : J); ++j) {
-      const std::size_t at = i * J + std::size_t(j);
+    for (std::size_t j = 0; j < (whole_arm ? 1 : J); ++j) {
+      const std::size_t at = i * J + j;
       if (t.cls[at] < 0) continue; // no window classified here
       const float p = t.p_collision[at];
       HardKind kind;

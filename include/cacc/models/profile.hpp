@@ -35,9 +35,17 @@ using ProfileArmNetT = ProfileFamily<profile_bins, 8, 32, 32, 32, Classes>;
 using ProfileArmNet = ProfileArmNetT<>;
 
 /// ProfileArmNet reading each joint's detrended level beside its absolute one (representation
-/// profile_arm_detrend, 15 channels for 7 joints): a change on a joint under a steady load.
-template <int Classes = 3>
-using ProfileArmDetrendNetT = ProfileFamily<profile_bins, 15, 32, 32, 32, Classes>;
+/// profile_arm_detrend, 2 J + 1 channels: 15 for 7 joints): a change on a joint under a steady
+/// load. Its weights depend on the joint count J (the first convolution reads every joint's
+/// channels) and on the classes (3: the thesis's; 2: No Contact and Collision).
+template <int Classes = 3, int J = 7>
+using ProfileArmDetrendNetT = ProfileFamily<profile_bins, 2 * J + 1, 32, 32, 32, Classes>;
 using ProfileArmDetrendNet = ProfileArmDetrendNetT<>;
+/// For arms of 6 joints (UR, Doosan, Kinova Gen3 lite, xArm 6): three classes and two.
+using ProfileArmDetrend6Net = ProfileArmDetrendNetT<3, 6>;
+using ProfileArmDetrend6x2Net = ProfileArmDetrendNetT<2, 6>;
+/// For arms of 7 joints whose labels say only "collision" (two classes; not in the apps'
+/// catalogue: registry/catalogue.hpp says how to add it).
+using ProfileArmDetrend7x2Net = ProfileArmDetrendNetT<2, 7>;
 
 } // namespace cacc::models

@@ -9,6 +9,7 @@
 #include "cacc/realtime/debounce.hpp"
 #include "cacc/realtime/operating_point.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -36,15 +37,16 @@ inline eval::DetectionRules detection_rules(int period_ms, int hold_ticks) {
 /// The arm's Collision state per tick (2 or 0) the loop would have had at `p`: a window is a
 /// Collision when its argmax is and its Collision probability reaches p.collision_probability
 /// (StreamingClassifier's rule), debounced with p's confirmations and hold.
-template <int J>
-std::vector<std::uint8_t> collision_states(const LoopTrace& t, const OperatingPoint& p) {
+/// The joints of the trace (its arrays' columns: `joints` of the loop) come from their length.
+inline std::vector<std::uint8_t> collision_states(const LoopTrace& t, const OperatingPoint& p) {
   const std::size_t n = t.time_ms.size();
-  if (t.cls.size() != n * J || t.p_collision.size() != n * J)
+  const std::size_t J = n ? t.cls.size() / n : 0;
+  if (t.cls.size() != n * J || t.p_collision.size() != n * J || J > std::size_t(max_joints))
     throw std::invalid_argument("cacc::rt::collision_states: the trace's arrays differ in length");
-  Debouncer<J> d(debounce_config(p, t.period_ms));
+  Debouncer<max_joints> d(debounce_config(p, t.period_ms));
   std::vector<std::uint8_t> state(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    for (int j = 0; j < J; ++j) {
+    for (int j = 0; j < int(J); ++j) {
       const std::size_t at = i * J + std::size_t(j);
       if (t.cls[at] < 0) continue;
       const bool collision = t.cls[at] >= 2 && (p.collision_probability <= 0 ||
@@ -63,9 +65,9 @@ struct SweepRow {
 
 /// Every pair of `thresholds` (0: argmax) and Collision `confirmations`, the rest of `base`
 /// kept, scored over all traces pooled.
-template <int J>
-std::vector<SweepRow> sweep(std::span<const LoopTrace> traces, std::span<const float> thresholds,
-                            std::span<const int> confirmations, const OperatingPoint& base) {
+inline std::vector<SweepRow> sweep(std::span<const LoopTrace> traces,
+                                   std::span<const float> thresholds,
+                                   std::span<const int> confirmations, const OperatingPoint& base) {
   std::vector<SweepRow> rows;
   for (const float thr : thresholds)
     for (const int confirm : confirmations) {
@@ -75,7 +77,7 @@ std::vector<SweepRow> sweep(std::span<const LoopTrace> traces, std::span<const f
       check_operating_point(r.point, "sweep");
       for (const auto& t : traces)
         r.detection +=
-            eval::detect(t.time_ms, t.label, collision_states<J>(t, r.point),
+            eval::detect(t.time_ms, t.label, collision_states(t, r.point),
                          detection_rules(t.period_ms, ticks_of_ms(r.point.hold_ms, t.period_ms)));
       rows.push_back(std::move(r));
     }
@@ -106,6 +108,49 @@ inline std::optional<std::size_t> choose(const std::vector<SweepRow>& rows,
         !(d.delay_median() <= max_delay_ms))
       continue;
     if (!best || better(rows[i], rows[*best])) best = i;
+  }
+  return best;
+}
+
+/// Recall given up, at most, for a shorter delay when no delay limit is given.
+inline constexpr double recall_slack = 0.02;
+
+/// The row chosen when no delay limit is given: the delay follows the data. Among the rows within
+/// `max_alarms_per_min`, those whose recall is at most `slack` (0.02) below the best one's, the
+/// shortest median delay wins (then fewer false alarms, the higher recall, the higher threshold,
+/// fewer confirmations). A fixed limit (cacc-calibrate's old default of 20 ms) suits the
+/// simulator's sharp 1 kHz onsets, not a real arm whose observer residual ramps over 50-100 ms:
+/// this rule takes what the logs allow and gives up at most two points of recall for it. None
+/// when no row finds a collision within the limit.
+inline std::optional<std::size_t> choose_fastest(const std::vector<SweepRow>& rows,
+                                                 double max_alarms_per_min,
+                                                 double slack = recall_slack) {
+  double best_recall = -1;
+  for (const auto& r : rows)
+    if (r.detection.found() > 0 && r.detection.false_alarms_per_min() <= max_alarms_per_min)
+      best_recall = std::max(best_recall, r.detection.recall());
+  if (best_recall < 0) return std::nullopt;
+  std::optional<std::size_t> best;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& d = rows[i].detection;
+    if (d.found() == 0 || !(d.false_alarms_per_min() <= max_alarms_per_min) ||
+        d.recall() < best_recall - slack - 1e-12)
+      continue;
+    if (!best) {
+      best = i;
+      continue;
+    }
+    const auto& b = rows[*best].detection;
+    const auto& p = rows[i].point;
+    const auto& q = rows[*best].point;
+    if (d.delay_median() != b.delay_median() ? d.delay_median() < b.delay_median()
+        : d.false_alarms_per_min() != b.false_alarms_per_min()
+            ? d.false_alarms_per_min() < b.false_alarms_per_min()
+        : d.recall() != b.recall() ? d.recall() > b.recall()
+        : p.collision_probability != q.collision_probability
+            ? p.collision_probability > q.collision_probability
+            : p.confirm_collision < q.confirm_collision)
+      best = i;
   }
   return best;
 }

@@ -19,6 +19,9 @@ struct DebounceConfig {
   int hold_ticks = 100; ///< ticks a confirmed state is held after its last confirmation
 };
 
+/// The most joints a loop of cacc's takes (a Debouncer<max_joints> serves any arm up to it).
+inline constexpr int max_joints = 16;
+
 template <int J>
 class Debouncer {
 public:

@@ -109,7 +109,8 @@ public:
   static_assert(Tensor::elems == Seq::input_shape::size,
                 "cacc: the representation's tensor is not the network's input shape");
   static_assert(PerTick >= 1 && PerTick <= J, "cacc: classify 1 to J joints per tick");
-  static_assert(classes >= 3, "cacc: the classes are No Contact, Contact, Collision[, ...]");
+  static_assert(classes >= 2, "cacc: the classes are No Contact, Contact, Collision[, ...] or "
+                              "No Contact, Collision");
 
   struct Tick {
     int classified_joint = -1; ///< the (first) joint classified on this tick, -1: none (warming up)

@@ -21,7 +21,9 @@
 
 namespace cacc::registry::catalogue {
 
-inline constexpr int loop_joints = 7; ///< the streaming classifiers are compiled for 7 joints
+/// The joints of the loops of one-joint networks (ThesisNet, ProfileNet: one joint a window, the
+/// arm's joints in turn); a whole-arm network's loop has its representation's joints.
+inline constexpr int loop_joints = 7;
 
 /// A string as a template argument.
 template <std::size_t N>
@@ -58,6 +60,7 @@ struct Entry {
 using dsp::repr::FixedDb, dsp::repr::Thesis, dsp::repr::Profile, dsp::repr::ProfileAbs;
 using Arm = dsp::repr::ProfileArm<loop_joints>;
 using ArmDetrend = dsp::repr::ProfileArmDetrend<loop_joints>;
+using ArmDetrend6 = dsp::repr::ProfileArmDetrend<6>;
 
 // clang-format off
 using Networks = std::tuple<
@@ -66,8 +69,13 @@ using Networks = std::tuple<
   CACC_NETWORK(models::ProfileNet, "profile", Loop<Profile, round_robin | all_joints>),
   CACC_NETWORK(models::ProfileAbsNet, "profile_abs", Loop<ProfileAbs, round_robin | all_joints>),
   CACC_NETWORK(models::ProfileArmNet, "profile_arm", Loop<Arm, whole_arm>),
-  CACC_NETWORK(models::ProfileArmDetrendNet, "profile_arm_detrend", Loop<ArmDetrend, whole_arm>)
+  CACC_NETWORK(models::ProfileArmDetrendNet, "profile_arm_detrend", Loop<ArmDetrend, whole_arm>),
+  CACC_NETWORK(models::ProfileArmDetrend6Net, "profile_arm_detrend", Loop<ArmDetrend6, whole_arm>),
+  CACC_NETWORK(models::ProfileArmDetrend6x2Net, "profile_arm_detrend", Loop<ArmDetrend6, whole_arm>)
 >;
+// (A 7-joint arm with two classes: models::ProfileArmDetrend7x2Net, one more line above. Each
+// entry costs the programs' build and CI about 40 s of compiling; the 6-joint ones are those
+// measured on a real arm, docs/real-robot.md.)
 // clang-format on
 #undef CACC_NETWORK
 
@@ -75,18 +83,24 @@ inline constexpr std::size_t size = std::tuple_size_v<Networks>;
 template <std::size_t I>
 using at = std::tuple_element_t<I, Networks>;
 
-/// No two entries share a --net name or a display name (an app would find the first only).
+/// No two entries share a display name, and entries that share a --net name differ in their
+/// input or their outputs (cacc-train picks among them by the dataset's shape and classes: one
+/// family for arms of 6 and 7 joints, three classes and two).
 inline constexpr bool distinct = [] {
   return []<std::size_t... I>(std::index_sequence<I...>) {
     const std::string_view flags[] = {at<I>::flag...}, names[] = {at<I>::name...};
+    const std::size_t in[] = {at<I>::Net::input_shape::size...},
+                      out[] = {at<I>::Net::output_shape::size...};
     for (std::size_t a = 0; a < size; ++a)
       for (std::size_t b = a + 1; b < size; ++b)
-        if (flags[a] == flags[b] || names[a] == names[b]) return false;
+        if (names[a] == names[b] || (flags[a] == flags[b] && in[a] == in[b] && out[a] == out[b]))
+          return false;
     return true;
   }
   (std::make_index_sequence<size>{});
 }();
-static_assert(distinct, "catalogue.hpp: two entries share a --net name or a network name");
+static_assert(distinct, "catalogue.hpp: two entries share a network name, or a --net name with "
+                        "the same input and outputs");
 
 /// f.template operator()<I>() for every entry's index, in order.
 template <class F>

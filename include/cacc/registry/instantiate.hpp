@@ -16,10 +16,14 @@
 
 namespace cacc::registry::detail {
 
+/// The joints of a representation's loop: a whole-arm one's own, else catalogue::loop_joints.
+template <class Repr>
+inline constexpr int loop_joints_of = Repr::joints > 1 ? Repr::joints : catalogue::loop_joints;
+
 template <class Net, class Repr, int PerTick, auto Start, auto Stop>
 LoopRun run_loop(const TorqueLog& log, std::span<const Weights> members,
                  const rt::StreamConfig& cfg, bool paced) {
-  using Clf = rt::StreamingClassifier<Net, Repr, catalogue::loop_joints, PerTick>;
+  using Clf = rt::StreamingClassifier<Net, Repr, loop_joints_of<Repr>, PerTick>;
   auto clf = std::make_unique<Clf>(members, cfg);
   // A tick every sample period of the log (1 ms at 1 kHz), which is the model's rate.
   return rt::replay(*clf, log.tau, log.sample_rate_hz, paced, Start, Stop);
@@ -38,7 +42,6 @@ LoopFn loop_if() {
 /// offers.
 template <auto Start, auto Stop>
 std::vector<CompiledLoop> catalogue_loops() {
-  constexpr int J = catalogue::loop_joints;
   std::vector<CompiledLoop> v;
   catalogue::for_each_index([&]<std::size_t I>() {
     using E = catalogue::at<I>;
@@ -48,10 +51,11 @@ std::vector<CompiledLoop> catalogue_loops() {
           (v.push_back({std::string(E::name), &Net::topology, L::R::name,
                         loop_if<Net, typename L::R, 1, bool(L::schedules & catalogue::round_robin),
                                 Start, Stop>(),
-                        loop_if<Net, typename L::R, J, bool(L::schedules & catalogue::all_joints),
-                                Start, Stop>(),
+                        loop_if<Net, typename L::R, loop_joints_of<typename L::R>,
+                                bool(L::schedules & catalogue::all_joints), Start, Stop>(),
                         loop_if<Net, typename L::R, 1, bool(L::schedules & catalogue::whole_arm),
-                                Start, Stop>()}),
+                                Start, Stop>(),
+                        loop_joints_of<typename L::R>}),
            ...);
         },
         typename E::loops{});

@@ -24,7 +24,7 @@
 
 namespace cacc::registry {
 
-using catalogue::loop_joints; ///< the streaming classifiers are compiled for 7 joints
+using catalogue::loop_joints; ///< the joints of one-joint networks' loops
 
 /// What the loop did on each tick (the paced driver's record).
 using LoopRun = rt::ReplayRun;
@@ -41,6 +41,7 @@ struct CompiledLoop {
   Topology (*topology)();
   std::string representation;
   LoopFn round_robin, all_joints, whole_arm;
+  int joints = loop_joints; ///< the joints a tick takes
 };
 
 /// Every compiled loop: defined by CACC_REGISTRY_LOOPS (instantiate.hpp) in one translation unit.
@@ -63,24 +64,32 @@ struct ModelLoop {
   std::string net;
   std::string schedule; ///< round-robin | all-joints | whole-arm
   LoopFn run = nullptr;
+  int joints = loop_joints; ///< the joints a tick takes (a whole-arm network's: its own)
 
   /// Its windows: rate, length, lead (the recipe's).
   const data::WindowSpec& spec() const noexcept { return recipe.window; }
   /// Refuses a log this loop cannot score, naming `path`: unlabelled (`task`: "calibration",
-  /// what needs the labels), not of loop_joints joints, or shorter than one window.
+  /// what needs the labels), not of the loop's joints, or shorter than one window.
   void check_labelled(const TorqueLog& l, const std::string& path, const std::string& task) const {
     if (l.label.empty()) throw Error(path + ": no /label: " + task + " needs labelled logs");
-    if (l.joints() != std::size_t(loop_joints))
-      throw Error(path + ": " + std::to_string(l.joints()) + " joints; the loop is compiled for " +
-                  std::to_string(loop_joints));
+    check_joints(l, path);
     if (l.samples() < std::size_t(spec().length))
       throw Error(path + ": shorter than one window of " + std::to_string(spec().length) +
                   " samples");
+  }
+  /// Refuses a log of another joint count than the loop's, naming both.
+  void check_joints(const TorqueLog& l, const std::string& path) const {
+    if (l.joints() != std::size_t(joints))
+      throw Error(path + ": " + std::to_string(l.joints()) + " joints (" +
+                  joint_ids_str(l.joint_ids) + "); the model's loop (" + net + ") takes " +
+                  std::to_string(joints) +
+                  (recipe.joint_ids.empty() ? "" : " (" + joint_ids_str(recipe.joint_ids) + ")"));
   }
   /// The log read at `path` as the loop takes it: its columns in the model's joint order
   /// (matched by id: data::select_joints; refused naming both when it lacks one of the model's
   /// joints), and one sample a tick (refused at the first gap in time_ms).
   TorqueLog joints_of(TorqueLog log, const std::string& path) const {
+    check_joints(log, path);
     data::check_no_gaps(log, recipe.window.period_ms, path);
     return data::select_joints(std::move(log), recipe.joint_ids, path, "the model");
   }
@@ -116,6 +125,7 @@ inline ModelLoop loop_for(OpenedModel o, const std::string& path,
                  : it->whole_arm   ? "whole-arm"
                  : it->all_joints  ? "all-joints"
                                    : "round-robin";
+  out.joints = it->joints;
   out.run = out.schedule == "whole-arm"     ? it->whole_arm
             : out.schedule == "all-joints"  ? it->all_joints
             : out.schedule == "round-robin" ? it->round_robin

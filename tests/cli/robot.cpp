@@ -1,0 +1,146 @@
+// A user's own robot end to end (docs/real-robot.md), on simulated logs: 6 joints, two classes,
+// 100 Hz, from header-less whitespace-separated text files, through cacc-convert, cacc-train
+// --logs --validation-logs, cacc-replay --logs and cacc-export.
+#include "cacc/eval/detection.hpp"
+#include "cacc/io/log_file.hpp"
+#include "cacc/io/model_file.hpp"
+#include "cacc/realtime/recipe.hpp"
+#include "cli_common.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+using namespace cacc;
+using namespace cacc::test;
+
+namespace {
+
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+/// The log as a header-less text file: time in s, the joints' torques, the label, separated by
+/// spaces (a robot's own logger).
+void write_text(const io::TorqueLog& log, const std::string& path) {
+  std::ofstream f(path);
+  char b[64];
+  for (std::size_t i = 0; i < log.samples(); ++i) {
+    std::snprintf(b, sizeof b, "%.3f", double(log.time_ms[i]) / 1000.0);
+    f << b;
+    for (std::size_t j = 0; j < log.joints(); ++j) {
+      std::snprintf(b, sizeof b, " %.9g", log.at(i, j));
+      f << b;
+    }
+    f << "   " << int(log.label[i]) << "\n";
+  }
+}
+
+/// The collisions a log's labels hold (runs of Collision).
+std::size_t collisions_of(const io::TorqueLog& log) {
+  return eval::collision_episodes(log.label).size();
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(own_robot)
+
+BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calibrated_loop) {
+  TempDir d;
+  const std::string seconds = sanitized ? "12" : "40";
+  // Simulated at 1 kHz (7 joints, three classes), written as a robot's text logs.
+  for (int s : {31, 32, 33}) {
+    const std::string h5 = d / ("s" + std::to_string(s) + ".h5");
+    auto r = run("cacc-simulate --seed " + std::to_string(s) + " --duration " + seconds +
+                 " --out " + h5);
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    write_text(io::read_log(h5), d / ("s" + std::to_string(s) + ".txt"));
+    // The first six joints, Contact read as No Contact (the robot labels only collisions),
+    // resampled to 100 Hz: a 6-joint, two-class, 100 Hz log.
+    r = run("cacc-convert --input " + d / ("s" + std::to_string(s) + ".txt") +
+            " --no-header --time-column 1 --columns 2 3 4 5 6 7 --label-column 9 "
+            "--label-map 1=no_contact --resample-hz 100 --out " +
+            d / ("r" + std::to_string(s) + ".h5"));
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(has(r.output, "6 joints, 100 Hz"), r.output);
+    BOOST_TEST(has(r.output, "(two classes)"), r.output);
+  }
+  const auto val = io::read_log(d / "r33.h5");
+  BOOST_TEST((val.classes == ClassSet::two));
+  BOOST_TEST(val.joints() == 6u);
+  for (auto y : val.label) BOOST_TEST_REQUIRE((y == 0 || y == 2));
+  BOOST_TEST_REQUIRE(collisions_of(val) > 0u);
+
+  // One command: whole-arm windows of the two training logs, the operating point chosen on the
+  // third. (Two epochs: the path, not the figures; the false alarm limit is wide for them.)
+  auto r = run("cacc-train --logs " + d / "r31.h5" + " " + d / "r32.h5" + " --validation-logs " +
+               d / "r33.h5" +
+               " --epochs 2 --ensemble 1 --max-false-alarms-per-min 100000 --model " + d / "m.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(has(r.output, "whole-arm windows (6 joints, 100 Hz, 10 samples) of 2 logs"), r.output);
+  BOOST_TEST(has(r.output, "operating_point=collision_probability="), r.output);
+  const auto info = io::read_model_info(d / "m.h5");
+  const ModelRecipe recipe = recipe_of(info.metadata, info.classes, "m.h5");
+  BOOST_TEST((recipe.classes == std::vector<std::string>{"No Contact", "Collision"}));
+  BOOST_TEST((recipe.joint_ids == std::vector<int>{0, 1, 2, 3, 4, 5}));
+  BOOST_TEST(recipe.window.length == 10);
+  BOOST_TEST(recipe.window.period_ms == 10);
+  BOOST_TEST(recipe.window.lead_ms() == 90); // the decision point: the window's last sample
+  BOOST_TEST((recipe.preprocess.taper == dsp::Taper::window));
+  BOOST_TEST(recipe.representation == "profile_arm_detrend");
+  BOOST_TEST(recipe.operating_point.has_value());
+  // 2 x 6 joints + the bin position in, No Contact and Collision out
+  BOOST_TEST(has(info.topology, "input(1,129,13)"), info.topology);
+  BOOST_TEST(has(info.topology, "dense(2,linear);softmax"), info.topology);
+
+  // Pooled over two logs: a line a log, and the pool is their sum.
+  r = run("cacc-replay --model " + d / "m.h5" + " --logs " + d / "r33.h5" + " " + d / "r31.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST(has(r.output, "network=ProfileArmDetrend6x2Net"), r.output);
+  BOOST_TEST(has(r.output, "log=" + d / "r33.h5" + " ticks=" + std::to_string(val.samples()) +
+                               " collisions=" + std::to_string(collisions_of(val))),
+             r.output);
+  BOOST_TEST(has(r.output, "logs=2\n"), r.output);
+  const std::size_t total = collisions_of(val) + collisions_of(io::read_log(d / "r31.h5"));
+  BOOST_TEST(has(r.output, "collisions=" + std::to_string(total) + " found="), r.output);
+
+  // A log of another arm is refused, naming both joint sets.
+  r = run("cacc-convert --input " + d / "s33.txt" +
+          " --no-header --time-column 1 --columns 2 3 4 5 6 7 8 --label-column 9 "
+          "--label-map 1=no_contact --resample-hz 100 --out " +
+          d / "seven.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-replay --model " + d / "m.h5" + " --log " + d / "seven.h5");
+  BOOST_TEST(r.status != 0);
+  BOOST_TEST(has(r.output, "seven.h5: 7 joints (0 1 2 3 4 5 6); the model's loop "
+                           "(ProfileArmDetrend6x2Net) takes 6 (0 1 2 3 4 5)"),
+             r.output);
+  BOOST_TEST(lines(r.output) == 1u, r.output);
+
+  // The exported header builds the same network.
+  r = run("cacc-export --model " + d / "m.h5" + " --out " + d / "m.hpp");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  std::ifstream h(d / "m.hpp");
+  std::stringstream text;
+  text << h.rdbuf();
+  BOOST_TEST(has(text.str(), "ProfileArmDetrend6x2Net"));
+  BOOST_TEST(has(text.str(), "taper=window"));
+  BOOST_TEST(has(text.str(), "inline constexpr int joints = 6;"));
+  // ... and examples/control_loop builds on it as its opening comment says (g++, cacc's include
+  // directory, the "link with:" flags) and runs the 6-joint loop at 100 Hz (3 s, paced; whether
+  // a two-epoch model finds the example's impact is not the question here).
+  if (!sanitized) {
+    const std::string t = text.str(), key = "// link with: ";
+    const auto at = t.find(key);
+    BOOST_TEST_REQUIRE(at != std::string::npos);
+    const std::string flags = t.substr(at + key.size(), t.find('\n', at) - at - key.size());
+    r = run("sh -c 'g++ -std=c++20 -O1 -I" + std::string(CACC_SOURCE_DIR) + "/include -I" +
+            d.path.string() + " -DCACC_MODEL_HEADER=\"<m.hpp>\" " + std::string(CACC_SOURCE_DIR) +
+            "/examples/control_loop/main.cpp " + flags + " -o " + d / "loop" + "'");
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    r = run("sh -c '" + d / "loop" + " 300 1000000'");
+    BOOST_TEST(has(r.output, "ticks=300 max_tick_us="), r.output);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
