@@ -251,8 +251,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
   // The default recipe: a thesis-format directory, no --net, and training (not a lookup).
   const bool recipe = thesis_recipe && net_opt->count() == 0 && format == "thesis" &&
                       !measure_latency && export_header.empty() && predict_split.empty();
-  if (monitor_opt->count() == 0)
-    a.monitor = recipe || (a.validation_fraction <= 0 && !from_logs) ? "loss" : "val_loss";
+  if (monitor_opt->count() == 0 && recipe) a.monitor = "loss"; // (else val_loss where it can)
   if (from_logs) { // the whole-arm recipe for a robot's own logs (docs/real-robot.md)
     if (net_opt->count() == 0) net = "profile_arm_detrend";
     if (epochs_opt->count() == 0) a.epochs = 40;

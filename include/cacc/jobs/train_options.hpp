@@ -33,7 +33,10 @@ struct TrainData {
 };
 
 struct TrainArgs {
-  std::string model, log_dir, monitor = "loss", command, checkpoint;
+  std::string model, log_dir, command, checkpoint;
+  /// What early stopping watches: loss | val_loss | val_accuracy; empty (the default): val_loss,
+  /// as Keras users expect, or loss for a fit without validation samples (a small fold).
+  std::string monitor;
   std::string result;  ///< JSON outcome (cacc-tune's trial protocol), empty: none
   double dropout = -1; ///< one rate for every Dropout layer, < 0: each layer's own
   bool resume = false;

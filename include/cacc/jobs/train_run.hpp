@@ -208,6 +208,7 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
     detail::say(a.out, "%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
                 va ? va->y.size() : 0);
     auto vb = va ? va->batch() : train::Batch{};
+    fo.monitor = !a.monitor.empty() ? a.monitor : va && !va->y.empty() ? "val_loss" : "loss";
     return train::fit(t.model(), opt, tr.batch(), va ? &vb : nullptr, fo);
   };
 
