@@ -394,13 +394,13 @@ inline io::TorqueLog to_log(const Table& t, const ConvertOptions& o, const std::
   std::vector<Segment> segs;
   for (std::size_t m = 0; m < k.size(); ++m) {
     const std::size_t i = row[m];
-    const long long missing = m ? k[m] - k[m - 1] - 1 : 0;
-    if (m == 0 || double(missing) * period > o.fill_gaps_ms) {
-      if (m)
-        ++r.gaps_kept,
-            r.longest_gap_kept_ms = std::max(r.longest_gap_kept_ms, double(missing) * period);
+    // (in double first: grid indices of absurd stamps, e.g. LLONG_MIN from llround of a huge
+    // value, overflowed the subtraction; found by fuzz_mat_log)
+    const double gap = m ? double(k[m]) - double(k[m - 1]) - 1 : 0;
+    if (m == 0 || gap * period > o.fill_gaps_ms) {
+      if (m) ++r.gaps_kept, r.longest_gap_kept_ms = std::max(r.longest_gap_kept_ms, gap * period);
       segs.push_back({k[m], {}, {}});
-    } else if (missing > 0) {
+    } else if (const auto missing = static_cast<long long>(gap); missing > 0) {
       ++r.gaps_filled, r.samples_filled += std::size_t(missing);
       auto& s = segs.back();
       const std::size_t prev = s.tau.size() - J;
