@@ -12,7 +12,9 @@
 
 #include <boost/test/unit_test.hpp>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 using namespace cacc;
 namespace fs = std::filesystem;
@@ -107,6 +109,62 @@ BOOST_AUTO_TEST_CASE(the_saved_model_is_the_validated_one) {
   };
   BOOST_TEST(kernel(single.all()[0]) == kernel(m.all()[0]));
   BOOST_TEST(kernel(m.all()[1]) != kernel(m.all()[0]));
+}
+
+// Keras users' defaults (issue 46): each epoch line gives each class's validation recall, the
+// history has a column per class, and a class weight above 50 is warned about once.
+BOOST_AUTO_TEST_CASE(epoch_lines_give_each_class_recall) {
+  const test::TempDir dir;
+  jobs::TrainData d = toy(600);
+  // Contact in 4 of the 600 samples, in 4 groups: No Contact's 396 make its weight about 100.
+  for (std::size_t i = 0; i < d.y.size(); ++i)
+    if (d.y[i] == 1 && i % 150 != 1) d.y[i] = 0;
+  jobs::TrainArgs a = quiet(dir);
+  a.epochs = 2;
+  const fs::path log = dir.path / "out.txt";
+  a.out = std::fopen(log.c_str(), "w");
+  BOOST_REQUIRE(a.out);
+  jobs::run_training(a, d, jobs::net_ops<Flat>());
+  std::fclose(a.out);
+  const std::string out = test::read_text(log);
+  BOOST_TEST(out.find("warning: class weight") != std::string::npos, out);
+  BOOST_TEST(out.find("for Contact (") != std::string::npos, out);
+  // Once a run, however many fits.
+  BOOST_TEST(out.find("warning: class weight") == out.rfind("warning: class weight"));
+  // The last epoch's line and the history's last row carry the same recalls.
+  const auto line_at = out.find("Epoch 2/2");
+  BOOST_REQUIRE(line_at != std::string::npos);
+  const std::string line = out.substr(line_at, out.find('\n', line_at) - line_at);
+  BOOST_TEST(line.find(" - val_recall_no_contact: ") != std::string::npos, line);
+  BOOST_TEST(line.find(" - val_recall_collision: ") != std::string::npos, line);
+  std::ifstream h(dir.path / "m.history.csv");
+  std::string head, row, last;
+  std::getline(h, head);
+  BOOST_TEST(head == "epoch;loss;accuracy;val_loss;val_accuracy;seconds;learning_rate;"
+                     "val_recall_no_contact;val_recall_contact;val_recall_collision");
+  while (std::getline(h, row)) last = row;
+  std::vector<std::string> f;
+  for (std::size_t at = 0, next; at <= last.size(); at = next + 1) {
+    next = last.find(';', at);
+    if (next == std::string::npos) next = last.size();
+    f.push_back(last.substr(at, next - at));
+  }
+  BOOST_REQUIRE(f.size() == 10u);
+  const double collision = std::stod(f[9]);
+  BOOST_TEST(collision >= 0.0);
+  BOOST_TEST(collision <= 1.0);
+  char want[64];
+  std::snprintf(want, sizeof want, " - val_recall_collision: %.4f", collision);
+  BOOST_TEST(line.find(want) != std::string::npos, line << " vs " << want);
+  // Without a weight above 50, no warning.
+  const test::TempDir other;
+  jobs::TrainArgs b = quiet(other);
+  b.epochs = 1;
+  const fs::path log2 = other.path / "out.txt";
+  b.out = std::fopen(log2.c_str(), "w");
+  jobs::run_training(b, toy(120), jobs::net_ops<Flat>());
+  std::fclose(b.out);
+  BOOST_TEST(test::read_text(log2).find("warning") == std::string::npos);
 }
 
 BOOST_AUTO_TEST_CASE(cross_validation_only_trains_no_model) {

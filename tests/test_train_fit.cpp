@@ -145,8 +145,11 @@ BOOST_AUTO_TEST_CASE(learns_bars) {
   train::evaluate(t, va, pred);
   const train::Confusion cm(3, vy.data(), pred.data(), vy.size());
   BOOST_TEST(cm.accuracy() >= 0.95, "validation accuracy " << cm.accuracy());
-  BOOST_TEST(h.epochs[std::size_t(h.best_epoch - 1)].val_accuracy ==
-             cm.accuracy()); // best weights restored
+  const auto& best = h.epochs[std::size_t(h.best_epoch - 1)];
+  BOOST_TEST(best.val_accuracy == cm.accuracy()); // best weights restored
+  // Each class's recall is that of the restored weights' confusion matrix.
+  BOOST_TEST_REQUIRE(best.val_recall.size() == 3u);
+  for (std::size_t c = 0; c < 3; ++c) BOOST_TEST(best.val_recall[c] == cm.recall(c), c);
 }
 
 BOOST_AUTO_TEST_CASE(learns_contact_states_from_simulated_logs) {

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <set>
@@ -93,7 +94,11 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
     if (j["status"] != "completed") continue;
     const fs::path t = fs::path(w) / "trials" / std::to_string(j["trial_id"].get<int>());
     BOOST_TEST(read_run(t / "train").size() == 4u); // version, loss, accuracy, learning rate
-    BOOST_TEST(read_run(t / "validation").size() == 3u);
+    // version, loss, accuracy and each class's recall (the three of the thesis data)
+    const auto val = read_run(t / "validation");
+    BOOST_TEST(val.size() == 6u);
+    BOOST_TEST(std::count_if(val.begin(), val.end(),
+                             [](const auto& e) { return e.tag == "epoch_recall_collision"; }) == 1);
     std::map<std::string, float> hp;
     for (const auto& e : read_run(t / "hparams")) hp[e.tag] = e.value;
     BOOST_TEST(hp.at("hp/learning_rate") == float(j["config"]["learning_rate"].get<double>()));

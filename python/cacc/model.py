@@ -36,6 +36,7 @@ ARGS = {
     "softmax": (),
 }
 ACTIVATIONS = ("relu", "linear")
+MIN_WINDOW_SAMPLES, MAX_WINDOW_SAMPLES = 8, 128  # dsp::min_window_samples, max_window_samples
 BN_ARRAYS = ("gamma", "beta", "moving_mean", "moving_variance")
 
 
@@ -129,23 +130,33 @@ def _integer(text: str, what: str) -> int:
 
 def check_metadata(meta: dict, where: str = "model") -> None:
     """Refuses the recipe entries the C++ loader refuses (cacc/realtime/recipe.hpp, recipe_of):
-    a rate windows are not cut at, a window lead outside [0, 100), a bad operating point, joint
+    a rate windows are not cut at, a window of other than 8 to 128 samples, a window lead outside
+    [0, window_ms) or between samples, a bad operating point, joint
     ids that are no integers in 0..1000000 or repeat."""
+    period = 1
     if "sample_rate_hz" in meta:
         try:
             rate = float(meta["sample_rate_hz"])
         except ValueError:
             raise ModelError(f"{where}: sample_rate_hz {meta['sample_rate_hz']!r} is not a "
                              "number") from None
-        period = 1000.0 / rate if rate > 0 and np.isfinite(rate) else 0.0
-        if not (period >= 1 and abs(period - round(period)) <= 1e-9 * period
-                and 100 % round(period) == 0):
+        p = 1000.0 / rate if rate > 0 and np.isfinite(rate) else 0.0
+        if not (p >= 1 and abs(p - round(p)) <= 1e-9 * p and 100 % round(p) == 0):
             raise ModelError(f"{where}: sample_rate_hz {meta['sample_rate_hz']} is no rate cacc "
                              "cuts windows at (1000, 500, 250, 200, 100 Hz, ...)")
+        period = round(p)
+    span = 100  # window_ms (dsp::window_ms), written only when it is not 100
+    if "window_ms" in meta:
+        span = _integer(meta["window_ms"], f"{where}: window_ms")
+        samples = span // period if span % period == 0 else 0
+        if span != 100 and not MIN_WINDOW_SAMPLES <= samples <= MAX_WINDOW_SAMPLES:
+            raise ModelError(f"{where}: a window of {span} ms is not {MIN_WINDOW_SAMPLES} to "
+                             f"{MAX_WINDOW_SAMPLES} samples at {1000 // period} Hz")
     if "window_lead" in meta:
         lead = _integer(meta["window_lead"], f"{where}: window_lead")
-        if not 0 <= lead < 100:
-            raise ModelError(f"{where}: window_lead {lead} is not in [0, 100)")
+        if not 0 <= lead < span or lead % period:
+            raise ModelError(f"{where}: window_lead {lead} is not a whole number of samples "
+                             f"in [0, {span})")
     if "operating_point" in meta:
         parse_operating_point(meta["operating_point"], where)
     if "joint_ids" in meta:

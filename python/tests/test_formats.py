@@ -150,6 +150,7 @@ class ModelFiles(TempDirCase):
                           "collision_probability=nan;confirm_contact=1;confirm_collision=1;"
                           "hold_ms=0"), "collision_probability nan is not in"),
             ("ids", meta("joint_ids", "1 2 2 4 5 6 7"), "joint id 2 appears twice"),
+            ("span", meta("window_ms", "4"), "a window of 4 ms is not 8 to 128 samples"),
             ("version", meta("version", "one"), "not a model cacc reads"),
         ]
         for name, change, message in cases:
@@ -164,6 +165,12 @@ class ModelFiles(TempDirCase):
                                capture_output=True, text=True)
             self.assertNotEqual(p.returncode, 0, name)
             self.assertIn(path, p.stderr, name)
+        # A longer window (cacc-train --window-ms 200) and a lead within it load, as in C++.
+        path = self.path("long.h5")
+        cacc.save_model(cacc.load_model(DEFAULT), path)
+        with h5py.File(path, "a") as f:
+            f.attrs["window_ms"], f.attrs["window_lead"] = "120", "110"
+        self.assertEqual(cacc.load_model(path).metadata["window_lead"], "110")
         m = cacc.load_model(DEFAULT)
         m.layers[0].arrays["kernel"] = m.layers[0].arrays["kernel"].astype(np.float64)
         m.layers[0].arrays["kernel"][0, 0, 0] = 1e39  # infinity as float32

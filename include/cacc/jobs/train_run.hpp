@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -47,9 +48,17 @@ namespace detail {
 }
 
 /// Keras-like progress: a bar per epoch while it runs, one line per epoch when it ends.
+/// "No Contact" -> "no_contact": a class name as a Keras-style metric suffix.
+inline std::string metric_name(std::string_view c) {
+  std::string s;
+  for (const char ch : c) s += ch == ' ' ? '_' : char(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
 struct Progress {
   std::FILE* out;
   int epochs;
+  std::vector<std::string> classes; ///< names, for the per-class recall
   bool tty = out && ::isatty(::fileno(out));
   void batch(int epoch, std::size_t done, std::size_t total, double loss, double acc) const {
     if (!tty) return;
@@ -64,6 +73,11 @@ struct Progress {
         epochs, e.seconds, e.loss, e.accuracy);
     if (std::isfinite(e.val_loss))
       say(out, " - val_loss: %.4f - val_accuracy: %.4f", e.val_loss, e.val_accuracy);
+    // Each class's validation recall (" - val_recall_collision: 0.9123"): an accuracy that a
+    // large No Contact class carries says nothing about the class that matters.
+    for (std::size_t k = 0; k < e.val_recall.size() && k < classes.size(); ++k)
+      if (std::isfinite(e.val_recall[k]))
+        say(out, " - val_recall_%s: %.4f", metric_name(classes[k]).c_str(), e.val_recall[k]);
     say(out, "\n");
     if (out) std::fflush(out);
   }
@@ -85,12 +99,18 @@ inline void take(const TrainData& d, const std::vector<int>& fold, int f, bool i
 }
 
 inline void write_history(const std::string& stem, const train::History& h,
-                          const std::string& title) {
+                          const std::string& title, const std::vector<std::string>& classes) {
   io::write_text_atomically(stem + ".csv", [&](std::ostream& os) {
-    os << "epoch;loss;accuracy;val_loss;val_accuracy;seconds;learning_rate\n";
-    for (const auto& e : h.epochs)
+    os << "epoch;loss;accuracy;val_loss;val_accuracy;seconds;learning_rate";
+    for (const auto& c : classes) os << ";val_recall_" << metric_name(c);
+    os << "\n";
+    for (const auto& e : h.epochs) {
       os << e.epoch << ";" << e.loss << ";" << e.accuracy << ";" << e.val_loss << ";"
-         << e.val_accuracy << ";" << e.seconds << ";" << e.learning_rate << "\n";
+         << e.val_accuracy << ";" << e.seconds << ";" << e.learning_rate;
+      for (std::size_t k = 0; k < classes.size(); ++k)
+        os << ";" << (k < e.val_recall.size() ? e.val_recall[k] : double(NAN));
+      os << "\n";
+    }
   });
   image::write_png(stem + ".png", plot::plot_history(h, title));
 }
@@ -171,6 +191,7 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
     };
   }
   // TensorBoard runs (docs/logging.md): LOG_DIR/[fold_K/]train and .../validation, Keras' tags.
+  bool warned_weight = false;
   auto fit_one = [&](const detail::Split& tr, const detail::Split* va, std::uint64_t seed,
                      TrainerOps& t, const std::string& title, const std::string& run, int member) {
     std::unique_ptr<io::EventWriter> tb_train, tb_val;
@@ -189,7 +210,19 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
     t.set_label_smoothing(a.label_smoothing);
     t.set_dropout(a.dropout);
     train::Optimiser<float> opt(a.optimiser);
-    detail::Progress prog{.out = a.out, .epochs = a.epochs};
+    // A weight above 50 (a class 50 times rarer than the largest) makes a few samples decide
+    // the loss: said once a run, with the class and its count.
+    for (std::size_t k = 0; k < fo.class_weight.size() && !warned_weight; ++k)
+      if (fo.class_weight[k] > 50.0f) {
+        const auto n = std::size_t(std::count(tr.y.begin(), tr.y.end(), std::uint8_t(k)));
+        detail::say(a.out,
+                    "warning: class weight %.0f for %s (%zu of %zu training samples): a few "
+                    "windows decide its loss; more of them (or --no-class-weights) may serve "
+                    "better\n",
+                    double(fo.class_weight[k]), d.recipe.classes.at(k).c_str(), n, tr.y.size());
+        warned_weight = true;
+      }
+    detail::Progress prog{.out = a.out, .epochs = a.epochs, .classes = d.recipe.classes};
     fo.on_batch = [&](int e, std::size_t done, std::size_t total, double l, double acc) {
       prog.batch(e, done, total, l, acc);
     };
@@ -203,6 +236,10 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
       if (tb_val && std::isfinite(e.val_loss)) {
         tb_val->scalar("epoch_loss", e.val_loss, e.epoch - 1);
         tb_val->scalar("epoch_accuracy", e.val_accuracy, e.epoch - 1);
+        for (std::size_t k = 0; k < e.val_recall.size() && k < d.recipe.classes.size(); ++k)
+          if (std::isfinite(e.val_recall[k]))
+            tb_val->scalar("epoch_recall_" + detail::metric_name(d.recipe.classes[k]),
+                           e.val_recall[k], e.epoch - 1);
       }
     };
     detail::say(a.out, "%s: %zu training samples, %zu validation\n", title.c_str(), tr.y.size(),
@@ -357,7 +394,7 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
     auto history = [&](const std::string& s, const train::History& hm, const std::string& title) {
       for (const char* ext : {".csv", ".png"})
         if (!std::filesystem::exists(s + ext)) written.push_back(s + ext);
-      detail::write_history(s, hm, title);
+      detail::write_history(s, hm, title, d.recipe.classes);
     };
     history(stem, h, "cacc-train: " + a.model);
     for (int m = 1; m < a.ensemble; ++m)

@@ -31,6 +31,9 @@ namespace cacc::train {
 struct EpochLog {
   int epoch = 0; ///< 1-based
   double loss = 0, accuracy = 0, val_loss = NAN, val_accuracy = NAN, seconds = 0, learning_rate = 0;
+  /// Each class's recall on the validation samples (NaN for a class with none); empty without
+  /// validation (and for the epochs of a resumed run before its checkpoint).
+  std::vector<double> val_recall;
 };
 
 struct FitOptions {
@@ -317,7 +320,7 @@ inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const
       const auto a = h5::read_array<double>(f.id(), "history", f.path());
       for (std::size_t e = 0; e < a.dims[0]; ++e) {
         const double* r = a.data.data() + e * 7;
-        h.epochs.push_back({int(r[0]), r[1], r[2], r[3], r[4], r[5], r[6]});
+        h.epochs.push_back({int(r[0]), r[1], r[2], r[3], r[4], r[5], r[6], {}});
       }
     }
   }
@@ -373,8 +376,14 @@ inline History fit(FitModel& t, Optimiser<float>& opt, const Batch& train, const
       if (val && val->n) {
         e.val_loss = evaluate(t, *val, pred, o.batch_size, o.class_weight);
         std::size_t ok = 0;
-        for (std::size_t i = 0; i < val->n; ++i) ok += pred[i] == val->y[i];
+        std::vector<std::size_t> hit(std::size_t(classes), 0), all(std::size_t(classes), 0);
+        for (std::size_t i = 0; i < val->n; ++i) {
+          ok += pred[i] == val->y[i];
+          if (val->y[i] < classes) ++all[val->y[i]], hit[val->y[i]] += pred[i] == val->y[i];
+        }
         e.val_accuracy = double(ok) / double(val->n);
+        for (std::size_t k = 0; k < all.size(); ++k)
+          e.val_recall.push_back(all[k] ? double(hit[k]) / double(all[k]) : NAN);
       }
       if (o.ema > 0) t.set_weights(live);
     }
