@@ -1,7 +1,8 @@
-// cacc-simulate: a realistic torque log of the thesis's wiping task on a simulated LWR4.
+// cacc-simulate: a realistic torque log of the thesis's wiping task on a simulated LWR4 (seven
+// joints) or a UR5e-like arm (six).
 //   cacc-simulate --seed S --out LOG.h5 [--duration SECONDS] [--plot LOG.png] [--four-classes]
 //                 [--sensor calibrated|legacy] [--sensor-params P.json] [--feel-nm NM]
-//                 [--rate-hz HZ]
+//                 [--rate-hz HZ] [--arm seven|six]
 #include "cacc/data/windows.hpp"
 #include "cacc/io/atomic.hpp"
 #include "cacc/io/log_file.hpp"
@@ -119,6 +120,12 @@ int main(int argc, char** argv) {
                  "sample that divides 100 ms: 500, 250, 200, 100 Hz, ...)")
       ->check(cacc::cli::real_range(10, 1000))
       ->capture_default_str();
+  std::string arm = "seven";
+  app.add_option("--arm", arm,
+                 "the arm: seven (a KUKA LWR4, the thesis's robot) or six (a UR5e-like chain); "
+                 "lwr4 and ur5e are accepted too")
+      ->check(CLI::IsMember({"seven", "six", "lwr4", "ur5e"}))
+      ->capture_default_str();
   app.add_flag("--four-classes", opt.four_classes,
                "label a collision during a contact 3 (Contact+Collision)");
   app.add_option("--feel-nm", opt.feel_nm,
@@ -148,6 +155,7 @@ int main(int argc, char** argv) {
       opt.sensor = cacc::sim::SensorModel::legacy();
     }
     if (!sensor_params.empty()) read_sensor_params(sensor_params, opt.sensor);
+    opt.arm = cacc::sim::parse_arm(arm);
     if (cacc::data::window_period_ms(opt.rate_hz) == 0)
       throw cacc::Error("--rate-hz " + cacc::data::number_str(opt.rate_hz) +
                         ": not a whole number of milliseconds a sample that divides 100 ms");

@@ -27,23 +27,27 @@ BOOST_AUTO_TEST_CASE(same_seed_same_log) {
 BOOST_AUTO_TEST_CASE(jacobian_transpose_is_virtual_work) {
   // tau_k = F . dp/dq_k for a force F at a point p(q) of a link: finite differences of the
   // forward kinematics, independent of KDL's Jacobian.
-  const sim::Arm arm;
-  Rng r(3);
-  for (int trial = 0; trial < 20; ++trial) {
-    sim::Joints q;
-    for (auto& v : q) v = r.uniform(-1.5, 1.5);
-    const int link = r.integer(0, sim::dof);
-    const sim::Vec3 off{r.uniform(-0.1, 0.1), r.uniform(-0.1, 0.1), r.uniform(-0.1, 0.1)};
-    const sim::Vec3 f{r.normal() * 50, r.normal() * 50, r.normal() * 50};
-    const auto tau = arm.torque_from_force(q, link, off, f);
-    for (int k = 0; k < sim::dof; ++k) {
-      auto qp = q, qm = q;
-      qp[std::size_t(k)] += 1e-6, qm[std::size_t(k)] -= 1e-6;
-      const auto pp = arm.point(qp, link, off), pm = arm.point(qm, link, off);
-      double want = 0;
-      for (int a = 0; a < 3; ++a)
-        want += f[std::size_t(a)] * (pp[std::size_t(a)] - pm[std::size_t(a)]) / 2e-6;
-      BOOST_TEST(std::abs(tau[std::size_t(k)] - want) < 1e-4, "link " << link << " joint " << k);
+  // Both arms; a six-joint arm's seventh entry is no joint (zero torque).
+  for (const auto kind : {sim::ArmKind::seven, sim::ArmKind::six}) {
+    const sim::Arm arm(kind);
+    Rng r(3);
+    for (int trial = 0; trial < 20; ++trial) {
+      sim::Joints q;
+      for (auto& v : q) v = r.uniform(-1.5, 1.5);
+      const int link = r.integer(0, arm.joints());
+      const sim::Vec3 off{r.uniform(-0.1, 0.1), r.uniform(-0.1, 0.1), r.uniform(-0.1, 0.1)};
+      const sim::Vec3 f{r.normal() * 50, r.normal() * 50, r.normal() * 50};
+      const auto tau = arm.torque_from_force(q, link, off, f);
+      for (int k = arm.joints(); k < sim::dof; ++k) BOOST_TEST(tau[std::size_t(k)] == 0.0);
+      for (int k = 0; k < arm.joints(); ++k) {
+        auto qp = q, qm = q;
+        qp[std::size_t(k)] += 1e-6, qm[std::size_t(k)] -= 1e-6;
+        const auto pp = arm.point(qp, link, off), pm = arm.point(qm, link, off);
+        double want = 0;
+        for (int a = 0; a < 3; ++a)
+          want += f[std::size_t(a)] * (pp[std::size_t(a)] - pm[std::size_t(a)]) / 2e-6;
+        BOOST_TEST(std::abs(tau[std::size_t(k)] - want) < 1e-4, "link " << link << " joint " << k);
+      }
     }
   }
 }
@@ -55,6 +59,54 @@ BOOST_AUTO_TEST_CASE(static_gravity_torques) {
   const auto g = arm.inverse_dynamics(q, {}, {});
   BOOST_TEST(std::abs(g[1]) > 1.0);
   BOOST_TEST(std::abs(g[0]) < 1e-9);
+  // The UR5e-like arm, upper arm and forearm held out horizontally (q2 = q3 = 0) and the wrist
+  // at zero, where each wrist offset is vertical or along the joint axes: its shoulder carries,
+  // by hand, every mass beyond it at its lever arm: the upper arm's 8.058 kg at half of 0.425 m,
+  // the forearm's 2.846 kg at 0.425 + 0.3922 / 2, the wrist (1.37 + 1.3 + 0.365 kg) and the
+  // 0.4 kg tool at 0.8172 m.
+  const sim::Arm ur(sim::ArmKind::six);
+  const sim::Joints flat{0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const auto gu = ur.inverse_dynamics(flat, {}, {});
+  const double want =
+      9.81 * (8.058 * 0.2125 + 2.846 * (0.425 + 0.1961) + (1.37 + 1.3 + 0.365 + 0.4) * 0.8172);
+  BOOST_TEST(std::abs(std::abs(gu[1]) - want) < 1e-9 * want, gu[1] << " vs " << want);
+  BOOST_TEST(std::abs(gu[0]) < 1e-9);
+  BOOST_TEST(gu[6] == 0.0);
+}
+
+// cacc-simulate --arm six: the same task on a six-joint arm, at a controller's 100 Hz too.
+BOOST_AUTO_TEST_CASE(a_six_joint_arm_gives_six_joint_logs) {
+  const auto log = sim::simulate({.seed = 3, .rate_hz = 100, .arm = sim::ArmKind::six});
+  BOOST_TEST(log.joints() == 6u);
+  BOOST_TEST(log.joint_ids == (std::vector<int>{1, 2, 3, 4, 5, 6}));
+  BOOST_TEST(log.joint_names.front() == "ur_j1");
+  BOOST_TEST(log.sample_rate_hz == 100.0);
+  BOOST_TEST(log.samples() >= 2500u);
+  BOOST_TEST(log.samples() <= 3500u);
+  int collisions = 0, contacts = 0;
+  for (const auto& e : log.events) {
+    collisions += e.cls == 2, contacts += e.cls == 1;
+    if (e.cls == 2) BOOST_TEST((e.link >= 1 && e.link <= 5), e.link);
+  }
+  BOOST_TEST(collisions == 1);
+  BOOST_TEST(contacts == 4); // the wiper and three wipes
+  // Every class is labelled, and during the collision some joint feels it.
+  std::size_t felt = 0, labelled = 0;
+  for (std::size_t i = 0; i < log.samples(); ++i)
+    if (log.label[i] == 2) {
+      ++labelled;
+      for (std::size_t j = 0; j < 6; ++j) felt += log.joint_label[i * 6 + j] == 2;
+    }
+  BOOST_TEST(labelled > 0u);
+  BOOST_TEST(felt > 0u);
+  // It differs from the seven-joint arm's log of the same seed in more than its width.
+  const auto seven = sim::simulate({.seed = 3, .rate_hz = 100});
+  BOOST_TEST(seven.joints() == 7u);
+  BOOST_TEST(seven.joint_names.front() == "lwr_a1");
+  double diff = 0;
+  for (std::size_t i = 0; i < std::min(log.samples(), seven.samples()); ++i)
+    diff += std::abs(log.tau[i * 6] - seven.tau[i * 7]);
+  BOOST_TEST(diff > 1.0);
 }
 
 BOOST_AUTO_TEST_CASE(one_task_is_25_to_35_seconds_and_repeats) {

@@ -1,5 +1,6 @@
-// A user's own robot end to end (docs/real-robot.md), on simulated logs: 6 joints, two classes,
-// 100 Hz, from header-less whitespace-separated text files, through cacc-convert, cacc-train
+// A user's own robot end to end (docs/real-robot.md), on simulated logs of the six-joint arm
+// (cacc-simulate --arm six): 6 joints, two classes, 100 Hz, from header-less whitespace-separated
+// text files, through cacc-convert, cacc-train
 // --logs --validation-logs, cacc-replay --logs and cacc-export.
 #include "cacc/eval/detection.hpp"
 #include "cacc/io/log_file.hpp"
@@ -48,17 +49,18 @@ BOOST_AUTO_TEST_SUITE(own_robot)
 BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calibrated_loop) {
   TempDir d;
   const std::string seconds = sanitized ? "12" : "40";
-  // Simulated at 1 kHz (7 joints, three classes), written as a robot's text logs.
+  // A six-joint arm simulated at 1 kHz (three classes), written as a robot's text logs.
   for (int s : {31, 32, 33}) {
     const std::string h5 = d / ("s" + std::to_string(s) + ".h5");
-    auto r = run("cacc-simulate --seed " + std::to_string(s) + " --duration " + seconds +
+    auto r = run("cacc-simulate --arm six --seed " + std::to_string(s) + " --duration " + seconds +
                  " --out " + h5);
     BOOST_TEST_REQUIRE(r.status == 0, r.output);
     write_text(io::read_log(h5), d / ("s" + std::to_string(s) + ".txt"));
-    // The first six joints, Contact read as No Contact (the robot labels only collisions),
-    // resampled to 100 Hz: a 6-joint, two-class, 100 Hz log.
+    BOOST_TEST_REQUIRE(io::read_log(h5).joints() == 6u);
+    // Its six joints, Contact read as No Contact (the robot labels only collisions), resampled
+    // to 100 Hz: a 6-joint, two-class, 100 Hz log.
     r = run("cacc-convert --input " + d / ("s" + std::to_string(s) + ".txt") +
-            " --no-header --time-column 1 --columns 2 3 4 5 6 7 --label-column 9 "
+            " --no-header --time-column 1 --columns 2 3 4 5 6 7 --label-column 8 "
             "--label-map 1=no_contact --resample-hz 100 --out " +
             d / ("r" + std::to_string(s) + ".h5"));
     BOOST_TEST_REQUIRE(r.status == 0, r.output);
@@ -104,15 +106,15 @@ BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calib
   const std::size_t total = collisions_of(val) + collisions_of(io::read_log(d / "r31.h5"));
   BOOST_TEST(has(r.output, "collisions=" + std::to_string(total) + " found="), r.output);
 
-  // A log of another arm is refused, naming both joint sets.
+  // A log of another joint set (five of the joints) is refused, naming both.
   r = run("cacc-convert --input " + d / "s33.txt" +
-          " --no-header --time-column 1 --columns 2 3 4 5 6 7 8 --label-column 9 "
+          " --no-header --time-column 1 --columns 2 3 4 5 6 --label-column 8 "
           "--label-map 1=no_contact --resample-hz 100 --out " +
-          d / "seven.h5");
+          d / "five.h5");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
-  r = run("cacc-replay --model " + d / "m.h5" + " --log " + d / "seven.h5");
+  r = run("cacc-replay --model " + d / "m.h5" + " --log " + d / "five.h5");
   BOOST_TEST(r.status != 0);
-  BOOST_TEST(has(r.output, "seven.h5: 7 joints (0 1 2 3 4 5 6); the model's loop "
+  BOOST_TEST(has(r.output, "five.h5: 5 joints (0 1 2 3 4); the model's loop "
                            "(ProfileArmDetrend6x2Net) takes 6 (0 1 2 3 4 5)"),
              r.output);
   BOOST_TEST(lines(r.output) == 1u, r.output);

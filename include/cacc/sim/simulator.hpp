@@ -80,6 +80,7 @@ struct SimOptions {
   double duration_s = 0;     ///< 0: one task (25-35 s); longer: tasks repeat with new parameters
   bool four_classes = false; ///< label a collision during a contact 3 (Contact+Collision), not 2
   double rate_hz = 1000;
+  ArmKind arm = ArmKind::seven; ///< seven joints (LWR4) or six (UR5e-like)
   SensorModel sensor = SensorModel::calibrated();
   /// A joint feels an event (/joint_label) when the event's peak force, applied where and how it
   /// acts, loads that joint with more than this torque (Nm).
@@ -147,15 +148,17 @@ struct Task {
   std::vector<ForceEvent> forces;
 };
 
-inline const Joints home{0.0, 0.35, 0.0, -1.3, 0.0, 1.1, 0.0};
-
-inline Task plan_task(Rng& r, double t0, bool four_classes, double impact_duration_scale = 1) {
+/// The task on an arm (its poses: arm_spec), from t0. The seven-joint arm's draws are those of
+/// the simulator since cacc 0.1.0; the six-joint arm's collision link is one of links 2-6.
+inline Task plan_task(Rng& r, double t0, bool four_classes, double impact_duration_scale = 1,
+                      const ArmSpec& arm = arm_spec(ArmKind::seven)) {
   Task task;
   auto& tr = task.traj;
   auto& fs = task.forces;
+  const Joints& home = arm.home;
   tr.hold(home, t0 + r.uniform(0.5, 1.5));
   // Approach the panel and take the wiper: a short intended contact at the tool.
-  const Joints rack = detail::around({0.6, 0.7, 0.0, -1.2, 0.0, 1.2, 0.3}, r, 0.1);
+  const Joints rack = detail::around(arm.rack, r, 0.1);
   tr.move(rack, r.uniform(2.0, 3.5));
   {
     ForceEvent g;
@@ -170,7 +173,7 @@ inline Task plan_task(Rng& r, double t0, bool four_classes, double impact_durati
     tr.hold(rack, g.end - tr.end() + 0.2);
   }
   // Three wipes across the panel.
-  const Joints panel_a = detail::around({-0.25, 0.9, 0.0, -1.0, 0.0, 1.25, 0.0}, r, 0.06);
+  const Joints panel_a = detail::around(arm.panel, r, 0.06);
   Joints panel_b = panel_a;
   panel_b[0] += r.uniform(0.35, 0.5);
   panel_b[3] += r.uniform(-0.1, 0.1);
@@ -203,7 +206,7 @@ inline Task plan_task(Rng& r, double t0, bool four_classes, double impact_durati
   }
   tr.hold(tr.last(), r.uniform(0.5, 1.5));
   // Move on; a collision on a random link (or mid-wipe, above); the reaction; move away.
-  const Joints away = detail::around({0.9, 0.2, 0.3, -1.6, 0.2, 0.9, 0.0}, r, 0.15);
+  const Joints away = detail::around(arm.away, r, 0.15);
   const double transfer_start = tr.end();
   const double transfer = r.uniform(2.0, 3.5);
   tr.move(away, transfer);
@@ -213,7 +216,7 @@ inline Task plan_task(Rng& r, double t0, bool four_classes, double impact_durati
   const double T = (soft ? r.uniform(0.06, 0.08) : r.uniform(0.01, 0.06)) * impact_duration_scale;
   c.peak = soft ? r.uniform(30, 60) : r.uniform(40, 250);
   c.damping = r.uniform(0.2, 1.0);
-  c.link = r.integer(1, 6); // links 2-7 (0-based 1..6): the base link hardly moves
+  c.link = r.integer(1, arm.joints - 1); // links 2-7 (0-based 1..6): the base hardly moves
   c.start = wipe_collision_time > 0 ? wipe_collision_time
                                     : transfer_start + transfer * r.uniform(0.25, 0.7);
   c.end = c.start + T;
@@ -328,7 +331,8 @@ inline io::TorqueLog simulate(const SimOptions& opt) {
 
 inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
   Rng r(opt.seed);
-  const Arm arm;
+  const Arm arm(opt.arm);
+  const int J = arm.joints(); // the tool is link J
   const ModelError err = ModelError::sample(r);
   const SensorModel& sm = opt.sensor;
   const bool legacy = sm.legacy_model;
@@ -339,7 +343,8 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
   std::vector<Task> tasks;
   double t_end = 0;
   do {
-    Task task = plan_task(r, t_end, opt.four_classes, legacy ? 1 : sm.impact_duration_scale);
+    Task task =
+        plan_task(r, t_end, opt.four_classes, legacy ? 1 : sm.impact_duration_scale, arm.spec());
     const double target = t_end + r.uniform(25, 35);
     if (task.traj.end() < target) task.traj.hold(task.traj.last(), target - task.traj.end());
     t_end = task.traj.end();
@@ -351,14 +356,14 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
 
   io::TorqueLog log;
   log.sample_rate_hz = opt.rate_hz;
-  for (int k = 0; k < dof; ++k) {
+  for (int k = 0; k < J; ++k) {
     log.joint_ids.push_back(k + 1);
-    log.joint_names.push_back("lwr_a" + std::to_string(k + 1));
+    log.joint_names.push_back(arm.spec().joint_prefix + std::to_string(k + 1));
   }
   const std::size_t n = std::size_t(t_end * opt.rate_hz);
-  log.tau.resize(n * dof);
-  log.q.resize(n * dof);
-  log.qd.resize(n * dof);
+  log.tau.resize(n * J);
+  log.q.resize(n * J);
+  log.qd.resize(n * J);
   log.time_ms.resize(n);
   log.label.assign(n, 0);
 
@@ -371,18 +376,18 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
       const State at = tasks[ti].traj.at(coll ? f.start : 0.5 * (f.start + f.end));
       const Vec3 F{f.peak * f.dir[0], f.peak * f.dir[1], f.peak * f.dir[2]};
       const Joints tau = coll ? arm.torque_from_force(at.q, f.link, f.offset, F)
-                              : arm.torque_from_force(at.q, dof, {0, 0, 0}, F);
+                              : arm.torque_from_force(at.q, J, {0, 0, 0}, F);
       Joints m{};
-      for (std::size_t j = 0; j < std::size_t(dof); ++j) m[j] = std::abs(tau[j]) > opt.feel_nm;
+      for (std::size_t j = 0; j < std::size_t(J); ++j) m[j] = std::abs(tau[j]) > opt.feel_nm;
       feels[ti].push_back(m);
     }
-  log.joint_label.assign(n * dof, 0);
+  log.joint_label.assign(n * J, 0);
 
   Joints residual{};                 // the observer's state
   Joints logged{};                   // the output filter's state
   Joints strain{}, strain_rate{};    // the joint resonance's state
   double chatter = 0, vibration = 0; // the coloured fluctuations' states
-  for (std::size_t j = 0; j < std::size_t(dof); ++j)
+  for (std::size_t j = 0; j < std::size_t(J); ++j)
     residual[j] = logged[j] = legacy ? 0 : sens.bias[j];
   std::size_t task_index = 0;
   Vec3 last_tip = arm.tip(tasks[0].traj.at(0).q);
@@ -402,14 +407,14 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
     Joints felt_contact{}, felt_collision{}; // > 0 where a joint feels an acting event
     Joints wipe_tau{};                       // the wipes' torque on each joint
     auto add = [&](const Joints& tau) {
-      for (int k = 0; k < dof; ++k) ext[std::size_t(k)] += tau[std::size_t(k)];
+      for (int k = 0; k < J; ++k) ext[std::size_t(k)] += tau[std::size_t(k)];
     };
     for (std::size_t fi = 0; fi < task.forces.size(); ++fi) {
       const auto& f = task.forces[fi];
       if (t < f.start || t >= f.end) continue;
       const Joints& feel = feels[task_index][fi];
       if (f.kind == ForceEvent::collision) {
-        for (std::size_t j = 0; j < std::size_t(dof); ++j) felt_collision[j] += feel[j];
+        for (std::size_t j = 0; j < std::size_t(J); ++j) felt_collision[j] += feel[j];
         double mag = f.peak * detail::impact_shape(t - f.start, f.end - f.start, f.damping,
                                                    legacy ? 1.5 : sm.impact_exponent);
         if (!legacy && sm.impact_chatter > 0)
@@ -425,7 +430,7 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
                                    detail::smoothstep((f.end - t) / f.ramp_out));
       double fn = f.peak * ramp;
       if (f.kind == ForceEvent::grasp) {
-        add(arm.torque_from_force(s.q, dof, {0, 0, 0},
+        add(arm.torque_from_force(s.q, J, {0, 0, 0},
                                   {fn * f.dir[0], fn * f.dir[1], fn * f.dir[2]}));
       } else {
         // Normal force with a little vibration, Coulomb friction against the sliding direction,
@@ -443,19 +448,19 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
         Vec3 force{fn * f.dir[0], fn * f.dir[1], fn * f.dir[2]};
         if (speed > 1e-6)
           for (int a = 0; a < 3; ++a) force[std::size_t(a)] -= mu * fn * vt[std::size_t(a)] / speed;
-        const Joints tw = arm.torque_from_force(s.q, dof, {0, 0, 0}, force);
+        const Joints tw = arm.torque_from_force(s.q, J, {0, 0, 0}, force);
         add(tw);
-        for (std::size_t j = 0; j < std::size_t(dof); ++j) wipe_tau[j] += tw[j];
+        for (std::size_t j = 0; j < std::size_t(J); ++j) wipe_tau[j] += tw[j];
       }
       contact = contact || fn > 0.5;
       if (fn > 0.5)
-        for (std::size_t j = 0; j < std::size_t(dof); ++j) felt_contact[j] += feel[j];
+        for (std::size_t j = 0; j < std::size_t(J); ++j) felt_contact[j] += feel[j];
     }
 
     // The observer's input: the true external torque plus what its model gets wrong.
     const Joints full = arm.inverse_dynamics(s.q, s.qd, s.qdd);
     const Joints grav = arm.inverse_dynamics(s.q, {}, {});
-    for (int k = 0; k < dof; ++k) {
+    for (int k = 0; k < J; ++k) {
       const std::size_t j = std::size_t(k);
       const double smooth = legacy ? 0.01 : sm.friction_smoothing;
       const double model =
@@ -465,7 +470,7 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
       if (legacy) {
         residual[j] += err.gain * dt * (ext[j] + model - residual[j]);
         const double measured = residual[j] + err.noise * r.normal();
-        log.tau[i * dof + j] = std::round(measured / err.quantum) * err.quantum;
+        log.tau[i * J + j] = std::round(measured / err.quantum) * err.quantum;
       } else {
         // Sensor noise enters the observer with the torques; the estimate may be filtered once
         // more before it is logged, with a little noise of its own, at the logged resolution.
@@ -487,18 +492,16 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
         residual[j] += sens.gain * dt * (input - residual[j]);
         logged[j] += sens.output_alpha * (residual[j] - logged[j]);
         const double measured = logged[j] + sens.output_noise[j] * noise_rng.normal();
-        log.tau[i * dof + j] =
+        log.tau[i * J + j] =
             sm.quantum > 0 ? std::round(measured / sm.quantum) * sm.quantum : measured;
       }
-      log.q[i * dof + j] = s.q[j], log.qd[i * dof + j] = s.qd[j];
+      log.q[i * J + j] = s.q[j], log.qd[i * J + j] = s.qd[j];
     }
     log.time_ms[i] = std::int64_t(std::llround(t * 1000)); // t = i dt
     log.label[i] = collision ? (contact && opt.four_classes ? 3 : 2) : contact ? 1 : 0;
-    for (std::size_t j = 0; j < std::size_t(dof); ++j) {
+    for (std::size_t j = 0; j < std::size_t(J); ++j) {
       const bool cj = felt_contact[j] > 0, kj = felt_collision[j] > 0;
-      log.joint_label[i * dof + j] = std::uint8_t(kj   ? (cj && opt.four_classes ? 3 : 2)
-                                                  : cj ? 1
-                                                       : 0);
+      log.joint_label[i * J + j] = std::uint8_t(kj ? (cj && opt.four_classes ? 3 : 2) : cj ? 1 : 0);
     }
   }
 
@@ -508,7 +511,7 @@ inline io::TorqueLog detail::simulate_at_step(const SimOptions& opt) {
       e.start_ms = std::int64_t(std::llround(f.start * 1000));
       e.end_ms = std::int64_t(std::llround(f.end * 1000));
       e.cls = f.kind == ForceEvent::collision ? 2 : 1;
-      e.link = f.kind == ForceEvent::collision ? f.link : dof;
+      e.link = f.kind == ForceEvent::collision ? f.link : J;
       e.peak_force_n = f.peak;
       e.description = f.description;
       log.events.push_back(e);
