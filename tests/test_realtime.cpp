@@ -379,6 +379,65 @@ BOOST_AUTO_TEST_CASE(profile_net_classifies_every_joint_every_tick) {
   BOOST_TEST(allocations == 0);
 }
 
+// A one-joint network's loop compiled for 7 joints runs a 6-joint arm (StreamConfig::joints, as
+// the apps run any arm's log of up to 7 joints): tick by tick what a loop compiled for 6 does,
+// round-robin and every joint every tick; the 7th value is never read (NaN there is no fault);
+// the paced driver takes the 6-joint rows; an arm of 0 or 8 joints, or a whole-arm window of
+// other than its own, is refused.
+BOOST_AUTO_TEST_CASE(a_seven_joint_loop_runs_a_six_joint_arm) {
+  const auto m =
+      io::load_model(test::fixture("profile_net.model.h5"), models::ProfileNet::topology());
+  const std::vector<double> seven = signal(400);
+  std::vector<double> six; // the first 6 joints, and the same with a NaN 7th column
+  std::vector<std::array<double, 7>> padded;
+  for (std::size_t i = 0; i < 400; ++i) {
+    six.insert(six.end(), seven.begin() + std::ptrdiff_t(i * 7),
+               seven.begin() + std::ptrdiff_t(i * 7 + 6));
+    std::array<double, 7> row{};
+    std::copy_n(seven.begin() + std::ptrdiff_t(i * 7), 6, row.begin());
+    row[6] = std::nan("");
+    padded.push_back(row);
+  }
+  rt::StreamConfig cfg;
+  cfg.joints = 6;
+  auto compare = [&]<int PerTick>() {
+    using In7 = rt::StreamingClassifier<models::ProfileNet, dsp::repr::Profile, 7, PerTick>;
+    using In6 = rt::StreamingClassifier<models::ProfileNet, dsp::repr::Profile, 6,
+                                        PerTick == 7 ? 6 : PerTick>;
+    auto a = std::make_unique<In7>(m.weights, cfg);
+    auto b = std::make_unique<In6>(m.weights, rt::StreamConfig{});
+    BOOST_TEST(a->active_joints() == 6);
+    int compared = 0;
+    for (std::size_t i = 0; i < 400; ++i) {
+      const auto ta = a->push(padded[i]);
+      const auto tb = b->push(std::span<const double, 6>(six.data() + i * 6, 6));
+      BOOST_TEST_REQUIRE(ta.classified == tb.classified, "tick " << i);
+      BOOST_TEST(ta.classified_joint == tb.classified_joint);
+      BOOST_TEST(ta.state == tb.state);
+      BOOST_TEST(!ta.fault);
+      for (int j = 0; j < 6; ++j) {
+        const auto pa = a->probabilities(j), pb = b->probabilities(j);
+        BOOST_TEST(std::equal(pa.begin(), pa.end(), pb.begin()), "tick " << i << " joint " << j);
+      }
+      compared += ta.classified;
+    }
+    BOOST_TEST(compared == 301 * (PerTick == 7 ? 6 : 1));
+    BOOST_TEST(a->faults() == 0);
+    // The paced driver, unpaced: 6 values a tick in, 6 joints a tick out.
+    auto c = std::make_unique<In7>(m.weights, cfg);
+    const rt::ReplayRun r = rt::replay(*c, six, 1000.0, false);
+    BOOST_TEST(r.cls.size() == 400u * 6u);
+    BOOST_TEST(r.fault_ticks == 0);
+  };
+  compare.template operator()<1>();
+  compare.template operator()<7>();
+  for (const int bad : {-1, 8}) {
+    rt::StreamConfig c;
+    c.joints = bad;
+    BOOST_CHECK_THROW(ProfileStream(m.weights, c), Error);
+  }
+}
+
 // The paced driver (realtime/replay.hpp) against the same log pushed by hand into a second
 // stream: the same state, classes, Collision probabilities and faults tick by tick; its ticks
 // allocate nothing (the hooks bracket exactly them); paced at 2 kHz, 300 ticks cannot end before
@@ -523,6 +582,11 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(arm_nets_classify_the_whole_arm_every_tick, C, Arm
   });
   BOOST_TEST(checked == 201);
   BOOST_TEST(allocations == 0);
+  // A whole-arm window holds exactly its joints: 6 of them are refused.
+  rt::StreamConfig six;
+  six.joints = 6;
+  BOOST_TEST(test::error_of([&] { ArmStream(wts, six); }).find("takes 7 joints, not 6") !=
+             std::string::npos);
 }
 
 // The operating point as a model file records it: written and read back, refused when it

@@ -67,6 +67,15 @@ BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calib
     BOOST_TEST(has(r.output, "6 joints, 100 Hz"), r.output);
     BOOST_TEST(has(r.output, "(two classes)"), r.output);
   }
+  // A one-joint network's loop (the shipped ProfileNet, compiled for 7 joints) takes the six
+  // joints as they are: 2 s at 1 kHz, every joint every tick.
+  {
+    const auto r = run("cacc-replay --model " + std::string(CACC_SOURCE_DIR) +
+                       "/models/default-image.h5 --log " + d / "s31.h5" + " --end 2000");
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(has(r.output, "network=ProfileNet"), r.output);
+    BOOST_TEST(has(r.output, "ticks=2000"), r.output);
+  }
   const auto val = io::read_log(d / "r33.h5");
   BOOST_TEST((val.classes == ClassSet::two));
   BOOST_TEST(val.joints() == 6u);

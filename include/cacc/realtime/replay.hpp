@@ -12,6 +12,8 @@
 
 #include <time.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -41,13 +43,15 @@ inline std::int64_t ns(const timespec& t) noexcept {
 }
 } // namespace detail
 
-/// Feeds tau (ticks x Clf::joints samples, a tick's joints adjacent) to clf at rate_hz, one row
-/// a tick. `before()` runs just before the first tick and `after()` (returning a count, kept as
-/// ReplayRun::allocations) just after the last.
+/// Feeds tau (ticks x clf.active_joints() samples, a tick's joints adjacent) to clf at rate_hz,
+/// one row a tick; ReplayRun's per-joint records have as many joints. `before()` runs just before
+/// the first tick and `after()` (returning a count, kept as ReplayRun::allocations) just after the
+/// last.
 template <class Clf, class Before, class After>
 ReplayRun replay(Clf& clf, std::span<const double> tau, double rate_hz, bool paced, Before before,
                  After after) {
-  constexpr std::size_t J = std::size_t(Clf::joints);
+  const std::size_t J = std::size_t(clf.active_joints());
+  std::array<double, std::size_t(Clf::joints)> row{}; // a tick's values (the rest unread)
   if (tau.size() % J) throw std::invalid_argument("cacc::rt::replay: not whole ticks of samples");
   if (!(rate_hz > 0) || !std::isfinite(rate_hz))
     throw std::invalid_argument("cacc::rt::replay: the rate must be above 0 Hz");
@@ -69,9 +73,10 @@ ReplayRun replay(Clf& clf, std::span<const double> tau, double rate_hz, bool pac
       while (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     }
+    std::copy_n(tau.data() + i * J, J, row.begin());
     timespec a{}, b{};
     clock_gettime(CLOCK_MONOTONIC, &a);
-    const auto t = clf.push(std::span<const double, J>(tau.data() + i * J, J));
+    const auto t = clf.push(row);
     clock_gettime(CLOCK_MONOTONIC, &b);
     const std::int64_t took = detail::ns(b) - detail::ns(a);
     r.latency_us[i] = float(double(took) / 1e3);

@@ -70,6 +70,10 @@ struct StreamConfig : DebounceConfig {
   /// changes and a window has passed. 0: never. The default is 30 s at the rate stream_config
   /// sets (30 000 ticks at 1 kHz): the real Doosan logs hold one value for up to 11 s at rest.
   std::int64_t stuck_ticks = 30'000;
+  /// The joints the arm has, 1 to the classifier's J (0: J): a one-joint network's loop compiled
+  /// for J joints runs an arm of fewer (a 6-joint arm in the apps' 7-joint loop), each tick
+  /// reading the first `joints` values. A whole-arm window takes exactly J.
+  int joints = 0;
 };
 
 /// The default time a sensor may repeat itself before it is called stuck (StreamConfig).
@@ -128,20 +132,28 @@ public:
   /// An ensemble: each window goes through every member and the class probabilities are their
   /// mean (a tick costs a forward pass per member).
   StreamingClassifier(std::span<const Weights> members, StreamConfig c)
-      : cfg_(c), debounce_(c), tensor_(make_tensor(c.preprocess)), window_(c.window) {
+      : cfg_(c), debounce_(c), tensor_(make_tensor(c.preprocess)), window_(c.window),
+        active_(c.joints ? c.joints : J), per_tick_(std::min(PerTick, active_)) {
     if (members.empty()) throw Error("a streaming classifier needs at least one network");
     if (window_ < 2 || window_ > buffer)
       throw Error("a streaming classifier's window is 2 to " + std::to_string(buffer) +
                   " samples, not " + std::to_string(window_));
+    if (active_ < 1 || active_ > J || (whole_arm && active_ != J))
+      throw Error("a streaming classifier " +
+                  std::string(whole_arm ? "of a whole-arm window takes " + std::to_string(J)
+                                        : "compiled for " + std::to_string(J) +
+                                              " joints takes 1 to " + std::to_string(J)) +
+                  " joints, not " + std::to_string(active_));
     for (const auto& w : members) nets_.push_back(make_network<Seq, Backend>(w));
     for (auto& b : ring_) b.fill(0.0);
     for (auto& p : probs_) p.fill(0.0f);
     last_.fill(0.0);
   }
 
+  /// One tick: the arm's joint torques (the first active_joints() values; the rest are not read).
   Tick push(std::span<const double, J> tau) noexcept {
     const std::size_t slot = std::size_t(ticks_ & (buffer - 1));
-    for (int j = 0; j < J; ++j) {
+    for (int j = 0; j < active_; ++j) {
       double v = tau[std::size_t(j)];
       if (!std::isfinite(v)) {
         v = last_[std::size_t(j)];
@@ -167,14 +179,14 @@ public:
       out.classified_joint = 0, out.classified = J;
       classify(0, slot);
     } else if (ticks_ + 1 >= window_) {
-      out.classified_joint = next_, out.classified = PerTick;
-      for (int k = 0; k < PerTick; ++k) {
+      out.classified_joint = next_, out.classified = per_tick_;
+      for (int k = 0; k < per_tick_; ++k) {
         classify(next_, slot);
-        next_ = next_ + 1 == J ? 0 : next_ + 1;
+        next_ = next_ + 1 == active_ ? 0 : next_ + 1;
       }
     }
     out.state = debounce_.update(ticks_);
-    for (int j = 0; j < J; ++j) out.fault = out.fault || held_until_[std::size_t(j)] > ticks_;
+    for (int j = 0; j < active_; ++j) out.fault = out.fault || held_until_[std::size_t(j)] > ticks_;
     if (out.fault) out.state = fault_state;
     fault_ = out.fault;
     ++ticks_;
@@ -195,6 +207,8 @@ public:
   /// Faulty samples so far: non-finite ones, and those of a sensor called stuck.
   std::int64_t faults() const noexcept { return faults_; }
   int window() const noexcept { return window_; } ///< samples a window holds
+  /// The joints a tick reads (StreamConfig::joints; J when it gives none).
+  int active_joints() const noexcept { return active_; }
 
 private:
   static std::unique_ptr<Tensor> make_tensor(const dsp::PreprocessParams& p) {
@@ -241,6 +255,7 @@ private:
   std::array<std::int64_t, J> held_until_{};
   std::array<std::int64_t, J> same_{}; ///< ticks a joint's value repeated the previous one
   int window_;
+  int active_, per_tick_; ///< joints a tick reads; windows a tick classifies (at most active_)
   std::array<double, std::size_t(buffer) * Repr::joints> win_{};
   std::array<float, Seq::input_shape::size> x_{};
   std::array<std::array<float, classes>, J> probs_{};

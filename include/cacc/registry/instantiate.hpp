@@ -24,7 +24,9 @@ template <class Net, class Repr, int PerTick, auto Start, auto Stop>
 LoopRun run_loop(const TorqueLog& log, std::span<const Weights> members,
                  const rt::StreamConfig& cfg, bool paced) {
   using Clf = rt::StreamingClassifier<Net, Repr, loop_joints_of<Repr>, PerTick>;
-  auto clf = std::make_unique<Clf>(members, cfg);
+  rt::StreamConfig c = cfg;
+  if (Repr::joints == 1) c.joints = int(log.joints()); // a one-joint network: the log's arm
+  auto clf = std::make_unique<Clf>(members, c);
   // A tick every sample period of the log (1 ms at 1 kHz), which is the model's rate.
   return rt::replay(*clf, log.tau, log.sample_rate_hz, paced, Start, Stop);
 }

@@ -41,7 +41,9 @@ struct CompiledLoop {
   Topology (*topology)();
   std::string representation;
   LoopFn round_robin, all_joints, whole_arm;
-  int joints = loop_joints; ///< the joints a tick takes
+  /// The joints a tick takes: a whole-arm network's own; a one-joint network's loop takes any
+  /// arm of 1 to this many.
+  int joints = loop_joints;
 };
 
 /// Every compiled loop: defined by CACC_REGISTRY_LOOPS (instantiate.hpp) in one translation unit.
@@ -64,7 +66,10 @@ struct ModelLoop {
   std::string net;
   std::string schedule; ///< round-robin | all-joints | whole-arm
   LoopFn run = nullptr;
-  int joints = loop_joints; ///< the joints a tick takes (a whole-arm network's: its own)
+  /// The joints a tick takes: a whole-arm network's own (exactly); a one-joint network's loop,
+  /// any arm of 1 to this many.
+  int joints = loop_joints;
+  bool whole_arm_window = false; ///< one window of all joints (the representation's)
 
   /// Its windows: rate, length, lead (the recipe's).
   const data::WindowSpec& spec() const noexcept { return recipe.window; }
@@ -77,12 +82,14 @@ struct ModelLoop {
       throw Error(path + ": shorter than one window of " + std::to_string(spec().length) +
                   " samples");
   }
-  /// Refuses a log of another joint count than the loop's, naming both.
+  /// Refuses a log of another joint count than the loop's (a one-joint network's: more than it
+  /// takes), naming both.
   void check_joints(const TorqueLog& l, const std::string& path) const {
-    if (l.joints() != std::size_t(joints))
+    if (whole_arm_window ? l.joints() != std::size_t(joints)
+                         : l.joints() < 1 || l.joints() > std::size_t(joints))
       throw Error(path + ": " + std::to_string(l.joints()) + " joints (" +
                   joint_ids_str(l.joint_ids) + "); the model's loop (" + net + ") takes " +
-                  std::to_string(joints) +
+                  (whole_arm_window ? "" : "1 to ") + std::to_string(joints) +
                   (recipe.joint_ids.empty() ? "" : " (" + joint_ids_str(recipe.joint_ids) + ")"));
   }
   /// The log read at `path` as the loop takes it: its columns in the model's joint order
@@ -126,6 +133,7 @@ inline ModelLoop loop_for(OpenedModel o, const std::string& path,
                  : it->all_joints  ? "all-joints"
                                    : "round-robin";
   out.joints = it->joints;
+  out.whole_arm_window = it->whole_arm != nullptr;
   out.run = out.schedule == "whole-arm"     ? it->whole_arm
             : out.schedule == "all-joints"  ? it->all_joints
             : out.schedule == "round-robin" ? it->round_robin
