@@ -147,8 +147,10 @@ if(CACC_SANITIZE)
 else()
   add_executable(cacc-tune cacc-tune.cpp)
 endif()
+# OpenSSL's libcrypto: the SHA-256 of each built trial trainer (apps/tune/candidates.hpp).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(cacc-tune PRIVATE cacc::io cacc::image cacc::tune cacc_build_flags
-                                        CLI11::CLI11)
+                                        CLI11::CLI11 OpenSSL::Crypto)
 add_dependencies(cacc-tune cacc_train_main cacc-train)
 if(TARGET cacc_trial_pch)
   add_dependencies(cacc-tune cacc_trial_pch)

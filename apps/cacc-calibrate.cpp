@@ -55,6 +55,11 @@ int main(int argc, char** argv) {
   app.add_option("--plot", plot, "recall against false alarms a minute (default: OUT.png)");
   std::int64_t merge_gap_ms = 0;
   apps::merge_gap_flag(app, merge_gap_ms);
+  std::optional<std::int64_t> start_ms, end_ms;
+  app.add_option("--start", start_ms,
+                 "calibrate on each log from this time_ms on (default: the start); only the "
+                 "slice is read");
+  app.add_option("--end", end_ms, "... up to this time_ms, exclusive (default: the end)");
   log_flags.add(app);
   app.footer("Example:\n  cacc-calibrate --model M.h5 --logs val-1.h5 val-2.h5 --out M2.h5 "
              "--max-false-alarms-per-min 0.5");
@@ -76,6 +81,8 @@ int main(int argc, char** argv) {
     if (hold_ms >= 0) base.hold_ms = hold_ms;
     std::vector<io::TorqueLog> read;
     log_flags.for_loop = true; // --hold-nan: the loop holds them and reports sensor faults
+    // [start, end) of each log only: only that is read into memory (a 1-hour log's minute).
+    log_flags.options.start_ms = start_ms, log_flags.options.end_ms = end_ms;
     for (const auto& p : logs) {
       read.push_back(loop.joints_of(log_flags.read(p, loop.spec().rate_hz(), "the model's"), p));
       loop.check_labelled(read.back(), p, "calibration");

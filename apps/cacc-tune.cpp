@@ -194,6 +194,8 @@ int tune_main(Options& o, tune::Executor* executor) {
       std::vector<fs::path> roots = {work / "cache", bin_dir};
       if (!o.cache_dir.empty()) roots.push_back(fs::absolute(o.cache_dir));
       tune::check_trusted_executable(a[0], roots, bj.string());
+      // a candidate's trainer (not cacc-train, the fixed net's): byte for byte the one built
+      if (fs::canonical(a[0]).parent_path() != bin_dir) tune::check_built_digest(a[0], bj.string());
       for (const auto& x : b.at("arguments")) a.push_back(x.get<std::string>());
       const std::string model = o.model.empty() ? b.at("model").get<std::string>() : o.model;
       a.insert(a.end(), {"--model", model, "--dataset", o.dataset, "--predict-split", o.split,

@@ -12,4 +12,4 @@ $SUDO apt-get install -y --no-install-recommends \
   g++ cmake make ninja-build \
   libxsimd-dev libhdf5-dev libfftw3-dev libkissfft-dev libopencv-dev libpng-dev libdeflate-dev liborocos-kdl-dev libeigen3-dev \
   libboost-test-dev libcli11-dev libbenchmark-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin \
-  libmatio-dev libsoxr-dev clang libclang-rt-dev python3-numpy python3-h5py python3-pip python3-setuptools
+  libmatio-dev libsoxr-dev libssl-dev clang libclang-rt-dev python3-numpy python3-h5py python3-pip python3-setuptools

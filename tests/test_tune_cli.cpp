@@ -222,6 +222,30 @@ BOOST_AUTO_TEST_CASE(compiles_once_records_reports_and_resumes) {
   BOOST_TEST_REQUIRE(rejected.size() == 1u);
   BOOST_TEST(rejected[0]["status"] == "rejected");
 
+  // Each built trainer's SHA-256 is recorded beside it, as sha256sum computes it; a trainer
+  // changed since (one byte appended, still a program of this user) is refused before it runs.
+  {
+    std::string binary;
+    for (const auto& e : fs::directory_iterator(w + "/cache"))
+      if (fs::exists(e.path() / "cacc-trial")) binary = (e.path() / "cacc-trial").string();
+    BOOST_TEST_REQUIRE(!binary.empty());
+    const auto sum = run("sh -c 'sha256sum " + binary + "'");
+    BOOST_TEST_REQUIRE(sum.status == 0, sum.output);
+    const std::string recorded = test::read_text(binary + ".sha256");
+    BOOST_TEST(recorded.substr(0, 64) == sum.output.substr(0, 64));
+    BOOST_TEST(recorded.size() > 64u);
+    fs::copy_file(binary, binary + ".orig");
+    std::ofstream(binary, std::ios::app) << '\0';
+    r = run(s.tune + "--max-epochs 1 --optimiser random --max-trials 1 --cache-dir " + w +
+            "/cache --work-dir " + s.d / "w6");
+    BOOST_TEST(r.status == 1, r.output);
+    BOOST_TEST(r.output.find(" changed since it was built (its SHA-256 is not the one in ") !=
+                   std::string::npos,
+               r.output);
+    BOOST_TEST(r.output.find("[trial") == std::string::npos, r.output); // nothing ran
+    fs::rename(binary + ".orig", binary);
+  }
+
   // A flag the trainer does not know: refused before the search starts (every trial failed on
   // it, each after a compile).
   r = run(s.tune + "--max-epochs 1 --max-trials 2 --trial-args=--no-such-flag --cache-dir " + w +

@@ -2,8 +2,9 @@
 // cacc-tune's candidates: a shape's generated header (cacc/codegen/candidate_header.hpp) compiled
 // with the build tree's toolchain into a trial trainer, cached by the hash of header and
 // toolchain (CACHE/HASH/cacc-trial, with its measured latency_us beside it), so that a shape is
-// compiled once across trials, searches and resumes. The fixed net (--train one | none) is
-// cacc-train itself.
+// compiled once across trials, searches and resumes. Each built trainer's SHA-256 is recorded
+// beside it (cacc-trial.sha256) and checked before the cache offers it again. The fixed net
+// (--train one | none) is cacc-train itself.
 #include "cacc/codegen/candidate_header.hpp"
 #include "cacc/core/fingerprint.hpp"
 #include "cacc/io/atomic.hpp"
@@ -11,11 +12,14 @@
 #include "cacc/tune/search.hpp"
 #include "cacc/tune/toolchain.hpp"
 
+#include <openssl/evp.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -57,6 +61,47 @@ inline void check_trusted_executable(const std::filesystem::path& binary,
               "its bin directory); refusing to run it");
 }
 
+/// A file's SHA-256, in hex (OpenSSL's EVP digest: a well-kept implementation, not ours).
+inline std::string sha256_of(const std::filesystem::path& p) {
+  std::FILE* f = std::fopen(p.c_str(), "rb");
+  if (!f) throw Error(p.string() + ": cannot read it to check its SHA-256");
+  std::unique_ptr<EVP_MD_CTX, void (*)(EVP_MD_CTX*)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  bool ok = ctx && EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) == 1;
+  unsigned char buf[1 << 16];
+  for (std::size_t n; ok && (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
+    ok = EVP_DigestUpdate(ctx.get(), buf, n) == 1;
+  ok = ok && !std::ferror(f);
+  std::fclose(f);
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned len = 0;
+  if (!ok || EVP_DigestFinal_ex(ctx.get(), md, &len) != 1)
+    throw Error(p.string() + ": cannot read it to check its SHA-256");
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (unsigned i = 0; i < len; ++i) out += hex[md[i] >> 4], out += hex[md[i] & 15];
+  return out;
+}
+
+/// Where the SHA-256 of a built trial trainer is recorded: beside it, as sha256sum writes it.
+inline std::filesystem::path digest_file(const std::filesystem::path& binary) {
+  return binary.string() + ".sha256";
+}
+
+/// Throws one line unless the trial trainer `binary` is, byte for byte, the one built: its
+/// SHA-256 against the one recorded when its build ended. `what` names who asks.
+inline void check_built_digest(const std::filesystem::path& binary, const std::string& what) {
+  const auto rec = digest_file(binary);
+  if (!std::filesystem::exists(rec))
+    throw Error(what + ": " + binary.string() + " has no recorded SHA-256 (" + rec.string() +
+                "); refusing to run it (remove it to build it again)");
+  const std::string text = read_text(rec.string());
+  const std::string want = text.substr(0, text.find_first_of(" \n"));
+  if (sha256_of(binary) != want)
+    throw Error(what + ": " + binary.string() +
+                " changed since it was built (its SHA-256 is not the one in " + rec.string() +
+                "); refusing to run it (remove it to build it again)");
+}
+
 class CandidateCache : public Candidates {
 public:
   CandidateCache(const SearchOptions& o, const Space& space, Toolchain tc,
@@ -91,8 +136,11 @@ public:
       k.hash = h, k.type = net.type();
       headers_[h] = header;
       k.binary = (cache_ / h / "cacc-trial").string();
-      if (fs::exists(k.binary)) {
+      // A trainer built before digests were recorded is built again; one that changed since
+      // its build is refused.
+      if (fs::exists(k.binary) && fs::exists(digest_file(k.binary))) {
         check_trusted_executable(k.binary, {cache_}, "the candidate cache");
+        check_built_digest(k.binary, "the candidate cache");
         k.state = Candidate::ready, k.cached = true;
       }
       if (const auto lat = cache_ / h / "latency_us"; k.cached && fs::exists(lat))
@@ -127,6 +175,15 @@ public:
     b.link.argv.insert(b.link.argv.end(), {"-o", b.tmp});
     b.object = object.string();
     return b;
+  }
+
+  /// Records the built trainer's SHA-256 (checked whenever the cache offers it again).
+  void built(Candidate& c) override {
+    if (c.hash == "thesis-fixed") return;
+    const std::string d = sha256_of(c.binary);
+    io::write_text_atomically(digest_file(c.binary).string(), [&](std::ostream& os) {
+      os << d << "  " << std::filesystem::path(c.binary).filename().string() << "\n";
+    });
   }
 
   void keep_latency(Candidate& c, double us) override {

@@ -128,6 +128,8 @@ public:
   virtual Build build(Candidate& c) = 0;
   /// Keeps a measured latency with the built candidate.
   virtual void keep_latency(Candidate& c, double us) = 0;
+  /// Its build succeeded (e.g. to record the built program's digest).
+  virtual void built(Candidate&) {}
 };
 
 /// The end of a search: every trial, the best, the time spent.
@@ -477,6 +479,14 @@ private:
         c.error = "compile of " + c.type + " failed (" + describe_status(e.status) +
                   "): " + tail_of(c.build_log, 8) + " [" + c.build_log + "]";
         std::printf("[compile] %s FAILED: see %s\n", c.hash.c_str(), c.build_log.c_str());
+        return fail(*t, c.error);
+      }
+      try {
+        cands_.built(c);
+      } catch (const std::exception& x) {
+        c.state = Candidate::failed, c.measuring = -1;
+        c.error = std::string("the build of ") + c.type + " ended, but: " + x.what();
+        std::printf("[compile] %s FAILED: %s\n", c.hash.c_str(), x.what());
         return fail(*t, c.error);
       }
       c.state = Candidate::ready;
