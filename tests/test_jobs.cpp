@@ -9,6 +9,7 @@
 #include "cacc/jobs/train_run.hpp"
 #include "cacc/layers/layers.hpp"
 #include "common/files.hpp"
+#include "error_of.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -280,6 +281,17 @@ BOOST_AUTO_TEST_CASE(log_windows_are_the_loops_windows_of_each_log) {
   BOOST_CHECK_EXCEPTION(jobs::log_windows(other, paths, w, nullptr), Error, [](const Error& e) {
     return std::string(e.what()) == "b.h5: two classes, a.h5 three (cacc-convert --classes)";
   });
+  // The same rule for cacc-train's validation logs: another rate, no labels.
+  TorqueLog v = logs[1];
+  v.sample_rate_hz = 200;
+  BOOST_TEST(test::error_of([&] { jobs::check_same_arm(v, "v.h5", logs[0], "a.h5"); }) ==
+             "v.h5: sampled at 200 Hz, a.h5 at 100 Hz");
+  v = logs[1], v.label.clear();
+  BOOST_TEST(test::error_of([&] {
+               jobs::check_same_arm(v, "v.h5", logs[0], "a.h5", "calibration");
+             }) == "v.h5: no /label: calibration needs labelled logs");
+  BOOST_TEST(
+      test::error_of([&] { jobs::check_same_arm(logs[1], "b.h5", logs[0], "a.h5"); }).empty());
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -380,15 +380,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       for (const auto& p : validation_logs) {
         val_logs.push_back(io::read_log(p));
         const TorqueLog& v = val_logs.back();
-        if (v.label.empty()) throw Error(p + ": no /label: calibration needs labelled logs");
-        if (v.joint_ids != logs.front().joint_ids || v.classes != logs.front().classes ||
-            std::abs(v.sample_rate_hz - logs.front().sample_rate_hz) > 1e-6)
-          throw Error(p + ": joints (" + joint_ids_str(v.joint_ids) + "), " +
-                      class_set_name(v.classes) + " classes, " + data::rate_str(v.sample_rate_hz) +
-                      "; " + train_logs.front() + ": (" + joint_ids_str(logs.front().joint_ids) +
-                      "), " + class_set_name(logs.front().classes) + ", " +
-                      data::rate_str(logs.front().sample_rate_hz) +
-                      ": validation logs must be of the training logs' arm");
+        check_same_arm(v, p, logs.front(), train_logs.front(), "calibration");
         const auto fp = data::recording_fingerprint(v);
         for (std::size_t l = 0; l < logs.size(); ++l)
           if (data::recording_fingerprint(logs[l]) == fp)

@@ -4,10 +4,15 @@
 // to its debounced state. The torques here are synthetic (motion noise, a wiping contact from
 // 1.0 s, an impact at 2.0 s); a robot reads its observer instead.
 //   control_loop [ticks [max_tick_us [rt_priority [cpu]]]]
+//   control_loop --torques FILE [max_tick_us]
 // With rt_priority (1-99) the loop's thread locks memory and runs at that SCHED_FIFO priority,
 // pinned to `cpu` when given (docs/realtime.md); without the rights it says which and exits 1.
 // It fails (exit 1) when the impact is not reported as a Collision within 100 ms (200 ms below
 // 1 kHz), or when a tick took longer than max_tick_us (default: the sample period).
+// With --torques the ticks read a recording of the robot's own instead, one line a tick holding
+// the joints' torques (separated by white space or commas, e.g. the tau_ext columns of a CSV
+// log cut out with `cut`), as fast as they go: every state change is printed, and it fails only
+// on a line it cannot read or a tick slower than max_tick_us.
 #include CACC_MODEL_HEADER
 
 #include "cacc/realtime/stream.hpp"
@@ -18,13 +23,81 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 
 namespace model = cacc_model;
 
+/// Reads line `line` of a torque file into tau: J numbers separated by white space or commas.
+template <std::size_t J>
+bool parse_torques(char* text, std::array<double, J>& tau) {
+  char* p = text;
+  for (std::size_t j = 0; j < J; ++j) {
+    while (*p == ' ' || *p == '\t' || *p == ',') ++p;
+    char* end = nullptr;
+    tau[j] = std::strtod(p, &end);
+    if (end == p) return false;
+    p = end;
+  }
+  while (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r' || *p == '\n') ++p;
+  return *p == '\0';
+}
+
 int main(int argc, char** argv) {
   constexpr int J = model::joints;
   constexpr long period_ms = long(1000.0 / model::sample_rate_hz + 0.5);
+  if (argc > 2 && std::strcmp(argv[1], "--torques") == 0) { // a recording, one line a tick
+    const double max_us = argc > 3 ? std::atof(argv[3]) : 1000.0 * double(period_ms);
+    std::FILE* f = std::fopen(argv[2], "r");
+    if (!f) {
+      std::printf("error: %s: cannot read it\n", argv[2]);
+      return 1;
+    }
+    using Classifier = cacc::rt::StreamingClassifier<model::Net, model::Representation, J>;
+    cacc::rt::StreamConfig cfg;
+    cfg.preprocess = cacc::dsp::parse_preprocess(model::preprocess);
+    cfg.window = model::window_samples;
+    cfg.stuck_ticks = cacc::rt::default_stuck_ms / period_ms; // as cacc-replay's default
+    if constexpr (model::has_operating_point) {
+      cfg.collision_probability = model::collision_probability;
+      cfg.confirm[1] = model::confirm_contact, cfg.confirm[2] = model::confirm_collision;
+      cfg.hold_ticks = model::hold_ticks;
+    }
+    auto clf = std::make_unique<Classifier>(model::weights(), cfg);
+    std::array<double, J> tau{};
+    char line[4096];
+    long t = 0, changes = 0;
+    int state = 0;
+    double worst_us = 0;
+    while (std::fgets(line, sizeof line, f)) {
+      if (!parse_torques(line, tau)) {
+        std::printf("error: %s line %ld: not %d numbers (the joints' torques, in the model's "
+                    "joint order)\n",
+                    argv[2], t + 1, J);
+        std::fclose(f);
+        return 1;
+      }
+      timespec a{}, b{};
+      clock_gettime(CLOCK_MONOTONIC, &a);
+      const auto r = clf->push(tau);
+      clock_gettime(CLOCK_MONOTONIC, &b);
+      worst_us = std::max(worst_us,
+                          double(b.tv_sec - a.tv_sec) * 1e6 + double(b.tv_nsec - a.tv_nsec) / 1e3);
+      if (r.state != state) {
+        std::printf("tick %ld: %s -> %s\n", t, model::state_name(state),
+                    model::state_name(r.state));
+        state = r.state, ++changes;
+      }
+      ++t;
+    }
+    std::fclose(f);
+    std::printf("ticks=%ld max_tick_us=%.1f state_changes=%ld\n", t, worst_us, changes);
+    if (worst_us > max_us) {
+      std::printf("error: the slowest tick took %.1f us (allowed: %.1f)\n", worst_us, max_us);
+      return 1;
+    }
+    return 0;
+  }
   const long ticks = argc > 1 ? std::atol(argv[1]) : 3000 / period_ms;
   const double max_tick_us = argc > 2 ? std::atof(argv[2]) : 1000.0 * double(period_ms);
   constexpr long impact_at = 2000 / period_ms; // the tick of the impact at 2.0 s

@@ -293,10 +293,10 @@ BOOST_AUTO_TEST_CASE(cacc_calibrate_chooses_by_the_stated_rule_and_replay_agrees
              r.output);
   const cv::Mat png = cv::imread(d / "m2.png");
   BOOST_TEST(png.cols == 900);
-  // --start / --end: the slice [1500, 3000) ms of the log only, half its 0.05 minutes: the same
-  // alarm before the collision, now 40 a minute.
-  r = run("cacc-calibrate --model " + model + " --logs " + log + " --start 1500 --end 3000 --out " +
-          d / "m4.h5" + " --max-false-alarms-per-min 50");
+  // --start / --end: the slice [11500, 13000) ms of the log (10 000-12 999 ms) only, half its
+  // 0.05 minutes: the same alarm before the collision, now 40 a minute.
+  r = run("cacc-calibrate --model " + model + " --logs " + log +
+          " --start 11500 --end 13000 --out " + d / "m4.h5" + " --max-false-alarms-per-min 50");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   BOOST_TEST(r.output.find("\ncollision_recall=1.0000 false_alarms_per_min=40.000 "
                            "delay_median_ms=0.0 collisions=1 found=1 false_alarms=1 "

@@ -151,6 +151,48 @@ BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calib
     BOOST_TEST_REQUIRE(r.status == 0, r.output);
     r = run("sh -c '" + d / "loop" + " 300 1000000'");
     BOOST_TEST(has(r.output, "ticks=300 max_tick_us="), r.output);
+    // --torques: the validation log's torques, a line a tick, through the exported header's
+    // loop: it changes state on exactly the ticks where cacc-replay's loop does (its trace).
+    {
+      std::ofstream t(d / "val.tau");
+      char b[32];
+      for (std::size_t i = 0; i < val.samples(); ++i) {
+        for (std::size_t j = 0; j < 6; ++j) {
+          std::snprintf(b, sizeof b, "%s%.17g", j ? "," : "", val.at(i, j));
+          t << b;
+        }
+        t << "\n";
+      }
+    }
+    r = run("sh -c '" + d / "loop" + " --torques " + d / "val.tau" + " 1000000'");
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(has(r.output, "ticks=" + std::to_string(val.samples()) + " max_tick_us="), r.output);
+    std::vector<long> loop_changes, replay_changes;
+    {
+      std::istringstream in(r.output);
+      for (std::string l; std::getline(in, l);)
+        if (l.rfind("tick ", 0) == 0) loop_changes.push_back(std::stol(l.substr(5)));
+    }
+    const auto tr = run("cacc-replay --model " + d / "m.h5" + " --log " + d / "r33.h5" +
+                        " --trace " + d / "trace.csv");
+    BOOST_TEST_REQUIRE(tr.status == 0, tr.output);
+    {
+      std::ifstream in(d / "trace.csv");
+      std::string l;
+      std::getline(in, l); // the header
+      int last = 0;
+      for (long tick = 0; std::getline(in, l); ++tick) {
+        const auto a = l.find(';'), b = l.find(';', a + 1);
+        const int st = std::stoi(l.substr(b + 1, l.find(';', b + 1) - b - 1));
+        if (st != last) replay_changes.push_back(tick), last = st;
+      }
+    }
+    BOOST_TEST(loop_changes == replay_changes);
+    // A line that is not 6 numbers: one line naming the file and the line.
+    std::ofstream(d / "bad.tau") << "1,2,3,4,5,6\n1,2,x\n";
+    r = run("sh -c '" + d / "loop" + " --torques " + d / "bad.tau" + "'");
+    BOOST_TEST(r.status == 1);
+    BOOST_TEST(has(r.output, "bad.tau line 2: not 6 numbers"), r.output);
   }
 }
 

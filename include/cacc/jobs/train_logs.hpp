@@ -34,6 +34,23 @@ struct LogWindows {
   bool own_taper_below_1khz = true;
 };
 
+/// Refuses, in one line naming `path`, a log that is unlabelled (`task` is what needs the labels)
+/// or not of the arm of `ref` (file `ref_path`): other joints (ids, in order), another class set
+/// or another rate. Training logs and validation logs are checked by this one rule.
+inline void check_same_arm(const TorqueLog& log, const std::string& path, const TorqueLog& ref,
+                           const std::string& ref_path, const std::string& task = "training") {
+  if (log.label.empty()) throw Error(path + ": no /label: " + task + " needs labelled logs");
+  if (log.joint_ids != ref.joint_ids)
+    throw Error(path + ": joints (" + joint_ids_str(log.joint_ids) + ") differ from " + ref_path +
+                "'s (" + joint_ids_str(ref.joint_ids) + "): one model reads one arm");
+  if (log.classes != ref.classes)
+    throw Error(path + ": " + class_set_name(log.classes) + " classes, " + ref_path + " " +
+                class_set_name(ref.classes) + " (cacc-convert --classes)");
+  if (std::abs(log.sample_rate_hz - ref.sample_rate_hz) > 1e-6 * ref.sample_rate_hz)
+    throw Error(path + ": sampled at " + data::rate_str(log.sample_rate_hz) + ", " + ref_path +
+                " at " + data::rate_str(ref.sample_rate_hz));
+}
+
 /// The whole-arm windows of `logs` (files `paths`, for messages) as training data; refuses, in
 /// one line naming the file, logs whose joints (ids, in order), rate or class set differ from the
 /// first one's, unlabelled logs, and logs shorter than one window. `out`: progress (null: none).
@@ -45,21 +62,8 @@ inline TrainData log_windows(const std::vector<TorqueLog>& logs,
     throw Error("--logs trains whole-arm networks; '" + w.representation +
                 "' holds one joint a window");
   const TorqueLog& first = logs.front();
-  for (std::size_t l = 0; l < logs.size(); ++l) {
-    const TorqueLog& log = logs[l];
-    const std::string& p = paths.at(l);
-    if (log.label.empty()) throw Error(p + ": no /label: training needs labelled logs");
-    if (log.joint_ids != first.joint_ids)
-      throw Error(p + ": joints (" + joint_ids_str(log.joint_ids) + ") differ from " +
-                  paths.front() + "'s (" + joint_ids_str(first.joint_ids) +
-                  "): one model reads one arm");
-    if (log.classes != first.classes)
-      throw Error(p + ": " + class_set_name(log.classes) + " classes, " + paths.front() + " " +
-                  class_set_name(first.classes) + " (cacc-convert --classes)");
-    if (std::abs(log.sample_rate_hz - first.sample_rate_hz) > 1e-6 * first.sample_rate_hz)
-      throw Error(p + ": sampled at " + data::rate_str(log.sample_rate_hz) + ", " + paths.front() +
-                  " at " + data::rate_str(first.sample_rate_hz));
-  }
+  for (std::size_t l = 0; l < logs.size(); ++l)
+    check_same_arm(logs[l], paths.at(l), first, paths.front());
   data::LogDatasetOptions o;
   const int period = dsp::window_period_ms(first.sample_rate_hz);
   o.spec = data::window_spec_at(first.sample_rate_hz,

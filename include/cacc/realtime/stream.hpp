@@ -121,9 +121,10 @@ public:
     int classified = 0; ///< joints classified on this tick: classified_joint and the next (whole
                         ///< arm: 0 and J, all of them in one window)
     /// Debounced arm state (class id; 3 and above count as Collision), or fault_state while a
-    /// held (non-finite) sample is inside some joint's window.
+    /// sensor fault is inside some joint's window: a held non-finite sample, or a value a stuck
+    /// sensor repeated (StreamConfig::stuck_ticks).
     int state = 0;
-    bool fault = false; ///< a held (non-finite) sample is inside some joint's window
+    bool fault = false; ///< a sensor fault (non-finite, or stuck) is inside some joint's window
   };
 
   StreamingClassifier(const Weights& w, StreamConfig c = {})
