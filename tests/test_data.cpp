@@ -297,7 +297,7 @@ BOOST_AUTO_TEST_CASE(bad_datasets_name_file_and_line) {
   BOOST_TEST(has(error_of(read), "Train.csv line 4: Train/0/gone.png: no such file"));
   // Rows naming files outside the dataset, existing ones too (the audit's ../x.png was read).
   d.write("x.png", "x");
-  for (const std::string outside :
+  for (const std::string& outside :
        {"Train/../../" + fs::path(d.str()).filename().string() + "/x.png",
         std::string("/etc/passwd"), std::string("../x.png")}) {
     d.write("Train.csv", good + "8;6;0;" + outside + "\n");

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -42,6 +43,54 @@ void write_raw(const std::string& path, const std::string& name, std::size_t row
 } // namespace
 
 BOOST_AUTO_TEST_SUITE(log_file)
+
+// libhdf5 wrote through a null pointer when its allocations failed (ulimit -v: a segfault in
+// H5AC_create opening a file, cacc-replay at a 30 MB cap). Read and write a log in children whose
+// address space is capped 1 to 24 MB above what they use, in steps of 192 kB (without the
+// fix, several of them died of SIGSEGV): each either works or fails in one line
+// naming the file, none dies of a signal (not under the sanitizers: their shadow memory does not
+// fit any cap).
+BOOST_AUTO_TEST_CASE(short_of_memory_hdf5_fails_in_one_line_never_a_crash) {
+#ifdef CACC_SANITIZED
+  BOOST_TEST_MESSAGE("skipped under the sanitizers");
+#else
+  const TempDir d;
+  const std::string out = (d.path / "copy.h5").string();
+  int refused = 0, worked = 0;
+  for (std::size_t kb = 1024; kb <= 24 * 1024; kb += 192) {
+    const pid_t child = ::fork();
+    BOOST_REQUIRE(child >= 0);
+    if (child == 0) {
+      std::ifstream statm("/proc/self/statm");
+      std::size_t pages = 0;
+      statm >> pages;
+      const rlim_t cap = rlim_t(pages) * rlim_t(::sysconf(_SC_PAGESIZE)) + (rlim_t(kb) << 10);
+      const rlimit lim{cap, cap};
+      ::setrlimit(RLIMIT_AS, &lim);
+      try {
+        io::write_log(out, io::read_log(fixture()));
+        std::_Exit(0);
+      } catch (const Error& e) {
+        const std::string w = e.what();
+        std::_Exit(has(w, "not enough memory") && (has(w, fixture()) || has(w, out)) ? 1 : 3);
+      } catch (const std::bad_alloc&) {
+        std::_Exit(1); // (the apps: "out of memory: ...", in one line)
+      } catch (...) {
+        std::_Exit(4);
+      }
+    }
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    BOOST_TEST_REQUIRE(WIFEXITED(status),
+                       "+" << kb << " kB: the child died of signal " << WTERMSIG(status));
+    // (Boost.Test's own handler turns a SIGSEGV in the child into exit 201)
+    BOOST_TEST(WEXITSTATUS(status) <= 1, "+" << kb << " kB: exit " << WEXITSTATUS(status));
+    (WEXITSTATUS(status) == 0 ? worked : refused) += 1;
+  }
+  BOOST_TEST(refused > 0); // the smallest caps are too small
+  BOOST_TEST(worked > 0);  // the largest are not
+#endif
+}
 
 BOOST_AUTO_TEST_CASE(reads_a_log_written_by_h5py) {
   const auto log = io::read_log(fixture());

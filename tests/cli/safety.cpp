@@ -57,7 +57,8 @@ BOOST_AUTO_TEST_CASE(outputs_refused_before_the_work_and_nothing_lost) {
 
 // `cacc-replay --json > r.json` on a full disk left an empty file and exit 0.
 BOOST_AUTO_TEST_CASE(a_lost_standard_output_fails_the_run) {
-  for (const std::string& p : {"cacc-replay", "cacc-export", "cacc-dataset"}) {
+  for (const char* name : {"cacc-replay", "cacc-export", "cacc-dataset"}) {
+    const std::string p = name;
     const auto r = run("sh -c '" + std::string(CACC_BIN_DIR) + "/" + p + " --help > /dev/full'");
     BOOST_TEST(r.status == 1, p << ": " << r.output);
     BOOST_TEST(

@@ -5,6 +5,7 @@
 #include "cacc/core/error.hpp"
 
 #include <hdf5.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -72,6 +73,20 @@ inline void quiet() {
   }();
   (void)once;
 }
+/// What HDF5 itself allocates around an open file and a dataset's read or write (its metadata
+/// cache, a chunk cache, a chunk's filter buffers), with room to spare.
+inline constexpr std::size_t hdf5_headroom = std::size_t(16) << 20;
+/// libhdf5 does not check all of its own allocations: short of memory (ulimit -v) it wrote
+/// through a null pointer (SIGSEGV in H5AC_create, opening a file, at a 30 MB cap). The memory
+/// it works in is made sure of first (mapped and released, not malloc'ed: that would raise
+/// malloc's mmap threshold) and, when it is not there, refused in one line naming the file.
+inline void ensure_headroom(const std::string& what, std::size_t bytes = hdf5_headroom) {
+  void* probe = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (probe == MAP_FAILED)
+    throw Error(what + ": not enough memory for the HDF5 library (about " +
+                std::to_string((bytes >> 20) + 1) + " MB more)");
+  ::munmap(probe, bytes);
+}
 inline Handle check(hid_t id, Handle::Closer close, const std::string& what) {
   if (id < 0) throw Error(what);
   return Handle(id, close);
@@ -91,12 +106,14 @@ public:
       throw Error(path + (std::filesystem::is_directory(path, ec) ? ": is a directory, not a file"
                           : std::filesystem::exists(path, ec)     ? ": is not a regular file"
                                                                   : ": no such file"));
+    detail::ensure_headroom(path);
     hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     if (id < 0) throw Error(path + ": not a readable HDF5 file (corrupt or truncated?)");
     return File(Handle(id, H5Fclose), path);
   }
   static File create(const std::string& path) {
     detail::quiet();
+    detail::ensure_headroom(path);
     hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (id < 0) throw Error(path + ": cannot create file");
     File f(Handle(id, H5Fclose), path);
@@ -418,12 +435,14 @@ Array<T> read_array(hid_t loc, const std::string& path, const std::string& where
                                       count.data(), nullptr),
                   where + ": cannot select rows of dataset " + path);
     Handle mem(H5Screate_simple(int(count.size()), count.data(), nullptr), H5Sclose);
+    detail::ensure_headroom(where);
     detail::check(
         H5Dread(ds.get(), native_type<T>(), mem.get(), space.get(), H5P_DEFAULT, a.data.data()),
         where + ": cannot read dataset " + path + " (corrupt or truncated file?)");
     return a;
   }
   a.data.resize(n);
+  if (n > 0) detail::ensure_headroom(where);
   if (n > 0)
     detail::check(H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()),
                   where + ": cannot read dataset " + path + " (corrupt or truncated file?)");
@@ -449,6 +468,7 @@ void write_array(hid_t loc, const std::string& path, const std::vector<std::size
   Handle ds = detail::check(H5Dcreate2(loc, path.c_str(), native_type<T>(), space.get(), lcpl.get(),
                                        dcpl.get(), H5P_DEFAULT),
                             H5Dclose, where + ": cannot create dataset " + path);
+  detail::ensure_headroom(where);
   detail::check(H5Dwrite(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
                 where + ": cannot write dataset " + path);
   detail::check(ds.close(), where + ": cannot write dataset " + path); // (buffered values)
