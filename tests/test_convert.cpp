@@ -7,6 +7,7 @@
 #include "cacc/data/windows.hpp"
 #include "common/files.hpp"
 #include "error_of.hpp"
+#include "memory_cap.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -347,30 +348,20 @@ BOOST_AUTO_TEST_CASE(resampling_short_of_memory_is_refused_not_a_crash) {
   BOOST_TEST_MESSAGE("skipped under the sanitizers");
 #else
   std::vector<double> in(2 * 20000, 0.5);
-  const pid_t child = ::fork();
-  BOOST_REQUIRE(child >= 0);
-  if (child == 0) {
-    std::ifstream statm("/proc/self/statm");
-    std::size_t pages = 0;
-    statm >> pages;
-    // room for the output (3.2 MB), not for soxr's buffers besides it
-    const rlim_t cap = rlim_t(pages) * rlim_t(::sysconf(_SC_PAGESIZE)) + (5u << 20);
-    const rlimit lim{cap, cap};
-    ::setrlimit(RLIMIT_AS, &lim);
+  // room for the output (3.2 MB), not for soxr's buffers besides it
+  const int status = test::wait_status_under_cap(5u << 20, [&] {
     try {
       (void)convert::resample(in, 2, 100, 1000); // 20 000 frames to 200 000: 3.5 MB and more
-      std::_Exit(2);
+      return 2;
     } catch (const Error& e) {
-      std::_Exit(std::string(e.what()).find("not enough memory to resample 20000 samples to "
-                                            "200000") == 0
-                     ? 0
-                     : 3);
+      return std::string(e.what()).find("not enough memory to resample 20000 samples to "
+                                        "200000") == 0
+                 ? 0
+                 : 3;
     } catch (...) {
-      std::_Exit(4);
+      return 4;
     }
-  }
-  int status = 0;
-  ::waitpid(child, &status, 0);
+  });
   BOOST_TEST(WIFEXITED(status), "the child died of signal " << WTERMSIG(status));
   BOOST_TEST(WEXITSTATUS(status) == 0); // 2: resampled anyway, 3: another message, 4: not Error
 #endif

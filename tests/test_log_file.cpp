@@ -5,6 +5,7 @@
 #include "cacc/io/staging.hpp"
 #include "common/files.hpp"
 #include "error_of.hpp"
+#include "memory_cap.hpp"
 
 #include <boost/test/unit_test.hpp>
 
@@ -58,29 +59,19 @@ BOOST_AUTO_TEST_CASE(short_of_memory_hdf5_fails_in_one_line_never_a_crash) {
   const std::string out = (d.path / "copy.h5").string();
   int refused = 0, worked = 0;
   for (std::size_t kb = 1024; kb <= 24 * 1024; kb += 192) {
-    const pid_t child = ::fork();
-    BOOST_REQUIRE(child >= 0);
-    if (child == 0) {
-      std::ifstream statm("/proc/self/statm");
-      std::size_t pages = 0;
-      statm >> pages;
-      const rlim_t cap = rlim_t(pages) * rlim_t(::sysconf(_SC_PAGESIZE)) + (rlim_t(kb) << 10);
-      const rlimit lim{cap, cap};
-      ::setrlimit(RLIMIT_AS, &lim);
+    const int status = test::wait_status_under_cap(kb << 10, [&] {
       try {
         io::write_log(out, io::read_log(fixture()));
-        std::_Exit(0);
+        return 0;
       } catch (const Error& e) {
         const std::string w = e.what();
-        std::_Exit(has(w, "not enough memory") && (has(w, fixture()) || has(w, out)) ? 1 : 3);
+        return has(w, "not enough memory") && (has(w, fixture()) || has(w, out)) ? 1 : 3;
       } catch (const std::bad_alloc&) {
-        std::_Exit(1); // (the apps: "out of memory: ...", in one line)
+        return 1; // (the apps: "out of memory: ...", in one line)
       } catch (...) {
-        std::_Exit(4);
+        return 4;
       }
-    }
-    int status = 0;
-    ::waitpid(child, &status, 0);
+    });
     BOOST_TEST_REQUIRE(WIFEXITED(status),
                        "+" << kb << " kB: the child died of signal " << WTERMSIG(status));
     // (Boost.Test's own handler turns a SIGSEGV in the child into exit 201)
