@@ -442,10 +442,11 @@ Array<T> read_array(hid_t loc, const std::string& path, const std::string& where
     return a;
   }
   a.data.resize(n);
-  if (n > 0) detail::ensure_headroom(where);
-  if (n > 0)
+  if (n > 0) {
+    detail::ensure_headroom(where);
     detail::check(H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()),
                   where + ": cannot read dataset " + path + " (corrupt or truncated file?)");
+  }
   return a;
 }
 

@@ -69,7 +69,9 @@ struct ModelLoop {
   /// The joints a tick takes: a whole-arm network's own (exactly); a one-joint network's loop,
   /// any arm of 1 to this many.
   int joints = loop_joints;
-  bool whole_arm_window = false; ///< one window of all joints (the representation's)
+  /// One window of all joints (the representation's): the whole-arm schedule, the only one such
+  /// a network's loop has.
+  bool whole_arm_window() const noexcept { return schedule == "whole-arm"; }
 
   /// Its windows: rate, length, lead (the recipe's).
   const data::WindowSpec& spec() const noexcept { return recipe.window; }
@@ -85,11 +87,11 @@ struct ModelLoop {
   /// Refuses a log of another joint count than the loop's (a one-joint network's: more than it
   /// takes), naming both.
   void check_joints(const TorqueLog& l, const std::string& path) const {
-    if (whole_arm_window ? l.joints() != std::size_t(joints)
-                         : l.joints() < 1 || l.joints() > std::size_t(joints))
+    if (whole_arm_window() ? l.joints() != std::size_t(joints)
+                           : l.joints() < 1 || l.joints() > std::size_t(joints))
       throw Error(path + ": " + std::to_string(l.joints()) + " joints (" +
                   joint_ids_str(l.joint_ids) + "); the model's loop (" + net + ") takes " +
-                  (whole_arm_window ? "" : "1 to ") + std::to_string(joints) +
+                  (whole_arm_window() ? "" : "1 to ") + std::to_string(joints) +
                   (recipe.joint_ids.empty() ? "" : " (" + joint_ids_str(recipe.joint_ids) + ")"));
   }
   /// The log read at `path` as the loop takes it: its columns in the model's joint order
@@ -133,7 +135,6 @@ inline ModelLoop loop_for(OpenedModel o, const std::string& path,
                  : it->all_joints  ? "all-joints"
                                    : "round-robin";
   out.joints = it->joints;
-  out.whole_arm_window = it->whole_arm != nullptr;
   out.run = out.schedule == "whole-arm"     ? it->whole_arm
             : out.schedule == "all-joints"  ? it->all_joints
             : out.schedule == "round-robin" ? it->round_robin
