@@ -348,7 +348,10 @@ BOOST_AUTO_TEST_CASE(predict_without_arguments_runs_the_main_job) {
   const std::string summary((std::istreambuf_iterator<char>(sum)), {});
   BOOST_TEST(summary.find("\ncollision_recall=") != std::string::npos, summary);
 
-  // The same loop on a log file, against cacc-replay.
+  // The same loop on a log file, against cacc-replay: the Release build's check (under the
+  // sanitizers a log file goes through cacc-predict in shipped_image_model; this half took half
+  // of the test's 150 s there).
+  if (sanitized) return;
   simulate(d, 3003);
   const auto p = run("cacc-predict --input " + d / "s3003.h5" + " --output " + d / "p");
   const auto q = run("cacc-replay --log " + d / "s3003.h5");
