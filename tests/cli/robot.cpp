@@ -196,4 +196,47 @@ BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calib
   }
 }
 
+// The apps compile the whole-arm network for 6 and 7 joints, three classes and two: cacc-train
+// --logs picks the member that fits the logs, and the loop runs it. (One epoch each: the path.)
+BOOST_AUTO_TEST_CASE(the_apps_train_and_run_six_and_seven_joint_arms_with_two_classes_or_three) {
+  TempDir d;
+  for (int s : {1, 2}) {
+    const std::string n = std::to_string(s);
+    // Six joints, three classes: the simulator's own 100 Hz logs of the six-joint arm.
+    auto r = run("cacc-simulate --arm six --seed 3" + n + " --rate-hz 100 --out " +
+                 d / ("six" + n + ".h5"));
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    // Seven joints, two classes: the seven-joint arm's logs as text, Contact read as No Contact.
+    r = run("cacc-simulate --seed 4" + n + " --rate-hz 100 --out " + d / ("s" + n + ".h5"));
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    write_text(io::read_log(d / ("s" + n + ".h5")), d / ("s" + n + ".txt"));
+    r = run("cacc-convert --input " + d / ("s" + n + ".txt") +
+            " --no-header --time-column 1 --columns 2 3 4 5 6 7 8 --label-column 9 "
+            "--label-map 1=no_contact --out " +
+            d / ("seven" + n + ".h5"));
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(has(r.output, "7 joints, 100 Hz"), r.output);
+    BOOST_TEST(has(r.output, "(two classes)"), r.output);
+  }
+  struct Case {
+    const char *arm, *network, *input, *output;
+  };
+  for (const Case c :
+       {Case{"six", "ProfileArmDetrend6Net", "input(1,129,13)", "dense(3,linear)"},
+        Case{"seven", "ProfileArmDetrend7x2Net", "input(1,129,15)", "dense(2,linear)"}}) {
+    const std::string arm = c.arm, model = d / (arm + "-m.h5");
+    // One epoch, validation on the second log: the path, not the figures.
+    auto r = run("cacc-train --logs " + d / (arm + "1.h5") + " " + d / (arm + "2.h5") +
+                 " --epochs 1 --ensemble 1 --model " + model);
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    const auto info = io::read_model_info(model);
+    BOOST_TEST(has(info.topology, c.input), info.topology);
+    BOOST_TEST(has(info.topology, c.output), info.topology);
+    r = run("cacc-replay --model " + model + " --log " + d / (arm + "2.h5"));
+    BOOST_TEST_REQUIRE(r.status == 0, r.output);
+    BOOST_TEST(has(r.output, std::string("network=") + c.network + " "), r.output);
+    BOOST_TEST(has(r.output, "schedule=whole-arm"), r.output);
+  }
+}
+
 BOOST_AUTO_TEST_SUITE_END()

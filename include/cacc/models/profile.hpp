@@ -41,12 +41,11 @@ using ProfileArmNet = ProfileArmNetT<>;
 template <int Classes = 3, int J = 7>
 using ProfileArmDetrendNetT = ProfileFamily<profile_bins, 2 * J + 1, 32, 32, 32, Classes>;
 using ProfileArmDetrendNet = ProfileArmDetrendNetT<>;
-/// For arms of 6 joints (UR, Doosan, Kinova Gen3 lite, xArm 6): three classes and two (the apps'
-/// catalogue compiles the two-class one: registry/catalogue.hpp).
+/// For arms of 6 joints (UR, Doosan, Kinova Gen3 lite, xArm 6): three classes and two (both in the
+/// apps' catalogue, registry/catalogue.hpp).
 using ProfileArmDetrend6Net = ProfileArmDetrendNetT<3, 6>;
 using ProfileArmDetrend6x2Net = ProfileArmDetrendNetT<2, 6>;
-/// For arms of 7 joints whose labels say only "collision" (two classes; not in the apps'
-/// catalogue: registry/catalogue.hpp says how to add it).
+/// For arms of 7 joints whose labels say only "collision" (two classes; in the apps' catalogue).
 using ProfileArmDetrend7x2Net = ProfileArmDetrendNetT<2, 7>;
 
 } // namespace cacc::models

@@ -70,12 +70,13 @@ using Networks = std::tuple<
   CACC_NETWORK(models::ProfileAbsNet, "profile_abs", Loop<ProfileAbs, round_robin | all_joints>),
   CACC_NETWORK(models::ProfileArmNet, "profile_arm", Loop<Arm, whole_arm>),
   CACC_NETWORK(models::ProfileArmDetrendNet, "profile_arm_detrend", Loop<ArmDetrend, whole_arm>),
+  CACC_NETWORK(models::ProfileArmDetrend7x2Net, "profile_arm_detrend", Loop<ArmDetrend, whole_arm>),
+  CACC_NETWORK(models::ProfileArmDetrend6Net, "profile_arm_detrend", Loop<ArmDetrend6, whole_arm>),
   CACC_NETWORK(models::ProfileArmDetrend6x2Net, "profile_arm_detrend", Loop<ArmDetrend6, whole_arm>)
 >;
-// (A 6-joint arm with three classes, models::ProfileArmDetrend6Net, or a 7-joint one with two,
-// models::ProfileArmDetrend7x2Net: one more line above each. Every entry costs the programs'
-// build and CI about 40 s of compiling; the one here is what was measured on a real arm,
-// docs/real-robot.md.)
+// (The whole-arm network for arms of 6 and 7 joints, three classes and two: cacc-train --logs
+// picks the one that fits the logs. Another joint count is one line here, or cacc-export's header
+// in a program of one's own. Every entry costs the programs' build about 15 s of compiling.)
 // clang-format on
 #undef CACC_NETWORK
 
