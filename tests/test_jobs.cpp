@@ -198,6 +198,12 @@ BOOST_AUTO_TEST_CASE(refusals_come_before_any_training) {
   wrong = d;
   wrong.recipe.classes = {"No Contact", "Collision"};
   BOOST_CHECK_EXCEPTION(jobs::run_training(a, wrong, ops), Error, says("2 classes"));
+  // One group (a log, a run): the validation part, whole groups, would take all of it.
+  wrong = d;
+  std::fill(wrong.group.begin(), wrong.group.end(), 7);
+  BOOST_CHECK_EXCEPTION(jobs::run_training(a, wrong, ops), Error,
+                        says("toy: the validation part holds out whole groups (logs, runs or time "
+                             "blocks) and took all 1 of them"));
   a.max_memory_mb = 1e-3;
   BOOST_CHECK_EXCEPTION(jobs::run_training(a, d, ops), Error, says("needs about"));
   BOOST_TEST(fs::is_empty(dir.path));

@@ -306,6 +306,9 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       throw Error("--validation-logs needs --logs (cacc-calibrate chooses a dataset-trained "
                   "model's operating point)");
     if (dataset.empty() && !from_logs) throw Error("--dataset (or --logs) is required");
+    if (train_logs.size() == 1 && a.validation_fraction > 0)
+      throw Error("--logs: one log, and the validation part holds out whole logs: give two or "
+                  "more, or --validation-fraction 0 to train on all of it without validation");
     for (int i = 0; i < argc; ++i) a.command += (i ? " " : "") + std::string(argv[i]);
     a.optimiser = [&] {
       auto c = train::OptimiserConfig::keras(train::OptimiserConfig::parse(optimiser));

@@ -237,6 +237,22 @@ BOOST_AUTO_TEST_CASE(the_apps_train_and_run_six_and_seven_joint_arms_with_two_cl
     BOOST_TEST(has(r.output, std::string("network=") + c.network + " "), r.output);
     BOOST_TEST(has(r.output, "schedule=whole-arm"), r.output);
   }
+  // One log: the validation part, whole logs, would take all of it; said in one line. Without a
+  // validation part every window trains.
+  auto r = run("cacc-train --logs " + d / "six1.h5" + " --epochs 1 --ensemble 1 --model " +
+               d / "one.h5");
+  BOOST_TEST(r.status == 1, r.output);
+  BOOST_TEST(has(r.output, "--logs: one log, and the validation part holds out whole logs"),
+             r.output);
+  BOOST_TEST(lines(r.output) == 1u, r.output);
+  BOOST_TEST(!std::filesystem::exists(d / "one.h5"));
+  r = run("cacc-train --logs " + d / "six1.h5" + " " + d / "six2.h5" +
+          " --validation-fraction 0 --epochs 1 --ensemble 1 --model " + d / "all.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const auto at = r.output.find("cutting ");
+  BOOST_TEST_REQUIRE(at != std::string::npos, r.output);
+  const std::string windows = r.output.substr(at + 8, r.output.find(' ', at + 8) - at - 8);
+  BOOST_TEST(has(r.output, "\nmodel: " + windows + " training samples, 0 validation\n"), r.output);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -263,6 +263,14 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
   // The validation part of the final model (below): groups, as many folds as 1 / fraction.
   const int vk = std::max(2, int(std::lround(1.0 / std::max(a.validation_fraction, 1e-3))));
   const auto stop_fold = data::folds_of_groups(d.group, d.y, classes, vk, unsigned(a.seed) + 17);
+  if (a.validation_fraction > 0 && std::find_if(stop_fold.begin(), stop_fold.end(),
+                                                [](int f) { return f != 0; }) == stop_fold.end()) {
+    const std::size_t groups = std::set<std::int64_t>(d.group.begin(), d.group.end()).size();
+    throw Error(d.source + ": the validation part holds out whole groups (logs, runs or time " +
+                "blocks) and took all " + std::to_string(groups) +
+                " of them, leaving nothing to train on: give more, or --validation-fraction 0 " +
+                "to train on all without validation");
+  }
 
   // Cross-validation over whole groups (or, to show the leak, random folds), joints, (joint,
   // class) pairs or runs (cacc/data/cross_validation.hpp): one model per fold, trained on the
@@ -341,9 +349,14 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
   }
 
   // The model: trained on the training part, early-stopped on a grouped validation part.
+  // Without a validation part (--validation-fraction 0) it trains on every sample.
   detail::Split tr, va;
-  detail::take(d, stop_fold, 0, false, tr);
-  detail::take(d, stop_fold, 0, true, va);
+  if (a.validation_fraction > 0) {
+    detail::take(d, stop_fold, 0, false, tr);
+    detail::take(d, stop_fold, 0, true, va);
+  } else {
+    tr.x = d.x, tr.y = d.y;
+  }
   fo.checkpoint = a.checkpoint, fo.resume = a.resume;
   std::vector<Weights> members;
   std::vector<train::History> histories;
