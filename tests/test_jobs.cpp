@@ -209,6 +209,19 @@ BOOST_AUTO_TEST_CASE(refusals_come_before_any_training) {
   BOOST_TEST(fs::is_empty(dir.path));
 }
 
+BOOST_AUTO_TEST_CASE(a_family_member_is_picked_by_the_data_shape_and_classes) {
+  using Two = Sequential<Input<4, 4, 1>, Flatten, Dense<2>, Softmax>;
+  using Wide = Sequential<Input<4, 8, 1>, Flatten, Dense<3>, Softmax>;
+  const std::vector<jobs::TrainNet> nets = {jobs::train_net<Flat>("toy", "cacc::Flat"),
+                                            jobs::train_net<Two>("toy", "cacc::Two"),
+                                            jobs::train_net<Wide>("wide", "cacc::Wide")};
+  BOOST_TEST(jobs::family_member(nets, "toy", DynShape{4, 4, 1}, 3) == &nets[0]);
+  BOOST_TEST(jobs::family_member(nets, "toy", DynShape{4, 4, 1}, 2) == &nets[1]);
+  BOOST_TEST(jobs::family_member(nets, "toy", DynShape{4, 8, 1}, 3) == nullptr); // Wide's name
+  BOOST_TEST(jobs::family_member(nets, "toy", DynShape{4, 4, 1}, 4) == nullptr);
+  BOOST_TEST(jobs::family_members(nets, "toy") == "Flat (4x4x1 in, 3 out), Two (4x4x1 in, 2 out)");
+}
+
 BOOST_AUTO_TEST_CASE(the_default_recipe_fills_in_what_no_flag_gave) {
   static const auto shipped = [] { return std::string("shipped.h5"); };
   const jobs::DefaultRecipe recipe{

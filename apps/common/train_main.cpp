@@ -393,6 +393,18 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
       LogWindows w;
       w.threads = a.threads, w.seed = a.seed, w.window_ms = window_ms;
       w.representation = net == "profile_arm" ? "profile_arm" : "profile_arm_detrend";
+      { // a network for this arm and class set, before the windows are cut
+        const TorqueLog& l = logs.front();
+        const auto shape = dsp::make_window_tensor(w.representation, {}, int(l.joints()))->shape();
+        const std::size_t classes = class_names(l.classes).size();
+        if (!family_member(nets, net, shape, classes))
+          throw Error("--logs: " + std::to_string(l.joints()) + " joints, " +
+                      class_set_name(l.classes) + " classes (" + shape.str() +
+                      " windows): no --net " + net + " compiled into this program takes them (" +
+                      family_members(nets, net) +
+                      "); another arm is one line in include/cacc/registry/catalogue.hpp "
+                      "(docs/real-robot.md)");
+      }
       d = log_windows(logs, train_logs, w);
     } else {
       d = load_split(dataset, format, "Train", pp, ops.topology.input, cache);
@@ -400,14 +412,8 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     if (d.y.empty()) throw Error(dataset + ": no Train samples");
     // --net names a family: its member for the dataset's joints and classes (profile_arm_detrend
     // for 6 or 7 joints, two classes or three).
-    const TrainNet* fits = chosen;
-    for (const auto& n : nets)
-      if (n.name == net && n.ops().topology.input == d.shape &&
-          n.ops().outputs == d.recipe.classes.size()) {
-        fits = &n;
-        break;
-      }
-    if (fits != chosen) chosen = fits, ops = chosen->ops();
+    if (const TrainNet* fits = family_member(nets, net, d.shape, d.recipe.classes.size()))
+      chosen = fits, ops = chosen->ops();
     ModelRecipe init_recipe;
     if (!a.init.empty()) {
       io::Model m = io::load_model(a.init, ops.topology); // names the file on a mismatch

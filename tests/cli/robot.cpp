@@ -127,6 +127,19 @@ BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calib
                            "(ProfileArmDetrend6x2Net) takes 6 (0 1 2 3 4 5)"),
              r.output);
   BOOST_TEST(lines(r.output) == 1u, r.output);
+  // ... and trained on: no five-joint network is compiled in, said before any window is cut.
+  r = run("cacc-convert --input " + d / "s32.txt" +
+          " --no-header --time-column 1 --columns 2 3 4 5 6 --label-column 8 "
+          "--label-map 1=no_contact --resample-hz 100 --out " +
+          d / "five2.h5");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  r = run("cacc-train --logs " + d / "five.h5" + " " + d / "five2.h5" + " --model " + d / "f.h5");
+  BOOST_TEST(r.status == 1, r.output);
+  BOOST_TEST(has(r.output, "error: --logs: 5 joints, two classes (1x129x11 windows): no --net "
+                           "profile_arm_detrend compiled into this program takes them ("),
+             r.output);
+  BOOST_TEST(has(r.output, "ProfileArmDetrend6x2Net (1x129x13 in, 2 out)"), r.output);
+  BOOST_TEST(!has(r.output, "cutting"), r.output);
 
   // The exported header builds the same network.
   r = run("cacc-export --model " + d / "m.h5" + " --out " + d / "m.hpp");

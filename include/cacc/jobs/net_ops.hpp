@@ -15,6 +15,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cacc::jobs {
@@ -77,6 +78,31 @@ struct TrainNet {
   std::string name, type; ///< a short name (cacc-train --net) and the C++ type
   NetOps (*ops)();        ///< net_ops<Net>, instantiated in the network's own translation unit
 };
+
+/// The network named `name` whose input is `shape` and whose outputs are `classes`: several
+/// share a name, a family (profile_arm_detrend for 6 and 7 joints, two classes or three), and
+/// the data picks the member. nullptr: none fits.
+inline const TrainNet* family_member(std::span<const TrainNet> nets, std::string_view name,
+                                     const DynShape& shape, std::size_t classes) {
+  for (const auto& n : nets)
+    if (n.name == name) {
+      const NetOps o = n.ops();
+      if (o.topology.input == shape && o.outputs == classes) return &n;
+    }
+  return nullptr;
+}
+
+/// The family's members for a message: "ProfileArmDetrendNet (1x129x15 in, 3 out), ...".
+inline std::string family_members(std::span<const TrainNet> nets, std::string_view name) {
+  std::string s;
+  for (const auto& n : nets)
+    if (n.name == name) {
+      const NetOps o = n.ops();
+      s += (s.empty() ? "" : ", ") + n.type.substr(n.type.rfind(':') + 1) + " (" +
+           o.topology.input.str() + " in, " + std::to_string(o.outputs) + " out)";
+    }
+  return s;
+}
 
 /// The entry of network type Net.
 template <class Net>
