@@ -278,16 +278,15 @@ Counts counts_of(const std::string& out) {
 BOOST_AUTO_TEST_CASE(detects_collisions_in_logs_it_never_saw_at_its_own_operating_point) {
   // docs/default-model.md: trained on simulated seeds 5001-5192 and calibrated on 8001-8012; these
   // seeds are new to it. Plain cacc-replay, no flag: the operating point is the model's. The
-  // sanitizer build replays one task of the first log (about 30 s) instead of two 5-minute logs,
-  // too few collisions to hold the model to its figures: that is the Release build's check.
+  // Release build's check: under the sanitizers the default model's loop runs in
+  // predict_without_arguments_runs_the_main_job and cli.cacc_replay (this test took 47 s there).
+  if (sanitized) return;
   TempDir d;
   const std::string model = std::string(CACC_SOURCE_DIR) + "/models/default.h5";
   Counts all;
   for (int s : {3001, 3002}) {
-    if (sanitized && s > 3001) break; // the figures are the Release build's check
     const std::string log = d / ("s" + std::to_string(s) + ".h5");
-    auto r = run("cacc-simulate --seed " + std::to_string(s) +
-                 (sanitized ? "" : " --duration 300") + " --out " + log);
+    auto r = run("cacc-simulate --seed " + std::to_string(s) + " --duration 300 --out " + log);
     BOOST_TEST_REQUIRE(r.status == 0, r.output);
     r = run("cacc-replay --log " + log + " --model " + model);
     BOOST_TEST_REQUIRE(r.status == 0, r.output);
@@ -302,10 +301,8 @@ BOOST_AUTO_TEST_CASE(detects_collisions_in_logs_it_never_saw_at_its_own_operatin
   BOOST_TEST_MESSAGE("default model, seeds 3001-3002: recall "
                      << recall << " (" << all.found << " of " << all.collisions << "), " << rate
                      << " false alarms a minute");
-  if (!sanitized) {
-    BOOST_TEST(recall >= CACC_DEFAULT_MODEL_MIN_RECALL, "recall " << recall);
-    BOOST_TEST(rate <= CACC_DEFAULT_MODEL_MAX_FALSE_ALARMS_PER_MIN, "false alarms " << rate);
-  }
+  BOOST_TEST(recall >= CACC_DEFAULT_MODEL_MIN_RECALL, "recall " << recall);
+  BOOST_TEST(rate <= CACC_DEFAULT_MODEL_MAX_FALSE_ALARMS_PER_MIN, "false alarms " << rate);
 }
 
 // The main job: the default model in the loop over the built-in log (under the sanitizers one

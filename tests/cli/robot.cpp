@@ -219,7 +219,9 @@ BOOST_AUTO_TEST_CASE(the_apps_train_and_run_six_and_seven_joint_arms_with_two_cl
     auto r = run("cacc-simulate --arm six --seed 3" + n + " --rate-hz 100 --out " +
                  d / ("six" + n + ".h5"));
     BOOST_TEST_REQUIRE(r.status == 0, r.output);
-    // Seven joints, two classes: the seven-joint arm's logs as text, Contact read as No Contact.
+    // Seven joints, two classes: the seven-joint arm's logs as text, Contact read as No Contact
+    // (the Release build's: under the sanitizers the six-joint arm runs the same code).
+    if (sanitized) continue;
     r = run("cacc-simulate --seed 4" + n + " --rate-hz 100 --out " + d / ("s" + n + ".h5"));
     BOOST_TEST_REQUIRE(r.status == 0, r.output);
     write_text(io::read_log(d / ("s" + n + ".h5")), d / ("s" + n + ".txt"));
@@ -238,6 +240,7 @@ BOOST_AUTO_TEST_CASE(the_apps_train_and_run_six_and_seven_joint_arms_with_two_cl
        {Case{"six", "ProfileArmDetrend6Net", "input(1,129,13)", "dense(3,linear)"},
         Case{"seven", "ProfileArmDetrend7x2Net", "input(1,129,15)", "dense(2,linear)"}}) {
     const std::string arm = c.arm, model = d / (arm + "-m.h5");
+    if (sanitized && arm == "seven") continue;
     // One epoch, validation on the second log: the path, not the figures.
     auto r = run("cacc-train --logs " + d / (arm + "1.h5") + " " + d / (arm + "2.h5") +
                  " --epochs 1 --ensemble 1 --model " + model);
