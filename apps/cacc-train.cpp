@@ -11,7 +11,8 @@
 using namespace cacc;
 
 namespace {
-/// --validation-logs: the operating point chosen on them, written into the model.
+/// --validation-logs: the operating point chosen on them, written into the model (train_main
+/// moves it into place).
 void calibrate(const std::string& model, std::vector<TorqueLog> logs,
                const std::vector<std::string>& paths, double max_alarms_per_min) {
   const auto c = registry::calibrate_model_file(model, std::move(logs), paths, max_alarms_per_min);
@@ -22,7 +23,6 @@ void calibrate(const std::string& model, std::vector<TorqueLog> logs,
               r.detection.recall(), r.detection.false_alarms_per_min(), r.detection.delay_median(),
               r.detection.delay_p95(), r.detection.collisions, r.detection.found(),
               r.detection.alarms, r.detection.minutes);
-  std::printf("wrote the operating point into %s\n", model.c_str());
 }
 } // namespace
 

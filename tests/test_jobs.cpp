@@ -219,7 +219,8 @@ BOOST_AUTO_TEST_CASE(a_family_member_is_picked_by_the_data_shape_and_classes) {
   BOOST_TEST(jobs::family_member(nets, "toy", DynShape{4, 4, 1}, 2) == &nets[1]);
   BOOST_TEST(jobs::family_member(nets, "toy", DynShape{4, 8, 1}, 3) == nullptr); // Wide's name
   BOOST_TEST(jobs::family_member(nets, "toy", DynShape{4, 4, 1}, 4) == nullptr);
-  BOOST_TEST(jobs::family_members(nets, "toy") == "Flat (4x4x1 in, 3 out), Two (4x4x1 in, 2 out)");
+  BOOST_TEST(jobs::family_members(nets, "toy") ==
+             "cacc::Flat (4x4x1 in, 3 out), cacc::Two (4x4x1 in, 2 out)");
 }
 
 BOOST_AUTO_TEST_CASE(the_default_recipe_fills_in_what_no_flag_gave) {

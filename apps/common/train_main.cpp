@@ -5,6 +5,7 @@
 #include "train_main.hpp"
 
 #include "cacc/codegen/model_header.hpp"
+#include "cacc/eval/detection.hpp"
 #include "cacc/io/log_file.hpp"
 #include "cacc/jobs/train_data.hpp"
 #include "cacc/jobs/train_logs.hpp"
@@ -357,6 +358,15 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     // Every output can be written, checked before any data is read or any epoch runs.
     for (const std::string* p : {&a.model, &a.result, &a.checkpoint})
       if (!p->empty() && !(p == &a.checkpoint && a.resume)) io::check_writable(*p);
+    // With --validation-logs the model is finished only with its operating point: until then it
+    // is M.uncalibrated.h5, and a run whose calibration fails leaves an earlier M.h5 as it was.
+    if (!validation_logs.empty() && !a.model.empty()) {
+      if (!calibrate) throw Error("--validation-logs: this program has no real-time loop");
+      const std::string& m = a.model;
+      a.staged_model =
+          (m.size() > 3 && m.ends_with(".h5") ? m.substr(0, m.size() - 3) : m) + ".uncalibrated.h5";
+      io::check_writable(a.staged_model);
+    }
     // --init of a model of another network is refused before the data is read.
     if (!a.init.empty()) {
       const std::string topology = io::read_model_info(a.init).topology;
@@ -390,6 +400,18 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
             throw Error("--validation-logs: " + p + " holds the same recording as " +
                         train_logs[l] + ": the operating point would be chosen on training data");
       }
+      // The operating point is chosen on collisions: logs without one are refused before the
+      // training, not after it.
+      if (!val_logs.empty() && std::none_of(val_logs.begin(), val_logs.end(), [](const auto& v) {
+            return std::any_of(v.label.begin(), v.label.end(),
+                               [](auto y) { return eval::is_collision(y); });
+          }))
+        throw Error(
+            "--validation-logs: " +
+            (validation_logs.size() == 1
+                 ? validation_logs.front() + " holds no"
+                 : "none of the " + std::to_string(validation_logs.size()) + " logs holds a") +
+            " labelled collision: the operating point is chosen on them");
       LogWindows w;
       w.threads = a.threads, w.seed = a.seed, w.window_ms = window_ms;
       w.representation = net == "profile_arm" ? "profile_arm" : "profile_arm_detrend";
@@ -433,11 +455,19 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
                     dsp::to_string(pp));
     }
     run_training(a, d, ops);
-    if (!val_logs.empty() && !a.model.empty()) {
-      if (!calibrate) throw Error("--validation-logs: this program has no real-time loop");
+    if (!a.staged_model.empty()) {
       std::printf("choosing the operating point on %zu validation logs\n", val_logs.size());
       std::fflush(stdout);
-      calibrate(a.model, std::move(val_logs), validation_logs, max_alarms);
+      try {
+        calibrate(a.staged_model, std::move(val_logs), validation_logs, max_alarms);
+      } catch (const std::exception& e) {
+        throw Error(cli::what(e) + "; the trained model is kept as " + a.staged_model +
+                    ", without an operating point (cacc-calibrate --model " + a.staged_model +
+                    " chooses one at another --max-false-alarms-per-min), and " + a.model +
+                    " was not written");
+      }
+      std::filesystem::rename(a.staged_model, a.model);
+      std::printf("wrote the model with its operating point: %s\n", a.model.c_str());
     }
     return 0;
   } catch (const std::exception& e) {

@@ -104,6 +104,46 @@ BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calib
   BOOST_TEST(has(info.topology, "input(1,129,13)"), info.topology);
   BOOST_TEST(has(info.topology, "dense(2,linear);softmax"), info.topology);
 
+  // Validation logs without a labelled collision are refused before any window is cut.
+  {
+    io::TorqueLog quiet = val;
+    std::fill(quiet.label.begin(), quiet.label.end(), std::uint8_t(0));
+    io::write_log(d / "quiet.h5", quiet);
+    r = run("cacc-train --logs " + d / "r31.h5" + " " + d / "r32.h5" + " --validation-logs " +
+            d / "quiet.h5" + " --epochs 1 --ensemble 1 --model " + d / "q.h5");
+    BOOST_TEST(r.status == 1, r.output);
+    BOOST_TEST(has(r.output, "error: --validation-logs: " + d / "quiet.h5" +
+                                 " holds no labelled collision: the operating point is chosen on "
+                                 "them"),
+               r.output);
+    BOOST_TEST(!has(r.output, "cutting"), r.output);
+    BOOST_TEST(!std::filesystem::exists(d / "q.h5"));
+  }
+  // A run whose calibration fails leaves an earlier model where it was and keeps the trained one
+  // beside it, named as what it is. (Torques held constant: the network's output is the same
+  // on every window, so no operating point finds a collision without a false alarm.)
+  if (!sanitized) {
+    io::TorqueLog flat = val;
+    for (std::size_t i = 0; i < flat.tau.size(); ++i) flat.tau[i] = 0.5 + double(i % 2) * 1e-9;
+    io::write_log(d / "flat.h5", flat);
+    std::ofstream(d / "old.h5") << "an earlier model";
+    r = run("cacc-train --logs " + d / "r31.h5" + " " + d / "r32.h5" + " --validation-logs " +
+            d / "flat.h5" + " --epochs 1 --ensemble 1 --max-false-alarms-per-min 0 --model " +
+            d / "old.h5");
+    BOOST_TEST(r.status == 1, r.output);
+    BOOST_TEST(has(r.output, "no operating point finds a collision of the validation logs at most "
+                             "0 false alarms a minute; the trained model is kept as " +
+                                 d / "old.uncalibrated.h5" + ", without an operating point"),
+               r.output);
+    BOOST_TEST(has(r.output, d / "old.h5" + " was not written"), r.output);
+    std::ifstream old(d / "old.h5");
+    std::string kept;
+    std::getline(old, kept);
+    BOOST_TEST(kept == "an earlier model");
+    const auto u = io::read_model_info(d / "old.uncalibrated.h5");
+    BOOST_TEST(!recipe_of(u.metadata, u.classes, "u").operating_point.has_value());
+  }
+
   // Pooled over two logs: a line a log, and the pool is their sum.
   r = run("cacc-replay --model " + d / "m.h5" + " --logs " + d / "r33.h5" + " " + d / "r31.h5");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);

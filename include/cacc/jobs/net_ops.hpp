@@ -92,14 +92,15 @@ inline const TrainNet* family_member(std::span<const TrainNet> nets, std::string
   return nullptr;
 }
 
-/// The family's members for a message: "ProfileArmDetrendNet (1x129x15 in, 3 out), ...".
+/// The family's members for a message, by their C++ type as --help names them:
+/// "cacc::models::ProfileArmDetrendNet (1x129x15 in, 3 out), ...".
 inline std::string family_members(std::span<const TrainNet> nets, std::string_view name) {
   std::string s;
   for (const auto& n : nets)
     if (n.name == name) {
       const NetOps o = n.ops();
-      s += (s.empty() ? "" : ", ") + n.type.substr(n.type.rfind(':') + 1) + " (" +
-           o.topology.input.str() + " in, " + std::to_string(o.outputs) + " out)";
+      s += (s.empty() ? "" : ", ") + n.type + " (" + o.topology.input.str() + " in, " +
+           std::to_string(o.outputs) + " out)";
     }
   return s;
 }

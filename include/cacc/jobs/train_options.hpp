@@ -34,6 +34,10 @@ struct TrainData {
 
 struct TrainArgs {
   std::string model, log_dir, command, checkpoint;
+  /// Where the model file is written when a step that completes it follows (cacc-train
+  /// --validation-logs: the operating point), moved to `model` only once that step succeeds;
+  /// empty: `model` itself.
+  std::string staged_model;
   /// What early stopping watches: loss | val_loss | val_accuracy; empty (the default): val_loss,
   /// as Keras users expect, or loss for a fit without validation samples (a small fold).
   std::string monitor;

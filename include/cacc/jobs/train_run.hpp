@@ -417,7 +417,8 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
     const std::time_t now = std::time(nullptr);
     std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
     io::save_model(
-        a.model, net.topology, std::span<const Weights>(members), d.recipe.classes,
+        a.staged_model.empty() ? a.model : a.staged_model, net.topology,
+        std::span<const Weights>(members), d.recipe.classes,
         with_recipe({{"trained_with", a.command},
                      {"trained_on", d.source},
                      {"trained_at", when},
@@ -450,7 +451,8 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!a.result.empty())
     io::write_text_atomically(a.result, [&](std::ostream& os) { os << result.dump(1) << "\n"; });
-  detail::say(a.out, "saved %s; history %s.csv, %s.png\n", a.model.c_str(), stem.c_str(),
+  detail::say(a.out, "saved %s; history %s.csv, %s.png\n",
+              (a.staged_model.empty() ? a.model : a.staged_model).c_str(), stem.c_str(),
               stem.c_str());
   return result;
 }
