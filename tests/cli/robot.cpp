@@ -104,8 +104,9 @@ BOOST_AUTO_TEST_CASE(six_joints_two_classes_at_100_hz_from_text_files_to_a_calib
   BOOST_TEST(has(info.topology, "input(1,129,13)"), info.topology);
   BOOST_TEST(has(info.topology, "dense(2,linear);softmax"), info.topology);
 
-  // Validation logs without a labelled collision are refused before any window is cut.
-  {
+  // Validation logs without a labelled collision are refused before any window is cut. (The
+  // Release build's, as the failed calibration below: the sanitizers' CI time has no room.)
+  if (!sanitized) {
     io::TorqueLog quiet = val;
     std::fill(quiet.label.begin(), quiet.label.end(), std::uint8_t(0));
     io::write_log(d / "quiet.h5", quiet);
