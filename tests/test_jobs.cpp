@@ -223,6 +223,13 @@ BOOST_AUTO_TEST_CASE(a_family_member_is_picked_by_the_data_shape_and_classes) {
              "cacc::Flat (4x4x1 in, 3 out), cacc::Two (4x4x1 in, 2 out)");
 }
 
+BOOST_AUTO_TEST_CASE(a_model_files_companions_are_named_by_its_name_without_h5) {
+  BOOST_TEST(jobs::model_stem("runs/m.h5") == "runs/m");
+  BOOST_TEST(jobs::model_stem("m.hdf5") == "m.hdf5");
+  BOOST_TEST(jobs::model_stem("m") == "m");
+  BOOST_TEST(jobs::model_stem(".h5") == ".h5"); // a hidden file, not an empty name
+}
+
 BOOST_AUTO_TEST_CASE(the_default_recipe_fills_in_what_no_flag_gave) {
   static const auto shipped = [] { return std::string("shipped.h5"); };
   const jobs::DefaultRecipe recipe{

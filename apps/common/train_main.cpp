@@ -362,9 +362,7 @@ int train_main(int argc, char** argv, std::span<const TrainNet> nets, const std:
     // is M.uncalibrated.h5, and a run whose calibration fails leaves an earlier M.h5 as it was.
     if (!validation_logs.empty() && !a.model.empty()) {
       if (!calibrate) throw Error("--validation-logs: this program has no real-time loop");
-      const std::string& m = a.model;
-      a.staged_model =
-          (m.size() > 3 && m.ends_with(".h5") ? m.substr(0, m.size() - 3) : m) + ".uncalibrated.h5";
+      a.staged_model = model_stem(a.model) + ".uncalibrated.h5";
       io::check_writable(a.staged_model);
     }
     // --init of a model of another network is refused before the data is read.

@@ -146,6 +146,12 @@ inline nlohmann::json epochs_json(const train::History& h) {
 
 } // namespace detail
 
+/// A model file's name without its ".h5" (M for M.h5; another name as it is): what the files
+/// beside it are named by (M.history.csv, M.uncalibrated.h5).
+inline std::string model_stem(const std::string& model) {
+  return model.size() > 3 && model.ends_with(".h5") ? model.substr(0, model.size() - 3) : model;
+}
+
 /// Trains the network `net` describes on `d` as `a` says: first the cross-validations asked for
 /// (one model per fold, trained on the rest and early-stopped on a grouped part of it), then,
 /// unless a.cv_only, the model (a.ensemble networks, seeds S + 1000 m), early-stopped on a grouped
@@ -397,8 +403,8 @@ inline nlohmann::json run_training(const TrainArgs& a, const TrainData& d, const
   if (!a.log_dir.empty()) {
     std::filesystem::create_directories(a.log_dir);
     stem = a.log_dir + "/history";
-  } else if (stem.size() > 3 && stem.substr(stem.size() - 3) == ".h5") {
-    stem = stem.substr(0, stem.size() - 3) + ".history";
+  } else if (model_stem(a.model) != a.model) {
+    stem = model_stem(a.model) + ".history";
   }
   // The history first, the model last: a model file means a finished run. When either fails
   // (a full disk), the history files this run created go too: they describe no model.
